@@ -1,0 +1,198 @@
+//! The frequency-domain job (`rwsim freq`): per case the preloaded equilibrium, the linearized
+//! transfer functions on the grid, resonances, shoulders and the lift-off limit.
+
+use crate::linear::{level, peaks, LinearModel};
+use crate::model::{Configuration, Model};
+use crate::scenario::{Case, ScenarioError, ScenarioSet};
+use crate::statics::{self, Equilibrium};
+use serde::Serialize;
+
+/// Result of `freq` for a scenario (the `--json` contract).
+#[derive(Debug, Clone, Serialize)]
+pub struct FreqReport {
+    /// forward, actuator or implanted (of the first case).
+    pub configuration: &'static str,
+    /// The grid \[Hz\] (of the first case).
+    pub frequencies_hz: Vec<f64>,
+    /// One entry per case.
+    pub cases: Vec<FreqCase>,
+}
+
+/// Minimum of a curve over a band.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Minimum {
+    /// The minimum value.
+    pub value: f64,
+    /// Where \[Hz\].
+    pub freq_hz: f64,
+}
+
+/// One case's frequency-domain results.
+#[derive(Debug, Clone, Serialize)]
+pub struct FreqCase {
+    /// Label.
+    pub label: String,
+    /// Configuration of this case.
+    pub configuration: &'static str,
+    /// Preload F_p \[N\] (implanted).
+    pub preload_n: Option<f64>,
+    /// The preloaded equilibrium (implanted).
+    pub equilibrium: Option<Equilibrium>,
+    /// Resonance peaks \[Hz\] of |G_act| (forward: of |y_s|).
+    pub resonances_hz: Vec<f64>,
+    /// Shoulders \[Hz\] of the same curve.
+    pub shoulders_hz: Vec<f64>,
+    /// Undamped natural frequencies of the linearized model \[Hz\].
+    pub undamped_frequencies_hz: Vec<f64>,
+    /// |G_act| = |y_h / F_e| \[m/N\] (actuator, implanted).
+    pub g_act_abs_m_per_n: Option<Vec<f64>>,
+    /// |G_F| = |F_dyn / F_e| \[-\] (implanted).
+    pub g_f_abs: Option<Vec<f64>>,
+    /// |G_io,rev| = |y_s / y_h| \[-\] (implanted).
+    pub g_io_rev_abs: Option<Vec<f64>>,
+    /// Forward: |y_s| at the case's level \[m\]; implanted: |G_act G_io,rev| \[m/N\].
+    pub y_s_abs_m: Option<Vec<f64>>,
+    /// Forward: equivalent level of the case's stapes motion (Eq. 14) \[dB SPL\].
+    pub l_eq_db: Option<Vec<f64>>,
+    /// Admissible actuator force F_e,ad = F_p / |G_F| (Eq. 24) \[N\] (implanted).
+    pub fe_ad_n: Option<Vec<f64>>,
+    /// Lift-off limit L_eq,max (Eq. 26) \[dB SPL\] (implanted).
+    pub l_eq_max_db: Option<Vec<f64>>,
+    /// Minimum of L_eq,max over the analysis band.
+    pub l_eq_max_min_db: Option<Minimum>,
+    /// The analysis band \[Hz\].
+    pub band_hz: [f64; 2],
+}
+
+/// The normal ear's stapes amplitude y_s,n \[m\] at 60 dB SPL (Eq. 14) on `freqs_hz`: the
+/// forward model with the reference calibration (Table 2) and its calibrated A_tm. It is the
+/// fixed yardstick of every equivalent level, whatever a case changes.
+pub fn normal_stapes_amplitude_m(freqs_hz: &[f64]) -> Vec<f64> {
+    let reference = crate::scenario::validate(&crate::scenario::Scenario::default())
+        .expect("the reference calibration is valid");
+    let lin = LinearModel::forward(&reference.model.ear);
+    let force = level::peak_pressure_pa(crate::reference::table2::NORMAL_LEVEL_DB)
+        * crate::reference::table2::A_TM_M2;
+    freqs_hz
+        .iter()
+        .map(|&f| lin.respond(f).and_then(|r| r.y_s).map(|y| y.norm() * force).unwrap_or(f64::NAN))
+        .collect()
+}
+
+/// Runs the frequency-domain analysis of every case.
+pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
+    let first = &set.cases[0];
+    let mut normal_cache: Option<(Vec<f64>, Vec<f64>)> = None;
+    let mut cases = Vec::with_capacity(set.cases.len());
+    for case in &set.cases {
+        let f = &case.validated.frequencies_hz;
+        let ysn = match &normal_cache {
+            Some((grid, ysn)) if grid == f => ysn.clone(),
+            _ => {
+                let ysn = normal_stapes_amplitude_m(f);
+                normal_cache = Some((f.clone(), ysn.clone()));
+                ysn
+            }
+        };
+        cases.push(run_case(set, case, &ysn)?);
+    }
+    Ok(FreqReport {
+        configuration: first.validated.model.configuration.as_str(),
+        frequencies_hz: first.validated.frequencies_hz.clone(),
+        cases,
+    })
+}
+
+fn model_error(set: &ScenarioSet, case: &Case, message: String) -> ScenarioError {
+    ScenarioError::Model {
+        origin: crate::scenario::Origin {
+            file: set.file.clone(),
+            line_col: None,
+            case: Some(case.label.clone()),
+            set_arg: None,
+        },
+        message,
+    }
+}
+
+/// One case; `ysn` is y_s,n on the case's grid.
+pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase, ScenarioError> {
+    let model: &Model = &case.validated.model;
+    let freqs = &case.validated.frequencies_hz;
+    let band = case.validated.band_hz;
+    let mut out = FreqCase {
+        label: case.label.clone(),
+        configuration: model.configuration.as_str(),
+        preload_n: model.preload_n,
+        equilibrium: None,
+        resonances_hz: Vec::new(),
+        shoulders_hz: Vec::new(),
+        undamped_frequencies_hz: Vec::new(),
+        g_act_abs_m_per_n: None,
+        g_f_abs: None,
+        g_io_rev_abs: None,
+        y_s_abs_m: None,
+        l_eq_db: None,
+        fe_ad_n: None,
+        l_eq_max_db: None,
+        l_eq_max_min_db: None,
+        band_hz: band,
+    };
+    let (lin, eq) = match model.configuration {
+        Configuration::Forward => (LinearModel::forward(&model.ear), None),
+        Configuration::Actuator => (LinearModel::actuator(model), None),
+        Configuration::Implanted => {
+            let fp = model.preload_n.expect("validated implanted case has a preload");
+            let eq = statics::equilibrium(model, fp).map_err(|e| model_error(set, case, e.to_string()))?;
+            (LinearModel::implanted(model, &eq), Some(eq))
+        }
+    };
+    out.undamped_frequencies_hz = lin.system.undamped_frequencies_hz();
+    let responses: Vec<_> = freqs
+        .iter()
+        .map(|&f| lin.respond(f).ok_or_else(|| model_error(set, case, format!("singular dynamic stiffness at {f} Hz"))))
+        .collect::<Result<_, _>>()?;
+    let abs = |get: fn(&crate::linear::Response) -> Option<nalgebra::Complex<f64>>| -> Option<Vec<f64>> {
+        responses.iter().map(|r| get(r).map(|c| c.norm())).collect()
+    };
+    let curve = match model.configuration {
+        Configuration::Forward => {
+            let force = level::peak_pressure_pa(model.forward_level_db) * model.tm_area_m2;
+            let ys: Vec<f64> = abs(|r| r.y_s).expect("forward has y_s").iter().map(|y| y * force).collect();
+            out.l_eq_db = Some(ys.iter().zip(ysn).map(|(y, n)| level::equivalent_level_db(*y, *n)).collect());
+            out.y_s_abs_m = Some(ys.clone());
+            ys
+        }
+        Configuration::Actuator => {
+            let g = abs(|r| r.y_h).expect("actuator has y_h");
+            out.g_act_abs_m_per_n = Some(g.clone());
+            g
+        }
+        Configuration::Implanted => {
+            let fp = model.preload_n.expect("preload");
+            let g_act = abs(|r| r.y_h).expect("implanted has y_h");
+            let g_f = abs(|r| r.f_dyn).expect("implanted has F_dyn");
+            let ys = abs(|r| r.y_s).expect("implanted has y_s");
+            out.g_io_rev_abs = Some(ys.iter().zip(&g_act).map(|(s, h)| s / h).collect());
+            out.fe_ad_n = Some(g_f.iter().map(|g| level::admissible_force_n(fp, *g)).collect());
+            let lmax: Vec<f64> = (0..freqs.len())
+                .map(|i| level::lift_off_limit_db(fp, ys[i], g_f[i], ysn[i]))
+                .collect();
+            out.l_eq_max_min_db = freqs
+                .iter()
+                .zip(&lmax)
+                .filter(|(f, _)| **f >= band[0] && **f <= band[1])
+                .min_by(|a, b| a.1.total_cmp(b.1))
+                .map(|(f, v)| Minimum { value: *v, freq_hz: *f });
+            out.l_eq_max_db = Some(lmax);
+            out.g_f_abs = Some(g_f);
+            out.y_s_abs_m = Some(ys);
+            out.g_act_abs_m_per_n = Some(g_act.clone());
+            g_act
+        }
+    };
+    out.resonances_hz = peaks::resonances_hz(freqs, &curve);
+    out.shoulders_hz = peaks::shoulders_hz(freqs, &curve);
+    out.equilibrium = eq;
+    Ok(out)
+}

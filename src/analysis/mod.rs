@@ -1,0 +1,2 @@
+//! Analyses built on the model: the frequency-domain job.
+pub mod freq;

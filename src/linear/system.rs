@@ -1,0 +1,102 @@
+//! Linear second-order systems M q'' + D q' + K q = b u and their harmonic response.
+//!
+//! Elements are assembled on relative displacements: an element of stiffness c and damping d on
+//! the relative displacement r = sum_k a_k q_k adds c a a^T to K and d a a^T to D, so a lever
+//! (the hydraulic ratio i_h) is an element coefficient, not a hand-derived matrix entry.
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// A linear mechanical system with one scalar input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SecondOrderSystem {
+    /// Mass matrix M \[kg\] (on the generalized coordinates).
+    pub mass: DMatrix<f64>,
+    /// Damping matrix D \[N s/m\].
+    pub damping: DMatrix<f64>,
+    /// Stiffness matrix K \[N/m\].
+    pub stiffness: DMatrix<f64>,
+    /// Input distribution b \[-\]: generalized force per unit input force.
+    pub input: DVector<f64>,
+}
+
+impl SecondOrderSystem {
+    /// An empty system of `n` coordinates with the given diagonal masses.
+    pub fn with_masses(masses_kg: &[f64]) -> Self {
+        let n = masses_kg.len();
+        Self {
+            mass: DMatrix::from_diagonal(&DVector::from_column_slice(masses_kg)),
+            damping: DMatrix::zeros(n, n),
+            stiffness: DMatrix::zeros(n, n),
+            input: DVector::zeros(n),
+        }
+    }
+
+    /// Adds a spring-damper (c \[N/m\], d \[N s/m\]) on r = sum a_k q_k, given as (k, a_k) pairs.
+    pub fn add_element(&mut self, terms: &[(usize, f64)], c: f64, d: f64) {
+        for &(i, ai) in terms {
+            for &(j, aj) in terms {
+                self.stiffness[(i, j)] += c * ai * aj;
+                self.damping[(i, j)] += d * ai * aj;
+            }
+        }
+    }
+
+    /// Complex amplitudes Q of the coordinates for a unit input at angular frequency omega:
+    /// (K + j omega D - omega^2 M) Q = b. `None` if the dynamic stiffness is singular.
+    pub fn response(&self, omega_rad_s: f64) -> Option<DVector<Complex<f64>>> {
+        let n = self.mass.nrows();
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(
+                self.stiffness[(i, j)] - omega_rad_s * omega_rad_s * self.mass[(i, j)],
+                omega_rad_s * self.damping[(i, j)],
+            )
+        });
+        let b = self.input.map(|v| Complex::new(v, 0.0));
+        a.lu().solve(&b)
+    }
+
+    /// Undamped natural frequencies \[Hz\], ascending: eigenvalues of M^-1 K (M diagonal).
+    pub fn undamped_frequencies_hz(&self) -> Vec<f64> {
+        let n = self.mass.nrows();
+        // Symmetric form M^-1/2 K M^-1/2.
+        let s = DMatrix::from_fn(n, n, |i, j| {
+            self.stiffness[(i, j)] / (self.mass[(i, i)] * self.mass[(j, j)]).sqrt()
+        });
+        let mut f: Vec<f64> = s
+            .symmetric_eigenvalues()
+            .iter()
+            .map(|&l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn single_oscillator_matches_the_closed_form() {
+        let (m, c, d) = (2.0, 50.0, 0.3);
+        let mut s = SecondOrderSystem::with_masses(&[m]);
+        s.add_element(&[(0, 1.0)], c, d);
+        s.input[0] = 1.0;
+        for &w in &[0.5, 5.0, 50.0] {
+            let x = s.response(w).unwrap()[0];
+            let expected = Complex::new(1.0, 0.0) / Complex::new(c - m * w * w, w * d);
+            assert!((x - expected).norm() < 1e-14);
+        }
+        let f = s.undamped_frequencies_hz()[0];
+        assert!((f - (c / m).sqrt() / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lever_element_scales_with_the_square_of_the_ratio() {
+        let mut s = SecondOrderSystem::with_masses(&[1.0, 1.0]);
+        s.add_element(&[(0, 1.0), (1, -2.0)], 3.0, 0.0);
+        assert_eq!(s.stiffness[(0, 0)], 3.0);
+        assert_eq!(s.stiffness[(0, 1)], -6.0);
+        assert_eq!(s.stiffness[(1, 1)], 12.0);
+    }
+}

@@ -1,0 +1,4 @@
+//! Small numerical helpers shared by the laws: polynomials, interpolation, root bracketing.
+pub mod interp;
+pub mod poly;
+pub mod root;

@@ -1,0 +1,151 @@
+//! The nonlinear annular ligament (stapes - ground), SPEC section 3.
+//!
+//! Each law is given by its tangent stiffness k(y) (even in y); the elastic force is
+//! F_el(y) = int_0^y k (odd in y). The same law holds statically and dynamically; the damper
+//! d_ar acts in parallel. Laws:
+//! - quadratic (reference): k = c_ar (1 + (y/y0)^2), F = c_ar (y + y^3 / (3 y0^2));
+//! - power: k = c_ar (1 + (|y|/y0)^n), F = c_ar (y + sign(y) |y|^(n+1) / ((n+1) y0^n));
+//! - exponential: k = c_ar exp(|y|/y0), F = sign(y) c_ar y0 (exp(|y|/y0) - 1);
+//! - tabulated: k piecewise linear through (y_j, k_j), y_j >= 0 increasing from 0, constant
+//!   beyond the last point; F the exact integral of that interpolant;
+//! - linear: k = c_ar.
+
+use crate::math::interp;
+
+/// Tangent-stiffness law of the annular ligament.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LigamentLaw {
+    /// k = c (constant).
+    Linear {
+        /// Stiffness \[N/m\].
+        c_n_per_m: f64,
+    },
+    /// k = c (1 + (|y|/y0)^n); n = 2 is the reference calibration.
+    Power {
+        /// Small-signal stiffness c_ar \[N/m\].
+        c_n_per_m: f64,
+        /// Scale y0 \[m\].
+        y0_m: f64,
+        /// Exponent n \[-\], > 0.
+        exponent: f64,
+    },
+    /// k = c exp(|y|/y0).
+    Exponential {
+        /// Small-signal stiffness c_ar \[N/m\].
+        c_n_per_m: f64,
+        /// Scale y0 \[m\].
+        y0_m: f64,
+    },
+    /// k(|y|) piecewise linear through a table.
+    Tabulated {
+        /// Displacements y_j \[m\]: starting at 0, strictly increasing.
+        y_m: Vec<f64>,
+        /// Tangent stiffnesses k_j \[N/m\], positive.
+        k_n_per_m: Vec<f64>,
+    },
+}
+
+impl LigamentLaw {
+    /// The reference calibration (SPEC section 3): quadratic with c_ar and y0.
+    pub fn quadratic(c_n_per_m: f64, y0_m: f64) -> Self {
+        Self::Power { c_n_per_m, y0_m, exponent: 2.0 }
+    }
+
+    /// Small-signal stiffness k(0) \[N/m\].
+    pub fn small_signal_n_per_m(&self) -> f64 {
+        self.tangent_n_per_m(0.0)
+    }
+
+    /// Tangent stiffness k(y) \[N/m\].
+    pub fn tangent_n_per_m(&self, y_m: f64) -> f64 {
+        let a = y_m.abs();
+        match self {
+            Self::Linear { c_n_per_m } => *c_n_per_m,
+            Self::Power { c_n_per_m, y0_m, exponent } => c_n_per_m * (1.0 + (a / y0_m).powf(*exponent)),
+            Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * (a / y0_m).exp(),
+            Self::Tabulated { y_m, k_n_per_m } => interp::linear_clamped(y_m, k_n_per_m, a),
+        }
+    }
+
+    /// Elastic force F_el(y) = int_0^y k \[N\].
+    pub fn force_n(&self, y_m: f64) -> f64 {
+        let a = y_m.abs();
+        let f = match self {
+            Self::Linear { c_n_per_m } => c_n_per_m * a,
+            Self::Power { c_n_per_m, y0_m, exponent } => {
+                c_n_per_m * (a + a.powf(exponent + 1.0) / ((exponent + 1.0) * y0_m.powf(*exponent)))
+            }
+            Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * y0_m * (a / y0_m).exp_m1(),
+            Self::Tabulated { y_m: ys, k_n_per_m: ks } => {
+                let mut f = 0.0;
+                for j in 0..ys.len() - 1 {
+                    if a <= ys[j] {
+                        break;
+                    }
+                    let hi = a.min(ys[j + 1]);
+                    let kh = interp::linear_clamped(ys, ks, hi);
+                    f += 0.5 * (ks[j] + kh) * (hi - ys[j]);
+                }
+                let last = ys[ys.len() - 1];
+                if a > last {
+                    f += ks[ks.len() - 1] * (a - last);
+                }
+                f
+            }
+        };
+        y_m.signum() * f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn laws() -> Vec<LigamentLaw> {
+        vec![
+            LigamentLaw::Linear { c_n_per_m: 1000.0 },
+            LigamentLaw::quadratic(1000.0, 3.686e-6),
+            LigamentLaw::Power { c_n_per_m: 1000.0, y0_m: 5e-6, exponent: 1.5 },
+            LigamentLaw::Exponential { c_n_per_m: 1000.0, y0_m: 5e-6 },
+            LigamentLaw::Tabulated {
+                y_m: vec![0.0, 5e-6, 10e-6, 20e-6],
+                k_n_per_m: vec![1000.0, 2000.0, 6000.0, 20000.0],
+            },
+        ]
+    }
+
+    #[test]
+    fn quadratic_law_has_the_closed_form_of_spec_section_3() {
+        let l = LigamentLaw::quadratic(1000.0, 3.686e-6);
+        let y = 7e-6;
+        let expected = 1000.0 * (y + y.powi(3) / (3.0 * 3.686e-6_f64.powi(2)));
+        assert!((l.force_n(y) - expected).abs() < 1e-12 * expected);
+        assert_eq!(l.small_signal_n_per_m(), 1000.0);
+    }
+
+    #[test]
+    fn tangent_is_the_derivative_of_the_force_for_every_law() {
+        for law in laws() {
+            for &y in &[-17e-6, -3e-6, 1e-6, 7.5e-6, 30e-6] {
+                let h = 1e-10;
+                let fd = (law.force_n(y + h) - law.force_n(y - h)) / (2.0 * h);
+                let k = law.tangent_n_per_m(y);
+                assert!((fd - k).abs() < 1e-5 * k, "{law:?} at {y}: {fd} vs {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn forces_are_odd_and_monotone() {
+        for law in laws() {
+            let mut last = f64::NEG_INFINITY;
+            for i in -50..=50 {
+                let y = i as f64 * 1e-6;
+                assert_eq!(law.force_n(-y), -law.force_n(y));
+                let f = law.force_n(y);
+                assert!(f > last);
+                last = f;
+            }
+        }
+    }
+}

@@ -1,0 +1,46 @@
+//! CSV of a frequency-domain run: one row per frequency, one column per case and quantity,
+//! named `<label>:<quantity>` with the unit in the quantity's name.
+
+use crate::analysis::freq::FreqReport;
+use std::io::Write;
+
+fn quote(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Writes the CSV.
+pub fn write_freq_csv(r: &FreqReport, mut w: impl Write) -> std::io::Result<()> {
+    let mut header = vec!["freq_hz".to_string()];
+    let mut columns: Vec<&Vec<f64>> = Vec::new();
+    for c in &r.cases {
+        for (name, v) in [
+            ("g_act_abs_m_per_n", &c.g_act_abs_m_per_n),
+            ("g_f_abs", &c.g_f_abs),
+            ("g_io_rev_abs", &c.g_io_rev_abs),
+            ("y_s_abs_m", &c.y_s_abs_m),
+            ("l_eq_db", &c.l_eq_db),
+            ("fe_ad_n", &c.fe_ad_n),
+            ("l_eq_max_db", &c.l_eq_max_db),
+        ] {
+            if let Some(v) = v {
+                if v.len() == r.frequencies_hz.len() {
+                    header.push(quote(&format!("{}:{name}", c.label)));
+                    columns.push(v);
+                }
+            }
+        }
+    }
+    writeln!(w, "{}", header.join(","))?;
+    for (i, f) in r.frequencies_hz.iter().enumerate() {
+        write!(w, "{f:e}")?;
+        for c in &columns {
+            write!(w, ",{:e}", c[i])?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}

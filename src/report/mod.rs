@@ -1,0 +1,4 @@
+//! Outputs of the frequency-domain job: text table, CSV, SVG.
+pub mod csv;
+pub mod plot;
+pub mod table;

@@ -1,0 +1,69 @@
+//! Readable text report of a frequency-domain run.
+
+use crate::analysis::freq::{FreqCase, FreqReport};
+use std::fmt::Write;
+
+fn hz_list(v: &[f64]) -> String {
+    if v.is_empty() {
+        return "none".into();
+    }
+    v.iter().map(|&f| format!("{} Hz", significant(f))).collect::<Vec<_>>().join(", ")
+}
+
+/// Four significant digits, without exponent for the frequencies of interest.
+fn significant(f: f64) -> String {
+    let decimals = if f >= 1000.0 { 0 } else { (3 - f.abs().log10().floor() as i32).clamp(0, 6) as usize };
+    format!("{f:.decimals$}")
+}
+
+/// Formats the report: one block per case.
+pub fn freq_table(r: &FreqReport) -> String {
+    let mut s = String::new();
+    let f = &r.frequencies_hz;
+    let _ = writeln!(
+        s,
+        "rwsim freq: {} configuration, {} frequencies from {:.4} Hz to {:.4} Hz",
+        r.configuration,
+        f.len(),
+        f.first().copied().unwrap_or(f64::NAN),
+        f.last().copied().unwrap_or(f64::NAN)
+    );
+    for c in &r.cases {
+        case_block(&mut s, c);
+    }
+    s
+}
+
+fn case_block(s: &mut String, c: &FreqCase) {
+    let _ = writeln!(s, "\ncase \"{}\" ({})", c.label, c.configuration);
+    if let Some(p) = c.preload_n {
+        let _ = writeln!(s, "  preload F_p            {:.3} mN", p * 1e3);
+    }
+    if let Some(e) = &c.equilibrium {
+        let _ = writeln!(
+            s,
+            "  equilibrium            y_cf = {:.3} um, y_s = {:.3} um, y_mi = {:.3} um, infeed s0 = {:.3} mm",
+            e.y_cf_m * 1e6,
+            e.y_s_m * 1e6,
+            e.y_mi_m * 1e6,
+            e.infeed_m * 1e3
+        );
+        let _ = writeln!(s, "  RWM share of preload   {:.1} %", e.rwm_share * 100.0);
+        let _ = writeln!(
+            s,
+            "  tangent stiffnesses    c_rw,t = {:.1} N/m, c_ar,t = {:.1} N/m",
+            e.c_rw_tangent_n_per_m, e.c_ar_tangent_n_per_m
+        );
+    }
+    let what = if c.configuration == "forward" { "|y_s|" } else { "|G_act|" };
+    let _ = writeln!(s, "  resonances of {what:<8} {}", hz_list(&c.resonances_hz));
+    let _ = writeln!(s, "  shoulders of {what:<9} {}", hz_list(&c.shoulders_hz));
+    let _ = writeln!(s, "  undamped modes         {}", hz_list(&c.undamped_frequencies_hz));
+    if let Some(m) = &c.l_eq_max_min_db {
+        let _ = writeln!(
+            s,
+            "  L_eq,max minimum       {:.1} dB SPL at {:.0} Hz (band {:.0}-{:.0} Hz)",
+            m.value, m.freq_hz, c.band_hz[0], c.band_hz[1]
+        );
+    }
+}

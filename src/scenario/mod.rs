@@ -1,0 +1,13 @@
+//! Scenario files (TOML): serde types whose defaults are the reference calibration, the case
+//! list and `--set` overrides, and validation into [`crate::model::Model`] with errors that name
+//! file, line, key and what is allowed.
+pub mod error;
+pub mod load;
+pub mod locate;
+pub mod types;
+pub mod validate;
+
+pub use error::{Origin, ScenarioError, Violation};
+pub use load::{load_file, load_str, parse_override, Case, ScenarioSet};
+pub use types::Scenario;
+pub use validate::{validate, Validated};
