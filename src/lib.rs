@@ -1,4 +1,39 @@
-//! placeholder
+//! # rwsim
+//!
+//! A simulator of the human middle ear reconstructed with a round-window Floating Mass
+//! Transducer (FMT), after Heckeler & Eiber, "Mechanical aspects of the round window
+//! stimulation", Procedia IUTAM 24 (2017) 15-29. SI units throughout (m, kg, s, N).
+//!
+//! ## Data flow
+//! ```text
+//! scenario (TOML) -> validated Model -> statics (equilibrium under preload)
+//!                                    -> linear (G_act, G_F, G_io,rev, L_eq,max, resonances)
+//!                                    -> analysis (jobs such as `freq`) -> report (table, CSV, SVG)
+//! ```
+//! One direction only: a law never knows about a solver; reports never compute physics.
+//!
+//! ## Where to start reading
+//! - [`reference`]: the paper's Tables 1-3, the single home of its numbers.
+//! - [`model`]: one file per law or body ([`model::rwm`], [`model::annular_ligament`], ...).
+//! - [`statics`]: the nonlinear equilibrium under the preload.
+//! - [`linear`]: linearization and the transfer functions.
+//! - [`scenario`]: the TOML input, its defaults and its validation.
+//! - [`analysis::freq`]: the frequency-domain job behind `rwsim freq`.
+//!
+//! ## Glossary: paper symbol -> code
+//! | paper | meaning | code |
+//! |---|---|---|
+//! | y_mi, y_s, y_cf, y_h, y_sm | displacements of malleus-incus, stapes, fluid, housing, seismic mass | `y_mi_m`, `y_s_m`, `y_cf_m`, `y_h_m`, ... |
+//! | i_h | hydraulic ratio A_ow/A_rw (Eq. 12) | [`model::Ear::i_h`] |
+//! | c1, c2, d2, tau | Kelvin parameters (Table 1, Eq. 4-7) | [`model::kelvin::Kelvin`], [`model::RwmLaw`] |
+//! | s | pressure-load factor of the RWM (12) | [`model::RwmLaw::load_factor`] |
+//! | c_rw,t, c_ar,t | tangent stiffnesses at the equilibrium | [`statics::Equilibrium`] |
+//! | c_su, d_su, l_c | suspension (Eq. 21) | [`model::Suspension`], [`model::suspension`] |
+//! | c_il, d_il | intermediate layer | [`model::Contact::Layer`] |
+//! | F_p | preload | `preload_n` |
+//! | G_act, G_F, G_io,rev | transfer functions (Eq. 20, 23, 25) | [`linear::Response`] |
+//! | y_s,n | normal stapes motion at 60 dB SPL | [`analysis::freq::normal_stapes_amplitude_m`] |
+//! | L_eq, F_e,ad, L_eq,max | Eq. 14, 24, 26 | [`linear::level`] |
 pub mod analysis;
 pub mod linear;
 pub mod math;

@@ -8,8 +8,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "rwsim", version, about = "Round-window stimulation with a Floating Mass Transducer: \
-statics, frequency-domain and time-domain analysis (Heckeler & Eiber 2017)")]
+#[command(
+    name = "rwsim",
+    version,
+    about = "Round-window stimulation with a Floating Mass Transducer: \
+statics, frequency-domain and time-domain analysis (Heckeler & Eiber 2017)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -75,11 +79,18 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Freq { scenario, set, json, csv, plot } => {
+        Command::Freq {
+            scenario,
+            set,
+            json,
+            csv,
+            plot,
+        } => {
             let set = scenario::load_file(&scenario, &set)?;
             let report = rwsim::analysis::freq::run(&set)?;
             if let Some(path) = &csv {
-                let f = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+                let f = std::fs::File::create(path)
+                    .with_context(|| format!("cannot create {}", path.display()))?;
                 rwsim::report::csv::write_freq_csv(&report, std::io::BufWriter::new(f))
                     .with_context(|| format!("cannot write {}", path.display()))?;
             }
@@ -87,7 +98,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 rwsim::report::plot::write_freq_svg(&report, path).map_err(anyhow::Error::from)?;
             }
             if json {
-                println!("{}", serde_json::to_string(&report).context("cannot encode JSON")?);
+                println!(
+                    "{}",
+                    serde_json::to_string(&report).context("cannot encode JSON")?
+                );
             } else {
                 print!("{}", rwsim::report::table::freq_table(&report));
             }
@@ -95,7 +109,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Defaults { set } => {
             let set = scenario::load_str("<defaults>", "", &set)?;
-            let text = toml::to_string_pretty(&set.cases[0].scenario).context("cannot encode TOML")?;
+            let text =
+                toml::to_string_pretty(&set.cases[0].scenario).context("cannot encode TOML")?;
             print!("{text}");
             Ok(())
         }

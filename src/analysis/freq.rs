@@ -75,7 +75,12 @@ pub fn normal_stapes_amplitude_m(freqs_hz: &[f64]) -> Vec<f64> {
         * crate::reference::table2::A_TM_M2;
     freqs_hz
         .iter()
-        .map(|&f| lin.respond(f).and_then(|r| r.y_s).map(|y| y.norm() * force).unwrap_or(f64::NAN))
+        .map(|&f| {
+            lin.respond(f)
+                .and_then(|r| r.y_s)
+                .map(|y| y.norm() * force)
+                .unwrap_or(f64::NAN)
+        })
         .collect()
 }
 
@@ -105,12 +110,12 @@ pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
 
 fn model_error(set: &ScenarioSet, case: &Case, message: String) -> ScenarioError {
     ScenarioError::Model {
-        origin: crate::scenario::Origin {
+        origin: Box::new(crate::scenario::Origin {
             file: set.file.clone(),
             line_col: None,
             case: Some(case.label.clone()),
             set_arg: None,
-        },
+        }),
         message,
     }
 }
@@ -142,24 +147,41 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
         Configuration::Forward => (LinearModel::forward(&model.ear), None),
         Configuration::Actuator => (LinearModel::actuator(model), None),
         Configuration::Implanted => {
-            let fp = model.preload_n.expect("validated implanted case has a preload");
-            let eq = statics::equilibrium(model, fp).map_err(|e| model_error(set, case, e.to_string()))?;
+            let fp = model
+                .preload_n
+                .expect("validated implanted case has a preload");
+            let eq = statics::equilibrium(model, fp)
+                .map_err(|e| model_error(set, case, e.to_string()))?;
             (LinearModel::implanted(model, &eq), Some(eq))
         }
     };
     out.undamped_frequencies_hz = lin.system.undamped_frequencies_hz();
     let responses: Vec<_> = freqs
         .iter()
-        .map(|&f| lin.respond(f).ok_or_else(|| model_error(set, case, format!("singular dynamic stiffness at {f} Hz"))))
+        .map(|&f| {
+            lin.respond(f).ok_or_else(|| {
+                model_error(set, case, format!("singular dynamic stiffness at {f} Hz"))
+            })
+        })
         .collect::<Result<_, _>>()?;
-    let abs = |get: fn(&crate::linear::Response) -> Option<nalgebra::Complex<f64>>| -> Option<Vec<f64>> {
-        responses.iter().map(|r| get(r).map(|c| c.norm())).collect()
-    };
+    let abs =
+        |get: fn(&crate::linear::Response) -> Option<nalgebra::Complex<f64>>| -> Option<Vec<f64>> {
+            responses.iter().map(|r| get(r).map(|c| c.norm())).collect()
+        };
     let curve = match model.configuration {
         Configuration::Forward => {
             let force = level::peak_pressure_pa(model.forward_level_db) * model.tm_area_m2;
-            let ys: Vec<f64> = abs(|r| r.y_s).expect("forward has y_s").iter().map(|y| y * force).collect();
-            out.l_eq_db = Some(ys.iter().zip(ysn).map(|(y, n)| level::equivalent_level_db(*y, *n)).collect());
+            let ys: Vec<f64> = abs(|r| r.y_s)
+                .expect("forward has y_s")
+                .iter()
+                .map(|y| y * force)
+                .collect();
+            out.l_eq_db = Some(
+                ys.iter()
+                    .zip(ysn)
+                    .map(|(y, n)| level::equivalent_level_db(*y, *n))
+                    .collect(),
+            );
             out.y_s_abs_m = Some(ys.clone());
             ys
         }
@@ -174,7 +196,11 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
             let g_f = abs(|r| r.f_dyn).expect("implanted has F_dyn");
             let ys = abs(|r| r.y_s).expect("implanted has y_s");
             out.g_io_rev_abs = Some(ys.iter().zip(&g_act).map(|(s, h)| s / h).collect());
-            out.fe_ad_n = Some(g_f.iter().map(|g| level::admissible_force_n(fp, *g)).collect());
+            out.fe_ad_n = Some(
+                g_f.iter()
+                    .map(|g| level::admissible_force_n(fp, *g))
+                    .collect(),
+            );
             let lmax: Vec<f64> = (0..freqs.len())
                 .map(|i| level::lift_off_limit_db(fp, ys[i], g_f[i], ysn[i]))
                 .collect();
@@ -183,7 +209,10 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
                 .zip(&lmax)
                 .filter(|(f, _)| **f >= band[0] && **f <= band[1])
                 .min_by(|a, b| a.1.total_cmp(b.1))
-                .map(|(f, v)| Minimum { value: *v, freq_hz: *f });
+                .map(|(f, v)| Minimum {
+                    value: *v,
+                    freq_hz: *f,
+                });
             out.l_eq_max_db = Some(lmax);
             out.g_f_abs = Some(g_f);
             out.y_s_abs_m = Some(ys);

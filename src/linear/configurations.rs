@@ -42,8 +42,17 @@ pub struct LinearModel {
 enum Kind {
     Forward,
     Actuator,
-    ImplantedRigid { c_su: f64, d_su: f64, c_i: f64, d_i: f64, m_h: f64 },
-    ImplantedLayer { c_il: f64, d_il: f64 },
+    ImplantedRigid {
+        c_su: f64,
+        d_su: f64,
+        c_i: f64,
+        d_i: f64,
+        m_h: f64,
+    },
+    ImplantedLayer {
+        c_il: f64,
+        d_il: f64,
+    },
 }
 
 // Coordinate indices.
@@ -55,12 +64,25 @@ impl LinearModel {
     pub fn forward(ear: &Ear) -> Self {
         let ih = ear.i_h;
         let s = 1;
-        let mut sys = SecondOrderSystem::with_masses(&[ear.m_mi_kg, ear.m_s_kg + ih * ih * ear.m_cf_kg]);
+        let mut sys =
+            SecondOrderSystem::with_masses(&[ear.m_mi_kg, ear.m_s_kg + ih * ih * ear.m_cf_kg]);
         add_ossicles(&mut sys, ear, s, 1.0);
-        sys.add_element(&[(s, 1.0)], ear.ligament.small_signal_n_per_m(), ear.d_ar_ns_per_m);
-        sys.add_element(&[(s, ih)], ear.c_rw_forward_n_per_m, ear.rwm.damping_ns_per_m);
+        sys.add_element(
+            &[(s, 1.0)],
+            ear.ligament.small_signal_n_per_m(),
+            ear.d_ar_ns_per_m,
+        );
+        sys.add_element(
+            &[(s, ih)],
+            ear.c_rw_forward_n_per_m,
+            ear.rwm.damping_ns_per_m,
+        );
         sys.input[MI] = 1.0;
-        Self { system: sys, kind: Kind::Forward, i_h: ih }
+        Self {
+            system: sys,
+            kind: Kind::Forward,
+            i_h: ih,
+        }
     }
 
     /// The actuator alone on its suspension (Fig. 9a).
@@ -68,11 +90,19 @@ impl LinearModel {
         let a = &model.actuator;
         let (h, sm) = (0, 1);
         let mut sys = SecondOrderSystem::with_masses(&[a.m_h_kg, a.m_sm_kg]);
-        sys.add_element(&[(h, 1.0)], model.suspension.c_su_n_per_m, model.suspension.d_su_ns_per_m);
+        sys.add_element(
+            &[(h, 1.0)],
+            model.suspension.c_su_n_per_m,
+            model.suspension.d_su_ns_per_m,
+        );
         sys.add_element(&[(sm, 1.0), (h, -1.0)], a.c_i_n_per_m, a.d_i_ns_per_m);
         sys.input[h] = -1.0;
         sys.input[sm] = 1.0;
-        Self { system: sys, kind: Kind::Actuator, i_h: model.ear.i_h }
+        Self {
+            system: sys,
+            kind: Kind::Actuator,
+            i_h: model.ear.i_h,
+        }
     }
 
     /// The implanted ear linearized at `eq` (SPEC section 4.3).
@@ -84,7 +114,8 @@ impl LinearModel {
         let m_cf = ear.fluid_coordinate_mass_kg();
         let (mut sys, cf, h, sm, kind) = match model.contact {
             Contact::Rigid => {
-                let sys = SecondOrderSystem::with_masses(&[ear.m_mi_kg, m_cf + a.m_h_kg, a.m_sm_kg]);
+                let sys =
+                    SecondOrderSystem::with_masses(&[ear.m_mi_kg, m_cf + a.m_h_kg, a.m_sm_kg]);
                 let kind = Kind::ImplantedRigid {
                     c_su: su.c_su_n_per_m,
                     d_su: su.d_su_ns_per_m,
@@ -94,22 +125,46 @@ impl LinearModel {
                 };
                 (sys, 1, 1, 2, kind)
             }
-            Contact::Layer { c_il_n_per_m, d_il_ns_per_m } => {
+            Contact::Layer {
+                c_il_n_per_m,
+                d_il_ns_per_m,
+            } => {
                 let mut sys =
                     SecondOrderSystem::with_masses(&[ear.m_mi_kg, m_cf, a.m_h_kg, a.m_sm_kg]);
                 sys.add_element(&[(2, 1.0), (1, -1.0)], c_il_n_per_m, d_il_ns_per_m);
-                (sys, 1, 2, 3, Kind::ImplantedLayer { c_il: c_il_n_per_m, d_il: d_il_ns_per_m })
+                (
+                    sys,
+                    1,
+                    2,
+                    3,
+                    Kind::ImplantedLayer {
+                        c_il: c_il_n_per_m,
+                        d_il: d_il_ns_per_m,
+                    },
+                )
             }
         };
         // Ossicles on the stapes y_s = y_cf / i_h.
         add_ossicles(&mut sys, ear, cf, 1.0 / ih);
-        sys.add_element(&[(cf, 1.0 / ih)], eq.c_ar_tangent_n_per_m, ear.d_ar_ns_per_m);
-        sys.add_element(&[(cf, 1.0)], eq.c_rw_tangent_n_per_m, ear.rwm.damping_ns_per_m);
+        sys.add_element(
+            &[(cf, 1.0 / ih)],
+            eq.c_ar_tangent_n_per_m,
+            ear.d_ar_ns_per_m,
+        );
+        sys.add_element(
+            &[(cf, 1.0)],
+            eq.c_rw_tangent_n_per_m,
+            ear.rwm.damping_ns_per_m,
+        );
         sys.add_element(&[(h, 1.0)], su.c_su_n_per_m, su.d_su_ns_per_m);
         sys.add_element(&[(sm, 1.0), (h, -1.0)], a.c_i_n_per_m, a.d_i_ns_per_m);
         sys.input[h] = -1.0;
         sys.input[sm] = 1.0;
-        Self { system: sys, kind, i_h: ih }
+        Self {
+            system: sys,
+            kind,
+            i_h: ih,
+        }
     }
 
     /// Responses to a unit input at frequency `f_hz`.
@@ -118,12 +173,31 @@ impl LinearModel {
         let q = self.system.response(w)?;
         let jw = Complex::new(0.0, w);
         Some(match self.kind {
-            Kind::Forward => Response { y_h: None, y_s: Some(q[1]), f_dyn: None },
-            Kind::Actuator => Response { y_h: Some(q[0]), y_s: None, f_dyn: None },
-            Kind::ImplantedRigid { c_su, d_su, c_i, d_i, m_h } => {
+            Kind::Forward => Response {
+                y_h: None,
+                y_s: Some(q[1]),
+                f_dyn: None,
+            },
+            Kind::Actuator => Response {
+                y_h: Some(q[0]),
+                y_s: None,
+                f_dyn: None,
+            },
+            Kind::ImplantedRigid {
+                c_su,
+                d_su,
+                c_i,
+                d_i,
+                m_h,
+            } => {
                 let (yc, ysm) = (q[1], q[2]);
-                let f = -(c_su + jw * d_su) * yc + (c_i + jw * d_i) * (ysm - yc) - 1.0 + w * w * m_h * yc;
-                Response { y_h: Some(yc), y_s: Some(yc / self.i_h), f_dyn: Some(f) }
+                let f = -(c_su + jw * d_su) * yc + (c_i + jw * d_i) * (ysm - yc) - 1.0
+                    + w * w * m_h * yc;
+                Response {
+                    y_h: Some(yc),
+                    y_s: Some(yc / self.i_h),
+                    f_dyn: Some(f),
+                }
             }
             Kind::ImplantedLayer { c_il, d_il } => {
                 let (ycf, yh) = (q[1], q[2]);

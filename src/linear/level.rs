@@ -25,8 +25,16 @@ pub fn force_for_level_n(l_eq_db: f64, y_s_per_n_abs: f64, y_s_normal_abs_m: f64
 
 /// Lift-off limit (Eq. 26, rewritten): L_eq,max = 60 dB + 20 log10(F_p |y_s / F_dyn| / |y_s,n|),
 /// with |y_s / F_dyn| = |G_act G_io,rev| / |G_F| \[dB SPL\].
-pub fn lift_off_limit_db(preload_n: f64, y_s_per_n_abs: f64, g_f_abs: f64, y_s_normal_abs_m: f64) -> f64 {
-    equivalent_level_db(admissible_force_n(preload_n, g_f_abs) * y_s_per_n_abs, y_s_normal_abs_m)
+pub fn lift_off_limit_db(
+    preload_n: f64,
+    y_s_per_n_abs: f64,
+    g_f_abs: f64,
+    y_s_normal_abs_m: f64,
+) -> f64 {
+    equivalent_level_db(
+        admissible_force_n(preload_n, g_f_abs) * y_s_per_n_abs,
+        y_s_normal_abs_m,
+    )
 }
 
 #[cfg(test)]

@@ -11,7 +11,10 @@
 pub fn resonances_hz(freqs_hz: &[f64], mag: &[f64]) -> Vec<f64> {
     let x: Vec<f64> = freqs_hz.iter().map(|f| f.ln()).collect();
     let l: Vec<f64> = mag.iter().map(|m| m.ln()).collect();
-    local_maxima(&x, &l).into_iter().map(|(xm, _)| xm.exp()).collect()
+    local_maxima(&x, &l)
+        .into_iter()
+        .map(|(xm, _)| xm.exp())
+        .collect()
 }
 
 /// Frequencies \[Hz\] of the shoulders of `mag` over `freqs_hz`.
@@ -23,7 +26,9 @@ pub fn shoulders_hz(freqs_hz: &[f64], mag: &[f64]) -> Vec<f64> {
         return Vec::new();
     }
     let xs = &x[1..n - 1];
-    let slope: Vec<f64> = (1..n - 1).map(|i| (l[i + 1] - l[i - 1]) / (x[i + 1] - x[i - 1])).collect();
+    let slope: Vec<f64> = (1..n - 1)
+        .map(|i| (l[i + 1] - l[i - 1]) / (x[i + 1] - x[i - 1]))
+        .collect();
     local_maxima(xs, &slope)
         .into_iter()
         .filter(|&(_, s)| s < 0.0)
@@ -69,7 +74,9 @@ mod tests {
     use super::*;
 
     fn grid(n: usize) -> Vec<f64> {
-        (0..n).map(|i| 100.0 * 100f64.powf(i as f64 / (n - 1) as f64)).collect()
+        (0..n)
+            .map(|i| 100.0 * 100f64.powf(i as f64 / (n - 1) as f64))
+            .collect()
     }
 
     #[test]
@@ -87,7 +94,11 @@ mod tests {
         let peaks = resonances_hz(&f, &mag);
         let exact = (k / m - d * d / (2.0 * m * m)).sqrt() / (2.0 * std::f64::consts::PI);
         assert_eq!(peaks.len(), 1);
-        assert!((peaks[0] - exact).abs() / exact < 2e-3, "{} vs {exact}", peaks[0]);
+        assert!(
+            (peaks[0] - exact).abs() / exact < 2e-3,
+            "{} vs {exact}",
+            peaks[0]
+        );
     }
 
     #[test]
@@ -100,7 +111,7 @@ mod tests {
             .iter()
             .map(|&fr| {
                 let x = fr.ln();
-                (-2.0 * x + 0.05 * ((x - x0) / 0.05).tanh()).exp()
+                (-2.0 * x + 0.05 * ((x - x0) / 0.05_f64).tanh()).exp()
             })
             .collect();
         assert!(resonances_hz(&f, &mag).is_empty());

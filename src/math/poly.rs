@@ -28,7 +28,12 @@ impl Poly {
     /// The antiderivative P with P(0) = 0: P(x) = sum a_k x^(k+1) / (k+1).
     pub fn integral(&self) -> Poly {
         let mut c = vec![0.0];
-        c.extend(self.coeffs.iter().enumerate().map(|(k, &a)| a / (k as f64 + 1.0)));
+        c.extend(
+            self.coeffs
+                .iter()
+                .enumerate()
+                .map(|(k, &a)| a / (k as f64 + 1.0)),
+        );
         Poly { coeffs: c }
     }
 
@@ -54,9 +59,7 @@ impl Poly {
             return None;
         }
         let a = svd.solve(&b, 0.0).ok()?;
-        let coeffs = (0..=degree)
-            .map(|k| a[k] / scale.powi(k as i32))
-            .collect();
+        let coeffs = (0..=degree).map(|k| a[k] / scale.powi(k as i32)).collect();
         Some(Poly { coeffs })
     }
 }
@@ -67,7 +70,9 @@ mod tests {
 
     #[test]
     fn fit_recovers_an_exact_cubic() {
-        let p = Poly { coeffs: vec![17.0, -2.0e5, 3.0e10, 1.0e14] };
+        let p = Poly {
+            coeffs: vec![17.0, -2.0e5, 3.0e10, 1.0e14],
+        };
         let xs: Vec<f64> = (1..=6).map(|k| k as f64 * 19.2e-6).collect();
         let ys: Vec<f64> = xs.iter().map(|&x| p.eval(x)).collect();
         let q = Poly::fit(&xs, &ys, 3).unwrap();
@@ -78,7 +83,9 @@ mod tests {
 
     #[test]
     fn integral_and_derivative_are_consistent() {
-        let p = Poly { coeffs: vec![1.0, 2.0, 3.0] };
+        let p = Poly {
+            coeffs: vec![1.0, 2.0, 3.0],
+        };
         let big = p.integral();
         assert_eq!(big.coeffs, vec![0.0, 1.0, 1.0, 1.0]);
         assert_eq!(big.eval_derivative(2.0), p.eval(2.0));

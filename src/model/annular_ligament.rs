@@ -48,7 +48,11 @@ pub enum LigamentLaw {
 impl LigamentLaw {
     /// The reference calibration (SPEC section 3): quadratic with c_ar and y0.
     pub fn quadratic(c_n_per_m: f64, y0_m: f64) -> Self {
-        Self::Power { c_n_per_m, y0_m, exponent: 2.0 }
+        Self::Power {
+            c_n_per_m,
+            y0_m,
+            exponent: 2.0,
+        }
     }
 
     /// Small-signal stiffness k(0) \[N/m\].
@@ -61,7 +65,11 @@ impl LigamentLaw {
         let a = y_m.abs();
         match self {
             Self::Linear { c_n_per_m } => *c_n_per_m,
-            Self::Power { c_n_per_m, y0_m, exponent } => c_n_per_m * (1.0 + (a / y0_m).powf(*exponent)),
+            Self::Power {
+                c_n_per_m,
+                y0_m,
+                exponent,
+            } => c_n_per_m * (1.0 + (a / y0_m).powf(*exponent)),
             Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * (a / y0_m).exp(),
             Self::Tabulated { y_m, k_n_per_m } => interp::linear_clamped(y_m, k_n_per_m, a),
         }
@@ -72,11 +80,18 @@ impl LigamentLaw {
         let a = y_m.abs();
         let f = match self {
             Self::Linear { c_n_per_m } => c_n_per_m * a,
-            Self::Power { c_n_per_m, y0_m, exponent } => {
+            Self::Power {
+                c_n_per_m,
+                y0_m,
+                exponent,
+            } => {
                 c_n_per_m * (a + a.powf(exponent + 1.0) / ((exponent + 1.0) * y0_m.powf(*exponent)))
             }
             Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * y0_m * (a / y0_m).exp_m1(),
-            Self::Tabulated { y_m: ys, k_n_per_m: ks } => {
+            Self::Tabulated {
+                y_m: ys,
+                k_n_per_m: ks,
+            } => {
                 let mut f = 0.0;
                 for j in 0..ys.len() - 1 {
                     if a <= ys[j] {
@@ -105,8 +120,15 @@ mod tests {
         vec![
             LigamentLaw::Linear { c_n_per_m: 1000.0 },
             LigamentLaw::quadratic(1000.0, 3.686e-6),
-            LigamentLaw::Power { c_n_per_m: 1000.0, y0_m: 5e-6, exponent: 1.5 },
-            LigamentLaw::Exponential { c_n_per_m: 1000.0, y0_m: 5e-6 },
+            LigamentLaw::Power {
+                c_n_per_m: 1000.0,
+                y0_m: 5e-6,
+                exponent: 1.5,
+            },
+            LigamentLaw::Exponential {
+                c_n_per_m: 1000.0,
+                y0_m: 5e-6,
+            },
             LigamentLaw::Tabulated {
                 y_m: vec![0.0, 5e-6, 10e-6, 20e-6],
                 k_n_per_m: vec![1000.0, 2000.0, 6000.0, 20000.0],
@@ -117,7 +139,7 @@ mod tests {
     #[test]
     fn quadratic_law_has_the_closed_form_of_spec_section_3() {
         let l = LigamentLaw::quadratic(1000.0, 3.686e-6);
-        let y = 7e-6;
+        let y: f64 = 7e-6;
         let expected = 1000.0 * (y + y.powi(3) / (3.0 * 3.686e-6_f64.powi(2)));
         assert!((l.force_n(y) - expected).abs() < 1e-12 * expected);
         assert_eq!(l.small_signal_n_per_m(), 1000.0);

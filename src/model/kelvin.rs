@@ -56,15 +56,20 @@ mod tests {
 
     #[test]
     fn table1_tau_is_d2_over_c2_within_print_rounding() {
+        // Table 1 prints c2 and d2 rounded to integers and tau to two decimals, and the paper
+        // computed tau from the unrounded values (step 2: 55/77 = 0.714, printed 0.72). So the
+        // printed tau must lie in the interval that the roundings leave for d2/c2.
         for k in 0..6 {
-            let tau = step(k).tau_s();
-            // The paper prints two significant digits: rounding leaves at most 0.005 s.
+            let (c2, d2) = (table1::C2_N_PER_M[k], table1::D2_NS_PER_M[k]);
+            let lo = (d2 - 0.5) / (c2 + 0.5) - 0.005;
+            let hi = (d2 + 0.5) / (c2 - 0.5) + 0.005;
+            let printed = table1::TAU_S[k];
             assert!(
-                (tau - table1::TAU_S[k]).abs() <= 0.005 + 1e-12,
-                "step {}: d2/c2 = {tau}, printed {}",
-                k + 1,
-                table1::TAU_S[k]
+                (lo..=hi).contains(&printed),
+                "step {}: d2/c2 in [{lo}, {hi}], printed {printed}",
+                k + 1
             );
+            assert!((step(k).tau_s() - printed).abs() < 0.01);
         }
     }
 

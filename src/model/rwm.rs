@@ -66,7 +66,10 @@ impl RwmLaw {
         load_factor: f64,
         damping_ns_per_m: f64,
     ) -> Result<Self, RwmFitError> {
-        let under = || RwmFitError::Underdetermined { n: y_m.len(), degree };
+        let under = || RwmFitError::Underdetermined {
+            n: y_m.len(),
+            degree,
+        };
         let c1 = Poly::fit(y_m, c1_n_per_m, degree).ok_or_else(under)?;
         let c2 = Poly::fit(y_m, c2_n_per_m, degree).ok_or_else(under)?;
         let d2 = Poly::fit(y_m, d2_ns_per_m, degree).ok_or_else(under)?;
@@ -76,7 +79,11 @@ impl RwmLaw {
                 let y = y_max * i as f64 / 200.0;
                 let v = p.eval(y);
                 if v <= 0.0 || !v.is_finite() {
-                    return Err(RwmFitError::NonPositive { which, y_m: y, value: v });
+                    return Err(RwmFitError::NonPositive {
+                        which,
+                        y_m: y,
+                        value: v,
+                    });
                 }
             }
         }
@@ -89,7 +96,10 @@ impl RwmLaw {
             d2,
             f1,
             step_displacements_m: idx.iter().map(|&i| y_m[i]).collect(),
-            step_tau_s: idx.iter().map(|&i| d2_ns_per_m[i] / c2_n_per_m[i]).collect(),
+            step_tau_s: idx
+                .iter()
+                .map(|&i| d2_ns_per_m[i] / c2_n_per_m[i])
+                .collect(),
             load_factor,
             damping_ns_per_m,
         })
@@ -154,7 +164,9 @@ mod tests {
     use crate::reference::table1;
 
     fn law() -> RwmLaw {
-        let y: Vec<f64> = (1..=6).map(|k| k as f64 * table1::STEP_DISPLACEMENT_M).collect();
+        let y: Vec<f64> = (1..=6)
+            .map(|k| k as f64 * table1::STEP_DISPLACEMENT_M)
+            .collect();
         RwmLaw::fit(
             &y,
             &table1::C1_N_PER_M,

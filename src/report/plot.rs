@@ -30,17 +30,50 @@ const PALETTE: [RGBColor; 8] = [
 /// Draws the panels that fit the configuration into an SVG file.
 pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), PlotError> {
     let file = path.display().to_string();
-    let err = |e: &dyn std::fmt::Display| PlotError { file: file.clone(), message: e.to_string() };
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        file: file.clone(),
+        message: e.to_string(),
+    };
     let panels: Vec<(&str, &str, Getter, bool)> = match r.configuration {
         "forward" => vec![
-            ("Stapes displacement |y_s|", "|y_s| [m]", |c| c.y_s_abs_m.as_ref(), true),
-            ("Equivalent level L_eq", "L_eq [dB SPL]", |c| c.l_eq_db.as_ref(), false),
+            (
+                "Stapes displacement |y_s|",
+                "|y_s| [m]",
+                |c| c.y_s_abs_m.as_ref(),
+                true,
+            ),
+            (
+                "Equivalent level L_eq",
+                "L_eq [dB SPL]",
+                |c| c.l_eq_db.as_ref(),
+                false,
+            ),
         ],
-        "actuator" => vec![("Actuator transfer |G_act|", "|G_act| [m/N]", |c| c.g_act_abs_m_per_n.as_ref(), true)],
+        "actuator" => vec![(
+            "Actuator transfer |G_act|",
+            "|G_act| [m/N]",
+            |c| c.g_act_abs_m_per_n.as_ref(),
+            true,
+        )],
         _ => vec![
-            ("Housing |G_act| = |y_h/F_e|", "|G_act| [m/N]", |c| c.g_act_abs_m_per_n.as_ref(), true),
-            ("Stapes |G_act G_io,rev| = |y_s/F_e|", "|y_s/F_e| [m/N]", |c| c.y_s_abs_m.as_ref(), true),
-            ("Lift-off limit L_eq,max", "L_eq,max [dB SPL]", |c| c.l_eq_max_db.as_ref(), false),
+            (
+                "Housing |G_act| = |y_h/F_e|",
+                "|G_act| [m/N]",
+                |c| c.g_act_abs_m_per_n.as_ref(),
+                true,
+            ),
+            (
+                "Stapes |G_act G_io,rev| = |y_s/F_e|",
+                "|y_s/F_e| [m/N]",
+                |c| c.y_s_abs_m.as_ref(),
+                true,
+            ),
+            (
+                "Lift-off limit L_eq,max",
+                "L_eq,max [dB SPL]",
+                |c| c.l_eq_max_db.as_ref(),
+                false,
+            ),
         ],
     };
     let height = 330 * panels.len() as u32;
@@ -50,14 +83,25 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
     let f = &r.frequencies_hz;
     let (f0, f1) = (f[0], f[f.len() - 1].max(f[0] * 1.0001));
     for ((title, ylabel, get, log_y), area) in panels.into_iter().zip(areas.iter()) {
-        let vals: Vec<f64> = r.cases.iter().filter_map(get).flatten().copied().filter(|v| v.is_finite()).collect();
+        let vals: Vec<f64> = r
+            .cases
+            .iter()
+            .filter_map(get)
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
         if vals.is_empty() {
             continue;
         }
         let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let mut chart = ChartBuilder::on(area);
-        chart.caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(40).y_label_area_size(80);
+        chart
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(80);
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut ch = $chart;
@@ -71,12 +115,17 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
                     if let Some(v) = get(c) {
                         let color = PALETTE[k % PALETTE.len()];
                         ch.draw_series(LineSeries::new(
-                            f.iter().zip(v).filter(|(_, y)| y.is_finite()).map(|(x, y)| (*x, *y)),
+                            f.iter()
+                                .zip(v)
+                                .filter(|(_, y)| y.is_finite())
+                                .map(|(x, y)| (*x, *y)),
                             color.stroke_width(2),
                         ))
                         .map_err(|e| err(&e))?
                         .label(c.label.clone())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
                     }
                 }
                 ch.configure_series_labels()
@@ -88,10 +137,14 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
         }
         if log_y {
             let (a, b) = (lo.max(hi * 1e-9) / 1.5, hi * 1.5);
-            draw!(chart.build_cartesian_2d((f0..f1).log_scale(), (a..b).log_scale()).map_err(|e| err(&e))?);
+            draw!(chart
+                .build_cartesian_2d((f0..f1).log_scale(), (a..b).log_scale())
+                .map_err(|e| err(&e))?);
         } else {
             let pad = ((hi - lo) * 0.05).max(1.0);
-            draw!(chart.build_cartesian_2d((f0..f1).log_scale(), (lo - pad)..(hi + pad)).map_err(|e| err(&e))?);
+            draw!(chart
+                .build_cartesian_2d((f0..f1).log_scale(), (lo - pad)..(hi + pad))
+                .map_err(|e| err(&e))?);
         }
     }
     root.present().map_err(|e| err(&e))?;

@@ -7,12 +7,19 @@ fn hz_list(v: &[f64]) -> String {
     if v.is_empty() {
         return "none".into();
     }
-    v.iter().map(|&f| format!("{} Hz", significant(f))).collect::<Vec<_>>().join(", ")
+    v.iter()
+        .map(|&f| format!("{} Hz", significant(f)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Four significant digits, without exponent for the frequencies of interest.
 fn significant(f: f64) -> String {
-    let decimals = if f >= 1000.0 { 0 } else { (3 - f.abs().log10().floor() as i32).clamp(0, 6) as usize };
+    let decimals = if f >= 1000.0 {
+        0
+    } else {
+        (3 - f.abs().log10().floor() as i32).clamp(0, 6) as usize
+    };
     format!("{f:.decimals$}")
 }
 
@@ -55,10 +62,18 @@ fn case_block(s: &mut String, c: &FreqCase) {
             e.c_rw_tangent_n_per_m, e.c_ar_tangent_n_per_m
         );
     }
-    let what = if c.configuration == "forward" { "|y_s|" } else { "|G_act|" };
+    let what = if c.configuration == "forward" {
+        "|y_s|"
+    } else {
+        "|G_act|"
+    };
     let _ = writeln!(s, "  resonances of {what:<8} {}", hz_list(&c.resonances_hz));
     let _ = writeln!(s, "  shoulders of {what:<9} {}", hz_list(&c.shoulders_hz));
-    let _ = writeln!(s, "  undamped modes         {}", hz_list(&c.undamped_frequencies_hz));
+    let _ = writeln!(
+        s,
+        "  undamped modes         {}",
+        hz_list(&c.undamped_frequencies_hz)
+    );
     if let Some(m) = &c.l_eq_max_min_db {
         let _ = writeln!(
             s,

@@ -60,7 +60,7 @@ pub enum ScenarioError {
     #[error("{origin}: {key_text}{message}", key_text = key.as_ref().map(|k| format!("key `{k}`: ")).unwrap_or_default())]
     Parse {
         /// Where.
-        origin: Origin,
+        origin: Box<Origin>,
         /// The dotted key, when known.
         key: Option<String>,
         /// What is wrong.
@@ -81,7 +81,7 @@ pub enum ScenarioError {
     #[error("{origin}: {message}")]
     Model {
         /// Where.
-        origin: Origin,
+        origin: Box<Origin>,
         /// What failed.
         message: String,
     },
@@ -93,7 +93,10 @@ fn format_violations(v: &[Violation]) -> String {
         if i > 0 {
             s.push('\n');
         }
-        s.push_str(&format!("{}: key `{}` = {}: must be {}", x.origin, x.key, x.value, x.allowed));
+        s.push_str(&format!(
+            "{}: key `{}` = {}: must be {}",
+            x.origin, x.key, x.value, x.allowed
+        ));
     }
     s
 }

@@ -47,35 +47,61 @@ pub struct Override {
 /// Parses `key=value`; the value is read as TOML (`1e-3`, `true`, `[1, 2]`, `"text"`), and a
 /// bare word that is not TOML is taken as a string (`contact=layer`).
 pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
-    let err = |m: &str| ScenarioError::SetArgument { arg: arg.to_string(), message: m.to_string() };
-    let (k, v) = arg.split_once('=').ok_or_else(|| err("expected key=value, e.g. preload_n=0.005"))?;
+    let err = |m: &str| ScenarioError::SetArgument {
+        arg: arg.to_string(),
+        message: m.to_string(),
+    };
+    let (k, v) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected key=value, e.g. preload_n=0.005"))?;
     let key: Vec<String> = k.trim().split('.').map(|p| p.trim().to_string()).collect();
-    if key.iter().any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')) {
+    if key
+        .iter()
+        .any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+    {
         return Err(err("the key must be dotted words of letters, digits and _, e.g. suspension.stiffness_n_per_m"));
     }
     if key[0] == "cases" || key[0] == "label" {
-        return Err(err("`cases` and `label` cannot be set; --set applies to every case"));
+        return Err(err(
+            "`cases` and `label` cannot be set; --set applies to every case",
+        ));
     }
     let v = v.trim();
     let value = match toml::from_str::<Table>(&format!("v = {v}")) {
         Ok(mut t) => t.remove("v").expect("parsed key"),
-        Err(_) if !v.is_empty() && !v.contains(['"', '\'', '[', ']', '{', '}', '=']) => Value::String(v.to_string()),
-        Err(e) => return Err(err(&format!("the value is not valid TOML: {}", e.message()))),
+        Err(_) if !v.is_empty() && !v.contains(['"', '\'', '[', ']', '{', '}', '=']) => {
+            Value::String(v.to_string())
+        }
+        Err(e) => {
+            return Err(err(&format!(
+                "the value is not valid TOML: {}",
+                e.message()
+            )))
+        }
     };
-    Ok(Override { arg: arg.to_string(), key, value })
+    Ok(Override {
+        arg: arg.to_string(),
+        key,
+        value,
+    })
 }
 
 /// Reads and validates a scenario file.
 pub fn load_file(path: &std::path::Path, sets: &[String]) -> Result<ScenarioSet, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ScenarioError::Io { file: file.clone(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
     load_str(&file, &text, sets)
 }
 
 /// Validates scenario text; `file` names it in errors.
 pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, ScenarioError> {
-    let overrides = sets.iter().map(|s| parse_override(s)).collect::<Result<Vec<_>, _>>()?;
+    let overrides = sets
+        .iter()
+        .map(|s| parse_override(s))
+        .collect::<Result<Vec<_>, _>>()?;
     let origin = |line_col, case: Option<&str>| Origin {
         file: file.to_string(),
         line_col,
@@ -83,7 +109,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         set_arg: None,
     };
     let mut base: Table = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-        origin: origin(e.span().map(|s| line_col(text, s.start)), None),
+        origin: Box::new(origin(e.span().map(|s| line_col(text, s.start)), None)),
         key: None,
         message: e.message().trim().to_string(),
     })?;
@@ -93,7 +119,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         Some(Value::String(s)) => s,
         Some(v) => {
             return Err(ScenarioError::Parse {
-                origin: origin(locate_key(text, "label", None), None),
+                origin: Box::new(origin(locate_key(text, "label", None), None)),
                 key: Some("label".into()),
                 message: format!("expected a string, found {}", v.type_str()),
             })
@@ -107,7 +133,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
                 let at = || origin(case_line(text, i), None);
                 let Value::Table(mut t) = item else {
                     return Err(ScenarioError::Parse {
-                        origin: at(),
+                        origin: Box::new(at()),
                         key: Some(format!("cases[{i}]")),
                         message: "each case must be a table ([[cases]]) with a label".into(),
                     });
@@ -116,7 +142,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
                     Some(Value::String(s)) if !s.trim().is_empty() => s,
                     _ => {
                         return Err(ScenarioError::Parse {
-                            origin: at(),
+                            origin: Box::new(at()),
                             key: Some(format!("cases[{i}].label")),
                             message: "each case needs a non-empty string label".into(),
                         })
@@ -124,14 +150,14 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
                 };
                 if out.iter().any(|(l, _)| *l == label) {
                     return Err(ScenarioError::Parse {
-                        origin: at(),
+                        origin: Box::new(at()),
                         key: Some(format!("cases[{i}].label")),
                         message: format!("the label \"{label}\" is used twice; labels name recordings and columns, so they must differ"),
                     });
                 }
                 if t.contains_key("cases") {
                     return Err(ScenarioError::Parse {
-                        origin: at(),
+                        origin: Box::new(at()),
                         key: Some(format!("cases[{i}].cases")),
                         message: "cases cannot be nested".into(),
                     });
@@ -140,7 +166,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
             }
             if out.is_empty() {
                 return Err(ScenarioError::Parse {
-                    origin: origin(locate_key(text, "cases", None), None),
+                    origin: Box::new(origin(locate_key(text, "cases", None), None)),
                     key: Some("cases".into()),
                     message: "the case list is empty; remove it or add [[cases]] tables".into(),
                 });
@@ -149,9 +175,12 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         }
         Some(v) => {
             return Err(ScenarioError::Parse {
-                origin: origin(locate_key(text, "cases", None), None),
+                origin: Box::new(origin(locate_key(text, "cases", None), None)),
                 key: Some("cases".into()),
-                message: format!("expected an array of tables ([[cases]]), found {}", v.type_str()),
+                message: format!(
+                    "expected an array of tables ([[cases]]), found {}",
+                    v.type_str()
+                ),
             })
         }
     };
@@ -163,45 +192,89 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         let mut merged = base.clone();
         merge(&mut merged, &case_table);
         for o in &overrides {
-            set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
-                arg: o.arg.clone(),
-                message: m,
+            set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| {
+                ScenarioError::SetArgument {
+                    arg: o.arg.clone(),
+                    message: m,
+                }
             })?;
         }
         // Where a key's value came from: the last --set, else the case, else the file's top level.
         let origin_of = |key: &str| -> Origin {
+            // A list element (`rwm.c1_n_per_m[2]`) is located by its list's key.
+            let key = key.split('[').next().unwrap_or(key);
             if let Some(o) = overrides.iter().rev().find(|o| o.key.join(".") == key) {
-                return Origin { file: file.to_string(), line_col: None, case: Some(label.clone()), set_arg: Some(o.arg.clone()) };
+                return Origin {
+                    file: file.to_string(),
+                    line_col: None,
+                    case: Some(label.clone()),
+                    set_arg: Some(o.arg.clone()),
+                };
             }
             let in_case = case_index.and_then(|ci| locate_key(text, key, Some(ci)));
-            let lc = in_case.or_else(|| locate_key(text, key, None)).or_else(|| case_index.and_then(|ci| case_line(text, ci)));
-            Origin { file: file.to_string(), line_col: lc, case: has_cases.then(|| label.clone()), set_arg: None }
+            let lc = in_case
+                .or_else(|| locate_key(text, key, None))
+                .or_else(|| case_index.and_then(|ci| case_line(text, ci)));
+            Origin {
+                file: file.to_string(),
+                line_col: lc,
+                case: has_cases.then(|| label.clone()),
+                set_arg: None,
+            }
         };
-        let scenario: Scenario = serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
-            let path = e.path().to_string();
-            let message = e.inner().message().trim().to_string();
-            let key = full_key(&path, &message);
-            ScenarioError::Parse { origin: origin_of(&key), key: Some(key), message }
-        })?;
+        let scenario: Scenario =
+            serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
+                let path = e.path().to_string();
+                let message = e.inner().message().trim().to_string();
+                let key = full_key(&path, &message);
+                ScenarioError::Parse {
+                    origin: Box::new(origin_of(&key)),
+                    key: Some(key),
+                    message,
+                }
+            })?;
         let validated = validate(&scenario).map_err(|vs| {
             ScenarioError::Invalid(
                 vs.into_iter()
-                    .map(|(key, value, allowed)| Violation { origin: origin_of(&key), key, value, allowed })
+                    .map(|(key, value, allowed)| Violation {
+                        origin: origin_of(&key),
+                        key,
+                        value,
+                        allowed,
+                    })
                     .collect(),
             )
         })?;
-        cases.push(Case { label, scenario, validated });
+        cases.push(Case {
+            label,
+            scenario,
+            validated,
+        });
     }
-    Ok(ScenarioSet { file: file.to_string(), text: text.to_string(), cases })
+    Ok(ScenarioSet {
+        file: file.to_string(),
+        text: text.to_string(),
+        cases,
+    })
 }
 
 /// The dotted key an error is about: serde's path, plus the field named by an
 /// "unknown field `x`" message.
 fn full_key(path: &str, message: &str) -> String {
-    let base = if path == "." { String::new() } else { path.to_string() };
+    let base = if path == "." {
+        String::new()
+    } else {
+        path.to_string()
+    };
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some(name) = rest.split('`').next() {
-            return if base.is_empty() { name.to_string() } else { format!("{base}.{name}") };
+            if base.is_empty() {
+                return name.to_string();
+            }
+            if base.rsplit('.').next() == Some(name) {
+                return base;
+            }
+            return format!("{base}.{name}");
         }
     }
     base
@@ -223,7 +296,9 @@ fn set_key(t: &mut Table, key: &[String], value: Value) -> Result<(), String> {
     let (last, parents) = key.split_last().expect("non-empty key");
     let mut cur = t;
     for (i, p) in parents.iter().enumerate() {
-        let entry = cur.entry(p.clone()).or_insert_with(|| Value::Table(Table::new()));
+        let entry = cur
+            .entry(p.clone())
+            .or_insert_with(|| Value::Table(Table::new()));
         cur = match entry {
             Value::Table(t) => t,
             _ => return Err(format!("`{}` is a value, not a table", key[..=i].join("."))),

@@ -94,7 +94,10 @@ stiffness_n_per_m = 4
         assert_eq!(locate_key(DOC, "ear.m_mi_kg", None), Some((3, 1)));
         assert_eq!(locate_key(DOC, "ear.m_s_kg", Some(0)), Some((6, 1)));
         assert_eq!(locate_key(DOC, "preload_n", Some(1)), Some((9, 3)));
-        assert_eq!(locate_key(DOC, "suspension.stiffness_n_per_m", Some(1)), Some((11, 1)));
+        assert_eq!(
+            locate_key(DOC, "suspension.stiffness_n_per_m", Some(1)),
+            Some((11, 1))
+        );
         assert_eq!(locate_key(DOC, "ear.m_s_kg", None), None);
     }
 }

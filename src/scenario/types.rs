@@ -97,7 +97,13 @@ pub struct FrequencyGrid {
 
 impl Default for FrequencyGrid {
     fn default() -> Self {
-        Self { start_hz: 100.0, stop_hz: 10_000.0, points: 1000, spacing: Spacing::Log, list_hz: None }
+        Self {
+            start_hz: 100.0,
+            stop_hz: 10_000.0,
+            points: 1000,
+            spacing: Spacing::Log,
+            list_hz: None,
+        }
     }
 }
 
@@ -111,7 +117,9 @@ pub struct Analysis {
 
 impl Default for Analysis {
     fn default() -> Self {
-        Self { band_hz: [100.0, 4000.0] }
+        Self {
+            band_hz: [100.0, 4000.0],
+        }
     }
 }
 
@@ -289,7 +297,11 @@ pub struct SuspensionSpec {
 
 impl Default for SuspensionSpec {
     fn default() -> Self {
-        Self { stiffness_n_per_m: None, cable_length_m: None, damping_ns_per_m: table3::D_SU_NS_PER_M }
+        Self {
+            stiffness_n_per_m: None,
+            cable_length_m: None,
+            damping_ns_per_m: table3::D_SU_NS_PER_M,
+        }
     }
 }
 
@@ -305,7 +317,10 @@ pub struct LayerSpec {
 
 impl Default for LayerSpec {
     fn default() -> Self {
-        Self { stiffness_n_per_m: 100.0, damping_ns_per_m: 0.01 }
+        Self {
+            stiffness_n_per_m: 100.0,
+            damping_ns_per_m: 0.01,
+        }
     }
 }
 
@@ -321,6 +336,9 @@ pub struct ForwardSpec {
 
 impl Default for ForwardSpec {
     fn default() -> Self {
-        Self { level_db: table2::NORMAL_LEVEL_DB, tm_area_m2: table2::A_TM_M2 }
+        Self {
+            level_db: table2::NORMAL_LEVEL_DB,
+            tm_area_m2: table2::A_TM_M2,
+        }
     }
 }

@@ -26,7 +26,8 @@ struct Checker(Vec<RawViolation>);
 
 impl Checker {
     fn push(&mut self, key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) {
-        self.0.push((key.to_string(), value.to_string(), allowed.into()));
+        self.0
+            .push((key.to_string(), value.to_string(), allowed.into()));
     }
     fn positive(&mut self, key: &str, x: f64, unit: &str) {
         if !(x.is_finite() && x > 0.0) {
@@ -39,14 +40,26 @@ impl Checker {
         }
     }
     fn increasing_positive(&mut self, key: &str, xs: &[f64], unit: &str, from_zero: bool) {
-        let ok_first = if from_zero { xs.first() == Some(&0.0) } else { xs.first().is_some_and(|&x| x > 0.0) };
+        let ok_first = if from_zero {
+            xs.first() == Some(&0.0)
+        } else {
+            xs.first().is_some_and(|&x| x > 0.0)
+        };
         let ok = !xs.is_empty()
             && ok_first
             && xs.iter().all(|x| x.is_finite())
             && xs.windows(2).all(|w| w[1] > w[0]);
         if !ok {
-            let start = if from_zero { "starting at 0" } else { "all > 0" };
-            self.push(key, format!("{xs:?}"), format!("a non-empty, strictly increasing list {start} ({unit})"));
+            let start = if from_zero {
+                "starting at 0"
+            } else {
+                "all > 0"
+            };
+            self.push(
+                key,
+                format!("{xs:?}"),
+                format!("a non-empty, strictly increasing list {start} ({unit})"),
+            );
         }
     }
 }
@@ -64,7 +77,11 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
     c.positive("ear.c_is_n_per_m", e.c_is_n_per_m, "N/m");
     c.non_negative("ear.d_is_ns_per_m", e.d_is_ns_per_m, "N s/m");
     if !(e.i_h.is_finite() && e.i_h > 1.0) {
-        c.push("ear.i_h", e.i_h, "a finite number > 1 (the oval window is larger than the round window, Eq. 12)");
+        c.push(
+            "ear.i_h",
+            e.i_h,
+            "a finite number > 1 (the oval window is larger than the round window, Eq. 12)",
+        );
     }
 
     let ligament = check_ligament(&mut c, s);
@@ -89,7 +106,11 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
             suspension::stiffness_from_cable_length_n_per_m(l)
         }
         (Some(k), Some(_)) => {
-            c.push("suspension.cable_length_m", "(set)", "absent when suspension.stiffness_n_per_m is given (give one of the two)");
+            c.push(
+                "suspension.cable_length_m",
+                "(set)",
+                "absent when suspension.stiffness_n_per_m is given (give one of the two)",
+            );
             k
         }
         (None, None) => match s.configuration {
@@ -103,26 +124,41 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
         ContactKind::Layer => {
             c.positive("layer.stiffness_n_per_m", s.layer.stiffness_n_per_m, "N/m");
             c.non_negative("layer.damping_ns_per_m", s.layer.damping_ns_per_m, "N s/m");
-            Contact::Layer { c_il_n_per_m: s.layer.stiffness_n_per_m, d_il_ns_per_m: s.layer.damping_ns_per_m }
+            Contact::Layer {
+                c_il_n_per_m: s.layer.stiffness_n_per_m,
+                d_il_ns_per_m: s.layer.damping_ns_per_m,
+            }
         }
     };
 
     let preload_n = if s.configuration == Configuration::Implanted {
-        c.positive("preload_n", s.preload_n, "N; the implanted configuration needs a preload");
+        c.positive(
+            "preload_n",
+            s.preload_n,
+            "N; the implanted configuration needs a preload",
+        );
         Some(s.preload_n)
     } else {
         None
     };
 
     if !s.forward.level_db.is_finite() {
-        c.push("forward.level_db", s.forward.level_db, "a finite number (dB SPL)");
+        c.push(
+            "forward.level_db",
+            s.forward.level_db,
+            "a finite number (dB SPL)",
+        );
     }
     c.positive("forward.tm_area_m2", s.forward.tm_area_m2, "m^2");
 
     let frequencies_hz = check_grid(&mut c, s);
     let [lo, hi] = s.analysis.band_hz;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
-        c.push("analysis.band_hz", format!("[{lo}, {hi}]"), "[low, high] with 0 < low < high (Hz)");
+        c.push(
+            "analysis.band_hz",
+            format!("[{lo}, {hi}]"),
+            "[low, high] with 0 < low < high (Hz)",
+        );
     }
 
     if !c.0.is_empty() {
@@ -155,7 +191,10 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
                 d_i_ns_per_m: a.d_i_ns_per_m,
                 k_uf_n_per_v: a.k_uf_n_per_v,
             },
-            suspension: Suspension { c_su_n_per_m: c_su, d_su_ns_per_m: su.damping_ns_per_m },
+            suspension: Suspension {
+                c_su_n_per_m: c_su,
+                d_su_ns_per_m: su.damping_ns_per_m,
+            },
             contact,
             preload_n,
             forward_level_db: s.forward.level_db,
@@ -168,12 +207,23 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
 
 fn check_ligament(c: &mut Checker, s: &Scenario) -> Option<LigamentLaw> {
     let l = &s.annular_ligament;
-    c.non_negative("annular_ligament.damping_ns_per_m", l.damping_ns_per_m, "N s/m");
+    c.non_negative(
+        "annular_ligament.damping_ns_per_m",
+        l.damping_ns_per_m,
+        "N s/m",
+    );
     let before = c.0.len();
     if l.law != LigamentKind::Tabulated {
-        c.positive("annular_ligament.stiffness_n_per_m", l.stiffness_n_per_m, "N/m");
+        c.positive(
+            "annular_ligament.stiffness_n_per_m",
+            l.stiffness_n_per_m,
+            "N/m",
+        );
     }
-    if matches!(l.law, LigamentKind::Quadratic | LigamentKind::Power | LigamentKind::Exponential) {
+    if matches!(
+        l.law,
+        LigamentKind::Quadratic | LigamentKind::Power | LigamentKind::Exponential
+    ) {
         c.positive("annular_ligament.y0_m", l.y0_m, "m");
     }
     if l.law == LigamentKind::Power {
@@ -183,13 +233,24 @@ fn check_ligament(c: &mut Checker, s: &Scenario) -> Option<LigamentLaw> {
         if l.table_y_m.len() < 2 || l.table_y_m.len() != l.table_k_n_per_m.len() {
             c.push(
                 "annular_ligament.table_k_n_per_m",
-                format!("{} values for {} displacements", l.table_k_n_per_m.len(), l.table_y_m.len()),
+                format!(
+                    "{} values for {} displacements",
+                    l.table_k_n_per_m.len(),
+                    l.table_y_m.len()
+                ),
                 "as many stiffnesses as displacements, at least 2",
             );
         }
         c.increasing_positive("annular_ligament.table_y_m", &l.table_y_m, "m", true);
-        if l.table_k_n_per_m.iter().any(|k| !(k.is_finite() && *k > 0.0)) {
-            c.push("annular_ligament.table_k_n_per_m", format!("{:?}", l.table_k_n_per_m), "all finite and > 0 (N/m)");
+        if l.table_k_n_per_m
+            .iter()
+            .any(|k| !(k.is_finite() && *k > 0.0))
+        {
+            c.push(
+                "annular_ligament.table_k_n_per_m",
+                format!("{:?}", l.table_k_n_per_m),
+                "all finite and > 0 (N/m)",
+            );
         }
     }
     if c.0.len() > before {
@@ -197,12 +258,22 @@ fn check_ligament(c: &mut Checker, s: &Scenario) -> Option<LigamentLaw> {
     }
     Some(match l.law {
         LigamentKind::Quadratic => LigamentLaw::quadratic(l.stiffness_n_per_m, l.y0_m),
-        LigamentKind::Power => LigamentLaw::Power { c_n_per_m: l.stiffness_n_per_m, y0_m: l.y0_m, exponent: l.exponent },
-        LigamentKind::Exponential => LigamentLaw::Exponential { c_n_per_m: l.stiffness_n_per_m, y0_m: l.y0_m },
-        LigamentKind::Linear => LigamentLaw::Linear { c_n_per_m: l.stiffness_n_per_m },
-        LigamentKind::Tabulated => {
-            LigamentLaw::Tabulated { y_m: l.table_y_m.clone(), k_n_per_m: l.table_k_n_per_m.clone() }
-        }
+        LigamentKind::Power => LigamentLaw::Power {
+            c_n_per_m: l.stiffness_n_per_m,
+            y0_m: l.y0_m,
+            exponent: l.exponent,
+        },
+        LigamentKind::Exponential => LigamentLaw::Exponential {
+            c_n_per_m: l.stiffness_n_per_m,
+            y0_m: l.y0_m,
+        },
+        LigamentKind::Linear => LigamentLaw::Linear {
+            c_n_per_m: l.stiffness_n_per_m,
+        },
+        LigamentKind::Tabulated => LigamentLaw::Tabulated {
+            y_m: l.table_y_m.clone(),
+            k_n_per_m: l.table_k_n_per_m.clone(),
+        },
     })
 }
 
@@ -211,7 +282,11 @@ fn check_rwm(c: &mut Checker, s: &Scenario) -> Option<RwmLaw> {
     let before = c.0.len();
     c.positive("rwm.load_factor", r.load_factor, "-");
     c.non_negative("rwm.damping_ns_per_m", r.damping_ns_per_m, "N s/m");
-    c.positive("rwm.forward_stiffness_n_per_m", r.forward_stiffness_n_per_m, "N/m");
+    c.positive(
+        "rwm.forward_stiffness_n_per_m",
+        r.forward_stiffness_n_per_m,
+        "N/m",
+    );
     let n = r.c1_n_per_m.len();
     for (key, v, unit) in [
         ("rwm.c1_n_per_m", &r.c1_n_per_m, "N/m"),
@@ -219,21 +294,37 @@ fn check_rwm(c: &mut Checker, s: &Scenario) -> Option<RwmLaw> {
         ("rwm.d2_ns_per_m", &r.d2_ns_per_m, "N s/m"),
     ] {
         if v.len() != n || v.is_empty() {
-            c.push(key, format!("{} values", v.len()), format!("one value per load step, as many as rwm.c1_n_per_m ({n})"));
+            c.push(
+                key,
+                format!("{} values", v.len()),
+                format!("one value per load step, as many as rwm.c1_n_per_m ({n})"),
+            );
         } else if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-            c.push(key, format!("{v:?}"), format!("all finite and > 0 ({unit})"));
+            c.push(
+                key,
+                format!("{v:?}"),
+                format!("all finite and > 0 ({unit})"),
+            );
         }
     }
     if !(1..=5).contains(&r.fit_degree) {
         c.push("rwm.fit_degree", r.fit_degree, "an integer from 1 to 5");
     } else if n < r.fit_degree + 1 {
-        c.push("rwm.fit_degree", r.fit_degree, format!("less than the number of load steps ({n})"));
+        c.push(
+            "rwm.fit_degree",
+            r.fit_degree,
+            format!("less than the number of load steps ({n})"),
+        );
     }
     let y: Vec<f64> = match &r.step_y_m {
         Some(y) => {
             c.increasing_positive("rwm.step_y_m", y, "m", false);
             if y.len() != n {
-                c.push("rwm.step_y_m", format!("{} values", y.len()), format!("one displacement per load step ({n})"));
+                c.push(
+                    "rwm.step_y_m",
+                    format!("{} values", y.len()),
+                    format!("one displacement per load step ({n})"),
+                );
             }
             y.clone()
         }
@@ -245,10 +336,22 @@ fn check_rwm(c: &mut Checker, s: &Scenario) -> Option<RwmLaw> {
     if c.0.len() > before {
         return None;
     }
-    match RwmLaw::fit(&y, &r.c1_n_per_m, &r.c2_n_per_m, &r.d2_ns_per_m, r.fit_degree, r.load_factor, r.damping_ns_per_m) {
+    match RwmLaw::fit(
+        &y,
+        &r.c1_n_per_m,
+        &r.c2_n_per_m,
+        &r.d2_ns_per_m,
+        r.fit_degree,
+        r.load_factor,
+        r.damping_ns_per_m,
+    ) {
         Ok(law) => Some(law),
         Err(e) => {
-            c.push("rwm.c1_n_per_m", "(table)", format!("a table whose polynomial fit is usable: {e}"));
+            c.push(
+                "rwm.c1_n_per_m",
+                "(table)",
+                format!("a table whose polynomial fit is usable: {e}"),
+            );
             None
         }
     }
@@ -261,12 +364,20 @@ fn check_grid(c: &mut Checker, s: &Scenario) -> Vec<f64> {
         return list.clone();
     }
     if g.points == 0 {
-        c.push("frequencies.points", 0, "at least 1 (an empty frequency grid has nothing to analyse)");
+        c.push(
+            "frequencies.points",
+            0,
+            "at least 1 (an empty frequency grid has nothing to analyse)",
+        );
         return Vec::new();
     }
     c.positive("frequencies.start_hz", g.start_hz, "Hz");
     if g.points > 1 && !(g.stop_hz.is_finite() && g.stop_hz > g.start_hz) {
-        c.push("frequencies.stop_hz", g.stop_hz, format!("a finite number > frequencies.start_hz ({} Hz)", g.start_hz));
+        c.push(
+            "frequencies.stop_hz",
+            g.stop_hz,
+            format!("a finite number > frequencies.start_hz ({} Hz)", g.start_hz),
+        );
     }
     if g.points > 1_000_000 {
         c.push("frequencies.points", g.points, "at most 1000000");
