@@ -102,13 +102,20 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(80);
+        let y_format = move |v: &f64| {
+            if log_y {
+                format!("{v:.0e}")
+            } else {
+                format!("{v:.0}")
+            }
+        };
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut ch = $chart;
                 ch.configure_mesh()
                     .x_desc("frequency [Hz]")
                     .y_desc(ylabel)
-                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .y_label_formatter(&y_format)
                     .draw()
                     .map_err(|e| err(&e))?;
                 for (k, c) in r.cases.iter().enumerate() {
