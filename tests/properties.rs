@@ -1,0 +1,62 @@
+//! Property tests of invariants over random inputs.
+
+use proptest::prelude::*;
+use rwsim::model::LigamentLaw;
+use rwsim::scenario::{load_str, Scenario};
+use rwsim::statics;
+
+fn reference_model() -> rwsim::model::Model {
+    rwsim::scenario::validate(&Scenario::default())
+        .unwrap()
+        .model
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The equilibrium balances the preload, and more preload pushes the membrane further with a
+    /// smaller RWM share (the ligament stiffens faster than the membrane).
+    #[test]
+    fn equilibrium_balances_and_is_monotone(fp in 1e-5f64..0.2, factor in 1.01f64..3.0) {
+        let m = reference_model();
+        let a = statics::equilibrium(&m, fp).unwrap();
+        let b = statics::equilibrium(&m, fp * factor).unwrap();
+        let (f, _) = statics::contact_force_at(&m, a.y_cf_m);
+        prop_assert!((f / fp - 1.0).abs() < 1e-9);
+        prop_assert!(b.y_cf_m > a.y_cf_m);
+        prop_assert!(b.c_ar_tangent_n_per_m > a.c_ar_tangent_n_per_m);
+        prop_assert!(b.rwm_share < a.rwm_share);
+        prop_assert!(a.rwm_share > 0.0 && a.rwm_share < 1.0);
+    }
+
+    /// Every ligament law: odd force, even positive tangent equal to the force's slope.
+    #[test]
+    fn ligament_tangent_is_the_slope_of_its_force(
+        c in 10.0f64..1e5, y0 in 1e-7f64..1e-4, n in 0.5f64..4.0, y in -50e-6f64..50e-6, kind in 0usize..4
+    ) {
+        let law = match kind {
+            0 => LigamentLaw::quadratic(c, y0),
+            1 => LigamentLaw::Power { c_n_per_m: c, y0_m: y0, exponent: n },
+            2 => LigamentLaw::Exponential { c_n_per_m: c, y0_m: y0.max(2e-6) },
+            _ => LigamentLaw::Tabulated { y_m: vec![0.0, y0, 2.0 * y0 + 1e-6], k_n_per_m: vec![c, 2.0 * c, 5.0 * c] },
+        };
+        prop_assert_eq!(law.force_n(-y), -law.force_n(y));
+        let k = law.tangent_n_per_m(y);
+        prop_assert!(k > 0.0 && k == law.tangent_n_per_m(-y));
+        let h = 1e-9 * (1.0 + y.abs() / 1e-6);
+        let fd = (law.force_n(y + h) - law.force_n(y - h)) / (2.0 * h);
+        // Tabulated kinks make the central difference straddle two slopes near a knot.
+        let tol = if kind == 3 { 5e-2 } else { 1e-4 };
+        prop_assert!((fd / k - 1.0).abs() < tol, "fd {} vs k {}", fd, k);
+    }
+
+    /// Loading a scenario twice gives the same model (determinism), whatever the override.
+    #[test]
+    fn loading_is_deterministic(fp in 1e-4f64..0.05, csu in 0.1f64..1e5) {
+        let sets = vec![format!("preload_n={fp:e}"), format!("suspension.stiffness_n_per_m={csu:e}")];
+        let a = load_str("p", "", &sets).unwrap();
+        let b = load_str("p", "", &sets).unwrap();
+        prop_assert_eq!(&a.cases[0].validated, &b.cases[0].validated);
+        prop_assert_eq!(a.cases[0].validated.model.preload_n, Some(fp));
+    }
+}
