@@ -35,6 +35,7 @@
 //! | y_s,n | normal stapes motion at 60 dB SPL | [`analysis::freq::normal_stapes_amplitude_m`] |
 //! | L_eq, F_e,ad, L_eq,max | Eq. 14, 24, 26 | [`linear::level`] |
 pub mod analysis;
+pub mod contact;
 pub mod linear;
 pub mod math;
 pub mod model;
@@ -42,3 +43,5 @@ pub mod reference;
 pub mod report;
 pub mod scenario;
 pub mod statics;
+pub mod system;
+pub mod transient;

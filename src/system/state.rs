@@ -1,0 +1,39 @@
+//! Layout of the time-domain state vector.
+//!
+//! Displacements are stored as deviations from the preloaded equilibrium (u = y - y_eq), so the
+//! small vibrations are resolved by the absolute tolerances independently of the static offsets.
+//! The RWM's Maxwell branch q is stored as is.
+
+/// Malleus-incus deviation u_mi \[m\].
+pub const MI: usize = 0;
+/// Malleus-incus velocity \[m/s\].
+pub const V_MI: usize = 1;
+/// Fluid deviation u_cf \[m\].
+pub const CF: usize = 2;
+/// Fluid velocity \[m/s\].
+pub const V_CF: usize = 3;
+/// Housing deviation u_h \[m\].
+pub const H: usize = 4;
+/// Housing velocity \[m/s\].
+pub const V_H: usize = 5;
+/// Seismic-mass deviation u_sm \[m\].
+pub const SM: usize = 6;
+/// Seismic-mass velocity \[m/s\].
+pub const V_SM: usize = 7;
+/// RWM Maxwell-branch force q \[N\] (unscaled by s).
+pub const Q: usize = 8;
+/// Number of states.
+pub const N: usize = 9;
+
+/// Names of the states, for recordings.
+pub const NAMES: [&str; N] = [
+    "u_mi_m",
+    "v_mi_m_per_s",
+    "u_cf_m",
+    "v_cf_m_per_s",
+    "u_h_m",
+    "v_h_m_per_s",
+    "u_sm_m",
+    "v_sm_m_per_s",
+    "q_rwm_n",
+];

@@ -1,0 +1,164 @@
+//! Time-domain engine against independent values: the frequency-domain transfer functions and
+//! the lift-off limit F_e,ad = F_p / |G_F| (Eq. 24).
+
+use rwsim::linear::LinearModel;
+use rwsim::scenario::{validate, Scenario};
+use rwsim::statics;
+use rwsim::system::{state, TimeModel};
+use rwsim::transient::{excitation::RampedSine, simulate, Capture, EventKind, Settings};
+
+struct Setup {
+    tm: TimeModel,
+    lin: LinearModel,
+}
+
+fn setup(fp: f64) -> Setup {
+    let m = validate(&Scenario::default()).unwrap().model;
+    let eq = statics::equilibrium(&m, fp).unwrap();
+    Setup {
+        tm: TimeModel::new(&m, &eq),
+        lin: LinearModel::implanted(&m, &eq),
+    }
+}
+
+fn settings(f: f64, periods: f64) -> Settings {
+    Settings {
+        t_end_s: periods / f,
+        sample_dt_s: 1.0 / (40.0 * f),
+        rtol: 1e-8,
+        atol_m: 1e-15,
+        restitution: 0.0,
+        zeno_velocity_m_per_s: 1e-7,
+    }
+}
+
+/// Amplitude of the f-component of a sampled signal over whole periods (DFT at f).
+fn amplitude(t: &[f64], v: &[f64], f: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f;
+    let (mut c, mut s) = (0.0, 0.0);
+    for (ti, vi) in t.iter().zip(v) {
+        c += vi * (w * ti).cos();
+        s += vi * (w * ti).sin();
+    }
+    2.0 * (c * c + s * s).sqrt() / t.len() as f64
+}
+
+#[test]
+fn small_signal_amplitudes_equal_the_frequency_response() {
+    let s = setup(1e-3);
+    for f in [300.0, 1000.0, 3000.0] {
+        let r = s.lin.respond(f).unwrap();
+        let fe_ad = 1e-3 / r.f_dyn.unwrap().norm();
+        let a = 0.01 * fe_ad;
+        let exc = RampedSine {
+            amplitude_n: a,
+            frequency_hz: f,
+            ramp_periods: 30.0,
+        };
+        let total = 90.0;
+        let mut cap = Capture::default();
+        simulate(&s.tm, &exc, &settings(f, total), &mut cap).unwrap();
+        assert!(
+            cap.events.iter().all(|e| e.kind == EventKind::Contact),
+            "no lift-off at 1 % of F_e,ad"
+        );
+        // The last 40 whole periods, uniformly sampled (40 per period).
+        let keep: Vec<_> = cap
+            .samples
+            .iter()
+            .filter(|x| x.t_s >= (total - 40.0) / f - 1e-12)
+            .take(40 * 40)
+            .collect();
+        assert_eq!(keep.len(), 1600);
+        let t: Vec<f64> = keep.iter().map(|x| x.t_s).collect();
+        let yh: Vec<f64> = keep.iter().map(|x| x.x[state::H]).collect();
+        let ys: Vec<f64> = keep
+            .iter()
+            .map(|x| x.x[state::CF] / s.tm.model.ear.i_h)
+            .collect();
+        let (ah, as_) = (amplitude(&t, &yh, f), amplitude(&t, &ys, f));
+        let (eh, es) = (r.y_h.unwrap().norm() * a, r.y_s.unwrap().norm() * a);
+        assert!(
+            (ah / eh - 1.0).abs() < 5e-3,
+            "{f} Hz: |y_h| {ah:e} vs |G_act| A {eh:e}"
+        );
+        assert!(
+            (as_ / es - 1.0).abs() < 5e-3,
+            "{f} Hz: |y_s| {as_:e} vs {es:e}"
+        );
+    }
+}
+
+#[test]
+fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
+    let s = setup(1e-3);
+    let f = 1000.0;
+    let fe_ad = 1e-3 / s.lin.respond(f).unwrap().f_dyn.unwrap().norm();
+    let run = |k: f64| {
+        let exc = RampedSine {
+            amplitude_n: k * fe_ad,
+            frequency_hz: f,
+            ramp_periods: 30.0,
+        };
+        let mut cap = Capture::default();
+        simulate(&s.tm, &exc, &settings(f, 60.0), &mut cap).unwrap();
+        cap
+    };
+    let below = run(0.97);
+    assert!(
+        !below.events.iter().any(|e| e.kind == EventKind::LiftOff),
+        "lift-off at 0.97 F_e,ad"
+    );
+    let min_lambda = below
+        .samples
+        .iter()
+        .map(|x| x.contact_force_n)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        min_lambda > 0.0 && min_lambda < 0.1e-3,
+        "minimum contact force {min_lambda}"
+    );
+    let above = run(1.03);
+    let lift: Vec<f64> = above
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::LiftOff)
+        .map(|e| e.t_s)
+        .collect();
+    assert!(!lift.is_empty(), "no lift-off at 1.03 F_e,ad");
+    // Events alternate: lift-off, impact, contact (plastic impacts, e = 0), lift-off, ...
+    let kinds: Vec<EventKind> = above.events.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds[0], EventKind::Contact);
+    for w in kinds[1..].windows(2) {
+        let ok = matches!(
+            (w[0], w[1]),
+            (EventKind::LiftOff, EventKind::Impact)
+                | (EventKind::Impact, EventKind::Contact)
+                | (EventKind::Contact, EventKind::LiftOff)
+        );
+        assert!(ok, "event order {:?} -> {:?}", w[0], w[1]);
+    }
+    // At each located lift-off the contact force has just vanished: the sample taken there,
+    // still in contact, is the crossing itself (lambda ~ 0 against a preload of 1 mN).
+    for e in above.events.iter().filter(|e| e.kind == EventKind::LiftOff) {
+        let at = above
+            .samples
+            .iter()
+            .find(|x| x.t_s == e.t_s)
+            .expect("a sample at every event");
+        let lam = s.tm.contact_force_n(&s.tm.free_forces(&at.x, at.fe_n));
+        assert!(lam.abs() < 1e-9, "lambda at lift-off {lam}");
+        // Plastic impacts leave equal velocities.
+    }
+    for e in above.events.iter().filter(|e| e.kind == EventKind::Impact) {
+        let [a, b] = e.velocities_after_m_per_s;
+        assert!((a - b).abs() <= 1e-12 * a.abs().max(b.abs()), "{e:?}");
+        let [c, d] = e.velocities_before_m_per_s;
+        assert!(c - d < 0.0, "an impact needs approaching bodies: {e:?}");
+    }
+    // Complementarity at every sample: lambda >= 0, g >= 0, g lambda = 0.
+    for x in &above.samples {
+        assert!(x.contact_force_n >= -1e-9 && x.gap_m >= -1e-15, "{x:?}");
+        assert!(x.contact_force_n * x.gap_m == 0.0);
+    }
+}
