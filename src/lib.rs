@@ -34,11 +34,15 @@
 //! | G_act, G_F, G_io,rev | transfer functions (Eq. 20, 23, 25) | [`linear::Response`] |
 //! | y_s,n | normal stapes motion at 60 dB SPL | [`analysis::freq::normal_stapes_amplitude_m`] |
 //! | L_eq, F_e,ad, L_eq,max | Eq. 14, 24, 26 | [`linear::level`] |
+/// The built-in scenario of `rwsim run` without arguments (a copy of `scenarios/liftoff.toml`).
+pub const DEFAULT_RUN_SCENARIO: &str = include_str!("../scenarios/liftoff.toml");
+
 pub mod analysis;
 pub mod contact;
 pub mod linear;
 pub mod math;
 pub mod model;
+pub mod record;
 pub mod reference;
 pub mod report;
 pub mod scenario;

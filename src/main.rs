@@ -38,6 +38,21 @@ enum Command {
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
     },
+    /// Time-domain run with unilateral contact, recorded to MCAP. Without SCENARIO: the built-in
+    /// lift-off case (1 mN, rigid contact, 1 kHz at 1.1 F_e,ad), written to recordings/default.mcap.
+    Run {
+        /// Scenario file (TOML); omit for the built-in default (scenarios/liftoff.toml).
+        scenario: Option<PathBuf>,
+        /// Override a scenario key for every case (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Recording file; with several cases each gets the case label appended.
+        #[arg(long, value_name = "FILE.mcap")]
+        out: Option<PathBuf>,
+        /// Print the results as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the complete default scenario (the reference calibration) as TOML.
     Defaults {
         /// Override keys before printing, as for `freq`.
@@ -107,6 +122,54 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Ok(())
         }
+        Command::Run {
+            scenario,
+            set,
+            out,
+            json,
+        } => {
+            let (set, default_out) = match &scenario {
+                Some(path) => {
+                    let stem = path
+                        .file_stem()
+                        .and_then(|s| s.to_str())
+                        .unwrap_or("run")
+                        .to_string();
+                    (
+                        scenario::load_file(path, &set)?,
+                        PathBuf::from("recordings").join(format!("{stem}.mcap")),
+                    )
+                }
+                None => (
+                    scenario::load_str(
+                        "<built-in scenarios/liftoff.toml>",
+                        rwsim::DEFAULT_RUN_SCENARIO,
+                        &set,
+                    )?,
+                    PathBuf::from("recordings/default.mcap"),
+                ),
+            };
+            let out = out.unwrap_or(default_out);
+            let single = set.cases.len() == 1;
+            let mut results = Vec::new();
+            for case in &set.cases {
+                let path = rwsim::analysis::run::recording_path(&out, &case.label, single);
+                let r = rwsim::analysis::run::run_case(&set, case, &path)
+                    .map_err(anyhow::Error::from)?;
+                if !json {
+                    print_run(&r);
+                }
+                results.push(r);
+            }
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&serde_json::json!({ "cases": results }))
+                        .context("cannot encode JSON")?
+                );
+            }
+            Ok(())
+        }
         Command::Defaults { set } => {
             let set = scenario::load_str("<defaults>", "", &set)?;
             let text =
@@ -115,4 +178,39 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+fn print_run(r: &rwsim::analysis::run::RunCase) {
+    println!(
+        "case \"{}\": {:.1} ms simulated, {} steps, recording {}",
+        r.label,
+        r.t_end_s * 1e3,
+        r.steps,
+        r.recording
+    );
+    println!(
+        "  excitation            {:.4} mN at {} Hz ({:.3} F_e,ad; F_e,ad = {:.4} mN)",
+        r.amplitude_n * 1e3,
+        r.frequency_hz,
+        r.amplitude_n / r.fe_ad_n,
+        r.fe_ad_n * 1e3
+    );
+    match r.first_lift_off_s {
+        Some(t) => println!(
+            "  lift-off              yes: first at {:.6} ms, {} times",
+            t * 1e3,
+            r.lift_off_count
+        ),
+        None => println!("  lift-off              no"),
+    }
+    println!(
+        "  smallest contact force {:.4} mN",
+        r.min_contact_force_n * 1e3
+    );
+    println!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
+    println!(
+        "  contact force         {:.4} mN at the start, {:.4} mN at the end",
+        r.contact_force_start_n * 1e3,
+        r.contact_force_end_n * 1e3
+    );
 }

@@ -36,6 +36,10 @@ pub struct Scenario {
     pub layer: LayerSpec,
     /// Forward excitation (Section 4.1).
     pub forward: ForwardSpec,
+    /// Actuator excitation of a time-domain run (`rwsim run`).
+    pub excitation: ExcitationSpec,
+    /// Integrator and contact settings of a time-domain run.
+    pub transient: TransientSpec,
 }
 
 impl Default for Scenario {
@@ -54,6 +58,8 @@ impl Default for Scenario {
             suspension: SuspensionSpec::default(),
             layer: LayerSpec::default(),
             forward: ForwardSpec::default(),
+            excitation: ExcitationSpec::default(),
+            transient: TransientSpec::default(),
         }
     }
 }
@@ -339,6 +345,75 @@ impl Default for ForwardSpec {
         Self {
             level_db: table2::NORMAL_LEVEL_DB,
             tm_area_m2: table2::A_TM_M2,
+        }
+    }
+}
+
+/// Sinusoidal actuator excitation F_e = A sin(2 pi f t) with a sin^2 ramp. The amplitude is given
+/// by exactly one of `amplitude_n`, `amplitude_v` (times k_UF), `amplitude_l_eq_db` (the force
+/// giving that equivalent level at f) or `amplitude_fraction_of_fe_ad` (times F_e,ad at f);
+/// with none given, 1.1 F_e,ad.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExcitationSpec {
+    /// Frequency f \[Hz\].
+    pub frequency_hz: f64,
+    /// Ramp length \[periods\].
+    pub ramp_periods: f64,
+    /// Periods simulated after the ramp.
+    pub periods: f64,
+    /// Amplitude \[N\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_n: Option<f64>,
+    /// Amplitude \[V\] (force = k_UF times this).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_v: Option<f64>,
+    /// Amplitude as an equivalent level at f \[dB SPL\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_l_eq_db: Option<f64>,
+    /// Amplitude as a fraction of F_e,ad at f \[-\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_fraction_of_fe_ad: Option<f64>,
+}
+
+impl Default for ExcitationSpec {
+    fn default() -> Self {
+        Self {
+            frequency_hz: 1000.0,
+            ramp_periods: 30.0,
+            periods: 90.0,
+            amplitude_n: None,
+            amplitude_v: None,
+            amplitude_l_eq_db: None,
+            amplitude_fraction_of_fe_ad: None,
+        }
+    }
+}
+
+/// Integrator and contact settings of a time-domain run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TransientSpec {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance of displacements \[m\] (velocities: times 2 pi 10 kHz; RWM branch: times 1000 N/m).
+    pub atol_m: f64,
+    /// Newton restitution coefficient e of the housing on the RWM, in \[0, 1\].
+    pub restitution: f64,
+    /// Impacts slower than this are plastic, ending impact accumulation \[m/s\].
+    pub zeno_velocity_m_per_s: f64,
+    /// Samples per excitation period.
+    pub samples_per_period: f64,
+}
+
+impl Default for TransientSpec {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-8,
+            atol_m: 1e-15,
+            restitution: 0.0,
+            zeno_velocity_m_per_s: 1e-7,
+            samples_per_period: 20.0,
         }
     }
 }

@@ -151,6 +151,57 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
     }
     c.positive("forward.tm_area_m2", s.forward.tm_area_m2, "m^2");
 
+    let x = &s.excitation;
+    c.positive("excitation.frequency_hz", x.frequency_hz, "Hz");
+    c.non_negative("excitation.ramp_periods", x.ramp_periods, "periods");
+    c.positive("excitation.periods", x.periods, "periods");
+    let given = [
+        x.amplitude_n,
+        x.amplitude_v,
+        x.amplitude_l_eq_db,
+        x.amplitude_fraction_of_fe_ad,
+    ];
+    if given.iter().filter(|v| v.is_some()).count() > 1 {
+        c.push("excitation.amplitude_n", "(several amplitudes)", "given once: one of amplitude_n, amplitude_v, amplitude_l_eq_db, amplitude_fraction_of_fe_ad");
+    }
+    for (key, v) in [
+        ("excitation.amplitude_n", x.amplitude_n),
+        ("excitation.amplitude_v", x.amplitude_v),
+        (
+            "excitation.amplitude_fraction_of_fe_ad",
+            x.amplitude_fraction_of_fe_ad,
+        ),
+    ] {
+        if let Some(v) = v {
+            c.non_negative(key, v, "amplitude");
+        }
+    }
+    if let Some(l) = x.amplitude_l_eq_db {
+        if !l.is_finite() {
+            c.push(
+                "excitation.amplitude_l_eq_db",
+                l,
+                "a finite number (dB SPL)",
+            );
+        }
+    }
+    let t = &s.transient;
+    c.positive("transient.rtol", t.rtol, "-");
+    c.positive("transient.atol_m", t.atol_m, "m");
+    if !(0.0..=1.0).contains(&t.restitution) {
+        c.push("transient.restitution", t.restitution, "a number in [0, 1]");
+    }
+    c.non_negative(
+        "transient.zeno_velocity_m_per_s",
+        t.zeno_velocity_m_per_s,
+        "m/s",
+    );
+    c.positive(
+        "transient.samples_per_period",
+        t.samples_per_period,
+        "samples per period",
+    );
+
     let frequencies_hz = check_grid(&mut c, s);
     let [lo, hi] = s.analysis.band_hz;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {

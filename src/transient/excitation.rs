@@ -48,7 +48,9 @@ mod tests {
         assert_eq!(e.force_n(0.0), 0.0);
         // A quarter period after the ramp: the full amplitude.
         assert!((e.force_n(0.04 + 0.0025) - 2.0).abs() < 1e-12);
-        // Halfway through the ramp the envelope is 1/2.
-        assert!((e.force_n(0.02 + 0.0025) - 1.0).abs() < 1e-12);
+        // Inside the ramp, at a crest of the sine (t = 22.5 ms): A sin^2(pi t / (2 T_r)).
+        let expected = 2.0 * (PI * 0.0225 / 0.08).sin().powi(2);
+        assert!((e.force_n(0.0225) - expected).abs() < 1e-12);
+        assert!(expected > 0.5 * 2.0 && expected < 2.0);
     }
 }

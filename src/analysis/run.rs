@@ -1,0 +1,267 @@
+//! The time-domain job (`rwsim run`): per case the preloaded equilibrium, the excitation
+//! amplitude (from N, V, L_eq or a fraction of F_e,ad), one integration with the MCAP recorder
+//! and a summary observer, and the run's result.
+
+use crate::linear::{level, LinearModel};
+use crate::model::{Configuration, Contact};
+use crate::record::McapRecorder;
+use crate::scenario::{Case, ScenarioSet};
+use crate::statics;
+use crate::system::{Mode, TimeModel};
+use crate::transient::{
+    excitation::RampedSine, simulate, Event, EventKind, Observer, Sample, Settings,
+};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Errors of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The case cannot run in the time domain (yet).
+    #[error("case \"{label}\": {message}")]
+    Unsupported {
+        /// Case label.
+        label: String,
+        /// Why.
+        message: String,
+    },
+    /// Statics, integration or recording failed.
+    #[error("case \"{label}\": {message}")]
+    Failed {
+        /// Case label.
+        label: String,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// One event in the JSON summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct EventSummary {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// lift_off, contact or impact.
+    pub kind: EventKind,
+    /// Contact name.
+    pub contact: &'static str,
+}
+
+/// Result of one case (the `--json` contract).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunCase {
+    /// Label.
+    pub label: String,
+    /// Simulated end time \[s\].
+    pub t_end_s: f64,
+    /// Whether the housing lifted off.
+    pub lift_off: bool,
+    /// First lift-off \[s\].
+    pub first_lift_off_s: Option<f64>,
+    /// Number of lift-offs.
+    pub lift_off_count: usize,
+    /// All events.
+    pub events: Vec<EventSummary>,
+    /// Smallest contact force while in contact \[N\].
+    pub min_contact_force_n: f64,
+    /// Largest gap \[m\].
+    pub max_gap_m: f64,
+    /// Contact force at the start \[N\].
+    pub contact_force_start_n: f64,
+    /// Contact force at the end (0 if separated) \[N\].
+    pub contact_force_end_n: f64,
+    /// Accepted integrator steps.
+    pub steps: usize,
+    /// Recording path.
+    pub recording: String,
+    /// Excitation frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Excitation amplitude \[N\].
+    pub amplitude_n: f64,
+    /// F_e,ad at the excitation frequency \[N\].
+    pub fe_ad_n: f64,
+}
+
+/// Tracks what the summary needs.
+#[derive(Default)]
+struct Summary {
+    min_lambda: f64,
+    max_gap: f64,
+    first_lambda: Option<f64>,
+    last: Option<Sample>,
+    events: Vec<Event>,
+}
+
+impl Observer for Summary {
+    fn sample(&mut self, s: &Sample) {
+        if s.mode == Mode::Contact {
+            self.min_lambda = self.min_lambda.min(s.contact_force_n);
+            self.first_lambda.get_or_insert(s.contact_force_n);
+        }
+        self.max_gap = self.max_gap.max(s.gap_m);
+        self.last = Some(*s);
+    }
+    fn event(&mut self, e: &Event) {
+        self.events.push(*e);
+    }
+}
+
+/// Passes everything to two observers.
+struct Tee<'a>(&'a mut dyn Observer, &'a mut dyn Observer);
+
+impl Observer for Tee<'_> {
+    fn sample(&mut self, s: &Sample) {
+        self.0.sample(s);
+        self.1.sample(s);
+    }
+    fn event(&mut self, e: &Event) {
+        self.0.event(e);
+        self.1.event(e);
+    }
+}
+
+/// Recording path of a case: `out` for a single case, else `out`'s stem plus the label.
+pub fn recording_path(out: &Path, label: &str, single: bool) -> PathBuf {
+    if single {
+        return out.to_path_buf();
+    }
+    let slug: String = label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
+    out.with_file_name(format!("{stem}-{slug}.mcap"))
+}
+
+/// Runs one case and records it to `out`.
+pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, RunError> {
+    let label = case.label.clone();
+    let model = &case.validated.model;
+    let unsupported = |m: &str| RunError::Unsupported {
+        label: label.clone(),
+        message: m.to_string(),
+    };
+    let failed = |m: String| RunError::Failed {
+        label: label.clone(),
+        message: m,
+    };
+    if model.configuration != Configuration::Implanted {
+        return Err(unsupported(
+            "the time domain needs configuration = \"implanted\"",
+        ));
+    }
+    if model.contact != Contact::Rigid {
+        return Err(unsupported("the time-domain engine supports contact = \"rigid\" so far (the layer is frequency-domain only)"));
+    }
+    let fp = model.preload_n.expect("implanted has a preload");
+    let eq = statics::equilibrium(model, fp).map_err(|e| failed(e.to_string()))?;
+    let x = &case.scenario.excitation;
+    let f = x.frequency_hz;
+    let r = LinearModel::implanted(model, &eq)
+        .respond(f)
+        .ok_or_else(|| failed(format!("singular dynamics at {f} Hz")))?;
+    let fe_ad = level::admissible_force_n(fp, r.f_dyn.expect("implanted").norm());
+    let amplitude_n = if let Some(a) = x.amplitude_n {
+        a
+    } else if let Some(v) = x.amplitude_v {
+        v * model.actuator.k_uf_n_per_v
+    } else if let Some(l) = x.amplitude_l_eq_db {
+        let ysn = crate::analysis::freq::normal_stapes_amplitude_m(&[f])[0];
+        level::force_for_level_n(l, r.y_s.expect("implanted").norm(), ysn)
+    } else {
+        x.amplitude_fraction_of_fe_ad.unwrap_or(1.1) * fe_ad
+    };
+    let exc = RampedSine {
+        amplitude_n,
+        frequency_hz: f,
+        ramp_periods: x.ramp_periods,
+    };
+    let t = &case.scenario.transient;
+    let settings = Settings {
+        t_end_s: (x.ramp_periods + x.periods) / f,
+        sample_dt_s: 1.0 / (t.samples_per_period * f),
+        rtol: t.rtol,
+        atol_m: t.atol_m,
+        restitution: t.restitution,
+        zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
+    };
+    let tm = TimeModel::new(model, &eq);
+    let meta: BTreeMap<String, String> = [
+        ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("solver", "diffsol BDF".to_string()),
+        ("rtol", t.rtol.to_string()),
+        ("atol_m", t.atol_m.to_string()),
+        (
+            "calibration",
+            "Heckeler & Eiber 2017 reference calibration (SPEC sections 1-5)".to_string(),
+        ),
+        ("case", label.clone()),
+        ("scenario_file", set.file.clone()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let mut rec =
+        McapRecorder::create(out, &tm, &set.text, meta).map_err(|e| failed(e.to_string()))?;
+    let mut summary = Summary {
+        min_lambda: f64::INFINITY,
+        ..Default::default()
+    };
+    let result = simulate(&tm, &exc, &settings, &mut Tee(&mut rec, &mut summary));
+    let stats = match result {
+        Ok(s) => s,
+        Err(e) => {
+            let msg = e.to_string();
+            let t_fail = summary.last.map(|s| s.t_s).unwrap_or(0.0);
+            let _ = rec.finish(t_fail, &serde_json::json!({"error": msg, "t_s": t_fail}));
+            return Err(failed(format!(
+                "{msg} (recording of everything up to the failure kept in {})",
+                out.display()
+            )));
+        }
+    };
+    let lifts: Vec<f64> = summary
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::LiftOff)
+        .map(|e| e.t_s)
+        .collect();
+    let last = summary.last.expect("at least one sample");
+    let out_case = RunCase {
+        label: label.clone(),
+        t_end_s: settings.t_end_s,
+        lift_off: !lifts.is_empty(),
+        first_lift_off_s: lifts.first().copied(),
+        lift_off_count: lifts.len(),
+        events: summary
+            .events
+            .iter()
+            .map(|e| EventSummary {
+                t_s: e.t_s,
+                kind: e.kind,
+                contact: e.contact,
+            })
+            .collect(),
+        min_contact_force_n: summary.min_lambda,
+        max_gap_m: summary.max_gap,
+        contact_force_start_n: summary.first_lambda.unwrap_or(0.0),
+        contact_force_end_n: last.contact_force_n,
+        steps: stats.steps,
+        recording: out.display().to_string(),
+        frequency_hz: f,
+        amplitude_n,
+        fe_ad_n: fe_ad,
+    };
+    rec.finish(
+        settings.t_end_s,
+        &serde_json::to_value(&out_case).expect("summary encodes"),
+    )
+    .map_err(|e| failed(e.to_string()))?;
+    Ok(out_case)
+}

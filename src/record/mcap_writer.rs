@@ -1,0 +1,214 @@
+//! The MCAP recorder, an [`Observer`] of the transient driver.
+
+use crate::system::{state, Mode, TimeModel};
+use crate::transient::{Event, Observer, Sample};
+use mcap::records::MessageHeader;
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+
+/// Chunk size \[bytes\]: small, so that a killed run loses little.
+pub const CHUNK_BYTES: u64 = 64 * 1024;
+
+/// Why a recording failed.
+#[derive(Debug, thiserror::Error)]
+#[error("recording {file}: {message}")]
+pub struct RecordError {
+    /// File.
+    pub file: String,
+    /// Reason.
+    pub message: String,
+}
+
+/// Writes samples and events to an MCAP file.
+pub struct McapRecorder {
+    file: String,
+    writer: Option<mcap::Writer<BufWriter<File>>>,
+    channels: BTreeMap<&'static str, u16>,
+    sequence: u32,
+    error: Option<String>,
+    tm: TimeModel,
+}
+
+fn number() -> serde_json::Value {
+    json!({"type": "number"})
+}
+
+fn schema(props: &[(&str, serde_json::Value)]) -> Vec<u8> {
+    let p: serde_json::Map<String, serde_json::Value> = props
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
+    serde_json::to_vec(&json!({"type": "object", "properties": p})).expect("schema encodes")
+}
+
+impl McapRecorder {
+    /// Creates the file, its schemas and channels, the scenario attachment and the metadata.
+    pub fn create(
+        path: &std::path::Path,
+        tm: &TimeModel,
+        scenario_text: &str,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<Self, RecordError> {
+        let file = path.display().to_string();
+        let e = |m: &dyn std::fmt::Display| RecordError {
+            file: file.clone(),
+            message: m.to_string(),
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|x| e(&x))?;
+        }
+        let f = File::create(path).map_err(|x| e(&x))?;
+        let mut w = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_BYTES))
+            .profile("")
+            .create(BufWriter::new(f))
+            .map_err(|x| e(&x))?;
+        let mut state_props: Vec<(&str, serde_json::Value)> =
+            vec![("t_s", number()), ("mode", json!({"type": "string"}))];
+        state_props.extend(state::NAMES.iter().map(|n| (*n, number())));
+        state_props.extend(["y_mi_m", "y_s_m", "y_cf_m", "y_h_m", "y_sm_m"].map(|n| (n, number())));
+        let defs: [(&'static str, &str, Vec<u8>); 5] = [
+            ("/state", "rwsim.State", schema(&state_props)),
+            (
+                "/contact",
+                "rwsim.Contact",
+                schema(&[
+                    ("t_s", number()),
+                    ("contact", json!({"type": "string"})),
+                    ("lambda_n", number()),
+                    ("gap_m", number()),
+                    ("mode", json!({"type": "string"})),
+                    ("in_contact", json!({"type": "integer"})),
+                ]),
+            ),
+            (
+                "/excitation",
+                "rwsim.Excitation",
+                schema(&[("t_s", number()), ("fe_n", number())]),
+            ),
+            (
+                "/events",
+                "rwsim.Event",
+                schema(&[
+                    ("t_s", number()),
+                    ("kind", json!({"type": "string"})),
+                    ("contact", json!({"type": "string"})),
+                    (
+                        "velocities_before_m_per_s",
+                        json!({"type": "array", "items": number()}),
+                    ),
+                    (
+                        "velocities_after_m_per_s",
+                        json!({"type": "array", "items": number()}),
+                    ),
+                    ("message", json!({"type": "string"})),
+                ]),
+            ),
+            ("/summary", "rwsim.Summary", schema(&[])),
+        ];
+        let mut channels = BTreeMap::new();
+        for (topic, name, data) in defs {
+            let sid = w.add_schema(name, "jsonschema", &data).map_err(|x| e(&x))?;
+            let cid = w
+                .add_channel(sid, topic, "json", &BTreeMap::new())
+                .map_err(|x| e(&x))?;
+            channels.insert(topic, cid);
+        }
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: "scenario.toml".into(),
+            media_type: "application/toml".into(),
+            data: std::borrow::Cow::Borrowed(scenario_text.as_bytes()),
+        })
+        .map_err(|x| e(&x))?;
+        w.write_metadata(&mcap::records::Metadata {
+            name: "rwsim".into(),
+            metadata,
+        })
+        .map_err(|x| e(&x))?;
+        Ok(Self {
+            file,
+            writer: Some(w),
+            channels,
+            sequence: 0,
+            error: None,
+            tm: tm.clone(),
+        })
+    }
+
+    fn write(&mut self, topic: &str, t_s: f64, value: &serde_json::Value) {
+        if self.error.is_some() {
+            return;
+        }
+        let Some(w) = self.writer.as_mut() else {
+            return;
+        };
+        let log_time = (t_s * 1e9).round().max(0.0) as u64;
+        self.sequence += 1;
+        let header = MessageHeader {
+            channel_id: self.channels[topic],
+            sequence: self.sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        let data = serde_json::to_vec(value).expect("message encodes");
+        if let Err(x) = w.write_to_known_channel(&header, &data) {
+            self.error = Some(x.to_string());
+        }
+    }
+
+    /// Writes the summary message and closes the file properly.
+    pub fn finish(mut self, t_end_s: f64, summary: &serde_json::Value) -> Result<(), RecordError> {
+        self.write("/summary", t_end_s, summary);
+        let e = |m: String| RecordError {
+            file: self.file.clone(),
+            message: m,
+        };
+        if let Some(m) = self.error.take() {
+            return Err(e(m));
+        }
+        if let Some(mut w) = self.writer.take() {
+            w.finish().map_err(|x| e(x.to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+impl Observer for McapRecorder {
+    fn sample(&mut self, s: &Sample) {
+        let mode = match s.mode {
+            Mode::Contact => "contact",
+            Mode::Separated => "separated",
+        };
+        let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
+        let mut st = serde_json::Map::new();
+        st.insert("t_s".into(), json!(s.t_s));
+        st.insert("mode".into(), json!(mode));
+        for (n, v) in state::NAMES.iter().zip(s.x.iter()) {
+            st.insert(n.to_string(), json!(v));
+        }
+        for (n, v) in [
+            ("y_mi_m", y_mi),
+            ("y_s_m", y_cf / self.tm.model.ear.i_h),
+            ("y_cf_m", y_cf),
+            ("y_h_m", y_h),
+            ("y_sm_m", y_sm),
+        ] {
+            st.insert(n.into(), json!(v));
+        }
+        self.write("/state", s.t_s, &serde_json::Value::Object(st));
+        let c = json!({"t_s": s.t_s, "contact": "rwm", "lambda_n": s.contact_force_n, "gap_m": s.gap_m,
+                       "mode": mode, "in_contact": (s.mode == Mode::Contact) as i32});
+        self.write("/contact", s.t_s, &c);
+        self.write("/excitation", s.t_s, &json!({"t_s": s.t_s, "fe_n": s.fe_n}));
+    }
+
+    fn event(&mut self, e: &Event) {
+        let v = serde_json::to_value(e).expect("event encodes");
+        self.write("/events", e.t_s, &v);
+    }
+}
