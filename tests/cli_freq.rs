@@ -1,20 +1,8 @@
 //! `rwsim freq` and `rwsim defaults` driven through the real binary.
 
+mod common;
+use common::rwsim;
 use std::path::Path;
-use std::process::Command;
-
-fn rwsim(args: &[&str]) -> (String, String, Option<i32>) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("rwsim runs");
-    (
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-        out.status.code(),
-    )
-}
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_freq");

@@ -1,21 +1,9 @@
 //! `rwsim run` through the real binary: the JSON summary, the recording read back with the mcap
 //! crate, and determinism.
 
+mod common;
+use common::rwsim;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn rwsim(args: &[&str]) -> (String, String, Option<i32>) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("rwsim runs");
-    (
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-        out.status.code(),
-    )
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_run");

@@ -46,3 +46,17 @@ pub fn at(freqs: &[f64], v: &[f64], f_hz: f64) -> f64 {
         .0;
     v[i]
 }
+
+/// Runs the real binary in the crate root: (stdout, stderr, exit code).
+pub fn rwsim(args: &[&str]) -> (String, String, Option<i32>) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rwsim"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("rwsim runs");
+    (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+        out.status.code(),
+    )
+}
