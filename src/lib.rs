@@ -8,9 +8,12 @@
 //! ```text
 //! scenario (TOML) -> validated Model -> statics (equilibrium under preload)
 //!                                    -> linear (G_act, G_F, G_io,rev, L_eq,max, resonances)
-//!                                    -> analysis (jobs such as `freq`) -> report (table, CSV, SVG)
+//!                                    -> system (nonlinear equations, Jacobian) + contact (LCP, impact)
+//!                                       -> transient (diffsol driver) -> observers (record: MCAP)
+//!                                    -> analysis (jobs `freq`, `run`) -> report (table, CSV, SVG)
 //! ```
-//! One direction only: a law never knows about a solver; reports never compute physics.
+//! One direction only: a law never knows about a solver; the solver never knows about MCAP
+//! (recorders are [`transient::Observer`]s); reports never compute physics.
 //!
 //! ## Where to start reading
 //! - [`reference`]: the paper's Tables 1-3, the single home of its numbers.
@@ -19,6 +22,7 @@
 //! - [`linear`]: linearization and the transfer functions.
 //! - [`scenario`]: the TOML input, its defaults and its validation.
 //! - [`analysis::freq`]: the frequency-domain job behind `rwsim freq`.
+//! - [`system`], [`contact`], [`transient`], [`record`]: the time-domain engine behind `rwsim run`.
 //!
 //! ## Glossary: paper symbol -> code
 //! | paper | meaning | code |
