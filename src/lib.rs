@@ -16,7 +16,7 @@
 //! (recorders are [`transient::Observer`]s); reports never compute physics.
 //!
 //! ## Where to start reading
-//! - [`reference`]: the paper's Tables 1-3, the single home of its numbers.
+//! - [`reference`](mod@reference): the paper's Tables 1-3, the single home of its numbers.
 //! - [`model`]: one file per law or body ([`model::rwm`], [`model::annular_ligament`], ...).
 //! - [`statics`]: the nonlinear equilibrium under the preload.
 //! - [`linear`]: linearization and the transfer functions.
