@@ -1,38 +1,35 @@
-//! The default transient case of issue 3: 1 mN, rigid contact, 1 kHz at 1.1 F_e,ad,
-//! 30 ramp periods + 90 periods, lift-off and re-contact in every period after onset.
-//! Target (issue 3): 20 ms or less.
+//! The default transient run of issue 3 (the built-in `scenarios/liftoff.toml`: 1 mN, rigid
+//! contact, 1 kHz at 1.1 F_e,ad, 30 ramp + 90 periods, lift-off and re-contact in every period
+//! after onset). Target (issue 3): 20 ms or less.
+//! - `simulate`: the integration alone, observed by an in-memory capture;
+//! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rwsim::linear::LinearModel;
-use rwsim::scenario::{validate, Scenario};
+use rwsim::analysis::run::{run_case, transient_settings};
+use rwsim::linear::{level, LinearModel};
 use rwsim::system::TimeModel;
-use rwsim::transient::{excitation::RampedSine, simulate, Capture, Settings};
+use rwsim::transient::{excitation::RampedSine, simulate, Capture};
 
 fn default_run(c: &mut Criterion) {
-    let m = validate(&Scenario::default()).unwrap().model;
-    let eq = rwsim::statics::equilibrium(&m, 1e-3).unwrap();
-    let tm = TimeModel::new(&m, &eq);
-    let f = 1000.0;
-    let fe_ad = 1e-3
-        / LinearModel::implanted(&m, &eq)
-            .respond(f)
-            .unwrap()
-            .f_dyn
-            .unwrap()
-            .norm();
+    let set = rwsim::scenario::load_str("liftoff.toml", rwsim::DEFAULT_RUN_SCENARIO, &[]).unwrap();
+    let case = &set.cases[0];
+    let m = &case.validated.model;
+    let fp = m.preload_n.unwrap();
+    let eq = rwsim::statics::equilibrium(m, fp).unwrap();
+    let tm = TimeModel::new(m, &eq);
+    let spec = &case.scenario.excitation;
+    let g_f = LinearModel::implanted(m, &eq)
+        .respond(spec.frequency_hz)
+        .unwrap()
+        .f_dyn
+        .unwrap()
+        .norm();
     let exc = RampedSine {
-        amplitude_n: 1.1 * fe_ad,
-        frequency_hz: f,
-        ramp_periods: 30.0,
+        amplitude_n: spec.amplitude_fraction_of_fe_ad.unwrap() * level::admissible_force_n(fp, g_f),
+        frequency_hz: spec.frequency_hz,
+        ramp_periods: spec.ramp_periods,
     };
-    let settings = Settings {
-        t_end_s: 120.0 / f,
-        sample_dt_s: 1.0 / (20.0 * f),
-        rtol: 1e-8,
-        atol_m: 1e-15,
-        restitution: 0.0,
-        zeno_velocity_m_per_s: 1e-7,
-    };
+    let settings = transient_settings(&case.scenario.transient, spec);
     let mut cap = Capture::default();
     let stats = simulate(&tm, &exc, &settings, &mut cap).unwrap();
     eprintln!(
@@ -41,15 +38,18 @@ fn default_run(c: &mut Criterion) {
         stats.segments,
         cap.events.len()
     );
-    c.bench_function(
-        "transient default (1 mN, 1 kHz, 1.1 F_e,ad, 120 periods)",
-        |b| {
-            b.iter(|| {
-                let mut cap = Capture::default();
-                std::hint::black_box(simulate(&tm, &exc, &settings, &mut cap).unwrap())
-            })
-        },
-    );
+    let mut group = c.benchmark_group("transient default (liftoff.toml)");
+    group.bench_function("simulate", |b| {
+        b.iter(|| {
+            let mut cap = Capture::default();
+            std::hint::black_box(simulate(&tm, &exc, &settings, &mut cap).unwrap())
+        })
+    });
+    let out = std::env::temp_dir().join("rwsim-bench-default.mcap");
+    group.bench_function("run_case with MCAP", |b| {
+        b.iter(|| std::hint::black_box(run_case(&set, case, &out).unwrap()))
+    });
+    group.finish();
 }
 
 criterion_group!(benches, default_run);

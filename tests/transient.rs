@@ -1,7 +1,9 @@
 //! Time-domain engine against independent values: the frequency-domain transfer functions and
 //! the lift-off limit F_e,ad = F_p / |G_F| (Eq. 24).
 
+use rwsim::analysis::run::transient_settings;
 use rwsim::linear::LinearModel;
+use rwsim::scenario::types::{ExcitationSpec, TransientSpec};
 use rwsim::scenario::{validate, Scenario};
 use rwsim::statics;
 use rwsim::system::{state, TimeModel};
@@ -21,15 +23,20 @@ fn setup(fp: f64) -> Setup {
     }
 }
 
+/// The run's default solver settings (`[transient]` defaults) for `periods` periods at f, all
+/// counted after t = 0 (no separate ramp), sampled 40 times per period.
 fn settings(f: f64, periods: f64) -> Settings {
-    Settings {
-        t_end_s: periods / f,
-        sample_dt_s: 1.0 / (40.0 * f),
-        rtol: 1e-8,
-        atol_m: 1e-15,
-        restitution: 0.0,
-        zeno_velocity_m_per_s: 1e-7,
-    }
+    let x = ExcitationSpec {
+        frequency_hz: f,
+        ramp_periods: 0.0,
+        periods,
+        ..Default::default()
+    };
+    let t = TransientSpec {
+        samples_per_period: 40.0,
+        ..Default::default()
+    };
+    transient_settings(&t, &x)
 }
 
 /// Amplitude of the f-component of a sampled signal over whole periods (DFT at f).

@@ -5,6 +5,7 @@
 use crate::linear::{level, LinearModel};
 use crate::model::{Configuration, Contact};
 use crate::record::McapRecorder;
+use crate::scenario::types::{ExcitationSpec, TransientSpec};
 use crate::scenario::{Case, ScenarioSet};
 use crate::statics;
 use crate::system::{Mode, TimeModel};
@@ -139,6 +140,19 @@ pub fn recording_path(out: &Path, label: &str, single: bool) -> PathBuf {
     out.with_file_name(format!("{stem}-{slug}.mcap"))
 }
 
+/// Driver settings of a run: the integrator and contact keys of `[transient]`, and the duration
+/// (ramp + periods) and sampling rate that `[excitation]` implies.
+pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
+    Settings {
+        t_end_s: (x.ramp_periods + x.periods) / x.frequency_hz,
+        sample_dt_s: 1.0 / (t.samples_per_period * x.frequency_hz),
+        rtol: t.rtol,
+        atol_m: t.atol_m,
+        restitution: t.restitution,
+        zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
+    }
+}
+
 /// Runs one case and records it to `out`.
 pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, RunError> {
     let label = case.label.clone();
@@ -183,14 +197,7 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
         ramp_periods: x.ramp_periods,
     };
     let t = &case.scenario.transient;
-    let settings = Settings {
-        t_end_s: (x.ramp_periods + x.periods) / f,
-        sample_dt_s: 1.0 / (t.samples_per_period * f),
-        rtol: t.rtol,
-        atol_m: t.atol_m,
-        restitution: t.restitution,
-        zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
-    };
+    let settings = transient_settings(t, x);
     let tm = TimeModel::new(model, &eq);
     let meta: BTreeMap<String, String> = [
         ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
@@ -218,7 +225,8 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
         Ok(s) => s,
         Err(e) => {
             let msg = e.to_string();
-            let t_fail = summary.last.map(|s| s.t_s).unwrap_or(0.0);
+            let crate::transient::TransientError::Solver { t_s: t_fail, .. } = e;
+            rec.error(t_fail, &msg);
             let _ = rec.finish(t_fail, &serde_json::json!({"error": msg, "t_s": t_fail}));
             return Err(failed(format!(
                 "{msg} (recording of everything up to the failure kept in {})",

@@ -161,6 +161,12 @@ impl McapRecorder {
         }
     }
 
+    /// Records a failure on `/events` (kind "error", with the message) at the time of failure.
+    pub fn error(&mut self, t_s: f64, message: &str) {
+        let v = json!({"t_s": t_s, "kind": "error", "contact": "", "message": message});
+        self.write("/events", t_s, &v);
+    }
+
     /// Writes the summary message and closes the file properly.
     pub fn finish(mut self, t_end_s: f64, summary: &serde_json::Value) -> Result<(), RecordError> {
         self.write("/summary", t_end_s, summary);

@@ -125,6 +125,8 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
             })
         }
     };
+    // Whether the file has a case list: then errors name the case they occur in.
+    let has_cases = base.contains_key("cases");
     let raw_cases: Vec<(String, Table)> = match base.remove("cases") {
         None => vec![(top_label, Table::new())],
         Some(Value::Array(items)) => {
@@ -185,7 +187,6 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         }
     };
 
-    let has_cases = text.contains("[[cases]]") || raw_cases.len() > 1;
     let mut cases = Vec::with_capacity(raw_cases.len());
     for (i, (label, case_table)) in raw_cases.into_iter().enumerate() {
         let case_index = has_cases.then_some(i);

@@ -268,9 +268,10 @@ mod tests {
                 tm.rhs(mode, &xm, 1e-4, &mut fm);
                 for i in 0..N {
                     let fd = (fp[i] - fm[i]) / (2.0 * scale[k]);
-                    let tol = 1e-6 * (fd.abs() + j[(i, k)].abs()) + 1e-9;
+                    // Relative 1e-6, with an absolute floor of 1e-7 for entries near zero.
+                    let tol = (1e-6 * (fd.abs() + j[(i, k)].abs())).max(1e-7);
                     assert!(
-                        (fd - j[(i, k)]).abs() < tol.max(1e-7 * fd.abs().max(1.0)),
+                        (fd - j[(i, k)]).abs() < tol,
                         "{mode:?} d{}/d{}: fd {fd} vs {}",
                         NAMES[i],
                         NAMES[k],

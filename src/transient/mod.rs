@@ -161,7 +161,6 @@ pub fn simulate(
             gap_m: gap,
         }
     };
-    let vel = |x: &[f64; N]| [x[V_CF], x[V_H]];
     observer.event(&Event {
         t_s: 0.0,
         kind: EventKind::Contact,
@@ -179,7 +178,7 @@ pub fn simulate(
     while t < settings.t_end_s {
         stats.segments += 1;
         let x0 = x;
-        let problem = OdeBuilder::<NalgebraMat<f64>>::new()
+        let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
             .t0(t)
             .rtol(settings.rtol)
             .atol(atol.clone())
@@ -212,7 +211,6 @@ pub fn simulate(
                 t_s: t,
                 message: e.to_string(),
             })?;
-        let mut problem = problem;
         problem.ode_options.max_number_timesteps = usize::MAX;
         let err = |t: f64| {
             move |e: diffsol::DiffsolError| TransientError::Solver {
@@ -224,31 +222,37 @@ pub fn simulate(
         solver.set_stop_time(settings.t_end_s).map_err(err(t))?;
         let seg_start = t;
         loop {
-            let reason = solver.step().map_err(err(t))?;
+            let reason = match solver.step() {
+                Ok(r) => r,
+                Err(e) => return Err(err(solver.state().t)(e)),
+            };
             stats.steps += 1;
             let t_step = solver.state().t;
-            let root = match reason {
-                OdeSolverStopReason::RootFound(tr, _) => {
-                    // Keep genuine crossings only: the root function at the end of the step
-                    // must have passed below zero.
+            // A root, kept only if genuine: the root function at the end of the step has passed
+            // below zero (and, for a re-contact, the bodies approach at the root).
+            let root: Option<(f64, [f64; N])> = match reason {
+                OdeSolverStopReason::RootFound(tr, _) if tr > seg_start => {
                     let end: [f64; N] = solver
                         .state()
                         .y
                         .batch_as_slice(0)
                         .try_into()
                         .expect("N states");
+                    let xr: [f64; N] = solver
+                        .interpolate(tr)
+                        .map_err(err(tr))?
+                        .batch_as_slice(0)
+                        .try_into()
+                        .expect("N states");
                     let genuine = match mode {
                         Mode::Contact => lambda_of(tm, &end, exc.force_n(t_step)) < 0.0,
-                        Mode::Separated => {
-                            let xr = solver.interpolate(tr).map_err(err(tr))?;
-                            tm.gap_m(&end) < 0.0 && xr[V_CF] - xr[V_H] < 0.0
-                        }
+                        Mode::Separated => tm.gap_m(&end) < 0.0 && xr[V_CF] - xr[V_H] < 0.0,
                     };
-                    (genuine && tr > seg_start).then_some(tr)
+                    genuine.then_some((tr, xr))
                 }
                 _ => None,
             };
-            let t_out = root.unwrap_or(t_step);
+            let t_out = root.map_or(t_step, |(tr, _)| tr);
             while sample_time(k_sample) <= t_out.min(settings.t_end_s) {
                 let ts = sample_time(k_sample);
                 let xs = solver.interpolate(ts).map_err(err(ts))?;
@@ -256,11 +260,10 @@ pub fn simulate(
                 observer.sample(&sample(ts, mode, &xs));
                 k_sample += 1;
             }
-            if let Some(tr) = root {
-                let xr = solver.interpolate(tr).map_err(err(tr))?;
-                x = xr.batch_as_slice(0).try_into().expect("N states");
+            if let Some((tr, xr)) = root {
+                x = xr;
                 t = tr;
-                mode = switch(tm, exc, settings, mode, t, &mut x, observer, &vel);
+                mode = switch(tm, exc, settings, mode, t, &mut x, observer);
                 let s = sample(t, mode, &x);
                 observer.sample(&s);
                 break;
@@ -275,7 +278,6 @@ pub fn simulate(
 }
 
 /// Applies the event at time t in `mode` to the state and returns the new mode.
-#[allow(clippy::too_many_arguments)]
 fn switch(
     tm: &TimeModel,
     exc: &RampedSine,
@@ -284,9 +286,8 @@ fn switch(
     t: f64,
     x: &mut [f64; N],
     observer: &mut dyn Observer,
-    vel: &dyn Fn(&[f64; N]) -> [f64; 2],
 ) -> Mode {
-    let before = vel(x);
+    let before = [x[V_CF], x[V_H]];
     match mode {
         Mode::Contact => {
             observer.event(&Event {
@@ -311,7 +312,7 @@ fn switch(
             x[V_H] = vh;
             // Close the gap exactly (rigid contact).
             x[H] = x[CF] + (tm.eq.y_cf_m - tm.eq.y_h_m);
-            let after = vel(x);
+            let after = [x[V_CF], x[V_H]];
             observer.event(&Event {
                 t_s: t,
                 kind: EventKind::Impact,
