@@ -8,6 +8,9 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 
+/// Absolute positions on `/state`, beside the state vector's deviations \[m\].
+const ABSOLUTE_NAMES: [&str; 5] = ["y_mi_m", "y_s_m", "y_cf_m", "y_h_m", "y_sm_m"];
+
 /// Chunk size \[bytes\]: small, so that a killed run loses little.
 pub const CHUNK_BYTES: u64 = 64 * 1024;
 
@@ -29,6 +32,28 @@ pub struct McapRecorder {
     sequence: u32,
     error: Option<String>,
     tm: TimeModel,
+    /// Message buffer, reused for every message.
+    buf: Vec<u8>,
+}
+
+/// A flat JSON object of number fields after `t_s` and `mode`, serialized without building a map.
+struct Flat<'a> {
+    t_s: f64,
+    mode: &'a str,
+    fields: &'a [(&'a str, f64)],
+}
+
+impl serde::Serialize for Flat<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.fields.len() + 2))?;
+        m.serialize_entry("t_s", &self.t_s)?;
+        m.serialize_entry("mode", self.mode)?;
+        for (k, v) in self.fields {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
 }
 
 fn number() -> serde_json::Value {
@@ -62,6 +87,8 @@ impl McapRecorder {
         let f = File::create(path).map_err(|x| e(&x))?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            // zstd's fastest level: at the default level compression took most of a run's time.
+            .compression_level(1)
             .chunk_size(Some(CHUNK_BYTES))
             .profile("")
             .create(BufWriter::new(f))
@@ -69,7 +96,7 @@ impl McapRecorder {
         let mut state_props: Vec<(&str, serde_json::Value)> =
             vec![("t_s", number()), ("mode", json!({"type": "string"}))];
         state_props.extend(state::NAMES.iter().map(|n| (*n, number())));
-        state_props.extend(["y_mi_m", "y_s_m", "y_cf_m", "y_h_m", "y_sm_m"].map(|n| (n, number())));
+        state_props.extend(ABSOLUTE_NAMES.map(|n| (n, number())));
         let defs: [(&'static str, &str, Vec<u8>); 5] = [
             ("/state", "rwsim.State", schema(&state_props)),
             (
@@ -137,10 +164,11 @@ impl McapRecorder {
             sequence: 0,
             error: None,
             tm: tm.clone(),
+            buf: Vec::with_capacity(1024),
         })
     }
 
-    fn write(&mut self, topic: &str, t_s: f64, value: &serde_json::Value) {
+    fn write(&mut self, topic: &str, t_s: f64, value: &impl serde::Serialize) {
         if self.error.is_some() {
             return;
         }
@@ -155,8 +183,9 @@ impl McapRecorder {
             log_time,
             publish_time: log_time,
         };
-        let data = serde_json::to_vec(value).expect("message encodes");
-        if let Err(x) = w.write_to_known_channel(&header, &data) {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, value).expect("message encodes");
+        if let Err(x) = w.write_to_known_channel(&header, &self.buf) {
             self.error = Some(x.to_string());
         }
     }
@@ -184,6 +213,24 @@ impl McapRecorder {
     }
 }
 
+/// A `/contact` message.
+#[derive(serde::Serialize)]
+struct ContactMsg<'a> {
+    t_s: f64,
+    contact: &'a str,
+    lambda_n: f64,
+    gap_m: f64,
+    mode: &'a str,
+    in_contact: i32,
+}
+
+/// An `/excitation` message.
+#[derive(serde::Serialize)]
+struct ExcitationMsg {
+    t_s: f64,
+    fe_n: f64,
+}
+
 impl Observer for McapRecorder {
     fn sample(&mut self, s: &Sample) {
         let mode = match s.mode {
@@ -191,30 +238,44 @@ impl Observer for McapRecorder {
             Mode::Separated => "separated",
         };
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
-        let mut st = serde_json::Map::new();
-        st.insert("t_s".into(), json!(s.t_s));
-        st.insert("mode".into(), json!(mode));
-        for (n, v) in state::NAMES.iter().zip(s.x.iter()) {
-            st.insert(n.to_string(), json!(v));
+        let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
+        let mut fields = [("", 0.0); state::N + 5];
+        let names = state::NAMES.iter().chain(ABSOLUTE_NAMES.iter());
+        for (f, (name, v)) in fields
+            .iter_mut()
+            .zip(names.zip(s.x.into_iter().chain(absolute)))
+        {
+            *f = (name, v);
         }
-        for (n, v) in [
-            ("y_mi_m", y_mi),
-            ("y_s_m", y_cf / self.tm.model.ear.i_h),
-            ("y_cf_m", y_cf),
-            ("y_h_m", y_h),
-            ("y_sm_m", y_sm),
-        ] {
-            st.insert(n.into(), json!(v));
-        }
-        self.write("/state", s.t_s, &serde_json::Value::Object(st));
-        let c = json!({"t_s": s.t_s, "contact": "rwm", "lambda_n": s.contact_force_n, "gap_m": s.gap_m,
-                       "mode": mode, "in_contact": (s.mode == Mode::Contact) as i32});
+        self.write(
+            "/state",
+            s.t_s,
+            &Flat {
+                t_s: s.t_s,
+                mode,
+                fields: &fields,
+            },
+        );
+        let c = ContactMsg {
+            t_s: s.t_s,
+            contact: "rwm",
+            lambda_n: s.contact_force_n,
+            gap_m: s.gap_m,
+            mode,
+            in_contact: (s.mode == Mode::Contact) as i32,
+        };
         self.write("/contact", s.t_s, &c);
-        self.write("/excitation", s.t_s, &json!({"t_s": s.t_s, "fe_n": s.fe_n}));
+        self.write(
+            "/excitation",
+            s.t_s,
+            &ExcitationMsg {
+                t_s: s.t_s,
+                fe_n: s.fe_n,
+            },
+        );
     }
 
     fn event(&mut self, e: &Event) {
-        let v = serde_json::to_value(e).expect("event encodes");
-        self.write("/events", e.t_s, &v);
+        self.write("/events", e.t_s, e);
     }
 }
