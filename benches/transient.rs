@@ -5,10 +5,12 @@
 //! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rwsim::analysis::run::{run_case, transient_settings};
+use rwsim::analysis::run::{run_case, simulate_ear, transient_settings};
+use rwsim::excitation::{Excitation, RampedSine};
 use rwsim::linear::{level, LinearModel};
+use rwsim::scenario::types::Method;
 use rwsim::system::TimeModel;
-use rwsim::transient::{excitation::RampedSine, simulate, Capture};
+use rwsim::transient::Capture;
 
 fn default_run(c: &mut Criterion) {
     let set = rwsim::scenario::load_str("liftoff.toml", rwsim::DEFAULT_RUN_SCENARIO, &[]).unwrap();
@@ -24,27 +26,38 @@ fn default_run(c: &mut Criterion) {
         .f_dyn
         .unwrap()
         .norm();
-    let exc = RampedSine {
+    let exc = Excitation::Sine(RampedSine {
         amplitude_n: spec.amplitude_fraction_of_fe_ad.unwrap() * level::admissible_force_n(fp, g_f),
         frequency_hz: spec.frequency_hz,
         ramp_periods: spec.ramp_periods,
-    };
-    let settings = transient_settings(&case.scenario.transient, spec);
-    let mut cap = Capture::default();
-    let stats = simulate(&tm, &exc, &settings, &mut cap).unwrap();
-    eprintln!(
-        "default run: {} steps, {} segments, {} events",
-        stats.steps,
-        stats.segments,
-        cap.events.len()
-    );
-    let mut group = c.benchmark_group("transient default (liftoff.toml)");
-    group.bench_function("simulate", |b| {
-        b.iter(|| {
-            let mut cap = Capture::default();
-            std::hint::black_box(simulate(&tm, &exc, &settings, &mut cap).unwrap())
-        })
     });
+    let mut group = c.benchmark_group("transient default (liftoff.toml)");
+    for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
+        let settings = rwsim::transient::Settings {
+            method,
+            ..transient_settings(&case.scenario.transient, spec)
+        };
+        let mut cap = Capture::default();
+        let stats = simulate_ear(&tm, &exc, &settings, &mut cap).unwrap();
+        let lifts = cap
+            .events
+            .iter()
+            .filter(|e| e.kind == rwsim::transient::EventKind::LiftOff)
+            .count();
+        eprintln!(
+            "default run, {}: {} steps, {} segments, {} events, {lifts} lift-offs",
+            method.as_str(),
+            stats.steps,
+            stats.segments,
+            cap.events.len()
+        );
+        group.bench_function(format!("simulate {}", method.as_str()), |b| {
+            b.iter(|| {
+                let mut cap = Capture::default();
+                std::hint::black_box(simulate_ear(&tm, &exc, &settings, &mut cap).unwrap())
+            })
+        });
+    }
     let out = std::env::temp_dir().join("rwsim-bench-default.mcap");
     group.bench_function("run_case with MCAP", |b| {
         b.iter(|| std::hint::black_box(run_case(&set, case, &out).unwrap()))

@@ -22,7 +22,8 @@
 //! - [`linear`]: linearization and the transfer functions.
 //! - [`scenario`]: the TOML input, its defaults and its validation.
 //! - [`analysis::freq`]: the frequency-domain job behind `rwsim freq`.
-//! - [`system`], [`contact`], [`transient`], [`record`]: the time-domain engine behind `rwsim run`.
+//! - [`system`], [`contact`], [`excitation`], [`transient`], [`record`]: the time-domain engine
+//!   behind `rwsim run` ([`system::hybrid`] is the interface between a system and the driver).
 //!
 //! ## Glossary: paper symbol -> code
 //! | paper | meaning | code |
@@ -34,6 +35,8 @@
 //! | c_rw,t, c_ar,t | tangent stiffnesses at the equilibrium | [`statics::Equilibrium`] |
 //! | c_su, d_su, l_c | suspension (Eq. 21) | [`model::Suspension`], [`model::suspension`] |
 //! | c_il, d_il | intermediate layer | [`model::Contact::Layer`] |
+//! | lambda, g | contact force and gap (Eq. 1-2) | [`transient::ContactSample`] |
+//! | s0 | suspension infeed | [`system::TimeModel::infeed_m`] |
 //! | F_p | preload | `preload_n` |
 //! | G_act, G_F, G_io,rev | transfer functions (Eq. 20, 23, 25) | [`linear::Response`] |
 //! | y_s,n | normal stapes motion at 60 dB SPL | [`analysis::freq::normal_stapes_amplitude_m`] |
@@ -43,6 +46,7 @@ pub const DEFAULT_RUN_SCENARIO: &str = include_str!("../scenarios/liftoff.toml")
 
 pub mod analysis;
 pub mod contact;
+pub mod excitation;
 pub mod linear;
 pub mod math;
 pub mod model;

@@ -93,10 +93,10 @@ fn two_runs_give_byte_identical_recordings() {
 fn unsupported_configurations_are_refused_clearly() {
     let (_, err, code) = rwsim(&[
         "run",
-        "scenarios/layer.toml",
+        "scenarios/actuator.toml",
         "--out",
         tmp("x.mcap").to_str().unwrap(),
     ]);
     assert_eq!(code, Some(1));
-    assert!(err.contains("rigid"), "{err}");
+    assert!(err.contains("implanted"), "{err}");
 }

@@ -1,13 +1,14 @@
 //! Time-domain engine against independent values: the frequency-domain transfer functions and
 //! the lift-off limit F_e,ad = F_p / |G_F| (Eq. 24).
 
-use rwsim::analysis::run::transient_settings;
+use rwsim::analysis::run::{simulate_ear, transient_settings};
+use rwsim::excitation::{Excitation, RampedSine};
 use rwsim::linear::LinearModel;
 use rwsim::scenario::types::{ExcitationSpec, TransientSpec};
 use rwsim::scenario::{validate, Scenario};
 use rwsim::statics;
-use rwsim::system::{state, TimeModel};
-use rwsim::transient::{excitation::RampedSine, simulate, Capture, EventKind, Settings};
+use rwsim::system::{state, Mode, TimeModel, RWM};
+use rwsim::transient::{Capture, EventKind, Settings};
 
 struct Setup {
     tm: TimeModel,
@@ -57,14 +58,14 @@ fn small_signal_amplitudes_equal_the_frequency_response() {
         let r = s.lin.respond(f).unwrap();
         let fe_ad = 1e-3 / r.f_dyn.unwrap().norm();
         let a = 0.01 * fe_ad;
-        let exc = RampedSine {
+        let exc = Excitation::Sine(RampedSine {
             amplitude_n: a,
             frequency_hz: f,
             ramp_periods: 30.0,
-        };
+        });
         let total = 90.0;
         let mut cap = Capture::default();
-        simulate(&s.tm, &exc, &settings(f, total), &mut cap).unwrap();
+        simulate_ear(&s.tm, &exc, &settings(f, total), &mut cap).unwrap();
         assert!(
             cap.events.iter().all(|e| e.kind == EventKind::Contact),
             "no lift-off at 1 % of F_e,ad"
@@ -102,13 +103,13 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
     let f = 1000.0;
     let fe_ad = 1e-3 / s.lin.respond(f).unwrap().f_dyn.unwrap().norm();
     let run = |k: f64| {
-        let exc = RampedSine {
+        let exc = Excitation::Sine(RampedSine {
             amplitude_n: k * fe_ad,
             frequency_hz: f,
             ramp_periods: 30.0,
-        };
+        });
         let mut cap = Capture::default();
-        simulate(&s.tm, &exc, &settings(f, 60.0), &mut cap).unwrap();
+        simulate_ear(&s.tm, &exc, &settings(f, 60.0), &mut cap).unwrap();
         cap
     };
     let below = run(0.97);
@@ -119,7 +120,7 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
     let min_lambda = below
         .samples
         .iter()
-        .map(|x| x.contact_force_n)
+        .map(|x| x.contacts[RWM].lambda_n)
         .fold(f64::INFINITY, f64::min);
     assert!(
         min_lambda > 0.0 && min_lambda < 0.1e-3,
@@ -143,7 +144,18 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
                 | (EventKind::Impact, EventKind::Contact)
                 | (EventKind::Contact, EventKind::LiftOff)
         );
-        assert!(ok, "event order {:?} -> {:?}", w[0], w[1]);
+        assert!(
+            ok,
+            "event order {:?} -> {:?} in {:?}",
+            w[0],
+            w[1],
+            above
+                .events
+                .iter()
+                .filter(|e| e.t_s > 0.0)
+                .take(8)
+                .collect::<Vec<_>>()
+        );
     }
     // At each located lift-off the contact force has just vanished: the sample taken there,
     // still in contact, is the crossing itself (lambda ~ 0 against a preload of 1 mN).
@@ -153,7 +165,8 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
             .iter()
             .find(|x| x.t_s == e.t_s)
             .expect("a sample at every event");
-        let lam = s.tm.contact_force_n(&s.tm.free_forces(&at.x, at.fe_n));
+        let closed = [Mode::Contact, Mode::Separated];
+        let lam = s.tm.contact_force_n(RWM, &closed, &at.x, at.input_n);
         assert!(lam.abs() < 1e-9, "lambda at lift-off {lam}");
         // Plastic impacts leave equal velocities.
     }
@@ -165,7 +178,8 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
     }
     // Complementarity at every sample: lambda >= 0, g >= 0, g lambda = 0.
     for x in &above.samples {
-        assert!(x.contact_force_n >= -1e-9 && x.gap_m >= -1e-15, "{x:?}");
-        assert!(x.contact_force_n * x.gap_m == 0.0);
+        let c = &x.contacts[RWM];
+        assert!(c.lambda_n >= -1e-9 && c.gap_m >= -1e-15, "{x:?}");
+        assert!(c.lambda_n * c.gap_m == 0.0);
     }
 }

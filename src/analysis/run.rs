@@ -2,16 +2,16 @@
 //! amplitude (from N, V, L_eq or a fraction of F_e,ad), one integration with the MCAP recorder
 //! and a summary observer, and the run's result.
 
+use crate::excitation::{Chirp, Excitation, RampedSine};
 use crate::linear::{level, LinearModel};
-use crate::model::{Configuration, Contact};
+use crate::model::Configuration;
 use crate::record::McapRecorder;
-use crate::scenario::types::{ExcitationSpec, TransientSpec};
+use crate::scenario::types::{ExcitationKind, ExcitationSpec, MethodSpec, TransientSpec};
 use crate::scenario::{Case, ScenarioSet};
 use crate::statics;
-use crate::system::{Mode, TimeModel};
-use crate::transient::{
-    excitation::RampedSine, simulate, Event, EventKind, Observer, Sample, Settings,
-};
+use crate::system::{state::N, Driven, Mode, TimeModel, RWM};
+use crate::transient::Method;
+use crate::transient::{simulate, Event, EventKind, Observer, Sample, Settings, Tee};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -55,7 +55,7 @@ pub struct RunCase {
     pub label: String,
     /// Simulated end time \[s\].
     pub t_end_s: f64,
-    /// Whether the housing lifted off.
+    /// Whether the housing lifted off the RWM.
     pub lift_off: bool,
     /// First lift-off \[s\].
     pub first_lift_off_s: Option<f64>,
@@ -73,6 +73,12 @@ pub struct RunCase {
     pub contact_force_end_n: f64,
     /// Accepted integrator steps.
     pub steps: usize,
+    /// Integration segments (mode switches + 1).
+    pub segments: usize,
+    /// Integration method.
+    pub method: &'static str,
+    /// Closures of the niche-wall stop (hammering).
+    pub wall_contacts: usize,
     /// Recording path.
     pub recording: String,
     /// Excitation frequency \[Hz\].
@@ -89,35 +95,22 @@ struct Summary {
     min_lambda: f64,
     max_gap: f64,
     first_lambda: Option<f64>,
-    last: Option<Sample>,
+    last: Option<Sample<N>>,
     events: Vec<Event>,
 }
 
-impl Observer for Summary {
-    fn sample(&mut self, s: &Sample) {
-        if s.mode == Mode::Contact {
-            self.min_lambda = self.min_lambda.min(s.contact_force_n);
-            self.first_lambda.get_or_insert(s.contact_force_n);
+impl Observer<N> for Summary {
+    fn sample(&mut self, s: &Sample<N>) {
+        let c = &s.contacts[RWM];
+        if c.mode == Mode::Contact {
+            self.min_lambda = self.min_lambda.min(c.lambda_n);
+            self.first_lambda.get_or_insert(c.lambda_n);
         }
-        self.max_gap = self.max_gap.max(s.gap_m);
+        self.max_gap = self.max_gap.max(c.gap_m);
         self.last = Some(*s);
     }
     fn event(&mut self, e: &Event) {
         self.events.push(*e);
-    }
-}
-
-/// Passes everything to two observers.
-struct Tee<'a>(&'a mut dyn Observer, &'a mut dyn Observer);
-
-impl Observer for Tee<'_> {
-    fn sample(&mut self, s: &Sample) {
-        self.0.sample(s);
-        self.1.sample(s);
-    }
-    fn event(&mut self, e: &Event) {
-        self.0.event(e);
-        self.1.event(e);
     }
 }
 
@@ -140,17 +133,83 @@ pub fn recording_path(out: &Path, label: &str, single: bool) -> PathBuf {
     out.with_file_name(format!("{stem}-{slug}.mcap"))
 }
 
+/// Simulated duration \[s\]: `duration_s`, or for a sine without it (ramp + periods) / f.
+pub fn duration_s(x: &ExcitationSpec) -> f64 {
+    match (x.kind, x.duration_s) {
+        (_, Some(d)) => d,
+        (ExcitationKind::Sine, None) => (x.ramp_periods + x.periods) / x.frequency_hz,
+        // Validation requires a duration for the other kinds; one period as a last resort.
+        (_, None) => 1.0 / x.frequency_hz,
+    }
+}
+
 /// Driver settings of a run: the integrator and contact keys of `[transient]`, and the duration
-/// (ramp + periods) and sampling rate that `[excitation]` implies.
+/// and sampling rate that `[excitation]` implies (`samples_per_period` of the highest
+/// frequency, unless `sample_rate_hz` is given).
 pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
+    let f_max = match x.kind {
+        ExcitationKind::Chirp => x.frequency_hz.max(x.chirp_end_hz),
+        _ => x.frequency_hz,
+    };
+    let rate = t.sample_rate_hz.unwrap_or(t.samples_per_period * f_max);
     Settings {
-        t_end_s: (x.ramp_periods + x.periods) / x.frequency_hz,
-        sample_dt_s: 1.0 / (t.samples_per_period * x.frequency_hz),
+        method: method_of(t, x),
+        t_end_s: duration_s(x),
+        sample_dt_s: 1.0 / rate,
         rtol: t.rtol,
         atol_m: t.atol_m,
         restitution: t.restitution,
         zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
     }
+}
+
+/// The integration method: as given, or for "auto" BDF for oscillating excitations and
+/// ESDIRK 3(4) for holds (see [`MethodSpec::Auto`]).
+pub fn method_of(t: &TransientSpec, x: &ExcitationSpec) -> Method {
+    match (t.method, x.kind) {
+        (MethodSpec::Bdf, _) => Method::Bdf,
+        (MethodSpec::Esdirk34, _) => Method::Esdirk34,
+        (MethodSpec::TrBdf2, _) => Method::TrBdf2,
+        (MethodSpec::Auto, ExcitationKind::Sine | ExcitationKind::Chirp) => Method::Bdf,
+        (MethodSpec::Auto, ExcitationKind::Step | ExcitationKind::None) => Method::Esdirk34,
+    }
+}
+
+/// The excitation of `[excitation]` with amplitude A \[N\].
+pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
+    match x.kind {
+        ExcitationKind::Sine => Excitation::Sine(RampedSine {
+            amplitude_n,
+            frequency_hz: x.frequency_hz,
+            ramp_periods: x.ramp_periods,
+        }),
+        ExcitationKind::Chirp => Excitation::Chirp(Chirp {
+            amplitude_n,
+            start_hz: x.frequency_hz,
+            end_hz: x.chirp_end_hz,
+            sweep_s: duration_s(x),
+            ramp_s: x.ramp_periods / x.frequency_hz,
+        }),
+        ExcitationKind::Step => Excitation::Step {
+            amplitude_n,
+            time_s: x.step_time_s,
+        },
+        ExcitationKind::None => Excitation::None,
+    }
+}
+
+/// Integrates the ear `tm` under `exc` from its initial state (the RWM closed, the wall open).
+pub fn simulate_ear(
+    tm: &TimeModel,
+    exc: &Excitation,
+    settings: &Settings,
+    observer: &mut dyn Observer<N>,
+) -> Result<crate::transient::Stats, crate::transient::TransientError> {
+    let sys = Driven {
+        model: tm,
+        excitation: exc,
+    };
+    simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
 }
 
 /// Runs one case and records it to `out`.
@@ -170,9 +229,6 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
             "the time domain needs configuration = \"implanted\"",
         ));
     }
-    if model.contact != Contact::Rigid {
-        return Err(unsupported("the time-domain engine supports contact = \"rigid\" so far (the layer is frequency-domain only)"));
-    }
     let fp = model.preload_n.expect("implanted has a preload");
     let eq = statics::equilibrium(model, fp).map_err(|e| failed(e.to_string()))?;
     let x = &case.scenario.excitation;
@@ -181,7 +237,9 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
         .respond(f)
         .ok_or_else(|| failed(format!("singular dynamics at {f} Hz")))?;
     let fe_ad = level::admissible_force_n(fp, r.f_dyn.expect("implanted").norm());
-    let amplitude_n = if let Some(a) = x.amplitude_n {
+    let amplitude_n = if x.kind == ExcitationKind::None {
+        0.0
+    } else if let Some(a) = x.amplitude_n {
         a
     } else if let Some(v) = x.amplitude_v {
         v * model.actuator.k_uf_n_per_v
@@ -191,17 +249,18 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
     } else {
         x.amplitude_fraction_of_fe_ad.unwrap_or(1.1) * fe_ad
     };
-    let exc = RampedSine {
-        amplitude_n,
-        frequency_hz: f,
-        ramp_periods: x.ramp_periods,
-    };
+    let exc = excitation_of(x, amplitude_n);
     let t = &case.scenario.transient;
     let settings = transient_settings(t, x);
-    let tm = TimeModel::new(model, &eq);
+    let tm = TimeModel::with_setup(model, &eq, t.preload_setup)
+        .map_err(|e| failed(format!("quick preload set-up: {e}")))?;
     let meta: BTreeMap<String, String> = [
         ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
-        ("solver", "diffsol BDF".to_string()),
+        ("solver", format!("diffsol {}", settings.method.as_str())),
+        (
+            "preload_setup",
+            format!("{:?}", t.preload_setup).to_lowercase(),
+        ),
         ("rtol", t.rtol.to_string()),
         ("atol_m", t.atol_m.to_string()),
         (
@@ -220,12 +279,12 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
         min_lambda: f64::INFINITY,
         ..Default::default()
     };
-    let result = simulate(&tm, &exc, &settings, &mut Tee(&mut rec, &mut summary));
+    let result = simulate_ear(&tm, &exc, &settings, &mut Tee(vec![&mut rec, &mut summary]));
     let stats = match result {
         Ok(s) => s,
         Err(e) => {
             let msg = e.to_string();
-            let crate::transient::TransientError::Solver { t_s: t_fail, .. } = e;
+            let t_fail = e.t_s();
             rec.error(t_fail, &msg);
             let _ = rec.finish(t_fail, &serde_json::json!({"error": msg, "t_s": t_fail}));
             return Err(failed(format!(
@@ -237,7 +296,7 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
     let lifts: Vec<f64> = summary
         .events
         .iter()
-        .filter(|e| e.kind == EventKind::LiftOff)
+        .filter(|e| e.kind == EventKind::LiftOff && e.contact == "rwm")
         .map(|e| e.t_s)
         .collect();
     let last = summary.last.expect("at least one sample");
@@ -259,7 +318,14 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
         min_contact_force_n: summary.min_lambda,
         max_gap_m: summary.max_gap,
         contact_force_start_n: summary.first_lambda.unwrap_or(0.0),
-        contact_force_end_n: last.contact_force_n,
+        contact_force_end_n: last.contacts[RWM].lambda_n,
+        wall_contacts: summary
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::Contact && e.contact == "niche_wall")
+            .count(),
+        segments: stats.segments,
+        method: settings.method.as_str(),
         steps: stats.steps,
         recording: out.display().to_string(),
         frequency_hz: f,

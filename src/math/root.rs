@@ -70,6 +70,44 @@ pub fn newton_bracketed(
     })
 }
 
+/// The first point where f changes sign on \[a, b\], with f(a) >= 0 > f(b), by the Illinois
+/// variant of regula falsi (superlinear, always bracketed). Returns the end b' of the final
+/// bracket, where f(b') < 0, once b' - a' <= `x_tol`: the crossing lies in \[b' - x_tol, b'\].
+pub fn illinois_crossing(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, x_tol: f64) -> f64 {
+    let (mut a, mut b) = (a, b);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa < 0.0 {
+        return a;
+    }
+    let mut side = 0;
+    for _ in 0..200 {
+        if b - a <= x_tol {
+            break;
+        }
+        let mut c = (a * fb - b * fa) / (fb - fa);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let fc = f(c);
+        if fc < 0.0 {
+            b = c;
+            fb = fc;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = c;
+            fa = fc;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    b
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,6 +123,12 @@ mod tests {
         // f' = 0 at the start: Newton alone would fail, bisection carries it.
         let x = newton_bracketed(|x| (x.powi(3) - 1e-9, 3.0 * x * x), 0.0, 1.0, 1e-15).unwrap();
         assert!((x - 1e-3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn illinois_brackets_the_first_crossing_tightly() {
+        let t = illinois_crossing(|t| (1.0 - t * t).cbrt(), 0.0, 3.0, 1e-13);
+        assert!(t >= 1.0 && t - 1.0 <= 1e-13, "{t}");
     }
 
     #[test]

@@ -6,6 +6,7 @@ pub mod annular_ligament;
 pub mod chain;
 pub mod kelvin;
 pub mod layer;
+pub mod niche_wall;
 pub mod rwm;
 pub mod suspension;
 
@@ -13,6 +14,7 @@ pub use actuator::Actuator;
 pub use annular_ligament::LigamentLaw;
 pub use chain::Ear;
 pub use layer::Contact;
+pub use niche_wall::NicheWall;
 pub use rwm::RwmLaw;
 pub use suspension::Suspension;
 
@@ -52,6 +54,8 @@ pub struct Model {
     pub suspension: Suspension,
     /// Contact between housing and RWM.
     pub contact: Contact,
+    /// Optional stop behind the housing (time domain only).
+    pub niche_wall: Option<NicheWall>,
     /// Static preload F_p \[N\] (implanted only).
     pub preload_n: Option<f64>,
     /// Sound-pressure level of the forward excitation \[dB SPL\].

@@ -1,6 +1,6 @@
 //! The MCAP recorder, an [`Observer`] of the transient driver.
 
-use crate::system::{state, Mode, TimeModel};
+use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
 use mcap::records::MessageHeader;
 use serde_json::json;
@@ -11,8 +11,9 @@ use std::io::BufWriter;
 /// Absolute positions on `/state`, beside the state vector's deviations \[m\].
 const ABSOLUTE_NAMES: [&str; 5] = ["y_mi_m", "y_s_m", "y_cf_m", "y_h_m", "y_sm_m"];
 
-/// Chunk size \[bytes\]: small, so that a killed run loses little.
-pub const CHUNK_BYTES: u64 = 64 * 1024;
+/// Chunk size \[bytes of uncompressed messages\]: each chunk is finished and flushed to the
+/// file when it reaches this size, so a killed run loses at most the chunk being written.
+pub const CHUNK_BYTES: usize = 64 * 1024;
 
 /// Why a recording failed.
 #[derive(Debug, thiserror::Error)]
@@ -34,21 +35,28 @@ pub struct McapRecorder {
     tm: TimeModel,
     /// Message buffer, reused for every message.
     buf: Vec<u8>,
+    /// Message bytes written since the last chunk was flushed.
+    unflushed: usize,
+    /// `/contact` field names per contact: (mode, lambda, gap, in_contact).
+    contact_keys: Vec<[String; 4]>,
 }
 
-/// A flat JSON object of number fields after `t_s` and `mode`, serialized without building a map.
+/// A flat JSON object: `t_s`, then string fields, then number fields, serialized without
+/// building a map.
 struct Flat<'a> {
     t_s: f64,
-    mode: &'a str,
+    strings: &'a [(&'a str, &'a str)],
     fields: &'a [(&'a str, f64)],
 }
 
 impl serde::Serialize for Flat<'_> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let mut m = s.serialize_map(Some(self.fields.len() + 2))?;
+        let mut m = s.serialize_map(Some(self.fields.len() + self.strings.len() + 1))?;
         m.serialize_entry("t_s", &self.t_s)?;
-        m.serialize_entry("mode", self.mode)?;
+        for (k, v) in self.strings {
+            m.serialize_entry(k, v)?;
+        }
         for (k, v) in self.fields {
             m.serialize_entry(k, v)?;
         }
@@ -89,28 +97,29 @@ impl McapRecorder {
             .compression(Some(mcap::Compression::Zstd))
             // zstd's fastest level: at the default level compression took most of a run's time.
             .compression_level(1)
-            .chunk_size(Some(CHUNK_BYTES))
+            // Chunks are closed by `write` (every CHUNK_BYTES), which also flushes them.
+            .chunk_size(None)
             .profile("")
             .create(BufWriter::new(f))
             .map_err(|x| e(&x))?;
-        let mut state_props: Vec<(&str, serde_json::Value)> =
-            vec![("t_s", number()), ("mode", json!({"type": "string"}))];
+        let mut state_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
         state_props.extend(state::NAMES.iter().map(|n| (*n, number())));
         state_props.extend(ABSOLUTE_NAMES.map(|n| (n, number())));
+        let contact_keys: Vec<[String; 4]> = tm
+            .contact_defs()
+            .iter()
+            .map(|c| ["mode", "lambda_n", "gap_m", "in_contact"].map(|k| format!("{}_{k}", c.name)))
+            .collect();
+        let mut contact_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
+        for [mode, lambda, gap, closed] in &contact_keys {
+            contact_props.push((mode, json!({"type": "string"})));
+            contact_props.push((lambda, number()));
+            contact_props.push((gap, number()));
+            contact_props.push((closed, number()));
+        }
         let defs: [(&'static str, &str, Vec<u8>); 5] = [
             ("/state", "rwsim.State", schema(&state_props)),
-            (
-                "/contact",
-                "rwsim.Contact",
-                schema(&[
-                    ("t_s", number()),
-                    ("contact", json!({"type": "string"})),
-                    ("lambda_n", number()),
-                    ("gap_m", number()),
-                    ("mode", json!({"type": "string"})),
-                    ("in_contact", json!({"type": "integer"})),
-                ]),
-            ),
+            ("/contact", "rwsim.Contact", schema(&contact_props)),
             (
                 "/excitation",
                 "rwsim.Excitation",
@@ -165,6 +174,8 @@ impl McapRecorder {
             error: None,
             tm: tm.clone(),
             buf: Vec::with_capacity(1024),
+            unflushed: 0,
+            contact_keys,
         })
     }
 
@@ -187,6 +198,14 @@ impl McapRecorder {
         serde_json::to_writer(&mut self.buf, value).expect("message encodes");
         if let Err(x) = w.write_to_known_channel(&header, &self.buf) {
             self.error = Some(x.to_string());
+            return;
+        }
+        self.unflushed += self.buf.len();
+        if self.unflushed >= CHUNK_BYTES {
+            self.unflushed = 0;
+            if let Err(x) = w.flush() {
+                self.error = Some(x.to_string());
+            }
         }
     }
 
@@ -213,17 +232,6 @@ impl McapRecorder {
     }
 }
 
-/// A `/contact` message.
-#[derive(serde::Serialize)]
-struct ContactMsg<'a> {
-    t_s: f64,
-    contact: &'a str,
-    lambda_n: f64,
-    gap_m: f64,
-    mode: &'a str,
-    in_contact: i32,
-}
-
 /// An `/excitation` message.
 #[derive(serde::Serialize)]
 struct ExcitationMsg {
@@ -231,12 +239,8 @@ struct ExcitationMsg {
     fe_n: f64,
 }
 
-impl Observer for McapRecorder {
-    fn sample(&mut self, s: &Sample) {
-        let mode = match s.mode {
-            Mode::Contact => "contact",
-            Mode::Separated => "separated",
-        };
+impl Observer<{ state::N }> for McapRecorder {
+    fn sample(&mut self, s: &Sample<{ state::N }>) {
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
         let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
         let mut fields = [("", 0.0); state::N + 5];
@@ -252,25 +256,36 @@ impl Observer for McapRecorder {
             s.t_s,
             &Flat {
                 t_s: s.t_s,
-                mode,
+                strings: &[],
                 fields: &fields,
             },
         );
-        let c = ContactMsg {
-            t_s: s.t_s,
-            contact: "rwm",
-            lambda_n: s.contact_force_n,
-            gap_m: s.gap_m,
-            mode,
-            in_contact: (s.mode == Mode::Contact) as i32,
-        };
-        self.write("/contact", s.t_s, &c);
+        let keys = std::mem::take(&mut self.contact_keys);
+        let mut strings = [("", ""); crate::system::MAX_CONTACTS];
+        let mut numbers = [("", 0.0); 3 * crate::system::MAX_CONTACTS];
+        for (i, (c, [mode, lambda, gap, closed])) in s.contacts().iter().zip(&keys).enumerate() {
+            strings[i] = (mode, c.mode.as_str());
+            numbers[3 * i] = (lambda, c.lambda_n);
+            numbers[3 * i + 1] = (gap, c.gap_m);
+            numbers[3 * i + 2] = (closed, f64::from(c.mode == crate::system::Mode::Contact));
+        }
+        let n = keys.len();
+        self.write(
+            "/contact",
+            s.t_s,
+            &Flat {
+                t_s: s.t_s,
+                strings: &strings[..n],
+                fields: &numbers[..3 * n],
+            },
+        );
+        self.contact_keys = keys;
         self.write(
             "/excitation",
             s.t_s,
             &ExcitationMsg {
                 t_s: s.t_s,
-                fe_n: s.fe_n,
+                fe_n: s.input_n,
             },
         );
     }

@@ -40,6 +40,8 @@ pub struct Scenario {
     pub excitation: ExcitationSpec,
     /// Integrator and contact settings of a time-domain run.
     pub transient: TransientSpec,
+    /// Optional stop: the housing against the bony niche wall (time domain).
+    pub niche_wall: NicheWallSpec,
 }
 
 impl Default for Scenario {
@@ -60,6 +62,7 @@ impl Default for Scenario {
             forward: ForwardSpec::default(),
             excitation: ExcitationSpec::default(),
             transient: TransientSpec::default(),
+            niche_wall: NicheWallSpec::default(),
         }
     }
 }
@@ -349,19 +352,43 @@ impl Default for ForwardSpec {
     }
 }
 
-/// Sinusoidal actuator excitation F_e = A sin(2 pi f t) with a sin^2 ramp. The amplitude is given
-/// by exactly one of `amplitude_n`, `amplitude_v` (times k_UF), `amplitude_l_eq_db` (the force
-/// giving that equivalent level at f) or `amplitude_fraction_of_fe_ad` (times F_e,ad at f);
-/// with none given, 1.1 F_e,ad.
+/// Waveform of the actuator force F_e(t).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExcitationKind {
+    /// F_e = A w(t) sin(2 pi f t), w a sin^2 ramp over `ramp_periods`.
+    Sine,
+    /// Linear chirp from `frequency_hz` to `chirp_end_hz` over `duration_s`, with the ramp.
+    Chirp,
+    /// F_e = A for t >= `step_time_s`, else 0.
+    Step,
+    /// No excitation (F_e = 0): a hold, e.g. for creep.
+    None,
+}
+
+/// Actuator excitation. The amplitude A is given by exactly one of `amplitude_n`,
+/// `amplitude_v` (times k_UF), `amplitude_l_eq_db` (the force giving that equivalent level at
+/// `frequency_hz`) or `amplitude_fraction_of_fe_ad` (times F_e,ad at `frequency_hz`); with none
+/// given, 1.1 F_e,ad.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExcitationSpec {
-    /// Frequency f \[Hz\].
+    /// Waveform: "sine" (default), "chirp", "step" or "none".
+    pub kind: ExcitationKind,
+    /// Frequency f \[Hz\] (sine; chirp start; F_e,ad and L_eq of the amplitude refer to it).
     pub frequency_hz: f64,
-    /// Ramp length \[periods\].
+    /// Chirp end frequency \[Hz\].
+    pub chirp_end_hz: f64,
+    /// Ramp length \[periods of `frequency_hz`\] (sine and chirp).
     pub ramp_periods: f64,
-    /// Periods simulated after the ramp.
+    /// Periods simulated after the ramp (sine: duration = (ramp_periods + periods) / f).
     pub periods: f64,
+    /// Simulated duration \[s\]: required for chirp, step and none; for a sine it overrides
+    /// the periods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Time of the force step \[s\].
+    pub step_time_s: f64,
     /// Amplitude \[N\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub amplitude_n: Option<f64>,
@@ -379,9 +406,13 @@ pub struct ExcitationSpec {
 impl Default for ExcitationSpec {
     fn default() -> Self {
         Self {
+            kind: ExcitationKind::Sine,
             frequency_hz: 1000.0,
+            chirp_end_hz: 4000.0,
             ramp_periods: 30.0,
             periods: 90.0,
+            duration_s: None,
+            step_time_s: 0.0,
             amplitude_n: None,
             amplitude_v: None,
             amplitude_l_eq_db: None,
@@ -390,30 +421,85 @@ impl Default for ExcitationSpec {
     }
 }
 
+pub use crate::system::PreloadSetup;
+pub use crate::transient::Method;
+
+/// The integration method a scenario asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodSpec {
+    /// Chosen by benchmark: BDF for oscillating excitations (sine, chirp: the default run takes
+    /// a quarter of ESDIRK's time), ESDIRK 3(4) for step and none (a quasi-static hold takes
+    /// about 200 times fewer steps: L-stable, no order limit from lightly damped modes).
+    Auto,
+    /// BDF.
+    Bdf,
+    /// ESDIRK 3(4).
+    Esdirk34,
+    /// TR-BDF2.
+    TrBdf2,
+}
+
 /// Integrator and contact settings of a time-domain run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TransientSpec {
+    /// Integration method: "auto" (default: bdf for sine and chirp, esdirk34 for step and
+    /// none), "bdf", "esdirk34" or "tr_bdf2".
+    pub method: MethodSpec,
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance of displacements \[m\] (velocities: times 2 pi 10 kHz; RWM branch: times 1000 N/m).
     pub atol_m: f64,
-    /// Newton restitution coefficient e of the housing on the RWM, in \[0, 1\].
+    /// Newton restitution coefficient e of the housing on the RWM (rigid contact), in \[0, 1\].
     pub restitution: f64,
     /// Impacts slower than this are plastic, ending impact accumulation \[m/s\].
     pub zeno_velocity_m_per_s: f64,
-    /// Samples per excitation period.
+    /// Samples per period of the excitation (of its highest frequency for a chirp).
     pub samples_per_period: f64,
+    /// Sampling rate \[Hz\]; overrides `samples_per_period` (long holds want a low rate).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_rate_hz: Option<f64>,
+    /// Preload set-up: "relaxed" (default) or "quick" (then the infeed is held and it creeps).
+    pub preload_setup: PreloadSetup,
 }
 
 impl Default for TransientSpec {
     fn default() -> Self {
         Self {
+            method: MethodSpec::Auto,
             rtol: 1e-8,
             atol_m: 1e-15,
             restitution: 0.0,
             zeno_velocity_m_per_s: 1e-7,
             samples_per_period: 20.0,
+            sample_rate_hz: None,
+            preload_setup: PreloadSetup::Relaxed,
+        }
+    }
+}
+
+/// A stop behind the housing: the bony niche wall at `clearance_m` behind the housing's
+/// equilibrium position, a compliant contact (stiffness, damping) that pushes the housing back
+/// towards the RWM. Absent unless `clearance_m` is given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NicheWallSpec {
+    /// Clearance between the housing at equilibrium and the wall \[m\]; no stop when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clearance_m: Option<f64>,
+    /// Contact stiffness \[N/m\].
+    pub stiffness_n_per_m: f64,
+    /// Contact damping \[N s/m\].
+    pub damping_ns_per_m: f64,
+}
+
+impl Default for NicheWallSpec {
+    fn default() -> Self {
+        Self {
+            clearance_m: None,
+            stiffness_n_per_m: 1e4,
+            damping_ns_per_m: 0.05,
         }
     }
 }

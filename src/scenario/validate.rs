@@ -1,9 +1,10 @@
 //! From a deserialized [`Scenario`] to a validated [`Model`]: every physical rule, with the
 //! key that breaks it and what is allowed.
 
-use super::types::{ContactKind, LigamentKind, Scenario, Spacing};
+use super::types::{ContactKind, ExcitationKind, LigamentKind, Scenario, Spacing};
 use crate::model::{
-    suspension, Actuator, Configuration, Contact, Ear, LigamentLaw, Model, RwmLaw, Suspension,
+    suspension, Actuator, Configuration, Contact, Ear, LigamentLaw, Model, NicheWall, RwmLaw,
+    Suspension,
 };
 use crate::reference::table3;
 
@@ -202,6 +203,44 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
         "samples per period",
     );
 
+    c.positive(
+        "transient.sample_rate_hz",
+        t.sample_rate_hz.unwrap_or(1.0),
+        "Hz",
+    );
+    match x.kind {
+        ExcitationKind::Sine => {
+            if let Some(d) = x.duration_s {
+                c.positive("excitation.duration_s", d, "s");
+            }
+        }
+        ExcitationKind::Chirp | ExcitationKind::Step | ExcitationKind::None => match x.duration_s {
+            Some(d) => c.positive("excitation.duration_s", d, "s"),
+            None => c.push(
+                "excitation.duration_s",
+                "(missing)",
+                "a duration in s (required for kind = \"chirp\", \"step\" and \"none\")",
+            ),
+        },
+    }
+    if x.kind == ExcitationKind::Chirp {
+        c.positive("excitation.chirp_end_hz", x.chirp_end_hz, "Hz");
+    }
+    if x.kind == ExcitationKind::Step {
+        c.non_negative("excitation.step_time_s", x.step_time_s, "s");
+    }
+    let w = &s.niche_wall;
+    let niche_wall = w.clearance_m.map(|clearance_m| {
+        c.positive("niche_wall.clearance_m", clearance_m, "m");
+        c.positive("niche_wall.stiffness_n_per_m", w.stiffness_n_per_m, "N/m");
+        c.non_negative("niche_wall.damping_ns_per_m", w.damping_ns_per_m, "N s/m");
+        NicheWall {
+            clearance_m,
+            c_w_n_per_m: w.stiffness_n_per_m,
+            d_w_ns_per_m: w.damping_ns_per_m,
+        }
+    });
+
     let frequencies_hz = check_grid(&mut c, s);
     let [lo, hi] = s.analysis.band_hz;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
@@ -247,6 +286,7 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
                 d_su_ns_per_m: su.damping_ns_per_m,
             },
             contact,
+            niche_wall,
             preload_n,
             forward_level_db: s.forward.level_db,
             tm_area_m2: s.forward.tm_area_m2,

@@ -2,7 +2,7 @@
 //!
 //! Displacements are stored as deviations from the preloaded equilibrium (u = y - y_eq), so the
 //! small vibrations are resolved by the absolute tolerances independently of the static offsets.
-//! The RWM's Maxwell branch q is stored as is.
+//! The RWM's Maxwell branch q and the compressions of the compliant contacts are stored as is.
 
 /// Malleus-incus deviation u_mi \[m\].
 pub const MI: usize = 0;
@@ -22,8 +22,12 @@ pub const SM: usize = 6;
 pub const V_SM: usize = 7;
 /// RWM Maxwell-branch force q \[N\] (unscaled by s).
 pub const Q: usize = 8;
+/// Compression delta of the compliant RWM layer \[m\] (absolute; 0 for rigid contact).
+pub const D_RW: usize = 9;
+/// Compression delta_w of the niche-wall stop \[m\] (absolute; 0 without a stop).
+pub const D_W: usize = 10;
 /// Number of states.
-pub const N: usize = 9;
+pub const N: usize = 11;
 
 /// Names of the states, for recordings.
 pub const NAMES: [&str; N] = [
@@ -36,4 +40,6 @@ pub const NAMES: [&str; N] = [
     "u_sm_m",
     "v_sm_m_per_s",
     "q_rwm_n",
+    "delta_rwm_m",
+    "delta_wall_m",
 ];

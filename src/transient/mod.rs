@@ -1,49 +1,97 @@
-//! The time-domain driver: integrates the nonlinear system ([`crate::system`]) with diffsol's
-//! BDF, one integration segment per contact mode, and switches modes at located events.
+//! The time-domain driver: integrates a [`Hybrid`] system with an implicit diffsol method
+//! (BDF, ESDIRK 3(4) or TR-BDF2), one integration segment per combination of contact modes, and
+//! switches modes at located events.
 //!
-//! - In contact, the root function is lambda(t); a lift-off is lambda falling through 0.
-//! - Separated, the root function is the gap g(t) = y_cf - y_h; a re-contact is g falling
-//!   through 0 while the bodies approach. The impact law ([`crate::contact::impact_velocities`],
-//!   restitution e) sets the velocities after it, and the LCP ([`crate::contact::lcp_force_n`])
-//!   decides whether contact holds. An impact slower than `zeno_velocity_m_per_s` is taken as
-//!   plastic, so accumulating impacts end in contact.
+//! Per contact i the root function is lambda_i(t) while closed (a lift-off is lambda_i falling
+//! through 0) and the gap g_i(t) while open (a re-contact is g_i falling through 0).
+//! - Rigid re-contact: the impact law ([`crate::contact::impact_velocities`], restitution e)
+//!   sets the velocities, then the LCP ([`crate::contact::lcp_force_n`]) decides whether
+//!   contact holds. An impact slower than `zeno_velocity_m_per_s` is plastic, so accumulating
+//!   impacts (Zeno) end in contact.
+//! - Compliant re-contact: the compression takes the penetration; the force starts at 0.
 //!
-//! diffsol's roots fire in both directions; each is kept only if the root function has the
-//! sign of a genuine crossing at the end of the step. Samples are interpolated at fixed times;
-//! the driver knows nothing of files: it hands samples and events to [`Observer`]s.
-pub mod excitation;
-
+//! Events are located with diffsol's root finding. diffsol's roots fire in both directions, so
+//! a root is kept only if its function is negative at the end of the step. When the reported
+//! root is not genuine, or another contact's function also crossed in the same step, each
+//! crossing is located on the step's interpolant ([`crate::math::root::illinois_crossing`],
+//! 1e-12 s) and the earliest is taken. Samples are interpolated at fixed times. The driver
+//! knows nothing of files: it hands samples and events to an [`Observer`], which can also
+//! stop the run ([`Observer::keep_going`]).
 use crate::contact;
-use crate::system::{state::*, Mode, TimeModel};
-use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
-use excitation::RampedSine;
+use crate::math::root::illinois_crossing;
+use crate::system::{ContactDef, Hybrid, Law, Mode, Modes, MAX_CONTACTS};
+use diffsol::{
+    NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
+    OdeSolverStopReason,
+};
+
+/// Implicit integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Variable-order BDF (diffsol `bdf`); restarts at order 1 after every mode switch.
+    Bdf,
+    /// ESDIRK 3(4) (diffsol `esdirk34`): one-step, so a mode switch costs no order.
+    Esdirk34,
+    /// TR-BDF2 (diffsol `tr_bdf2`), second order.
+    TrBdf2,
+}
+
+impl Method {
+    /// The name used in scenarios and metadata.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Bdf => "bdf",
+            Self::Esdirk34 => "esdirk34",
+            Self::TrBdf2 => "tr_bdf2",
+        }
+    }
+}
+
+/// One contact at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSample {
+    /// Contact name.
+    pub name: &'static str,
+    /// Mode.
+    pub mode: Mode,
+    /// Contact force lambda \[N\] (0 when open).
+    pub lambda_n: f64,
+    /// Gap g \[m\] (0 when closed).
+    pub gap_m: f64,
+}
 
 /// One recorded instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
+pub struct Sample<const N: usize> {
     /// Time \[s\].
     pub t_s: f64,
-    /// Contact mode.
-    pub mode: Mode,
-    /// State vector (layout in [`crate::system::state`]).
+    /// State vector (layout in [`crate::system::state`] for the ear).
     pub x: [f64; N],
-    /// Actuator force F_e \[N\].
-    pub fe_n: f64,
-    /// Contact force lambda \[N\] (0 when separated).
-    pub contact_force_n: f64,
-    /// Gap g \[m\] (0 in contact).
-    pub gap_m: f64,
+    /// External input (the actuator force F_e) \[N\].
+    pub input_n: f64,
+    /// Per contact (the first `n_contacts` entries are valid).
+    pub contacts: [ContactSample; MAX_CONTACTS],
+    /// Number of contacts.
+    pub n_contacts: usize,
+}
+
+impl<const N: usize> Sample<N> {
+    /// The valid contact entries.
+    pub fn contacts(&self) -> &[ContactSample] {
+        &self.contacts[..self.n_contacts]
+    }
 }
 
 /// Kinds of contact events.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
-    /// lambda fell through 0: the housing leaves the membrane.
+    /// lambda fell through 0: the contact opens.
     LiftOff,
-    /// Contact established (after an impact, or at the start).
+    /// The contact is closed (after an impact, a compliant touch, or at the start).
     Contact,
-    /// The gap closed with the bodies approaching.
+    /// A rigid gap closed with the bodies approaching (velocities jump).
     Impact,
 }
 
@@ -56,31 +104,44 @@ pub struct Event {
     pub kind: EventKind,
     /// Which contact.
     pub contact: &'static str,
-    /// Fluid and housing velocities before \[m/s\].
+    /// Velocities of the contact's bodies a and b before \[m/s\] (0 for ground).
     pub velocities_before_m_per_s: [f64; 2],
-    /// Fluid and housing velocities after \[m/s\].
+    /// Velocities after \[m/s\].
     pub velocities_after_m_per_s: [f64; 2],
 }
 
 /// Receives the trajectory.
-pub trait Observer {
+pub trait Observer<const N: usize> {
     /// A sample at a fixed sampling time or at an event.
-    fn sample(&mut self, s: &Sample);
+    fn sample(&mut self, s: &Sample<N>);
     /// An event.
     fn event(&mut self, e: &Event);
+    /// Asked after every step; `false` stops the run with [`TransientError::Interrupted`].
+    fn keep_going(&mut self) -> bool {
+        true
+    }
 }
 
 /// Keeps everything in memory (for tests and analyses).
-#[derive(Debug, Default, Clone)]
-pub struct Capture {
+#[derive(Debug, Clone)]
+pub struct Capture<const N: usize> {
     /// Samples in time order.
-    pub samples: Vec<Sample>,
+    pub samples: Vec<Sample<N>>,
     /// Events in time order.
     pub events: Vec<Event>,
 }
 
-impl Observer for Capture {
-    fn sample(&mut self, s: &Sample) {
+impl<const N: usize> Default for Capture<N> {
+    fn default() -> Self {
+        Self {
+            samples: Vec::new(),
+            events: Vec::new(),
+        }
+    }
+}
+
+impl<const N: usize> Observer<N> for Capture<N> {
+    fn sample(&mut self, s: &Sample<N>) {
         self.samples.push(*s);
     }
     fn event(&mut self, e: &Event) {
@@ -88,19 +149,39 @@ impl Observer for Capture {
     }
 }
 
+/// Passes everything to several observers, in order.
+pub struct Tee<'a, const N: usize>(pub Vec<&'a mut dyn Observer<N>>);
+
+impl<const N: usize> Observer<N> for Tee<'_, N> {
+    fn sample(&mut self, s: &Sample<N>) {
+        for o in self.0.iter_mut() {
+            o.sample(s);
+        }
+    }
+    fn event(&mut self, e: &Event) {
+        for o in self.0.iter_mut() {
+            o.event(e);
+        }
+    }
+    fn keep_going(&mut self) -> bool {
+        self.0.iter_mut().all(|o| o.keep_going())
+    }
+}
+
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
+    /// Integration method.
+    pub method: Method,
     /// End time \[s\].
     pub t_end_s: f64,
     /// Sampling interval \[s\].
     pub sample_dt_s: f64,
     /// Relative tolerance.
     pub rtol: f64,
-    /// Absolute tolerance of displacements \[m\]; velocities get it times 2 pi 10 kHz, q times
-    /// 1000 N/m.
+    /// Absolute tolerance of displacements \[m\] (the system scales it per state).
     pub atol_m: f64,
-    /// Restitution coefficient e in \[0, 1\].
+    /// Restitution coefficient e in \[0, 1\] of rigid contacts.
     pub restitution: f64,
     /// Impacts slower than this are plastic \[m/s\].
     pub zeno_velocity_m_per_s: f64,
@@ -117,6 +198,21 @@ pub enum TransientError {
         /// diffsol's message.
         message: String,
     },
+    /// An observer asked to stop (e.g. Ctrl-C).
+    #[error("interrupted at t = {t_s} s")]
+    Interrupted {
+        /// Time reached \[s\].
+        t_s: f64,
+    },
+}
+
+impl TransientError {
+    /// The simulated time at which the run stopped \[s\].
+    pub fn t_s(&self) -> f64 {
+        match self {
+            Self::Solver { t_s, .. } | Self::Interrupted { t_s } => *t_s,
+        }
+    }
 }
 
 /// Statistics of a run.
@@ -124,72 +220,121 @@ pub enum TransientError {
 pub struct Stats {
     /// Accepted integrator steps.
     pub steps: usize,
-    /// Integration segments (mode switches + 1).
+    /// Integration segments (mode switches and input breakpoints + 1).
     pub segments: usize,
 }
 
-fn lambda_of(tm: &TimeModel, x: &[f64], fe: f64) -> f64 {
-    tm.contact_force_n(&tm.free_forces(x, fe))
+/// Time resolution of event location \[s\].
+pub const EVENT_TIME_TOL_S: f64 = 1e-12;
+
+/// A root function that has not yet been positive since a switch counts as crossed only below
+/// -atol_m (a gap \[m\]) or -1000 atol_m (a force \[N\], the tolerance of q): the switch
+/// leaves it at 0 and rounding can take it a hair below.
+const UNARMED_FORCE_TOL_PER_ATOL: f64 = 1e3;
+
+/// Root function of contact `i` in `modes`: lambda_i closed, g_i open.
+fn root_value<const N: usize>(
+    sys: &dyn Hybrid<N>,
+    modes: &Modes,
+    i: usize,
+    t: f64,
+    x: &[f64],
+) -> f64 {
+    match modes[i] {
+        Mode::Contact => sys.contact_force_n(i, modes, t, x),
+        Mode::Separated => sys.gap_m(i, x),
+    }
 }
 
-/// Integrates from the preloaded equilibrium at rest, in contact, under `exc`.
-pub fn simulate(
-    tm: &TimeModel,
-    exc: &RampedSine,
-    settings: &Settings,
-    observer: &mut dyn Observer,
-) -> Result<Stats, TransientError> {
-    let mut x = [0.0; N];
-    let mut t = 0.0;
-    let mut mode = Mode::Contact;
-    let mut stats = Stats::default();
-    // Sample k sits at k * sample_dt (no accumulated rounding).
-    let mut k_sample: u64 = 0;
-    let sample_time = |k: u64| k as f64 * settings.sample_dt_s;
-    let sample = |t: f64, mode: Mode, x: &[f64; N]| -> Sample {
-        let fe = exc.force_n(t);
-        let (lam, gap) = match mode {
-            Mode::Contact => (lambda_of(tm, x, fe), 0.0),
-            Mode::Separated => (0.0, tm.gap_m(x)),
-        };
-        Sample {
-            t_s: t,
-            mode,
-            x: *x,
-            fe_n: fe,
-            contact_force_n: lam,
-            gap_m: gap,
+fn sample_of<const N: usize>(
+    sys: &dyn Hybrid<N>,
+    modes: &Modes,
+    t: f64,
+    x: &[f64; N],
+) -> Sample<N> {
+    let defs = sys.contacts();
+    let mut contacts = [ContactSample {
+        name: "",
+        mode: Mode::Separated,
+        lambda_n: 0.0,
+        gap_m: 0.0,
+    }; MAX_CONTACTS];
+    for (i, (c, d)) in contacts.iter_mut().zip(defs).enumerate() {
+        c.name = d.name;
+        c.mode = modes[i];
+        match modes[i] {
+            Mode::Contact => c.lambda_n = sys.contact_force_n(i, modes, t, x),
+            Mode::Separated => c.gap_m = sys.gap_m(i, x),
         }
+    }
+    Sample {
+        t_s: t,
+        x: *x,
+        input_n: sys.input_n(t),
+        contacts,
+        n_contacts: defs.len(),
+    }
+}
+
+fn velocities(def: &ContactDef, x: &[f64]) -> [f64; 2] {
+    [x[def.a.velocity], def.b.map_or(0.0, |b| x[b.velocity])]
+}
+
+/// Integrates `sys` from `x0` in `modes0` at t = 0 to `settings.t_end_s`.
+pub fn simulate<const N: usize>(
+    sys: &dyn Hybrid<N>,
+    x0: [f64; N],
+    modes0: Modes,
+    settings: &Settings,
+    observer: &mut dyn Observer<N>,
+) -> Result<Stats, TransientError> {
+    let mut run = Run {
+        sys,
+        settings,
+        observer,
+        x: x0,
+        t: 0.0,
+        modes: modes0,
+        k_sample: 0,
+        stats: Stats::default(),
     };
-    observer.event(&Event {
-        t_s: 0.0,
-        kind: EventKind::Contact,
-        contact: "rwm",
-        velocities_before_m_per_s: [0.0; 2],
-        velocities_after_m_per_s: [0.0; 2],
-    });
-    let atol: Vec<f64> = (0..N)
-        .map(|i| match i {
-            Q => settings.atol_m * 1e3,
-            V_MI | V_CF | V_H | V_SM => settings.atol_m * 2.0 * std::f64::consts::PI * 1e4,
-            _ => settings.atol_m,
-        })
+    for (i, def) in sys.contacts().iter().enumerate() {
+        if modes0[i] == Mode::Contact {
+            run.observer.event(&Event {
+                t_s: 0.0,
+                kind: EventKind::Contact,
+                contact: def.name,
+                velocities_before_m_per_s: velocities(def, &x0),
+                velocities_after_m_per_s: velocities(def, &x0),
+            });
+        }
+    }
+    let mut breaks: Vec<f64> = sys
+        .breakpoints_s()
+        .into_iter()
+        .filter(|&b| b > 0.0 && b < settings.t_end_s)
         .collect();
-    while t < settings.t_end_s {
-        stats.segments += 1;
-        let x0 = x;
+    breaks.sort_by(f64::total_cmp);
+    let atol = sys.atol(settings.atol_m).to_vec();
+    let nc = sys.contacts().len();
+    while run.t < settings.t_end_s {
+        run.stats.segments += 1;
+        let (x0, t0, modes) = (run.x, run.t, run.modes);
+        let stop = breaks
+            .iter()
+            .copied()
+            .find(|&b| b > t0)
+            .unwrap_or(settings.t_end_s);
         let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
-            .t0(t)
+            .t0(t0)
             .rtol(settings.rtol)
             .atol(atol.clone())
             .rhs_implicit(
-                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
-                    tm.rhs(mode, x, exc.force_n(t), y)
-                },
-                move |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| {
-                    let j = tm.jacobian(mode, x);
-                    for i in 0..N {
-                        y[i] = (0..N).map(|k| j[(i, k)] * v[k]).sum();
+                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| sys.rhs(&modes, t, x, y),
+                move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                    let j = sys.jacobian(&modes, t, x);
+                    for (i, yi) in y.iter_mut().enumerate() {
+                        *yi = (0..N).map(|k| j[(i, k)] * v[k]).sum();
                     }
                 },
             )
@@ -199,141 +344,254 @@ pub fn simulate(
             )
             .root(
                 move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
-                    y[0] = match mode {
-                        Mode::Contact => lambda_of(tm, x, exc.force_n(t)),
-                        Mode::Separated => tm.gap_m(x),
+                    for (i, yi) in y.iter_mut().enumerate() {
+                        *yi = root_value(sys, &modes, i, t, x);
                     }
                 },
-                1,
+                nc,
             )
             .build()
-            .map_err(|e| TransientError::Solver {
-                t_s: t,
-                message: e.to_string(),
-            })?;
+            .map_err(|e| solver_error(t0, e))?;
         problem.ode_options.max_number_timesteps = usize::MAX;
-        let err = |t: f64| {
-            move |e: diffsol::DiffsolError| TransientError::Solver {
-                t_s: t,
-                message: e.to_string(),
-            }
+        let end = match settings.method {
+            Method::Bdf => run.segment(problem.bdf::<NalgebraLU<f64>>(), stop)?,
+            Method::Esdirk34 => run.segment(problem.esdirk34::<NalgebraLU<f64>>(), stop)?,
+            Method::TrBdf2 => run.segment(problem.tr_bdf2::<NalgebraLU<f64>>(), stop)?,
         };
-        let mut solver = problem.bdf::<NalgebraLU<f64>>().map_err(err(t))?;
-        solver.set_stop_time(settings.t_end_s).map_err(err(t))?;
-        let seg_start = t;
-        loop {
-            let reason = match solver.step() {
-                Ok(r) => r,
-                Err(e) => return Err(err(solver.state().t)(e)),
-            };
-            stats.steps += 1;
-            let t_step = solver.state().t;
-            // A root, kept only if genuine: the root function at the end of the step has passed
-            // below zero (and, for a re-contact, the bodies approach at the root).
-            let root: Option<(f64, [f64; N])> = match reason {
-                OdeSolverStopReason::RootFound(tr, _) if tr > seg_start => {
-                    let end: [f64; N] = solver
-                        .state()
-                        .y
-                        .batch_as_slice(0)
-                        .try_into()
-                        .expect("N states");
-                    let xr: [f64; N] = solver
-                        .interpolate(tr)
-                        .map_err(err(tr))?
-                        .batch_as_slice(0)
-                        .try_into()
-                        .expect("N states");
-                    let genuine = match mode {
-                        Mode::Contact => lambda_of(tm, &end, exc.force_n(t_step)) < 0.0,
-                        Mode::Separated => tm.gap_m(&end) < 0.0 && xr[V_CF] - xr[V_H] < 0.0,
-                    };
-                    genuine.then_some((tr, xr))
-                }
-                _ => None,
-            };
-            let t_out = root.map_or(t_step, |(tr, _)| tr);
-            while sample_time(k_sample) <= t_out.min(settings.t_end_s) {
-                let ts = sample_time(k_sample);
-                let xs = solver.interpolate(ts).map_err(err(ts))?;
-                let xs: [f64; N] = xs.batch_as_slice(0).try_into().expect("N states");
-                observer.sample(&sample(ts, mode, &xs));
-                k_sample += 1;
+        match end {
+            SegmentEnd::Root { i, t, x } => {
+                run.x = x;
+                run.t = t;
+                run.switch(i);
+                let s = sample_of(sys, &run.modes, run.t, &run.x);
+                run.observer.sample(&s);
             }
-            if let Some((tr, xr)) = root {
-                x = xr;
-                t = tr;
-                mode = switch(tm, exc, settings, mode, t, &mut x, observer);
-                let s = sample(t, mode, &x);
-                observer.sample(&s);
-                break;
-            }
-            if matches!(reason, OdeSolverStopReason::TstopReached) || t_step >= settings.t_end_s {
-                t = settings.t_end_s;
-                break;
+            SegmentEnd::Stop { t, x } => {
+                run.t = t;
+                run.x = x;
             }
         }
     }
-    Ok(stats)
+    Ok(run.stats)
 }
 
-/// Applies the event at time t in `mode` to the state and returns the new mode.
-fn switch(
-    tm: &TimeModel,
-    exc: &RampedSine,
-    settings: &Settings,
-    mode: Mode,
+fn solver_error(t_s: f64, e: diffsol::DiffsolError) -> TransientError {
+    TransientError::Solver {
+        t_s,
+        message: e.to_string(),
+    }
+}
+
+enum SegmentEnd<const N: usize> {
+    /// Contact `i` switches at t, state x.
+    Root { i: usize, t: f64, x: [f64; N] },
+    /// The stop time was reached.
+    Stop { t: f64, x: [f64; N] },
+}
+
+struct Run<'s, 'o, const N: usize> {
+    sys: &'s dyn Hybrid<N>,
+    settings: &'s Settings,
+    observer: &'o mut dyn Observer<N>,
+    x: [f64; N],
     t: f64,
-    x: &mut [f64; N],
-    observer: &mut dyn Observer,
-) -> Mode {
-    let before = [x[V_CF], x[V_H]];
-    match mode {
-        Mode::Contact => {
-            observer.event(&Event {
-                t_s: t,
-                kind: EventKind::LiftOff,
-                contact: "rwm",
-                velocities_before_m_per_s: before,
-                velocities_after_m_per_s: before,
-            });
-            Mode::Separated
-        }
-        Mode::Separated => {
-            let (m_cf, m_h) = (tm.fluid_mass_kg(), tm.model.actuator.m_h_kg);
-            let approach = (x[V_CF] - x[V_H]).abs();
-            let e = if approach < settings.zeno_velocity_m_per_s {
-                0.0
-            } else {
-                settings.restitution
+    modes: Modes,
+    /// Sample k sits at k * sample_dt (no accumulated rounding).
+    k_sample: u64,
+    stats: Stats,
+}
+
+fn to_array<const N: usize>(v: &NalgebraVec<f64>) -> [f64; N] {
+    v.batch_as_slice(0).try_into().expect("N states")
+}
+
+impl<const N: usize> Run<'_, '_, N> {
+    fn sample_time(&self, k: u64) -> f64 {
+        k as f64 * self.settings.sample_dt_s
+    }
+
+    /// Steps one segment until a genuine event or `stop`.
+    fn segment<'a, Eqn, S>(
+        &mut self,
+        solver: Result<S, diffsol::DiffsolError>,
+        stop: f64,
+    ) -> Result<SegmentEnd<N>, TransientError>
+    where
+        Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let (sys, modes, seg_start) = (self.sys, self.modes, self.t);
+        let nc = sys.contacts().len();
+        let mut solver = solver.map_err(|e| solver_error(seg_start, e))?;
+        solver
+            .set_stop_time(stop)
+            .map_err(|e| solver_error(seg_start, e))?;
+        let mut t_prev = seg_start;
+        let mut armed = [false; MAX_CONTACTS];
+        let mut unarmed_tol = [0.0; MAX_CONTACTS];
+        for i in 0..nc {
+            armed[i] = root_value(sys, &modes, i, seg_start, &self.x) > 0.0;
+            unarmed_tol[i] = match modes[i] {
+                Mode::Contact => UNARMED_FORCE_TOL_PER_ATOL * self.settings.atol_m,
+                Mode::Separated => self.settings.atol_m,
             };
-            let (vcf, vh) = contact::impact_velocities(m_cf, x[V_CF], m_h, x[V_H], e);
-            x[V_CF] = vcf;
-            x[V_H] = vh;
-            // Close the gap exactly (rigid contact).
-            x[H] = x[CF] + (tm.eq.y_cf_m - tm.eq.y_h_m);
-            let after = [x[V_CF], x[V_H]];
-            observer.event(&Event {
+        }
+        loop {
+            let reason = solver
+                .step()
+                .map_err(|e| solver_error(solver.state().t, e))?;
+            self.stats.steps += 1;
+            let t_step = solver.state().t;
+            let end: [f64; N] = to_array(solver.state().y);
+            let armed_before = armed;
+            // A root function is armed once it has been positive at a step end (or at the
+            // segment start); an armed function negative at the end of the step crossed in
+            // it. An unarmed one (0 right after a switch) only counts once it is clearly
+            // negative; its crossing is then searched after the first positive value inside
+            // the step, or taken at the start of the step if there is none.
+            let mut crossed: Vec<(usize, f64)> = Vec::new();
+            for i in 0..nc {
+                let v = root_value(sys, &modes, i, t_step, &end);
+                if armed[i] && v < 0.0 {
+                    crossed.push((i, t_prev));
+                } else if !armed[i] && v < -unarmed_tol[i] {
+                    let inside = (1..16)
+                        .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
+                        .find(|&t| {
+                            solver.interpolate(t).is_ok_and(|x| {
+                                root_value(sys, &modes, i, t, x.batch_as_slice(0)) > 0.0
+                            })
+                        });
+                    crossed.push((i, inside.unwrap_or(t_prev)));
+                }
+                armed[i] |= v > 0.0;
+            }
+            let root: Option<(usize, f64)> = match reason {
+                OdeSolverStopReason::RootFound(tr, idx)
+                    if tr > t_prev
+                        && armed_before[idx]
+                        && crossed.len() == 1
+                        && crossed[0] == (idx, t_prev) =>
+                {
+                    Some((idx, tr))
+                }
+                _ => {
+                    let mut best: Option<(usize, f64)> = None;
+                    for &(i, from) in &crossed {
+                        let tc = if from == t_prev && !armed_before[i] {
+                            t_prev
+                        } else {
+                            illinois_crossing(
+                                |t| match solver.interpolate(t) {
+                                    Ok(x) => root_value(sys, &modes, i, t, x.batch_as_slice(0)),
+                                    Err(_) => -1.0,
+                                },
+                                from,
+                                t_step,
+                                EVENT_TIME_TOL_S,
+                            )
+                        };
+                        if best.is_none_or(|(_, tb)| tc < tb) {
+                            best = Some((i, tc));
+                        }
+                    }
+                    best
+                }
+            };
+            let t_out = root.map_or(t_step, |(_, tr)| tr);
+            while self.sample_time(self.k_sample) <= t_out.min(self.settings.t_end_s) {
+                let ts = self.sample_time(self.k_sample);
+                let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
+                let s = sample_of(sys, &modes, ts, &to_array(&xs));
+                self.observer.sample(&s);
+                self.k_sample += 1;
+            }
+            if !self.observer.keep_going() {
+                return Err(TransientError::Interrupted { t_s: t_out });
+            }
+            if let Some((i, tr)) = root {
+                let xr = solver.interpolate(tr).map_err(|e| solver_error(tr, e))?;
+                return Ok(SegmentEnd::Root {
+                    i,
+                    t: tr,
+                    x: to_array(&xr),
+                });
+            }
+            if matches!(reason, OdeSolverStopReason::TstopReached) || t_step >= stop {
+                return Ok(SegmentEnd::Stop {
+                    t: stop,
+                    x: to_array(
+                        &solver
+                            .interpolate(stop)
+                            .map_err(|e| solver_error(stop, e))?,
+                    ),
+                });
+            }
+            t_prev = t_step;
+        }
+    }
+
+    /// Applies the event of contact `i` at the current time and state.
+    fn switch(&mut self, i: usize) {
+        let def = self.sys.contacts()[i];
+        let (t, s) = (self.t, self.settings);
+        let before = velocities(&def, &self.x);
+        let emit = |o: &mut dyn Observer<N>, kind, before, after| {
+            o.event(&Event {
                 t_s: t,
-                kind: EventKind::Impact,
-                contact: "rwm",
+                kind,
+                contact: def.name,
                 velocities_before_m_per_s: before,
                 velocities_after_m_per_s: after,
-            });
-            let f = tm.free_forces(x, exc.force_n(t));
-            let a_free = f.cf_n / m_cf - f.h_n / m_h;
-            let lam = contact::lcp_force_n(a_free, 1.0 / m_cf + 1.0 / m_h);
-            if e == 0.0 && lam > 0.0 {
-                observer.event(&Event {
-                    t_s: t,
-                    kind: EventKind::Contact,
-                    contact: "rwm",
-                    velocities_before_m_per_s: after,
-                    velocities_after_m_per_s: after,
-                });
-                Mode::Contact
-            } else {
-                Mode::Separated
+            })
+        };
+        match (self.modes[i], def.law) {
+            (Mode::Contact, _) => {
+                emit(self.observer, EventKind::LiftOff, before, before);
+                self.modes[i] = Mode::Separated;
+            }
+            (Mode::Separated, Law::Compliant) => {
+                self.sys.close(i, &mut self.x);
+                emit(self.observer, EventKind::Contact, before, before);
+                self.modes[i] = Mode::Contact;
+            }
+            (Mode::Separated, Law::Rigid) => {
+                // Approach speed; bodies already separating take no impulse.
+                let approach = -def.relative_velocity(&self.x);
+                let e = if approach < s.zeno_velocity_m_per_s {
+                    0.0
+                } else {
+                    s.restitution
+                };
+                let va = self.x[def.a.velocity];
+                match def.b {
+                    _ if approach <= 0.0 => {}
+                    Some(b) => {
+                        let (va2, vb2) = contact::impact_velocities(
+                            def.a.mass_kg,
+                            va,
+                            b.mass_kg,
+                            self.x[b.velocity],
+                            e,
+                        );
+                        self.x[def.a.velocity] = va2;
+                        self.x[b.velocity] = vb2;
+                    }
+                    None => self.x[def.a.velocity] = -e * va,
+                }
+                self.sys.close(i, &mut self.x);
+                let after = velocities(&def, &self.x);
+                emit(self.observer, EventKind::Impact, before, after);
+                // The LCP with the contact open: contact holds if the free relative
+                // acceleration would open a negative gap.
+                let mut dx = [0.0; N];
+                self.sys.rhs(&self.modes, t, &self.x, &mut dx);
+                let a_free = dx[def.a.velocity] - def.b.map_or(0.0, |b| dx[b.velocity]);
+                let lam = contact::lcp_force_n(a_free, def.delassus_per_kg());
+                if e == 0.0 && lam > 0.0 {
+                    emit(self.observer, EventKind::Contact, after, after);
+                    self.modes[i] = Mode::Contact;
+                }
             }
         }
     }

@@ -1,0 +1,190 @@
+//! Actuator excitation F_e(t) (SPEC section 5): a ramped sinusoid, a linear chirp, a force step
+//! or nothing.
+
+use std::f64::consts::PI;
+
+/// The sin^2 ramp w(t) = sin^2(pi t / (2 T_r)) for 0 < t < T_r, 0 before, 1 after.
+pub fn ramp(t_s: f64, ramp_s: f64) -> f64 {
+    if t_s <= 0.0 {
+        0.0
+    } else if t_s < ramp_s {
+        (PI * t_s / (2.0 * ramp_s)).sin().powi(2)
+    } else {
+        1.0
+    }
+}
+
+/// A sinusoid with a sin^2 ramp: F_e = A w(t) sin(2 pi f t), T_r = n_ramp / f.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampedSine {
+    /// Amplitude A \[N\].
+    pub amplitude_n: f64,
+    /// Frequency f \[Hz\].
+    pub frequency_hz: f64,
+    /// Ramp length in periods (0: no ramp).
+    pub ramp_periods: f64,
+}
+
+impl RampedSine {
+    /// F_e(t) \[N\].
+    pub fn force_n(&self, t_s: f64) -> f64 {
+        self.amplitude_n * ramp(t_s, self.ramp_end_s()) * (2.0 * PI * self.frequency_hz * t_s).sin()
+    }
+
+    /// End of the ramp \[s\].
+    pub fn ramp_end_s(&self) -> f64 {
+        self.ramp_periods / self.frequency_hz
+    }
+}
+
+/// A linear chirp with a sin^2 ramp: f(t) = f0 + (f1 - f0) t / T for t <= T, then f1;
+/// F_e = A w(t) sin(phi(t)), phi = 2 pi (f0 t + (f1 - f0) t^2 / (2 T)) (continued at f1 after T).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chirp {
+    /// Amplitude A \[N\].
+    pub amplitude_n: f64,
+    /// Start frequency f0 \[Hz\].
+    pub start_hz: f64,
+    /// End frequency f1 \[Hz\].
+    pub end_hz: f64,
+    /// Sweep duration T \[s\].
+    pub sweep_s: f64,
+    /// Ramp length T_r \[s\].
+    pub ramp_s: f64,
+}
+
+impl Chirp {
+    /// Instantaneous frequency \[Hz\].
+    pub fn frequency_hz(&self, t_s: f64) -> f64 {
+        let t = t_s.clamp(0.0, self.sweep_s);
+        self.start_hz + (self.end_hz - self.start_hz) * t / self.sweep_s
+    }
+
+    /// Phase phi(t) \[rad\].
+    pub fn phase_rad(&self, t_s: f64) -> f64 {
+        let (f0, f1, big_t) = (self.start_hz, self.end_hz, self.sweep_s);
+        let t = t_s.min(big_t);
+        let mut phi = 2.0 * PI * (f0 * t + (f1 - f0) * t * t / (2.0 * big_t));
+        if t_s > big_t {
+            phi += 2.0 * PI * f1 * (t_s - big_t);
+        }
+        phi
+    }
+
+    /// F_e(t) \[N\].
+    pub fn force_n(&self, t_s: f64) -> f64 {
+        self.amplitude_n * ramp(t_s, self.ramp_s) * self.phase_rad(t_s).sin()
+    }
+}
+
+/// The actuator force over time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Excitation {
+    /// F_e = 0.
+    None,
+    /// A ramped sinusoid.
+    Sine(RampedSine),
+    /// A ramped linear chirp.
+    Chirp(Chirp),
+    /// F_e = A for t >= t_step, else 0.
+    Step {
+        /// A \[N\].
+        amplitude_n: f64,
+        /// t_step \[s\].
+        time_s: f64,
+    },
+}
+
+impl Excitation {
+    /// F_e(t) \[N\].
+    pub fn force_n(&self, t_s: f64) -> f64 {
+        match self {
+            Self::None => 0.0,
+            Self::Sine(s) => s.force_n(t_s),
+            Self::Chirp(c) => c.force_n(t_s),
+            Self::Step {
+                amplitude_n,
+                time_s,
+            } => {
+                if t_s >= *time_s {
+                    *amplitude_n
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// Times where F_e is not smooth (the step; the chirp's end of sweep).
+    pub fn breakpoints_s(&self) -> Vec<f64> {
+        match self {
+            Self::Step { time_s, .. } if *time_s > 0.0 => vec![*time_s],
+            Self::Chirp(c) => vec![c.sweep_s],
+            _ => Vec::new(),
+        }
+    }
+
+    /// Amplitude \[N\].
+    pub fn amplitude_n(&self) -> f64 {
+        match self {
+            Self::None => 0.0,
+            Self::Sine(s) => s.amplitude_n,
+            Self::Chirp(c) => c.amplitude_n,
+            Self::Step { amplitude_n, .. } => *amplitude_n,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_rises_smoothly_to_the_full_amplitude() {
+        let e = RampedSine {
+            amplitude_n: 2.0,
+            frequency_hz: 100.0,
+            ramp_periods: 4.0,
+        };
+        assert_eq!(e.force_n(0.0), 0.0);
+        // A quarter period after the ramp: the full amplitude.
+        assert!((e.force_n(0.04 + 0.0025) - 2.0).abs() < 1e-12);
+        // Inside the ramp, at a crest of the sine (t = 22.5 ms): A sin^2(pi t / (2 T_r)).
+        let expected = 2.0 * (PI * 0.0225 / 0.08).sin().powi(2);
+        assert!((e.force_n(0.0225) - expected).abs() < 1e-12);
+        assert!(expected > 0.5 * 2.0 && expected < 2.0);
+    }
+
+    #[test]
+    fn chirp_phase_is_the_integral_of_its_frequency() {
+        let c = Chirp {
+            amplitude_n: 1.0,
+            start_hz: 100.0,
+            end_hz: 1100.0,
+            sweep_s: 0.5,
+            ramp_s: 0.0,
+        };
+        // d phi / dt = 2 pi f(t), checked by central differences before and after the sweep end.
+        for t in [0.01, 0.2, 0.49, 0.6] {
+            let h = 1e-6;
+            let dphi = (c.phase_rad(t + h) - c.phase_rad(t - h)) / (2.0 * h);
+            assert!(
+                (dphi / (2.0 * PI * c.frequency_hz(t)) - 1.0).abs() < 1e-8,
+                "{t}"
+            );
+        }
+        // Closed form at the end of the sweep: 2 pi T (f0 + f1) / 2.
+        assert!((c.phase_rad(0.5) - 2.0 * PI * 0.5 * 600.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn step_switches_at_its_time() {
+        let s = Excitation::Step {
+            amplitude_n: 3e-3,
+            time_s: 0.01,
+        };
+        assert_eq!(s.force_n(0.0099), 0.0);
+        assert_eq!(s.force_n(0.01), 3e-3);
+        assert_eq!(s.breakpoints_s(), vec![0.01]);
+    }
+}

@@ -1,0 +1,115 @@
+//! Preload creep through the time-domain engine, against closed forms and the statics:
+//! - a linear Kelvin membrane under a held displacement relaxes as Eq. 6,
+//!   F(t) = (c1 + c2 exp(-t / tau)) y_st (issue 3, 8e);
+//! - with the infeed held, the preload ends at the fully relaxed balance
+//!   c_su (s0 - y_cf) = F_static(y_cf), a stiff suspension losing much of it and a compliant
+//!   one almost none (Fig. 12b).
+
+use rwsim::analysis::run::{excitation_of, simulate_ear, transient_settings};
+use rwsim::math::root::newton_bracketed;
+use rwsim::scenario::load_str;
+use rwsim::statics::{contact_force_at, equilibrium};
+use rwsim::system::{TimeModel, RWM};
+use rwsim::transient::Capture;
+
+fn run(text: &str, sets: &[&str]) -> Vec<(TimeModel, Capture<{ rwsim::system::state::N }>)> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let set = load_str("creep-test.toml", text, &sets).unwrap();
+    set.cases
+        .iter()
+        .map(|case| {
+            let m = &case.validated.model;
+            let eq = equilibrium(m, m.preload_n.unwrap()).unwrap();
+            let t = &case.scenario.transient;
+            let tm = TimeModel::with_setup(m, &eq, t.preload_setup).unwrap();
+            let x = &case.scenario.excitation;
+            let mut cap = Capture::default();
+            simulate_ear(
+                &tm,
+                &excitation_of(x, 0.0),
+                &transient_settings(t, x),
+                &mut cap,
+            )
+            .unwrap();
+            (tm, cap)
+        })
+        .collect()
+}
+
+#[test]
+fn a_linear_maxwell_branch_under_a_held_step_relaxes_as_eq_6() {
+    // Constant Kelvin parameters (c1 = 21, c2 = 48 N/m, tau = 0.5 s), a linear ligament and a
+    // suspension so stiff that the indentation is held: the contact force is the parallel
+    // static stiffness K_par = s c1 + (c_ar + k_ser) / i_h^2 plus the relaxing s c2 exp(-t/tau).
+    let text = r#"
+        configuration = "implanted"
+        preload_n = 1e-3
+        [rwm]
+        c1_n_per_m = [21, 21, 21, 21, 21, 21]
+        c2_n_per_m = [48, 48, 48, 48, 48, 48]
+        d2_ns_per_m = [24, 24, 24, 24, 24, 24]
+        [annular_ligament]
+        law = "linear"
+        [suspension]
+        stiffness_n_per_m = 1e9
+        [excitation]
+        kind = "none"
+        duration_s = 2.0
+        [transient]
+        preload_setup = "quick"
+        sample_rate_hz = 50
+    "#;
+    let (tm, cap) = run(text, &[]).remove(0);
+    let ear = &tm.model.ear;
+    let s = ear.rwm.load_factor;
+    let kser = ear.series_stiffness_n_per_m();
+    let k_par = s * 21.0 + (1000.0 + kser) / (ear.i_h * ear.i_h);
+    let k_unrelaxed = k_par + s * 48.0;
+    let tau = 24.0 / 48.0;
+    assert!(cap.samples.len() > 90);
+    for smp in &cap.samples {
+        let expected = 1e-3 * (k_par + s * 48.0 * (-smp.t_s / tau).exp()) / k_unrelaxed;
+        let got = smp.contacts[RWM].lambda_n;
+        assert!(
+            (got / expected - 1.0).abs() < 1e-5,
+            "t = {} s: contact force {got} vs Eq. 6 {expected}",
+            smp.t_s
+        );
+    }
+}
+
+#[test]
+fn with_the_infeed_held_the_preload_creeps_to_the_relaxed_balance() {
+    let text = std::fs::read_to_string("scenarios/creep.toml").unwrap();
+    let runs = run(&text, &[]);
+    let mut drops = Vec::new();
+    for (tm, cap) in &runs {
+        let m = &tm.model;
+        let c_su = m.suspension.c_su_n_per_m;
+        // Fully relaxed (q = 0) balance with the held infeed s0 (rigid contact: y_h = y_cf).
+        let y = newton_bracketed(
+            |y| {
+                let (f, df) = contact_force_at(m, y);
+                (f - c_su * (tm.infeed_m - y), df + c_su)
+            },
+            0.0,
+            tm.eq.y_cf_m,
+            1e-16,
+        )
+        .unwrap();
+        let relaxed = c_su * (tm.infeed_m - y);
+        let end = cap.samples.last().unwrap();
+        let got = end.contacts[RWM].lambda_n;
+        // After 10 s the slowest branch (tau <= 0.85 s) keeps exp(-10/0.85) ~ 1e-5 of its force.
+        assert!(
+            (got / relaxed - 1.0).abs() < 1e-4,
+            "c_su = {c_su}: end force {got} vs relaxed balance {relaxed}"
+        );
+        assert!((cap.samples[0].contacts[RWM].lambda_n / 1e-3 - 1.0).abs() < 1e-9);
+        drops.push((c_su, 1.0 - got / 1e-3));
+    }
+    // Fig. 12b: the stiff suspension loses a large part, the compliant one almost nothing.
+    assert_eq!(drops[0].0, 1000.0);
+    assert!(drops[0].1 > 0.1, "{drops:?}");
+    assert!(drops[1].1 < 0.01, "{drops:?}");
+}
