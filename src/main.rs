@@ -1,11 +1,13 @@
 //! The `rwsim` command line: parses arguments, calls the library, prints. Exit codes:
-//! 0 success, 1 a failure while computing or writing output, 2 bad input (scenario, arguments).
+//! 0 success, 1 a failure while computing or writing output, 2 bad input (scenario, arguments),
+//! 130 interrupted by Ctrl-C (SIGINT; the recordings are finished up to the interruption).
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use rwsim::scenario::{self, ScenarioError};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Parser)]
 #[command(
@@ -53,6 +55,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Channels, message counts, time range, events and summary of a recording; also recovers
+    /// what a truncated recording (a killed run) holds and says what was lost.
+    Inspect {
+        /// Recording (MCAP).
+        file: PathBuf,
+        /// Print the inspection as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the complete default scenario (the reference calibration) as TOML.
     Defaults {
         /// Override keys before printing, as for `freq`.
@@ -64,7 +75,11 @@ enum Command {
 enum Failure {
     Input(ScenarioError),
     Other(anyhow::Error),
+    Interrupted(String),
 }
+
+/// Set by the Ctrl-C handler; runs stop at their next step.
+static INTERRUPT: AtomicBool = AtomicBool::new(false);
 
 impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
@@ -88,6 +103,10 @@ fn main() -> ExitCode {
         Err(Failure::Other(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(m)) => {
+            eprintln!("interrupted: {m}");
+            ExitCode::from(130)
         }
     }
 }
@@ -151,15 +170,33 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             let out = out.unwrap_or(default_out);
             let single = set.cases.len() == 1;
-            let mut results = Vec::new();
-            for case in &set.cases {
-                let path = rwsim::analysis::run::recording_path(&out, &case.label, single);
-                let r = rwsim::analysis::run::run_case(&set, case, &path)
-                    .map_err(anyhow::Error::from)?;
-                if !json {
-                    print_run(&r);
+            let paths: Vec<PathBuf> = set
+                .cases
+                .iter()
+                .map(|c| rwsim::analysis::run::recording_path(&out, &c.label, single))
+                .collect();
+            // A second Ctrl-C (or a failed handler install) falls back to the default action.
+            let _ = ctrlc::set_handler(|| {
+                if INTERRUPT.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
                 }
-                results.push(r);
+            });
+            let multi = indicatif::MultiProgress::new();
+            let options = rwsim::analysis::run::RunOptions {
+                interrupt: Some(&INTERRUPT),
+                progress: Some(&multi),
+            };
+            let mut results = Vec::new();
+            let mut interrupted = Vec::new();
+            let mut failed = Vec::new();
+            for r in rwsim::analysis::run::run_cases(&set, &paths, options) {
+                match r {
+                    Ok(r) => results.push(r),
+                    Err(e @ rwsim::analysis::run::RunError::Interrupted { .. }) => {
+                        interrupted.push(e.to_string())
+                    }
+                    Err(e) => failed.push(e.to_string()),
+                }
             }
             if json {
                 println!(
@@ -167,6 +204,30 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     serde_json::to_string(&serde_json::json!({ "cases": results }))
                         .context("cannot encode JSON")?
                 );
+            } else {
+                results.iter().for_each(print_run);
+            }
+            if !interrupted.is_empty() {
+                failed.iter().for_each(|m| eprintln!("error: {m}"));
+                return Err(Failure::Interrupted(interrupted.join("; ")));
+            }
+            if !failed.is_empty() {
+                return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
+            }
+            Ok(())
+        }
+        Command::Inspect { file, json } => {
+            let bytes =
+                std::fs::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
+            let name = file.display().to_string();
+            let i = rwsim::record::inspect::inspect(&name, &bytes).map_err(anyhow::Error::from)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&i).context("cannot encode JSON")?
+                );
+            } else {
+                print!("{}", rwsim::record::inspect::report(&i));
             }
             Ok(())
         }

@@ -15,6 +15,7 @@ use crate::transient::{simulate, Event, EventKind, Observer, Sample, Settings, T
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Errors of a run.
 #[derive(Debug, thiserror::Error)]
@@ -26,6 +27,16 @@ pub enum RunError {
         label: String,
         /// Why.
         message: String,
+    },
+    /// Stopped by the user (Ctrl-C); the recording holds everything up to `t_s`.
+    #[error("case \"{label}\": interrupted at t = {t_s} s (recording of everything up to there kept in {recording})")]
+    Interrupted {
+        /// Case label.
+        label: String,
+        /// Simulated time reached \[s\].
+        t_s: f64,
+        /// Recording path.
+        recording: String,
     },
     /// Statics, integration or recording failed.
     #[error("case \"{label}\": {message}")]
@@ -212,8 +223,73 @@ pub fn simulate_ear(
     simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
 }
 
+/// How a run is watched from outside.
+#[derive(Default, Clone, Copy)]
+pub struct RunOptions<'a> {
+    /// When set, the run stops at the next step, leaving a finished recording.
+    pub interrupt: Option<&'a AtomicBool>,
+    /// Show progress bars (after a second of wall time, on a terminal), grouped here.
+    pub progress: Option<&'a indicatif::MultiProgress>,
+}
+
+/// Stops the run when the flag is set.
+struct InterruptOn<'a>(&'a AtomicBool);
+
+impl<const M: usize> Observer<M> for InterruptOn<'_> {
+    fn sample(&mut self, _s: &Sample<M>) {}
+    fn event(&mut self, _e: &Event) {}
+    fn keep_going(&mut self) -> bool {
+        !self.0.load(Ordering::Relaxed)
+    }
+}
+
 /// Runs one case and records it to `out`.
 pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, RunError> {
+    run_case_with(set, case, out, RunOptions::default())
+}
+
+/// Runs several cases in parallel (one thread per case, at most the available cores), each
+/// recorded to its own path; results in case order.
+pub fn run_cases(
+    set: &ScenarioSet,
+    paths: &[PathBuf],
+    options: RunOptions<'_>,
+) -> Vec<Result<RunCase, RunError>> {
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(set.cases.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<RunCase, RunError>>>> =
+        set.cases.iter().map(|_| Default::default()).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(case) = set.cases.get(i) else {
+                    break;
+                };
+                let r = run_case_with(set, case, &paths[i], options);
+                *results[i].lock().expect("no poisoned result") = Some(r);
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .expect("no poisoned result")
+                .expect("every case ran")
+        })
+        .collect()
+}
+
+/// Runs one case and records it to `out`, watched as `options` says.
+pub fn run_case_with(
+    set: &ScenarioSet,
+    case: &Case,
+    out: &Path,
+    options: RunOptions<'_>,
+) -> Result<RunCase, RunError> {
     let label = case.label.clone();
     let model = &case.validated.model;
     let unsupported = |m: &str| RunError::Unsupported {
@@ -279,9 +355,33 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
         min_lambda: f64::INFINITY,
         ..Default::default()
     };
-    let result = simulate_ear(&tm, &exc, &settings, &mut Tee(vec![&mut rec, &mut summary]));
+    let mut progress = options
+        .progress
+        .map(|m| crate::report::progress::Progress::new(&label, settings.t_end_s, Some(m)));
+    let mut stop = options.interrupt.map(InterruptOn);
+    let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut rec, &mut summary];
+    if let Some(p) = progress.as_mut() {
+        observers.push(p);
+    }
+    if let Some(s) = stop.as_mut() {
+        observers.push(s);
+    }
+    let result = simulate_ear(&tm, &exc, &settings, &mut Tee(observers));
+    if let Some(p) = &progress {
+        p.finish();
+    }
     let stats = match result {
         Ok(s) => s,
+        Err(crate::transient::TransientError::Interrupted { t_s }) => {
+            rec.interrupted(t_s);
+            rec.finish(t_s, &serde_json::json!({"interrupted": true, "t_s": t_s}))
+                .map_err(|e| failed(e.to_string()))?;
+            return Err(RunError::Interrupted {
+                label,
+                t_s,
+                recording: out.display().to_string(),
+            });
+        }
         Err(e) => {
             let msg = e.to_string();
             let t_fail = e.t_s();

@@ -215,6 +215,12 @@ impl McapRecorder {
         self.write("/events", t_s, &v);
     }
 
+    /// Records an interruption (Ctrl-C) on `/events` (kind "interrupted") at the time reached.
+    pub fn interrupted(&mut self, t_s: f64) {
+        let v = json!({"t_s": t_s, "kind": "interrupted", "contact": "", "message": "interrupted by the user"});
+        self.write("/events", t_s, &v);
+    }
+
     /// Writes the summary message and closes the file properly.
     pub fn finish(mut self, t_end_s: f64, summary: &serde_json::Value) -> Result<(), RecordError> {
         self.write("/summary", t_end_s, summary);

@@ -1,4 +1,5 @@
 //! Outputs of the frequency-domain job: text table, CSV, SVG.
 pub mod csv;
 pub mod plot;
+pub mod progress;
 pub mod table;
