@@ -77,10 +77,16 @@ fn inspect_reports_what_the_run_summary_says() {
     }
     assert_eq!(i["summary"]["steps"], case["steps"]);
     let range = i["t_range_s"].as_array().unwrap();
-    assert_eq!(range[1].as_f64().unwrap(), case["t_end_s"].as_f64().unwrap());
+    assert_eq!(
+        range[1].as_f64().unwrap(),
+        case["t_end_s"].as_f64().unwrap()
+    );
     let (text, _, code) = rwsim(&["inspect", out.to_str().unwrap()]);
     assert_eq!(code, Some(0));
-    assert!(text.contains("complete") && text.contains("/state"), "{text}");
+    assert!(
+        text.contains("complete") && text.contains("/state"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -126,7 +132,10 @@ fn a_killed_run_leaves_all_but_the_last_chunk() {
     let have = before(got);
     assert!(want.len() > 4000);
     assert_eq!(have.len(), want.len());
-    assert!(have == want, "recovered messages differ from the complete run");
+    assert!(
+        have == want,
+        "recovered messages differ from the complete run"
+    );
 }
 
 #[test]
@@ -134,10 +143,7 @@ fn ctrl_c_finishes_the_recording_and_exits_130() {
     let out = tmp("interrupted.mcap");
     let child = start_long_run(&out, 200_000);
     let pid = child.id().to_string();
-    let status = Command::new("kill")
-        .args(["-INT", &pid])
-        .status()
-        .unwrap();
+    let status = Command::new("kill").args(["-INT", &pid]).status().unwrap();
     assert!(status.success());
     let output = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&output.stderr);

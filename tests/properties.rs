@@ -12,6 +12,60 @@ fn reference_model() -> rwsim::model::Model {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Complementarity at every sample of random time-domain runs (rigid or layer contact at
+    /// the RWM, with or without a niche wall, any restitution): a closed contact has g = 0
+    /// from the state and lambda >= 0; an open one has lambda = 0 and g >= 0.
+    #[test]
+    fn every_sample_is_complementary(
+        layer in any::<bool>(), wall in prop::option::of(2e-8f64..2e-6), e in 0.0f64..1.0,
+        fraction in 0.5f64..3.0, fp in 5e-4f64..5e-3,
+    ) {
+        use rwsim::analysis::run::{excitation_of, simulate_ear, transient_settings};
+        use rwsim::system::{Mode, TimeModel};
+        let mut sets = vec![
+            format!("preload_n={fp:e}"),
+            format!("transient.restitution={e}"),
+            "excitation.ramp_periods=10".to_string(),
+            "excitation.periods=15".to_string(),
+        ];
+        if layer {
+            sets.push("contact=\"layer\"".to_string());
+        }
+        if let Some(c) = wall {
+            sets.push(format!("niche_wall.clearance_m={c:e}"));
+        }
+        let set = load_str("p", "", &sets).unwrap();
+        let case = &set.cases[0];
+        let m = &case.validated.model;
+        let eq = statics::equilibrium(m, fp).unwrap();
+        let tm = TimeModel::new(m, &eq);
+        let lin = rwsim::linear::LinearModel::implanted(m, &eq).respond(1000.0).unwrap();
+        let amplitude = fraction * fp / lin.f_dyn.unwrap().norm();
+        let x = &case.scenario.excitation;
+        let mut cap = rwsim::transient::Capture::default();
+        simulate_ear(&tm, &excitation_of(x, amplitude), &transient_settings(&case.scenario.transient, x), &mut cap).unwrap();
+        for smp in &cap.samples {
+            for (i, c) in smp.contacts().iter().enumerate() {
+                let g = tm.gap_m(i, &smp.x);
+                match c.mode {
+                    Mode::Contact => {
+                        prop_assert!(c.lambda_n >= -1e-9, "{} lambda {} at {}", c.name, c.lambda_n, smp.t_s);
+                        prop_assert!(g.abs() < 1e-12, "{} closed with gap {} at {}", c.name, g, smp.t_s);
+                        prop_assert_eq!(c.gap_m, 0.0);
+                    }
+                    Mode::Separated => {
+                        prop_assert!(g >= -1e-12, "{} open with gap {} at {}", c.name, g, smp.t_s);
+                        prop_assert_eq!(c.lambda_n, 0.0);
+                    }
+                }
+            }
+        }
+    }
+}
+
+proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     /// The equilibrium balances the preload, and more preload pushes the membrane further with a

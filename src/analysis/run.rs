@@ -171,6 +171,7 @@ pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
         atol_m: t.atol_m,
         restitution: t.restitution,
         zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
+        zeno_flight_s: t.zeno_flight_s,
     }
 }
 

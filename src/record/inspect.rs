@@ -202,7 +202,12 @@ pub fn report(i: &Inspection) -> String {
     for (k, n) in &kinds {
         s += &format!("    {k:<24} {n}\n");
     }
-    for e in i.events.iter().filter(|e| e["t_s"].as_f64().is_some()).take(6) {
+    for e in i
+        .events
+        .iter()
+        .filter(|e| e["t_s"].as_f64().is_some())
+        .take(6)
+    {
         s += &format!(
             "    t = {:.9} s  {} {}\n",
             e["t_s"].as_f64().unwrap_or(f64::NAN),

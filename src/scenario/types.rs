@@ -455,6 +455,8 @@ pub struct TransientSpec {
     pub restitution: f64,
     /// Impacts slower than this are plastic, ending impact accumulation \[m/s\].
     pub zeno_velocity_m_per_s: f64,
+    /// Impacts sooner than this after the previous one are plastic, ending chatter \[s\].
+    pub zeno_flight_s: f64,
     /// Samples per period of the excitation (of its highest frequency for a chirp).
     pub samples_per_period: f64,
     /// Sampling rate \[Hz\]; overrides `samples_per_period` (long holds want a low rate).
@@ -472,6 +474,7 @@ impl Default for TransientSpec {
             atol_m: 1e-15,
             restitution: 0.0,
             zeno_velocity_m_per_s: 1e-7,
+            zeno_flight_s: 1e-8,
             samples_per_period: 20.0,
             sample_rate_hz: None,
             preload_setup: PreloadSetup::Relaxed,

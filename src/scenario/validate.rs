@@ -197,6 +197,7 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
         t.zeno_velocity_m_per_s,
         "m/s",
     );
+    c.non_negative("transient.zeno_flight_s", t.zeno_flight_s, "s");
     c.positive(
         "transient.samples_per_period",
         t.samples_per_period,

@@ -6,8 +6,9 @@
 //! through 0) and the gap g_i(t) while open (a re-contact is g_i falling through 0).
 //! - Rigid re-contact: the impact law ([`crate::contact::impact_velocities`], restitution e)
 //!   sets the velocities, then the LCP ([`crate::contact::lcp_force_n`]) decides whether
-//!   contact holds. An impact slower than `zeno_velocity_m_per_s` is plastic, so accumulating
-//!   impacts (Zeno) end in contact.
+//!   contact holds. An impact slower than `zeno_velocity_m_per_s`, or sooner than
+//!   `zeno_flight_s` after the previous one, is plastic, so accumulating impacts (Zeno) and
+//!   chatter end in contact.
 //! - Compliant re-contact: the compression takes the penetration; the force starts at 0.
 //!
 //! Events are located with diffsol's root finding. diffsol's roots fire in both directions, so
@@ -185,6 +186,10 @@ pub struct Settings {
     pub restitution: f64,
     /// Impacts slower than this are plastic \[m/s\].
     pub zeno_velocity_m_per_s: f64,
+    /// An impact sooner than this after the previous one on the same contact is plastic
+    /// \[s\]: chatter under a force that keeps pushing the bodies together does not decay in
+    /// speed, only in flight time.
+    pub zeno_flight_s: f64,
 }
 
 /// What went wrong in a run.
@@ -297,6 +302,7 @@ pub fn simulate<const N: usize>(
         modes: modes0,
         k_sample: 0,
         stats: Stats::default(),
+        last_impact_s: [f64::NEG_INFINITY; MAX_CONTACTS],
     };
     for (i, def) in sys.contacts().iter().enumerate() {
         if modes0[i] == Mode::Contact {
@@ -399,6 +405,8 @@ struct Run<'s, 'o, const N: usize> {
     /// Sample k sits at k * sample_dt (no accumulated rounding).
     k_sample: u64,
     stats: Stats,
+    /// Time of the last impact per contact \[s\].
+    last_impact_s: [f64; MAX_CONTACTS],
 }
 
 fn to_array<const N: usize>(v: &NalgebraVec<f64>) -> [f64; N] {
@@ -558,7 +566,9 @@ impl<const N: usize> Run<'_, '_, N> {
             (Mode::Separated, Law::Rigid) => {
                 // Approach speed; bodies already separating take no impulse.
                 let approach = -def.relative_velocity(&self.x);
-                let e = if approach < s.zeno_velocity_m_per_s {
+                let chatter = t - self.last_impact_s[i] < s.zeno_flight_s;
+                self.last_impact_s[i] = t;
+                let e = if approach < s.zeno_velocity_m_per_s || chatter {
                     0.0
                 } else {
                     s.restitution

@@ -1,0 +1,62 @@
+//! The recording read back by an independent reader, the PyPI `mcap` package (issue 3, 8f):
+//! message counts and event times must be those of `rwsim run --json`. CI installs the package
+//! (`.ci/run`); elsewhere `python3 -m pip install mcap` does. Set RWSIM_SKIP_PYTHON=1 to skip
+//! this test on a machine without Python.
+
+mod common;
+use common::rwsim;
+use std::path::Path;
+
+#[test]
+fn the_python_mcap_reader_sees_what_the_summary_says() {
+    if std::env::var_os("RWSIM_SKIP_PYTHON").is_some() {
+        eprintln!("skipped: RWSIM_SKIP_PYTHON is set");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python_reader");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("hammering.mcap");
+    let (stdout, err, code) = rwsim(&[
+        "run",
+        "scenarios/hammering.toml",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let run: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let case = &run["cases"][0];
+    let py = std::process::Command::new("python3")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_mcap.py"))
+        .arg(&out)
+        .output()
+        .expect("python3 runs (set RWSIM_SKIP_PYTHON=1 on a machine without it)");
+    assert!(
+        py.status.success(),
+        "the Python reader failed (python3 -m pip install mcap):\n{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    let events = case["events"].as_array().unwrap();
+    let seen = v["events"].as_array().unwrap();
+    assert_eq!(seen.len(), events.len());
+    for (a, b) in seen.iter().zip(events) {
+        assert_eq!(a["t_s"], b["t_s"]);
+        assert_eq!(a["kind"], b["kind"]);
+        let ns = (b["t_s"].as_f64().unwrap() * 1e9).round() as u64;
+        assert_eq!(a["log_time"].as_u64().unwrap(), ns);
+    }
+    // Hammering reaches both contacts.
+    assert!(events.iter().any(|e| e["contact"] == "niche_wall"));
+    let counts = &v["counts"];
+    assert_eq!(counts["/events"].as_u64().unwrap() as usize, events.len());
+    assert_eq!(counts["/summary"], 1);
+    assert_eq!(counts["/state"], counts["/contact"]);
+    assert_eq!(counts["/state"], counts["/excitation"]);
+    assert_eq!(v["summary"]["steps"], case["steps"]);
+    assert_eq!(v["attachments"][0], "scenario.toml");
+    assert!(v["metadata"]["rwsim"]["solver"]
+        .as_str()
+        .unwrap()
+        .contains("bdf"));
+}
