@@ -69,7 +69,16 @@ impl LigamentLaw {
                 c_n_per_m,
                 y0_m,
                 exponent,
-            } => c_n_per_m * (1.0 + (a / y0_m).powf(*exponent)),
+            } => {
+                let r = a / y0_m;
+                // The reference calibration's exponent 2 without the general pow (hot path).
+                let rn = if *exponent == 2.0 {
+                    r * r
+                } else {
+                    r.powf(*exponent)
+                };
+                c_n_per_m * (1.0 + rn)
+            }
             Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * (a / y0_m).exp(),
             Self::Tabulated { y_m, k_n_per_m } => interp::linear_clamped(y_m, k_n_per_m, a),
         }
@@ -85,7 +94,13 @@ impl LigamentLaw {
                 y0_m,
                 exponent,
             } => {
-                c_n_per_m * (a + a.powf(exponent + 1.0) / ((exponent + 1.0) * y0_m.powf(*exponent)))
+                if *exponent == 2.0 {
+                    let r = a / y0_m;
+                    c_n_per_m * a * (1.0 + r * r / 3.0)
+                } else {
+                    c_n_per_m
+                        * (a + a.powf(exponent + 1.0) / ((exponent + 1.0) * y0_m.powf(*exponent)))
+                }
             }
             Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * y0_m * (a / y0_m).exp_m1(),
             Self::Tabulated {

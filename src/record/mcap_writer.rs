@@ -25,9 +25,11 @@ pub struct RecordError {
     pub message: String,
 }
 
-/// Writes samples and events to an MCAP file.
-pub struct McapRecorder {
+/// Encodes samples and events into the MCAP file (on the writer thread).
+struct Encoder {
     file: String,
+    /// Latest time written \[s\].
+    last_t_s: f64,
     writer: Option<mcap::Writer<BufWriter<File>>>,
     channels: BTreeMap<&'static str, u16>,
     sequence: u32,
@@ -76,9 +78,9 @@ fn schema(props: &[(&str, serde_json::Value)]) -> Vec<u8> {
     serde_json::to_vec(&json!({"type": "object", "properties": p})).expect("schema encodes")
 }
 
-impl McapRecorder {
+impl Encoder {
     /// Creates the file, its schemas and channels, the scenario attachment and the metadata.
-    pub fn create(
+    fn create(
         path: &std::path::Path,
         tm: &TimeModel,
         scenario_text: &str,
@@ -95,8 +97,11 @@ impl McapRecorder {
         let f = File::create(path).map_err(|x| e(&x))?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
-            // zstd's fastest level: at the default level compression took most of a run's time.
+            // zstd's fastest level, single-threaded (on the writer thread; zstd's own threads
+            // made the default run slower: 31.9 ms against 24.4 ms): compression is most of the
+            // recording's cost.
             .compression_level(1)
+            .compression_threads(0)
             // Chunks are closed by `write` (every CHUNK_BYTES), which also flushes them.
             .chunk_size(None)
             .profile("")
@@ -168,6 +173,7 @@ impl McapRecorder {
         .map_err(|x| e(&x))?;
         Ok(Self {
             file,
+            last_t_s: 0.0,
             writer: Some(w),
             channels,
             sequence: 0,
@@ -186,6 +192,7 @@ impl McapRecorder {
         let Some(w) = self.writer.as_mut() else {
             return;
         };
+        self.last_t_s = self.last_t_s.max(t_s);
         let log_time = (t_s * 1e9).round().max(0.0) as u64;
         self.sequence += 1;
         let header = MessageHeader {
@@ -210,20 +217,26 @@ impl McapRecorder {
     }
 
     /// Records a failure on `/events` (kind "error", with the message) at the time of failure.
-    pub fn error(&mut self, t_s: f64, message: &str) {
+    fn error(&mut self, t_s: f64, message: &str) {
         let v = json!({"t_s": t_s, "kind": "error", "contact": "", "message": message});
         self.write("/events", t_s, &v);
     }
 
     /// Records an interruption (Ctrl-C) on `/events` (kind "interrupted") at the time reached.
-    pub fn interrupted(&mut self, t_s: f64) {
+    fn interrupted(&mut self, t_s: f64) {
         let v = json!({"t_s": t_s, "kind": "interrupted", "contact": "", "message": "interrupted by the user"});
         self.write("/events", t_s, &v);
     }
 
-    /// Writes the summary message and closes the file properly.
-    pub fn finish(mut self, t_end_s: f64, summary: &serde_json::Value) -> Result<(), RecordError> {
-        self.write("/summary", t_end_s, summary);
+    /// Writes the summary message (if any) and closes the file properly.
+    fn finish(
+        mut self,
+        t_end_s: f64,
+        summary: Option<&serde_json::Value>,
+    ) -> Result<(), RecordError> {
+        if let Some(v) = summary {
+            self.write("/summary", t_end_s, v);
+        }
         let e = |m: String| RecordError {
             file: self.file.clone(),
             message: m,
@@ -245,7 +258,7 @@ struct ExcitationMsg {
     fe_n: f64,
 }
 
-impl Observer<{ state::N }> for McapRecorder {
+impl Encoder {
     fn sample(&mut self, s: &Sample<{ state::N }>) {
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
         let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
@@ -298,5 +311,139 @@ impl Observer<{ state::N }> for McapRecorder {
 
     fn event(&mut self, e: &Event) {
         self.write("/events", e.t_s, e);
+    }
+}
+
+/// Samples per message batch handed to the writer thread (about half a chunk of JSON).
+const BATCH: usize = 32;
+
+/// What the observer hands to the writer thread.
+enum Msg {
+    Sample(Sample<{ state::N }>),
+    Event(Event),
+    Error(f64, String),
+    Interrupted(f64),
+    Finish(f64, serde_json::Value),
+}
+
+/// Writes samples and events to an MCAP file: an [`Observer`] that hands the trajectory in
+/// small batches to a writer thread, which encodes, compresses and writes it, so that
+/// recording and integration run on two cores. The file is finished properly by
+/// [`Self::finish`], and also when the recorder is dropped unfinished (a panic): everything
+/// handed over is written.
+pub struct McapRecorder {
+    file: String,
+    tx: Option<std::sync::mpsc::SyncSender<Vec<Msg>>>,
+    batch: Vec<Msg>,
+    handle: Option<std::thread::JoinHandle<Result<(), RecordError>>>,
+}
+
+impl McapRecorder {
+    /// Creates the file, its schemas and channels, the scenario attachment and the metadata,
+    /// and starts the writer thread.
+    pub fn create(
+        path: &std::path::Path,
+        tm: &TimeModel,
+        scenario_text: &str,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<Self, RecordError> {
+        let mut enc = Encoder::create(path, tm, scenario_text, metadata)?;
+        let file = enc.file.clone();
+        // Two batches in flight at most: a killed run loses little more than a chunk.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Msg>>(1);
+        let handle = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || {
+                let mut summary = None;
+                for batch in rx {
+                    for m in batch {
+                        match m {
+                            Msg::Sample(s) => enc.sample(&s),
+                            Msg::Event(e) => enc.event(&e),
+                            Msg::Error(t, m) => enc.error(t, &m),
+                            Msg::Interrupted(t) => enc.interrupted(t),
+                            Msg::Finish(t, v) => summary = Some((t, v)),
+                        }
+                    }
+                }
+                match summary {
+                    Some((t, v)) => enc.finish(t, Some(&v)),
+                    None => {
+                        let t = enc.last_t_s;
+                        enc.finish(t, None)
+                    }
+                }
+            })
+            .map_err(|x| RecordError {
+                file: file.clone(),
+                message: format!("cannot start the writer thread: {x}"),
+            })?;
+        Ok(Self {
+            file,
+            tx: Some(tx),
+            batch: Vec::with_capacity(BATCH + 8),
+            handle: Some(handle),
+        })
+    }
+
+    fn push(&mut self, m: Msg) {
+        self.batch.push(m);
+        if self.batch.len() >= BATCH {
+            self.send();
+        }
+    }
+
+    fn send(&mut self) {
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH + 8));
+        if let Some(tx) = &self.tx {
+            // A closed channel means the writer stopped on an error, which finish reports.
+            let _ = tx.send(batch);
+        }
+    }
+
+    /// Records a failure on `/events` (kind "error", with the message) at the time of failure.
+    pub fn error(&mut self, t_s: f64, message: &str) {
+        self.push(Msg::Error(t_s, message.to_string()));
+    }
+
+    /// Records an interruption (Ctrl-C) on `/events` (kind "interrupted") at the time reached.
+    pub fn interrupted(&mut self, t_s: f64) {
+        self.push(Msg::Interrupted(t_s));
+    }
+
+    fn close(&mut self) -> Result<(), RecordError> {
+        self.send();
+        self.tx = None;
+        match self.handle.take().map(|h| h.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(RecordError {
+                file: self.file.clone(),
+                message: "the writer thread panicked".into(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes the summary message, waits for the writer and closes the file properly.
+    pub fn finish(mut self, t_end_s: f64, summary: &serde_json::Value) -> Result<(), RecordError> {
+        self.batch.push(Msg::Finish(t_end_s, summary.clone()));
+        self.close()
+    }
+}
+
+impl Drop for McapRecorder {
+    fn drop(&mut self) {
+        if self.handle.is_some() {
+            let _ = self.close();
+        }
+    }
+}
+
+impl Observer<{ state::N }> for McapRecorder {
+    fn sample(&mut self, s: &Sample<{ state::N }>) {
+        self.push(Msg::Sample(*s));
+    }
+    fn event(&mut self, e: &Event) {
+        self.push(Msg::Event(*e));
     }
 }
