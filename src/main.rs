@@ -249,13 +249,16 @@ fn print_run(r: &rwsim::analysis::run::RunCase) {
         r.steps,
         r.recording
     );
-    println!(
-        "  excitation            {:.4} mN at {} Hz ({:.3} F_e,ad; F_e,ad = {:.4} mN)",
-        r.amplitude_n * 1e3,
-        r.frequency_hz,
-        r.amplitude_n / r.fe_ad_n,
-        r.fe_ad_n * 1e3
-    );
+    match r.excitation {
+        "none" => println!("  excitation            none (a hold)"),
+        kind => println!(
+            "  excitation            {kind}, {:.4} mN at {} Hz ({:.3} F_e,ad; F_e,ad = {:.4} mN)",
+            r.amplitude_n * 1e3,
+            r.frequency_hz,
+            r.amplitude_n / r.fe_ad_n,
+            r.fe_ad_n * 1e3
+        ),
+    }
     match r.first_lift_off_s {
         Some(t) => println!(
             "  lift-off              yes: first at {:.6} ms, {} times",
@@ -269,6 +272,9 @@ fn print_run(r: &rwsim::analysis::run::RunCase) {
         r.min_contact_force_n * 1e3
     );
     println!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
+    if r.wall_contacts > 0 {
+        println!("  niche wall            hit {} times", r.wall_contacts);
+    }
     println!(
         "  contact force         {:.4} mN at the start, {:.4} mN at the end",
         r.contact_force_start_n * 1e3,

@@ -92,7 +92,9 @@ pub struct RunCase {
     pub wall_contacts: usize,
     /// Recording path.
     pub recording: String,
-    /// Excitation frequency \[Hz\].
+    /// Excitation waveform: sine, chirp, step or none.
+    pub excitation: &'static str,
+    /// Excitation frequency \[Hz\] (chirp: start).
     pub frequency_hz: f64,
     /// Excitation amplitude \[N\].
     pub amplitude_n: f64,
@@ -429,6 +431,12 @@ pub fn run_case_with(
         method: settings.method.as_str(),
         steps: stats.steps,
         recording: out.display().to_string(),
+        excitation: match x.kind {
+            ExcitationKind::Sine => "sine",
+            ExcitationKind::Chirp => "chirp",
+            ExcitationKind::Step => "step",
+            ExcitationKind::None => "none",
+        },
         frequency_hz: f,
         amplitude_n,
         fe_ad_n: fe_ad,
