@@ -183,3 +183,49 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
         assert!(c.lambda_n * c.gap_m == 0.0);
     }
 }
+
+#[test]
+fn event_times_converge_to_better_than_a_nanosecond() {
+    // The default run at the default tolerances against a run 100 times tighter: every
+    // transition of the first 20 periods after onset agrees to 1e-9 s (issue 3, item 2).
+    let set = rwsim::scenario::load_str("liftoff.toml", rwsim::DEFAULT_RUN_SCENARIO, &[]).unwrap();
+    let case = &set.cases[0];
+    let m = &case.validated.model;
+    let eq = statics::equilibrium(m, 1e-3).unwrap();
+    let tm = TimeModel::new(m, &eq);
+    let x = ExcitationSpec {
+        periods: 20.0,
+        ..case.scenario.excitation.clone()
+    };
+    let g_f = LinearModel::implanted(m, &eq)
+        .respond(x.frequency_hz)
+        .unwrap()
+        .f_dyn
+        .unwrap()
+        .norm();
+    let exc = rwsim::analysis::run::excitation_of(&x, 1.1 * 1e-3 / g_f);
+    let events = |rtol: f64, atol_m: f64| {
+        let t = TransientSpec {
+            rtol,
+            atol_m,
+            ..case.scenario.transient.clone()
+        };
+        let mut cap = Capture::default();
+        simulate_ear(&tm, &exc, &transient_settings(&t, &x), &mut cap).unwrap();
+        cap.events
+    };
+    let coarse = events(1e-8, 1e-15);
+    let fine = events(1e-10, 1e-17);
+    assert!(coarse.len() > 40, "{} events", coarse.len());
+    assert_eq!(coarse.len(), fine.len());
+    for (a, b) in coarse.iter().zip(&fine) {
+        assert_eq!(a.kind, b.kind);
+        assert!(
+            (a.t_s - b.t_s).abs() < 1e-9,
+            "{:?} at {} vs {} s",
+            a.kind,
+            a.t_s,
+            b.t_s
+        );
+    }
+}
