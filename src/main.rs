@@ -55,6 +55,36 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Lift-off onset per case and frequency: F_e,ad and L_eq,max from the frequency domain, the
+    /// onset amplitude by bisection in the time domain, their ratio, THD below and above.
+    Liftoff {
+        /// Scenario file (TOML), implanted.
+        scenario: PathBuf,
+        /// Frequencies [Hz], comma-separated (default: 10 log-spaced from 200 Hz to 4 kHz).
+        #[arg(long, value_name = "F1,F2,...", value_delimiter = ',')]
+        freqs: Option<Vec<f64>>,
+        /// Override a scenario key for every case (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Print the points as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Write one row per point to this CSV file.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Draw L_eq,max with the onsets as markers into this SVG file.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+        /// Only shard K of N of the points (cluster job arrays); prints JSON lines, one point per
+        /// line, for `rwsim merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<rwsim::analysis::liftoff::Shard>,
+    },
+    /// Merges the JSON lines of `rwsim liftoff --shard` runs into one `--json` result.
+    Merge {
+        /// JSON-lines files of the shards (any order).
+        files: Vec<PathBuf>,
+    },
     /// Channels, message counts, time range, events and summary of a recording; also recovers
     /// what a truncated recording (a killed run) holds and says what was lost.
     Inspect {
@@ -76,6 +106,8 @@ enum Failure {
     Input(ScenarioError),
     Other(anyhow::Error),
     Interrupted(String),
+    /// A bad argument value (exit 2, as bad input).
+    Usage(String),
 }
 
 /// Set by the Ctrl-C handler; runs stop at their next step.
@@ -103,6 +135,10 @@ fn main() -> ExitCode {
         Err(Failure::Other(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
+        }
+        Err(Failure::Usage(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
         }
         Err(Failure::Interrupted(m)) => {
             eprintln!("interrupted: {m}");
@@ -216,6 +252,90 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Ok(())
         }
+        Command::Liftoff {
+            scenario,
+            freqs,
+            set,
+            json,
+            csv,
+            plot,
+            shard,
+        } => {
+            let set = scenario::load_file(&scenario, &set)?;
+            let freqs = freqs.unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
+            if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+                return Err(Failure::Usage(format!(
+                    "--freqs: {f} is not a frequency > 0 Hz (a comma-separated list, e.g. 500,1000)"
+                )));
+            }
+            let mut points = Vec::new();
+            let mut failed = Vec::new();
+            for r in rwsim::analysis::liftoff::run(&set, &freqs, shard) {
+                match r {
+                    Ok(p) => points.push(p),
+                    Err(e) => failed.push(e.to_string()),
+                }
+            }
+            if let Some(path) = &csv {
+                let f = std::fs::File::create(path)
+                    .with_context(|| format!("cannot create {}", path.display()))?;
+                rwsim::report::csv::write_liftoff_csv(&points, std::io::BufWriter::new(f))
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+            }
+            if let Some(path) = &plot {
+                let report = rwsim::analysis::freq::run(&set)?;
+                rwsim::report::plot::write_liftoff_svg(&report, &points, path)
+                    .map_err(anyhow::Error::from)?;
+            }
+            if shard.is_some() {
+                for p in &points {
+                    println!(
+                        "{}",
+                        serde_json::to_string(p).context("cannot encode JSON")?
+                    );
+                }
+            } else if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&serde_json::json!({ "points": points }))
+                        .context("cannot encode JSON")?
+                );
+            } else {
+                print!("{}", rwsim::report::table::liftoff_table(&points));
+            }
+            if !failed.is_empty() {
+                return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
+            }
+            Ok(())
+        }
+        Command::Merge { files } => {
+            let mut points: Vec<rwsim::analysis::liftoff::LiftoffPoint> = Vec::new();
+            for file in &files {
+                let text = std::fs::read_to_string(file)
+                    .with_context(|| format!("cannot read {}", file.display()))?;
+                for (n, line) in text
+                    .lines()
+                    .enumerate()
+                    .filter(|(_, l)| !l.trim().is_empty())
+                {
+                    points.push(serde_json::from_str(line).with_context(|| {
+                        format!(
+                            "{}:{}: not a point of rwsim liftoff --shard",
+                            file.display(),
+                            n + 1
+                        )
+                    })?);
+                }
+            }
+            points.sort_by_key(|p| p.index);
+            points.dedup_by_key(|p| p.index);
+            println!(
+                "{}",
+                serde_json::to_string(&serde_json::json!({ "points": points }))
+                    .context("cannot encode JSON")?
+            );
+            Ok(())
+        }
         Command::Inspect { file, json } => {
             let bytes =
                 std::fs::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
@@ -272,6 +392,25 @@ fn print_run(r: &rwsim::analysis::run::RunCase) {
         r.min_contact_force_n * 1e3
     );
     println!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
+    if let (Some(thd), Some(thd_f), Some(p), Some([a, b])) = (
+        r.thd_percent,
+        r.thd_contact_force_percent,
+        &r.periodicity,
+        r.distortion_window_s,
+    ) {
+        println!(
+            "  distortion            THD {thd:.3} % of y_s, {thd_f:.3} % of the contact force ({:.1}-{:.1} ms)",
+            a * 1e3,
+            b * 1e3
+        );
+        match p.as_str() {
+            "T" => println!("  response              periodic in the excitation period"),
+            "none" => println!(
+                "  response              NOT periodic (no repetition within 3 excitation periods)"
+            ),
+            m => println!("  response              periodic in {m}, not in T (subharmonics)"),
+        }
+    }
     if r.wall_contacts > 0 {
         println!("  niche wall            hit {} times", r.wall_contacts);
     }

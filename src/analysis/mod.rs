@@ -1,3 +1,6 @@
 //! Analyses built on the model: the frequency-domain job and the time-domain run.
+pub mod distortion;
 pub mod freq;
+pub mod liftoff;
+pub mod parallel;
 pub mod run;

@@ -100,6 +100,65 @@ pub struct RunCase {
     pub amplitude_n: f64,
     /// F_e,ad at the excitation frequency \[N\].
     pub fe_ad_n: f64,
+    /// THD of the stapes displacement y_s over harmonics 2-10 \[%\] (sine runs with a window).
+    pub thd_percent: Option<f64>,
+    /// THD of the RWM contact force \[%\].
+    pub thd_contact_force_percent: Option<f64>,
+    /// Harmonics 2-10 of y_s relative to the fundamental \[dB\].
+    pub harmonics_db: Option<Vec<f64>>,
+    /// y_s at f/2 and f/3 relative to the fundamental \[dB\].
+    pub subharmonic_db: Option<super::distortion::Subharmonics>,
+    /// Period of the settled response: "T", "2T", "3T" or "none" (not periodic within 3T).
+    pub periodicity: Option<String>,
+    /// The distortion window \[s\].
+    pub distortion_window_s: Option<[f64; 2]>,
+}
+
+/// The distortion window of a sine run: grid samples k in \[k_start, k_end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// Excitation frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Grid samples per period.
+    pub per_period: usize,
+    /// First grid index.
+    pub k_start: u64,
+    /// One past the last grid index.
+    pub k_end: u64,
+}
+
+/// How densely a run samples for its distortion analysis and which samples form the window:
+/// for a sine with at least `SETTLE_PERIODS + DISTORTION_PERIODS` periods after the ramp, the
+/// recording's `samples_per_period` times the smallest integer m that reaches
+/// `MIN_SAMPLES_PER_PERIOD` (the recording keeps every m-th sample). Returns (m, window).
+pub fn distortion_plan(t: &TransientSpec, x: &ExcitationSpec) -> (u64, Option<Window>) {
+    use super::distortion::{DISTORTION_PERIODS, MIN_SAMPLES_PER_PERIOD, SETTLE_PERIODS};
+    let spp = t.samples_per_period;
+    let usable = x.kind == ExcitationKind::Sine
+        && t.sample_rate_hz.is_none()
+        && spp.fract() == 0.0
+        && spp >= 1.0;
+    if !usable {
+        return (1, None);
+    }
+    let m = (MIN_SAMPLES_PER_PERIOD as f64 / spp).ceil().max(1.0) as u64;
+    let per_period = spp as usize * m as usize;
+    let total_periods = duration_s(x) * x.frequency_hz;
+    let whole = total_periods.floor();
+    let start = whole - DISTORTION_PERIODS as f64;
+    if start < x.ramp_periods + SETTLE_PERIODS {
+        return (m, None);
+    }
+    let k_end = whole as u64 * per_period as u64;
+    (
+        m,
+        Some(Window {
+            frequency_hz: x.frequency_hz,
+            per_period,
+            k_start: k_end - (DISTORTION_PERIODS * per_period) as u64,
+            k_end,
+        }),
+    )
 }
 
 /// Tracks what the summary needs.
@@ -110,6 +169,10 @@ struct Summary {
     first_lambda: Option<f64>,
     last: Option<Sample<N>>,
     events: Vec<Event>,
+    window: Option<Window>,
+    /// (t, y_s deviation, contact force) over the window.
+    window_samples: Vec<(f64, f64, f64)>,
+    i_h: f64,
 }
 
 impl Observer<N> for Summary {
@@ -121,6 +184,15 @@ impl Observer<N> for Summary {
         }
         self.max_gap = self.max_gap.max(c.gap_m);
         self.last = Some(*s);
+        if let (Some(w), Some(k)) = (self.window, s.grid_index) {
+            if k >= w.k_start && k < w.k_end {
+                self.window_samples.push((
+                    s.t_s,
+                    s.x[crate::system::state::CF] / self.i_h,
+                    c.lambda_n,
+                ));
+            }
+        }
     }
     fn event(&mut self, e: &Event) {
         self.events.push(*e);
@@ -251,39 +323,17 @@ pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, R
     run_case_with(set, case, out, RunOptions::default())
 }
 
-/// Runs several cases in parallel (one thread per case, at most the available cores), each
-/// recorded to its own path; results in case order.
+/// Runs several cases in parallel ([`super::parallel::parallel_map`]), each recorded to its
+/// own path; results in case order.
 pub fn run_cases(
     set: &ScenarioSet,
     paths: &[PathBuf],
     options: RunOptions<'_>,
 ) -> Vec<Result<RunCase, RunError>> {
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(set.cases.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<std::sync::Mutex<Option<Result<RunCase, RunError>>>> =
-        set.cases.iter().map(|_| Default::default()).collect();
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(case) = set.cases.get(i) else {
-                    break;
-                };
-                let r = run_case_with(set, case, &paths[i], options);
-                *results[i].lock().expect("no poisoned result") = Some(r);
-            });
-        }
-    });
-    results
-        .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .expect("no poisoned result")
-                .expect("every case ran")
-        })
-        .collect()
+    let jobs: Vec<(&Case, &PathBuf)> = set.cases.iter().zip(paths).collect();
+    super::parallel::parallel_map(&jobs, |(case, path)| {
+        run_case_with(set, case, path, options)
+    })
 }
 
 /// Runs one case and records it to `out`, watched as `options` says.
@@ -330,7 +380,11 @@ pub fn run_case_with(
     };
     let exc = excitation_of(x, amplitude_n);
     let t = &case.scenario.transient;
-    let settings = transient_settings(t, x);
+    let (oversample, window) = distortion_plan(t, x);
+    let settings = Settings {
+        sample_dt_s: transient_settings(t, x).sample_dt_s / oversample as f64,
+        ..transient_settings(t, x)
+    };
     let tm = TimeModel::with_setup(model, &eq, t.preload_setup)
         .map_err(|e| failed(format!("quick preload set-up: {e}")))?;
     let meta: BTreeMap<String, String> = [
@@ -352,10 +406,12 @@ pub fn run_case_with(
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
     .collect();
-    let mut rec =
-        McapRecorder::create(out, &tm, &set.text, meta).map_err(|e| failed(e.to_string()))?;
+    let mut rec = McapRecorder::create(out, &tm, &set.text, meta, oversample)
+        .map_err(|e| failed(e.to_string()))?;
     let mut summary = Summary {
         min_lambda: f64::INFINITY,
+        window,
+        i_h: model.ear.i_h,
         ..Default::default()
     };
     let mut progress = options
@@ -403,6 +459,17 @@ pub fn run_case_with(
         .map(|e| e.t_s)
         .collect();
     let last = summary.last.expect("at least one sample");
+    let distortion = window.filter(|w| summary.window_samples.len() as u64 == w.k_end - w.k_start);
+    let analysed = distortion.map(|w| {
+        let ts: Vec<f64> = summary.window_samples.iter().map(|s| s.0).collect();
+        let ys: Vec<f64> = summary.window_samples.iter().map(|s| s.1).collect();
+        let fc: Vec<f64> = summary.window_samples.iter().map(|s| s.2).collect();
+        (
+            super::distortion::analyse(&ts, &ys, w.frequency_hz, w.per_period),
+            super::distortion::analyse(&ts, &fc, w.frequency_hz, w.per_period),
+            [ts[0], *ts.last().expect("samples")],
+        )
+    });
     let out_case = RunCase {
         label: label.clone(),
         t_end_s: settings.t_end_s,
@@ -440,6 +507,16 @@ pub fn run_case_with(
         frequency_hz: f,
         amplitude_n,
         fe_ad_n: fe_ad,
+        thd_percent: analysed.as_ref().map(|a| a.0.thd_percent),
+        thd_contact_force_percent: analysed.as_ref().map(|a| a.1.thd_percent),
+        harmonics_db: analysed.as_ref().map(|a| a.0.harmonics_db.clone()),
+        subharmonic_db: analysed.as_ref().map(|a| a.0.subharmonic_db),
+        periodicity: analysed.as_ref().map(|a| match a.0.period_multiple {
+            Some(1) => "T".to_string(),
+            Some(m) => format!("{m}T"),
+            None => "none".to_string(),
+        }),
+        distortion_window_s: analysed.as_ref().map(|a| a.2),
     };
     rec.finish(
         settings.t_end_s,

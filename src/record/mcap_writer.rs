@@ -333,6 +333,7 @@ enum Msg {
 /// handed over is written.
 pub struct McapRecorder {
     file: String,
+    record_every: u64,
     tx: Option<std::sync::mpsc::SyncSender<Vec<Msg>>>,
     batch: Vec<Msg>,
     handle: Option<std::thread::JoinHandle<Result<(), RecordError>>>,
@@ -341,11 +342,14 @@ pub struct McapRecorder {
 impl McapRecorder {
     /// Creates the file, its schemas and channels, the scenario attachment and the metadata,
     /// and starts the writer thread.
+    /// Of the fixed-time samples only every `record_every`-th is recorded (the analyses may
+    /// sample more densely than the recording); samples at events always are.
     pub fn create(
         path: &std::path::Path,
         tm: &TimeModel,
         scenario_text: &str,
         metadata: BTreeMap<String, String>,
+        record_every: u64,
     ) -> Result<Self, RecordError> {
         let mut enc = Encoder::create(path, tm, scenario_text, metadata)?;
         let file = enc.file.clone();
@@ -380,6 +384,7 @@ impl McapRecorder {
             })?;
         Ok(Self {
             file,
+            record_every: record_every.max(1),
             tx: Some(tx),
             batch: Vec::with_capacity(BATCH + 8),
             handle: Some(handle),
@@ -441,7 +446,9 @@ impl Drop for McapRecorder {
 
 impl Observer<{ state::N }> for McapRecorder {
     fn sample(&mut self, s: &Sample<{ state::N }>) {
-        self.push(Msg::Sample(*s));
+        if s.grid_index.is_none_or(|k| k % self.record_every == 0) {
+            self.push(Msg::Sample(*s));
+        }
     }
     fn event(&mut self, e: &Event) {
         self.push(Msg::Event(*e));

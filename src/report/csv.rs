@@ -44,3 +44,32 @@ pub fn write_freq_csv(r: &FreqReport, mut w: impl Write) -> std::io::Result<()> 
     }
     Ok(())
 }
+
+/// Writes the points of `rwsim liftoff`, one row each.
+pub fn write_liftoff_csv(
+    points: &[crate::analysis::liftoff::LiftoffPoint],
+    mut w: impl Write,
+) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "label,preload_n,freq_hz,fe_ad_n,onset_n,ratio,l_eq_max_db,l_eq_onset_db,thd_below_percent,thd_above_percent"
+    )?;
+    let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:e}"));
+    for p in points {
+        writeln!(
+            w,
+            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
+            quote(&p.label),
+            p.preload_n,
+            p.freq_hz,
+            p.fe_ad_n,
+            p.onset_n,
+            p.ratio,
+            p.l_eq_max_db,
+            p.l_eq_onset_db,
+            opt(p.thd_below_percent),
+            opt(p.thd_above_percent)
+        )?;
+    }
+    Ok(())
+}

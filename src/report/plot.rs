@@ -157,3 +157,82 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// The lift-off limits L_eq,max over frequency (one curve per case, from `freq`) with the
+/// time-domain onsets as markers in the case's colour.
+pub fn write_liftoff_svg(
+    r: &FreqReport,
+    points: &[crate::analysis::liftoff::LiftoffPoint],
+    path: &std::path::Path,
+) -> Result<(), PlotError> {
+    let file = path.display().to_string();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        file: file.clone(),
+        message: e.to_string(),
+    };
+    let f = &r.frequencies_hz;
+    let (f0, f1) = (f[0], f[f.len() - 1].max(f[0] * 1.0001));
+    let vals: Vec<f64> = r
+        .cases
+        .iter()
+        .filter_map(|c| c.l_eq_max_db.as_ref())
+        .flatten()
+        .copied()
+        .chain(points.iter().map(|p| p.l_eq_onset_db))
+        .filter(|v| v.is_finite())
+        .collect();
+    if vals.is_empty() {
+        return Err(err(&"nothing to draw (no implanted case)"));
+    }
+    let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let pad = ((hi - lo) * 0.05).max(1.0);
+    let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut ch = ChartBuilder::on(&root)
+        .caption(
+            "Lift-off limit L_eq,max (lines) and time-domain onsets (markers)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d((f0..f1).log_scale(), (lo - pad)..(hi + pad))
+        .map_err(|e| err(&e))?;
+    ch.configure_mesh()
+        .x_desc("frequency [Hz]")
+        .y_desc("L_eq [dB SPL]")
+        .draw()
+        .map_err(|e| err(&e))?;
+    for (k, c) in r.cases.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        if let Some(v) = &c.l_eq_max_db {
+            ch.draw_series(LineSeries::new(
+                f.iter()
+                    .zip(v)
+                    .filter(|(_, y)| y.is_finite())
+                    .map(|(x, y)| (*x, *y)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?
+            .label(c.label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        }
+        ch.draw_series(
+            points
+                .iter()
+                .filter(|p| p.label == c.label)
+                .map(|p| Circle::new((p.freq_hz, p.l_eq_onset_db), 5, color.filled())),
+        )
+        .map_err(|e| err(&e))?;
+    }
+    ch.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}

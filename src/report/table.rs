@@ -82,3 +82,37 @@ fn case_block(s: &mut String, c: &FreqCase) {
         );
     }
 }
+
+/// The points of `rwsim liftoff` as a table.
+pub fn liftoff_table(points: &[crate::analysis::liftoff::LiftoffPoint]) -> String {
+    let mut s = format!(
+        "{:<20} {:>8} {:>9} {:>11} {:>11} {:>7} {:>10} {:>10} {:>9} {:>9}\n",
+        "case",
+        "F_p/mN",
+        "f/Hz",
+        "F_e,ad/mN",
+        "onset/mN",
+        "ratio",
+        "Leqmax/dB",
+        "Leq_on/dB",
+        "THD-/%",
+        "THD+/%"
+    );
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3}"));
+    for p in points {
+        s += &format!(
+            "{:<20} {:>8.3} {:>9.1} {:>11.5} {:>11.5} {:>7.4} {:>10.2} {:>10.2} {:>9} {:>9}\n",
+            p.label,
+            p.preload_n * 1e3,
+            p.freq_hz,
+            p.fe_ad_n * 1e3,
+            p.onset_n * 1e3,
+            p.ratio,
+            p.l_eq_max_db,
+            p.l_eq_onset_db,
+            opt(p.thd_below_percent),
+            opt(p.thd_above_percent)
+        );
+    }
+    s
+}

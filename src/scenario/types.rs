@@ -122,12 +122,18 @@ impl Default for FrequencyGrid {
 pub struct Analysis {
     /// Band \[Hz\] over which the minimum of L_eq,max is reported (Section 6.2: 100 Hz - 4 kHz).
     pub band_hz: [f64; 2],
+    /// `rwsim liftoff`: periods simulated after the ramp in each bisection trial.
+    pub liftoff_periods: f64,
+    /// `rwsim liftoff`: relative width at which the onset bisection stops.
+    pub liftoff_tolerance: f64,
 }
 
 impl Default for Analysis {
     fn default() -> Self {
         Self {
             band_hz: [100.0, 4000.0],
+            liftoff_periods: 20.0,
+            liftoff_tolerance: 1e-3,
         }
     }
 }

@@ -242,6 +242,18 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
         }
     });
 
+    c.positive(
+        "analysis.liftoff_periods",
+        s.analysis.liftoff_periods,
+        "periods",
+    );
+    if !(s.analysis.liftoff_tolerance > 0.0 && s.analysis.liftoff_tolerance < 0.5) {
+        c.push(
+            "analysis.liftoff_tolerance",
+            s.analysis.liftoff_tolerance,
+            "a relative width in (0, 0.5)",
+        );
+    }
     let frequencies_hz = check_grid(&mut c, s);
     let [lo, hi] = s.analysis.band_hz;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {

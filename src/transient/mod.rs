@@ -75,6 +75,8 @@ pub struct Sample<const N: usize> {
     pub contacts: [ContactSample; MAX_CONTACTS],
     /// Number of contacts.
     pub n_contacts: usize,
+    /// Index k of a fixed-time sample (t = k sample_dt); `None` for a sample at an event.
+    pub grid_index: Option<u64>,
 }
 
 impl<const N: usize> Sample<N> {
@@ -256,6 +258,7 @@ fn sample_of<const N: usize>(
     modes: &Modes,
     t: f64,
     x: &[f64; N],
+    grid_index: Option<u64>,
 ) -> Sample<N> {
     let defs = sys.contacts();
     let mut contacts = [ContactSample {
@@ -278,6 +281,7 @@ fn sample_of<const N: usize>(
         input_n: sys.input_n(t),
         contacts,
         n_contacts: defs.len(),
+        grid_index,
     }
 }
 
@@ -369,7 +373,7 @@ pub fn simulate<const N: usize>(
                 run.x = x;
                 run.t = t;
                 run.switch(i);
-                let s = sample_of(sys, &run.modes, run.t, &run.x);
+                let s = sample_of(sys, &run.modes, run.t, &run.x, None);
                 run.observer.sample(&s);
             }
             SegmentEnd::Stop { t, x } => {
@@ -510,7 +514,7 @@ impl<const N: usize> Run<'_, '_, N> {
             while self.sample_time(self.k_sample) <= t_out.min(self.settings.t_end_s) {
                 let ts = self.sample_time(self.k_sample);
                 let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
-                let s = sample_of(sys, &modes, ts, &to_array(&xs));
+                let s = sample_of(sys, &modes, ts, &to_array(&xs), Some(self.k_sample));
                 self.observer.sample(&s);
                 self.k_sample += 1;
             }

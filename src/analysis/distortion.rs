@@ -1,0 +1,142 @@
+//! Harmonic distortion measured from a trajectory (issue 5, item 3).
+//!
+//! From uniform samples v_n = v(t_n) over a window of whole excitation periods, the amplitude
+//! of the component at frequency g is the DFT amplitude
+//! A(g) = (2 / N) |sum_n (v_n - mean) exp(-j 2 pi g t_n)|, exact for every g that completes a
+//! whole number of cycles in the window. With A_k = A(k f):
+//! - THD = sqrt(sum_{k=2..10} A_k^2) / A_1 (in per cent),
+//! - harmonics_db\[k-2\] = 20 log10(A_k / A_1) for k = 2..10,
+//! - subharmonic_db at f/2 and f/3, relative to A_1 (a period-doubled response shows at f/2).
+//!
+//! The window is the last `DISTORTION_PERIODS` (36, a multiple of 2 and 3, so f/2 and f/3 fall
+//! on DFT bins) whole periods, after at least `SETTLE_PERIODS` periods past the ramp.
+//! Periodicity: the response repeats with period mT (m = 1, 2 or 3) when the last m periods
+//! equal the m before them to `PERIODIC_TOL` of the peak-to-peak value.
+
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Periods in the analysis window.
+pub const DISTORTION_PERIODS: usize = 36;
+/// Periods after the ramp that are left out so that the transient has died down.
+pub const SETTLE_PERIODS: f64 = 10.0;
+/// Relative tolerance of the periodicity check.
+pub const PERIODIC_TOL: f64 = 1e-3;
+/// Samples per period the analysis needs (harmonics up to 10 well below Nyquist).
+pub const MIN_SAMPLES_PER_PERIOD: usize = 64;
+
+/// Distortion of one signal.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Distortion {
+    /// Fundamental amplitude A_1 (in the signal's unit).
+    pub fundamental: f64,
+    /// THD over harmonics 2-10 \[%\].
+    pub thd_percent: f64,
+    /// Harmonics 2..10 relative to A_1 \[dB\].
+    pub harmonics_db: Vec<f64>,
+    /// Components at f/2 and f/3 relative to A_1 \[dB\].
+    pub subharmonic_db: Subharmonics,
+    /// Smallest m in {1, 2, 3} with v(t) = v(t - mT) over the last m periods, or `None`.
+    pub period_multiple: Option<usize>,
+}
+
+/// Subharmonic content.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Subharmonics {
+    /// At f/2 \[dB re A_1\].
+    pub half: f64,
+    /// At f/3 \[dB re A_1\].
+    pub third: f64,
+}
+
+/// DFT amplitude of `v` (mean removed) at frequency `g_hz`, samples at `t`.
+pub fn amplitude(t: &[f64], v: &[f64], g_hz: f64) -> f64 {
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let w = 2.0 * PI * g_hz;
+    let (mut c, mut s) = (0.0, 0.0);
+    for (ti, vi) in t.iter().zip(v) {
+        let (sn, cs) = (w * ti).sin_cos();
+        c += (vi - mean) * cs;
+        s += (vi - mean) * sn;
+    }
+    2.0 * (c * c + s * s).sqrt() / v.len() as f64
+}
+
+fn db(ratio: f64) -> f64 {
+    20.0 * ratio.max(1e-300).log10()
+}
+
+/// Distortion of `v` sampled uniformly at `t` over whole periods of `f_hz`, `per_period`
+/// samples per period (the window must hold a multiple of 6 periods for the subharmonics).
+pub fn analyse(t: &[f64], v: &[f64], f_hz: f64, per_period: usize) -> Distortion {
+    let a1 = amplitude(t, v, f_hz);
+    let harmonics: Vec<f64> = (2..=10).map(|k| amplitude(t, v, k as f64 * f_hz)).collect();
+    let thd = 100.0 * harmonics.iter().map(|a| a * a).sum::<f64>().sqrt() / a1;
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let span = (hi - lo).max(f64::MIN_POSITIVE);
+    let n = v.len();
+    let period_multiple = (1..=3).find(|&m| {
+        let lag = m * per_period;
+        n >= 2 * lag && (n - lag..n).all(|i| (v[i] - v[i - lag]).abs() <= PERIODIC_TOL * span)
+    });
+    Distortion {
+        fundamental: a1,
+        thd_percent: thd,
+        harmonics_db: harmonics.iter().map(|a| db(a / a1)).collect(),
+        subharmonic_db: Subharmonics {
+            half: db(amplitude(t, v, f_hz / 2.0) / a1),
+            third: db(amplitude(t, v, f_hz / 3.0) / a1),
+        },
+        period_multiple,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(f: f64, periods: usize, per: usize) -> Vec<f64> {
+        (0..periods * per)
+            .map(|i| 1.0 + i as f64 / (per as f64 * f))
+            .collect()
+    }
+
+    #[test]
+    fn a_known_mixture_gives_its_harmonics_and_thd() {
+        let (f, per) = (1000.0, 64);
+        let t = grid(f, 36, per);
+        // 1.0 at f, 0.1 at 2f, 0.05 at 3f, 0.02 at f/2, and an offset.
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                let w = 2.0 * PI * f * t;
+                3.0 + w.sin()
+                    + 0.1 * (2.0 * w + 0.3).sin()
+                    + 0.05 * (3.0 * w).cos()
+                    + 0.02 * (0.5 * w).sin()
+            })
+            .collect();
+        let d = analyse(&t, &v, f, per);
+        assert!((d.fundamental - 1.0).abs() < 1e-9);
+        let thd = 100.0 * (0.1f64.powi(2) + 0.05f64.powi(2)).sqrt();
+        assert!((d.thd_percent - thd).abs() < 1e-6, "{}", d.thd_percent);
+        assert!((d.harmonics_db[0] - 20.0 * 0.1f64.log10()).abs() < 1e-6);
+        assert!((d.subharmonic_db.half - 20.0 * 0.02f64.log10()).abs() < 1e-6);
+        assert!(d.subharmonic_db.third < -200.0);
+        assert_eq!(d.period_multiple, Some(2));
+    }
+
+    #[test]
+    fn a_pure_tone_is_periodic_without_distortion() {
+        let (f, per) = (250.0, 64);
+        let t = grid(f, 36, per);
+        let v: Vec<f64> = t.iter().map(|&t| (2.0 * PI * f * t).sin()).collect();
+        let d = analyse(&t, &v, f, per);
+        assert!(d.thd_percent < 1e-9);
+        assert_eq!(d.period_multiple, Some(1));
+    }
+}

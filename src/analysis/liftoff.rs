@@ -1,0 +1,308 @@
+//! Lift-off onset (`rwsim liftoff`): per case and frequency, the frequency-domain limit
+//! F_e,ad = F_p / |G_F| (Eq. 24) and L_eq,max (Eq. 26) beside the onset amplitude found in the
+//! time domain by bisection with the engine's own lift-off detection.
+//!
+//! A trial drives the relaxed equilibrium with the scenario's sine (its ramp, then
+//! `analysis.liftoff_periods` periods) at amplitude A and stops at the first lift-off from the
+//! RWM. The bracket starts at \[0.85, 1.15\] F_e,ad and widens until it holds a lift-off-free
+//! and a lifting amplitude; bisection then halves it until its width is below
+//! `analysis.liftoff_tolerance` times its upper end; the onset is its midpoint. The distortion
+//! just below and just above are the THD of y_s of the bracket's two ends, run long enough for
+//! the distortion window ([`super::distortion`]).
+
+use super::distortion;
+use super::parallel::parallel_map;
+use super::run::{distortion_plan, excitation_of, simulate_ear, transient_settings};
+use crate::linear::{level, LinearModel};
+use crate::model::Configuration;
+use crate::scenario::types::{ExcitationKind, ExcitationSpec};
+use crate::scenario::{Case, ScenarioSet};
+use crate::statics;
+use crate::system::{state, TimeModel};
+use crate::transient::{Event, EventKind, Observer, Sample, Settings, TransientError};
+use serde::Serialize;
+
+/// One point (the `--json` contract, plus its index for merging shards).
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct LiftoffPoint {
+    /// Position in the full list of points (case-major, then frequency).
+    pub index: usize,
+    /// Case label.
+    pub label: String,
+    /// Preload F_p \[N\].
+    pub preload_n: f64,
+    /// Frequency \[Hz\].
+    pub freq_hz: f64,
+    /// F_e,ad from the frequency domain \[N\].
+    pub fe_ad_n: f64,
+    /// Onset amplitude from the time domain \[N\].
+    pub onset_n: f64,
+    /// onset_n / fe_ad_n.
+    pub ratio: f64,
+    /// L_eq,max at freq_hz (Eq. 26) \[dB SPL\].
+    pub l_eq_max_db: f64,
+    /// Equivalent level of the onset amplitude through the linear stapes transfer \[dB SPL\].
+    pub l_eq_onset_db: f64,
+    /// THD of y_s just below the onset \[%\].
+    pub thd_below_percent: Option<f64>,
+    /// THD of y_s just above the onset \[%\].
+    pub thd_above_percent: Option<f64>,
+    /// Time-domain trials the bisection ran.
+    pub trials: usize,
+}
+
+/// Why a point failed.
+#[derive(Debug, thiserror::Error)]
+#[error("case \"{label}\" at {freq_hz} Hz: {message}")]
+pub struct LiftoffError {
+    /// Case label.
+    pub label: String,
+    /// Frequency \[Hz\].
+    pub freq_hz: f64,
+    /// Reason.
+    pub message: String,
+}
+
+/// Watches a trial: lift-off from the RWM, and the y_s samples of the distortion window.
+struct Watch {
+    stop_at_lift_off: bool,
+    lifted: bool,
+    window: Option<super::run::Window>,
+    t: Vec<f64>,
+    ys: Vec<f64>,
+    i_h: f64,
+}
+
+impl Observer<{ state::N }> for Watch {
+    fn sample(&mut self, s: &Sample<{ state::N }>) {
+        if let (Some(w), Some(k)) = (self.window, s.grid_index) {
+            if k >= w.k_start && k < w.k_end {
+                self.t.push(s.t_s);
+                self.ys.push(s.x[state::CF] / self.i_h);
+            }
+        }
+    }
+    fn event(&mut self, e: &Event) {
+        if e.kind == EventKind::LiftOff && e.contact == "rwm" {
+            self.lifted = true;
+        }
+    }
+    fn keep_going(&mut self) -> bool {
+        !(self.stop_at_lift_off && self.lifted)
+    }
+}
+
+/// Outcome of one trial.
+struct Trial {
+    lift_off: bool,
+    thd_percent: Option<f64>,
+}
+
+fn trial(
+    case: &Case,
+    tm: &TimeModel,
+    x: &ExcitationSpec,
+    amplitude_n: f64,
+    with_distortion: bool,
+) -> Result<Trial, String> {
+    let t = &case.scenario.transient;
+    let base = transient_settings(t, x);
+    let (m, window) = if with_distortion {
+        distortion_plan(t, x)
+    } else {
+        (1, None)
+    };
+    let settings = Settings {
+        sample_dt_s: base.sample_dt_s / m as f64,
+        ..base
+    };
+    let mut w = Watch {
+        stop_at_lift_off: !with_distortion,
+        lifted: false,
+        window,
+        t: Vec::new(),
+        ys: Vec::new(),
+        i_h: tm.model.ear.i_h,
+    };
+    match simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w) {
+        Ok(_) | Err(TransientError::Interrupted { .. }) => {}
+        Err(e) => return Err(e.to_string()),
+    }
+    let thd_percent = window
+        .filter(|win| w.t.len() as u64 == win.k_end - win.k_start)
+        .map(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd_percent);
+    Ok(Trial {
+        lift_off: w.lifted,
+        thd_percent,
+    })
+}
+
+/// The onset at one frequency of one case.
+pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, LiftoffError> {
+    let err = |m: String| LiftoffError {
+        label: case.label.clone(),
+        freq_hz,
+        message: m,
+    };
+    let model = &case.validated.model;
+    if model.configuration != Configuration::Implanted {
+        return Err(err("lift-off needs configuration = \"implanted\"".into()));
+    }
+    let fp = model.preload_n.expect("implanted has a preload");
+    let eq = statics::equilibrium(model, fp).map_err(|e| err(e.to_string()))?;
+    let r = LinearModel::implanted(model, &eq)
+        .respond(freq_hz)
+        .ok_or_else(|| err("singular dynamics".into()))?;
+    let (g_f, y_s_per_n) = (
+        r.f_dyn.expect("implanted").norm(),
+        r.y_s.expect("implanted").norm(),
+    );
+    let fe_ad = level::admissible_force_n(fp, g_f);
+    let ysn = super::freq::normal_stapes_amplitude_m(&[freq_hz])[0];
+    let tm = TimeModel::new(model, &eq);
+    let a = &case.scenario.analysis;
+    let x = ExcitationSpec {
+        kind: ExcitationKind::Sine,
+        frequency_hz: freq_hz,
+        periods: a.liftoff_periods,
+        duration_s: None,
+        ..case.scenario.excitation.clone()
+    };
+    let mut trials = 0;
+    let mut lifts = |amp: f64| -> Result<bool, LiftoffError> {
+        trials += 1;
+        Ok(trial(case, &tm, &x, amp, false).map_err(err)?.lift_off)
+    };
+    let (mut lo, mut hi) = (0.85 * fe_ad, 1.15 * fe_ad);
+    for _ in 0..20 {
+        if !lifts(lo)? {
+            break;
+        }
+        hi = lo;
+        lo *= 0.5;
+    }
+    for _ in 0..20 {
+        if lifts(hi)? {
+            break;
+        }
+        lo = hi;
+        hi *= 2.0;
+    }
+    if lifts(lo)? || !lifts(hi)? {
+        return Err(err(format!(
+            "no bracket of the onset between {lo:e} N and {hi:e} N"
+        )));
+    }
+    while hi - lo > a.liftoff_tolerance * hi {
+        let mid = 0.5 * (lo + hi);
+        if lifts(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let onset_n = 0.5 * (lo + hi);
+    // Distortion of the settled response at both ends of the bracket.
+    let x_long = ExcitationSpec {
+        periods: (distortion::SETTLE_PERIODS + distortion::DISTORTION_PERIODS as f64 + 4.0)
+            .max(a.liftoff_periods),
+        ..x.clone()
+    };
+    let below = trial(case, &tm, &x_long, lo, true).map_err(err)?;
+    let above = trial(case, &tm, &x_long, hi, true).map_err(err)?;
+    trials += 2;
+    Ok(LiftoffPoint {
+        index,
+        label: case.label.clone(),
+        preload_n: fp,
+        freq_hz,
+        fe_ad_n: fe_ad,
+        onset_n,
+        ratio: onset_n / fe_ad,
+        l_eq_max_db: level::lift_off_limit_db(fp, y_s_per_n, g_f, ysn),
+        l_eq_onset_db: level::equivalent_level_db(onset_n * y_s_per_n, ysn),
+        thd_below_percent: below.thd_percent,
+        thd_above_percent: above.thd_percent,
+        trials,
+    })
+}
+
+/// The default frequencies: 10 log-spaced from 200 Hz to 4 kHz.
+pub fn default_frequencies_hz() -> Vec<f64> {
+    (0..10)
+        .map(|i| 200.0 * (4000.0f64 / 200.0).powf(i as f64 / 9.0))
+        .collect()
+}
+
+/// A deterministic subset of the points for cluster job arrays: shard K of N (1-based) takes
+/// the points whose index i has i mod N = K - 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// K, 1..=N.
+    pub k: usize,
+    /// N >= 1.
+    pub n: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Self { k, n })
+    }
+}
+
+impl Shard {
+    /// Whether point `index` belongs to this shard.
+    pub fn takes(&self, index: usize) -> bool {
+        index % self.n == self.k - 1
+    }
+}
+
+/// All points of a scenario (every case at every frequency), or the shard's share, in parallel.
+pub fn run(
+    set: &ScenarioSet,
+    freqs_hz: &[f64],
+    shard: Option<Shard>,
+) -> Vec<Result<LiftoffPoint, LiftoffError>> {
+    let points: Vec<(usize, &Case, f64)> = set
+        .cases
+        .iter()
+        .flat_map(|c| freqs_hz.iter().map(move |&f| (c, f)))
+        .enumerate()
+        .map(|(i, (c, f))| (i, c, f))
+        .filter(|(i, _, _)| shard.is_none_or(|s| s.takes(*i)))
+        .collect();
+    parallel_map(&points, |&(i, c, f)| onset(c, i, f))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_points() {
+        let shards: Vec<Shard> = (1..=3).map(|k| format!("{k}/3").parse().unwrap()).collect();
+        for i in 0..20 {
+            assert_eq!(shards.iter().filter(|s| s.takes(i)).count(), 1);
+        }
+        assert!("0/3".parse::<Shard>().is_err());
+        assert!("4/3".parse::<Shard>().is_err());
+        assert!("x".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn default_frequencies_span_200_hz_to_4_khz() {
+        let f = default_frequencies_hz();
+        assert_eq!(f.len(), 10);
+        assert!((f[0] - 200.0).abs() < 1e-9 && (f[9] - 4000.0).abs() < 1e-9);
+    }
+}

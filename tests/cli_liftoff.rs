@@ -1,0 +1,94 @@
+//! `rwsim liftoff` through the real binary: the onset found by bisection in the time domain
+//! against the frequency-domain limit F_e,ad = F_p / |G_F| (Eq. 24), and shards that merge into
+//! the unsharded result.
+
+mod common;
+use common::rwsim;
+use std::path::Path;
+
+fn points(stdout: &str) -> Vec<serde_json::Value> {
+    let v: serde_json::Value = serde_json::from_str(stdout).unwrap();
+    v["points"].as_array().unwrap().clone()
+}
+
+#[test]
+fn onsets_at_1_mn_agree_with_the_admissible_force() {
+    let (stdout, err, code) = rwsim(&[
+        "liftoff",
+        "scenarios/liftoff.toml",
+        "--freqs",
+        "300,1000,3000",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let pts = points(&stdout);
+    assert_eq!(pts.len(), 3);
+    for p in &pts {
+        let ratio = p["ratio"].as_f64().unwrap();
+        // SPEC section 6: within a few per cent (the ligament's nonlinearity lowers it a little).
+        assert!(
+            (ratio - 1.0).abs() < 0.03,
+            "{} Hz: onset / F_e,ad = {ratio}",
+            p["freq_hz"]
+        );
+        let onset = p["onset_n"].as_f64().unwrap();
+        let fe_ad = p["fe_ad_n"].as_f64().unwrap();
+        assert!((onset / fe_ad - ratio).abs() < 1e-12);
+        // The onset level equals L_eq,max shifted by the ratio in dB.
+        let shift = p["l_eq_onset_db"].as_f64().unwrap() - p["l_eq_max_db"].as_f64().unwrap();
+        assert!((shift - 20.0 * ratio.log10()).abs() < 1e-9);
+        for k in [
+            "thd_below_percent",
+            "thd_above_percent",
+            "preload_n",
+            "label",
+        ] {
+            assert!(!p[k].is_null(), "{k}");
+        }
+    }
+    // At 1 kHz the onset brackets F_e,ad tightly (the run tests: no lift-off at 0.97, lift-off at 1.03).
+    let p = &pts[1];
+    assert!((p["ratio"].as_f64().unwrap() - 1.0).abs() < 0.01, "{p}");
+}
+
+#[test]
+fn shards_merge_into_the_whole() {
+    let args = [
+        "liftoff",
+        "scenarios/preload.toml",
+        "--freqs",
+        "700,2000",
+        "--set",
+        "analysis.liftoff_tolerance=0.01",
+    ];
+    let (whole, err, code) = rwsim(&[&args[..], &["--json"]].concat());
+    assert_eq!(code, Some(0), "{err}");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_liftoff");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = Vec::new();
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let (lines, err, code) = rwsim(&[&args[..], &["--shard", &shard]].concat());
+        assert_eq!(code, Some(0), "{err}");
+        let f = dir.join(format!("shard-{k}.jsonl"));
+        std::fs::write(&f, lines).unwrap();
+        files.push(f.display().to_string());
+    }
+    // Shards in any order.
+    files.reverse();
+    let file_args: Vec<&str> = files.iter().map(String::as_str).collect();
+    let (merged, err, code) = rwsim(&[&["merge"][..], &file_args].concat());
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(points(&merged), points(&whole));
+    assert_eq!(points(&whole).len(), 12);
+}
+
+#[test]
+fn bad_shards_and_frequencies_are_refused() {
+    let (_, err, code) = rwsim(&["liftoff", "scenarios/liftoff.toml", "--shard", "4/3"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("K/N"), "{err}");
+    let (_, err, code) = rwsim(&["liftoff", "scenarios/liftoff.toml", "--freqs=100,0"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--freqs") && err.contains("> 0 Hz"), "{err}");
+}
