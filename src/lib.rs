@@ -44,6 +44,22 @@
 /// The built-in scenario of `rwsim run` without arguments (a copy of `scenarios/liftoff.toml`).
 pub const DEFAULT_RUN_SCENARIO: &str = include_str!("../scenarios/liftoff.toml");
 
+/// The scenarios `rwsim check` checks without an argument: (name, text).
+pub const CHECK_SCENARIOS: [(&str, &str); 3] = [
+    (
+        "scenarios/liftoff.toml",
+        include_str!("../scenarios/liftoff.toml"),
+    ),
+    (
+        "scenarios/hammering.toml",
+        include_str!("../scenarios/hammering.toml"),
+    ),
+    (
+        "scenarios/creep.toml",
+        include_str!("../scenarios/creep.toml"),
+    ),
+];
+
 pub mod analysis;
 pub mod contact;
 pub mod excitation;

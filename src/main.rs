@@ -80,6 +80,20 @@ enum Command {
         #[arg(long, value_name = "K/N")]
         shard: Option<rwsim::analysis::liftoff::Shard>,
     },
+    /// Cross-checks of the time domain against independent values (small-signal |G|, lift-off
+    /// onset against F_e,ad, creep end state against the relaxed statics, event-time
+    /// convergence); exits with 1 when one fails. Without SCENARIO: the shipped liftoff,
+    /// hammering and creep scenarios.
+    Check {
+        /// Scenario file (TOML); omit for the shipped scenarios.
+        scenario: Option<PathBuf>,
+        /// Override a scenario key for every case (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Print the rows as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Merges the JSON lines of `rwsim liftoff --shard` runs into one `--json` result.
     Merge {
         /// JSON-lines files of the shards (any order).
@@ -306,6 +320,49 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if !failed.is_empty() {
                 return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
             }
+            Ok(())
+        }
+        Command::Check {
+            scenario,
+            set,
+            json,
+        } => {
+            let sets = match &scenario {
+                Some(path) => vec![scenario::load_file(path, &set)?],
+                None => rwsim::CHECK_SCENARIOS
+                    .iter()
+                    .map(|(name, text)| scenario::load_str(name, text, &set))
+                    .collect::<Result<Vec<_>, _>>()?,
+            };
+            let results = rwsim::analysis::parallel::parallel_map(&sets, |s| {
+                rwsim::analysis::check::check(s).map_err(|e| format!("{}: {e}", s.file))
+            });
+            let mut rows = Vec::new();
+            for r in results {
+                rows.extend(r.map_err(|e| Failure::Other(anyhow::anyhow!(e)))?);
+            }
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&serde_json::json!({ "checks": rows }))
+                        .context("cannot encode JSON")?
+                );
+            } else {
+                print!("{}", rwsim::analysis::check::table(&rows));
+            }
+            let failed = rows.iter().filter(|r| !r.pass).count();
+            if rows.is_empty() {
+                return Err(Failure::Other(anyhow::anyhow!(
+                    "no check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold)"
+                )));
+            }
+            if failed > 0 {
+                return Err(Failure::Other(anyhow::anyhow!(
+                    "{failed} of {} checks failed",
+                    rows.len()
+                )));
+            }
+            eprintln!("all {} checks pass", rows.len());
             Ok(())
         }
         Command::Merge { files } => {

@@ -14,7 +14,10 @@ fn events_match_the_reference_recordings() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("regression");
     std::fs::create_dir_all(&dir).unwrap();
     let mut checked = 0;
-    for line in list.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
+    for line in list
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
         let mut words = line.split_whitespace();
         let name = words.next().unwrap();
         let args: Vec<&str> = words.collect();
@@ -26,15 +29,30 @@ fn events_match_the_reference_recordings() {
         let want = inspect(name, &std::fs::read(&reference).unwrap()).unwrap();
         let got = inspect(name, &std::fs::read(&out).unwrap()).unwrap();
         assert!(want.complete && got.complete);
-        assert_eq!(got.events.len(), want.events.len(), "{name}: number of events");
-        assert!(want.events.len() > 30, "{name}: a reference with few events");
+        assert_eq!(
+            got.events.len(),
+            want.events.len(),
+            "{name}: number of events"
+        );
+        assert!(
+            want.events.len() > 30,
+            "{name}: a reference with few events"
+        );
         for (g, w) in got.events.iter().zip(&want.events) {
             assert_eq!(g["kind"], w["kind"], "{name}: {g} vs {w}");
             assert_eq!(g["contact"], w["contact"], "{name}: {g} vs {w}");
             let (tg, tw) = (g["t_s"].as_f64().unwrap(), w["t_s"].as_f64().unwrap());
-            assert!((tg - tw).abs() < 1e-9, "{name}: event at {tg} s, reference {tw} s");
+            assert!(
+                (tg - tw).abs() < 1e-9,
+                "{name}: event at {tg} s, reference {tw} s"
+            );
             for key in ["velocities_before_m_per_s", "velocities_after_m_per_s"] {
-                for (a, b) in g[key].as_array().unwrap().iter().zip(w[key].as_array().unwrap()) {
+                for (a, b) in g[key]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .zip(w[key].as_array().unwrap())
+                {
                     let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
                     assert!(
                         (a - b).abs() <= 1e-6 * b.abs().max(1e-6),

@@ -1,4 +1,5 @@
 //! Analyses built on the model: the frequency-domain job and the time-domain run.
+pub mod check;
 pub mod distortion;
 pub mod freq;
 pub mod liftoff;

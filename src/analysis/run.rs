@@ -318,6 +318,33 @@ impl<const M: usize> Observer<M> for InterruptOn<'_> {
     }
 }
 
+/// The excitation amplitude A \[N\] that `[excitation]` asks for (in N, in V, as L_eq or as a
+/// fraction of F_e,ad at `frequency_hz`; 0 for kind "none"), and F_e,ad = F_p / |G_F| there.
+pub fn amplitude_of(
+    model: &crate::model::Model,
+    eq: &statics::Equilibrium,
+    x: &ExcitationSpec,
+) -> Result<(f64, f64), String> {
+    let f = x.frequency_hz;
+    let r = LinearModel::implanted(model, eq)
+        .respond(f)
+        .ok_or_else(|| format!("singular dynamics at {f} Hz"))?;
+    let fe_ad = level::admissible_force_n(eq.preload_n, r.f_dyn.expect("implanted").norm());
+    let a = if x.kind == ExcitationKind::None {
+        0.0
+    } else if let Some(a) = x.amplitude_n {
+        a
+    } else if let Some(v) = x.amplitude_v {
+        v * model.actuator.k_uf_n_per_v
+    } else if let Some(l) = x.amplitude_l_eq_db {
+        let ysn = crate::analysis::freq::normal_stapes_amplitude_m(&[f])[0];
+        level::force_for_level_n(l, r.y_s.expect("implanted").norm(), ysn)
+    } else {
+        x.amplitude_fraction_of_fe_ad.unwrap_or(1.1) * fe_ad
+    };
+    Ok((a, fe_ad))
+}
+
 /// Runs one case and records it to `out`.
 pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, RunError> {
     run_case_with(set, case, out, RunOptions::default())
@@ -362,22 +389,7 @@ pub fn run_case_with(
     let eq = statics::equilibrium(model, fp).map_err(|e| failed(e.to_string()))?;
     let x = &case.scenario.excitation;
     let f = x.frequency_hz;
-    let r = LinearModel::implanted(model, &eq)
-        .respond(f)
-        .ok_or_else(|| failed(format!("singular dynamics at {f} Hz")))?;
-    let fe_ad = level::admissible_force_n(fp, r.f_dyn.expect("implanted").norm());
-    let amplitude_n = if x.kind == ExcitationKind::None {
-        0.0
-    } else if let Some(a) = x.amplitude_n {
-        a
-    } else if let Some(v) = x.amplitude_v {
-        v * model.actuator.k_uf_n_per_v
-    } else if let Some(l) = x.amplitude_l_eq_db {
-        let ysn = crate::analysis::freq::normal_stapes_amplitude_m(&[f])[0];
-        level::force_for_level_n(l, r.y_s.expect("implanted").norm(), ysn)
-    } else {
-        x.amplitude_fraction_of_fe_ad.unwrap_or(1.1) * fe_ad
-    };
+    let (amplitude_n, fe_ad) = amplitude_of(model, &eq, x).map_err(failed)?;
     let exc = excitation_of(x, amplitude_n);
     let t = &case.scenario.transient;
     let (oversample, window) = distortion_plan(t, x);
