@@ -80,6 +80,22 @@ enum Command {
         #[arg(long, value_name = "K/N")]
         shard: Option<rwsim::analysis::liftoff::Shard>,
     },
+    /// Long holds: the preload set up as the scenario says, the infeed held, probes of the
+    /// contact force, RWM position, first resonance, F_e,ad and L_eq,max linearized about the
+    /// current state (and, with creep.burst_fraction_of_initial_fe_ad, lift-off by a burst).
+    Creep {
+        /// Scenario file (TOML), implanted (e.g. scenarios/creep.toml).
+        scenario: PathBuf,
+        /// Override a scenario key for every case (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Record the hold to this MCAP file (with several cases, the label is appended).
+        #[arg(long, value_name = "FILE.mcap")]
+        out: Option<PathBuf>,
+        /// Print the results as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Cross-checks of the time domain against independent values (small-signal |G|, lift-off
     /// onset against F_e,ad, creep end state against the relaxed statics, event-time
     /// convergence); exits with 1 when one fails. Without SCENARIO: the shipped liftoff,
@@ -316,6 +332,40 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 );
             } else {
                 print!("{}", rwsim::report::table::liftoff_table(&points));
+            }
+            if !failed.is_empty() {
+                return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
+            }
+            Ok(())
+        }
+        Command::Creep {
+            scenario,
+            set,
+            out,
+            json,
+        } => {
+            let set = scenario::load_file(&scenario, &set)?;
+            let multi = indicatif::MultiProgress::new();
+            let options = rwsim::analysis::run::RunOptions {
+                interrupt: None,
+                progress: Some(&multi),
+            };
+            let mut cases = Vec::new();
+            let mut failed = Vec::new();
+            for r in rwsim::analysis::creep::run(&set, out.as_deref(), options) {
+                match r {
+                    Ok(c) => cases.push(c),
+                    Err(e) => failed.push(e.to_string()),
+                }
+            }
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&serde_json::json!({ "cases": cases }))
+                        .context("cannot encode JSON")?
+                );
+            } else {
+                print!("{}", rwsim::analysis::creep::table(&cases));
             }
             if !failed.is_empty() {
                 return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));

@@ -113,3 +113,52 @@ fn with_the_infeed_held_the_preload_creeps_to_the_relaxed_balance() {
     assert!(drops[0].1 > 0.1, "{drops:?}");
     assert!(drops[1].1 < 0.01, "{drops:?}");
 }
+
+#[test]
+fn probes_linearized_about_the_held_state_match_the_frequency_domain_at_its_preload() {
+    // After a 1 h hold the RWM is fully relaxed: the state is the static equilibrium under the
+    // remaining contact force. The probe's linearization about it must then give what the
+    // frequency-domain model (statics + Eq. 23-26) gives for that preload.
+    use rwsim::analysis::creep;
+    use rwsim::analysis::run::RunOptions;
+    use rwsim::linear::{level, LinearModel};
+    let text = std::fs::read_to_string("scenarios/creep.toml").unwrap();
+    let set = load_str(
+        "scenarios/creep.toml",
+        &text,
+        &["excitation.duration_s=3600".to_string()],
+    )
+    .unwrap();
+    for case in &set.cases {
+        let r = creep::run_case(&set, case, None, RunOptions::default()).unwrap();
+        let end = r.probes.last().unwrap();
+        assert_eq!(end.t_s, 3600.0);
+        let m = &case.validated.model;
+        let eq = equilibrium(m, end.contact_force_n).unwrap();
+        assert!(
+            (end.y_cf_m / eq.y_cf_m - 1.0).abs() < 1e-6,
+            "{}: y_cf {} vs statics {}",
+            case.label,
+            end.y_cf_m,
+            eq.y_cf_m
+        );
+        let lin = LinearModel::implanted(m, &eq);
+        for (f, fe_ad) in &end.fe_ad_n {
+            let f: f64 = f.parse().unwrap();
+            let g_f = lin.respond(f).unwrap().f_dyn.unwrap().norm();
+            let expected = level::admissible_force_n(end.contact_force_n, g_f);
+            assert!(
+                (fe_ad / expected - 1.0).abs() < 3e-3,
+                "{} at {f} Hz: F_e,ad {fe_ad} vs {expected}",
+                case.label
+            );
+        }
+        // The first resonance: 530 Hz at 1 mN (the paper) for the compliant suspension.
+        if m.suspension.c_su_n_per_m == 10.0 {
+            let f1 = end.f1_hz.unwrap();
+            assert!((f1 / 530.0 - 1.0).abs() < 0.02, "f1 = {f1} Hz");
+        }
+        assert_eq!(r.probes.len(), 13);
+        assert!(r.probes.iter().all(|p| p.lift_off.is_none()));
+    }
+}

@@ -4,6 +4,7 @@
 pub mod configurations;
 pub mod level;
 pub mod peaks;
+pub mod state_space;
 pub mod system;
 
 pub use configurations::{LinearModel, Response};

@@ -42,6 +42,8 @@ pub struct Scenario {
     pub transient: TransientSpec,
     /// Optional stop: the housing against the bony niche wall (time domain).
     pub niche_wall: NicheWallSpec,
+    /// Probes of `rwsim creep`.
+    pub creep: CreepSpec,
 }
 
 impl Default for Scenario {
@@ -63,6 +65,7 @@ impl Default for Scenario {
             excitation: ExcitationSpec::default(),
             transient: TransientSpec::default(),
             niche_wall: NicheWallSpec::default(),
+            creep: CreepSpec::default(),
         }
     }
 }
@@ -509,6 +512,39 @@ impl Default for NicheWallSpec {
             clearance_m: None,
             stiffness_n_per_m: 1e4,
             damping_ns_per_m: 0.05,
+        }
+    }
+}
+
+/// Probes of a long hold (`rwsim creep`): when to look, and at which frequencies to evaluate
+/// the linearization about the current state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CreepSpec {
+    /// Number of probes spread logarithmically from duration/1000 to the duration (plus one at
+    /// t = 0), unless `probe_times_s` is given.
+    pub probes: usize,
+    /// Explicit probe times \[s\], increasing, within the duration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probe_times_s: Option<Vec<f64>>,
+    /// Frequencies \[Hz\] of F_e,ad and L_eq,max at each probe.
+    pub frequencies_hz: Vec<f64>,
+    /// If given, a sine burst at the first frequency with this fraction of the F_e,ad at t = 0
+    /// is run from each probe's state, to detect lift-off directly.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub burst_fraction_of_initial_fe_ad: Option<f64>,
+    /// Periods of the burst after its ramp (the ramp is `excitation.ramp_periods`).
+    pub burst_periods: f64,
+}
+
+impl Default for CreepSpec {
+    fn default() -> Self {
+        Self {
+            probes: 12,
+            probe_times_s: None,
+            frequencies_hz: vec![500.0, 1000.0, 2000.0],
+            burst_fraction_of_initial_fe_ad: None,
+            burst_periods: 20.0,
         }
     }
 }

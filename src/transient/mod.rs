@@ -123,6 +123,9 @@ pub trait Observer<const N: usize> {
     fn keep_going(&mut self) -> bool {
         true
     }
+    /// The state at a breakpoint of the system ([`Hybrid::breakpoints_s`]), where the
+    /// integration stops exactly (used for probes); not a recorded sample.
+    fn breakpoint(&mut self, _s: &Sample<N>) {}
 }
 
 /// Keeps everything in memory (for tests and analyses).
@@ -168,6 +171,11 @@ impl<const N: usize> Observer<N> for Tee<'_, N> {
     }
     fn keep_going(&mut self) -> bool {
         self.0.iter_mut().all(|o| o.keep_going())
+    }
+    fn breakpoint(&mut self, s: &Sample<N>) {
+        for o in self.0.iter_mut() {
+            o.breakpoint(s);
+        }
     }
 }
 
@@ -379,6 +387,10 @@ pub fn simulate<const N: usize>(
             SegmentEnd::Stop { t, x } => {
                 run.t = t;
                 run.x = x;
+                if t < settings.t_end_s {
+                    let s = sample_of(sys, &run.modes, t, &x, None);
+                    run.observer.breakpoint(&s);
+                }
             }
         }
     }

@@ -1,0 +1,488 @@
+//! Long holds (`rwsim creep`): the preload set up as the scenario says (typically applied
+//! quickly, then the infeed held), integrated over minutes to hours with the excitation off or
+//! on. The integration stops exactly at probe times (breakpoints of the system), where the job
+//! reports the contact force, the RWM position and, from the linearization about the current
+//! state ([`crate::linear::state_space`]), the first resonance of G_act, F_e,ad = lambda/|G_F|
+//! and L_eq,max at the chosen frequencies; optionally a sine burst from the probe's state
+//! detects lift-off directly.
+//!
+//! Holds integrate with large steps: the method "auto" takes ESDIRK 3(4) for excitation "none"
+//! (L-stable; BDF's higher orders are held back by the lightly damped modes).
+
+use super::run::{
+    amplitude_of, excitation_of, method_of, recording_path, transient_settings, RunOptions,
+};
+use crate::excitation::{Excitation, RampedSine};
+use crate::linear::{level, peaks, state_space::StateSpace};
+use crate::model::Configuration;
+use crate::record::McapRecorder;
+use crate::scenario::{Case, ScenarioSet};
+use crate::statics;
+use crate::system::{state::N, ContactDef, Driven, Hybrid, Mode, Modes, TimeModel, RWM, WALL};
+use crate::transient::{simulate, Event, EventKind, Observer, Sample, Settings, Tee};
+use nalgebra::SMatrix;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One probe (the `--json` contract).
+#[derive(Debug, Clone, Serialize)]
+pub struct Probe {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// RWM contact force \[N\] (0 if lifted off).
+    pub contact_force_n: f64,
+    /// Absolute RWM (fluid) displacement y_cf \[m\].
+    pub y_cf_m: f64,
+    /// First resonance of G_act about the current state \[Hz\] (null if lifted off or none).
+    pub f1_hz: Option<f64>,
+    /// F_e,ad = lambda / |G_F| per frequency \[N\].
+    pub fe_ad_n: BTreeMap<String, f64>,
+    /// L_eq,max per frequency \[dB SPL\].
+    pub l_eq_max_db: BTreeMap<String, f64>,
+    /// Whether the burst lifted off (null without a burst).
+    pub lift_off: Option<bool>,
+}
+
+/// One case (the `--json` contract).
+#[derive(Debug, Clone, Serialize)]
+pub struct CreepCase {
+    /// Label.
+    pub label: String,
+    /// Preload F_p \[N\].
+    pub preload_n: f64,
+    /// Suspension stiffness \[N/m\].
+    pub c_su_n_per_m: f64,
+    /// The probes in time order.
+    pub probes: Vec<Probe>,
+    /// Contact force at t = 0 \[N\].
+    pub contact_force_start_n: f64,
+    /// Contact force at the end \[N\].
+    pub contact_force_end_n: f64,
+    /// 100 (1 - end / start) \[%\].
+    pub drop_percent: f64,
+    /// Simulated duration \[s\].
+    pub t_end_s: f64,
+    /// Accepted integrator steps (the hold, without bursts).
+    pub steps: usize,
+    /// Integration method.
+    pub method: &'static str,
+    /// Recording path, if one was written.
+    pub recording: Option<String>,
+}
+
+/// The driven ear with extra breakpoints at the probe times.
+struct WithStops<'a> {
+    inner: Driven<'a>,
+    stops: Vec<f64>,
+}
+
+impl Hybrid<N> for WithStops<'_> {
+    fn contacts(&self) -> &[ContactDef] {
+        self.inner.contacts()
+    }
+    fn rhs(&self, modes: &Modes, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.inner.rhs(modes, t, x, dx)
+    }
+    fn jacobian(&self, modes: &Modes, t: f64, x: &[f64]) -> SMatrix<f64, N, N> {
+        self.inner.jacobian(modes, t, x)
+    }
+    fn contact_force_n(&self, i: usize, modes: &Modes, t: f64, x: &[f64]) -> f64 {
+        self.inner.contact_force_n(i, modes, t, x)
+    }
+    fn gap_m(&self, i: usize, x: &[f64]) -> f64 {
+        self.inner.gap_m(i, x)
+    }
+    fn gap_rate_m_per_s(&self, i: usize, x: &[f64]) -> f64 {
+        self.inner.gap_rate_m_per_s(i, x)
+    }
+    fn close(&self, i: usize, x: &mut [f64; N]) {
+        self.inner.close(i, x)
+    }
+    fn atol(&self, atol_m: f64) -> [f64; N] {
+        self.inner.atol(atol_m)
+    }
+    fn input_n(&self, t: f64) -> f64 {
+        self.inner.input_n(t)
+    }
+    fn breakpoints_s(&self) -> Vec<f64> {
+        let mut b = self.inner.breakpoints_s();
+        b.extend(&self.stops);
+        b
+    }
+}
+
+/// Collects the states at the probe times (and at t = 0 and the end).
+struct Probes {
+    at: Vec<Sample<N>>,
+    last: Option<Sample<N>>,
+    first: Option<Sample<N>>,
+}
+
+impl Observer<N> for Probes {
+    fn sample(&mut self, s: &Sample<N>) {
+        self.first.get_or_insert(*s);
+        self.last = Some(*s);
+    }
+    fn event(&mut self, _e: &Event) {}
+    fn breakpoint(&mut self, s: &Sample<N>) {
+        self.at.push(*s);
+    }
+}
+
+/// The probe times of a hold of `duration_s`: the scenario's list, or t = 0 and `count` times
+/// log-spaced from duration/1000 to the duration.
+pub fn probe_times_s(case: &Case, duration_s: f64) -> Vec<f64> {
+    let c = &case.scenario.creep;
+    if let Some(ts) = &c.probe_times_s {
+        return ts.iter().copied().filter(|&t| t <= duration_s).collect();
+    }
+    let n = c.probes.max(1);
+    let mut ts = vec![0.0];
+    for k in 0..n {
+        let e = if n == 1 {
+            0.0
+        } else {
+            -3.0 * (1.0 - k as f64 / (n - 1) as f64)
+        };
+        ts.push(duration_s * 10f64.powf(e));
+    }
+    ts
+}
+
+/// Why a creep case failed.
+#[derive(Debug, thiserror::Error)]
+#[error("case \"{label}\": {message}")]
+pub struct CreepError {
+    /// Case label.
+    pub label: String,
+    /// Reason.
+    pub message: String,
+}
+
+/// Lift-off of a sine burst from state `x` (time restarts at 0 for the burst).
+fn burst_lifts_off(
+    tm: &TimeModel,
+    x: &[f64; N],
+    modes: Modes,
+    exc: RampedSine,
+    periods: f64,
+    case: &Case,
+) -> Result<bool, String> {
+    struct Lift(bool);
+    impl Observer<N> for Lift {
+        fn sample(&mut self, _s: &Sample<N>) {}
+        fn event(&mut self, e: &Event) {
+            self.0 |= e.kind == EventKind::LiftOff && e.contact == "rwm";
+        }
+        fn keep_going(&mut self) -> bool {
+            !self.0
+        }
+    }
+    let exc = Excitation::Sine(exc);
+    let sys = Driven {
+        model: tm,
+        excitation: &exc,
+    };
+    let t = &case.scenario.transient;
+    let f = match exc {
+        Excitation::Sine(s) => s.frequency_hz,
+        _ => unreachable!("a sine burst"),
+    };
+    let settings = Settings {
+        method: crate::transient::Method::Bdf,
+        t_end_s: (case.scenario.excitation.ramp_periods + periods) / f,
+        sample_dt_s: 1.0 / (4.0 * f),
+        ..transient_settings(t, &case.scenario.excitation)
+    };
+    let mut o = Lift(false);
+    match simulate(&sys, *x, modes, &settings, &mut o) {
+        Ok(_) | Err(crate::transient::TransientError::Interrupted { .. }) => Ok(o.0),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// Runs one case; records to `out` if given.
+pub fn run_case(
+    set: &ScenarioSet,
+    case: &Case,
+    out: Option<&Path>,
+    options: RunOptions<'_>,
+) -> Result<CreepCase, CreepError> {
+    let err = |m: String| CreepError {
+        label: case.label.clone(),
+        message: m,
+    };
+    let model = &case.validated.model;
+    if model.configuration != Configuration::Implanted {
+        return Err(err("creep needs configuration = \"implanted\"".into()));
+    }
+    let fp = model.preload_n.expect("implanted");
+    let eq = statics::equilibrium(model, fp).map_err(|e| err(e.to_string()))?;
+    let x = &case.scenario.excitation;
+    let t = &case.scenario.transient;
+    let (amplitude, _) = amplitude_of(model, &eq, x).map_err(err)?;
+    let exc = excitation_of(x, amplitude);
+    let tm = TimeModel::with_setup(model, &eq, t.preload_setup).map_err(|e| err(e.to_string()))?;
+    let base = transient_settings(t, x);
+    let duration = base.t_end_s;
+    // A long hold records about 2000 samples unless the scenario sets a rate.
+    let settings = Settings {
+        sample_dt_s: if t.sample_rate_hz.is_some() {
+            base.sample_dt_s
+        } else {
+            base.sample_dt_s.max(duration / 2000.0)
+        },
+        ..base
+    };
+    let times = probe_times_s(case, duration);
+    let sys = WithStops {
+        inner: Driven {
+            model: &tm,
+            excitation: &exc,
+        },
+        stops: times.clone(),
+    };
+    let mut probes = Probes {
+        at: Vec::new(),
+        last: None,
+        first: None,
+    };
+    let mut rec = match out {
+        Some(p) => {
+            let meta: BTreeMap<String, String> = [
+                ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
+                ("job", "creep".to_string()),
+                ("solver", format!("diffsol {}", method_of(t, x).as_str())),
+                ("rtol", t.rtol.to_string()),
+                ("atol_m", t.atol_m.to_string()),
+                ("case", case.label.clone()),
+                ("scenario_file", set.file.clone()),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+            Some(McapRecorder::create(p, &tm, &set.text, meta, 1).map_err(|e| err(e.to_string()))?)
+        }
+        None => None,
+    };
+    let mut progress = options
+        .progress
+        .map(|m| crate::report::progress::Progress::new(&case.label, duration, Some(m)));
+    let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut probes];
+    if let Some(r) = rec.as_mut() {
+        observers.push(r);
+    }
+    if let Some(p) = progress.as_mut() {
+        observers.push(p);
+    }
+    let stats = simulate(
+        &sys,
+        tm.initial,
+        tm.initial_modes(),
+        &settings,
+        &mut Tee(observers),
+    )
+    .map_err(|e| err(e.to_string()))?;
+    if let Some(p) = &progress {
+        p.finish();
+    }
+    let first = probes.first.expect("a sample at t = 0");
+    let last = probes.last.expect("a last sample");
+    // Probe states: t = 0 (the initial state) is no breakpoint; the others are.
+    let mut states: Vec<Sample<N>> = Vec::new();
+    for &tp in &times {
+        if tp == 0.0 {
+            states.push(first);
+        } else if let Some(s) = probes.at.iter().find(|s| s.t_s == tp) {
+            states.push(*s);
+        } else if tp >= duration {
+            states.push(last);
+        }
+    }
+    let ysn = super::freq::normal_stapes_amplitude_m(&case.scenario.creep.frequencies_hz);
+    let burst_amp = case
+        .scenario
+        .creep
+        .burst_fraction_of_initial_fe_ad
+        .map(|k| {
+            let f = case.scenario.creep.frequencies_hz[0];
+            let ss = StateSpace::about(&tm, &tm.initial, exc.force_n(0.0), Mode::Separated);
+            ss.respond(f)
+                .and_then(|r| r.f_dyn)
+                .map(|g| k * level::admissible_force_n(ss.contact_force_n, g.norm()))
+        });
+    let mut out_probes = Vec::new();
+    for s in &states {
+        let c = s.contacts[RWM];
+        let wall_mode = s.contacts.get(WALL).map_or(Mode::Separated, |w| w.mode);
+        let mut probe = Probe {
+            t_s: s.t_s,
+            contact_force_n: c.lambda_n,
+            y_cf_m: tm.absolute(&s.x)[1],
+            f1_hz: None,
+            fe_ad_n: BTreeMap::new(),
+            l_eq_max_db: BTreeMap::new(),
+            lift_off: None,
+        };
+        if c.mode == Mode::Contact && c.lambda_n > 0.0 {
+            let ss = StateSpace::about(&tm, &s.x, s.input_n, wall_mode);
+            let grid: Vec<f64> = (0..400)
+                .map(|i| 50.0 * (100.0f64).powf(i as f64 / 399.0))
+                .collect();
+            let mag: Vec<f64> = grid
+                .iter()
+                .map(|&f| ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm()))
+                .collect();
+            probe.f1_hz = peaks::resonances_hz(&grid, &mag).first().copied();
+            for (f, yn) in case.scenario.creep.frequencies_hz.iter().zip(&ysn) {
+                if let Some(r) = ss.respond(*f) {
+                    let (g_f, ys) = (r.f_dyn.expect("set").norm(), r.y_s.expect("set").norm());
+                    probe
+                        .fe_ad_n
+                        .insert(f.to_string(), level::admissible_force_n(c.lambda_n, g_f));
+                    probe.l_eq_max_db.insert(
+                        f.to_string(),
+                        level::lift_off_limit_db(c.lambda_n, ys, g_f, *yn),
+                    );
+                }
+            }
+        }
+        if let Some(Some(a)) = burst_amp {
+            let f = case.scenario.creep.frequencies_hz[0];
+            let burst = RampedSine {
+                amplitude_n: a,
+                frequency_hz: f,
+                ramp_periods: case.scenario.excitation.ramp_periods,
+            };
+            let modes: Modes = [c.mode, wall_mode];
+            probe.lift_off = Some(
+                burst_lifts_off(
+                    &tm,
+                    &s.x,
+                    modes,
+                    burst,
+                    case.scenario.creep.burst_periods,
+                    case,
+                )
+                .map_err(err)?,
+            );
+        }
+        out_probes.push(probe);
+    }
+    let start = first.contacts[RWM].lambda_n;
+    let end = last.contacts[RWM].lambda_n;
+    let recording = out.map(|p| p.display().to_string());
+    let result = CreepCase {
+        label: case.label.clone(),
+        preload_n: fp,
+        c_su_n_per_m: model.suspension.c_su_n_per_m,
+        probes: out_probes,
+        contact_force_start_n: start,
+        contact_force_end_n: end,
+        drop_percent: 100.0 * (1.0 - end / start),
+        t_end_s: duration,
+        steps: stats.steps,
+        method: settings.method.as_str(),
+        recording,
+    };
+    if let Some(r) = rec {
+        r.finish(
+            duration,
+            &serde_json::to_value(&result).expect("summary encodes"),
+        )
+        .map_err(|e| err(e.to_string()))?;
+    }
+    Ok(result)
+}
+
+/// Every case of `set` in parallel; recordings to `out` (with the case label for several).
+pub fn run(
+    set: &ScenarioSet,
+    out: Option<&Path>,
+    options: RunOptions<'_>,
+) -> Vec<Result<CreepCase, CreepError>> {
+    let single = set.cases.len() == 1;
+    super::parallel::parallel_map(&set.cases, |case| {
+        let path = out.map(|o| recording_path(o, &case.label, single));
+        run_case(set, case, path.as_deref(), options)
+    })
+}
+
+/// The table of `rwsim creep`.
+pub fn table(cases: &[CreepCase]) -> String {
+    let mut s = String::new();
+    for c in cases {
+        s += &format!(
+            "case \"{}\": F_p {:.3} mN, c_su {} N/m, {} s held ({} steps, {}): contact force {:.4} -> {:.4} mN ({:.2} % lost)\n",
+            c.label,
+            c.preload_n * 1e3,
+            c.c_su_n_per_m,
+            c.t_end_s,
+            c.steps,
+            c.method,
+            c.contact_force_start_n * 1e3,
+            c.contact_force_end_n * 1e3,
+            c.drop_percent
+        );
+        let freqs: Vec<&String> = c
+            .probes
+            .first()
+            .map_or(Vec::new(), |p| p.fe_ad_n.keys().collect());
+        s += &format!(
+            "  {:>12} {:>12} {:>12} {:>9}",
+            "t/s", "lambda/mN", "y_cf/um", "f1/Hz"
+        );
+        for f in &freqs {
+            s += &format!(
+                " {:>14} {:>14}",
+                format!("Fe,ad@{f}/mN"),
+                format!("Leqmax@{f}/dB")
+            );
+        }
+        s += "  lift-off\n";
+        for p in &c.probes {
+            s += &format!(
+                "  {:>12.4e} {:>12.5} {:>12.5} {:>9}",
+                p.t_s,
+                p.contact_force_n * 1e3,
+                p.y_cf_m * 1e6,
+                p.f1_hz.map_or("-".to_string(), |f| format!("{f:.1}"))
+            );
+            for f in &freqs {
+                s += &format!(
+                    " {:>14} {:>14}",
+                    p.fe_ad_n
+                        .get(*f)
+                        .map_or("-".into(), |v| format!("{:.5}", v * 1e3)),
+                    p.l_eq_max_db
+                        .get(*f)
+                        .map_or("-".into(), |v| format!("{v:.2}"))
+                );
+            }
+            s += &format!(
+                "  {}\n",
+                p.lift_off.map_or("-", |l| if l { "yes" } else { "no" })
+            );
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn probes_spread_logarithmically_over_the_hold() {
+        let set = crate::scenario::load_str("c", "", &[]).unwrap();
+        let ts = probe_times_s(&set.cases[0], 3600.0);
+        assert_eq!(ts.len(), 13);
+        assert_eq!(ts[0], 0.0);
+        assert!((ts[1] - 3.6).abs() < 1e-9 && (ts[12] - 3600.0).abs() < 1e-9);
+        let r = ts[2] / ts[1];
+        assert!(ts[2..]
+            .windows(2)
+            .all(|w| (w[1] / w[0] / r - 1.0).abs() < 1e-9));
+    }
+}
