@@ -4,9 +4,11 @@
 //!
 //! A trial drives the relaxed equilibrium with the scenario's sine (its ramp, then
 //! `analysis.liftoff_periods` periods) at amplitude A and stops at the first lift-off from the
-//! RWM. The bracket starts at \[0.85, 1.15\] F_e,ad and widens until it holds a lift-off-free
+//! RWM. The bracket starts at \[0.97, 1.03\] F_e,ad and widens until it holds a lift-off-free
 //! and a lifting amplitude; bisection then halves it until its width is below
-//! `analysis.liftoff_tolerance` times its upper end; the onset is its midpoint. The distortion
+//! `analysis.liftoff_tolerance` times its upper end; the onset is its midpoint. Trials integrate
+//! with `analysis.liftoff_rtol` and `analysis.liftoff_atol_m` (1e-6, 1e-13 m: the contact force
+//! to about 1e-10 N, far below 0.1 % of any preload). The distortion
 //! just below and just above are the THD of y_s of the bracket's two ends, run long enough for
 //! the distortion window ([`super::distortion`]).
 
@@ -107,6 +109,15 @@ fn trial(
 ) -> Result<Trial, String> {
     let t = &case.scenario.transient;
     let base = transient_settings(t, x);
+    let base = if with_distortion {
+        base
+    } else {
+        Settings {
+            rtol: case.scenario.analysis.liftoff_rtol,
+            atol_m: case.scenario.analysis.liftoff_atol_m,
+            ..base
+        }
+    };
     let (m, window) = if with_distortion {
         distortion_plan(t, x)
     } else {
@@ -173,22 +184,27 @@ pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, Li
         trials += 1;
         Ok(trial(case, &tm, &x, amp, false).map_err(err)?.lift_off)
     };
-    let (mut lo, mut hi) = (0.85 * fe_ad, 1.15 * fe_ad);
-    for _ in 0..20 {
-        if !lifts(lo)? {
+    // Bracket: start at +-3 % of F_e,ad and widen by growing factors until the lower end
+    // stays in contact and the upper end lifts off.
+    let (mut lo, mut hi) = (0.97 * fe_ad, 1.03 * fe_ad);
+    let mut hi_lifts = false;
+    let mut widen = 0.1;
+    let mut bracketed = false;
+    for _ in 0..30 {
+        if lifts(lo)? {
+            hi = lo;
+            hi_lifts = true;
+            lo *= 1.0 - widen;
+        } else if hi_lifts || lifts(hi)? {
+            bracketed = true;
             break;
+        } else {
+            lo = hi;
+            hi *= 1.0 + widen;
         }
-        hi = lo;
-        lo *= 0.5;
+        widen = (2.0 * widen).min(0.5);
     }
-    for _ in 0..20 {
-        if lifts(hi)? {
-            break;
-        }
-        lo = hi;
-        hi *= 2.0;
-    }
-    if lifts(lo)? || !lifts(hi)? {
+    if !bracketed {
         return Err(err(format!(
             "no bracket of the onset between {lo:e} N and {hi:e} N"
         )));

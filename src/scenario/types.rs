@@ -129,6 +129,12 @@ pub struct Analysis {
     pub liftoff_periods: f64,
     /// `rwsim liftoff`: relative width at which the onset bisection stops.
     pub liftoff_tolerance: f64,
+    /// `rwsim liftoff`: relative tolerance of the bisection trials (the distortion runs use
+    /// `transient.rtol`); 1e-6 resolves the contact force far below the 0.1 % of the onset.
+    pub liftoff_rtol: f64,
+    /// `rwsim liftoff`: displacement tolerance of the bisection trials \[m\] (1e-13 m leaves an
+    /// error of the contact force of about 1e-10 N).
+    pub liftoff_atol_m: f64,
 }
 
 impl Default for Analysis {
@@ -137,6 +143,8 @@ impl Default for Analysis {
             band_hz: [100.0, 4000.0],
             liftoff_periods: 20.0,
             liftoff_tolerance: 1e-3,
+            liftoff_rtol: 1e-6,
+            liftoff_atol_m: 1e-13,
         }
     }
 }
