@@ -97,10 +97,22 @@ proptest! {
         prop_assert_eq!(law.force_n(-y), -law.force_n(y));
         let k = law.tangent_n_per_m(y);
         prop_assert!(k > 0.0 && k == law.tangent_n_per_m(-y));
-        let h = 1e-9 * (1.0 + y.abs() / 1e-6);
+        // Steps well below the law's length scale: the central difference's error (h/y0)^2/6
+        // stays below 1e-7.
+        let scale = if kind == 2 { y0.max(2e-6) } else { y0 };
+        let h = (1e-9 * (1.0 + y.abs() / 1e-6)).min(1e-3 * scale);
         let fd = (law.force_n(y + h) - law.force_n(y - h)) / (2.0 * h);
-        // Tabulated kinks make the central difference straddle two slopes near a knot.
-        let tol = if kind == 3 { 5e-2 } else { 1e-4 };
+        // Tabulated kinks make the central difference straddle two slopes near a knot. The
+        // tangents of the power law, c (1 + (|y|/y0)^n), and of the exponential law,
+        // c exp(|y|/y0), are not smooth at 0: a central difference over [-h, h] there is off by
+        // up to (h/y0)^n / (n + 1) and h / (2 y0).
+        let near_zero = y.abs() < 10.0 * h;
+        let cusp = match kind {
+            1 if near_zero => (2.0 * h / y0).powf(n),
+            2 if near_zero => 2.0 * h / y0.max(2e-6),
+            _ => 0.0,
+        };
+        let tol = if kind == 3 { 5e-2 } else { 1e-4 + cusp };
         prop_assert!((fd / k - 1.0).abs() < tol, "fd {} vs k {}", fd, k);
     }
 
