@@ -66,11 +66,40 @@ fn db(ratio: f64) -> f64 {
     20.0 * ratio.max(1e-300).log10()
 }
 
+/// Amplitudes A(m f / 6) for m = 0..=60 in one pass: per sample one phasor z = exp(-j w t / 6)
+/// and its powers (f/3, f/2 and the harmonics up to 10 f are all multiples of f/6).
+fn sixth_spectrum(t: &[f64], v: &[f64], f_hz: f64) -> [f64; 61] {
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let w = 2.0 * PI * f_hz / 6.0;
+    let mut re = [0.0; 61];
+    let mut im = [0.0; 61];
+    for (ti, vi) in t.iter().zip(v) {
+        let (s1, c1) = (w * ti).sin_cos();
+        let d = vi - mean;
+        let (mut c, mut s) = (1.0, 0.0);
+        for m in 1..=60 {
+            // (c + j s) *= (c1 + j s1)
+            let (c2, s2) = (c * c1 - s * s1, s * c1 + c * s1);
+            c = c2;
+            s = s2;
+            re[m] += d * c;
+            im[m] += d * s;
+        }
+    }
+    let n = v.len() as f64;
+    let mut a = [0.0; 61];
+    for m in 1..=60 {
+        a[m] = 2.0 * (re[m] * re[m] + im[m] * im[m]).sqrt() / n;
+    }
+    a
+}
+
 /// Distortion of `v` sampled uniformly at `t` over whole periods of `f_hz`, `per_period`
 /// samples per period (the window must hold a multiple of 6 periods for the subharmonics).
 pub fn analyse(t: &[f64], v: &[f64], f_hz: f64, per_period: usize) -> Distortion {
-    let a1 = amplitude(t, v, f_hz);
-    let harmonics: Vec<f64> = (2..=10).map(|k| amplitude(t, v, k as f64 * f_hz)).collect();
+    let spec = sixth_spectrum(t, v, f_hz);
+    let a1 = spec[6];
+    let harmonics: Vec<f64> = (2..=10).map(|k| spec[6 * k]).collect();
     let thd = 100.0 * harmonics.iter().map(|a| a * a).sum::<f64>().sqrt() / a1;
     let (lo, hi) = v
         .iter()
@@ -88,8 +117,8 @@ pub fn analyse(t: &[f64], v: &[f64], f_hz: f64, per_period: usize) -> Distortion
         thd_percent: thd,
         harmonics_db: harmonics.iter().map(|a| db(a / a1)).collect(),
         subharmonic_db: Subharmonics {
-            half: db(amplitude(t, v, f_hz / 2.0) / a1),
-            third: db(amplitude(t, v, f_hz / 3.0) / a1),
+            half: db(spec[3] / a1),
+            third: db(spec[2] / a1),
         },
         period_multiple,
     }
@@ -128,6 +157,25 @@ mod tests {
         assert!((d.subharmonic_db.half - 20.0 * 0.02f64.log10()).abs() < 1e-6);
         assert!(d.subharmonic_db.third < -200.0);
         assert_eq!(d.period_multiple, Some(2));
+    }
+
+    #[test]
+    fn the_one_pass_spectrum_equals_the_direct_dft() {
+        let (f, per) = (700.0, 64);
+        let t = grid(f, 36, per);
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&t| (2.0 * PI * f * t).sin().powi(3) + 0.3 * (2.0 * PI * f * t / 3.0).cos())
+            .collect();
+        let spec = sixth_spectrum(&t, &v, f);
+        for m in 1..=60 {
+            let direct = amplitude(&t, &v, m as f64 * f / 6.0);
+            assert!(
+                (spec[m] - direct).abs() < 1e-12,
+                "bin {m}: {} vs {direct}",
+                spec[m]
+            );
+        }
     }
 
     #[test]

@@ -246,6 +246,7 @@ pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
         restitution: t.restitution,
         zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
         zeno_flight_s: t.zeno_flight_s,
+        sparse: (1, 0.0),
     }
 }
 
@@ -393,8 +394,14 @@ pub fn run_case_with(
     let exc = excitation_of(x, amplitude_n);
     let t = &case.scenario.transient;
     let (oversample, window) = distortion_plan(t, x);
+    let fine_dt = transient_settings(t, x).sample_dt_s / oversample as f64;
     let settings = Settings {
-        sample_dt_s: transient_settings(t, x).sample_dt_s / oversample as f64,
+        sample_dt_s: fine_dt,
+        // Dense sampling only over the distortion window.
+        sparse: (
+            oversample,
+            window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
+        ),
         ..transient_settings(t, x)
     };
     let tm = TimeModel::with_setup(model, &eq, t.preload_setup)

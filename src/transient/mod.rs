@@ -188,6 +188,9 @@ pub struct Settings {
     pub t_end_s: f64,
     /// Sampling interval \[s\].
     pub sample_dt_s: f64,
+    /// (m, t_s): before t_s only every m-th sample of the grid is taken (a dense grid only
+    /// where an analysis needs it); (1, 0) samples the whole grid.
+    pub sparse: (u64, f64),
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance of displacements \[m\] (the system scales it per state).
@@ -525,6 +528,11 @@ impl<const N: usize> Run<'_, '_, N> {
             let t_out = root.map_or(t_step, |(_, tr)| tr);
             while self.sample_time(self.k_sample) <= t_out.min(self.settings.t_end_s) {
                 let ts = self.sample_time(self.k_sample);
+                let (every, until) = self.settings.sparse;
+                if every > 1 && self.k_sample % every != 0 && ts < until {
+                    self.k_sample += 1;
+                    continue;
+                }
                 let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
                 let s = sample_of(sys, &modes, ts, &to_array(&xs), Some(self.k_sample));
                 self.observer.sample(&s);
