@@ -168,13 +168,9 @@ mod tests {
             .map(|&t| (2.0 * PI * f * t).sin().powi(3) + 0.3 * (2.0 * PI * f * t / 3.0).cos())
             .collect();
         let spec = sixth_spectrum(&t, &v, f);
-        for m in 1..=60 {
+        for (m, got) in spec.iter().enumerate().skip(1) {
             let direct = amplitude(&t, &v, m as f64 * f / 6.0);
-            assert!(
-                (spec[m] - direct).abs() < 1e-12,
-                "bin {m}: {} vs {direct}",
-                spec[m]
-            );
+            assert!((got - direct).abs() < 1e-12, "bin {m}: {got} vs {direct}");
         }
     }
 
