@@ -162,3 +162,98 @@ fn probes_linearized_about_the_held_state_match_the_frequency_domain_at_its_prel
         assert!(r.probes.iter().all(|p| p.lift_off.is_none()));
     }
 }
+
+/// The quasi-static balance with the infeed held, a membrane law scaled by `kept` and shifted
+/// by `shift_m`: c_su (s0 - y) = s kept F1(y - shift) + [F_ar(y/i_h) + k_ser y/i_h] / i_h.
+fn held_balance_n(tm: &TimeModel, kept: f64, shift_m: f64) -> f64 {
+    let m = &tm.model;
+    let ear = &m.ear;
+    let (ih, kser, s) = (ear.i_h, ear.series_stiffness_n_per_m(), ear.rwm.load_factor);
+    let c_su = m.suspension.c_su_n_per_m;
+    let y = newton_bracketed(
+        |y| {
+            let ys = y / ih;
+            let f =
+                s * kept * ear.rwm.f1_n(y - shift_m) + (ear.ligament.force_n(ys) + kser * ys) / ih;
+            let df = s * kept * ear.rwm.c1_n_per_m(y - shift_m)
+                + (ear.ligament.tangent_n_per_m(ys) + kser) / (ih * ih);
+            (f - c_su * (tm.infeed_m - y), df + c_su)
+        },
+        -1e-3,
+        tm.eq.y_cf_m + shift_m.abs() + 1e-6,
+        1e-16,
+    )
+    .unwrap();
+    c_su * (tm.infeed_m - y)
+}
+
+#[test]
+fn long_term_branches_creep_on_to_the_balance_with_the_remaining_stiffness() {
+    // A branch carrying 30 % of c1 with T = 200 s: after 4000 s (20 T) the membrane's static
+    // stiffness is 0.7 c1, and the preload settles where that law meets the held suspension.
+    let text = std::fs::read_to_string("scenarios/creep.toml").unwrap();
+    let runs = run(
+        &text,
+        &[
+            "excitation.duration_s=4000",
+            "rwm.long_term_branches=[{fraction = 0.3, tau_s = 200}]",
+        ],
+    );
+    let mut ends = Vec::new();
+    for (tm, cap) in &runs {
+        let end = cap.samples.last().unwrap().contacts[RWM].lambda_n;
+        let expected = held_balance_n(tm, 0.7, 0.0);
+        assert!(
+            (end / expected - 1.0).abs() < 1e-4,
+            "c_su = {}: {end} vs {expected}",
+            tm.model.suspension.c_su_n_per_m
+        );
+        // Half-way through the first time constant it has not got there yet.
+        let mid = cap
+            .samples
+            .iter()
+            .find(|s| s.t_s >= 100.0)
+            .unwrap()
+            .contacts[RWM]
+            .lambda_n;
+        assert!(mid > expected * 1.001 || tm.model.suspension.c_su_n_per_m < 100.0);
+        ends.push(end);
+    }
+    // More creep than Table 1's branch alone gives (scenarios/creep.toml: 21 % at 1000 N/m).
+    assert!(ends[0] < 0.75e-3, "{ends:?}");
+}
+
+#[test]
+fn a_compliant_suspension_keeps_the_preload_when_the_membrane_moves_away() {
+    // Fig. 12b: the RWM's rest position moves 1 um into the cochlea over 5 s (a pressure
+    // change) with the infeed held. The stiff suspension follows with a large loss of preload,
+    // the compliant one keeps it; both end at the quasi-static balance with the shifted law.
+    let text = std::fs::read_to_string("scenarios/creep.toml").unwrap();
+    let runs = run(
+        &text,
+        &[
+            "transient.preload_setup=\"relaxed\"",
+            "excitation.duration_s=20",
+            "rwm.rest_shift_m=1e-6",
+            "rwm.rest_shift_start_s=1",
+            "rwm.rest_shift_duration_s=5",
+        ],
+    );
+    let mut losses = Vec::new();
+    for (tm, cap) in &runs {
+        let end = cap.samples.last().unwrap().contacts[RWM].lambda_n;
+        let expected = held_balance_n(tm, 1.0, 1e-6);
+        assert!(
+            (end / expected - 1.0).abs() < 1e-4,
+            "c_su = {}: {end} vs {expected}",
+            tm.model.suspension.c_su_n_per_m
+        );
+        assert!(cap
+            .samples
+            .iter()
+            .all(|s| s.contacts[RWM].mode == rwsim::system::Mode::Contact));
+        losses.push(1.0 - end / 1e-3);
+    }
+    assert!(losses[0] > 0.1, "stiff: {losses:?}");
+    assert!(losses[1] < 0.02, "compliant: {losses:?}");
+}

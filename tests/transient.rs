@@ -166,7 +166,8 @@ fn lift_off_onset_at_1_mn_and_1_khz_brackets_the_admissible_force() {
             .find(|x| x.t_s == e.t_s)
             .expect("a sample at every event");
         let closed = [Mode::Contact, Mode::Separated];
-        let lam = s.tm.contact_force_n(RWM, &closed, &at.x, at.input_n);
+        let lam =
+            s.tm.contact_force_n(RWM, &closed, at.t_s, &at.x, at.input_n);
         assert!(lam.abs() < 1e-9, "lambda at lift-off {lam}");
         // Plastic impacts leave equal velocities.
     }

@@ -105,6 +105,9 @@ impl Hybrid<N> for WithStops<'_> {
     fn input_n(&self, t: f64) -> f64 {
         self.inner.input_n(t)
     }
+    fn active_states(&self) -> Vec<usize> {
+        self.inner.active_states()
+    }
     fn breakpoints_s(&self) -> Vec<f64> {
         let mut b = self.inner.breakpoints_s();
         b.extend(&self.stops);
@@ -307,7 +310,7 @@ pub fn run_case(
         .burst_fraction_of_initial_fe_ad
         .map(|k| {
             let f = case.scenario.creep.frequencies_hz[0];
-            let ss = StateSpace::about(&tm, &tm.initial, exc.force_n(0.0), Mode::Separated);
+            let ss = StateSpace::about(&tm, 0.0, &tm.initial, exc.force_n(0.0), Mode::Separated);
             ss.respond(f)
                 .and_then(|r| r.f_dyn)
                 .map(|g| k * level::admissible_force_n(ss.contact_force_n, g.norm()))
@@ -326,7 +329,7 @@ pub fn run_case(
             lift_off: None,
         };
         if c.mode == Mode::Contact && c.lambda_n > 0.0 {
-            let ss = StateSpace::about(&tm, &s.x, s.input_n, wall_mode);
+            let ss = StateSpace::about(&tm, s.t_s, &s.x, s.input_n, wall_mode);
             let grid: Vec<f64> = (0..400)
                 .map(|i| 50.0 * (100.0f64).powf(i as f64 / 399.0))
                 .collect();

@@ -35,16 +35,16 @@ fn fd_step(i: usize) -> f64 {
 }
 
 impl StateSpace {
-    /// The linearization of `tm` about state `x` with the RWM in contact and actuator force
-    /// `fe_n` (the wall, if any, in `wall_mode`).
-    pub fn about(tm: &TimeModel, x: &[f64; N], fe_n: f64, wall_mode: Mode) -> Self {
+    /// The linearization of `tm` about state `x` at time `t_s` with the RWM in contact and
+    /// actuator force `fe_n` (the wall, if any, in `wall_mode`).
+    pub fn about(tm: &TimeModel, t_s: f64, x: &[f64; N], fe_n: f64, wall_mode: Mode) -> Self {
         let modes: Modes = [Mode::Contact, wall_mode];
-        let a = tm.jacobian(&modes, x);
+        let a = tm.jacobian(&modes, t_s, x);
         let (mut d1, mut d0) = ([0.0; N], [0.0; N]);
-        tm.rhs(&modes, x, 1.0, &mut d1);
-        tm.rhs(&modes, x, 0.0, &mut d0);
+        tm.rhs(&modes, t_s, x, 1.0, &mut d1);
+        tm.rhs(&modes, t_s, x, 0.0, &mut d0);
         let b = SVector::<f64, N>::from_fn(|i, _| d1[i] - d0[i]);
-        let lam = |x: &[f64; N], fe: f64| tm.contact_force_n(RWM, &modes, x, fe);
+        let lam = |x: &[f64; N], fe: f64| tm.contact_force_n(RWM, &modes, t_s, x, fe);
         let g = SVector::<f64, N>::from_fn(|k, _| {
             let h = fd_step(k);
             let (mut xp, mut xm) = (*x, *x);
@@ -100,7 +100,7 @@ mod tests {
         for fp in [1e-3, 20e-3] {
             let eq = crate::statics::equilibrium(&m, fp).unwrap();
             let tm = TimeModel::new(&m, &eq);
-            let ss = StateSpace::about(&tm, &tm.initial, 0.0, Mode::Separated);
+            let ss = StateSpace::about(&tm, 0.0, &tm.initial, 0.0, Mode::Separated);
             assert!((ss.contact_force_n / fp - 1.0).abs() < 1e-9);
             let lin = LinearModel::implanted(&m, &eq);
             for f in [300.0, 1000.0, 3000.0] {

@@ -8,6 +8,7 @@ pub mod kelvin;
 pub mod layer;
 pub mod niche_wall;
 pub mod rwm;
+pub mod rwm_creep;
 pub mod suspension;
 
 pub use actuator::Actuator;
@@ -16,6 +17,7 @@ pub use chain::Ear;
 pub use layer::Contact;
 pub use niche_wall::NicheWall;
 pub use rwm::RwmLaw;
+pub use rwm_creep::RwmCreep;
 pub use suspension::Suspension;
 
 /// Which model of the paper a case uses (SPEC section 4).
@@ -56,6 +58,8 @@ pub struct Model {
     pub contact: Contact,
     /// Optional stop behind the housing (time domain only).
     pub niche_wall: Option<NicheWall>,
+    /// Long-term branches and rest shift of the RWM (time domain only).
+    pub rwm_creep: RwmCreep,
     /// Static preload F_p \[N\] (implanted only).
     pub preload_n: Option<f64>,
     /// Sound-pressure level of the forward excitation \[dB SPL\].

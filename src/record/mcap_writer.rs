@@ -41,6 +41,8 @@ struct Encoder {
     unflushed: usize,
     /// `/contact` field names per contact: (mode, lambda, gap, in_contact).
     contact_keys: Vec<[String; 4]>,
+    /// Indices of the states on `/state`.
+    recorded: Vec<usize>,
 }
 
 /// A flat JSON object: `t_s`, then string fields, then number fields, serialized without
@@ -108,7 +110,9 @@ impl Encoder {
             .create(BufWriter::new(f))
             .map_err(|x| e(&x))?;
         let mut state_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
-        state_props.extend(state::NAMES.iter().map(|n| (*n, number())));
+        // Only the states this model integrates (unused optional slots stay out).
+        let recorded = tm.active_states();
+        state_props.extend(recorded.iter().map(|&i| (state::NAMES[i], number())));
         state_props.extend(ABSOLUTE_NAMES.map(|n| (n, number())));
         let contact_keys: Vec<[String; 4]> = tm
             .contact_defs()
@@ -182,6 +186,7 @@ impl Encoder {
             buf: Vec::with_capacity(1024),
             unflushed: 0,
             contact_keys,
+            recorded,
         })
     }
 
@@ -263,20 +268,24 @@ impl Encoder {
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
         let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
         let mut fields = [("", 0.0); state::N + 5];
-        let names = state::NAMES.iter().chain(ABSOLUTE_NAMES.iter());
-        for (f, (name, v)) in fields
+        let n = self.recorded.len();
+        for (f, &i) in fields.iter_mut().zip(&self.recorded) {
+            *f = (state::NAMES[i], s.x[i]);
+        }
+        for (f, (name, v)) in fields[n..]
             .iter_mut()
-            .zip(names.zip(s.x.into_iter().chain(absolute)))
+            .zip(ABSOLUTE_NAMES.iter().zip(absolute))
         {
             *f = (name, v);
         }
+        let fields = &fields[..n + ABSOLUTE_NAMES.len()];
         self.write(
             "/state",
             s.t_s,
             &Flat {
                 t_s: s.t_s,
                 strings: &[],
-                fields: &fields,
+                fields,
             },
         );
         let keys = std::mem::take(&mut self.contact_keys);

@@ -209,6 +209,26 @@ pub struct RwmSpec {
     pub damping_ns_per_m: f64,
     /// Linear RWM stiffness of the forward model \[N/m\] (Table 2).
     pub forward_stiffness_n_per_m: f64,
+    /// Long-term Maxwell branches for creep beyond Table 1's seconds (time domain), at most 2:
+    /// `[{fraction = 0.2, tau_s = 600}]`, each carrying that fraction of c1.
+    pub long_term_branches: Vec<LongTermBranchSpec>,
+    /// Slow shift of the RWM's rest position \[m\] (time domain; a pressure change), positive
+    /// into the cochlea (away from the housing); 0: none.
+    pub rest_shift_m: f64,
+    /// Start of the rest shift \[s\].
+    pub rest_shift_start_s: f64,
+    /// Duration of the rest shift's sin^2 ramp \[s\].
+    pub rest_shift_duration_s: f64,
+}
+
+/// A long-term Maxwell branch of the RWM.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LongTermBranchSpec {
+    /// Fraction of c1 it carries \[-\], in (0, 1).
+    pub fraction: f64,
+    /// Time constant \[s\].
+    pub tau_s: f64,
 }
 
 impl Default for RwmSpec {
@@ -223,6 +243,10 @@ impl Default for RwmSpec {
             load_factor: table1::LOAD_FACTOR,
             damping_ns_per_m: table2::D_RW_NS_PER_M,
             forward_stiffness_n_per_m: table2::C_RW_N_PER_M,
+            long_term_branches: Vec::new(),
+            rest_shift_m: 0.0,
+            rest_shift_start_s: 0.0,
+            rest_shift_duration_s: 1.0,
         }
     }
 }

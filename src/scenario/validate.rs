@@ -230,6 +230,52 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
     if x.kind == ExcitationKind::Step {
         c.non_negative("excitation.step_time_s", x.step_time_s, "s");
     }
+    let r = &s.rwm;
+    if r.long_term_branches.len() > crate::model::rwm_creep::MAX_LONG_TERM {
+        c.push(
+            "rwm.long_term_branches",
+            format!("{} branches", r.long_term_branches.len()),
+            format!("at most {}", crate::model::rwm_creep::MAX_LONG_TERM),
+        );
+    }
+    for (i, b) in r.long_term_branches.iter().enumerate() {
+        if !(b.fraction > 0.0 && b.fraction < 1.0) {
+            c.push(
+                &format!("rwm.long_term_branches[{i}].fraction"),
+                b.fraction,
+                "a fraction of c1 in (0, 1)",
+            );
+        }
+        c.positive(&format!("rwm.long_term_branches[{i}].tau_s"), b.tau_s, "s");
+    }
+    let total: f64 = r.long_term_branches.iter().map(|b| b.fraction).sum();
+    if total >= 1.0 {
+        c.push(
+            "rwm.long_term_branches",
+            format!("fractions summing to {total}"),
+            "fractions summing to less than 1 (the membrane keeps some stiffness)",
+        );
+    }
+    if !r.rest_shift_m.is_finite() {
+        c.push("rwm.rest_shift_m", r.rest_shift_m, "a finite number (m)");
+    }
+    c.non_negative("rwm.rest_shift_start_s", r.rest_shift_start_s, "s");
+    c.positive("rwm.rest_shift_duration_s", r.rest_shift_duration_s, "s");
+    let rwm_creep = crate::model::RwmCreep {
+        branches: r
+            .long_term_branches
+            .iter()
+            .map(|b| crate::model::rwm_creep::LongTermBranch {
+                fraction: b.fraction,
+                tau_s: b.tau_s,
+            })
+            .collect(),
+        shift: (r.rest_shift_m != 0.0).then_some(crate::model::rwm_creep::RestShift {
+            shift_m: r.rest_shift_m,
+            start_s: r.rest_shift_start_s,
+            duration_s: r.rest_shift_duration_s,
+        }),
+    };
     let w = &s.niche_wall;
     let niche_wall = w.clearance_m.map(|clearance_m| {
         c.positive("niche_wall.clearance_m", clearance_m, "m");
@@ -300,6 +346,7 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
             },
             contact,
             niche_wall,
+            rwm_creep,
             preload_n,
             forward_level_db: s.forward.level_db,
             tm_area_m2: s.forward.tm_area_m2,

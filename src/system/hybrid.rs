@@ -108,4 +108,10 @@ pub trait Hybrid<const N: usize> {
     fn breakpoints_s(&self) -> Vec<f64> {
         Vec::new()
     }
+    /// The states that evolve, ascending. The others keep their initial values (their
+    /// derivatives are 0 and they enter no other derivative), so the driver integrates only
+    /// these: a state layout with optional slots costs nothing when they are unused.
+    fn active_states(&self) -> Vec<usize> {
+        (0..N).collect()
+    }
 }

@@ -111,6 +111,10 @@ impl TimeModel {
         }
         let mut initial = [0.0; N];
         initial[D_RW] = eq.y_h_m - eq.y_cf_m;
+        // The long-term branches start loaded with their share of the quasi-static force.
+        for (b, &i) in model.rwm_creep.branches.iter().zip(&QL) {
+            initial[i] = b.fraction * model.ear.rwm.f1_n(eq.y_cf_m);
+        }
         Self {
             model: model.clone(),
             eq: *eq,
@@ -158,6 +162,9 @@ impl TimeModel {
         x[H] = y_h - eq.y_h_m;
         x[SM] = x[H];
         x[Q] = ear.rwm.unrelaxed_branch_n(y_cf);
+        for (b, &i) in model.rwm_creep.branches.iter().zip(&QL) {
+            x[i] = b.fraction * ear.rwm.f1_n(y_cf);
+        }
         tm.initial = x;
         tm.infeed_m = y_h + fp / model.suspension.c_su_n_per_m;
         Ok(tm)
@@ -258,7 +265,7 @@ impl TimeModel {
     }
 
     /// Forces at state x with actuator force `fe_n` in `modes`, without a rigid lambda.
-    pub fn free_forces(&self, modes: &Modes, x: &[f64], fe_n: f64) -> FreeForces {
+    pub fn free_forces(&self, modes: &Modes, t_s: f64, x: &[f64], fe_n: f64) -> FreeForces {
         let m = &self.model;
         let ear = &m.ear;
         let a = &m.actuator;
@@ -270,7 +277,13 @@ impl TimeModel {
         let f_is = ear.c_is_n_per_m * (y_mi - y_s) + ear.d_is_ns_per_m * (v_mi - v_s);
         let f_ar = ear.ligament.force_n(y_s) + ear.d_ar_ns_per_m * v_s;
         let rwm = &ear.rwm;
-        let f_rw = rwm.load_factor * (rwm.f1_n(y_cf) + x[Q]) + rwm.damping_ns_per_m * v_cf;
+        // The membrane sees its own displacement from a possibly shifted rest position.
+        let cr = &m.rwm_creep;
+        let (r, r_dot) = cr.rest_at(t_s);
+        let (y_m, v_m) = (y_cf - r, v_cf - r_dot);
+        let long: f64 = QL.iter().take(cr.branches.len()).map(|&i| x[i]).sum();
+        let f_rw = rwm.load_factor * (cr.kept_fraction() * rwm.f1_n(y_m) + x[Q] + long)
+            + rwm.damping_ns_per_m * v_m;
         let f_i = a.c_i_n_per_m * (y_sm - y_h) + a.d_i_ns_per_m * (v_sm - v_h);
         let layer = if modes[RWM] == Mode::Contact {
             self.layer_force_n(x)
@@ -296,10 +309,10 @@ impl TimeModel {
 
     /// Force of contact `i` while closed \[N\]: the rigid constraint force
     /// lambda = (M_cf F_h - m_h F_cf) / (M_cf + m_h), or the compliant law.
-    pub fn contact_force_n(&self, i: usize, modes: &Modes, x: &[f64], fe_n: f64) -> f64 {
+    pub fn contact_force_n(&self, i: usize, modes: &Modes, t_s: f64, x: &[f64], fe_n: f64) -> f64 {
         match (i, self.model.contact) {
             (RWM, Contact::Rigid) => {
-                let f = self.free_forces(modes, x, fe_n);
+                let f = self.free_forces(modes, t_s, x, fe_n);
                 let mh = self.model.actuator.m_h_kg;
                 (self.m_cf * f.h_n - mh * f.cf_n) / (self.m_cf + mh)
             }
@@ -309,8 +322,8 @@ impl TimeModel {
     }
 
     /// dx/dt in `modes` at state x, actuator force `fe_n`.
-    pub fn rhs(&self, modes: &Modes, x: &[f64], fe_n: f64, dx: &mut [f64]) {
-        let f = self.free_forces(modes, x, fe_n);
+    pub fn rhs(&self, modes: &Modes, t_s: f64, x: &[f64], fe_n: f64, dx: &mut [f64]) {
+        let f = self.free_forces(modes, t_s, x, fe_n);
         let a = &self.model.actuator;
         let rwm = &self.model.ear.rwm;
         let y_cf = self.eq.y_cf_m + x[CF];
@@ -329,7 +342,16 @@ impl TimeModel {
             dx[V_CF] = f.cf_n / self.m_cf;
             dx[V_H] = f.h_n / a.m_h_kg;
         }
-        dx[Q] = rwm.c2_n_per_m(y_cf) * x[V_CF] - x[Q] / rwm.tau_s(y_cf);
+        let cr = &self.model.rwm_creep;
+        let (r, r_dot) = cr.rest_at(t_s);
+        let (y_m, v_m) = (y_cf - r, x[V_CF] - r_dot);
+        dx[Q] = rwm.c2_n_per_m(y_m) * v_m - x[Q] / rwm.tau_s(y_m);
+        for (k, &i) in QL.iter().enumerate() {
+            dx[i] = match cr.branches.get(k) {
+                Some(b) => b.fraction * rwm.c1_n_per_m(y_m) * v_m - x[i] / b.tau_s,
+                None => 0.0,
+            };
+        }
         dx[D_RW] = match (self.model.contact, modes[RWM]) {
             (Contact::Rigid, _) => 0.0,
             (Contact::Layer { .. }, Mode::Contact) => x[V_H] - x[V_CF],
@@ -351,7 +373,7 @@ impl TimeModel {
     }
 
     /// The analytic Jacobian d(dx/dt)/dx in `modes` (F_e does not depend on x).
-    pub fn jacobian(&self, modes: &Modes, x: &[f64]) -> SMatrix<f64, N, N> {
+    pub fn jacobian(&self, modes: &Modes, t_s: f64, x: &[f64]) -> SMatrix<f64, N, N> {
         let m = &self.model;
         let ear = &m.ear;
         let a = &m.actuator;
@@ -361,6 +383,9 @@ impl TimeModel {
         let y_cf = self.eq.y_cf_m + x[CF];
         let y_s = y_cf / ih;
         let s = rwm.load_factor;
+        let cr = &m.rwm_creep;
+        let (r, r_dot) = cr.rest_at(t_s);
+        let (y_m, v_m) = (y_cf - r, x[V_CF] - r_dot);
         // Partial derivatives of the free forces: d(force)/d(state) rows.
         let mut dmi = [0.0; N];
         let mut dcf = [0.0; N];
@@ -386,8 +411,11 @@ impl TimeModel {
         dcf[CF] -= ear.ligament.tangent_n_per_m(y_s) / (ih * ih);
         dcf[V_CF] -= ear.d_ar_ns_per_m / (ih * ih);
         // -F_rw
-        dcf[CF] -= s * rwm.c1_n_per_m(y_cf);
+        dcf[CF] -= s * cr.kept_fraction() * rwm.c1_n_per_m(y_m);
         dcf[Q] -= s;
+        for &i in QL.iter().take(cr.branches.len()) {
+            dcf[i] -= s;
+        }
         dcf[V_CF] -= rwm.damping_ns_per_m;
         // Housing: c_su (s0 - y_h) - d_su v_h + F_i, F_i = c_i (y_sm - y_h) + d_i (v_sm - v_h)
         dh[H] = -su.c_su_n_per_m - a.c_i_n_per_m;
@@ -459,13 +487,34 @@ impl TimeModel {
                 j[(V_H, k)] = dh[k] / a.m_h_kg;
             }
         }
-        // q' = c2(y) v - q / tau(y)
-        let tau = rwm.tau_s(y_cf);
-        j[(Q, CF)] = rwm.c2.eval_derivative(y_cf.abs()) * y_cf.signum() * x[V_CF]
-            + x[Q] * rwm.tau_slope_s_per_m(y_cf) / (tau * tau);
-        j[(Q, V_CF)] = rwm.c2_n_per_m(y_cf);
+        // q' = c2(y') v' - q / tau(y'), y' = y_cf - r, v' = v_cf - r'
+        let tau = rwm.tau_s(y_m);
+        j[(Q, CF)] = rwm.c2.eval_derivative(y_m.abs()) * y_m.signum() * v_m
+            + x[Q] * rwm.tau_slope_s_per_m(y_m) / (tau * tau);
+        j[(Q, V_CF)] = rwm.c2_n_per_m(y_m);
         j[(Q, Q)] = -1.0 / tau;
+        // q_i' = phi_i c1(y') v' - q_i / T_i
+        for (b, &i) in cr.branches.iter().zip(&QL) {
+            j[(i, CF)] = b.fraction * rwm.c1.eval_derivative(y_m.abs()) * y_m.signum() * v_m;
+            j[(i, V_CF)] = b.fraction * rwm.c1_n_per_m(y_m);
+            j[(i, i)] = -1.0 / b.tau_s;
+        }
         j
+    }
+
+    /// The states that evolve in this model: the bodies and the RWM branch always, the layer's
+    /// compression with a layer, the wall's with a wall, the long-term branches in use.
+    pub fn active_states(&self) -> Vec<usize> {
+        let m = &self.model;
+        let mut v: Vec<usize> = (0..=Q).collect();
+        if matches!(m.contact, Contact::Layer { .. }) {
+            v.push(D_RW);
+        }
+        if m.niche_wall.is_some() {
+            v.push(D_W);
+        }
+        v.extend(QL.iter().take(m.rwm_creep.branches.len()));
+        v
     }
 
     /// Absolute tolerances: `atol_m` on displacements and compressions, times 2 pi 10 kHz on
@@ -494,14 +543,14 @@ impl Hybrid<N> for Driven<'_> {
         &self.model.contacts
     }
     fn rhs(&self, modes: &Modes, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.model.rhs(modes, x, self.excitation.force_n(t), dx)
+        self.model.rhs(modes, t, x, self.excitation.force_n(t), dx)
     }
-    fn jacobian(&self, modes: &Modes, _t: f64, x: &[f64]) -> SMatrix<f64, N, N> {
-        self.model.jacobian(modes, x)
+    fn jacobian(&self, modes: &Modes, t: f64, x: &[f64]) -> SMatrix<f64, N, N> {
+        self.model.jacobian(modes, t, x)
     }
     fn contact_force_n(&self, i: usize, modes: &Modes, t: f64, x: &[f64]) -> f64 {
         self.model
-            .contact_force_n(i, modes, x, self.excitation.force_n(t))
+            .contact_force_n(i, modes, t, x, self.excitation.force_n(t))
     }
     fn gap_m(&self, i: usize, x: &[f64]) -> f64 {
         self.model.gap_m(i, x)
@@ -524,6 +573,9 @@ impl Hybrid<N> for Driven<'_> {
     }
     fn breakpoints_s(&self) -> Vec<f64> {
         self.excitation.breakpoints_s()
+    }
+    fn active_states(&self) -> Vec<usize> {
+        self.model.active_states()
     }
 }
 
@@ -556,11 +608,11 @@ mod tests {
                 let tm = model_of(&s, fp);
                 let x = tm.initial;
                 let mut dx = [1.0; N];
-                tm.rhs(&CLOSED, &x, 0.0, &mut dx);
+                tm.rhs(&CLOSED, 0.0, &x, 0.0, &mut dx);
                 for (i, d) in dx.iter().enumerate() {
                     assert!(d.abs() < 1e-9, "state {} derivative {d}", NAMES[i]);
                 }
-                let lam = tm.contact_force_n(RWM, &CLOSED, &x, 0.0);
+                let lam = tm.contact_force_n(RWM, &CLOSED, 0.0, &x, 0.0);
                 assert!((lam / fp - 1.0).abs() < 1e-9, "{lam}");
             }
         }
@@ -575,25 +627,41 @@ mod tests {
         let x = tm.initial;
         // At rest: only the branch relaxes (q' = -q / tau), every force balances.
         let mut dx = [0.0; N];
-        tm.rhs(&CLOSED, &x, 0.0, &mut dx);
+        tm.rhs(&CLOSED, 0.0, &x, 0.0, &mut dx);
         for i in [V_MI, V_CF, V_H, V_SM] {
             assert!(dx[i].abs() < 1e-6, "{} {}", NAMES[i], dx[i]);
         }
         let y_cf = eq.y_cf_m + x[CF];
         assert!((dx[Q] + x[Q] / m.ear.rwm.tau_s(y_cf)).abs() < 1e-12);
-        assert!((tm.contact_force_n(RWM, &CLOSED, &x, 0.0) / fp - 1.0).abs() < 1e-9);
+        assert!((tm.contact_force_n(RWM, &CLOSED, 0.0, &x, 0.0) / fp - 1.0).abs() < 1e-9);
         // Stiffer unrelaxed membrane: less indentation than the relaxed equilibrium.
         assert!(x[CF] < 0.0 && x[Q] > 0.0);
     }
 
     #[test]
     fn analytic_jacobian_matches_finite_differences_in_every_mode() {
-        let layer = layered(Some(1e-7));
+        // The layer and the wall, and the creep extensions: two long-term branches and a rest
+        // shift in the middle of its ramp.
+        let mut layer = layered(Some(1e-7));
+        layer.rwm.long_term_branches = vec![
+            crate::scenario::types::LongTermBranchSpec {
+                fraction: 0.2,
+                tau_s: 60.0,
+            },
+            crate::scenario::types::LongTermBranchSpec {
+                fraction: 0.1,
+                tau_s: 900.0,
+            },
+        ];
+        layer.rwm.rest_shift_m = 3e-7;
+        layer.rwm.rest_shift_start_s = 0.1;
+        layer.rwm.rest_shift_duration_s = 0.5;
+        let t = 0.3;
         let x = [
-            3e-8, 1e-4, -2e-8, 3e-4, 5e-8, -2e-4, 1e-7, 4e-4, 2e-6, 1e-5, 2e-8,
+            3e-8, 1e-4, -2e-8, 3e-4, 5e-8, -2e-4, 1e-7, 4e-4, 2e-6, 1e-5, 2e-8, 3e-7, -1e-7,
         ];
         let scale = [
-            1e-9, 1e-6, 1e-9, 1e-6, 1e-9, 1e-6, 1e-9, 1e-6, 1e-8, 1e-9, 1e-9,
+            1e-9, 1e-6, 1e-9, 1e-6, 1e-9, 1e-6, 1e-9, 1e-6, 1e-8, 1e-9, 1e-9, 1e-8, 1e-8,
         ];
         for s in [Scenario::default(), layer] {
             let tm = model_of(&s, 5e-3);
@@ -603,15 +671,15 @@ mod tests {
                 [Mode::Contact, Mode::Contact],
                 [Mode::Separated, Mode::Contact],
             ] {
-                let j = tm.jacobian(&modes, &x);
+                let j = tm.jacobian(&modes, t, &x);
                 for k in 0..N {
                     let mut xp = x;
                     let mut xm = x;
                     xp[k] += scale[k];
                     xm[k] -= scale[k];
                     let (mut fp, mut fm) = ([0.0; N], [0.0; N]);
-                    tm.rhs(&modes, &xp, 1e-4, &mut fp);
-                    tm.rhs(&modes, &xm, 1e-4, &mut fm);
+                    tm.rhs(&modes, t, &xp, 1e-4, &mut fp);
+                    tm.rhs(&modes, t, &xm, 1e-4, &mut fm);
                     for i in 0..N {
                         let fd = (fp[i] - fm[i]) / (2.0 * scale[k]);
                         // Relative 1e-6, with an absolute floor of 1e-7 for entries near zero.
@@ -645,7 +713,7 @@ mod tests {
         };
         d.close(WALL, &mut x);
         assert!((x[D_W] - 1e-7).abs() < 1e-20 && tm.gap_m(WALL, &x).abs() < 1e-20);
-        let f = tm.contact_force_n(WALL, &[Mode::Separated, Mode::Contact], &x, 0.0);
+        let f = tm.contact_force_n(WALL, &[Mode::Separated, Mode::Contact], 0.0, &x, 0.0);
         assert!((f - 1e-7 * s.niche_wall.stiffness_n_per_m).abs() < 1e-15);
     }
 }

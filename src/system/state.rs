@@ -26,8 +26,10 @@ pub const Q: usize = 8;
 pub const D_RW: usize = 9;
 /// Compression delta_w of the niche-wall stop \[m\] (absolute; 0 without a stop).
 pub const D_W: usize = 10;
+/// Long-term RWM Maxwell branches q_1, q_2 \[N\] (unscaled by s; 0 when not used).
+pub const QL: [usize; 2] = [11, 12];
 /// Number of states.
-pub const N: usize = 11;
+pub const N: usize = 13;
 
 /// Names of the states, for recordings.
 pub const NAMES: [&str; N] = [
@@ -42,4 +44,6 @@ pub const NAMES: [&str; N] = [
     "q_rwm_n",
     "delta_rwm_m",
     "delta_wall_m",
+    "q_long1_n",
+    "q_long2_n",
 ];

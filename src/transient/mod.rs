@@ -318,6 +318,10 @@ pub fn simulate<const N: usize>(
         k_sample: 0,
         stats: Stats::default(),
         last_impact_s: [f64::NEG_INFINITY; MAX_CONTACTS],
+        active: Active {
+            idx: (0..N).collect(),
+            template: x0,
+        },
     };
     for (i, def) in sys.contacts().iter().enumerate() {
         if modes0[i] == Mode::Contact {
@@ -336,11 +340,20 @@ pub fn simulate<const N: usize>(
         .filter(|&b| b > 0.0 && b < settings.t_end_s)
         .collect();
     breaks.sort_by(f64::total_cmp);
-    let atol = sys.atol(settings.atol_m).to_vec();
+    let idx = sys.active_states();
+    let n = idx.len();
+    let atol_full = sys.atol(settings.atol_m);
+    let atol: Vec<f64> = idx.iter().map(|&i| atol_full[i]).collect();
     let nc = sys.contacts().len();
     while run.t < settings.t_end_s {
         run.stats.segments += 1;
-        let (x0, t0, modes) = (run.x, run.t, run.modes);
+        run.active = Active {
+            idx: idx.clone(),
+            template: run.x,
+        };
+        let (t0, modes) = (run.t, run.modes);
+        let x0 = run.active.compact(&run.x);
+        let (act_f, act_j, act_r) = (run.active.clone(), run.active.clone(), run.active.clone());
         let stop = breaks
             .iter()
             .copied()
@@ -351,22 +364,31 @@ pub fn simulate<const N: usize>(
             .rtol(settings.rtol)
             .atol(atol.clone())
             .rhs_implicit(
-                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| sys.rhs(&modes, t, x, y),
+                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
+                    let full = act_f.expand(x);
+                    let mut d = [0.0; N];
+                    sys.rhs(&modes, t, &full, &mut d);
+                    for (yi, &i) in y.iter_mut().zip(&act_f.idx) {
+                        *yi = d[i];
+                    }
+                },
                 move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
-                    let j = sys.jacobian(&modes, t, x);
-                    for (i, yi) in y.iter_mut().enumerate() {
-                        *yi = (0..N).map(|k| j[(i, k)] * v[k]).sum();
+                    let j = sys.jacobian(&modes, t, &act_j.expand(x));
+                    let a = &act_j.idx;
+                    for (yi, &r) in y.iter_mut().zip(a) {
+                        *yi = a.iter().zip(v).map(|(&c, vk)| j[(r, c)] * vk).sum();
                     }
                 },
             )
             .init(
                 move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x0),
-                N,
+                n,
             )
             .root(
                 move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
+                    let full = act_r.expand(x);
                     for (i, yi) in y.iter_mut().enumerate() {
-                        *yi = root_value(sys, &modes, i, t, x);
+                        *yi = root_value(sys, &modes, i, t, &full);
                     }
                 },
                 nc,
@@ -426,10 +448,32 @@ struct Run<'s, 'o, const N: usize> {
     stats: Stats,
     /// Time of the last impact per contact \[s\].
     last_impact_s: [f64; MAX_CONTACTS],
+    /// The integrated states of the current segment.
+    active: Active<N>,
 }
 
-fn to_array<const N: usize>(v: &NalgebraVec<f64>) -> [f64; N] {
-    v.batch_as_slice(0).try_into().expect("N states")
+/// The integrated (active) states within the full state vector: the inactive ones keep the
+/// values of `template`.
+#[derive(Debug, Clone)]
+struct Active<const N: usize> {
+    idx: Vec<usize>,
+    template: [f64; N],
+}
+
+impl<const N: usize> Active<N> {
+    fn expand(&self, compact: &[f64]) -> [f64; N] {
+        let mut x = self.template;
+        for (&i, &v) in self.idx.iter().zip(compact) {
+            x[i] = v;
+        }
+        x
+    }
+    fn compact(&self, full: &[f64]) -> Vec<f64> {
+        self.idx.iter().map(|&i| full[i]).collect()
+    }
+    fn of(&self, v: &NalgebraVec<f64>) -> [f64; N] {
+        self.expand(v.batch_as_slice(0))
+    }
 }
 
 impl<const N: usize> Run<'_, '_, N> {
@@ -469,7 +513,7 @@ impl<const N: usize> Run<'_, '_, N> {
                 .map_err(|e| solver_error(solver.state().t, e))?;
             self.stats.steps += 1;
             let t_step = solver.state().t;
-            let end: [f64; N] = to_array(solver.state().y);
+            let end: [f64; N] = self.active.of(solver.state().y);
             let armed_before = armed;
             // A root function is armed once it has been positive at a step end (or at the
             // segment start); an armed function negative at the end of the step crossed in
@@ -486,7 +530,7 @@ impl<const N: usize> Run<'_, '_, N> {
                         .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
                         .find(|&t| {
                             solver.interpolate(t).is_ok_and(|x| {
-                                root_value(sys, &modes, i, t, x.batch_as_slice(0)) > 0.0
+                                root_value(sys, &modes, i, t, &self.active.of(&x)) > 0.0
                             })
                         });
                     crossed.push((i, inside.unwrap_or(t_prev)));
@@ -510,7 +554,7 @@ impl<const N: usize> Run<'_, '_, N> {
                         } else {
                             illinois_crossing(
                                 |t| match solver.interpolate(t) {
-                                    Ok(x) => root_value(sys, &modes, i, t, x.batch_as_slice(0)),
+                                    Ok(x) => root_value(sys, &modes, i, t, &self.active.of(&x)),
                                     Err(_) => -1.0,
                                 },
                                 from,
@@ -534,7 +578,7 @@ impl<const N: usize> Run<'_, '_, N> {
                     continue;
                 }
                 let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
-                let s = sample_of(sys, &modes, ts, &to_array(&xs), Some(self.k_sample));
+                let s = sample_of(sys, &modes, ts, &self.active.of(&xs), Some(self.k_sample));
                 self.observer.sample(&s);
                 self.k_sample += 1;
             }
@@ -546,17 +590,15 @@ impl<const N: usize> Run<'_, '_, N> {
                 return Ok(SegmentEnd::Root {
                     i,
                     t: tr,
-                    x: to_array(&xr),
+                    x: self.active.of(&xr),
                 });
             }
             if matches!(reason, OdeSolverStopReason::TstopReached) || t_step >= stop {
                 return Ok(SegmentEnd::Stop {
                     t: stop,
-                    x: to_array(
-                        &solver
-                            .interpolate(stop)
-                            .map_err(|e| solver_error(stop, e))?,
-                    ),
+                    x: self.active.of(&solver
+                        .interpolate(stop)
+                        .map_err(|e| solver_error(stop, e))?),
                 });
             }
             t_prev = t_step;
