@@ -33,7 +33,7 @@ fn analyses(c: &mut Criterion) {
     let hold = scenario("creep.toml", &["excitation.duration_s=3600"]);
     g.bench_function("creep 1 h, 12 probes, 2 cases", |b| {
         b.iter(|| {
-            let r = creep::run(&hold, None, RunOptions::default());
+            let r = creep::run(&hold, None, true, RunOptions::default());
             assert!(r
                 .iter()
                 .all(|c| c.as_ref().is_ok_and(|c| c.probes.len() == 13)));

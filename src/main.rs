@@ -54,6 +54,10 @@ enum Command {
         /// Print the results as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Only shard K of N of the cases (cluster job arrays); prints JSON lines for
+        /// `rwsim merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<rwsim::analysis::shard::Shard>,
     },
     /// Lift-off onset per case and frequency: F_e,ad and L_eq,max from the frequency domain, the
     /// onset amplitude by bisection in the time domain, their ratio, THD below and above.
@@ -78,7 +82,7 @@ enum Command {
         /// Only shard K of N of the points (cluster job arrays); prints JSON lines, one point per
         /// line, for `rwsim merge`.
         #[arg(long, value_name = "K/N")]
-        shard: Option<rwsim::analysis::liftoff::Shard>,
+        shard: Option<rwsim::analysis::shard::Shard>,
     },
     /// Long holds: the preload set up as the scenario says, the infeed held, probes of the
     /// contact force, RWM position, first resonance, F_e,ad and L_eq,max linearized about the
@@ -95,6 +99,10 @@ enum Command {
         /// Print the results as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Only shard K of N of the cases (cluster job arrays); prints JSON lines for
+        /// `rwsim merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<rwsim::analysis::shard::Shard>,
     },
     /// Cross-checks of the time domain against independent values (small-signal |G|, lift-off
     /// onset against F_e,ad, creep end state against the relaxed statics, event-time
@@ -110,7 +118,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Merges the JSON lines of `rwsim liftoff --shard` runs into one `--json` result.
+    /// Merges the JSON lines of `--shard` runs (liftoff, run, creep) into one `--json` result.
     Merge {
         /// JSON-lines files of the shards (any order).
         files: Vec<PathBuf>,
@@ -212,6 +220,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             set,
             out,
             json,
+            shard,
         } => {
             let (set, default_out) = match &scenario {
                 Some(path) => {
@@ -236,6 +245,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             let out = out.unwrap_or(default_out);
             let single = set.cases.len() == 1;
+            let mut set = set;
+            if let Some(sh) = shard {
+                set.cases.retain(|c| sh.takes(c.index));
+            }
             let paths: Vec<PathBuf> = set
                 .cases
                 .iter()
@@ -264,7 +277,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     Err(e) => failed.push(e.to_string()),
                 }
             }
-            if json {
+            if shard.is_some() {
+                for r in &results {
+                    println!(
+                        "{}",
+                        serde_json::to_string(&serde_json::json!({ "cases": [r] }))
+                            .context("cannot encode JSON")?
+                    );
+                }
+            } else if json {
                 println!(
                     "{}",
                     serde_json::to_string(&serde_json::json!({ "cases": results }))
@@ -321,7 +342,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 for p in &points {
                     println!(
                         "{}",
-                        serde_json::to_string(p).context("cannot encode JSON")?
+                        serde_json::to_string(&serde_json::json!({ "points": [p] }))
+                            .context("cannot encode JSON")?
                     );
                 }
             } else if json {
@@ -343,8 +365,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             set,
             out,
             json,
+            shard,
         } => {
-            let set = scenario::load_file(&scenario, &set)?;
+            let mut set = scenario::load_file(&scenario, &set)?;
+            // Several cases name their recordings by label, also when a shard runs one of them.
+            let several = set.cases.len() > 1;
+            if let Some(sh) = shard {
+                set.cases.retain(|c| sh.takes(c.index));
+            }
             let multi = indicatif::MultiProgress::new();
             let options = rwsim::analysis::run::RunOptions {
                 interrupt: None,
@@ -352,13 +380,21 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             let mut cases = Vec::new();
             let mut failed = Vec::new();
-            for r in rwsim::analysis::creep::run(&set, out.as_deref(), options) {
+            for r in rwsim::analysis::creep::run(&set, out.as_deref(), several, options) {
                 match r {
                     Ok(c) => cases.push(c),
                     Err(e) => failed.push(e.to_string()),
                 }
             }
-            if json {
+            if shard.is_some() {
+                for c in &cases {
+                    println!(
+                        "{}",
+                        serde_json::to_string(&serde_json::json!({ "cases": [c] }))
+                            .context("cannot encode JSON")?
+                    );
+                }
+            } else if json {
                 println!(
                     "{}",
                     serde_json::to_string(&serde_json::json!({ "cases": cases }))
@@ -416,30 +452,21 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Merge { files } => {
-            let mut points: Vec<rwsim::analysis::liftoff::LiftoffPoint> = Vec::new();
+            let mut texts = Vec::new();
             for file in &files {
                 let text = std::fs::read_to_string(file)
                     .with_context(|| format!("cannot read {}", file.display()))?;
-                for (n, line) in text
-                    .lines()
-                    .enumerate()
-                    .filter(|(_, l)| !l.trim().is_empty())
-                {
-                    points.push(serde_json::from_str(line).with_context(|| {
-                        format!(
-                            "{}:{}: not a point of rwsim liftoff --shard",
-                            file.display(),
-                            n + 1
-                        )
-                    })?);
-                }
+                texts.push((file.display().to_string(), text));
             }
-            points.sort_by_key(|p| p.index);
-            points.dedup_by_key(|p| p.index);
+            let lines = texts.iter().flat_map(|(name, text)| {
+                text.lines()
+                    .enumerate()
+                    .map(move |(n, l)| (format!("{name}:{}", n + 1), l))
+            });
+            let merged = rwsim::analysis::shard::merge_lines(lines).map_err(Failure::Usage)?;
             println!(
                 "{}",
-                serde_json::to_string(&serde_json::json!({ "points": points }))
-                    .context("cannot encode JSON")?
+                serde_json::to_string(&merged).context("cannot encode JSON")?
             );
             Ok(())
         }

@@ -92,3 +92,39 @@ fn bad_shards_and_frequencies_are_refused() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--freqs") && err.contains("> 0 Hz"), "{err}");
 }
+
+#[test]
+fn run_and_creep_shards_merge_into_the_whole() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_shards");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (cmd, extra) in [
+        ("run", vec!["--set", "excitation.periods=20"]),
+        ("creep", vec!["--set", "excitation.duration_s=2"]),
+    ] {
+        let base = [&[cmd, "scenarios/creep.toml"][..], &extra].concat();
+        let out = dir.join(format!("{cmd}.mcap"));
+        let mut whole_args = base.clone();
+        whole_args.extend(["--json", "--out", out.to_str().unwrap()]);
+        let (whole, err, code) = rwsim(&whole_args);
+        assert_eq!(code, Some(0), "{cmd}: {err}");
+        let mut files = Vec::new();
+        for k in ["2/2", "1/2"] {
+            let mut a = base.clone();
+            a.extend(["--shard", k, "--out", out.to_str().unwrap()]);
+            let (lines, err, code) = rwsim(&a);
+            assert_eq!(code, Some(0), "{cmd} {k}: {err}");
+            assert_eq!(lines.lines().count(), 1, "{cmd} {k}: one case per shard");
+            let f = dir.join(format!("{cmd}-{}.jsonl", &k[..1]));
+            std::fs::write(&f, lines).unwrap();
+            files.push(f.display().to_string());
+        }
+        let file_args: Vec<&str> = files.iter().map(String::as_str).collect();
+        let (merged, err, code) = rwsim(&[&["merge"][..], &file_args].concat());
+        assert_eq!(code, Some(0), "{cmd}: {err}");
+        let (a, b): (serde_json::Value, serde_json::Value) = (
+            serde_json::from_str(&merged).unwrap(),
+            serde_json::from_str(&whole).unwrap(),
+        );
+        assert_eq!(a, b, "{cmd}: merged shards differ from the whole");
+    }
+}

@@ -47,6 +47,8 @@ pub struct Probe {
 /// One case (the `--json` contract).
 #[derive(Debug, Clone, Serialize)]
 pub struct CreepCase {
+    /// Position of the case in the scenario (for merging shards).
+    pub index: usize,
     /// Label.
     pub label: String,
     /// Preload F_p \[N\].
@@ -377,6 +379,7 @@ pub fn run_case(
     let end = last.contacts[RWM].lambda_n;
     let recording = out.map(|p| p.display().to_string());
     let result = CreepCase {
+        index: case.index,
         label: case.label.clone(),
         preload_n: fp,
         c_su_n_per_m: model.suspension.c_su_n_per_m,
@@ -399,13 +402,15 @@ pub fn run_case(
     Ok(result)
 }
 
-/// Every case of `set` in parallel; recordings to `out` (with the case label for several).
+/// Every case of `set` in parallel; recordings to `out` (with the case label appended when
+/// `several`).
 pub fn run(
     set: &ScenarioSet,
     out: Option<&Path>,
+    several: bool,
     options: RunOptions<'_>,
 ) -> Vec<Result<CreepCase, CreepError>> {
-    let single = set.cases.len() == 1;
+    let single = !several;
     super::parallel::parallel_map(&set.cases, |case| {
         let path = out.map(|o| recording_path(o, &case.label, single));
         run_case(set, case, path.as_deref(), options)

@@ -15,6 +15,7 @@
 use super::distortion;
 use super::parallel::parallel_map;
 use super::run::{distortion_plan, excitation_of, simulate_ear, transient_settings};
+use super::shard::Shard;
 use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
 use crate::scenario::types::{ExcitationKind, ExcitationSpec};
@@ -255,39 +256,6 @@ pub fn default_frequencies_hz() -> Vec<f64> {
         .collect()
 }
 
-/// A deterministic subset of the points for cluster job arrays: shard K of N (1-based) takes
-/// the points whose index i has i mod N = K - 1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    /// K, 1..=N.
-    pub k: usize,
-    /// N >= 1.
-    pub n: usize,
-}
-
-impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/8");
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (k, n): (usize, usize) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if n == 0 || k == 0 || k > n {
-            return Err(bad());
-        }
-        Ok(Self { k, n })
-    }
-}
-
-impl Shard {
-    /// Whether point `index` belongs to this shard.
-    pub fn takes(&self, index: usize) -> bool {
-        index % self.n == self.k - 1
-    }
-}
-
 /// All points of a scenario (every case at every frequency), or the shard's share, in parallel.
 pub fn run(
     set: &ScenarioSet,
@@ -308,17 +276,6 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn shards_partition_the_points() {
-        let shards: Vec<Shard> = (1..=3).map(|k| format!("{k}/3").parse().unwrap()).collect();
-        for i in 0..20 {
-            assert_eq!(shards.iter().filter(|s| s.takes(i)).count(), 1);
-        }
-        assert!("0/3".parse::<Shard>().is_err());
-        assert!("4/3".parse::<Shard>().is_err());
-        assert!("x".parse::<Shard>().is_err());
-    }
 
     #[test]
     fn default_frequencies_span_200_hz_to_4_khz() {

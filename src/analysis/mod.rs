@@ -6,3 +6,4 @@ pub mod freq;
 pub mod liftoff;
 pub mod parallel;
 pub mod run;
+pub mod shard;

@@ -62,6 +62,8 @@ pub struct EventSummary {
 /// Result of one case (the `--json` contract).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunCase {
+    /// Position of the case in the scenario (for merging shards).
+    pub index: usize,
     /// Label.
     pub label: String,
     /// Simulated end time \[s\].
@@ -490,6 +492,7 @@ pub fn run_case_with(
         )
     });
     let out_case = RunCase {
+        index: case.index,
         label: label.clone(),
         t_end_s: settings.t_end_s,
         lift_off: !lifts.is_empty(),

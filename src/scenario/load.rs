@@ -14,6 +14,8 @@ use toml::{Table, Value};
 /// One labelled case, validated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
+    /// Its position in the file (0-based), stable across runs and shards.
+    pub index: usize,
     /// Its label.
     pub label: String,
     /// The merged scenario.
@@ -247,6 +249,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
             )
         })?;
         cases.push(Case {
+            index: cases.len(),
             label,
             scenario,
             validated,

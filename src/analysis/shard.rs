@@ -1,0 +1,117 @@
+//! Sweeps beyond one machine: `--shard K/N` selects a deterministic subset of a job's points,
+//! each printed as one JSON line (`{"points": [..]}` or `{"cases": [..]}`), and
+//! [`merge_lines`] joins the shards' lines into the job's `--json` result, ordered by index.
+
+/// A deterministic subset of a job's points (or cases) for cluster job arrays: shard K of N
+/// (1-based) takes those whose index i has i mod N = K - 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// K, 1..=N.
+    pub k: usize,
+    /// N >= 1.
+    pub n: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Self { k, n })
+    }
+}
+
+impl Shard {
+    /// Whether point `index` belongs to this shard.
+    pub fn takes(&self, index: usize) -> bool {
+        index % self.n == self.k - 1
+    }
+}
+
+/// Joins JSON lines of shards (each `{"points": [...]}` or `{"cases": [...]}`) into one object
+/// with the entries ordered by their `index` and duplicates dropped. `origin(n)` names line n
+/// for errors.
+pub fn merge_lines<'a>(
+    lines: impl Iterator<Item = (String, &'a str)>,
+) -> Result<serde_json::Value, String> {
+    let mut key: Option<String> = None;
+    let mut items: Vec<serde_json::Value> = Vec::new();
+    for (origin, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let v: serde_json::Value = serde_json::from_str(line)
+            .map_err(|e| format!("{origin}: not a JSON line of a --shard run: {e}"))?;
+        let obj = v.as_object().filter(|o| o.len() == 1).ok_or_else(|| {
+            format!("{origin}: expected {{\"points\": [...]}} or {{\"cases\": [...]}}")
+        })?;
+        let (k, arr) = obj.iter().next().expect("one key");
+        let arr = arr
+            .as_array()
+            .ok_or_else(|| format!("{origin}: \"{k}\" is not a list"))?;
+        match &key {
+            Some(prev) if prev != k => {
+                return Err(format!(
+                    "{origin}: \"{k}\" lines mixed with \"{prev}\" lines"
+                ))
+            }
+            _ => key = Some(k.clone()),
+        }
+        for it in arr {
+            if it["index"].as_u64().is_none() {
+                return Err(format!("{origin}: an entry without an index"));
+            }
+            items.push(it.clone());
+        }
+    }
+    let key = key.ok_or("no JSON lines to merge")?;
+    items.sort_by_key(|v| v["index"].as_u64());
+    items.dedup_by_key(|v| v["index"].as_u64());
+    Ok(serde_json::json!({ key: items }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_points() {
+        let shards: Vec<Shard> = (1..=3).map(|k| format!("{k}/3").parse().unwrap()).collect();
+        for i in 0..20 {
+            assert_eq!(shards.iter().filter(|s| s.takes(i)).count(), 1);
+        }
+        assert!("0/3".parse::<Shard>().is_err());
+        assert!("4/3".parse::<Shard>().is_err());
+        assert!("x".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn merging_orders_by_index_and_refuses_mixtures() {
+        let lines = [
+            r#"{"points": [{"index": 2, "x": 1}]}"#,
+            r#"{"points": [{"index": 0}, {"index": 1}]}"#,
+            r#"{"points": [{"index": 2, "x": 1}]}"#,
+        ];
+        let v = merge_lines(lines.iter().enumerate().map(|(i, l)| (format!("l{i}"), *l))).unwrap();
+        let idx: Vec<u64> = v["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["index"].as_u64().unwrap())
+            .collect();
+        assert_eq!(idx, vec![0, 1, 2]);
+        let mixed = [
+            r#"{"points": [{"index": 0}]}"#,
+            r#"{"cases": [{"index": 1}]}"#,
+        ];
+        assert!(merge_lines(mixed.iter().map(|l| ("f".to_string(), *l))).is_err());
+        assert!(merge_lines(["nope"].iter().map(|l| ("f".to_string(), *l))).is_err());
+    }
+}
