@@ -65,6 +65,7 @@ pub mod contact;
 pub mod excitation;
 pub mod linear;
 pub mod math;
+pub mod measure;
 pub mod model;
 pub mod record;
 pub mod reference;

@@ -123,6 +123,15 @@ enum Command {
         /// JSON-lines files of the shards (any order).
         files: Vec<PathBuf>,
     },
+    /// Kelvin parameters (c1, c2, d2, tau) per step of a step-and-hold indentation record
+    /// (columns t_s, y_m, f_n), their polynomials over displacement, and a scenario fragment.
+    FitKelvin {
+        /// The record (CSV).
+        data: PathBuf,
+        /// Print the fit as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Channels, message counts, time range, events and summary of a recording; also recovers
     /// what a truncated recording (a killed run) holds and says what was lost.
     Inspect {
@@ -468,6 +477,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "{}",
                 serde_json::to_string(&merged).context("cannot encode JSON")?
             );
+            Ok(())
+        }
+        Command::FitKelvin { data, json } => {
+            use rwsim::measure::{kelvin_fit, Table};
+            let usage = |e: rwsim::measure::MeasureError| Failure::Usage(e.to_string());
+            let table = Table::read(&data).map_err(usage)?;
+            let record = kelvin_fit::Record::from_table(&table).map_err(usage)?;
+            let fit = kelvin_fit::fit(&record).map_err(usage)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&fit).context("cannot encode JSON")?
+                );
+            } else {
+                print!("{}", kelvin_fit::table(&fit));
+                print!("\n{}", kelvin_fit::scenario_fragment(&fit));
+            }
             Ok(())
         }
         Command::Inspect { file, json } => {

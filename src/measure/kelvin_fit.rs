@@ -1,0 +1,339 @@
+//! Kelvin parameters from a step-and-hold indentation record (Section 3, Eq. 4-7; issue 4).
+//!
+//! The record (columns `t_s, y_m, f_n`) holds displacement steps: a ramp, then a hold. Ramps
+//! are the samples where |dy/dt| exceeds a tenth of its largest value; a step is a ramp and
+//! the hold up to the next ramp (at least 1 s). Over each step k, from its ramp start t_0 with
+//! the force F_0 left by the earlier (relaxed) steps, the per-step Kelvin law is fitted:
+//!
+//! F(t) = F_0 + c1 (y(t) - y(t_0)) + q(t),   q' = c2 y' - q / tau,   q(t_0) = 0,
+//!
+//! integrated exactly for the measured, piecewise-linear y(t):
+//! q(t + h) = q(t) e^(-h/tau) + c2 (dy/h) tau (1 - e^(-h/tau)). Modelling the ramp matters: at
+//! 50 um/s a 20 um ramp lasts 0.4 s, about tau, and a fit of Eq. 6 from the end of the ramp
+//! would miss a third of c2. The parameters (c1, c2, ln tau) are found by Levenberg-Marquardt
+//! (crate `levenberg-marquardt`); d2 = c2 tau (Eq. 7). The step's displacement is the mean
+//! y over its hold. Over the steps, c1, c2 and d2 are fitted by least-squares polynomials of
+//! degree 3 (fewer with fewer steps) over displacement, as in Fig. 4.
+
+use super::table::{MeasureError, Table};
+use crate::math::poly::Poly;
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra034 as na;
+use serde::Serialize;
+
+/// One fitted step (the `--json` contract).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StepFit {
+    /// Displacement of the hold \[m\].
+    pub y_m: f64,
+    /// c1 \[N/m\].
+    pub c1_n_per_m: f64,
+    /// c2 \[N/m\].
+    pub c2_n_per_m: f64,
+    /// d2 = c2 tau \[N s/m\].
+    pub d2_ns_per_m: f64,
+    /// tau \[s\].
+    pub tau_s: f64,
+    /// RMS of the residual over the step \[N\].
+    pub rms_residual_n: f64,
+    /// Start of the ramp \[s\].
+    pub t_start_s: f64,
+    /// End of the hold \[s\].
+    pub t_end_s: f64,
+}
+
+/// The polynomials over displacement (ascending powers of y, SI).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Polynomials {
+    /// c1(y) \[N/m\].
+    pub c1: Vec<f64>,
+    /// c2(y) \[N/m\].
+    pub c2: Vec<f64>,
+    /// d2(y) \[N s/m\].
+    pub d2: Vec<f64>,
+}
+
+/// The whole fit.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct KelvinFit {
+    /// Per step.
+    pub steps: Vec<StepFit>,
+    /// Over displacement.
+    pub polynomials: Polynomials,
+}
+
+/// A record: time \[s\], displacement \[m\], force \[N\].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// File, for messages.
+    pub file: String,
+    /// t \[s\], strictly increasing.
+    pub t_s: Vec<f64>,
+    /// y \[m\].
+    pub y_m: Vec<f64>,
+    /// F \[N\].
+    pub f_n: Vec<f64>,
+}
+
+impl Record {
+    /// The record of a table with columns `t_s, y_m, f_n`; time must increase strictly.
+    pub fn from_table(t: &Table) -> Result<Self, MeasureError> {
+        let (ts, ys, fs) = (t.column("t_s")?, t.column("y_m")?, t.column("f_n")?);
+        if let Some(i) = ts.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(MeasureError {
+                file: t.file.clone(),
+                message: format!(
+                    "column `t_s`: time does not increase at data row {} ({} s after {} s); a record must be in time order without repeats",
+                    i + 2,
+                    ts[i + 1],
+                    ts[i]
+                ),
+            });
+        }
+        Ok(Self {
+            file: t.file.clone(),
+            t_s: ts.to_vec(),
+            y_m: ys.to_vec(),
+            f_n: fs.to_vec(),
+        })
+    }
+}
+
+/// Sample ranges \[ramp start, next ramp start) of the steps.
+fn find_steps(r: &Record) -> Result<Vec<(usize, usize, usize)>, MeasureError> {
+    let err = |m: String| MeasureError {
+        file: r.file.clone(),
+        message: m,
+    };
+    let n = r.t_s.len();
+    if n < 10 {
+        return Err(err(format!(
+            "{n} samples are too few for a step-and-hold record"
+        )));
+    }
+    let v: Vec<f64> = (0..n - 1)
+        .map(|i| (r.y_m[i + 1] - r.y_m[i]) / (r.t_s[i + 1] - r.t_s[i]))
+        .collect();
+    let vmax = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    if vmax == 0.0 {
+        return Err(err("the displacement never changes: no steps".into()));
+    }
+    let moving: Vec<bool> = v.iter().map(|x| x.abs() > 0.1 * vmax).collect();
+    // Ramps: maximal runs of moving intervals, (first sample, last sample + 1).
+    let mut ramps: Vec<(usize, usize)> = Vec::new();
+    let mut i = 0;
+    while i < moving.len() {
+        if moving[i] {
+            let s = i;
+            while i < moving.len() && moving[i] {
+                i += 1;
+            }
+            ramps.push((s, i));
+        } else {
+            i += 1;
+        }
+    }
+    let mut steps = Vec::new();
+    for (k, &(s, e)) in ramps.iter().enumerate() {
+        let next = ramps.get(k + 1).map_or(n, |r| r.0);
+        let hold_s = r.t_s[next - 1] - r.t_s[e.min(n - 1)];
+        if hold_s >= 1.0 {
+            steps.push((s, e, next));
+        }
+    }
+    if steps.is_empty() {
+        return Err(err(
+            "no step held for 1 s or more (the protocol: ramps of about 20 um, each held about 30 s)"
+                .into(),
+        ));
+    }
+    Ok(steps)
+}
+
+/// The per-step model over samples \[a, b): F_0 + c1 (y - y_a) + q.
+struct StepProblem<'a> {
+    t: &'a [f64],
+    y: &'a [f64],
+    f: &'a [f64],
+    f0: f64,
+    p: na::Vector3<f64>,
+}
+
+impl StepProblem<'_> {
+    fn model(&self, p: &na::Vector3<f64>) -> Vec<f64> {
+        let (c1, c2, tau) = (p[0], p[1], p[2].exp());
+        let mut q = 0.0;
+        let mut out = Vec::with_capacity(self.t.len());
+        out.push(self.f0);
+        for i in 1..self.t.len() {
+            let h = self.t[i] - self.t[i - 1];
+            let e = (-h / tau).exp();
+            q = q * e + c2 * (self.y[i] - self.y[i - 1]) / h * tau * (1.0 - e);
+            out.push(self.f0 + c1 * (self.y[i] - self.y[0]) + q);
+        }
+        out
+    }
+}
+
+impl LeastSquaresProblem<f64, na::Dyn, na::U3> for StepProblem<'_> {
+    type ResidualStorage = na::storage::Owned<f64, na::Dyn>;
+    type JacobianStorage = na::storage::Owned<f64, na::Dyn, na::U3>;
+    type ParameterStorage = na::storage::Owned<f64, na::U3>;
+
+    fn set_params(&mut self, x: &na::Vector3<f64>) {
+        self.p = *x;
+    }
+    fn params(&self) -> na::Vector3<f64> {
+        self.p
+    }
+    fn residuals(&self) -> Option<na::DVector<f64>> {
+        let m = self.model(&self.p);
+        Some(na::DVector::from_iterator(
+            m.len(),
+            m.iter().zip(self.f).map(|(a, b)| a - b),
+        ))
+    }
+    fn jacobian(&self) -> Option<na::OMatrix<f64, na::Dyn, na::U3>> {
+        // Central differences; the model is smooth in (c1, c2, ln tau).
+        let n = self.t.len();
+        let mut j = na::OMatrix::<f64, na::Dyn, na::U3>::zeros(n);
+        for k in 0..3 {
+            let h = 1e-6 * self.p[k].abs().max(1e-3);
+            let (mut pp, mut pm) = (self.p, self.p);
+            pp[k] += h;
+            pm[k] -= h;
+            let (a, b) = (self.model(&pp), self.model(&pm));
+            for i in 0..n {
+                j[(i, k)] = (a[i] - b[i]) / (2.0 * h);
+            }
+        }
+        Some(j)
+    }
+}
+
+/// Fits every step of `r` and the polynomials over displacement.
+pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
+    let err = |m: String| MeasureError {
+        file: r.file.clone(),
+        message: m,
+    };
+    let mut steps = Vec::new();
+    let mut f_before = None;
+    for (s, e, next) in find_steps(r)? {
+        let (t, y, f) = (&r.t_s[s..next], &r.y_m[s..next], &r.f_n[s..next]);
+        // The force the earlier steps left: the mean over the last second before the ramp (or
+        // the first sample), their branches relaxed by then.
+        let f0 = f_before.unwrap_or(f[0]);
+        let dy = r.y_m[next - 1] - r.y_m[s];
+        if dy.abs() < f64::EPSILON {
+            continue;
+        }
+        let hold_from = e.min(next - 1);
+        let f_end = f[f.len() - 1];
+        let f_peak = r.f_n[hold_from];
+        let c1_0 = (f_end - f0) / dy;
+        let c2_0 = ((f_peak - f_end) / dy * 1.5).max(1e-3 * c1_0.abs().max(1e-9));
+        let problem = StepProblem {
+            t,
+            y,
+            f,
+            f0,
+            p: na::Vector3::new(c1_0, c2_0, 0.5f64.ln()),
+        };
+        let (solved, report) = LevenbergMarquardt::new().minimize(problem);
+        if !report.termination.was_successful() {
+            return Err(err(format!(
+                "the fit of the step at {:.3} s did not converge ({:?})",
+                r.t_s[s], report.termination
+            )));
+        }
+        let res = solved.residuals().expect("residuals");
+        let rms = (res.iter().map(|x| x * x).sum::<f64>() / res.len() as f64).sqrt();
+        let (c1, c2, tau) = (solved.p[0], solved.p[1], solved.p[2].exp());
+        let hold = &r.y_m[hold_from..next];
+        let y_hold = hold.iter().sum::<f64>() / hold.len() as f64;
+        steps.push(StepFit {
+            y_m: y_hold,
+            c1_n_per_m: c1,
+            c2_n_per_m: c2,
+            d2_ns_per_m: c2 * tau,
+            tau_s: tau,
+            rms_residual_n: rms,
+            t_start_s: r.t_s[s],
+            t_end_s: r.t_s[next - 1],
+        });
+        // The relaxed force of this step: the mean over the last second of its hold.
+        let t_last = r.t_s[next - 1];
+        let tail: Vec<f64> = (s..next)
+            .filter(|&i| r.t_s[i] >= t_last - 1.0)
+            .map(|i| r.f_n[i])
+            .collect();
+        f_before = Some(tail.iter().sum::<f64>() / tail.len() as f64);
+    }
+    if steps.is_empty() {
+        return Err(err("no step with a displacement change".into()));
+    }
+    let ys: Vec<f64> = steps.iter().map(|s| s.y_m).collect();
+    let degree = 3.min(steps.len() - 1);
+    let poly = |v: Vec<f64>| -> Vec<f64> {
+        Poly::fit(&ys, &v, degree).map_or_else(Vec::new, |p| p.coeffs.clone())
+    };
+    let polynomials = Polynomials {
+        c1: poly(steps.iter().map(|s| s.c1_n_per_m).collect()),
+        c2: poly(steps.iter().map(|s| s.c2_n_per_m).collect()),
+        d2: poly(steps.iter().map(|s| s.d2_ns_per_m).collect()),
+    };
+    Ok(KelvinFit { steps, polynomials })
+}
+
+/// A scenario fragment that rwsim loads: the steps as the RWM's table.
+pub fn scenario_fragment(fit: &KelvinFit) -> String {
+    let list = |f: &dyn Fn(&StepFit) -> f64| {
+        fit.steps
+            .iter()
+            .map(|s| format!("{:e}", f(s)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "# Kelvin parameters fitted by rwsim fit-kelvin (paste into a scenario)\n[rwm]\nstep_y_m = [{}]\nc1_n_per_m = [{}]\nc2_n_per_m = [{}]\nd2_ns_per_m = [{}]\nfit_degree = {}\n",
+        list(&|s| s.y_m),
+        list(&|s| s.c1_n_per_m),
+        list(&|s| s.c2_n_per_m),
+        list(&|s| s.d2_ns_per_m),
+        3.min(fit.steps.len().saturating_sub(1))
+    )
+}
+
+/// A row of the table: its name and how to get its value from a step.
+type Row = (&'static str, fn(&StepFit) -> f64);
+
+/// The Table 1 layout.
+pub fn table(fit: &KelvinFit) -> String {
+    let mut s = format!("{:<10}", "step");
+    for k in 1..=fit.steps.len() {
+        s += &format!("{k:>10}");
+    }
+    s += "\n";
+    let rows: [Row; 6] = [
+        ("y [um]", |s| s.y_m * 1e6),
+        ("c1 [N/m]", |s| s.c1_n_per_m),
+        ("c2 [N/m]", |s| s.c2_n_per_m),
+        ("d2 [Ns/m]", |s| s.d2_ns_per_m),
+        ("tau [s]", |s| s.tau_s),
+        ("rms [uN]", |s| s.rms_residual_n * 1e6),
+    ];
+    for (name, get) in rows {
+        s += &format!("{name:<10}");
+        for st in &fit.steps {
+            s += &format!("{:>10.3}", get(st));
+        }
+        s += "\n";
+    }
+    let p = &fit.polynomials;
+    s += &format!(
+        "polynomials over y [m], ascending powers:\n  c1: {:?}\n  c2: {:?}\n  d2: {:?}\n",
+        p.c1, p.c2, p.d2
+    );
+    s
+}
