@@ -1,6 +1,7 @@
 //! Evaluation of measurements (the paper's Sections 3 and 5.1): Kelvin fits of indentation
 //! records and rigid-body motion from measured point displacements.
 pub mod kelvin_fit;
+pub mod rigid_body;
 pub mod table;
 
 pub use table::{MeasureError, Table};
