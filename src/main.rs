@@ -144,6 +144,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Regenerates the paper's figures (Fig. 4, 5b, 9b, 11, 12a, 13) and the time-domain
+    /// figures (a lift-off trajectory, a creep curve) from the shipped scenarios, as SVG and PNG.
+    Figures {
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings/figures")]
+        out: PathBuf,
+    },
     /// Channels, message counts, time range, events and summary of a recording; also recovers
     /// what a truncated recording (a killed run) holds and says what was lost.
     Inspect {
@@ -556,6 +563,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
                         }
                     );
                 }
+            }
+            Ok(())
+        }
+        Command::Figures { out } => {
+            let files = rwsim::report::figures::write_all(&out).map_err(anyhow::Error::from)?;
+            for f in files {
+                println!("{}", f.display());
             }
             Ok(())
         }

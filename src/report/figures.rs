@@ -1,0 +1,366 @@
+//! The paper's figures and the time-domain figures (`rwsim figures`), from the shipped
+//! scenarios, as SVG and PNG:
+//! - fig4: the RWM's Kelvin parameters over displacement, Table 1 and the cubic fits (Fig. 4);
+//! - fig5b (forward.toml), fig9b (actuator.toml), fig11 (preload.toml: 11b |G_act|, 11a
+//!   L_eq,max), fig12a (suspension.toml), fig13 (layer.toml): the frequency-domain panels;
+//! - liftoff_trajectory: contact force and gap over the last periods of the default run;
+//! - creep: the contact force of a held infeed, stiff against compliant suspension (Fig. 12b).
+//!
+//! PNGs are rendered from the SVGs by resvg with the system's fonts (DejaVu Sans or any
+//! sans-serif); on a machine without fonts their text is missing, the SVGs are complete.
+
+use super::plot::{write_freq_svg, PlotError};
+use crate::analysis::run::{excitation_of, simulate_ear, transient_settings};
+use crate::scenario::{self, ScenarioSet};
+use crate::system::{TimeModel, RWM};
+use crate::transient::Capture;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// The shipped scenarios the figures use: (name, text).
+const SCENARIOS: [(&str, &str); 7] = [
+    ("forward.toml", include_str!("../../scenarios/forward.toml")),
+    (
+        "actuator.toml",
+        include_str!("../../scenarios/actuator.toml"),
+    ),
+    ("preload.toml", include_str!("../../scenarios/preload.toml")),
+    (
+        "suspension.toml",
+        include_str!("../../scenarios/suspension.toml"),
+    ),
+    ("layer.toml", include_str!("../../scenarios/layer.toml")),
+    ("liftoff.toml", include_str!("../../scenarios/liftoff.toml")),
+    ("creep.toml", include_str!("../../scenarios/creep.toml")),
+];
+
+fn load(name: &str) -> Result<ScenarioSet, PlotError> {
+    let (_, text) = SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .expect("a shipped scenario");
+    scenario::load_str(&format!("scenarios/{name}"), text, &[]).map_err(|e| PlotError {
+        file: name.into(),
+        message: e.to_string(),
+    })
+}
+
+const COLORS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+];
+
+/// One panel of lines (and optional markers) over x.
+struct Panel<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
+    log_x: bool,
+    lines: Vec<(String, Vec<(f64, f64)>)>,
+    markers: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+fn draw_panels(path: &Path, panels: &[Panel]) -> Result<(), PlotError> {
+    let file = path.display().to_string();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        file: file.clone(),
+        message: e.to_string(),
+    };
+    let root = SVGBackend::new(path, (900, 330 * panels.len() as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    for (p, area) in panels
+        .iter()
+        .zip(root.split_evenly((panels.len(), 1)).iter())
+    {
+        let all = p.lines.iter().chain(&p.markers).flat_map(|(_, v)| v.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in all {
+            if x.is_finite() && y.is_finite() {
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
+        }
+        if !x0.is_finite() {
+            continue;
+        }
+        let pad = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
+        let mut chart = ChartBuilder::on(area);
+        chart
+            .caption(p.title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(80);
+        macro_rules! body {
+            ($ch:expr) => {{
+                let mut ch = $ch;
+                ch.configure_mesh()
+                    .x_desc(p.x_label)
+                    .y_desc(p.y_label)
+                    .draw()
+                    .map_err(|e| err(&e))?;
+                for (k, (label, v)) in p.lines.iter().enumerate() {
+                    let c = COLORS[k % COLORS.len()];
+                    ch.draw_series(LineSeries::new(v.iter().copied(), c.stroke_width(2)))
+                        .map_err(|e| err(&e))?
+                        .label(label.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                        });
+                }
+                for (k, (label, v)) in p.markers.iter().enumerate() {
+                    let c = COLORS[k % COLORS.len()];
+                    ch.draw_series(v.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled())))
+                        .map_err(|e| err(&e))?
+                        .label(label.clone())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+                }
+                ch.configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| err(&e))?;
+            }};
+        }
+        if p.log_x {
+            body!(chart
+                .build_cartesian_2d((x0..x1).log_scale(), (y0 - pad)..(y1 + pad))
+                .map_err(|e| err(&e))?);
+        } else {
+            body!(chart
+                .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+                .map_err(|e| err(&e))?);
+        }
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Renders `svg` to a PNG beside it.
+pub fn svg_to_png(svg: &Path) -> Result<PathBuf, PlotError> {
+    let png = svg.with_extension("png");
+    let err = |m: String| PlotError {
+        file: png.display().to_string(),
+        message: m,
+    };
+    let data = std::fs::read(svg).map_err(|e| err(e.to_string()))?;
+    let mut opt = resvg::usvg::Options::default();
+    opt.fontdb_mut().load_system_fonts();
+    opt.fontdb_mut().set_sans_serif_family("DejaVu Sans");
+    let tree = resvg::usvg::Tree::from_data(&data, &opt).map_err(|e| err(e.to_string()))?;
+    let size = tree.size().to_int_size();
+    let mut pix = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| err("empty image".into()))?;
+    pix.fill(resvg::tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pix.as_mut(),
+    );
+    pix.save_png(&png).map_err(|e| err(e.to_string()))?;
+    Ok(png)
+}
+
+fn fig4(path: &Path) -> Result<(), PlotError> {
+    let set = load("liftoff.toml")?;
+    let law = &set.cases[0].validated.model.ear.rwm;
+    let ys: Vec<f64> = (0..=130).map(|i| i as f64 * 1e-6).collect();
+    let curve = |f: &dyn Fn(f64) -> f64| ys.iter().map(|&y| (y * 1e6, f(y))).collect::<Vec<_>>();
+    let table = |v: &[f64]| {
+        law.step_displacements_m
+            .iter()
+            .zip(v)
+            .map(|(y, c)| (y * 1e6, *c))
+            .collect::<Vec<_>>()
+    };
+    use crate::reference::table1;
+    draw_panels(
+        path,
+        &[
+            Panel {
+                title: "RWM stiffnesses over displacement (Fig. 4): Table 1 and cubic fits",
+                x_label: "indentation y [um]",
+                y_label: "stiffness [N/m]",
+                log_x: false,
+                lines: vec![
+                    ("c1 fit".into(), curve(&|y| law.c1_n_per_m(y))),
+                    ("c2 fit".into(), curve(&|y| law.c2_n_per_m(y))),
+                ],
+                markers: vec![
+                    ("c1 Table 1".into(), table(&table1::C1_N_PER_M)),
+                    ("c2 Table 1".into(), table(&table1::C2_N_PER_M)),
+                ],
+            },
+            Panel {
+                title: "RWM damping over displacement (Fig. 4)",
+                x_label: "indentation y [um]",
+                y_label: "d2 [N s/m]",
+                log_x: false,
+                lines: vec![("d2 fit".into(), curve(&|y| law.d2_ns_per_m(y)))],
+                markers: vec![("d2 Table 1".into(), table(&table1::D2_NS_PER_M))],
+            },
+        ],
+    )
+}
+
+fn liftoff_trajectory(path: &Path) -> Result<(), PlotError> {
+    let set = load("liftoff.toml")?;
+    let case = &set.cases[0];
+    let m = &case.validated.model;
+    let eq =
+        crate::statics::equilibrium(m, m.preload_n.expect("implanted")).map_err(|e| PlotError {
+            file: "liftoff.toml".into(),
+            message: e.to_string(),
+        })?;
+    let x = &case.scenario.excitation;
+    let (amp, _) = crate::analysis::run::amplitude_of(m, &eq, x).map_err(|e| PlotError {
+        file: "liftoff.toml".into(),
+        message: e,
+    })?;
+    let tm = TimeModel::new(m, &eq);
+    let mut t = case.scenario.transient.clone();
+    t.samples_per_period = 200.0;
+    let mut cap = Capture::default();
+    simulate_ear(
+        &tm,
+        &excitation_of(x, amp),
+        &transient_settings(&t, x),
+        &mut cap,
+    )
+    .map_err(|e| PlotError {
+        file: "liftoff.toml".into(),
+        message: e.to_string(),
+    })?;
+    let t_end = cap.samples.last().map_or(0.0, |s| s.t_s);
+    let last: Vec<_> = cap
+        .samples
+        .iter()
+        .filter(|s| s.t_s >= t_end - 4e-3)
+        .collect();
+    let force: Vec<(f64, f64)> = last
+        .iter()
+        .map(|s| (s.t_s * 1e3, s.contacts[RWM].lambda_n * 1e3))
+        .collect();
+    let gap: Vec<(f64, f64)> = last
+        .iter()
+        .map(|s| (s.t_s * 1e3, s.contacts[RWM].gap_m * 1e9))
+        .collect();
+    let fe: Vec<(f64, f64)> = last
+        .iter()
+        .map(|s| (s.t_s * 1e3, s.input_n * 1e3))
+        .collect();
+    draw_panels(
+        path,
+        &[
+            Panel {
+                title: "Lift-off at 1 mN, 1 kHz, 1.1 F_e,ad: contact force and actuator force",
+                x_label: "time [ms]",
+                y_label: "force [mN]",
+                log_x: false,
+                lines: vec![
+                    ("contact force lambda".into(), force),
+                    ("actuator force F_e".into(), fe),
+                ],
+                markers: vec![],
+            },
+            Panel {
+                title: "Gap between housing and RWM",
+                x_label: "time [ms]",
+                y_label: "gap [nm]",
+                log_x: false,
+                lines: vec![("gap g".into(), gap)],
+                markers: vec![],
+            },
+        ],
+    )
+}
+
+fn creep(path: &Path) -> Result<(), PlotError> {
+    let set = load("creep.toml")?;
+    let mut lines = Vec::new();
+    for case in &set.cases {
+        let m = &case.validated.model;
+        let e = |m: String| PlotError {
+            file: "creep.toml".into(),
+            message: m,
+        };
+        let eq = crate::statics::equilibrium(m, m.preload_n.expect("implanted"))
+            .map_err(|x| e(x.to_string()))?;
+        let t = &case.scenario.transient;
+        let tm = TimeModel::with_setup(m, &eq, t.preload_setup).map_err(|x| e(x.to_string()))?;
+        let x = &case.scenario.excitation;
+        let mut cap = Capture::default();
+        simulate_ear(
+            &tm,
+            &excitation_of(x, 0.0),
+            &transient_settings(t, x),
+            &mut cap,
+        )
+        .map_err(|x| e(x.to_string()))?;
+        lines.push((
+            case.label.clone(),
+            cap.samples
+                .iter()
+                .filter(|s| s.t_s > 0.0)
+                .map(|s| (s.t_s, s.contacts[RWM].lambda_n * 1e3))
+                .collect(),
+        ));
+    }
+    draw_panels(
+        path,
+        &[Panel {
+            title: "Preload creep with the infeed held (1 mN applied quickly): stiff vs compliant suspension",
+            x_label: "time [s]",
+            y_label: "contact force [mN]",
+            log_x: true,
+            lines,
+            markers: vec![],
+        }],
+    )
+}
+
+/// Writes every figure into `dir` as SVG and PNG; returns the files written.
+pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|e| PlotError {
+        file: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut svgs = Vec::new();
+    for (name, scenario) in [
+        ("fig5b", "forward.toml"),
+        ("fig9b", "actuator.toml"),
+        ("fig11", "preload.toml"),
+        ("fig12a", "suspension.toml"),
+        ("fig13", "layer.toml"),
+    ] {
+        let set = load(scenario)?;
+        let report = crate::analysis::freq::run(&set).map_err(|e| PlotError {
+            file: scenario.into(),
+            message: e.to_string(),
+        })?;
+        let p = dir.join(format!("{name}.svg"));
+        write_freq_svg(&report, &p)?;
+        svgs.push(p);
+    }
+    let p = dir.join("fig4.svg");
+    fig4(&p)?;
+    svgs.push(p);
+    let p = dir.join("liftoff_trajectory.svg");
+    liftoff_trajectory(&p)?;
+    svgs.push(p);
+    let p = dir.join("creep.svg");
+    creep(&p)?;
+    svgs.push(p);
+    let mut out = Vec::new();
+    for s in svgs {
+        let png = svg_to_png(&s)?;
+        out.push(s);
+        out.push(png);
+    }
+    Ok(out)
+}
