@@ -131,6 +131,9 @@ enum Command {
         /// Print the fit as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Draw the record and the fitted steps into this SVG file.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
     },
     /// Rigid-body motion u = [x, y, z, alpha, beta, gamma] of the housing from measured 3-D point
     /// displacements (Eq. 16-19), least squares per sample, with its residual.
@@ -498,12 +501,17 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
-        Command::FitKelvin { data, json } => {
+        Command::FitKelvin { data, json, plot } => {
             use rwsim::measure::{kelvin_fit, Table};
             let usage = |e: rwsim::measure::MeasureError| Failure::Usage(e.to_string());
             let table = Table::read(&data).map_err(usage)?;
             let record = kelvin_fit::Record::from_table(&table).map_err(usage)?;
             let fit = kelvin_fit::fit(&record).map_err(usage)?;
+            if let Some(path) = &plot {
+                let fitted = kelvin_fit::fitted_force(&record, &fit);
+                rwsim::report::plot::write_kelvin_fit_svg(&record, &fitted, path)
+                    .map_err(anyhow::Error::from)?;
+            }
             if json {
                 println!(
                     "{}",

@@ -128,6 +128,17 @@ fn a_synthetic_table_1_record_gives_table_1_back() {
     for key in ["c1", "c2", "d2"] {
         assert_eq!(v["polynomials"][key].as_array().unwrap().len(), 4, "{key}");
     }
+    // The plot of record and fit.
+    let svg = dir().join("fit.svg");
+    let (_, err, code) = rwsim(&[
+        "fit-kelvin",
+        path.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("force [mN]") && text.contains("fitted"));
     // The table and the scenario fragment, which rwsim loads.
     let (text, _, code) = rwsim(&["fit-kelvin", path.to_str().unwrap()]);
     assert_eq!(code, Some(0));

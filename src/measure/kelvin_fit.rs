@@ -40,6 +40,8 @@ pub struct StepFit {
     pub t_start_s: f64,
     /// End of the hold \[s\].
     pub t_end_s: f64,
+    /// Force left by the earlier steps at the ramp start \[N\].
+    pub f0_n: f64,
 }
 
 /// The polynomials over displacement (ascending powers of y, SI).
@@ -261,6 +263,7 @@ pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
             rms_residual_n: rms,
             t_start_s: r.t_s[s],
             t_end_s: r.t_s[next - 1],
+            f0_n: f0,
         });
         // The relaxed force of this step: the mean over the last second of its hold.
         let t_last = r.t_s[next - 1];
@@ -284,6 +287,26 @@ pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
         d2: poly(steps.iter().map(|s| s.d2_ns_per_m).collect()),
     };
     Ok(KelvinFit { steps, polynomials })
+}
+
+/// The fitted force at the record's samples, step by step: (t \[s\], F \[N\]).
+pub fn fitted_force(r: &Record, fit: &KelvinFit) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for st in &fit.steps {
+        let idx: Vec<usize> = (0..r.t_s.len())
+            .filter(|&i| r.t_s[i] >= st.t_start_s && r.t_s[i] <= st.t_end_s)
+            .collect();
+        let (a, b) = (idx[0], idx[idx.len() - 1] + 1);
+        let p = StepProblem {
+            t: &r.t_s[a..b],
+            y: &r.y_m[a..b],
+            f: &r.f_n[a..b],
+            f0: st.f0_n,
+            p: na::Vector3::new(st.c1_n_per_m, st.c2_n_per_m, st.tau_s.ln()),
+        };
+        out.extend(r.t_s[a..b].iter().copied().zip(p.model(&p.p)));
+    }
+    out
 }
 
 /// A scenario fragment that rwsim loads: the steps as the RWM's table.

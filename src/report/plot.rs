@@ -236,3 +236,59 @@ pub fn write_liftoff_svg(
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// The indentation record's force and the fitted Kelvin steps over time (`fit-kelvin --plot`).
+pub fn write_kelvin_fit_svg(
+    r: &crate::measure::kelvin_fit::Record,
+    fitted: &[(f64, f64)],
+    path: &std::path::Path,
+) -> Result<(), PlotError> {
+    let file = path.display().to_string();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        file: file.clone(),
+        message: e.to_string(),
+    };
+    let (t0, t1) = (r.t_s[0], r.t_s[r.t_s.len() - 1]);
+    let lo = r.f_n.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3;
+    let hi = r.f_n.iter().cloned().fold(f64::NEG_INFINITY, f64::max) * 1e3;
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    let root = SVGBackend::new(path, (900, 450)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut ch = ChartBuilder::on(&root)
+        .caption(
+            "Indentation record and fitted Kelvin steps (Eq. 4-7)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+        .map_err(|e| err(&e))?;
+    ch.configure_mesh()
+        .x_desc("time [s]")
+        .y_desc("force [mN]")
+        .draw()
+        .map_err(|e| err(&e))?;
+    let (data, model) = (PALETTE[7], PALETTE[3]);
+    ch.draw_series(LineSeries::new(
+        r.t_s.iter().zip(&r.f_n).map(|(t, f)| (*t, f * 1e3)),
+        data.stroke_width(1),
+    ))
+    .map_err(|e| err(&e))?
+    .label("measured")
+    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], data.stroke_width(1)));
+    ch.draw_series(LineSeries::new(
+        fitted.iter().map(|(t, f)| (*t, f * 1e3)),
+        model.stroke_width(2),
+    ))
+    .map_err(|e| err(&e))?
+    .label("fitted")
+    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], model.stroke_width(2)));
+    ch.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
