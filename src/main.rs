@@ -308,23 +308,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     Err(e) => failed.push(e.to_string()),
                 }
             }
-            if shard.is_some() {
-                for r in &results {
-                    println!(
-                        "{}",
-                        serde_json::to_string(&serde_json::json!({ "cases": [r] }))
-                            .context("cannot encode JSON")?
-                    );
-                }
-            } else if json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&serde_json::json!({ "cases": results }))
-                        .context("cannot encode JSON")?
-                );
-            } else {
-                results.iter().for_each(print_run);
-            }
+            print_results("cases", &results, shard.is_some(), json, || {
+                results.iter().for_each(print_run)
+            })?;
             if !interrupted.is_empty() {
                 failed.iter().for_each(|m| eprintln!("error: {m}"));
                 return Err(Failure::Interrupted(interrupted.join("; ")));
@@ -369,23 +355,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 rwsim::report::plot::write_liftoff_svg(&report, &points, path)
                     .map_err(anyhow::Error::from)?;
             }
-            if shard.is_some() {
-                for p in &points {
-                    println!(
-                        "{}",
-                        serde_json::to_string(&serde_json::json!({ "points": [p] }))
-                            .context("cannot encode JSON")?
-                    );
-                }
-            } else if json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&serde_json::json!({ "points": points }))
-                        .context("cannot encode JSON")?
-                );
-            } else {
-                print!("{}", rwsim::report::table::liftoff_table(&points));
-            }
+            print_results("points", &points, shard.is_some(), json, || {
+                print!("{}", rwsim::report::table::liftoff_table(&points))
+            })?;
             if !failed.is_empty() {
                 return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
             }
@@ -417,23 +389,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     Err(e) => failed.push(e.to_string()),
                 }
             }
-            if shard.is_some() {
-                for c in &cases {
-                    println!(
-                        "{}",
-                        serde_json::to_string(&serde_json::json!({ "cases": [c] }))
-                            .context("cannot encode JSON")?
-                    );
-                }
-            } else if json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&serde_json::json!({ "cases": cases }))
-                        .context("cannot encode JSON")?
-                );
-            } else {
-                print!("{}", rwsim::analysis::creep::table(&cases));
-            }
+            print_results("cases", &cases, shard.is_some(), json, || {
+                print!("{}", rwsim::analysis::creep::table(&cases))
+            })?;
             if !failed.is_empty() {
                 return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
             }
@@ -604,6 +562,34 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+/// Prints a job's results: one JSON line per item for a shard (`{key: [item]}`, for `rwsim
+/// merge`), `{key: [items]}` for --json, else the text report.
+fn print_results<T: serde::Serialize>(
+    key: &str,
+    items: &[T],
+    shard: bool,
+    json: bool,
+    text: impl FnOnce(),
+) -> Result<(), Failure> {
+    let line = |v: serde_json::Value| -> Result<(), Failure> {
+        println!(
+            "{}",
+            serde_json::to_string(&v).context("cannot encode JSON")?
+        );
+        Ok(())
+    };
+    if shard {
+        for it in items {
+            line(serde_json::json!({ key: [it] }))?;
+        }
+    } else if json {
+        line(serde_json::json!({ key: items }))?;
+    } else {
+        text();
+    }
+    Ok(())
 }
 
 fn print_run(r: &rwsim::analysis::run::RunCase) {
