@@ -10,7 +10,9 @@
 //!                                    -> linear (G_act, G_F, G_io,rev, L_eq,max, resonances)
 //!                                    -> system (nonlinear equations, Jacobian) + contact (LCP, impact)
 //!                                       -> transient (diffsol driver) -> observers (record: MCAP)
-//!                                    -> analysis (jobs `freq`, `run`) -> report (table, CSV, SVG)
+//!                                    -> analysis (jobs `freq`, `run`, `liftoff`, `creep`, `check`)
+//!                                       -> report (table, CSV, SVG/PNG, figures, progress)
+//! measurements (CSV) -> measure (Kelvin fit, rigid-body reconstruction) -> report
 //! ```
 //! One direction only: a law never knows about a solver; the solver never knows about MCAP
 //! (recorders are [`transient::Observer`]s); reports never compute physics.
@@ -22,6 +24,9 @@
 //! - [`linear`]: linearization and the transfer functions.
 //! - [`scenario`]: the TOML input, its defaults and its validation.
 //! - [`analysis::freq`]: the frequency-domain job behind `rwsim freq`.
+//! - [`analysis::liftoff`], [`analysis::creep`], [`analysis::distortion`], [`analysis::check`]:
+//!   the analyses built on the engine; [`linear::state_space`] linearizes about any state.
+//! - [`measure`]: evaluation of indentation records and point motions.
 //! - [`system`], [`contact`], [`excitation`], [`transient`], [`record`]: the time-domain engine
 //!   behind `rwsim run` ([`system::hybrid`] is the interface between a system and the driver).
 //!
