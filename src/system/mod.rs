@@ -126,7 +126,7 @@ impl TimeModel {
     }
 
     /// The model with the preload set up as `setup` says: `Relaxed` as [`Self::new`]; `Quick`
-    /// starts where the unrelaxed balance F_p = s [F1 + int c2](y_cf) + [F_ar + k_ser y_s] / i_h
+    /// starts where the unrelaxed balance F_p = s (F1 + int c2)(y_cf) + (F_ar + k_ser y_s) / i_h
     /// holds, with q = int_0^y_cf c2 and the infeed s0 = y_h + F_p / c_su that then stays fixed.
     pub fn with_setup(
         model: &Model,
