@@ -51,13 +51,8 @@ enum Command {
         /// Recording file; with several cases each gets the case label appended.
         #[arg(long, value_name = "FILE.mcap")]
         out: Option<PathBuf>,
-        /// Print the results as JSON on stdout.
-        #[arg(long)]
-        json: bool,
-        /// Only shard K of N of the cases (cluster job arrays); prints JSON lines for
-        /// `rwsim merge`.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<rwsim::analysis::shard::Shard>,
+        #[command(flatten)]
+        output: JobOutput,
     },
     /// Lift-off onset per case and frequency: F_e,ad and L_eq,max from the frequency domain, the
     /// onset amplitude by bisection in the time domain, their ratio, THD below and above.
@@ -70,19 +65,14 @@ enum Command {
         /// Override a scenario key for every case (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
-        /// Print the points as JSON on stdout.
-        #[arg(long)]
-        json: bool,
         /// Write one row per point to this CSV file.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
         /// Draw L_eq,max with the onsets as markers into this SVG file.
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
-        /// Only shard K of N of the points (cluster job arrays); prints JSON lines, one point per
-        /// line, for `rwsim merge`.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<rwsim::analysis::shard::Shard>,
+        #[command(flatten)]
+        output: JobOutput,
     },
     /// Long holds: the preload set up as the scenario says, the infeed held, probes of the
     /// contact force, RWM position, first resonance, F_e,ad and L_eq,max linearized about the
@@ -96,13 +86,8 @@ enum Command {
         /// Record the hold to this MCAP file (with several cases, the label is appended).
         #[arg(long, value_name = "FILE.mcap")]
         out: Option<PathBuf>,
-        /// Print the results as JSON on stdout.
-        #[arg(long)]
-        json: bool,
-        /// Only shard K of N of the cases (cluster job arrays); prints JSON lines for
-        /// `rwsim merge`.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<rwsim::analysis::shard::Shard>,
+        #[command(flatten)]
+        output: JobOutput,
     },
     /// Cross-checks of the time domain against independent values (small-signal |G|, lift-off
     /// onset against F_e,ad, creep end state against the relaxed statics, event-time
@@ -169,6 +154,18 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+}
+
+/// How a job that runs many cases or points prints its results.
+#[derive(clap::Args)]
+struct JobOutput {
+    /// Print the results as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Only shard K of N of the cases or points (cluster job arrays, by their index); prints
+    /// JSON lines, one per case or point, for `rwsim merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<rwsim::analysis::shard::Shard>,
 }
 
 enum Failure {
@@ -250,9 +247,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
             scenario,
             set,
             out,
-            json,
-            shard,
+            output,
         } => {
+            let shard = output.shard;
             let (set, default_out) = match &scenario {
                 Some(path) => {
                     let stem = path
@@ -308,7 +305,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     Err(e) => failed.push(e.to_string()),
                 }
             }
-            print_results("cases", &results, shard.is_some(), json, || {
+            print_results("cases", &results, &output, || {
                 results.iter().for_each(print_run)
             })?;
             if !interrupted.is_empty() {
@@ -324,11 +321,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
             scenario,
             freqs,
             set,
-            json,
             csv,
             plot,
-            shard,
+            output,
         } => {
+            let shard = output.shard;
             let set = scenario::load_file(&scenario, &set)?;
             let freqs = freqs.unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
             if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
@@ -355,7 +352,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 rwsim::report::plot::write_liftoff_svg(&report, &points, path)
                     .map_err(anyhow::Error::from)?;
             }
-            print_results("points", &points, shard.is_some(), json, || {
+            print_results("points", &points, &output, || {
                 print!("{}", rwsim::report::table::liftoff_table(&points))
             })?;
             if !failed.is_empty() {
@@ -367,9 +364,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
             scenario,
             set,
             out,
-            json,
-            shard,
+            output,
         } => {
+            let shard = output.shard;
             let mut set = scenario::load_file(&scenario, &set)?;
             // Several cases name their recordings by label, also when a shard runs one of them.
             let several = set.cases.len() > 1;
@@ -389,8 +386,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     Err(e) => failed.push(e.to_string()),
                 }
             }
-            print_results("cases", &cases, shard.is_some(), json, || {
-                print!("{}", rwsim::analysis::creep::table(&cases))
+            print_results("cases", &cases, &output, || {
+                print!("{}", rwsim::report::table::creep_table(&cases))
             })?;
             if !failed.is_empty() {
                 return Err(Failure::Other(anyhow::anyhow!(failed.join("; "))));
@@ -423,7 +420,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                         .context("cannot encode JSON")?
                 );
             } else {
-                print!("{}", rwsim::analysis::check::table(&rows));
+                print!("{}", rwsim::report::table::check_table(&rows));
             }
             let failed = rows.iter().filter(|r| !r.pass).count();
             if rows.is_empty() {
@@ -569,8 +566,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
 fn print_results<T: serde::Serialize>(
     key: &str,
     items: &[T],
-    shard: bool,
-    json: bool,
+    output: &JobOutput,
     text: impl FnOnce(),
 ) -> Result<(), Failure> {
     let line = |v: serde_json::Value| -> Result<(), Failure> {
@@ -580,11 +576,11 @@ fn print_results<T: serde::Serialize>(
         );
         Ok(())
     };
-    if shard {
+    if output.shard.is_some() {
         for it in items {
             line(serde_json::json!({ key: [it] }))?;
         }
-    } else if json {
+    } else if output.json {
         line(serde_json::json!({ key: items }))?;
     } else {
         text();

@@ -65,9 +65,6 @@ impl Hybrid<2> for Ball {
     fn gap_m(&self, _i: usize, x: &[f64]) -> f64 {
         x[0]
     }
-    fn gap_rate_m_per_s(&self, _i: usize, x: &[f64]) -> f64 {
-        x[1]
-    }
     fn close(&self, _i: usize, x: &mut [f64; 2]) {
         x[0] = 0.0;
     }

@@ -13,7 +13,7 @@
 //!   within 1e-3 (the hold must last 10 time constants).
 
 use super::liftoff;
-use super::run::{excitation_of, simulate_ear, transient_settings};
+use super::run::{simulate_ear, transient_settings};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, LinearModel};
 use crate::math::root::newton_bracketed;
@@ -132,11 +132,10 @@ pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
                     "N",
                     0.03,
                 ));
-                rows.extend(convergence(set, case, &eq)?);
+                rows.extend(convergence(set, case)?);
             }
             (ExcitationKind::None, PreloadSetup::Quick) if m.contact == Contact::Rigid => {
-                let tm = TimeModel::with_setup(m, &eq, PreloadSetup::Quick)
-                    .map_err(|e| e.to_string())?;
+                let tm = super::run::prepare(case)?.tm;
                 let mut cap = Capture::default();
                 simulate_ear(&tm, &Excitation::None, &transient_settings(t, x), &mut cap)
                     .map_err(|e| e.to_string())?;
@@ -169,16 +168,13 @@ pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
 }
 
 /// Event times of the case's run against a run with tolerances 100 times tighter.
-fn convergence(
-    set: &ScenarioSet,
-    case: &Case,
-    eq: &statics::Equilibrium,
-) -> Result<Vec<CheckRow>, String> {
-    let m = &case.validated.model;
+fn convergence(set: &ScenarioSet, case: &Case) -> Result<Vec<CheckRow>, String> {
     let x = &case.scenario.excitation;
-    let (amplitude, _) = super::run::amplitude_of(m, eq, x)?;
-    let tm = TimeModel::new(m, eq);
-    let exc = excitation_of(x, amplitude);
+    let super::run::Prepared {
+        tm,
+        excitation: exc,
+        ..
+    } = super::run::prepare(case)?;
     let events = |t: &TransientSpec| -> Result<Vec<crate::transient::Event>, String> {
         let mut cap = Capture::default();
         simulate_ear(&tm, &exc, &transient_settings(t, x), &mut cap).map_err(|e| e.to_string())?;
@@ -221,25 +217,4 @@ fn convergence(
         tolerance: "1e-9 s".into(),
         pass: worst <= 1e-9,
     }])
-}
-
-/// The table of `rwsim check`.
-pub fn table(rows: &[CheckRow]) -> String {
-    let mut s = format!(
-        "{:<26} {:<16} {:<62} {:>13} {:>13} {:>9} {}\n",
-        "scenario", "case", "check", "expected", "found", "tol", "result"
-    );
-    for r in rows {
-        s += &format!(
-            "{:<26} {:<16} {:<62} {:>13.6e} {:>13.6e} {:>9} {}\n",
-            r.scenario,
-            r.case,
-            r.check,
-            r.expected,
-            r.found,
-            r.tolerance,
-            if r.pass { "pass" } else { "FAIL" }
-        );
-    }
-    s
 }

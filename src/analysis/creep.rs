@@ -9,18 +9,13 @@
 //! Holds integrate with large steps: the method "auto" takes ESDIRK 3(4) for excitation "none"
 //! (L-stable; BDF's higher orders are held back by the lightly damped modes).
 
-use super::run::{
-    amplitude_of, excitation_of, method_of, recording_path, transient_settings, RunOptions,
-};
+use super::run::{method_of, recording_path, transient_settings, RunOptions};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, peaks, state_space::StateSpace};
-use crate::model::Configuration;
 use crate::record::McapRecorder;
 use crate::scenario::{Case, ScenarioSet};
-use crate::statics;
-use crate::system::{state::N, ContactDef, Driven, Hybrid, Mode, Modes, TimeModel, RWM, WALL};
+use crate::system::{state::N, Driven, Mode, Modes, TimeModel, RWM, WALL};
 use crate::transient::{simulate, Event, EventKind, Observer, Sample, Settings, Tee};
-use nalgebra::SMatrix;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -71,50 +66,6 @@ pub struct CreepCase {
     pub method: &'static str,
     /// Recording path, if one was written.
     pub recording: Option<String>,
-}
-
-/// The driven ear with extra breakpoints at the probe times.
-struct WithStops<'a> {
-    inner: Driven<'a>,
-    stops: Vec<f64>,
-}
-
-impl Hybrid<N> for WithStops<'_> {
-    fn contacts(&self) -> &[ContactDef] {
-        self.inner.contacts()
-    }
-    fn rhs(&self, modes: &Modes, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.inner.rhs(modes, t, x, dx)
-    }
-    fn jacobian(&self, modes: &Modes, t: f64, x: &[f64]) -> SMatrix<f64, N, N> {
-        self.inner.jacobian(modes, t, x)
-    }
-    fn contact_force_n(&self, i: usize, modes: &Modes, t: f64, x: &[f64]) -> f64 {
-        self.inner.contact_force_n(i, modes, t, x)
-    }
-    fn gap_m(&self, i: usize, x: &[f64]) -> f64 {
-        self.inner.gap_m(i, x)
-    }
-    fn gap_rate_m_per_s(&self, i: usize, x: &[f64]) -> f64 {
-        self.inner.gap_rate_m_per_s(i, x)
-    }
-    fn close(&self, i: usize, x: &mut [f64; N]) {
-        self.inner.close(i, x)
-    }
-    fn atol(&self, atol_m: f64) -> [f64; N] {
-        self.inner.atol(atol_m)
-    }
-    fn input_n(&self, t: f64) -> f64 {
-        self.inner.input_n(t)
-    }
-    fn active_states(&self) -> Vec<usize> {
-        self.inner.active_states()
-    }
-    fn breakpoints_s(&self) -> Vec<f64> {
-        let mut b = self.inner.breakpoints_s();
-        b.extend(&self.stops);
-        b
-    }
 }
 
 /// Collects the states at the probe times (and at t = 0 and the end).
@@ -188,6 +139,7 @@ fn burst_lifts_off(
     let sys = Driven {
         model: tm,
         excitation: &exc,
+        stops_s: &[],
     };
     let t = &case.scenario.transient;
     let f = match exc {
@@ -219,16 +171,14 @@ pub fn run_case(
         message: m,
     };
     let model = &case.validated.model;
-    if model.configuration != Configuration::Implanted {
-        return Err(err("creep needs configuration = \"implanted\"".into()));
-    }
-    let fp = model.preload_n.expect("implanted");
-    let eq = statics::equilibrium(model, fp).map_err(|e| err(e.to_string()))?;
+    let super::run::Prepared {
+        tm,
+        excitation: exc,
+        ..
+    } = super::run::prepare(case).map_err(err)?;
+    let fp = tm.eq.preload_n;
     let x = &case.scenario.excitation;
     let t = &case.scenario.transient;
-    let (amplitude, _) = amplitude_of(model, &eq, x).map_err(err)?;
-    let exc = excitation_of(x, amplitude);
-    let tm = TimeModel::with_setup(model, &eq, t.preload_setup).map_err(|e| err(e.to_string()))?;
     let base = transient_settings(t, x);
     let duration = base.t_end_s;
     // A long hold records about 2000 samples unless the scenario sets a rate.
@@ -241,12 +191,11 @@ pub fn run_case(
         ..base
     };
     let times = probe_times_s(case, duration);
-    let sys = WithStops {
-        inner: Driven {
-            model: &tm,
-            excitation: &exc,
-        },
-        stops: times.clone(),
+    // The probe times are breakpoints: the integration stops exactly there.
+    let sys = Driven {
+        model: &tm,
+        excitation: &exc,
+        stops_s: &times,
     };
     let mut probes = Probes {
         at: Vec::new(),
@@ -415,66 +364,6 @@ pub fn run(
         let path = out.map(|o| recording_path(o, &case.label, single));
         run_case(set, case, path.as_deref(), options)
     })
-}
-
-/// The table of `rwsim creep`.
-pub fn table(cases: &[CreepCase]) -> String {
-    let mut s = String::new();
-    for c in cases {
-        s += &format!(
-            "case \"{}\": F_p {:.3} mN, c_su {} N/m, {} s held ({} steps, {}): contact force {:.4} -> {:.4} mN ({:.2} % lost)\n",
-            c.label,
-            c.preload_n * 1e3,
-            c.c_su_n_per_m,
-            c.t_end_s,
-            c.steps,
-            c.method,
-            c.contact_force_start_n * 1e3,
-            c.contact_force_end_n * 1e3,
-            c.drop_percent
-        );
-        let freqs: Vec<&String> = c
-            .probes
-            .first()
-            .map_or(Vec::new(), |p| p.fe_ad_n.keys().collect());
-        s += &format!(
-            "  {:>12} {:>12} {:>12} {:>9}",
-            "t/s", "lambda/mN", "y_cf/um", "f1/Hz"
-        );
-        for f in &freqs {
-            s += &format!(
-                " {:>14} {:>14}",
-                format!("Fe,ad@{f}/mN"),
-                format!("Leqmax@{f}/dB")
-            );
-        }
-        s += "  lift-off\n";
-        for p in &c.probes {
-            s += &format!(
-                "  {:>12.4e} {:>12.5} {:>12.5} {:>9}",
-                p.t_s,
-                p.contact_force_n * 1e3,
-                p.y_cf_m * 1e6,
-                p.f1_hz.map_or("-".to_string(), |f| format!("{f:.1}"))
-            );
-            for f in &freqs {
-                s += &format!(
-                    " {:>14} {:>14}",
-                    p.fe_ad_n
-                        .get(*f)
-                        .map_or("-".into(), |v| format!("{:.5}", v * 1e3)),
-                    p.l_eq_max_db
-                        .get(*f)
-                        .map_or("-".into(), |v| format!("{v:.2}"))
-                );
-            }
-            s += &format!(
-                "  {}\n",
-                p.lift_off.map_or("-", |l| if l { "yes" } else { "no" })
-            );
-        }
-    }
-    s
 }
 
 #[cfg(test)]

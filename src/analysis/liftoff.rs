@@ -124,15 +124,7 @@ fn trial(
     } else {
         (1, None)
     };
-    let fine_dt = base.sample_dt_s / m as f64;
-    let settings = Settings {
-        sample_dt_s: fine_dt,
-        sparse: (
-            m,
-            window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
-        ),
-        ..base
-    };
+    let settings = super::run::densely_in(base, m, window);
     let mut w = Watch {
         stop_at_lift_off: !with_distortion,
         lifted: false,

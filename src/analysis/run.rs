@@ -163,6 +163,20 @@ pub fn distortion_plan(t: &TransientSpec, x: &ExcitationSpec) -> (u64, Option<Wi
     )
 }
 
+/// `base` sampled `oversample` times as densely inside the distortion window and as before
+/// outside it (the driver skips the extra samples there).
+pub fn densely_in(base: Settings, oversample: u64, window: Option<Window>) -> Settings {
+    let fine_dt = base.sample_dt_s / oversample as f64;
+    Settings {
+        sample_dt_s: fine_dt,
+        sparse: (
+            oversample,
+            window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
+        ),
+        ..base
+    }
+}
+
 /// Tracks what the summary needs.
 #[derive(Default)]
 struct Summary {
@@ -172,7 +186,7 @@ struct Summary {
     last: Option<Sample<N>>,
     events: Vec<Event>,
     window: Option<Window>,
-    /// (t, y_s deviation, contact force) over the window.
+    /// (t \[s\], y_s deviation \[m\], contact force \[N\]) over the window.
     window_samples: Vec<(f64, f64, f64)>,
     i_h: f64,
 }
@@ -297,6 +311,7 @@ pub fn simulate_ear(
     let sys = Driven {
         model: tm,
         excitation: exc,
+        stops_s: &[],
     };
     simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
 }
@@ -348,6 +363,42 @@ pub fn amplitude_of(
     Ok((a, fe_ad))
 }
 
+/// A case ready to integrate: the set-up every time-domain job starts with.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The relaxed equilibrium under the case's preload.
+    pub eq: statics::Equilibrium,
+    /// The time model with the case's preload set-up.
+    pub tm: TimeModel,
+    /// The case's excitation at its amplitude.
+    pub excitation: Excitation,
+    /// Its amplitude A \[N\].
+    pub amplitude_n: f64,
+    /// F_e,ad = F_p / |G_F| at `excitation.frequency_hz` \[N\].
+    pub fe_ad_n: f64,
+}
+
+/// The equilibrium, time model, excitation and F_e,ad of an implanted case.
+pub fn prepare(case: &Case) -> Result<Prepared, String> {
+    let model = &case.validated.model;
+    if model.configuration != Configuration::Implanted {
+        return Err("the time domain needs configuration = \"implanted\"".into());
+    }
+    let fp = model.preload_n.expect("implanted has a preload");
+    let eq = statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+    let x = &case.scenario.excitation;
+    let (amplitude_n, fe_ad_n) = amplitude_of(model, &eq, x)?;
+    let tm = TimeModel::with_setup(model, &eq, case.scenario.transient.preload_setup)
+        .map_err(|e| format!("quick preload set-up: {e}"))?;
+    Ok(Prepared {
+        eq,
+        tm,
+        excitation: excitation_of(x, amplitude_n),
+        amplitude_n,
+        fe_ad_n,
+    })
+}
+
 /// Runs one case and records it to `out`.
 pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, RunError> {
     run_case_with(set, case, out, RunOptions::default())
@@ -388,26 +439,18 @@ pub fn run_case_with(
             "the time domain needs configuration = \"implanted\"",
         ));
     }
-    let fp = model.preload_n.expect("implanted has a preload");
-    let eq = statics::equilibrium(model, fp).map_err(|e| failed(e.to_string()))?;
+    let Prepared {
+        tm,
+        excitation: exc,
+        amplitude_n,
+        fe_ad_n: fe_ad,
+        ..
+    } = prepare(case).map_err(failed)?;
     let x = &case.scenario.excitation;
     let f = x.frequency_hz;
-    let (amplitude_n, fe_ad) = amplitude_of(model, &eq, x).map_err(failed)?;
-    let exc = excitation_of(x, amplitude_n);
     let t = &case.scenario.transient;
     let (oversample, window) = distortion_plan(t, x);
-    let fine_dt = transient_settings(t, x).sample_dt_s / oversample as f64;
-    let settings = Settings {
-        sample_dt_s: fine_dt,
-        // Dense sampling only over the distortion window.
-        sparse: (
-            oversample,
-            window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
-        ),
-        ..transient_settings(t, x)
-    };
-    let tm = TimeModel::with_setup(model, &eq, t.preload_setup)
-        .map_err(|e| failed(format!("quick preload set-up: {e}")))?;
+    let settings = densely_in(transient_settings(t, x), oversample, window);
     let meta: BTreeMap<String, String> = [
         ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
         ("solver", format!("diffsol {}", settings.method.as_str())),

@@ -33,10 +33,7 @@ pub fn read_points(file: &str, text: &str) -> Result<Vec<Point>, MeasureError> {
         file: file.to_string(),
         message: m,
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let mut lines = super::table::content_lines(text);
     let (_, header) = lines
         .next()
         .ok_or_else(|| err("empty file (no header)".into()))?;
@@ -53,7 +50,7 @@ pub fn read_points(file: &str, text: &str) -> Result<Vec<Point>, MeasureError> {
         if cells.len() != 4 || cells[0].is_empty() {
             return Err(err(format!(
                 "line {}: expected a name and three coordinates",
-                n + 1
+                n
             )));
         }
         let mut r = [0.0; 3];
@@ -65,17 +62,13 @@ pub fn read_points(file: &str, text: &str) -> Result<Vec<Point>, MeasureError> {
                 .ok_or_else(|| {
                     err(format!(
                         "line {}, column `{}`: `{c}` is not a finite number",
-                        n + 1,
+                        n,
                         names[k + 1]
                     ))
                 })?;
         }
         if points.iter().any(|p: &Point| p.name == cells[0]) {
-            return Err(err(format!(
-                "line {}: point `{}` given twice",
-                n + 1,
-                cells[0]
-            )));
+            return Err(err(format!("line {}: point `{}` given twice", n, cells[0])));
         }
         points.push(Point {
             name: cells[0].to_string(),

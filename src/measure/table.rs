@@ -22,6 +22,15 @@ pub struct MeasureError {
     pub message: String,
 }
 
+/// The lines of a CSV text that carry content, with their 1-based line numbers: blank lines
+/// and `#` comments are skipped.
+pub fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+}
+
 impl Table {
     /// Parses CSV text (comma-separated; lines starting with `#` and blank lines skipped).
     pub fn parse(file: &str, text: &str) -> Result<Self, MeasureError> {
@@ -29,10 +38,7 @@ impl Table {
             file: file.to_string(),
             message: m,
         };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+        let mut lines = content_lines(text);
         let (_, header) = lines
             .next()
             .ok_or_else(|| err("empty file (no header)".into()))?;
@@ -43,7 +49,7 @@ impl Table {
             if cells.len() != names.len() {
                 return Err(err(format!(
                     "line {}: {} values, the header has {} columns",
-                    n + 1,
+                    n,
                     cells.len(),
                     names.len()
                 )));
@@ -52,15 +58,13 @@ impl Table {
                 let v: f64 = c.parse().map_err(|_| {
                     err(format!(
                         "line {}, column `{}`: `{c}` is not a number",
-                        n + 1,
-                        names[k]
+                        n, names[k]
                     ))
                 })?;
                 if !v.is_finite() {
                     return Err(err(format!(
                         "line {}, column `{}`: {c} (values must be finite numbers)",
-                        n + 1,
-                        names[k]
+                        n, names[k]
                     )));
                 }
                 columns[k].push(v);

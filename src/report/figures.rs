@@ -9,12 +9,11 @@
 //! PNGs are rendered from the SVGs by resvg with the system's fonts (DejaVu Sans or any
 //! sans-serif); on a machine without fonts their text is missing, the SVGs are complete.
 
-use super::plot::{write_freq_svg, PlotError};
-use crate::analysis::run::{excitation_of, simulate_ear, transient_settings};
+use super::plot::{write_freq_svg, write_panels_svg, Panel, PlotError};
+use crate::analysis::run::{simulate_ear, transient_settings};
 use crate::scenario::{self, ScenarioSet};
-use crate::system::{TimeModel, RWM};
+use crate::system::RWM;
 use crate::transient::Capture;
-use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The shipped scenarios the figures use: (name, text).
@@ -43,102 +42,6 @@ fn load(name: &str) -> Result<ScenarioSet, PlotError> {
         file: name.into(),
         message: e.to_string(),
     })
-}
-
-const COLORS: [RGBColor; 4] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-];
-
-/// One panel of lines (and optional markers) over x.
-struct Panel<'a> {
-    title: &'a str,
-    x_label: &'a str,
-    y_label: &'a str,
-    log_x: bool,
-    lines: Vec<(String, Vec<(f64, f64)>)>,
-    markers: Vec<(String, Vec<(f64, f64)>)>,
-}
-
-fn draw_panels(path: &Path, panels: &[Panel]) -> Result<(), PlotError> {
-    let file = path.display().to_string();
-    let err = |e: &dyn std::fmt::Display| PlotError {
-        file: file.clone(),
-        message: e.to_string(),
-    };
-    let root = SVGBackend::new(path, (900, 330 * panels.len() as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    for (p, area) in panels
-        .iter()
-        .zip(root.split_evenly((panels.len(), 1)).iter())
-    {
-        let all = p.lines.iter().chain(&p.markers).flat_map(|(_, v)| v.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for &(x, y) in all {
-            if x.is_finite() && y.is_finite() {
-                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-            }
-        }
-        if !x0.is_finite() {
-            continue;
-        }
-        let pad = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
-        let mut chart = ChartBuilder::on(area);
-        chart
-            .caption(p.title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80);
-        macro_rules! body {
-            ($ch:expr) => {{
-                let mut ch = $ch;
-                ch.configure_mesh()
-                    .x_desc(p.x_label)
-                    .y_desc(p.y_label)
-                    .draw()
-                    .map_err(|e| err(&e))?;
-                for (k, (label, v)) in p.lines.iter().enumerate() {
-                    let c = COLORS[k % COLORS.len()];
-                    ch.draw_series(LineSeries::new(v.iter().copied(), c.stroke_width(2)))
-                        .map_err(|e| err(&e))?
-                        .label(label.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                        });
-                }
-                for (k, (label, v)) in p.markers.iter().enumerate() {
-                    let c = COLORS[k % COLORS.len()];
-                    ch.draw_series(v.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled())))
-                        .map_err(|e| err(&e))?
-                        .label(label.clone())
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
-                }
-                ch.configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| err(&e))?;
-            }};
-        }
-        if p.log_x {
-            body!(chart
-                .build_cartesian_2d((x0..x1).log_scale(), (y0 - pad)..(y1 + pad))
-                .map_err(|e| err(&e))?);
-        } else {
-            body!(chart
-                .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-                .map_err(|e| err(&e))?);
-        }
-    }
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
 }
 
 /// Renders `svg` to a PNG beside it.
@@ -179,7 +82,7 @@ fn fig4(path: &Path) -> Result<(), PlotError> {
             .collect::<Vec<_>>()
     };
     use crate::reference::table1;
-    draw_panels(
+    write_panels_svg(
         path,
         &[
             Panel {
@@ -208,34 +111,35 @@ fn fig4(path: &Path) -> Result<(), PlotError> {
     )
 }
 
+/// The samples of a shipped case's run (its preload set-up and excitation) with the
+/// transient settings `t`.
+fn trajectory(
+    name: &str,
+    case: &crate::scenario::Case,
+    t: &crate::scenario::types::TransientSpec,
+) -> Result<Capture<{ crate::system::state::N }>, PlotError> {
+    let e = |m: String| PlotError {
+        file: name.into(),
+        message: m,
+    };
+    let p = crate::analysis::run::prepare(case).map_err(e)?;
+    let mut cap = Capture::default();
+    simulate_ear(
+        &p.tm,
+        &p.excitation,
+        &transient_settings(t, &case.scenario.excitation),
+        &mut cap,
+    )
+    .map_err(|x| e(x.to_string()))?;
+    Ok(cap)
+}
+
 fn liftoff_trajectory(path: &Path) -> Result<(), PlotError> {
     let set = load("liftoff.toml")?;
     let case = &set.cases[0];
-    let m = &case.validated.model;
-    let eq =
-        crate::statics::equilibrium(m, m.preload_n.expect("implanted")).map_err(|e| PlotError {
-            file: "liftoff.toml".into(),
-            message: e.to_string(),
-        })?;
-    let x = &case.scenario.excitation;
-    let (amp, _) = crate::analysis::run::amplitude_of(m, &eq, x).map_err(|e| PlotError {
-        file: "liftoff.toml".into(),
-        message: e,
-    })?;
-    let tm = TimeModel::new(m, &eq);
     let mut t = case.scenario.transient.clone();
     t.samples_per_period = 200.0;
-    let mut cap = Capture::default();
-    simulate_ear(
-        &tm,
-        &excitation_of(x, amp),
-        &transient_settings(&t, x),
-        &mut cap,
-    )
-    .map_err(|e| PlotError {
-        file: "liftoff.toml".into(),
-        message: e.to_string(),
-    })?;
+    let cap = trajectory("liftoff.toml", case, &t)?;
     let t_end = cap.samples.last().map_or(0.0, |s| s.t_s);
     let last: Vec<_> = cap
         .samples
@@ -254,7 +158,7 @@ fn liftoff_trajectory(path: &Path) -> Result<(), PlotError> {
         .iter()
         .map(|s| (s.t_s * 1e3, s.input_n * 1e3))
         .collect();
-    draw_panels(
+    write_panels_svg(
         path,
         &[
             Panel {
@@ -284,24 +188,7 @@ fn creep(path: &Path) -> Result<(), PlotError> {
     let set = load("creep.toml")?;
     let mut lines = Vec::new();
     for case in &set.cases {
-        let m = &case.validated.model;
-        let e = |m: String| PlotError {
-            file: "creep.toml".into(),
-            message: m,
-        };
-        let eq = crate::statics::equilibrium(m, m.preload_n.expect("implanted"))
-            .map_err(|x| e(x.to_string()))?;
-        let t = &case.scenario.transient;
-        let tm = TimeModel::with_setup(m, &eq, t.preload_setup).map_err(|x| e(x.to_string()))?;
-        let x = &case.scenario.excitation;
-        let mut cap = Capture::default();
-        simulate_ear(
-            &tm,
-            &excitation_of(x, 0.0),
-            &transient_settings(t, x),
-            &mut cap,
-        )
-        .map_err(|x| e(x.to_string()))?;
+        let cap = trajectory("creep.toml", case, &case.scenario.transient)?;
         lines.push((
             case.label.clone(),
             cap.samples
@@ -311,7 +198,7 @@ fn creep(path: &Path) -> Result<(), PlotError> {
                 .collect(),
         ));
     }
-    draw_panels(
+    write_panels_svg(
         path,
         &[Panel {
             title: "Preload creep with the infeed held (1 mN applied quickly): stiff vs compliant suspension",

@@ -116,3 +116,84 @@ pub fn liftoff_table(points: &[crate::analysis::liftoff::LiftoffPoint]) -> Strin
     }
     s
 }
+
+/// The table of `rwsim creep`.
+pub fn creep_table(cases: &[crate::analysis::creep::CreepCase]) -> String {
+    let mut s = String::new();
+    for c in cases {
+        s += &format!(
+            "case \"{}\": F_p {:.3} mN, c_su {} N/m, {} s held ({} steps, {}): contact force {:.4} -> {:.4} mN ({:.2} % lost)\n",
+            c.label,
+            c.preload_n * 1e3,
+            c.c_su_n_per_m,
+            c.t_end_s,
+            c.steps,
+            c.method,
+            c.contact_force_start_n * 1e3,
+            c.contact_force_end_n * 1e3,
+            c.drop_percent
+        );
+        let freqs: Vec<&String> = c
+            .probes
+            .first()
+            .map_or(Vec::new(), |p| p.fe_ad_n.keys().collect());
+        s += &format!(
+            "  {:>12} {:>12} {:>12} {:>9}",
+            "t/s", "lambda/mN", "y_cf/um", "f1/Hz"
+        );
+        for f in &freqs {
+            s += &format!(
+                " {:>14} {:>14}",
+                format!("Fe,ad@{f}/mN"),
+                format!("Leqmax@{f}/dB")
+            );
+        }
+        s += "  lift-off\n";
+        for p in &c.probes {
+            s += &format!(
+                "  {:>12.4e} {:>12.5} {:>12.5} {:>9}",
+                p.t_s,
+                p.contact_force_n * 1e3,
+                p.y_cf_m * 1e6,
+                p.f1_hz.map_or("-".to_string(), |f| format!("{f:.1}"))
+            );
+            for f in &freqs {
+                s += &format!(
+                    " {:>14} {:>14}",
+                    p.fe_ad_n
+                        .get(*f)
+                        .map_or("-".into(), |v| format!("{:.5}", v * 1e3)),
+                    p.l_eq_max_db
+                        .get(*f)
+                        .map_or("-".into(), |v| format!("{v:.2}"))
+                );
+            }
+            s += &format!(
+                "  {}\n",
+                p.lift_off.map_or("-", |l| if l { "yes" } else { "no" })
+            );
+        }
+    }
+    s
+}
+
+/// The table of `rwsim check`.
+pub fn check_table(rows: &[crate::analysis::check::CheckRow]) -> String {
+    let mut s = format!(
+        "{:<26} {:<16} {:<62} {:>13} {:>13} {:>9} {}\n",
+        "scenario", "case", "check", "expected", "found", "tol", "result"
+    );
+    for r in rows {
+        s += &format!(
+            "{:<26} {:<16} {:<62} {:>13.6e} {:>13.6e} {:>9} {}\n",
+            r.scenario,
+            r.case,
+            r.check,
+            r.expected,
+            r.found,
+            r.tolerance,
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+    s
+}

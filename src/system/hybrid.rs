@@ -95,8 +95,6 @@ pub trait Hybrid<const N: usize> {
     fn contact_force_n(&self, i: usize, modes: &Modes, t: f64, x: &[f64]) -> f64;
     /// Gap g_i of contact i while it is open \[m\].
     fn gap_m(&self, i: usize, x: &[f64]) -> f64;
-    /// Rate dg_i/dt of the open gap \[m/s\] (negative: closing).
-    fn gap_rate_m_per_s(&self, i: usize, x: &[f64]) -> f64;
     /// Makes x consistent with contact i just closed (rigid: g_i = 0 exactly; compliant: the
     /// compression equals the penetration).
     fn close(&self, i: usize, x: &mut [f64; N]);

@@ -62,6 +62,10 @@ pub struct FreeForces {
     pub sm_n: f64,
     /// RWM force F_rw \[N\].
     pub rwm_n: f64,
+    /// The membrane's displacement from its rest position, y_cf - r \[m\].
+    pub membrane_m: f64,
+    /// Its rate, y_cf' - r' \[m/s\].
+    pub membrane_m_per_s: f64,
 }
 
 /// The time-domain model: parameters, the equilibrium the state deviates from, the contacts.
@@ -228,24 +232,6 @@ impl TimeModel {
         }
     }
 
-    /// dg_i/dt of the open contact `i` \[m/s\].
-    pub fn gap_rate_m_per_s(&self, i: usize, x: &[f64]) -> f64 {
-        match (i, self.model.contact) {
-            (RWM, Contact::Rigid) => x[V_CF] - x[V_H],
-            (
-                RWM,
-                Contact::Layer {
-                    c_il_n_per_m,
-                    d_il_ns_per_m,
-                },
-            ) => Self::recovery_rate(c_il_n_per_m, d_il_ns_per_m, x[D_RW]) - (x[V_H] - x[V_CF]),
-            _ => {
-                let w = self.model.niche_wall.expect("wall contact exists");
-                Self::recovery_rate(w.c_w_n_per_m, w.d_w_ns_per_m, x[D_W]) + x[V_H]
-            }
-        }
-    }
-
     /// Layer force c_il (y_h - y_cf) + d_il (v_h - v_cf) \[N\] (0 for rigid contact).
     fn layer_force_n(&self, x: &[f64]) -> f64 {
         match self.model.contact {
@@ -264,6 +250,13 @@ impl TimeModel {
         })
     }
 
+    /// The membrane's own displacement and velocity, y_cf - r(t) \[m\] and y_cf' - r'(t)
+    /// \[m/s\], measured from its (possibly shifted) rest position r.
+    fn membrane(&self, t_s: f64, x: &[f64]) -> (f64, f64) {
+        let (r, r_dot) = self.model.rwm_creep.rest_at(t_s);
+        (self.eq.y_cf_m + x[CF] - r, x[V_CF] - r_dot)
+    }
+
     /// Forces at state x with actuator force `fe_n` in `modes`, without a rigid lambda.
     pub fn free_forces(&self, modes: &Modes, t_s: f64, x: &[f64], fe_n: f64) -> FreeForces {
         let m = &self.model;
@@ -277,10 +270,8 @@ impl TimeModel {
         let f_is = ear.c_is_n_per_m * (y_mi - y_s) + ear.d_is_ns_per_m * (v_mi - v_s);
         let f_ar = ear.ligament.force_n(y_s) + ear.d_ar_ns_per_m * v_s;
         let rwm = &ear.rwm;
-        // The membrane sees its own displacement from a possibly shifted rest position.
         let cr = &m.rwm_creep;
-        let (r, r_dot) = cr.rest_at(t_s);
-        let (y_m, v_m) = (y_cf - r, v_cf - r_dot);
+        let (y_m, v_m) = self.membrane(t_s, x);
         let long: f64 = QL.iter().take(cr.branches.len()).map(|&i| x[i]).sum();
         let f_rw = rwm.load_factor * (cr.kept_fraction() * rwm.f1_n(y_m) + x[Q] + long)
             + rwm.damping_ns_per_m * v_m;
@@ -296,6 +287,8 @@ impl TimeModel {
             0.0
         };
         FreeForces {
+            membrane_m: y_m,
+            membrane_m_per_s: v_m,
             mi_n: -ear.c_tm_n_per_m * y_mi - ear.d_tm_ns_per_m * v_mi - f_is,
             cf_n: (f_is - f_ar) / ih - f_rw + layer,
             h_n: su.c_su_n_per_m * (self.infeed_m - y_h) - su.d_su_ns_per_m * v_h + f_i
@@ -326,7 +319,6 @@ impl TimeModel {
         let f = self.free_forces(modes, t_s, x, fe_n);
         let a = &self.model.actuator;
         let rwm = &self.model.ear.rwm;
-        let y_cf = self.eq.y_cf_m + x[CF];
         dx[MI] = x[V_MI];
         dx[V_MI] = f.mi_n / self.model.ear.m_mi_kg;
         dx[CF] = x[V_CF];
@@ -343,8 +335,7 @@ impl TimeModel {
             dx[V_H] = f.h_n / a.m_h_kg;
         }
         let cr = &self.model.rwm_creep;
-        let (r, r_dot) = cr.rest_at(t_s);
-        let (y_m, v_m) = (y_cf - r, x[V_CF] - r_dot);
+        let (y_m, v_m) = (f.membrane_m, f.membrane_m_per_s);
         dx[Q] = rwm.c2_n_per_m(y_m) * v_m - x[Q] / rwm.tau_s(y_m);
         for (k, &i) in QL.iter().enumerate() {
             dx[i] = match cr.branches.get(k) {
@@ -384,8 +375,7 @@ impl TimeModel {
         let y_s = y_cf / ih;
         let s = rwm.load_factor;
         let cr = &m.rwm_creep;
-        let (r, r_dot) = cr.rest_at(t_s);
-        let (y_m, v_m) = (y_cf - r, x[V_CF] - r_dot);
+        let (y_m, v_m) = self.membrane(t_s, x);
         // Partial derivatives of the free forces: d(force)/d(state) rows.
         let mut dmi = [0.0; N];
         let mut dcf = [0.0; N];
@@ -536,6 +526,8 @@ pub struct Driven<'a> {
     pub model: &'a TimeModel,
     /// The actuator force.
     pub excitation: &'a Excitation,
+    /// Extra times at which the integration stops exactly (probes) \[s\].
+    pub stops_s: &'a [f64],
 }
 
 impl Hybrid<N> for Driven<'_> {
@@ -555,9 +547,6 @@ impl Hybrid<N> for Driven<'_> {
     fn gap_m(&self, i: usize, x: &[f64]) -> f64 {
         self.model.gap_m(i, x)
     }
-    fn gap_rate_m_per_s(&self, i: usize, x: &[f64]) -> f64 {
-        self.model.gap_rate_m_per_s(i, x)
-    }
     fn close(&self, i: usize, x: &mut [f64; N]) {
         match (i, self.model.model.contact) {
             (RWM, Contact::Rigid) => x[H] = x[CF] + (self.model.eq.y_cf_m - self.model.eq.y_h_m),
@@ -572,7 +561,9 @@ impl Hybrid<N> for Driven<'_> {
         self.excitation.force_n(t)
     }
     fn breakpoints_s(&self) -> Vec<f64> {
-        self.excitation.breakpoints_s()
+        let mut b = self.excitation.breakpoints_s();
+        b.extend(self.stops_s);
+        b
     }
     fn active_states(&self) -> Vec<usize> {
         self.model.active_states()
@@ -710,6 +701,7 @@ mod tests {
         let d = Driven {
             model: &tm,
             excitation: &Excitation::None,
+            stops_s: &[],
         };
         d.close(WALL, &mut x);
         assert!((x[D_W] - 1e-7).abs() < 1e-20 && tm.gap_m(WALL, &x).abs() < 1e-20);
