@@ -1,18 +1,20 @@
 //! The recording read back by an independent reader, the PyPI `mcap` package (issue 3, 8f):
-//! message counts and event times must be those of `rwsim run --json`. CI installs the package
-//! (`.ci/run`); elsewhere `python3 -m pip install mcap` does. Set RWSIM_SKIP_PYTHON=1 to skip
-//! this test on a machine without Python.
+//! message counts and event times must be those of `rwsim run --json`. `./test` installs the
+//! package into its virtual environment; without it the check is skipped and says so
+//! ([`common::python_with`]), and under `./test --strict` (CI) that is a failure.
 
 mod common;
-use common::rwsim;
+use common::{python_with, rwsim};
 use std::path::Path;
 
 #[test]
 fn the_python_mcap_reader_sees_what_the_summary_says() {
-    if std::env::var_os("RWSIM_SKIP_PYTHON").is_some() {
-        eprintln!("skipped: RWSIM_SKIP_PYTHON is set");
+    let Some(python) = python_with(
+        "the_python_mcap_reader_sees_what_the_summary_says",
+        &[("mcap", "mcap")],
+    ) else {
         return;
-    }
+    };
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python_reader");
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("hammering.mcap");
@@ -26,14 +28,14 @@ fn the_python_mcap_reader_sees_what_the_summary_says() {
     assert_eq!(code, Some(0), "{err}");
     let run: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let case = &run["cases"][0];
-    let py = std::process::Command::new("python3")
+    let py = std::process::Command::new(&python)
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_mcap.py"))
         .arg(&out)
         .output()
-        .expect("python3 runs (set RWSIM_SKIP_PYTHON=1 on a machine without it)");
+        .expect("the Python interpreter runs");
     assert!(
         py.status.success(),
-        "the Python reader failed (python3 -m pip install mcap):\n{}",
+        "the Python reader failed:\n{}",
         String::from_utf8_lossy(&py.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();

@@ -60,3 +60,51 @@ pub fn rwsim(args: &[&str]) -> (String, String, Option<i32>) {
         out.status.code(),
     )
 }
+
+/// An interpreter for the checks that use Python packages (independent readers such as the
+/// PyPI `mcap`): `$RWSIM_PYTHON` (set by `./test` to its virtual environment) or `python3`.
+/// `packages` are (PyPI name, module name) pairs.
+///
+/// Where a package is missing the check is skipped, never silently passed: a line naming the
+/// check, the missing packages and the command that runs it goes to the terminal (past the
+/// test harness's capture) and to `$RWSIM_SKIP_LOG`, which `./test` lists at the end. With
+/// `RWSIM_REQUIRE_PYTHON` set (`./test --strict`, CI) a missing package fails the test.
+pub fn python_with(check: &str, packages: &[(&str, &str)]) -> Option<PathBuf> {
+    use std::io::Write;
+    let python = std::env::var_os("RWSIM_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("python3"));
+    let missing: Vec<&str> = packages
+        .iter()
+        .filter(|(_, module)| {
+            !std::process::Command::new(&python)
+                .args(["-c", &format!("import {module}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .map(|(name, _)| *name)
+        .collect();
+    if missing.is_empty() {
+        return Some(python);
+    }
+    let line = format!(
+        "SKIPPED {check}: needs the PyPI package(s) {} in {}; `./test` installs them and runs it",
+        missing.join(", "),
+        python.display()
+    );
+    if std::env::var_os("RWSIM_REQUIRE_PYTHON").is_some() {
+        panic!("{line} (RWSIM_REQUIRE_PYTHON is set, so a skip is a failure)");
+    }
+    // Written to the stream itself: the harness captures only the print macros.
+    let _ = writeln!(std::io::stderr(), "{line}");
+    if let Some(log) = std::env::var_os("RWSIM_SKIP_LOG") {
+        if let Ok(mut f) = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(log)
+        {
+            let _ = writeln!(f, "{line}");
+        }
+    }
+    None
+}
