@@ -2,6 +2,7 @@
 //! list and `--set` overrides, and validation into [`crate::model::Model`] with errors that name
 //! file, line, key and what is allowed.
 pub mod error;
+pub mod keys;
 pub mod load;
 pub mod locate;
 pub mod types;

@@ -1,0 +1,521 @@
+//! The table of every scenario key. Order: top-level keys, then the sections in the order of
+//! [`crate::scenario::types::Scenario`]; `rwsim keys`, `rwsim defaults` and `docs/KEYS.md`
+//! follow it.
+use super::{Key, Kind, Range};
+use crate::model::Configuration;
+use crate::scenario::types::{ContactKind, ExcitationKind, LigamentKind, Scenario};
+
+const REAL: Kind = Kind::Real;
+const LIST: Kind = Kind::RealList;
+const POS: Range = Range::POSITIVE;
+const NONNEG: Range = Range::NON_NEGATIVE;
+const FINITE: Range = Range::FINITE;
+const NO_RANGE: Range = Range::FINITE;
+
+fn implanted(s: &Scenario) -> bool {
+    s.configuration == Configuration::Implanted
+}
+fn layer(s: &Scenario) -> bool {
+    s.contact == ContactKind::Layer
+}
+fn generated_grid(s: &Scenario) -> bool {
+    s.frequencies.list_hz.is_none()
+}
+fn grid_with_stop(s: &Scenario) -> bool {
+    s.frequencies.list_hz.is_none() && s.frequencies.points > 1
+}
+fn even_steps(s: &Scenario) -> bool {
+    s.rwm.step_y_m.is_none()
+}
+fn not_tabulated(s: &Scenario) -> bool {
+    s.annular_ligament.law != LigamentKind::Tabulated
+}
+fn scaled_law(s: &Scenario) -> bool {
+    matches!(
+        s.annular_ligament.law,
+        LigamentKind::Quadratic | LigamentKind::Power | LigamentKind::Exponential
+    )
+}
+fn power_law(s: &Scenario) -> bool {
+    s.annular_ligament.law == LigamentKind::Power
+}
+fn tabulated(s: &Scenario) -> bool {
+    s.annular_ligament.law == LigamentKind::Tabulated
+}
+fn chirp(s: &Scenario) -> bool {
+    s.excitation.kind == ExcitationKind::Chirp
+}
+fn step(s: &Scenario) -> bool {
+    s.excitation.kind == ExcitationKind::Step
+}
+fn wall(s: &Scenario) -> bool {
+    s.niche_wall.clearance_m.is_some()
+}
+
+/// Every scenario key.
+pub static KEYS: &[Key] = &[
+    // Top level.
+    Key::new("description", Kind::Text, "", NO_RANGE, "free text shown in reports"),
+    Key::new(
+        "configuration",
+        Kind::Choice(&["forward", "actuator", "implanted"]),
+        "",
+        NO_RANGE,
+        "which model: forward stimulation (Fig. 5a), the actuator alone (Fig. 9a) or implanted (Fig. 10)",
+    )
+    .paper("Section 4"),
+    Key::new(
+        "contact",
+        Kind::Choice(&["rigid", "layer"]),
+        "",
+        NO_RANGE,
+        "contact between housing and RWM: rigid, or through the intermediate layer [layer]",
+    )
+    .paper("Section 6.4"),
+    Key::new("preload_n", REAL, "N", POS, "static preload F_p of the housing on the RWM")
+        .paper("Eq. 2")
+        .why("the implanted configuration needs a preload")
+        .when(implanted, "configuration = \"implanted\""),
+    // [frequencies]
+    Key::new("frequencies.start_hz", REAL, "Hz", POS, "first frequency of the grid")
+        .when(generated_grid, "list_hz is absent"),
+    Key::new("frequencies.stop_hz", REAL, "Hz", POS, "last frequency of the grid (> start_hz)")
+        .when(grid_with_stop, "list_hz is absent and points > 1"),
+    Key::new(
+        "frequencies.points",
+        Kind::Count,
+        "-",
+        Range::closed(1.0, 1e6),
+        "number of grid points (1: start_hz alone)",
+    )
+    .why("an empty frequency grid has nothing to analyse, and a million points are plenty")
+    .when(generated_grid, "list_hz is absent"),
+    Key::new(
+        "frequencies.spacing",
+        Kind::Choice(&["log", "linear"]),
+        "",
+        NO_RANGE,
+        "spacing of the generated grid",
+    ),
+    Key::new(
+        "frequencies.list_hz",
+        LIST,
+        "Hz",
+        POS,
+        "explicit frequencies, strictly increasing; replace the generated grid",
+    )
+    .optional("the grid from start_hz, stop_hz and points"),
+    // [analysis]
+    Key::new(
+        "analysis.band_hz",
+        Kind::Pair,
+        "Hz",
+        POS,
+        "band over which the minimum of L_eq,max is reported (low < high)",
+    )
+    .paper("Section 6.2: 100 Hz - 4 kHz"),
+    Key::new(
+        "analysis.liftoff_periods",
+        REAL,
+        "periods",
+        POS,
+        "`rwsim liftoff`: periods simulated after the ramp in each bisection trial",
+    ),
+    Key::new(
+        "analysis.liftoff_tolerance",
+        REAL,
+        "-",
+        Range::open(0.0, 0.5),
+        "`rwsim liftoff`: relative width at which the onset bisection stops",
+    ),
+    Key::new(
+        "analysis.liftoff_rtol",
+        REAL,
+        "-",
+        POS,
+        "`rwsim liftoff`: relative tolerance of the bisection trials",
+    ),
+    Key::new(
+        "analysis.liftoff_atol_m",
+        REAL,
+        "m",
+        POS,
+        "`rwsim liftoff`: displacement tolerance of the bisection trials",
+    ),
+    // [ear]
+    Key::new("ear.m_mi_kg", REAL, "kg", POS, "malleus-incus mass m_mi").paper("Table 2"),
+    Key::new("ear.m_s_kg", REAL, "kg", POS, "stapes mass m_s").paper("Table 2"),
+    Key::new("ear.m_cf_kg", REAL, "kg", POS, "cochlear-fluid mass m_cf").paper("Table 2"),
+    Key::new("ear.c_tm_n_per_m", REAL, "N/m", POS, "tympanic-membrane stiffness c_tm")
+        .paper("Table 2"),
+    Key::new("ear.d_tm_ns_per_m", REAL, "N s/m", NONNEG, "tympanic-membrane damping d_tm")
+        .paper("Table 2"),
+    Key::new("ear.c_is_n_per_m", REAL, "N/m", POS, "incudo-stapedial joint stiffness c_is")
+        .paper("Table 2"),
+    Key::new("ear.d_is_ns_per_m", REAL, "N s/m", NONNEG, "incudo-stapedial joint damping d_is")
+        .paper("Table 2"),
+    Key::new("ear.i_h", REAL, "-", Range::above(1.0), "hydraulic ratio i_h = A_ow / A_rw")
+        .paper("Eq. 12-13")
+        .why("the oval window is larger than the round window, Eq. 12"),
+    // [rwm]
+    Key::new("rwm.c1_n_per_m", LIST, "N/m", POS, "Kelvin c1 per load step").paper("Table 1"),
+    Key::new("rwm.c2_n_per_m", LIST, "N/m", POS, "Kelvin c2 per load step").paper("Table 1"),
+    Key::new("rwm.d2_ns_per_m", LIST, "N s/m", POS, "Kelvin d2 per load step").paper("Table 1"),
+    Key::new(
+        "rwm.step_displacement_m",
+        REAL,
+        "m",
+        POS,
+        "displacement increment per load step: step k sits at k times this",
+    )
+    .when(even_steps, "step_y_m is absent"),
+    Key::new(
+        "rwm.step_y_m",
+        LIST,
+        "m",
+        POS,
+        "explicit displacements of the load steps, strictly increasing",
+    )
+    .optional("step k at k step_displacement_m"),
+    Key::new(
+        "rwm.fit_degree",
+        Kind::Count,
+        "-",
+        Range::closed(1.0, 5.0),
+        "degree of the least-squares polynomials c1(y), c2(y), d2(y) (below the number of steps)",
+    )
+    .paper("Fig. 4: 3"),
+    Key::new(
+        "rwm.load_factor",
+        REAL,
+        "-",
+        POS,
+        "pressure-load factor s on the volume coordinate y_cf",
+    )
+    .paper("Section 3: 12"),
+    Key::new(
+        "rwm.damping_ns_per_m",
+        REAL,
+        "N s/m",
+        NONNEG,
+        "viscous damping d_rw on top of the Kelvin element",
+    )
+    .paper("Table 2"),
+    Key::new(
+        "rwm.forward_stiffness_n_per_m",
+        REAL,
+        "N/m",
+        POS,
+        "linear RWM stiffness c_rw of the forward model",
+    )
+    .paper("Table 2"),
+    Key::new(
+        "rwm.long_term_branches",
+        Kind::Tables,
+        "",
+        NO_RANGE,
+        "long-term Maxwell branches (at most 2, fractions summing below 1), e.g. [{fraction = 0.2, tau_s = 600}]",
+    ),
+    Key::new(
+        "rwm.long_term_branches[].fraction",
+        REAL,
+        "-",
+        Range::open(0.0, 1.0),
+        "fraction of c1 a long-term branch carries",
+    )
+    .why("a fraction of c1"),
+    Key::new(
+        "rwm.long_term_branches[].tau_s",
+        REAL,
+        "s",
+        POS,
+        "time constant of a long-term branch",
+    ),
+    Key::new(
+        "rwm.rest_shift_m",
+        REAL,
+        "m",
+        FINITE,
+        "slow shift of the RWM's rest position, positive into the cochlea (a pressure change); 0: none",
+    )
+    .paper("Fig. 12b"),
+    Key::new("rwm.rest_shift_start_s", REAL, "s", NONNEG, "start of the rest shift"),
+    Key::new(
+        "rwm.rest_shift_duration_s",
+        REAL,
+        "s",
+        POS,
+        "duration of the rest shift's sin^2 ramp",
+    ),
+    // [annular_ligament]
+    Key::new(
+        "annular_ligament.law",
+        Kind::Choice(&["quadratic", "power", "exponential", "tabulated", "linear"]),
+        "",
+        NO_RANGE,
+        "law of the tangent stiffness: c (1 + (y/y0)^2), c (1 + (|y|/y0)^exponent), c exp(|y|/y0), a table, or c",
+    ),
+    Key::new(
+        "annular_ligament.stiffness_n_per_m",
+        REAL,
+        "N/m",
+        POS,
+        "small-signal stiffness c_ar",
+    )
+    .paper("Table 2")
+    .when(not_tabulated, "law is not \"tabulated\""),
+    Key::new("annular_ligament.y0_m", REAL, "m", POS, "nonlinearity scale y0")
+        .when(scaled_law, "law = \"quadratic\", \"power\" or \"exponential\""),
+    Key::new("annular_ligament.exponent", REAL, "-", POS, "exponent of the power law")
+        .when(power_law, "law = \"power\""),
+    Key::new(
+        "annular_ligament.table_y_m",
+        LIST,
+        "m",
+        NONNEG,
+        "displacements of the tabulated law, from 0, strictly increasing",
+    )
+    .when(tabulated, "law = \"tabulated\""),
+    Key::new(
+        "annular_ligament.table_k_n_per_m",
+        LIST,
+        "N/m",
+        POS,
+        "tangent stiffnesses of the tabulated law, one per displacement",
+    )
+    .when(tabulated, "law = \"tabulated\""),
+    Key::new(
+        "annular_ligament.damping_ns_per_m",
+        REAL,
+        "N s/m",
+        NONNEG,
+        "damping d_ar",
+    )
+    .paper("Table 2"),
+    // [actuator]
+    Key::new("actuator.m_h_kg", REAL, "kg", POS, "housing mass m_h").paper("Table 3"),
+    Key::new("actuator.m_sm_kg", REAL, "kg", POS, "seismic mass m_sm").paper("Table 3"),
+    Key::new("actuator.c_i_n_per_m", REAL, "N/m", POS, "inner stiffness c_i").paper("Table 3"),
+    Key::new("actuator.d_i_ns_per_m", REAL, "N s/m", NONNEG, "inner damping d_i")
+        .paper("Table 3"),
+    Key::new("actuator.k_uf_n_per_v", REAL, "N/V", POS, "transducer constant k_UF")
+        .paper("Table 3"),
+    // [suspension]
+    Key::new("suspension.stiffness_n_per_m", REAL, "N/m", POS, "suspension stiffness c_su")
+        .paper("Table 3")
+        .optional("from cable_length_m, else 0.01 N/m for the actuator alone and 10 N/m implanted"),
+    Key::new(
+        "suspension.cable_length_m",
+        REAL,
+        "m",
+        POS,
+        "cable length l_c: c_su = 0.01 N/m (0.05 m / l_c)^3 (not with stiffness_n_per_m)",
+    )
+    .paper("Eq. 21")
+    .optional("the stiffness as above"),
+    Key::new("suspension.damping_ns_per_m", REAL, "N s/m", NONNEG, "suspension damping d_su")
+        .paper("Table 3"),
+    // [layer]
+    Key::new("layer.stiffness_n_per_m", REAL, "N/m", POS, "intermediate-layer stiffness c_il")
+        .paper("Section 6.4: 100")
+        .when(layer, "contact = \"layer\""),
+    Key::new(
+        "layer.damping_ns_per_m",
+        REAL,
+        "N s/m",
+        NONNEG,
+        "intermediate-layer damping d_il",
+    )
+    .paper("Fig. 13: 0.001-0.1")
+    .when(layer, "contact = \"layer\""),
+    // [forward]
+    Key::new("forward.level_db", REAL, "dB SPL", FINITE, "sound-pressure level at the ear drum")
+        .paper("Section 4.1"),
+    Key::new(
+        "forward.tm_area_m2",
+        REAL,
+        "m^2",
+        POS,
+        "effective tympanic-membrane area A_tm",
+    )
+    .paper("Section 4.1"),
+    // [excitation]
+    Key::new(
+        "excitation.kind",
+        Kind::Choice(&["sine", "chirp", "step", "none"]),
+        "",
+        NO_RANGE,
+        "waveform of the actuator force F_e(t) in `rwsim run`",
+    ),
+    Key::new(
+        "excitation.frequency_hz",
+        REAL,
+        "Hz",
+        POS,
+        "frequency f (sine; chirp start; F_e,ad and L_eq of the amplitude refer to it)",
+    ),
+    Key::new("excitation.chirp_end_hz", REAL, "Hz", POS, "chirp end frequency")
+        .when(chirp, "kind = \"chirp\""),
+    Key::new(
+        "excitation.ramp_periods",
+        REAL,
+        "periods",
+        NONNEG,
+        "length of the sin^2 ramp in periods of frequency_hz (sine and chirp)",
+    ),
+    Key::new(
+        "excitation.periods",
+        REAL,
+        "periods",
+        POS,
+        "periods simulated after the ramp (sine)",
+    ),
+    Key::new(
+        "excitation.duration_s",
+        REAL,
+        "s",
+        POS,
+        "simulated duration: required for chirp, step and none; for a sine it overrides the periods",
+    )
+    .optional("a sine runs (ramp_periods + periods) / frequency_hz"),
+    Key::new("excitation.step_time_s", REAL, "s", NONNEG, "time of the force step")
+        .when(step, "kind = \"step\""),
+    Key::new("excitation.amplitude_n", REAL, "N", NONNEG, "amplitude A")
+        .optional("1.1 F_e,ad unless another amplitude key is given (give at most one)"),
+    Key::new(
+        "excitation.amplitude_v",
+        REAL,
+        "V",
+        NONNEG,
+        "amplitude as a voltage (force = k_UF times this)",
+    )
+    .optional("as for amplitude_n"),
+    Key::new(
+        "excitation.amplitude_l_eq_db",
+        REAL,
+        "dB SPL",
+        FINITE,
+        "amplitude as the equivalent level L_eq at frequency_hz",
+    )
+    .paper("Eq. 14")
+    .optional("as for amplitude_n"),
+    Key::new(
+        "excitation.amplitude_fraction_of_fe_ad",
+        REAL,
+        "-",
+        NONNEG,
+        "amplitude as a fraction of F_e,ad = F_p / |G_F| at frequency_hz",
+    )
+    .paper("Eq. 24")
+    .optional("as for amplitude_n"),
+    // [transient]
+    Key::new(
+        "transient.method",
+        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2"]),
+        "",
+        NO_RANGE,
+        "integration method; auto: bdf for sine and chirp, esdirk34 for step and none",
+    ),
+    Key::new("transient.rtol", REAL, "-", POS, "relative tolerance of the integrator"),
+    Key::new(
+        "transient.atol_m",
+        REAL,
+        "m",
+        POS,
+        "absolute tolerance of displacements (velocities: times 2 pi 10 kHz; RWM branch: times 1000 N/m)",
+    ),
+    Key::new(
+        "transient.restitution",
+        REAL,
+        "-",
+        Range::closed(0.0, 1.0),
+        "Newton restitution coefficient e of the housing on the RWM (rigid contact)",
+    ),
+    Key::new(
+        "transient.zeno_velocity_m_per_s",
+        REAL,
+        "m/s",
+        NONNEG,
+        "impacts slower than this are plastic, ending impact accumulation",
+    ),
+    Key::new(
+        "transient.zeno_flight_s",
+        REAL,
+        "s",
+        NONNEG,
+        "impacts sooner than this after the previous one are plastic, ending chatter",
+    ),
+    Key::new(
+        "transient.samples_per_period",
+        REAL,
+        "1/period",
+        POS,
+        "recorded samples per period of the excitation (of its highest frequency for a chirp)",
+    ),
+    Key::new(
+        "transient.sample_rate_hz",
+        REAL,
+        "Hz",
+        POS,
+        "recording rate; overrides samples_per_period (long holds want a low rate)",
+    )
+    .optional("samples_per_period times the excitation frequency"),
+    Key::new(
+        "transient.preload_setup",
+        Kind::Choice(&["relaxed", "quick"]),
+        "",
+        NO_RANGE,
+        "relaxed equilibrium, or applied quickly and the infeed held (then the preload creeps)",
+    ),
+    // [niche_wall]
+    Key::new(
+        "niche_wall.clearance_m",
+        REAL,
+        "m",
+        POS,
+        "clearance between the housing at equilibrium and the bony niche wall behind it",
+    )
+    .optional("no wall"),
+    Key::new("niche_wall.stiffness_n_per_m", REAL, "N/m", POS, "wall contact stiffness")
+        .when(wall, "clearance_m is given"),
+    Key::new("niche_wall.damping_ns_per_m", REAL, "N s/m", NONNEG, "wall contact damping")
+        .when(wall, "clearance_m is given"),
+    // [creep]
+    Key::new(
+        "creep.probes",
+        Kind::Count,
+        "-",
+        NONNEG,
+        "`rwsim creep`: probes log-spaced from duration/1000 to the duration (plus t = 0)",
+    ),
+    Key::new(
+        "creep.probe_times_s",
+        LIST,
+        "s",
+        NONNEG,
+        "explicit probe times, increasing, within the duration",
+    )
+    .optional("the log-spaced probes"),
+    Key::new(
+        "creep.frequencies_hz",
+        LIST,
+        "Hz",
+        POS,
+        "frequencies of F_e,ad and L_eq,max at each probe",
+    ),
+    Key::new(
+        "creep.burst_fraction_of_initial_fe_ad",
+        REAL,
+        "-",
+        POS,
+        "a sine burst at the first frequency, this fraction of the F_e,ad at t = 0, run from each probe's state",
+    )
+    .optional("no burst"),
+    Key::new(
+        "creep.burst_periods",
+        REAL,
+        "periods",
+        POS,
+        "periods of the burst after its ramp (the ramp is excitation.ramp_periods)",
+    ),
+];
