@@ -1,0 +1,55 @@
+//! `rwsim check`: cross-checks of the time domain against independent values.
+use super::{failed, print_json, Outcome};
+use rwsim::scenario;
+use std::path::PathBuf;
+
+/// Cross-checks of the time domain against independent values (small-signal |G|, lift-off
+/// onset against F_e,ad, creep end state against the relaxed statics, event-time
+/// convergence); exits with 1 when one fails. Without SCENARIO: the shipped liftoff,
+/// hammering and creep scenarios.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML); omit for the shipped scenarios.
+    scenario: Option<PathBuf>,
+    /// Override a scenario key for every case (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print the rows as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let sets = match &a.scenario {
+        Some(path) => vec![scenario::load_file(path, &a.set)?],
+        None => rwsim::CHECK_SCENARIOS
+            .iter()
+            .map(|(name, text)| scenario::load_str(name, text, &a.set))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    let results = rwsim::analysis::parallel::parallel_map(&sets, |s| {
+        rwsim::analysis::check::check(s).map_err(|e| format!("{}: {e}", s.file))
+    });
+    let mut rows = Vec::new();
+    for r in results {
+        rows.extend(r.map_err(|e| failed(&[e]))?);
+    }
+    if a.json {
+        print_json(&serde_json::json!({ "checks": rows }))?;
+    } else {
+        print!("{}", rwsim::report::table::check_table(&rows));
+    }
+    if rows.is_empty() {
+        return Err(failed(&["no check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold)".into()]));
+    }
+    let n_failed = rows.iter().filter(|r| !r.pass).count();
+    if n_failed > 0 {
+        return Err(failed(&[format!(
+            "{n_failed} of {} checks failed",
+            rows.len()
+        )]));
+    }
+    eprintln!("all {} checks pass", rows.len());
+    Ok(())
+}

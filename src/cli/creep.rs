@@ -1,0 +1,52 @@
+//! `rwsim creep`: long holds with probes.
+use super::{failed, print_results, JobOutput, Outcome};
+use rwsim::analysis::run::RunOptions;
+use rwsim::scenario;
+use std::path::PathBuf;
+
+/// Long holds: the preload set up as the scenario says, the infeed held, probes of the
+/// contact force, RWM position, first resonance, F_e,ad and L_eq,max linearized about the
+/// current state (and, with creep.burst_fraction_of_initial_fe_ad, lift-off by a burst).
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML), implanted (e.g. scenarios/creep.toml).
+    scenario: PathBuf,
+    /// Override a scenario key for every case (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Record the hold to this MCAP file (with several cases, the label is appended).
+    #[arg(long, value_name = "FILE.mcap")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    output: JobOutput,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let mut set = scenario::load_file(&a.scenario, &a.set)?;
+    // Several cases name their recordings by label, also when a shard runs one of them.
+    let several = set.cases.len() > 1;
+    if let Some(sh) = a.output.shard {
+        set.cases.retain(|c| sh.takes(c.index));
+    }
+    let multi = indicatif::MultiProgress::new();
+    let options = RunOptions {
+        interrupt: None,
+        progress: Some(&multi),
+    };
+    let mut cases = Vec::new();
+    let mut errors = Vec::new();
+    for r in rwsim::analysis::creep::run(&set, a.out.as_deref(), several, options) {
+        match r {
+            Ok(c) => cases.push(c),
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    print_results("cases", &cases, &a.output, || {
+        print!("{}", rwsim::report::table::creep_table(&cases))
+    })?;
+    if !errors.is_empty() {
+        return Err(failed(&errors));
+    }
+    Ok(())
+}

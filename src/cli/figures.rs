@@ -1,0 +1,21 @@
+//! `rwsim figures`: the paper's figures and the time-domain figures.
+use super::Outcome;
+use std::path::PathBuf;
+
+/// Regenerates the paper's figures (Fig. 4, 5b, 9b, 11, 12a, 13) and the time-domain
+/// figures (a lift-off trajectory, a creep curve) from the shipped scenarios, as SVG and PNG.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "recordings/figures")]
+    out: PathBuf,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let files = rwsim::report::figures::write_all(&a.out).map_err(anyhow::Error::from)?;
+    for f in files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}

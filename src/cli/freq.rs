@@ -1,0 +1,41 @@
+//! `rwsim freq`: the frequency-domain job.
+use super::{print_json, write_file, Outcome};
+use rwsim::scenario;
+use std::path::PathBuf;
+
+/// Preloaded equilibrium, linearized transfer functions, resonances and lift-off limit per case.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML). See `rwsim keys` for every key, its unit, range and default.
+    scenario: PathBuf,
+    /// Override a scenario key for every case, e.g. --set preload_n=0.005 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print the results as JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write one row per frequency to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Draw the magnitudes over log frequency into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let set = scenario::load_file(&a.scenario, &a.set)?;
+    let report = rwsim::analysis::freq::run(&set)?;
+    if let Some(path) = &a.csv {
+        write_file(path, |w| rwsim::report::csv::write_freq_csv(&report, w))?;
+    }
+    if let Some(path) = &a.plot {
+        rwsim::report::plot::write_freq_svg(&report, path).map_err(anyhow::Error::from)?;
+    }
+    if a.json {
+        print_json(&report)
+    } else {
+        print!("{}", rwsim::report::table::freq_table(&report));
+        Ok(())
+    }
+}

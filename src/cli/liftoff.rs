@@ -1,0 +1,62 @@
+//! `rwsim liftoff`: the lift-off onset per case and frequency.
+use super::{failed, print_results, write_file, Failure, JobOutput, Outcome};
+use rwsim::scenario;
+use std::path::PathBuf;
+
+/// Lift-off onset per case and frequency: F_e,ad and L_eq,max from the frequency domain, the
+/// onset amplitude by bisection in the time domain, their ratio, THD below and above.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML), implanted.
+    scenario: PathBuf,
+    /// Frequencies [Hz], comma-separated (default: 10 log-spaced from 200 Hz to 4 kHz).
+    #[arg(long, value_name = "F1,F2,...", value_delimiter = ',')]
+    freqs: Option<Vec<f64>>,
+    /// Override a scenario key for every case (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Write one row per point to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Draw L_eq,max with the onsets as markers into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    output: JobOutput,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let set = scenario::load_file(&a.scenario, &a.set)?;
+    let freqs = a
+        .freqs
+        .unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
+    if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        return Err(Failure::Usage(format!(
+            "--freqs: {f} is not a frequency > 0 Hz (a comma-separated list, e.g. 500,1000)"
+        )));
+    }
+    let mut points = Vec::new();
+    let mut errors = Vec::new();
+    for r in rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard) {
+        match r {
+            Ok(p) => points.push(p),
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    if let Some(path) = &a.csv {
+        write_file(path, |w| rwsim::report::csv::write_liftoff_csv(&points, w))?;
+    }
+    if let Some(path) = &a.plot {
+        let report = rwsim::analysis::freq::run(&set)?;
+        rwsim::report::plot::write_liftoff_svg(&report, &points, path)
+            .map_err(anyhow::Error::from)?;
+    }
+    print_results("points", &points, &a.output, || {
+        print!("{}", rwsim::report::table::liftoff_table(&points))
+    })?;
+    if !errors.is_empty() {
+        return Err(failed(&errors));
+    }
+    Ok(())
+}

@@ -1,0 +1,28 @@
+//! `rwsim merge`: joins the JSON lines of `--shard` runs.
+use super::{print_json, Failure, Outcome};
+use anyhow::Context;
+use std::path::PathBuf;
+
+/// Merges the JSON lines of `--shard` runs (liftoff, run, creep) into one `--json` result.
+#[derive(clap::Args)]
+pub struct Args {
+    /// JSON-lines files of the shards (any order).
+    files: Vec<PathBuf>,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let mut texts = Vec::new();
+    for file in &a.files {
+        let text = std::fs::read_to_string(file)
+            .with_context(|| format!("cannot read {}", file.display()))?;
+        texts.push((file.display().to_string(), text));
+    }
+    let lines = texts.iter().flat_map(|(name, text)| {
+        text.lines()
+            .enumerate()
+            .map(move |(n, l)| (format!("{name}:{}", n + 1), l))
+    });
+    let merged = rwsim::analysis::shard::merge_lines(lines).map_err(Failure::Usage)?;
+    print_json(&merged)
+}
