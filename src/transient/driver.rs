@@ -1,0 +1,320 @@
+//! The segment loop: one diffsol problem per combination of contact modes, stepped until an
+//! event ([`super::locate`]) or a breakpoint (an input's corner, a probe), samples
+//! interpolated at fixed times on the way, then the switch ([`super::switch`]) and the next
+//! segment. Only the states the system uses ([`Hybrid::active_states`]) are integrated.
+use super::locate::Arming;
+use super::ContactSample;
+use super::{Event, EventKind, Method, Observer, Sample, Settings, Stats, TransientError};
+use crate::system::{ContactDef, Hybrid, Mode, Modes, MAX_CONTACTS};
+use diffsol::{
+    NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
+    OdeSolverStopReason,
+};
+
+pub(super) fn sample_of<const N: usize>(
+    sys: &dyn Hybrid<N>,
+    modes: &Modes,
+    t: f64,
+    x: &[f64; N],
+    grid_index: Option<u64>,
+) -> Sample<N> {
+    let defs = sys.contacts();
+    let mut contacts = [ContactSample {
+        name: "",
+        mode: Mode::Separated,
+        lambda_n: 0.0,
+        gap_m: 0.0,
+    }; MAX_CONTACTS];
+    for (i, (c, d)) in contacts.iter_mut().zip(defs).enumerate() {
+        c.name = d.name;
+        c.mode = modes[i];
+        match modes[i] {
+            Mode::Contact => c.lambda_n = sys.contact_force_n(i, modes, t, x),
+            Mode::Separated => c.gap_m = sys.gap_m(i, x),
+        }
+    }
+    Sample {
+        t_s: t,
+        x: *x,
+        input_n: sys.input_n(t),
+        contacts,
+        n_contacts: defs.len(),
+        grid_index,
+    }
+}
+
+pub(super) fn velocities(def: &ContactDef, x: &[f64]) -> [f64; 2] {
+    [x[def.a.velocity], def.b.map_or(0.0, |b| x[b.velocity])]
+}
+
+/// Integrates `sys` from `x0` in `modes0` at t = 0 to `settings.t_end_s`.
+pub fn simulate<const N: usize>(
+    sys: &dyn Hybrid<N>,
+    x0: [f64; N],
+    modes0: Modes,
+    settings: &Settings,
+    observer: &mut dyn Observer<N>,
+) -> Result<Stats, TransientError> {
+    let mut run = Run {
+        sys,
+        settings,
+        observer,
+        x: x0,
+        t: 0.0,
+        modes: modes0,
+        k_sample: 0,
+        stats: Stats::default(),
+        last_impact_s: [f64::NEG_INFINITY; MAX_CONTACTS],
+        active: Active {
+            idx: (0..N).collect(),
+            template: x0,
+        },
+    };
+    for (i, def) in sys.contacts().iter().enumerate() {
+        if modes0[i] == Mode::Contact {
+            run.observer.event(&Event {
+                t_s: 0.0,
+                kind: EventKind::Contact,
+                contact: def.name,
+                velocities_before_m_per_s: velocities(def, &x0),
+                velocities_after_m_per_s: velocities(def, &x0),
+            });
+        }
+    }
+    let mut breaks: Vec<f64> = sys
+        .breakpoints_s()
+        .into_iter()
+        .filter(|&b| b > 0.0 && b < settings.t_end_s)
+        .collect();
+    breaks.sort_by(f64::total_cmp);
+    let idx = sys.active_states();
+    let atol_full = sys.atol(settings.atol_m);
+    let atol: Vec<f64> = idx.iter().map(|&i| atol_full[i]).collect();
+    while run.t < settings.t_end_s {
+        let stop = breaks
+            .iter()
+            .copied()
+            .find(|&b| b > run.t)
+            .unwrap_or(settings.t_end_s);
+        let end = run.next_segment(stop, &idx, &atol)?;
+        run.finish_segment(end);
+    }
+    Ok(run.stats)
+}
+
+fn solver_error(t_s: f64, e: diffsol::DiffsolError) -> TransientError {
+    TransientError::Solver {
+        t_s,
+        message: e.to_string(),
+    }
+}
+
+enum SegmentEnd<const N: usize> {
+    /// Contact `i` switches at t, state x.
+    Root { i: usize, t: f64, x: [f64; N] },
+    /// The stop time was reached.
+    Stop { t: f64, x: [f64; N] },
+}
+
+pub(super) struct Run<'s, 'o, const N: usize> {
+    pub(super) sys: &'s dyn Hybrid<N>,
+    pub(super) settings: &'s Settings,
+    pub(super) observer: &'o mut dyn Observer<N>,
+    pub(super) x: [f64; N],
+    pub(super) t: f64,
+    pub(super) modes: Modes,
+    /// Sample k sits at k * sample_dt (no accumulated rounding).
+    pub(super) k_sample: u64,
+    pub(super) stats: Stats,
+    /// Time of the last impact per contact \[s\].
+    pub(super) last_impact_s: [f64; MAX_CONTACTS],
+    /// The integrated states of the current segment.
+    active: Active<N>,
+}
+
+/// The integrated (active) states within the full state vector: the inactive ones keep the
+/// values of `template`.
+#[derive(Debug, Clone)]
+struct Active<const N: usize> {
+    idx: Vec<usize>,
+    template: [f64; N],
+}
+
+impl<const N: usize> Active<N> {
+    fn expand(&self, compact: &[f64]) -> [f64; N] {
+        let mut x = self.template;
+        for (&i, &v) in self.idx.iter().zip(compact) {
+            x[i] = v;
+        }
+        x
+    }
+    fn compact(&self, full: &[f64]) -> Vec<f64> {
+        self.idx.iter().map(|&i| full[i]).collect()
+    }
+    fn of(&self, v: &NalgebraVec<f64>) -> [f64; N] {
+        self.expand(v.batch_as_slice(0))
+    }
+}
+
+impl<const N: usize> Run<'_, '_, N> {
+    fn sample_time(&self, k: u64) -> f64 {
+        k as f64 * self.settings.sample_dt_s
+    }
+
+    /// Builds the problem of the next segment (the current modes, from the current state)
+    /// and integrates it up to an event or `stop`.
+    fn next_segment(
+        &mut self,
+        stop: f64,
+        idx: &[usize],
+        atol: &[f64],
+    ) -> Result<SegmentEnd<N>, TransientError> {
+        let (sys, settings) = (self.sys, self.settings);
+        self.stats.segments += 1;
+        self.active = Active {
+            idx: idx.to_vec(),
+            template: self.x,
+        };
+        let (t0, modes) = (self.t, self.modes);
+        let x0 = self.active.compact(&self.x);
+        let (act_f, act_j, act_r) = (
+            self.active.clone(),
+            self.active.clone(),
+            self.active.clone(),
+        );
+        let (n, nc) = (idx.len(), sys.contacts().len());
+        let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
+            .t0(t0)
+            .rtol(settings.rtol)
+            .atol(atol.to_vec())
+            .rhs_implicit(
+                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
+                    let full = act_f.expand(x);
+                    let mut d = [0.0; N];
+                    sys.rhs(&modes, t, &full, &mut d);
+                    for (yi, &i) in y.iter_mut().zip(&act_f.idx) {
+                        *yi = d[i];
+                    }
+                },
+                move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                    let j = sys.jacobian(&modes, t, &act_j.expand(x));
+                    let a = &act_j.idx;
+                    for (yi, &r) in y.iter_mut().zip(a) {
+                        *yi = a.iter().zip(v).map(|(&c, vk)| j[(r, c)] * vk).sum();
+                    }
+                },
+            )
+            .init(
+                move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x0),
+                n,
+            )
+            .root(
+                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
+                    let full = act_r.expand(x);
+                    for (i, yi) in y.iter_mut().enumerate() {
+                        *yi = super::locate::root_value(sys, &modes, i, t, &full);
+                    }
+                },
+                nc,
+            )
+            .build()
+            .map_err(|e| solver_error(t0, e))?;
+        problem.ode_options.max_number_timesteps = usize::MAX;
+        match settings.method {
+            Method::Bdf => self.segment(problem.bdf::<NalgebraLU<f64>>(), stop),
+            Method::Esdirk34 => self.segment(problem.esdirk34::<NalgebraLU<f64>>(), stop),
+            Method::TrBdf2 => self.segment(problem.tr_bdf2::<NalgebraLU<f64>>(), stop),
+        }
+    }
+
+    /// Takes the state where a segment ended: at an event, the switch and a sample there; at
+    /// a breakpoint before the end, the breakpoint's state to the observer.
+    fn finish_segment(&mut self, end: SegmentEnd<N>) {
+        match end {
+            SegmentEnd::Root { i, t, x } => {
+                self.x = x;
+                self.t = t;
+                self.switch(i);
+                let s = sample_of(self.sys, &self.modes, self.t, &self.x, None);
+                self.observer.sample(&s);
+            }
+            SegmentEnd::Stop { t, x } => {
+                self.t = t;
+                self.x = x;
+                if t < self.settings.t_end_s {
+                    let s = sample_of(self.sys, &self.modes, t, &x, None);
+                    self.observer.breakpoint(&s);
+                }
+            }
+        }
+    }
+
+    /// Steps one segment until a genuine event or `stop`, handing out the samples on the way.
+    fn segment<'a, Eqn, S>(
+        &mut self,
+        solver: Result<S, diffsol::DiffsolError>,
+        stop: f64,
+    ) -> Result<SegmentEnd<N>, TransientError>
+    where
+        Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let (sys, modes, seg_start) = (self.sys, self.modes, self.t);
+        let mut solver = solver.map_err(|e| solver_error(seg_start, e))?;
+        solver
+            .set_stop_time(stop)
+            .map_err(|e| solver_error(seg_start, e))?;
+        let mut t_prev = seg_start;
+        let mut arming = Arming::new(sys, &modes, seg_start, &self.x, self.settings.atol_m);
+        loop {
+            let reason = solver
+                .step()
+                .map_err(|e| solver_error(solver.state().t, e))?;
+            self.stats.steps += 1;
+            let t_step = solver.state().t;
+            let end: [f64; N] = self.active.of(solver.state().y);
+            let solver_root = match reason {
+                OdeSolverStopReason::RootFound(tr, idx) => Some((tr, idx)),
+                _ => None,
+            };
+            let active = &self.active;
+            let root =
+                arming.event_in_step(sys, &modes, solver_root, (t_prev, t_step), &end, |t| {
+                    solver.interpolate(t).ok().map(|x| active.of(&x))
+                });
+            let t_out = root.map_or(t_step, |(_, tr)| tr);
+            while self.sample_time(self.k_sample) <= t_out.min(self.settings.t_end_s) {
+                let ts = self.sample_time(self.k_sample);
+                let (every, until) = self.settings.sparse;
+                if every > 1 && self.k_sample % every != 0 && ts < until {
+                    self.k_sample += 1;
+                    continue;
+                }
+                let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
+                let s = sample_of(sys, &modes, ts, &self.active.of(&xs), Some(self.k_sample));
+                self.observer.sample(&s);
+                self.k_sample += 1;
+            }
+            if !self.observer.keep_going() {
+                return Err(TransientError::Interrupted { t_s: t_out });
+            }
+            if let Some((i, tr)) = root {
+                let xr = solver.interpolate(tr).map_err(|e| solver_error(tr, e))?;
+                return Ok(SegmentEnd::Root {
+                    i,
+                    t: tr,
+                    x: self.active.of(&xr),
+                });
+            }
+            if matches!(reason, OdeSolverStopReason::TstopReached) || t_step >= stop {
+                return Ok(SegmentEnd::Stop {
+                    t: stop,
+                    x: self.active.of(&solver
+                        .interpolate(stop)
+                        .map_err(|e| solver_error(stop, e))?),
+                });
+            }
+            t_prev = t_step;
+        }
+    }
+}

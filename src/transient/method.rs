@@ -1,0 +1,24 @@
+//! The implicit integration methods of diffsol that the driver offers.
+
+/// Implicit integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Variable-order BDF (diffsol `bdf`); restarts at order 1 after every mode switch.
+    Bdf,
+    /// ESDIRK 3(4) (diffsol `esdirk34`): one-step, so a mode switch costs no order.
+    Esdirk34,
+    /// TR-BDF2 (diffsol `tr_bdf2`), second order.
+    TrBdf2,
+}
+
+impl Method {
+    /// The name used in scenarios and metadata.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Bdf => "bdf",
+            Self::Esdirk34 => "esdirk34",
+            Self::TrBdf2 => "tr_bdf2",
+        }
+    }
+}

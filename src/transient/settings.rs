@@ -1,0 +1,65 @@
+//! Settings, statistics and errors of a run.
+use super::Method;
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Integration method.
+    pub method: Method,
+    /// End time \[s\].
+    pub t_end_s: f64,
+    /// Sampling interval \[s\].
+    pub sample_dt_s: f64,
+    /// (m, t_s): before t_s only every m-th sample of the grid is taken (a dense grid only
+    /// where an analysis needs it); (1, 0) samples the whole grid.
+    pub sparse: (u64, f64),
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance of displacements \[m\] (the system scales it per state).
+    pub atol_m: f64,
+    /// Restitution coefficient e in \[0, 1\] of rigid contacts.
+    pub restitution: f64,
+    /// Impacts slower than this are plastic \[m/s\].
+    pub zeno_velocity_m_per_s: f64,
+    /// An impact sooner than this after the previous one on the same contact is plastic
+    /// \[s\]: chatter under a force that keeps pushing the bodies together does not decay in
+    /// speed, only in flight time.
+    pub zeno_flight_s: f64,
+}
+
+/// What went wrong in a run.
+#[derive(Debug, thiserror::Error)]
+pub enum TransientError {
+    /// The integrator failed.
+    #[error("integrator failed at t = {t_s} s: {message}")]
+    Solver {
+        /// Time of failure \[s\].
+        t_s: f64,
+        /// diffsol's message.
+        message: String,
+    },
+    /// An observer asked to stop (e.g. Ctrl-C).
+    #[error("interrupted at t = {t_s} s")]
+    Interrupted {
+        /// Time reached \[s\].
+        t_s: f64,
+    },
+}
+
+impl TransientError {
+    /// The simulated time at which the run stopped \[s\].
+    pub fn t_s(&self) -> f64 {
+        match self {
+            Self::Solver { t_s, .. } | Self::Interrupted { t_s } => *t_s,
+        }
+    }
+}
+
+/// Statistics of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Stats {
+    /// Accepted integrator steps.
+    pub steps: usize,
+    /// Integration segments (mode switches and input breakpoints + 1).
+    pub segments: usize,
+}

@@ -1,0 +1,77 @@
+//! What happens at an event: a lift-off opens the contact; a compliant touch closes it; a
+//! rigid re-contact is an impact (Newton's law with restitution e, plastic below
+//! `zeno_velocity_m_per_s` or within `zeno_flight_s` of the previous impact) followed by the
+//! LCP of size 1, lambda = max(0, -a_free / W), which decides whether contact holds.
+use super::driver::{velocities, Run};
+use super::{Event, EventKind, Observer};
+use crate::contact;
+use crate::system::{Law, Mode};
+
+impl<const N: usize> Run<'_, '_, N> {
+    /// Applies the event of contact `i` at the current time and state.
+    pub(super) fn switch(&mut self, i: usize) {
+        let def = self.sys.contacts()[i];
+        let (t, s) = (self.t, self.settings);
+        let before = velocities(&def, &self.x);
+        let emit = |o: &mut dyn Observer<N>, kind, before, after| {
+            o.event(&Event {
+                t_s: t,
+                kind,
+                contact: def.name,
+                velocities_before_m_per_s: before,
+                velocities_after_m_per_s: after,
+            })
+        };
+        match (self.modes[i], def.law) {
+            (Mode::Contact, _) => {
+                emit(self.observer, EventKind::LiftOff, before, before);
+                self.modes[i] = Mode::Separated;
+            }
+            (Mode::Separated, Law::Compliant) => {
+                self.sys.close(i, &mut self.x);
+                emit(self.observer, EventKind::Contact, before, before);
+                self.modes[i] = Mode::Contact;
+            }
+            (Mode::Separated, Law::Rigid) => {
+                // Approach speed; bodies already separating take no impulse.
+                let approach = -def.relative_velocity(&self.x);
+                let chatter = t - self.last_impact_s[i] < s.zeno_flight_s;
+                self.last_impact_s[i] = t;
+                let e = if approach < s.zeno_velocity_m_per_s || chatter {
+                    0.0
+                } else {
+                    s.restitution
+                };
+                let va = self.x[def.a.velocity];
+                match def.b {
+                    _ if approach <= 0.0 => {}
+                    Some(b) => {
+                        let (va2, vb2) = contact::impact_velocities(
+                            def.a.mass_kg,
+                            va,
+                            b.mass_kg,
+                            self.x[b.velocity],
+                            e,
+                        );
+                        self.x[def.a.velocity] = va2;
+                        self.x[b.velocity] = vb2;
+                    }
+                    None => self.x[def.a.velocity] = -e * va,
+                }
+                self.sys.close(i, &mut self.x);
+                let after = velocities(&def, &self.x);
+                emit(self.observer, EventKind::Impact, before, after);
+                // The LCP with the contact open: contact holds if the free relative
+                // acceleration would open a negative gap.
+                let mut dx = [0.0; N];
+                self.sys.rhs(&self.modes, t, &self.x, &mut dx);
+                let a_free = dx[def.a.velocity] - def.b.map_or(0.0, |b| dx[b.velocity]);
+                let lam = contact::lcp_force_n(a_free, def.delassus_per_kg());
+                if e == 0.0 && lam > 0.0 {
+                    emit(self.observer, EventKind::Contact, after, after);
+                    self.modes[i] = Mode::Contact;
+                }
+            }
+        }
+    }
+}
