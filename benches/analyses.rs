@@ -5,7 +5,7 @@
 //!   less.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rwsim::analysis::{creep, liftoff, run::RunOptions};
+use rwsim::analysis::{creep, liftoff, watch::RunOptions};
 use std::time::Duration;
 
 fn scenario(name: &str, sets: &[&str]) -> rwsim::scenario::ScenarioSet {

@@ -5,7 +5,8 @@
 //! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rwsim::analysis::run::{run_case, simulate_ear, transient_settings};
+use rwsim::analysis::prepare::{simulate_ear, transient_settings};
+use rwsim::analysis::run::run_case;
 use rwsim::excitation::{Excitation, RampedSine};
 use rwsim::linear::{level, LinearModel};
 use rwsim::scenario::types::Method;

@@ -5,7 +5,7 @@
 //!   c_su (s0 - y_cf) = F_static(y_cf), a stiff suspension losing much of it and a compliant
 //!   one almost none (Fig. 12b).
 
-use rwsim::analysis::run::{excitation_of, simulate_ear, transient_settings};
+use rwsim::analysis::prepare::{excitation_of, simulate_ear, transient_settings};
 use rwsim::math::root::newton_bracketed;
 use rwsim::scenario::load_str;
 use rwsim::statics::{contact_force_at, equilibrium};
@@ -120,7 +120,7 @@ fn probes_linearized_about_the_held_state_match_the_frequency_domain_at_its_prel
     // remaining contact force. The probe's linearization about it must then give what the
     // frequency-domain model (statics + Eq. 23-26) gives for that preload.
     use rwsim::analysis::creep;
-    use rwsim::analysis::run::RunOptions;
+    use rwsim::analysis::watch::RunOptions;
     use rwsim::linear::{level, LinearModel};
     let text = std::fs::read_to_string("scenarios/creep.toml").unwrap();
     let set = load_str(

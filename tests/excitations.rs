@@ -1,6 +1,6 @@
 //! Step and chirp excitations through the engine, against closed forms and the frequency domain.
 
-use rwsim::analysis::run::{excitation_of, simulate_ear, transient_settings};
+use rwsim::analysis::prepare::{excitation_of, simulate_ear, transient_settings};
 use rwsim::linear::LinearModel;
 use rwsim::scenario::load_str;
 use rwsim::statics::equilibrium;

@@ -22,7 +22,7 @@ proptest! {
         layer in any::<bool>(), wall in prop::option::of(2e-8f64..2e-6), e in 0.0f64..1.0,
         fraction in 0.5f64..3.0, fp in 5e-4f64..5e-3,
     ) {
-        use rwsim::analysis::run::{excitation_of, simulate_ear, transient_settings};
+        use rwsim::analysis::prepare::{excitation_of, simulate_ear, transient_settings};
         use rwsim::system::{Mode, TimeModel};
         let mut sets = vec![
             format!("preload_n={fp:e}"),

@@ -1,7 +1,7 @@
 //! Time-domain engine against independent values: the frequency-domain transfer functions and
 //! the lift-off limit F_e,ad = F_p / |G_F| (Eq. 24).
 
-use rwsim::analysis::run::{simulate_ear, transient_settings};
+use rwsim::analysis::prepare::{simulate_ear, transient_settings};
 use rwsim::excitation::{Excitation, RampedSine};
 use rwsim::linear::LinearModel;
 use rwsim::scenario::types::{ExcitationSpec, TransientSpec};
@@ -204,7 +204,7 @@ fn event_times_converge_to_better_than_a_nanosecond() {
         .f_dyn
         .unwrap()
         .norm();
-    let exc = rwsim::analysis::run::excitation_of(&x, 1.1 * 1e-3 / g_f);
+    let exc = rwsim::analysis::prepare::excitation_of(&x, 1.1 * 1e-3 / g_f);
     let events = |rtol: f64, atol_m: f64| {
         let t = TransientSpec {
             rtol,

@@ -13,7 +13,7 @@
 //!   within 1e-3 (the hold must last 10 time constants).
 
 use super::liftoff;
-use super::run::{simulate_ear, transient_settings};
+use super::prepare::{prepare, simulate_ear, transient_settings, Prepared};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, LinearModel};
 use crate::math::root::newton_bracketed;
@@ -135,7 +135,7 @@ pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
                 rows.extend(convergence(set, case)?);
             }
             (ExcitationKind::None, PreloadSetup::Quick) if m.contact == Contact::Rigid => {
-                let tm = super::run::prepare(case)?.tm;
+                let tm = prepare(case)?.tm;
                 let mut cap = Capture::default();
                 simulate_ear(&tm, &Excitation::None, &transient_settings(t, x), &mut cap)
                     .map_err(|e| e.to_string())?;
@@ -170,11 +170,11 @@ pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
 /// Event times of the case's run against a run with tolerances 100 times tighter.
 fn convergence(set: &ScenarioSet, case: &Case) -> Result<Vec<CheckRow>, String> {
     let x = &case.scenario.excitation;
-    let super::run::Prepared {
+    let Prepared {
         tm,
         excitation: exc,
         ..
-    } = super::run::prepare(case)?;
+    } = prepare(case)?;
     let events = |t: &TransientSpec| -> Result<Vec<crate::transient::Event>, String> {
         let mut cap = Capture::default();
         simulate_ear(&tm, &exc, &transient_settings(t, x), &mut cap).map_err(|e| e.to_string())?;

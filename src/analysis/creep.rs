@@ -9,13 +9,13 @@
 //! Holds integrate with large steps: the method "auto" takes ESDIRK 3(4) for excitation "none"
 //! (L-stable; BDF's higher orders are held back by the lightly damped modes).
 
-use super::run::{method_of, recording_path, transient_settings, RunOptions};
+use super::prepare::{prepare, transient_settings};
+use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, peaks, state_space::StateSpace};
-use crate::record::McapRecorder;
 use crate::scenario::{Case, ScenarioSet};
 use crate::system::{state::N, Driven, Mode, Modes, TimeModel, RWM, WALL};
-use crate::transient::{simulate, Event, EventKind, Observer, Sample, Settings, Tee};
+use crate::transient::{simulate, Event, EventKind, Observer, Sample, Settings};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -159,7 +159,8 @@ fn burst_lifts_off(
     }
 }
 
-/// Runs one case; records to `out` if given.
+/// Runs one case; records to `out` if given: prepare, simulate the hold with the probes as
+/// breakpoints, evaluate each probe.
 pub fn run_case(
     set: &ScenarioSet,
     case: &Case,
@@ -170,15 +171,9 @@ pub fn run_case(
         label: case.label.clone(),
         message: m,
     };
-    let model = &case.validated.model;
-    let super::run::Prepared {
-        tm,
-        excitation: exc,
-        ..
-    } = super::run::prepare(case).map_err(err)?;
-    let fp = tm.eq.preload_n;
-    let x = &case.scenario.excitation;
-    let t = &case.scenario.transient;
+    let prepared = prepare(case).map_err(err)?;
+    let (tm, exc) = (&prepared.tm, &prepared.excitation);
+    let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
     let base = transient_settings(t, x);
     let duration = base.t_end_s;
     // A long hold records about 2000 samples unless the scenario sets a rate.
@@ -193,8 +188,8 @@ pub fn run_case(
     let times = probe_times_s(case, duration);
     // The probe times are breakpoints: the integration stops exactly there.
     let sys = Driven {
-        model: &tm,
-        excitation: &exc,
+        model: tm,
+        excitation: exc,
         stops_s: &times,
     };
     let mut probes = Probes {
@@ -202,45 +197,21 @@ pub fn run_case(
         last: None,
         first: None,
     };
-    let mut rec = match out {
-        Some(p) => {
-            let meta: BTreeMap<String, String> = [
-                ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
-                ("job", "creep".to_string()),
-                ("solver", format!("diffsol {}", method_of(t, x).as_str())),
-                ("rtol", t.rtol.to_string()),
-                ("atol_m", t.atol_m.to_string()),
-                ("case", case.label.clone()),
-                ("scenario_file", set.file.clone()),
-            ]
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect();
-            Some(McapRecorder::create(p, &tm, &set.text, meta, 1).map_err(|e| err(e.to_string()))?)
-        }
-        None => None,
-    };
-    let mut progress = options
-        .progress
-        .map(|m| crate::report::progress::Progress::new(&case.label, duration, Some(m)));
-    let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut probes];
-    if let Some(r) = rec.as_mut() {
-        observers.push(r);
-    }
-    if let Some(p) = progress.as_mut() {
-        observers.push(p);
-    }
-    let stats = simulate(
+    let recording = out.map(|path| Recording {
+        path,
+        scenario_text: &set.text,
+        metadata: metadata(set, case, settings.method, &[("job", "creep".to_string())]),
+        record_every: 1,
+    });
+    let watched = simulate_watched(
         &sys,
-        tm.initial,
-        tm.initial_modes(),
         &settings,
-        &mut Tee(observers),
+        &case.label,
+        recording,
+        &mut probes,
+        options,
     )
     .map_err(|e| err(e.to_string()))?;
-    if let Some(p) = &progress {
-        p.finish();
-    }
     let first = probes.first.expect("a sample at t = 0");
     let last = probes.last.expect("a last sample");
     // Probe states: t = 0 (the initial state) is no breakpoint; the others are.
@@ -254,94 +225,40 @@ pub fn run_case(
             states.push(last);
         }
     }
-    let ysn = super::freq::normal_stapes_amplitude_m(&case.scenario.creep.frequencies_hz);
     let burst_amp = case
         .scenario
         .creep
         .burst_fraction_of_initial_fe_ad
-        .map(|k| {
+        .and_then(|k| {
             let f = case.scenario.creep.frequencies_hz[0];
-            let ss = StateSpace::about(&tm, 0.0, &tm.initial, exc.force_n(0.0), Mode::Separated);
+            let ss = StateSpace::about(tm, 0.0, &tm.initial, exc.force_n(0.0), Mode::Separated);
             ss.respond(f)
                 .and_then(|r| r.f_dyn)
                 .map(|g| k * level::admissible_force_n(ss.contact_force_n, g.norm()))
         });
-    let mut out_probes = Vec::new();
-    for s in &states {
-        let c = s.contacts[RWM];
-        let wall_mode = s.contacts.get(WALL).map_or(Mode::Separated, |w| w.mode);
-        let mut probe = Probe {
-            t_s: s.t_s,
-            contact_force_n: c.lambda_n,
-            y_cf_m: tm.absolute(&s.x)[1],
-            f1_hz: None,
-            fe_ad_n: BTreeMap::new(),
-            l_eq_max_db: BTreeMap::new(),
-            lift_off: None,
-        };
-        if c.mode == Mode::Contact && c.lambda_n > 0.0 {
-            let ss = StateSpace::about(&tm, s.t_s, &s.x, s.input_n, wall_mode);
-            let grid: Vec<f64> = (0..400)
-                .map(|i| 50.0 * (100.0f64).powf(i as f64 / 399.0))
-                .collect();
-            let mag: Vec<f64> = grid
-                .iter()
-                .map(|&f| ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm()))
-                .collect();
-            probe.f1_hz = peaks::resonances_hz(&grid, &mag).first().copied();
-            for (f, yn) in case.scenario.creep.frequencies_hz.iter().zip(&ysn) {
-                if let Some(r) = ss.respond(*f) {
-                    let (g_f, ys) = (r.f_dyn.expect("set").norm(), r.y_s.expect("set").norm());
-                    probe
-                        .fe_ad_n
-                        .insert(f.to_string(), level::admissible_force_n(c.lambda_n, g_f));
-                    probe.l_eq_max_db.insert(
-                        f.to_string(),
-                        level::lift_off_limit_db(c.lambda_n, ys, g_f, *yn),
-                    );
-                }
-            }
-        }
-        if let Some(Some(a)) = burst_amp {
-            let f = case.scenario.creep.frequencies_hz[0];
-            let burst = RampedSine {
-                amplitude_n: a,
-                frequency_hz: f,
-                ramp_periods: case.scenario.excitation.ramp_periods,
-            };
-            let modes: Modes = [c.mode, wall_mode];
-            probe.lift_off = Some(
-                burst_lifts_off(
-                    &tm,
-                    &s.x,
-                    modes,
-                    burst,
-                    case.scenario.creep.burst_periods,
-                    case,
-                )
-                .map_err(err)?,
-            );
-        }
-        out_probes.push(probe);
-    }
+    let ysn = super::freq::normal_stapes_amplitude_m(&case.scenario.creep.frequencies_hz);
+    let out_probes = states
+        .iter()
+        .map(|s| probe(case, tm, s, &ysn, burst_amp))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(err)?;
     let start = first.contacts[RWM].lambda_n;
     let end = last.contacts[RWM].lambda_n;
-    let recording = out.map(|p| p.display().to_string());
     let result = CreepCase {
         index: case.index,
         label: case.label.clone(),
-        preload_n: fp,
-        c_su_n_per_m: model.suspension.c_su_n_per_m,
+        preload_n: tm.eq.preload_n,
+        c_su_n_per_m: case.validated.model.suspension.c_su_n_per_m,
         probes: out_probes,
         contact_force_start_n: start,
         contact_force_end_n: end,
         drop_percent: 100.0 * (1.0 - end / start),
         t_end_s: duration,
-        steps: stats.steps,
+        steps: watched.stats.steps,
         method: settings.method.as_str(),
-        recording,
+        recording: out.map(|p| p.display().to_string()),
     };
-    if let Some(r) = rec {
+    if let Some(r) = watched.recorder {
         r.finish(
             duration,
             &serde_json::to_value(&result).expect("summary encodes"),
@@ -349,6 +266,70 @@ pub fn run_case(
         .map_err(|e| err(e.to_string()))?;
     }
     Ok(result)
+}
+
+/// One probe from the state `s`: the contact force and RWM position, and while in contact the
+/// first resonance, F_e,ad and L_eq,max of the linearization about `s`; with a burst of
+/// `burst_amp` \[N\], whether it lifts off from `s`; `ysn` is y_s,n at the creep frequencies.
+fn probe(
+    case: &Case,
+    tm: &TimeModel,
+    s: &Sample<N>,
+    ysn: &[f64],
+    burst_amp: Option<f64>,
+) -> Result<Probe, String> {
+    let creep = &case.scenario.creep;
+    let c = s.contacts[RWM];
+    let wall_mode = s.contacts.get(WALL).map_or(Mode::Separated, |w| w.mode);
+    let mut probe = Probe {
+        t_s: s.t_s,
+        contact_force_n: c.lambda_n,
+        y_cf_m: tm.absolute(&s.x)[1],
+        f1_hz: None,
+        fe_ad_n: BTreeMap::new(),
+        l_eq_max_db: BTreeMap::new(),
+        lift_off: None,
+    };
+    if c.mode == Mode::Contact && c.lambda_n > 0.0 {
+        let ss = StateSpace::about(tm, s.t_s, &s.x, s.input_n, wall_mode);
+        let grid: Vec<f64> = (0..400)
+            .map(|i| 50.0 * (100.0f64).powf(i as f64 / 399.0))
+            .collect();
+        let mag: Vec<f64> = grid
+            .iter()
+            .map(|&f| ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm()))
+            .collect();
+        probe.f1_hz = peaks::resonances_hz(&grid, &mag).first().copied();
+        for (f, yn) in creep.frequencies_hz.iter().zip(ysn) {
+            if let Some(r) = ss.respond(*f) {
+                let (g_f, ys) = (r.f_dyn.expect("set").norm(), r.y_s.expect("set").norm());
+                probe
+                    .fe_ad_n
+                    .insert(f.to_string(), level::admissible_force_n(c.lambda_n, g_f));
+                probe.l_eq_max_db.insert(
+                    f.to_string(),
+                    level::lift_off_limit_db(c.lambda_n, ys, g_f, *yn),
+                );
+            }
+        }
+    }
+    if let Some(a) = burst_amp {
+        let burst = RampedSine {
+            amplitude_n: a,
+            frequency_hz: creep.frequencies_hz[0],
+            ramp_periods: case.scenario.excitation.ramp_periods,
+        };
+        let modes: Modes = [c.mode, wall_mode];
+        probe.lift_off = Some(burst_lifts_off(
+            tm,
+            &s.x,
+            modes,
+            burst,
+            creep.burst_periods,
+            case,
+        )?);
+    }
+    Ok(probe)
 }
 
 /// Every case of `set` in parallel; recordings to `out` (with the case label appended when

@@ -13,6 +13,8 @@
 //! Periodicity: the response repeats with period mT (m = 1, 2 or 3) when the last m periods
 //! equal the m before them to `PERIODIC_TOL` of the peak-to-peak value.
 
+use crate::scenario::types::{ExcitationKind, ExcitationSpec, TransientSpec};
+use crate::transient::Settings;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -121,6 +123,66 @@ pub fn analyse(t: &[f64], v: &[f64], f_hz: f64, per_period: usize) -> Distortion
             third: db(spec[2] / a1),
         },
         period_multiple,
+    }
+}
+
+/// The distortion window of a sine run: grid samples k in \[k_start, k_end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// Excitation frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Grid samples per period.
+    pub per_period: usize,
+    /// First grid index.
+    pub k_start: u64,
+    /// One past the last grid index.
+    pub k_end: u64,
+}
+
+/// How densely a run samples for its distortion analysis and which samples form the window:
+/// for a sine with at least `SETTLE_PERIODS + DISTORTION_PERIODS` periods after the ramp, the
+/// recording's `samples_per_period` times the smallest integer m that reaches
+/// `MIN_SAMPLES_PER_PERIOD` (the recording keeps every m-th sample). Returns (m, window).
+pub fn distortion_plan(t: &TransientSpec, x: &ExcitationSpec) -> (u64, Option<Window>) {
+    let spp = t.samples_per_period;
+    let usable = x.kind == ExcitationKind::Sine
+        && t.sample_rate_hz.is_none()
+        && spp.fract() == 0.0
+        && spp >= 1.0;
+    if !usable {
+        return (1, None);
+    }
+    let m = (MIN_SAMPLES_PER_PERIOD as f64 / spp).ceil().max(1.0) as u64;
+    let per_period = spp as usize * m as usize;
+    let total_periods = super::prepare::duration_s(x) * x.frequency_hz;
+    let whole = total_periods.floor();
+    let start = whole - DISTORTION_PERIODS as f64;
+    if start < x.ramp_periods + SETTLE_PERIODS {
+        return (m, None);
+    }
+    let k_end = whole as u64 * per_period as u64;
+    (
+        m,
+        Some(Window {
+            frequency_hz: x.frequency_hz,
+            per_period,
+            k_start: k_end - (DISTORTION_PERIODS * per_period) as u64,
+            k_end,
+        }),
+    )
+}
+
+/// `base` sampled `oversample` times as densely inside the distortion window and as before
+/// outside it (the driver skips the extra samples there).
+pub fn densely_in(base: Settings, oversample: u64, window: Option<Window>) -> Settings {
+    let fine_dt = base.sample_dt_s / oversample as f64;
+    Settings {
+        sample_dt_s: fine_dt,
+        sparse: (
+            oversample,
+            window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
+        ),
+        ..base
     }
 }
 

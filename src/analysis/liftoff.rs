@@ -13,8 +13,9 @@
 //! the distortion window ([`super::distortion`]).
 
 use super::distortion;
+use super::distortion::{densely_in, distortion_plan, Window};
 use super::parallel::parallel_map;
-use super::run::{distortion_plan, excitation_of, simulate_ear, transient_settings};
+use super::prepare::{excitation_of, simulate_ear, transient_settings};
 use super::shard::Shard;
 use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
@@ -70,7 +71,7 @@ pub struct LiftoffError {
 struct Watch {
     stop_at_lift_off: bool,
     lifted: bool,
-    window: Option<super::run::Window>,
+    window: Option<Window>,
     t: Vec<f64>,
     ys: Vec<f64>,
     i_h: f64,
@@ -124,7 +125,7 @@ fn trial(
     } else {
         (1, None)
     };
-    let settings = super::run::densely_in(base, m, window);
+    let settings = densely_in(base, m, window);
     let mut w = Watch {
         stop_at_lift_off: !with_distortion,
         lifted: false,

@@ -1,6 +1,6 @@
 //! `rwsim creep`: long holds with probes.
 use super::{failed, print_results, JobOutput, Outcome};
-use rwsim::analysis::run::RunOptions;
+use rwsim::analysis::watch::RunOptions;
 use rwsim::scenario;
 use std::path::PathBuf;
 

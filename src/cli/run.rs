@@ -1,6 +1,7 @@
 //! `rwsim run`: the time-domain job with its recording.
 use super::{failed, print_results, Failure, JobOutput, Outcome, INTERRUPT};
-use rwsim::analysis::run::{recording_path, run_cases, RunCase, RunError, RunOptions};
+use rwsim::analysis::run::{run_cases, RunCase, RunError};
+use rwsim::analysis::watch::{recording_path, RunOptions};
 use rwsim::scenario;
 use std::path::PathBuf;
 

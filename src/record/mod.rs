@@ -1,4 +1,6 @@
-//! Recordings of a trajectory in MCAP (viewable in Foxglove).
+//! Observers that put a trajectory somewhere for people and other programs: the MCAP
+//! recording (viewable in Foxglove, [`McapRecorder`]), its reader ([`inspect`]), and the
+//! progress bar on the terminal ([`progress`]).
 //!
 //! JSON messages, each channel with a `jsonschema` schema, log_time = simulated time in ns.
 //! Channels: `/state` (coordinates as deviations and absolute, velocities, RWM branch),
@@ -8,4 +10,5 @@
 //! process loses at most the chunk being written; [`inspect`] reads such a file back.
 pub mod inspect;
 pub mod mcap_writer;
+pub mod progress;
 pub use mcap_writer::McapRecorder;

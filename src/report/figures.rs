@@ -10,7 +10,7 @@
 //! sans-serif); on a machine without fonts their text is missing, the SVGs are complete.
 
 use super::plot::{write_freq_svg, write_panels_svg, Panel, PlotError};
-use crate::analysis::run::{simulate_ear, transient_settings};
+use crate::analysis::prepare::{simulate_ear, transient_settings};
 use crate::scenario::{self, ScenarioSet};
 use crate::system::RWM;
 use crate::transient::Capture;
@@ -122,7 +122,7 @@ fn trajectory(
         file: name.into(),
         message: m,
     };
-    let p = crate::analysis::run::prepare(case).map_err(e)?;
+    let p = crate::analysis::prepare::prepare(case).map_err(e)?;
     let mut cap = Capture::default();
     simulate_ear(
         &p.tm,

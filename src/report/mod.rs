@@ -1,6 +1,7 @@
-//! Outputs of the frequency-domain job: text table, CSV, SVG.
+//! What the jobs print and draw for people: text tables, CSV files, SVG/PNG plots and the
+//! paper's figures. Reports format results; they compute no physics (the figures run the
+//! analyses they show).
 pub mod csv;
 pub mod figures;
 pub mod plot;
-pub mod progress;
 pub mod table;

@@ -1,0 +1,160 @@
+//! The first step of every time-domain job (`run`, `creep`, `liftoff`, `check`, `figures`):
+//! from a validated case to what the driver integrates: the relaxed equilibrium, the time
+//! model with the preload set-up, the excitation at the amplitude the scenario asks for (and
+//! F_e,ad beside it), and the driver settings that `[transient]` and `[excitation]` imply.
+//! The jobs then simulate through [`super::watch`] and differ only in what they observe and
+//! summarize.
+
+use crate::excitation::{Chirp, Excitation, RampedSine};
+use crate::linear::{level, LinearModel};
+use crate::model::Configuration;
+use crate::scenario::types::{ExcitationKind, ExcitationSpec, MethodSpec, TransientSpec};
+use crate::scenario::Case;
+use crate::statics;
+use crate::system::{state::N, Driven, TimeModel};
+use crate::transient::{simulate, Method, Observer, Settings, Stats, TransientError};
+
+/// A case ready to integrate: the set-up every time-domain job starts with.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The relaxed equilibrium under the case's preload.
+    pub eq: statics::Equilibrium,
+    /// The time model with the case's preload set-up.
+    pub tm: TimeModel,
+    /// The case's excitation at its amplitude.
+    pub excitation: Excitation,
+    /// Its amplitude A \[N\].
+    pub amplitude_n: f64,
+    /// F_e,ad = F_p / |G_F| at `excitation.frequency_hz` \[N\].
+    pub fe_ad_n: f64,
+}
+
+/// The equilibrium, time model, excitation and F_e,ad of an implanted case.
+pub fn prepare(case: &Case) -> Result<Prepared, String> {
+    let model = &case.validated.model;
+    if model.configuration != Configuration::Implanted {
+        return Err("the time domain needs configuration = \"implanted\"".into());
+    }
+    let fp = model.preload_n.expect("implanted has a preload");
+    let eq = statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+    let x = &case.scenario.excitation;
+    let (amplitude_n, fe_ad_n) = amplitude_of(model, &eq, x)?;
+    let tm = TimeModel::with_setup(model, &eq, case.scenario.transient.preload_setup)
+        .map_err(|e| format!("quick preload set-up: {e}"))?;
+    Ok(Prepared {
+        eq,
+        tm,
+        excitation: excitation_of(x, amplitude_n),
+        amplitude_n,
+        fe_ad_n,
+    })
+}
+
+/// The excitation amplitude A \[N\] that `[excitation]` asks for (in N, in V, as L_eq or as a
+/// fraction of F_e,ad at `frequency_hz`; 0 for kind "none"), and F_e,ad = F_p / |G_F| there.
+pub fn amplitude_of(
+    model: &crate::model::Model,
+    eq: &statics::Equilibrium,
+    x: &ExcitationSpec,
+) -> Result<(f64, f64), String> {
+    let f = x.frequency_hz;
+    let r = LinearModel::implanted(model, eq)
+        .respond(f)
+        .ok_or_else(|| format!("singular dynamics at {f} Hz"))?;
+    let fe_ad = level::admissible_force_n(eq.preload_n, r.f_dyn.expect("implanted").norm());
+    let a = if x.kind == ExcitationKind::None {
+        0.0
+    } else if let Some(a) = x.amplitude_n {
+        a
+    } else if let Some(v) = x.amplitude_v {
+        v * model.actuator.k_uf_n_per_v
+    } else if let Some(l) = x.amplitude_l_eq_db {
+        let ysn = crate::analysis::freq::normal_stapes_amplitude_m(&[f])[0];
+        level::force_for_level_n(l, r.y_s.expect("implanted").norm(), ysn)
+    } else {
+        x.amplitude_fraction_of_fe_ad.unwrap_or(1.1) * fe_ad
+    };
+    Ok((a, fe_ad))
+}
+
+/// The excitation of `[excitation]` with amplitude A \[N\].
+pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
+    match x.kind {
+        ExcitationKind::Sine => Excitation::Sine(RampedSine {
+            amplitude_n,
+            frequency_hz: x.frequency_hz,
+            ramp_periods: x.ramp_periods,
+        }),
+        ExcitationKind::Chirp => Excitation::Chirp(Chirp {
+            amplitude_n,
+            start_hz: x.frequency_hz,
+            end_hz: x.chirp_end_hz,
+            sweep_s: duration_s(x),
+            ramp_s: x.ramp_periods / x.frequency_hz,
+        }),
+        ExcitationKind::Step => Excitation::Step {
+            amplitude_n,
+            time_s: x.step_time_s,
+        },
+        ExcitationKind::None => Excitation::None,
+    }
+}
+
+/// Simulated duration \[s\]: `duration_s`, or for a sine without it (ramp + periods) / f.
+pub fn duration_s(x: &ExcitationSpec) -> f64 {
+    match (x.kind, x.duration_s) {
+        (_, Some(d)) => d,
+        (ExcitationKind::Sine, None) => (x.ramp_periods + x.periods) / x.frequency_hz,
+        // Validation requires a duration for the other kinds; one period as a last resort.
+        (_, None) => 1.0 / x.frequency_hz,
+    }
+}
+
+/// Driver settings of a run: the integrator and contact keys of `[transient]`, and the duration
+/// and sampling rate that `[excitation]` implies (`samples_per_period` of the highest
+/// frequency, unless `sample_rate_hz` is given).
+pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
+    let f_max = match x.kind {
+        ExcitationKind::Chirp => x.frequency_hz.max(x.chirp_end_hz),
+        _ => x.frequency_hz,
+    };
+    let rate = t.sample_rate_hz.unwrap_or(t.samples_per_period * f_max);
+    Settings {
+        method: method_of(t, x),
+        t_end_s: duration_s(x),
+        sample_dt_s: 1.0 / rate,
+        rtol: t.rtol,
+        atol_m: t.atol_m,
+        restitution: t.restitution,
+        zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
+        zeno_flight_s: t.zeno_flight_s,
+        sparse: (1, 0.0),
+    }
+}
+
+/// The integration method: as given, or for "auto" BDF for oscillating excitations and
+/// ESDIRK 3(4) for holds (see [`MethodSpec::Auto`]).
+pub fn method_of(t: &TransientSpec, x: &ExcitationSpec) -> Method {
+    match (t.method, x.kind) {
+        (MethodSpec::Bdf, _) => Method::Bdf,
+        (MethodSpec::Esdirk34, _) => Method::Esdirk34,
+        (MethodSpec::TrBdf2, _) => Method::TrBdf2,
+        (MethodSpec::Auto, ExcitationKind::Sine | ExcitationKind::Chirp) => Method::Bdf,
+        (MethodSpec::Auto, ExcitationKind::Step | ExcitationKind::None) => Method::Esdirk34,
+    }
+}
+
+/// Integrates the ear `tm` under `exc` from its initial state (the RWM closed, the wall open).
+pub fn simulate_ear(
+    tm: &TimeModel,
+    exc: &Excitation,
+    settings: &Settings,
+    observer: &mut dyn Observer<N>,
+) -> Result<Stats, TransientError> {
+    let sys = Driven {
+        model: tm,
+        excitation: exc,
+        stops_s: &[],
+    };
+    simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
+}

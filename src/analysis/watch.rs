@@ -1,0 +1,183 @@
+//! The middle step of the time-domain jobs: one integration watched by the job's own observer
+//! and by what the user asked for (the MCAP recording, a progress bar, Ctrl-C). The recording
+//! is always finished: with the job's summary after a run that completed (the job does that,
+//! once it has summarized), with an `interrupted` or `error` event and a short summary here
+//! otherwise, so a failed or interrupted run leaves a valid recording of everything simulated.
+
+use crate::record::{progress::Progress, McapRecorder};
+use crate::scenario::{Case, ScenarioSet};
+use crate::system::{state::N, Driven};
+use crate::transient::TransientError;
+use crate::transient::{simulate, Event, Method, Observer, Sample, Settings, Stats, Tee};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How a run is watched from outside.
+#[derive(Default, Clone, Copy)]
+pub struct RunOptions<'a> {
+    /// When set, the run stops at the next step, leaving a finished recording.
+    pub interrupt: Option<&'a AtomicBool>,
+    /// Show progress bars (after a second of wall time, on a terminal), grouped here.
+    pub progress: Option<&'a indicatif::MultiProgress>,
+}
+
+/// Stops the run when the flag is set.
+struct InterruptOn<'a>(&'a AtomicBool);
+
+impl<const M: usize> Observer<M> for InterruptOn<'_> {
+    fn sample(&mut self, _s: &Sample<M>) {}
+    fn event(&mut self, _e: &Event) {}
+    fn keep_going(&mut self) -> bool {
+        !self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// A recording to write.
+pub struct Recording<'a> {
+    /// The file.
+    pub path: &'a Path,
+    /// The scenario's text (attached to the recording).
+    pub scenario_text: &'a str,
+    /// Metadata ([`metadata`]).
+    pub metadata: BTreeMap<String, String>,
+    /// Record every m-th grid sample (the driver samples m times as densely for an analysis).
+    pub record_every: u64,
+}
+
+/// The metadata every recording of a case carries (version, solver, tolerances, case,
+/// scenario file), plus the job's `extra` entries.
+pub fn metadata(
+    set: &ScenarioSet,
+    case: &Case,
+    method: Method,
+    extra: &[(&str, String)],
+) -> BTreeMap<String, String> {
+    let t = &case.scenario.transient;
+    [
+        ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("solver", format!("diffsol {}", method.as_str())),
+        ("rtol", t.rtol.to_string()),
+        ("atol_m", t.atol_m.to_string()),
+        ("case", case.label.clone()),
+        ("scenario_file", set.file.clone()),
+    ]
+    .into_iter()
+    .chain(extra.iter().cloned())
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+/// Recording path of a case: `out` for a single case, else `out`'s stem plus the label.
+pub fn recording_path(out: &Path, label: &str, single: bool) -> PathBuf {
+    if single {
+        return out.to_path_buf();
+    }
+    let slug: String = label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
+    out.with_file_name(format!("{stem}-{slug}.mcap"))
+}
+
+/// How a watched run ended early.
+#[derive(Debug, thiserror::Error)]
+pub enum WatchError {
+    /// Stopped by the user (Ctrl-C) at `t_s`; the recording is finished up to there.
+    #[error("interrupted at t = {t_s} s")]
+    Interrupted {
+        /// Simulated time reached \[s\].
+        t_s: f64,
+    },
+    /// The recording could not be created, or the integration failed (the message says
+    /// where the recording of everything up to the failure was kept).
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// A run that completed: its statistics and the recorder, open for the job's summary.
+pub struct Watched {
+    /// Steps and segments.
+    pub stats: Stats,
+    /// The recorder, if the run was recorded; finish it with the summary.
+    pub recorder: Option<McapRecorder>,
+}
+
+/// Integrates `sys` from its model's initial state and modes to `settings.t_end_s`, handing
+/// the trajectory to `job`, to the recording (if any), to a progress bar and to the Ctrl-C
+/// flag, as `options` say.
+pub fn simulate_watched(
+    sys: &Driven<'_>,
+    settings: &Settings,
+    label: &str,
+    recording: Option<Recording<'_>>,
+    job: &mut dyn Observer<N>,
+    options: RunOptions<'_>,
+) -> Result<Watched, WatchError> {
+    let tm = sys.model;
+    let path = recording.as_ref().map(|r| r.path.display().to_string());
+    let mut recorder = match recording {
+        Some(r) => Some(
+            McapRecorder::create(r.path, tm, r.scenario_text, r.metadata, r.record_every)
+                .map_err(|e| WatchError::Failed(e.to_string()))?,
+        ),
+        None => None,
+    };
+    let mut progress = options
+        .progress
+        .map(|m| Progress::new(label, settings.t_end_s, Some(m)));
+    let mut stop = options.interrupt.map(InterruptOn);
+    let mut observers: Vec<&mut dyn Observer<N>> = Vec::new();
+    if let Some(r) = recorder.as_mut() {
+        observers.push(r);
+    }
+    observers.push(job);
+    if let Some(p) = progress.as_mut() {
+        observers.push(p);
+    }
+    if let Some(s) = stop.as_mut() {
+        observers.push(s);
+    }
+    let result = simulate(
+        sys,
+        tm.initial,
+        tm.initial_modes(),
+        settings,
+        &mut Tee(observers),
+    );
+    if let Some(p) = &progress {
+        p.finish();
+    }
+    match result {
+        Ok(stats) => Ok(Watched { stats, recorder }),
+        Err(TransientError::Interrupted { t_s }) => {
+            if let Some(mut r) = recorder {
+                r.interrupted(t_s);
+                r.finish(t_s, &serde_json::json!({"interrupted": true, "t_s": t_s}))
+                    .map_err(|e| WatchError::Failed(e.to_string()))?;
+            }
+            Err(WatchError::Interrupted { t_s })
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            let t_fail = e.t_s();
+            match (recorder, path) {
+                (Some(mut r), Some(path)) => {
+                    r.error(t_fail, &msg);
+                    let _ = r.finish(t_fail, &serde_json::json!({"error": msg, "t_s": t_fail}));
+                    Err(WatchError::Failed(format!(
+                        "{msg} (recording of everything up to the failure kept in {path})"
+                    )))
+                }
+                _ => Err(WatchError::Failed(msg)),
+            }
+        }
+    }
+}
