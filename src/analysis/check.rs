@@ -79,49 +79,11 @@ pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
         if m.configuration != Configuration::Implanted {
             continue;
         }
-        let fp = m.preload_n.expect("implanted");
-        let eq = statics::equilibrium(m, fp).map_err(|e| e.to_string())?;
         let x = &case.scenario.excitation;
-        let t = &case.scenario.transient;
-        match (x.kind, t.preload_setup) {
+        match (x.kind, case.scenario.transient.preload_setup) {
             (ExcitationKind::Sine, _) => {
-                let lin = LinearModel::implanted(m, &eq);
-                let tm = TimeModel::new(m, &eq);
+                rows.extend(small_signal(set, case)?);
                 let f = x.frequency_hz;
-                for g in [f / 3.0, f, 3.0 * f] {
-                    let r = lin.respond(g).ok_or("singular dynamics")?;
-                    let a =
-                        0.01 * level::admissible_force_n(fp, r.f_dyn.expect("implanted").norm());
-                    let exc = Excitation::Sine(RampedSine {
-                        amplitude_n: a,
-                        frequency_hz: g,
-                        ramp_periods: 30.0,
-                    });
-                    let settings = Settings {
-                        t_end_s: 70.0 / g,
-                        sample_dt_s: 1.0 / (40.0 * g),
-                        ..transient_settings(t, x)
-                    };
-                    let mut cap = Capture::default();
-                    simulate_ear(&tm, &exc, &settings, &mut cap).map_err(|e| e.to_string())?;
-                    let keep: Vec<_> = cap
-                        .samples
-                        .iter()
-                        .filter(|s| s.grid_index.is_some() && s.t_s >= 30.0 / g - 1e-12)
-                        .take(40 * 40)
-                        .collect();
-                    let ts: Vec<f64> = keep.iter().map(|s| s.t_s).collect();
-                    let yh: Vec<f64> = keep.iter().map(|s| s.x[state::H]).collect();
-                    rows.push(rel_row(
-                        set,
-                        case,
-                        format!("small-signal |y_h| at {g:.1} Hz = |G_act| A"),
-                        r.y_h.expect("implanted").norm() * a,
-                        dft_amplitude(&ts, &yh, g),
-                        "m",
-                        5e-3,
-                    ));
-                }
                 let p = liftoff::onset(case, 0, f).map_err(|e| e.to_string())?;
                 rows.push(rel_row(
                     set,
@@ -135,36 +97,91 @@ pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
                 rows.extend(convergence(set, case)?);
             }
             (ExcitationKind::None, PreloadSetup::Quick) if m.contact == Contact::Rigid => {
-                let tm = prepare(case)?.tm;
-                let mut cap = Capture::default();
-                simulate_ear(&tm, &Excitation::None, &transient_settings(t, x), &mut cap)
-                    .map_err(|e| e.to_string())?;
-                let c_su = m.suspension.c_su_n_per_m;
-                let y = newton_bracketed(
-                    |y| {
-                        let (f, df) = statics::contact_force_at(m, y);
-                        (f - c_su * (tm.infeed_m - y), df + c_su)
-                    },
-                    0.0,
-                    tm.eq.y_cf_m,
-                    1e-16,
-                )
-                .map_err(|e| e.to_string())?;
-                let found = cap.samples.last().expect("samples").contacts[RWM].lambda_n;
-                rows.push(rel_row(
-                    set,
-                    case,
-                    "creep: end contact force = relaxed balance with the held infeed".into(),
-                    c_su * (tm.infeed_m - y),
-                    found,
-                    "N",
-                    1e-3,
-                ));
+                rows.push(creep_end(set, case)?);
             }
             _ => {}
         }
     }
     Ok(rows)
+}
+
+/// The steady small-signal amplitude of y_h at f/3, f and 3f (1 % of F_e,ad, 40 periods after
+/// a 30-period ramp, by a DFT) against |G_act(j omega)| A.
+fn small_signal(set: &ScenarioSet, case: &Case) -> Result<Vec<CheckRow>, String> {
+    let m = &case.validated.model;
+    let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
+    let fp = m.preload_n.expect("implanted");
+    let eq = statics::equilibrium(m, fp).map_err(|e| e.to_string())?;
+    let lin = LinearModel::implanted(m, &eq);
+    let tm = TimeModel::new(m, &eq);
+    let f = x.frequency_hz;
+    let mut rows = Vec::new();
+    for g in [f / 3.0, f, 3.0 * f] {
+        let r = lin.respond(g).ok_or("singular dynamics")?;
+        let a = 0.01 * level::admissible_force_n(fp, r.f_dyn.expect("implanted").norm());
+        let exc = Excitation::Sine(RampedSine {
+            amplitude_n: a,
+            frequency_hz: g,
+            ramp_periods: 30.0,
+        });
+        let settings = Settings {
+            t_end_s: 70.0 / g,
+            sample_dt_s: 1.0 / (40.0 * g),
+            ..transient_settings(t, x)
+        };
+        let mut cap = Capture::default();
+        simulate_ear(&tm, &exc, &settings, &mut cap).map_err(|e| e.to_string())?;
+        let keep: Vec<_> = cap
+            .samples
+            .iter()
+            .filter(|s| s.grid_index.is_some() && s.t_s >= 30.0 / g - 1e-12)
+            .take(40 * 40)
+            .collect();
+        let ts: Vec<f64> = keep.iter().map(|s| s.t_s).collect();
+        let yh: Vec<f64> = keep.iter().map(|s| s.x[state::H]).collect();
+        rows.push(rel_row(
+            set,
+            case,
+            format!("small-signal |y_h| at {g:.1} Hz = |G_act| A"),
+            r.y_h.expect("implanted").norm() * a,
+            dft_amplitude(&ts, &yh, g),
+            "m",
+            5e-3,
+        ));
+    }
+    Ok(rows)
+}
+
+/// The contact force at the end of a quick-preload hold against the relaxed balance with the
+/// held infeed: F_rw,static(y) + ... = c_su (s0 - y), solved by Newton.
+fn creep_end(set: &ScenarioSet, case: &Case) -> Result<CheckRow, String> {
+    let m = &case.validated.model;
+    let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
+    let tm = prepare(case)?.tm;
+    let mut cap = Capture::default();
+    simulate_ear(&tm, &Excitation::None, &transient_settings(t, x), &mut cap)
+        .map_err(|e| e.to_string())?;
+    let c_su = m.suspension.c_su_n_per_m;
+    let y = newton_bracketed(
+        |y| {
+            let (f, df) = statics::contact_force_at(m, y);
+            (f - c_su * (tm.infeed_m - y), df + c_su)
+        },
+        0.0,
+        tm.eq.y_cf_m,
+        1e-16,
+    )
+    .map_err(|e| e.to_string())?;
+    let found = cap.samples.last().expect("samples").contacts[RWM].lambda_n;
+    Ok(rel_row(
+        set,
+        case,
+        "creep: end contact force = relaxed balance with the held infeed".into(),
+        c_su * (tm.infeed_m - y),
+        found,
+        "N",
+        1e-3,
+    ))
 }
 
 /// Event times of the case's run against a run with tolerances 100 times tighter.

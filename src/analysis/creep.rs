@@ -86,6 +86,24 @@ impl Observer<N> for Probes {
     }
 }
 
+impl Probes {
+    /// The states at the probe times: t = 0 is the initial state (no breakpoint), a time at
+    /// or past the end the last state, the others the breakpoints.
+    fn states_at(&self, times: &[f64], duration_s: f64) -> Vec<Sample<N>> {
+        let mut states = Vec::new();
+        for &tp in times {
+            if tp == 0.0 {
+                states.extend(self.first);
+            } else if let Some(s) = self.at.iter().find(|s| s.t_s == tp) {
+                states.push(*s);
+            } else if tp >= duration_s {
+                states.extend(self.last);
+            }
+        }
+        states
+    }
+}
+
 /// The probe times of a hold of `duration_s`: the scenario's list, or t = 0 and `count` times
 /// log-spaced from duration/1000 to the duration.
 pub fn probe_times_s(case: &Case, duration_s: f64) -> Vec<f64> {
@@ -173,18 +191,8 @@ pub fn run_case(
     };
     let prepared = prepare(case).map_err(err)?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
-    let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
-    let base = transient_settings(t, x);
-    let duration = base.t_end_s;
-    // A long hold records about 2000 samples unless the scenario sets a rate.
-    let settings = Settings {
-        sample_dt_s: if t.sample_rate_hz.is_some() {
-            base.sample_dt_s
-        } else {
-            base.sample_dt_s.max(duration / 2000.0)
-        },
-        ..base
-    };
+    let settings = hold_settings(case);
+    let duration = settings.t_end_s;
     let times = probe_times_s(case, duration);
     // The probe times are breakpoints: the integration stops exactly there.
     let sys = Driven {
@@ -212,30 +220,12 @@ pub fn run_case(
         options,
     )
     .map_err(|e| err(e.to_string()))?;
-    let first = probes.first.expect("a sample at t = 0");
-    let last = probes.last.expect("a last sample");
-    // Probe states: t = 0 (the initial state) is no breakpoint; the others are.
-    let mut states: Vec<Sample<N>> = Vec::new();
-    for &tp in &times {
-        if tp == 0.0 {
-            states.push(first);
-        } else if let Some(s) = probes.at.iter().find(|s| s.t_s == tp) {
-            states.push(*s);
-        } else if tp >= duration {
-            states.push(last);
-        }
-    }
-    let burst_amp = case
-        .scenario
-        .creep
-        .burst_fraction_of_initial_fe_ad
-        .and_then(|k| {
-            let f = case.scenario.creep.frequencies_hz[0];
-            let ss = StateSpace::about(tm, 0.0, &tm.initial, exc.force_n(0.0), Mode::Separated);
-            ss.respond(f)
-                .and_then(|r| r.f_dyn)
-                .map(|g| k * level::admissible_force_n(ss.contact_force_n, g.norm()))
-        });
+    let (first, last) = (
+        probes.first.expect("a sample at t = 0"),
+        probes.last.expect("a last sample"),
+    );
+    let states = probes.states_at(&times, duration);
+    let burst_amp = burst_amplitude_n(case, tm, exc);
     let ysn = super::freq::normal_stapes_amplitude_m(&case.scenario.creep.frequencies_hz);
     let out_probes = states
         .iter()
@@ -266,6 +256,36 @@ pub fn run_case(
         .map_err(|e| err(e.to_string()))?;
     }
     Ok(result)
+}
+
+/// The settings of a hold: the run's, but a long hold records about 2000 samples unless the
+/// scenario sets a rate.
+fn hold_settings(case: &Case) -> Settings {
+    let t = &case.scenario.transient;
+    let base = transient_settings(t, &case.scenario.excitation);
+    Settings {
+        sample_dt_s: if t.sample_rate_hz.is_some() {
+            base.sample_dt_s
+        } else {
+            base.sample_dt_s.max(base.t_end_s / 2000.0)
+        },
+        ..base
+    }
+}
+
+/// The burst's amplitude \[N\], if the case asks for bursts: its fraction of F_e,ad about the
+/// initial state, at the first creep frequency.
+fn burst_amplitude_n(case: &Case, tm: &TimeModel, exc: &Excitation) -> Option<f64> {
+    case.scenario
+        .creep
+        .burst_fraction_of_initial_fe_ad
+        .and_then(|k| {
+            let f = case.scenario.creep.frequencies_hz[0];
+            let ss = StateSpace::about(tm, 0.0, &tm.initial, exc.force_n(0.0), Mode::Separated);
+            ss.respond(f)
+                .and_then(|r| r.f_dyn)
+                .map(|g| k * level::admissible_force_n(ss.contact_force_n, g.norm()))
+        })
 }
 
 /// One probe from the state `s`: the contact force and RWM position, and while in contact the

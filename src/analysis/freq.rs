@@ -192,36 +192,59 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
         }
         Configuration::Implanted => {
             let fp = model.preload_n.expect("preload");
-            let g_act = abs(|r| r.y_h).expect("implanted has y_h");
-            let g_f = abs(|r| r.f_dyn).expect("implanted has F_dyn");
-            let ys = abs(|r| r.y_s).expect("implanted has y_s");
-            out.g_io_rev_abs = Some(ys.iter().zip(&g_act).map(|(s, h)| s / h).collect());
-            out.fe_ad_n = Some(
-                g_f.iter()
-                    .map(|g| level::admissible_force_n(fp, *g))
-                    .collect(),
-            );
-            let lmax: Vec<f64> = (0..freqs.len())
-                .map(|i| level::lift_off_limit_db(fp, ys[i], g_f[i], ysn[i]))
-                .collect();
-            out.l_eq_max_min_db = freqs
-                .iter()
-                .zip(&lmax)
-                .filter(|(f, _)| **f >= band[0] && **f <= band[1])
-                .min_by(|a, b| a.1.total_cmp(b.1))
-                .map(|(f, v)| Minimum {
-                    value: *v,
-                    freq_hz: *f,
-                });
-            out.l_eq_max_db = Some(lmax);
-            out.g_f_abs = Some(g_f);
-            out.y_s_abs_m = Some(ys);
-            out.g_act_abs_m_per_n = Some(g_act.clone());
-            g_act
+            implanted_curves(&mut out, fp, &responses, freqs, ysn)
         }
     };
     out.resonances_hz = peaks::resonances_hz(freqs, &curve);
     out.shoulders_hz = peaks::shoulders_hz(freqs, &curve);
     out.equilibrium = eq;
     Ok(out)
+}
+
+/// The implanted case's curves (Eq. 20, 23-26): |G_act|, |G_F|, |y_s|, G_io,rev, F_e,ad and
+/// L_eq,max with its minimum over the band, into `out`; returns |G_act| (for the peaks).
+fn implanted_curves(
+    out: &mut FreqCase,
+    fp: f64,
+    responses: &[crate::linear::Response],
+    freqs: &[f64],
+    ysn: &[f64],
+) -> Vec<f64> {
+    let abs = |get: fn(&crate::linear::Response) -> Option<nalgebra::Complex<f64>>| -> Vec<f64> {
+        responses
+            .iter()
+            .map(|r| {
+                get(r)
+                    .expect("the implanted model has every response")
+                    .norm()
+            })
+            .collect()
+    };
+    let g_act = abs(|r| r.y_h);
+    let g_f = abs(|r| r.f_dyn);
+    let ys = abs(|r| r.y_s);
+    let band = out.band_hz;
+    out.g_io_rev_abs = Some(ys.iter().zip(&g_act).map(|(s, h)| s / h).collect());
+    out.fe_ad_n = Some(
+        g_f.iter()
+            .map(|g| level::admissible_force_n(fp, *g))
+            .collect(),
+    );
+    let lmax: Vec<f64> = (0..freqs.len())
+        .map(|i| level::lift_off_limit_db(fp, ys[i], g_f[i], ysn[i]))
+        .collect();
+    out.l_eq_max_min_db = freqs
+        .iter()
+        .zip(&lmax)
+        .filter(|(f, _)| **f >= band[0] && **f <= band[1])
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(f, v)| Minimum {
+            value: *v,
+            freq_hz: *f,
+        });
+    out.l_eq_max_db = Some(lmax);
+    out.g_f_abs = Some(g_f);
+    out.y_s_abs_m = Some(ys);
+    out.g_act_abs_m_per_n = Some(g_act.clone());
+    g_act
 }

@@ -183,39 +183,11 @@ pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, Li
         trials += 1;
         Ok(trial(case, &tm, &x, amp, false).map_err(err)?.lift_off)
     };
-    // Bracket: start at +-3 % of F_e,ad and widen by growing factors until the lower end
-    // stays in contact and the upper end lifts off.
-    let (mut lo, mut hi) = (0.97 * fe_ad, 1.03 * fe_ad);
-    let mut hi_lifts = false;
-    let mut widen = 0.1;
-    let mut bracketed = false;
-    for _ in 0..30 {
-        if lifts(lo)? {
-            hi = lo;
-            hi_lifts = true;
-            lo *= 1.0 - widen;
-        } else if hi_lifts || lifts(hi)? {
-            bracketed = true;
-            break;
-        } else {
-            lo = hi;
-            hi *= 1.0 + widen;
-        }
-        widen = (2.0 * widen).min(0.5);
-    }
-    if !bracketed {
-        return Err(err(format!(
+    let (lo, hi) = bracket_onset(fe_ad, a.liftoff_tolerance, &mut lifts)?.map_err(|(lo, hi)| {
+        err(format!(
             "no bracket of the onset between {lo:e} N and {hi:e} N"
-        )));
-    }
-    while hi - lo > a.liftoff_tolerance * hi {
-        let mid = 0.5 * (lo + hi);
-        if lifts(mid)? {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
+        ))
+    })?;
     let onset_n = 0.5 * (lo + hi);
     // Distortion of the settled response at both ends of the bracket.
     let x_long = ExcitationSpec {
@@ -240,6 +212,50 @@ pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, Li
         thd_above_percent: above.thd_percent,
         trials,
     })
+}
+
+/// An amplitude interval (lo, hi) \[N\].
+type Bracket = (f64, f64);
+
+/// The onset of a monotone test `lifts(A)` (false below the onset, true above) as a bracket
+/// \[lo, hi\] narrower than `tolerance` hi: it starts at +-3 % of `guess` and widens by growing
+/// factors (10 %, 20 %, 40 %, then 50 % per trial) until the lower end stays in contact and the
+/// upper end lifts off, then bisects. `Err((lo, hi))` inside: no bracket within 30 widenings.
+fn bracket_onset<E>(
+    guess: f64,
+    tolerance: f64,
+    lifts: &mut impl FnMut(f64) -> Result<bool, E>,
+) -> Result<Result<Bracket, Bracket>, E> {
+    let (mut lo, mut hi) = (0.97 * guess, 1.03 * guess);
+    let mut hi_lifts = false;
+    let mut widen = 0.1;
+    let mut bracketed = false;
+    for _ in 0..30 {
+        if lifts(lo)? {
+            hi = lo;
+            hi_lifts = true;
+            lo *= 1.0 - widen;
+        } else if hi_lifts || lifts(hi)? {
+            bracketed = true;
+            break;
+        } else {
+            lo = hi;
+            hi *= 1.0 + widen;
+        }
+        widen = (2.0 * widen).min(0.5);
+    }
+    if !bracketed {
+        return Ok(Err((lo, hi)));
+    }
+    while hi - lo > tolerance * hi {
+        let mid = 0.5 * (lo + hi);
+        if lifts(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Ok((lo, hi)))
 }
 
 /// The default frequencies: 10 log-spaced from 200 Hz to 4 kHz.
@@ -275,5 +291,21 @@ mod tests {
         let f = default_frequencies_hz();
         assert_eq!(f.len(), 10);
         assert!((f[0] - 200.0).abs() < 1e-9 && (f[9] - 4000.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_bracket_holds_a_known_threshold_above_or_below_the_guess() {
+        for threshold in [1.0, 1.234, 0.41, 37.0, 1e-3] {
+            let mut lifts = |a: f64| -> Result<bool, ()> { Ok(a > threshold) };
+            let (lo, hi) = bracket_onset(1.0, 1e-3, &mut lifts).unwrap().unwrap();
+            assert!(
+                lo <= threshold && threshold < hi,
+                "{threshold}: [{lo}, {hi}]"
+            );
+            assert!(hi - lo <= 1e-3 * hi);
+        }
+        // Nothing lifts off: no bracket, said so.
+        let mut never = |_a: f64| -> Result<bool, ()> { Ok(false) };
+        assert!(bracket_onset(1.0, 1e-3, &mut never).unwrap().is_err());
     }
 }

@@ -1,5 +1,6 @@
 //! The MCAP recorder, an [`Observer`] of the transient driver.
 
+use super::schema::{channels, Channels, ABSOLUTE_NAMES};
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
 use mcap::records::MessageHeader;
@@ -7,9 +8,6 @@ use serde_json::json;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
-
-/// Absolute positions on `/state`, beside the state vector's deviations \[m\].
-const ABSOLUTE_NAMES: [&str; 5] = ["y_mi_m", "y_s_m", "y_cf_m", "y_h_m", "y_sm_m"];
 
 /// Chunk size \[bytes of uncompressed messages\]: each chunk is finished and flushed to the
 /// file when it reaches this size, so a killed run loses at most the chunk being written.
@@ -68,18 +66,6 @@ impl serde::Serialize for Flat<'_> {
     }
 }
 
-fn number() -> serde_json::Value {
-    json!({"type": "number"})
-}
-
-fn schema(props: &[(&str, serde_json::Value)]) -> Vec<u8> {
-    let p: serde_json::Map<String, serde_json::Value> = props
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect();
-    serde_json::to_vec(&json!({"type": "object", "properties": p})).expect("schema encodes")
-}
-
 impl Encoder {
     /// Creates the file, its schemas and channels, the scenario attachment and the metadata.
     fn create(
@@ -109,51 +95,11 @@ impl Encoder {
             .profile("")
             .create(BufWriter::new(f))
             .map_err(|x| e(&x))?;
-        let mut state_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
-        // Only the states this model integrates (unused optional slots stay out).
-        let recorded = tm.active_states();
-        state_props.extend(recorded.iter().map(|&i| (state::NAMES[i], number())));
-        state_props.extend(ABSOLUTE_NAMES.map(|n| (n, number())));
-        let contact_keys: Vec<[String; 4]> = tm
-            .contact_defs()
-            .iter()
-            .map(|c| ["mode", "lambda_n", "gap_m", "in_contact"].map(|k| format!("{}_{k}", c.name)))
-            .collect();
-        let mut contact_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
-        for [mode, lambda, gap, closed] in &contact_keys {
-            contact_props.push((mode, json!({"type": "string"})));
-            contact_props.push((lambda, number()));
-            contact_props.push((gap, number()));
-            contact_props.push((closed, number()));
-        }
-        let defs: [(&'static str, &str, Vec<u8>); 5] = [
-            ("/state", "rwsim.State", schema(&state_props)),
-            ("/contact", "rwsim.Contact", schema(&contact_props)),
-            (
-                "/excitation",
-                "rwsim.Excitation",
-                schema(&[("t_s", number()), ("fe_n", number())]),
-            ),
-            (
-                "/events",
-                "rwsim.Event",
-                schema(&[
-                    ("t_s", number()),
-                    ("kind", json!({"type": "string"})),
-                    ("contact", json!({"type": "string"})),
-                    (
-                        "velocities_before_m_per_s",
-                        json!({"type": "array", "items": number()}),
-                    ),
-                    (
-                        "velocities_after_m_per_s",
-                        json!({"type": "array", "items": number()}),
-                    ),
-                    ("message", json!({"type": "string"})),
-                ]),
-            ),
-            ("/summary", "rwsim.Summary", schema(&[])),
-        ];
+        let Channels {
+            defs,
+            contact_keys,
+            recorded,
+        } = channels(tm);
         let mut channels = BTreeMap::new();
         for (topic, name, data) in defs {
             let sid = w.add_schema(name, "jsonschema", &data).map_err(|x| e(&x))?;

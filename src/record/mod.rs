@@ -11,4 +11,5 @@
 pub mod inspect;
 pub mod mcap_writer;
 pub mod progress;
+pub mod schema;
 pub use mcap_writer::McapRecorder;

@@ -27,14 +27,9 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-/// Draws the panels that fit the configuration into an SVG file.
-pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), PlotError> {
-    let file = path.display().to_string();
-    let err = |e: &dyn std::fmt::Display| PlotError {
-        file: file.clone(),
-        message: e.to_string(),
-    };
-    let panels: Vec<(&str, &str, Getter, bool)> = match r.configuration {
+/// The panels of a `freq` plot per configuration: (title, y label, curve, log y axis).
+fn freq_panels(configuration: &str) -> Vec<(&'static str, &'static str, Getter, bool)> {
+    match configuration {
         "forward" => vec![
             (
                 "Stapes displacement |y_s|",
@@ -75,7 +70,17 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
                 false,
             ),
         ],
+    }
+}
+
+/// Draws the panels that fit the configuration into an SVG file.
+pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), PlotError> {
+    let file = path.display().to_string();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        file: file.clone(),
+        message: e.to_string(),
     };
+    let panels = freq_panels(r.configuration);
     let height = 330 * panels.len() as u32;
     let root = SVGBackend::new(path, (900, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;

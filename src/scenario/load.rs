@@ -104,150 +104,34 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         .iter()
         .map(|s| parse_override(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let origin = |line_col, case: Option<&str>| Origin {
-        file: file.to_string(),
-        line_col,
-        case: case.map(str::to_string),
-        set_arg: None,
-    };
+    let src = Source { file, text };
     let mut base: Table = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-        origin: Box::new(origin(e.span().map(|s| line_col(text, s.start)), None)),
+        origin: Box::new(src.origin(e.span().map(|s| line_col(text, s.start)))),
         key: None,
         message: e.message().trim().to_string(),
     })?;
-
     let top_label = match base.remove("label") {
         None => "default".to_string(),
         Some(Value::String(s)) => s,
         Some(v) => {
-            return Err(ScenarioError::Parse {
-                origin: Box::new(origin(locate_key(text, "label", None), None)),
-                key: Some("label".into()),
-                message: format!("expected a string, found {}", v.type_str()),
-            })
+            return Err(src.error(
+                locate_key(text, "label", None),
+                "label",
+                format!("expected a string, found {}", v.type_str()),
+            ))
         }
     };
     // Whether the file has a case list: then errors name the case they occur in.
     let has_cases = base.contains_key("cases");
     let raw_cases: Vec<(String, Table)> = match base.remove("cases") {
         None => vec![(top_label, Table::new())],
-        Some(Value::Array(items)) => {
-            let mut out: Vec<(String, Table)> = Vec::new();
-            for (i, item) in items.into_iter().enumerate() {
-                let at = || origin(case_line(text, i), None);
-                let Value::Table(mut t) = item else {
-                    return Err(ScenarioError::Parse {
-                        origin: Box::new(at()),
-                        key: Some(format!("cases[{i}]")),
-                        message: "each case must be a table ([[cases]]) with a label".into(),
-                    });
-                };
-                let label = match t.remove("label") {
-                    Some(Value::String(s)) if !s.trim().is_empty() => s,
-                    _ => {
-                        return Err(ScenarioError::Parse {
-                            origin: Box::new(at()),
-                            key: Some(format!("cases[{i}].label")),
-                            message: "each case needs a non-empty string label".into(),
-                        })
-                    }
-                };
-                if out.iter().any(|(l, _)| *l == label) {
-                    return Err(ScenarioError::Parse {
-                        origin: Box::new(at()),
-                        key: Some(format!("cases[{i}].label")),
-                        message: format!("the label \"{label}\" is used twice; labels name recordings and columns, so they must differ"),
-                    });
-                }
-                if t.contains_key("cases") {
-                    return Err(ScenarioError::Parse {
-                        origin: Box::new(at()),
-                        key: Some(format!("cases[{i}].cases")),
-                        message: "cases cannot be nested".into(),
-                    });
-                }
-                out.push((label, t));
-            }
-            if out.is_empty() {
-                return Err(ScenarioError::Parse {
-                    origin: Box::new(origin(locate_key(text, "cases", None), None)),
-                    key: Some("cases".into()),
-                    message: "the case list is empty; remove it or add [[cases]] tables".into(),
-                });
-            }
-            out
-        }
-        Some(v) => {
-            return Err(ScenarioError::Parse {
-                origin: Box::new(origin(locate_key(text, "cases", None), None)),
-                key: Some("cases".into()),
-                message: format!(
-                    "expected an array of tables ([[cases]]), found {}",
-                    v.type_str()
-                ),
-            })
-        }
+        Some(v) => case_list(&src, v)?,
     };
-
     let mut cases = Vec::with_capacity(raw_cases.len());
     for (i, (label, case_table)) in raw_cases.into_iter().enumerate() {
         let case_index = has_cases.then_some(i);
-        let mut merged = base.clone();
-        merge(&mut merged, &case_table);
-        for o in &overrides {
-            set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| {
-                ScenarioError::SetArgument {
-                    arg: o.arg.clone(),
-                    message: m,
-                }
-            })?;
-        }
-        // Where a key's value came from: the last --set, else the case, else the file's top level.
-        let origin_of = |key: &str| -> Origin {
-            // A list element (`rwm.c1_n_per_m[2]`) is located by its list's key.
-            let key = key.split('[').next().unwrap_or(key);
-            if let Some(o) = overrides.iter().rev().find(|o| o.key.join(".") == key) {
-                return Origin {
-                    file: file.to_string(),
-                    line_col: None,
-                    case: Some(label.clone()),
-                    set_arg: Some(o.arg.clone()),
-                };
-            }
-            let in_case = case_index.and_then(|ci| locate_key(text, key, Some(ci)));
-            let lc = in_case
-                .or_else(|| locate_key(text, key, None))
-                .or_else(|| case_index.and_then(|ci| case_line(text, ci)));
-            Origin {
-                file: file.to_string(),
-                line_col: lc,
-                case: has_cases.then(|| label.clone()),
-                set_arg: None,
-            }
-        };
-        let scenario: Scenario =
-            serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
-                let path = e.path().to_string();
-                let message = e.inner().message().trim().to_string();
-                let key = full_key(&path, &message);
-                ScenarioError::Parse {
-                    origin: Box::new(origin_of(&key)),
-                    key: Some(key),
-                    message,
-                }
-            })?;
-        let validated = validate(&scenario).map_err(|vs| {
-            ScenarioError::Invalid(
-                vs.into_iter()
-                    .map(|(key, value, allowed)| Violation {
-                        origin: origin_of(&key),
-                        key,
-                        value,
-                        allowed,
-                    })
-                    .collect(),
-            )
-        })?;
+        let (scenario, validated) =
+            resolve_case(&src, &base, &case_table, &label, case_index, &overrides)?;
         cases.push(Case {
             index: cases.len(),
             label,
@@ -260,6 +144,155 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         text: text.to_string(),
         cases,
     })
+}
+
+/// The scenario file being read, for errors.
+struct Source<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn origin(&self, line_col: Option<(usize, usize)>) -> Origin {
+        Origin {
+            file: self.file.to_string(),
+            line_col,
+            case: None,
+            set_arg: None,
+        }
+    }
+    fn error(&self, at: Option<(usize, usize)>, key: &str, message: String) -> ScenarioError {
+        ScenarioError::Parse {
+            origin: Box::new(self.origin(at)),
+            key: Some(key.to_string()),
+            message,
+        }
+    }
+}
+
+/// The `[[cases]]` list: (label, table) per case; labels non-empty and distinct, no nesting.
+fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioError> {
+    let Value::Array(items) = v else {
+        return Err(src.error(
+            locate_key(src.text, "cases", None),
+            "cases",
+            format!(
+                "expected an array of tables ([[cases]]), found {}",
+                v.type_str()
+            ),
+        ));
+    };
+    let mut out: Vec<(String, Table)> = Vec::new();
+    for (i, item) in items.into_iter().enumerate() {
+        let at = case_line(src.text, i);
+        let Value::Table(mut t) = item else {
+            return Err(src.error(
+                at,
+                &format!("cases[{i}]"),
+                "each case must be a table ([[cases]]) with a label".into(),
+            ));
+        };
+        let label = match t.remove("label") {
+            Some(Value::String(s)) if !s.trim().is_empty() => s,
+            _ => {
+                return Err(src.error(
+                    at,
+                    &format!("cases[{i}].label"),
+                    "each case needs a non-empty string label".into(),
+                ))
+            }
+        };
+        if out.iter().any(|(l, _)| *l == label) {
+            return Err(src.error(
+                at,
+                &format!("cases[{i}].label"),
+                format!("the label \"{label}\" is used twice; labels name recordings and columns, so they must differ"),
+            ));
+        }
+        if t.contains_key("cases") {
+            return Err(src.error(
+                at,
+                &format!("cases[{i}].cases"),
+                "cases cannot be nested".into(),
+            ));
+        }
+        out.push((label, t));
+    }
+    if out.is_empty() {
+        return Err(src.error(
+            locate_key(src.text, "cases", None),
+            "cases",
+            "the case list is empty; remove it or add [[cases]] tables".into(),
+        ));
+    }
+    Ok(out)
+}
+
+/// One case: the file's top level, the case's keys and the overrides merged, deserialized and
+/// validated; errors say where each key's value came from.
+fn resolve_case(
+    src: &Source,
+    base: &Table,
+    case_table: &Table,
+    label: &str,
+    case_index: Option<usize>,
+    overrides: &[Override],
+) -> Result<(Scenario, Validated), ScenarioError> {
+    let mut merged = base.clone();
+    merge(&mut merged, case_table);
+    for o in overrides {
+        set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
+            arg: o.arg.clone(),
+            message: m,
+        })?;
+    }
+    // Where a key's value came from: the last --set, else the case, else the file's top level.
+    let origin_of = |key: &str| -> Origin {
+        // A list element (`rwm.c1_n_per_m[2]`) is located by its list's key.
+        let key = key.split('[').next().unwrap_or(key);
+        if let Some(o) = overrides.iter().rev().find(|o| o.key.join(".") == key) {
+            return Origin {
+                file: src.file.to_string(),
+                line_col: None,
+                case: Some(label.to_string()),
+                set_arg: Some(o.arg.clone()),
+            };
+        }
+        let in_case = case_index.and_then(|ci| locate_key(src.text, key, Some(ci)));
+        let lc = in_case
+            .or_else(|| locate_key(src.text, key, None))
+            .or_else(|| case_index.and_then(|ci| case_line(src.text, ci)));
+        Origin {
+            file: src.file.to_string(),
+            line_col: lc,
+            case: case_index.map(|_| label.to_string()),
+            set_arg: None,
+        }
+    };
+    let scenario: Scenario =
+        serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
+            let path = e.path().to_string();
+            let message = e.inner().message().trim().to_string();
+            let key = full_key(&path, &message);
+            ScenarioError::Parse {
+                origin: Box::new(origin_of(&key)),
+                key: Some(key),
+                message,
+            }
+        })?;
+    let validated = validate(&scenario).map_err(|vs| {
+        ScenarioError::Invalid(
+            vs.into_iter()
+                .map(|(key, value, allowed)| Violation {
+                    origin: origin_of(&key),
+                    key,
+                    value,
+                    allowed,
+                })
+                .collect(),
+        )
+    })?;
+    Ok((scenario, validated))
 }
 
 /// The dotted key an error is about: serde's path, plus the field named by an

@@ -1,0 +1,94 @@
+//! Values of a scenario by key path, and the range check of every number against its key.
+use super::{Kind, KEYS};
+use crate::scenario::types::Scenario;
+
+/// A scenario as a TOML value (absent optional keys are left out; floats keep NaN and inf).
+pub(super) fn values_of(s: &Scenario) -> toml::Value {
+    toml::Value::try_from(s).expect("a scenario serializes")
+}
+
+/// A value at a dotted path of a serialized scenario (`None` where it is absent).
+pub(super) fn lookup<'v>(root: &'v toml::Value, path: &str) -> Option<&'v toml::Value> {
+    path.split('.').try_fold(root, |v, part| v.get(part))
+}
+
+/// A number of a TOML value (NaN for anything else).
+fn number(v: &toml::Value) -> f64 {
+    match v {
+        toml::Value::Float(x) => *x,
+        toml::Value::Integer(i) => *i as f64,
+        _ => f64::NAN,
+    }
+}
+
+/// The numbers a key holds in `value`, with the value's text (a list's text is the list's).
+fn numbers(value: &toml::Value) -> Vec<(f64, String)> {
+    match value {
+        toml::Value::Array(items) => items
+            .iter()
+            .map(|v| (number(v), toml_text(value)))
+            .collect(),
+        v => vec![(number(v), toml_text(v))],
+    }
+}
+
+/// Checks every number of `s` against its key's range; each violation is
+/// (key, value as text, what is allowed).
+pub fn check_ranges(s: &Scenario) -> Vec<(String, String, String)> {
+    let root = values_of(s);
+    let mut out = Vec::new();
+    for key in KEYS.iter() {
+        if matches!(key.kind, Kind::Choice(_) | Kind::Text | Kind::Tables) {
+            continue;
+        }
+        if key.applies.is_some_and(|a| !(a.test)(s)) {
+            continue;
+        }
+        // (key text, values): a field of each table of a list is `list[i].field`.
+        let mut values: Vec<(String, Vec<(f64, String)>)> = Vec::new();
+        match key.path.split_once("[].") {
+            Some((list, field)) => {
+                if let Some(toml::Value::Array(items)) = lookup(&root, list) {
+                    for (i, item) in items.iter().enumerate() {
+                        if let Some(v) = item.get(field) {
+                            values.push((format!("{list}[{i}].{field}"), numbers(v)));
+                        }
+                    }
+                }
+            }
+            None => {
+                if let Some(v) = lookup(&root, key.path) {
+                    values.push((key.path.to_string(), numbers(v)));
+                }
+            }
+        }
+        let bad = |x: f64| !key.range.contains(x) || (key.kind == Kind::Count && x.fract() != 0.0);
+        // One violation per key text: its first value out of range.
+        for (k, vs) in values {
+            if let Some((_, text)) = vs.into_iter().find(|(x, _)| bad(*x)) {
+                out.push((k, text, key.allowed()));
+            }
+        }
+    }
+    out
+}
+
+/// A value as TOML text, numbers in their shortest form (`1.8e-5`, `300.0`).
+pub(super) fn toml_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(x) if x.is_nan() => "nan".into(),
+        toml::Value::Float(x) => format!("{x:?}"),
+        toml::Value::Array(items) => {
+            let inner: Vec<String> = items.iter().map(toml_text).collect();
+            format!("[{}]", inner.join(", "))
+        }
+        toml::Value::Table(t) => {
+            let inner: Vec<String> = t
+                .iter()
+                .map(|(k, x)| format!("{k} = {}", toml_text(x)))
+                .collect();
+            format!("{{ {} }}", inner.join(", "))
+        }
+        other => other.to_string(),
+    }
+}

@@ -1,0 +1,166 @@
+//! The jobs' sections: the actuator excitation and the integrator of a time-domain run, the
+//! probes of a creep hold.
+use serde::{Deserialize, Serialize};
+
+/// Waveform of the actuator force F_e(t).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExcitationKind {
+    /// F_e = A w(t) sin(2 pi f t), w a sin^2 ramp over `ramp_periods`.
+    Sine,
+    /// Linear chirp from `frequency_hz` to `chirp_end_hz` over `duration_s`, with the ramp.
+    Chirp,
+    /// F_e = A for t >= `step_time_s`, else 0.
+    Step,
+    /// No excitation (F_e = 0): a hold, e.g. for creep.
+    None,
+}
+
+/// Actuator excitation. The amplitude A is given by exactly one of `amplitude_n`,
+/// `amplitude_v` (times k_UF), `amplitude_l_eq_db` (the force giving that equivalent level at
+/// `frequency_hz`) or `amplitude_fraction_of_fe_ad` (times F_e,ad at `frequency_hz`); with none
+/// given, 1.1 F_e,ad.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExcitationSpec {
+    /// Waveform: "sine" (default), "chirp", "step" or "none".
+    pub kind: ExcitationKind,
+    /// Frequency f \[Hz\] (sine; chirp start; F_e,ad and L_eq of the amplitude refer to it).
+    pub frequency_hz: f64,
+    /// Chirp end frequency \[Hz\].
+    pub chirp_end_hz: f64,
+    /// Ramp length \[periods of `frequency_hz`\] (sine and chirp).
+    pub ramp_periods: f64,
+    /// Periods simulated after the ramp (sine: duration = (ramp_periods + periods) / f).
+    pub periods: f64,
+    /// Simulated duration \[s\]: required for chirp, step and none; for a sine it overrides
+    /// the periods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Time of the force step \[s\].
+    pub step_time_s: f64,
+    /// Amplitude \[N\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_n: Option<f64>,
+    /// Amplitude \[V\] (force = k_UF times this).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_v: Option<f64>,
+    /// Amplitude as an equivalent level at f \[dB SPL\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_l_eq_db: Option<f64>,
+    /// Amplitude as a fraction of F_e,ad at f \[-\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_fraction_of_fe_ad: Option<f64>,
+}
+
+impl Default for ExcitationSpec {
+    fn default() -> Self {
+        Self {
+            kind: ExcitationKind::Sine,
+            frequency_hz: 1000.0,
+            chirp_end_hz: 4000.0,
+            ramp_periods: 30.0,
+            periods: 90.0,
+            duration_s: None,
+            step_time_s: 0.0,
+            amplitude_n: None,
+            amplitude_v: None,
+            amplitude_l_eq_db: None,
+            amplitude_fraction_of_fe_ad: None,
+        }
+    }
+}
+
+pub use crate::system::PreloadSetup;
+pub use crate::transient::Method;
+
+/// The integration method a scenario asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodSpec {
+    /// Chosen by benchmark: BDF for oscillating excitations (sine, chirp: the default run takes
+    /// a quarter of ESDIRK's time), ESDIRK 3(4) for step and none (a quasi-static hold takes
+    /// about 200 times fewer steps: L-stable, no order limit from lightly damped modes).
+    Auto,
+    /// BDF.
+    Bdf,
+    /// ESDIRK 3(4).
+    Esdirk34,
+    /// TR-BDF2.
+    TrBdf2,
+}
+
+/// Integrator and contact settings of a time-domain run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TransientSpec {
+    /// Integration method: "auto" (default: bdf for sine and chirp, esdirk34 for step and
+    /// none), "bdf", "esdirk34" or "tr_bdf2".
+    pub method: MethodSpec,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance of displacements \[m\] (velocities: times 2 pi 10 kHz; RWM branch: times 1000 N/m).
+    pub atol_m: f64,
+    /// Newton restitution coefficient e of the housing on the RWM (rigid contact), in \[0, 1\].
+    pub restitution: f64,
+    /// Impacts slower than this are plastic, ending impact accumulation \[m/s\].
+    pub zeno_velocity_m_per_s: f64,
+    /// Impacts sooner than this after the previous one are plastic, ending chatter \[s\].
+    pub zeno_flight_s: f64,
+    /// Samples per period of the excitation (of its highest frequency for a chirp).
+    pub samples_per_period: f64,
+    /// Sampling rate \[Hz\]; overrides `samples_per_period` (long holds want a low rate).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_rate_hz: Option<f64>,
+    /// Preload set-up: "relaxed" (default) or "quick" (then the infeed is held and it creeps).
+    pub preload_setup: PreloadSetup,
+}
+
+impl Default for TransientSpec {
+    fn default() -> Self {
+        Self {
+            method: MethodSpec::Auto,
+            rtol: 1e-8,
+            atol_m: 1e-15,
+            restitution: 0.0,
+            zeno_velocity_m_per_s: 1e-7,
+            zeno_flight_s: 1e-8,
+            samples_per_period: 20.0,
+            sample_rate_hz: None,
+            preload_setup: PreloadSetup::Relaxed,
+        }
+    }
+}
+
+/// Probes of a long hold (`rwsim creep`): when to look, and at which frequencies to evaluate
+/// the linearization about the current state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CreepSpec {
+    /// Number of probes spread logarithmically from duration/1000 to the duration (plus one at
+    /// t = 0), unless `probe_times_s` is given.
+    pub probes: usize,
+    /// Explicit probe times \[s\], increasing, within the duration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probe_times_s: Option<Vec<f64>>,
+    /// Frequencies \[Hz\] of F_e,ad and L_eq,max at each probe.
+    pub frequencies_hz: Vec<f64>,
+    /// If given, a sine burst at the first frequency with this fraction of the F_e,ad at t = 0
+    /// is run from each probe's state, to detect lift-off directly.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub burst_fraction_of_initial_fe_ad: Option<f64>,
+    /// Periods of the burst after its ramp (the ramp is `excitation.ramp_periods`).
+    pub burst_periods: f64,
+}
+
+impl Default for CreepSpec {
+    fn default() -> Self {
+        Self {
+            probes: 12,
+            probe_times_s: None,
+            frequencies_hz: vec![500.0, 1000.0, 2000.0],
+            burst_fraction_of_initial_fe_ad: None,
+            burst_periods: 20.0,
+        }
+    }
+}
