@@ -11,9 +11,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Scenario file (TOML); omit for the shipped scenarios.
     scenario: Option<PathBuf>,
-    /// Override a scenario key for every case (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    set: super::Overrides,
     /// Print the rows as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -22,10 +21,10 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let sets = match &a.scenario {
-        Some(path) => vec![scenario::load_file(path, &a.set)?],
+        Some(path) => vec![scenario::load_file(path, &a.set.set)?],
         None => rwsim::CHECK_SCENARIOS
             .iter()
-            .map(|(name, text)| scenario::load_str(name, text, &a.set))
+            .map(|(name, text)| scenario::load_str(name, text, &a.set.set))
             .collect::<Result<Vec<_>, _>>()?,
     };
     let results = rwsim::analysis::parallel::parallel_map(&sets, |s| {

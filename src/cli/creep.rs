@@ -1,5 +1,5 @@
 //! `rwsim creep`: long holds with probes.
-use super::{failed, print_results, JobOutput, Outcome};
+use super::{print_results, JobOutput, Outcome};
 use rwsim::analysis::watch::RunOptions;
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -11,9 +11,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Scenario file (TOML), implanted (e.g. scenarios/creep.toml).
     scenario: PathBuf,
-    /// Override a scenario key for every case (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    set: super::Overrides,
     /// Record the hold to this MCAP file (with several cases, the label is appended).
     #[arg(long, value_name = "FILE.mcap")]
     out: Option<PathBuf>,
@@ -23,7 +22,7 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
-    let mut set = scenario::load_file(&a.scenario, &a.set)?;
+    let mut set = scenario::load_file(&a.scenario, &a.set.set)?;
     // Several cases name their recordings by label, also when a shard runs one of them.
     let several = set.cases.len() > 1;
     if let Some(sh) = a.output.shard {
@@ -34,19 +33,13 @@ pub fn run(a: Args) -> Outcome {
         interrupt: None,
         progress: Some(&multi),
     };
-    let mut cases = Vec::new();
-    let mut errors = Vec::new();
-    for r in rwsim::analysis::creep::run(&set, a.out.as_deref(), several, options) {
-        match r {
-            Ok(c) => cases.push(c),
-            Err(e) => errors.push(e.to_string()),
-        }
-    }
-    print_results("cases", &cases, &a.output, || {
+    let (cases, errors) = super::partition(rwsim::analysis::creep::run(
+        &set,
+        a.out.as_deref(),
+        several,
+        options,
+    ));
+    print_results("cases", &cases, &errors, &a.output, || {
         print!("{}", rwsim::report::table::creep_table(&cases))
-    })?;
-    if !errors.is_empty() {
-        return Err(failed(&errors));
-    }
-    Ok(())
+    })
 }

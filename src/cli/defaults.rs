@@ -6,9 +6,8 @@ use rwsim::scenario::{self, keys};
 /// its meaning, unit and allowed values in a comment (keys without a default commented out).
 #[derive(clap::Args)]
 pub struct DefaultsArgs {
-    /// Override keys before printing, as for `freq`.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    set: super::Overrides,
 }
 
 /// Every scenario key: unit, default, allowed range or choices, meaning and the paper's
@@ -22,7 +21,7 @@ pub struct KeysArgs {
 
 /// Runs `defaults`.
 pub fn defaults(a: DefaultsArgs) -> Outcome {
-    let set = scenario::load_str("<defaults>", "", &a.set)?;
+    let set = scenario::load_str("<defaults>", "", &a.set.set)?;
     print!("{}", keys::defaults_toml(&set.cases[0].scenario));
     Ok(())
 }

@@ -8,9 +8,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Scenario file (TOML). See `rwsim keys` for every key, its unit, range and default.
     scenario: PathBuf,
-    /// Override a scenario key for every case, e.g. --set preload_n=0.005 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    set: super::Overrides,
     /// Print the results as JSON on stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -24,7 +23,7 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
-    let set = scenario::load_file(&a.scenario, &a.set)?;
+    let set = scenario::load_file(&a.scenario, &a.set.set)?;
     let report = rwsim::analysis::freq::run(&set)?;
     if let Some(path) = &a.csv {
         write_file(path, |w| rwsim::report::csv::write_freq_csv(&report, w))?;

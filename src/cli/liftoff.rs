@@ -1,5 +1,5 @@
 //! `rwsim liftoff`: the lift-off onset per case and frequency.
-use super::{failed, print_results, write_file, Failure, JobOutput, Outcome};
+use super::{print_results, write_file, Failure, JobOutput, Outcome};
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -12,9 +12,8 @@ pub struct Args {
     /// Frequencies [Hz], comma-separated (default: 10 log-spaced from 200 Hz to 4 kHz).
     #[arg(long, value_name = "F1,F2,...", value_delimiter = ',')]
     freqs: Option<Vec<f64>>,
-    /// Override a scenario key for every case (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    set: super::Overrides,
     /// Write one row per point to this CSV file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -27,7 +26,7 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
-    let set = scenario::load_file(&a.scenario, &a.set)?;
+    let set = scenario::load_file(&a.scenario, &a.set.set)?;
     let freqs = a
         .freqs
         .unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
@@ -36,14 +35,8 @@ pub fn run(a: Args) -> Outcome {
             "--freqs: {f} is not a frequency > 0 Hz (a comma-separated list, e.g. 500,1000)"
         )));
     }
-    let mut points = Vec::new();
-    let mut errors = Vec::new();
-    for r in rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard) {
-        match r {
-            Ok(p) => points.push(p),
-            Err(e) => errors.push(e.to_string()),
-        }
-    }
+    let (points, errors) =
+        super::partition(rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard));
     if let Some(path) = &a.csv {
         write_file(path, |w| rwsim::report::csv::write_liftoff_csv(&points, w))?;
     }
@@ -52,11 +45,7 @@ pub fn run(a: Args) -> Outcome {
         rwsim::report::plot::write_liftoff_svg(&report, &points, path)
             .map_err(anyhow::Error::from)?;
     }
-    print_results("points", &points, &a.output, || {
+    print_results("points", &points, &errors, &a.output, || {
         print!("{}", rwsim::report::table::liftoff_table(&points))
-    })?;
-    if !errors.is_empty() {
-        return Err(failed(&errors));
-    }
-    Ok(())
+    })
 }

@@ -61,6 +61,30 @@ pub fn handle_ctrl_c() {
     });
 }
 
+/// `--set KEY=VALUE` overrides of scenario keys.
+#[derive(clap::Args)]
+pub struct Overrides {
+    /// Override a scenario key for every case, e.g. --set preload_n=0.005 (repeatable; see
+    /// `rwsim keys`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Ok results and the messages of the failed ones, in order.
+pub fn partition<T, E: std::fmt::Display>(
+    results: impl IntoIterator<Item = Result<T, E>>,
+) -> (Vec<T>, Vec<String>) {
+    let mut ok = Vec::new();
+    let mut errors = Vec::new();
+    for r in results {
+        match r {
+            Ok(v) => ok.push(v),
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    (ok, errors)
+}
+
 /// How a job that runs many cases or points prints its results.
 #[derive(clap::Args)]
 pub struct JobOutput {
@@ -83,10 +107,12 @@ pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Outcome {
 }
 
 /// Prints a job's results: one JSON line per item for a shard (`{key: [item]}`, for `rwsim
-/// merge`), `{key: [items]}` for --json, else the text report.
+/// merge`), `{key: [items]}` for --json, else the text report; then fails (exit 1) with the
+/// `errors` of the items that failed, if any.
 pub fn print_results<T: serde::Serialize>(
     key: &str,
     items: &[T],
+    errors: &[String],
     output: &JobOutput,
     text: impl FnOnce(),
 ) -> Outcome {
@@ -99,7 +125,11 @@ pub fn print_results<T: serde::Serialize>(
     } else {
         text();
     }
-    Ok(())
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(failed(errors))
+    }
 }
 
 /// Creates `path` and writes it with `write` (errors name the file).

@@ -11,9 +11,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Scenario file (TOML); omit for the built-in default (scenarios/liftoff.toml).
     scenario: Option<PathBuf>,
-    /// Override a scenario key for every case (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    set: super::Overrides,
     /// Recording file; with several cases each gets the case label appended.
     #[arg(long, value_name = "FILE.mcap")]
     out: Option<PathBuf>,
@@ -27,7 +26,7 @@ pub fn run(a: Args) -> Outcome {
         Some(path) => {
             let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
             (
-                scenario::load_file(path, &a.set)?,
+                scenario::load_file(path, &a.set.set)?,
                 PathBuf::from("recordings").join(format!("{stem}.mcap")),
             )
         }
@@ -35,7 +34,7 @@ pub fn run(a: Args) -> Outcome {
             scenario::load_str(
                 "<built-in scenarios/liftoff.toml>",
                 rwsim::DEFAULT_RUN_SCENARIO,
-                &a.set,
+                &a.set.set,
             )?,
             PathBuf::from("recordings/default.mcap"),
         ),
@@ -66,7 +65,7 @@ pub fn run(a: Args) -> Outcome {
             Err(e) => errors.push(e.to_string()),
         }
     }
-    print_results("cases", &results, &a.output, || {
+    print_results("cases", &results, &[], &a.output, || {
         results.iter().for_each(print_case)
     })?;
     if !interrupted.is_empty() {

@@ -49,15 +49,20 @@ impl Kind {
             Self::Count => "integer".into(),
             Self::RealList => "list of numbers".into(),
             Self::Pair => "[low, high]".into(),
-            Self::Choice(c) => c
-                .iter()
-                .map(|w| format!("\"{w}\""))
-                .collect::<Vec<_>>()
-                .join(" | "),
+            Self::Choice(c) => quoted(c, " | "),
             Self::Text => "text".into(),
             Self::Tables => "list of tables".into(),
         }
     }
+}
+
+/// Words in quotes, joined by `sep`: `"rigid", "layer"`.
+pub(super) fn quoted(words: &[&str], sep: &str) -> String {
+    words
+        .iter()
+        .map(|w| format!("\"{w}\""))
+        .collect::<Vec<_>>()
+        .join(sep)
 }
 
 /// One end of a range.

@@ -17,11 +17,7 @@ pub fn default_text(key: &Key) -> String {
 /// The allowed values in words, for the tables.
 fn allowed_text(key: &Key) -> String {
     let base = match key.kind {
-        Kind::Choice(c) => c
-            .iter()
-            .map(|w| format!("\"{w}\""))
-            .collect::<Vec<_>>()
-            .join(", "),
+        Kind::Choice(c) => super::quoted(c, ", "),
         Kind::Text => "any text".into(),
         Kind::Tables => "see its fields".into(),
         _ => {
