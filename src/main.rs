@@ -38,6 +38,8 @@ enum Command {
     Inspect(cli::inspect::Args),
     Defaults(cli::defaults::DefaultsArgs),
     Keys(cli::defaults::KeysArgs),
+    Verify(cli::verify::VerifyArgs),
+    Diff(cli::verify::DiffArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +56,8 @@ fn main() -> ExitCode {
         Command::Inspect(a) => cli::inspect::run(a),
         Command::Defaults(a) => cli::defaults::defaults(a),
         Command::Keys(a) => cli::defaults::keys(a),
+        Command::Verify(a) => cli::verify::verify(a),
+        Command::Diff(a) => cli::verify::diff(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,68 +1,58 @@
-//! Regression of lift-off detection against the reference recordings in `recordings/`: each is
-//! rerun with the arguments `recordings/references.txt` gives, and its events (kind, contact,
-//! time, velocities) are compared event by event with the stored ones.
+//! Regression of lift-off detection against the reference recordings in `recordings/`, through
+//! the same mechanism users have (`rwsim verify`): each reference is rerun from the scenario
+//! and `--set` arguments it carries, and its events (kind, contact, time within 1 ns,
+//! velocities), summary fields and samples are compared with the stored ones.
+//! `recordings/regenerate.sh` (or `rwsim verify --bless recordings/`) remakes them after a
+//! deliberate change of the engine's results.
 
 mod common;
 use common::rwsim;
-use rwsim::record::inspect::inspect;
 use std::path::Path;
 
-#[test]
-fn events_match_the_reference_recordings() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let list = std::fs::read_to_string(root.join("recordings/references.txt")).unwrap();
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("regression");
-    std::fs::create_dir_all(&dir).unwrap();
-    let mut checked = 0;
-    for line in list
+/// The references listed in `recordings/references.txt`.
+fn listed() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings");
+    let list = std::fs::read_to_string(root.join("references.txt")).unwrap();
+    let mut names: Vec<String> = list
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-    {
-        let mut words = line.split_whitespace();
-        let name = words.next().unwrap();
-        let args: Vec<&str> = words.collect();
-        let out = dir.join(name);
-        let run_args = [&args[..], &["--out", out.to_str().unwrap()]].concat();
-        let (_, err, code) = rwsim(&run_args);
-        assert_eq!(code, Some(0), "{name}: {err}");
-        let reference = root.join("recordings").join(name);
-        let want = inspect(name, &std::fs::read(&reference).unwrap()).unwrap();
-        let got = inspect(name, &std::fs::read(&out).unwrap()).unwrap();
-        assert!(want.complete && got.complete);
-        assert_eq!(
-            got.events.len(),
-            want.events.len(),
-            "{name}: number of events"
-        );
-        assert!(
-            want.events.len() > 30,
-            "{name}: a reference with few events"
-        );
-        for (g, w) in got.events.iter().zip(&want.events) {
-            assert_eq!(g["kind"], w["kind"], "{name}: {g} vs {w}");
-            assert_eq!(g["contact"], w["contact"], "{name}: {g} vs {w}");
-            let (tg, tw) = (g["t_s"].as_f64().unwrap(), w["t_s"].as_f64().unwrap());
-            assert!(
-                (tg - tw).abs() < 1e-9,
-                "{name}: event at {tg} s, reference {tw} s"
-            );
-            for key in ["velocities_before_m_per_s", "velocities_after_m_per_s"] {
-                for (a, b) in g[key]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .zip(w[key].as_array().unwrap())
-                {
-                    let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
-                    // Velocities at located events, to the integrator's global accuracy.
-                    assert!(
-                        (a - b).abs() <= 1e-5 * b.abs() + 1e-8,
-                        "{name}: {key} {a} vs {b} at {tw} s"
-                    );
-                }
-            }
-        }
-        checked += 1;
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn the_reference_recordings_verify() {
+    let files: Vec<String> = listed().iter().map(|n| format!("recordings/{n}")).collect();
+    let mut args = vec!["verify", "--samples", "--json"];
+    args.extend(files.iter().map(String::as_str));
+    let (out, err, code) = rwsim(&args);
+    assert_eq!(code, Some(0), "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let verdicts = v["verdicts"].as_array().unwrap();
+    assert_eq!(verdicts.len(), 3, "{out}");
+    for verdict in verdicts {
+        let c = &verdict["comparison"];
+        assert_eq!(c["matches"], true, "{verdict}");
+        let [n_ref, n_new] = [0, 1].map(|k| c["event_counts"][k].as_u64().unwrap());
+        assert!(n_ref > 30, "a reference with few events: {verdict}");
+        assert_eq!(c["matched"].as_u64().unwrap(), n_ref.max(n_new));
+        assert!(!c["samples"].as_array().unwrap().is_empty());
     }
-    assert_eq!(checked, 3);
+}
+
+/// Every shipped reference (`ref_*.mcap`; a user's own runs also land in `recordings/`) is
+/// listed, so that regenerate.sh remakes it.
+#[test]
+fn every_reference_is_listed_for_regeneration() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings");
+    let mut present: Vec<String> = std::fs::read_dir(&root)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("ref_") && n.ends_with(".mcap"))
+        .collect();
+    present.sort();
+    assert_eq!(listed(), present);
 }

@@ -11,4 +11,5 @@ pub mod parallel;
 pub mod prepare;
 pub mod run;
 pub mod shard;
+pub mod verify;
 pub mod watch;

@@ -200,6 +200,7 @@ pub fn run_case_with(
             case,
             settings.method,
             &[
+                ("job", "run".to_string()),
                 (
                     "preload_setup",
                     format!("{:?}", t.preload_setup).to_lowercase(),

@@ -45,8 +45,10 @@ pub struct Recording<'a> {
     pub record_every: u64,
 }
 
-/// The metadata every recording of a case carries (version, solver, tolerances, case,
-/// scenario file), plus the job's `extra` entries.
+/// The metadata every recording of a case carries: the rwsim version and the git revision it
+/// was built from, the platform, the solver and its tolerances, the case, the scenario file
+/// and the `--set` arguments (a JSON list; with the attached scenario text they rerun the
+/// case, [`super::verify`]), plus the job's `extra` entries.
 pub fn metadata(
     set: &ScenarioSet,
     case: &Case,
@@ -56,6 +58,15 @@ pub fn metadata(
     let t = &case.scenario.transient;
     [
         ("rwsim_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("git_revision", env!("RWSIM_GIT_REVISION").to_string()),
+        (
+            "platform",
+            format!("{}-{}", std::env::consts::ARCH, std::env::consts::OS),
+        ),
+        (
+            "set_args",
+            serde_json::to_string(&set.overrides).expect("strings encode"),
+        ),
         ("solver", format!("diffsol {}", method.as_str())),
         ("rtol", t.rtol.to_string()),
         ("atol_m", t.atol_m.to_string()),

@@ -12,6 +12,7 @@ pub mod liftoff;
 pub mod merge;
 pub mod reconstruct;
 pub mod run;
+pub mod verify;
 
 use anyhow::Context;
 use rwsim::scenario::ScenarioError;

@@ -50,6 +50,12 @@ pub struct Inspection {
     pub events: Vec<serde_json::Value>,
     /// The `/summary` message, if the run got to write it.
     pub summary: Option<serde_json::Value>,
+    /// The recording's `rwsim` metadata (version, revision, solver, tolerances, case, the
+    /// scenario file and the `--set` arguments); empty for a file rwsim did not write.
+    pub metadata: BTreeMap<String, String>,
+    /// The attached scenario text, if any.
+    #[serde(skip)]
+    pub scenario: Option<String>,
 }
 
 /// Why a file cannot be inspected at all.
@@ -62,21 +68,78 @@ pub struct InspectError {
     pub message: String,
 }
 
-/// End of the last whole record in `bytes` (after the leading magic), and whether the file
-/// ends with the closing magic right after a whole record.
-fn whole_records_end(bytes: &[u8]) -> (usize, bool) {
+/// Opcode of a chunk record.
+const OP_CHUNK: u8 = 0x06;
+
+/// The largest uncompressed size a chunk of `compressed` bytes may claim: rwsim's chunks hold
+/// 64 KiB of messages, and zstd or lz4 do not expand 1 byte into more than about 1000 here;
+/// a larger claim is a damaged length field (which readers would try to allocate).
+fn max_uncompressed_bytes(compressed: u64) -> u64 {
+    compressed
+        .saturating_mul(1024)
+        .saturating_add(1 << 20)
+        .min(1 << 30)
+}
+
+/// Why the chunk record `body` cannot be trusted, if it cannot: its header's lengths must fit
+/// in the record and its uncompressed size must be plausible.
+fn damaged_chunk(body: &[u8]) -> Option<String> {
+    let u64_at = |i: usize| {
+        body.get(i..i + 8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("8")))
+    };
+    let u32_at = |i: usize| {
+        body.get(i..i + 4)
+            .map(|b| u32::from_le_bytes(b.try_into().expect("4")))
+    };
+    // start time, end time, uncompressed size, uncompressed CRC, compression, records.
+    let uncompressed = u64_at(16)?;
+    let name_len = u32_at(28)? as usize;
+    let records_at = 32usize.checked_add(name_len)?;
+    let Some(records_len) = u64_at(records_at) else {
+        return Some("a chunk header longer than its record".into());
+    };
+    let room = (body.len() as u64).saturating_sub(records_at as u64 + 8);
+    if records_len > room {
+        return Some(format!(
+            "a chunk claims {records_len} bytes of records in {room} bytes"
+        ));
+    }
+    let compressed = &body[32..records_at];
+    if compressed.is_empty() && uncompressed != records_len {
+        return Some(format!(
+            "an uncompressed chunk claims {uncompressed} bytes for {records_len}"
+        ));
+    }
+    if uncompressed > max_uncompressed_bytes(records_len) {
+        return Some(format!(
+            "a chunk claims {uncompressed} bytes uncompressed from {records_len}"
+        ));
+    }
+    None
+}
+
+/// End of the last whole, plausible record in `bytes` (after the leading magic), whether the
+/// file ends with the closing magic right after a whole record, and, where a record's lengths
+/// are damaged, what is wrong (reading stops before it).
+fn whole_records_end(bytes: &[u8]) -> (usize, bool, Option<String>) {
     let mut pos = MAGIC.len();
     loop {
         if bytes.len() - pos == MAGIC.len() && &bytes[pos..] == MAGIC {
-            return (bytes.len(), true);
+            return (bytes.len(), true, None);
         }
         if bytes.len() - pos < 9 {
-            return (pos, false);
+            return (pos, false, None);
         }
         let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().expect("8 bytes"));
         let end = (pos as u64 + 9).saturating_add(len);
         if end > bytes.len() as u64 {
-            return (pos, false);
+            return (pos, false, None);
+        }
+        if bytes[pos] == OP_CHUNK {
+            if let Some(why) = damaged_chunk(&bytes[pos + 9..end as usize]) {
+                return (pos, false, Some(format!("damaged at byte {pos}: {why}")));
+            }
         }
         pos = end as usize;
     }
@@ -91,14 +154,15 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(err("not an MCAP file (no MCAP magic at the start)".into()));
     }
-    let (end, ends_with_magic) = whole_records_end(bytes);
+    let (end, ends_with_magic, damage) = whole_records_end(bytes);
     let complete = ends_with_magic && matches!(mcap::Summary::read(bytes), Ok(Some(_)));
-    let mut truncation = (!complete).then(|| {
-        format!(
+    let mut truncation = (!complete).then(|| match &damage {
+        Some(d) => format!("{d}; {} bytes after it unread", bytes.len() - end),
+        None => format!(
             "the file stops inside a record at byte {end} of {} ({} bytes unreadable)",
             bytes.len(),
             bytes.len() - end
-        )
+        ),
     });
     let prefix = &bytes[..end];
     let options = if complete {
@@ -106,37 +170,27 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
     } else {
         mcap::read::Options::IgnoreEndMagic.into()
     };
-    let stream = mcap::MessageStream::new_with_options(prefix, options)
-        .map_err(|e| err(format!("cannot read: {e}")))?;
+    let (messages, stopped) = super::read::messages(prefix, !complete, |_| true);
+    // A truncated file has no data-end record: the reading stops at the cut. In a file that
+    // ends properly, a stop is damage inside it: what came before is still reported.
+    let complete = complete && stopped.is_none();
+    if let Some(e) = stopped {
+        truncation.get_or_insert_with(|| format!("damaged: the reading stopped: {e}"));
+    }
     let mut channels: BTreeMap<String, ChannelInfo> = BTreeMap::new();
     let mut events = Vec::new();
     let mut summary = None;
     let mut count = 0u64;
     let mut range: Option<[f64; 2]> = None;
-    for m in stream {
-        let m = match m {
-            Ok(m) => m,
-            Err(e) => {
-                // A truncated file has no data-end record: the stream stops at the cut.
-                if complete {
-                    return Err(err(format!("corrupt recording: {e}")));
-                }
-                truncation.get_or_insert_with(|| format!("read stopped: {e}"));
-                break;
-            }
-        };
+    for m in messages {
         let t = m.log_time as f64 * 1e-9;
         count += 1;
         range = Some(range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
         let c = channels
-            .entry(m.channel.topic.clone())
+            .entry(m.topic.clone())
             .or_insert_with(|| ChannelInfo {
-                topic: m.channel.topic.clone(),
-                schema: m
-                    .channel
-                    .schema
-                    .as_ref()
-                    .map_or(String::new(), |s| s.name.clone()),
+                topic: m.topic.clone(),
+                schema: m.schema.clone(),
                 message_count: 0,
                 first_t_s: t,
                 last_t_s: t,
@@ -144,12 +198,13 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
         c.message_count += 1;
         c.first_t_s = c.first_t_s.min(t);
         c.last_t_s = c.last_t_s.max(t);
-        match m.channel.topic.as_str() {
+        match m.topic.as_str() {
             "/events" => events.push(serde_json::from_slice(&m.data).unwrap_or_default()),
             "/summary" => summary = serde_json::from_slice(&m.data).ok(),
             _ => {}
         }
     }
+    let (metadata, scenario) = metadata_and_scenario(prefix, options);
     Ok(Inspection {
         file: file.to_string(),
         file_bytes: bytes.len() as u64,
@@ -161,7 +216,35 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
         t_range_s: range,
         events,
         summary,
+        metadata,
+        scenario,
     })
+}
+
+/// The `rwsim` metadata record and the `scenario.toml` attachment among the top-level records
+/// of `prefix` (reading stops quietly where a truncated file does).
+fn metadata_and_scenario(
+    prefix: &[u8],
+    options: enumset::EnumSet<mcap::read::Options>,
+) -> (BTreeMap<String, String>, Option<String>) {
+    let mut metadata = BTreeMap::new();
+    let mut scenario = None;
+    let Ok(reader) = mcap::read::LinearReader::new_with_options(prefix, options) else {
+        return (metadata, scenario);
+    };
+    for record in reader {
+        match record {
+            Ok(mcap::records::Record::Metadata(m)) if m.name == "rwsim" => metadata = m.metadata,
+            Ok(mcap::records::Record::Attachment { header, data, .. })
+                if header.name == "scenario.toml" =>
+            {
+                scenario = String::from_utf8(data.into_owned()).ok();
+            }
+            Ok(_) => {}
+            Err(_) => break,
+        }
+    }
+    (metadata, scenario)
 }
 
 /// A human-readable report.
@@ -171,7 +254,7 @@ pub fn report(i: &Inspection) -> String {
         "complete".to_string()
     } else {
         format!(
-            "TRUNCATED: recovered {} messages from the first {} of {} bytes; {}",
+            "TRUNCATED OR DAMAGED: recovered {} messages from the first {} of {} bytes; {}",
             i.message_count,
             i.recovered_bytes,
             i.file_bytes,

@@ -8,8 +8,10 @@
 //! `/contact` fields are prefixed by the contact's name (`rwm_lambda_n`, `niche_wall_gap_m`).
 //! zstd chunks of `CHUNK_BYTES` of messages, each flushed to the file when finished, so a killed
 //! process loses at most the chunk being written; [`inspect`] reads such a file back.
+pub mod compare;
 pub mod inspect;
 pub mod mcap_writer;
 pub mod progress;
+pub mod read;
 pub mod schema;
 pub use mcap_writer::McapRecorder;

@@ -5,3 +5,4 @@ pub mod csv;
 pub mod figures;
 pub mod plot;
 pub mod table;
+pub mod verify;

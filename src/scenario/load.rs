@@ -33,6 +33,9 @@ pub struct ScenarioSet {
     pub text: String,
     /// The cases in file order (one, labelled by `label` or "default", when there are none).
     pub cases: Vec<Case>,
+    /// The `--set key=value` arguments applied to every case, as given (recordings store
+    /// them, so that `rwsim verify` can rerun a recording as it was made).
+    pub overrides: Vec<String>,
 }
 
 /// A parsed `--set key=value`.
@@ -143,6 +146,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
         file: file.to_string(),
         text: text.to_string(),
         cases,
+        overrides: sets.to_vec(),
     })
 }
 

@@ -108,3 +108,67 @@ pub fn python_with(check: &str, packages: &[(&str, &str)]) -> Option<PathBuf> {
     }
     None
 }
+
+/// Copies the recording `src` to `dst` through the mcap crate, keeping the messages for which
+/// `keep(topic, json)` holds and editing the `rwsim` metadata with `edit`: a valid, complete
+/// recording that says something else than what its run produced (for tests of `verify`).
+pub fn rewrite_recording(
+    src: &std::path::Path,
+    dst: &std::path::Path,
+    mut keep: impl FnMut(&str, &serde_json::Value) -> bool,
+    edit: impl FnOnce(&mut std::collections::BTreeMap<String, String>),
+) {
+    use std::collections::BTreeMap;
+    let bytes = std::fs::read(src).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
+        .unwrap();
+    let mut channels: BTreeMap<u16, u16> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let id = *channels.entry(m.channel.id).or_insert_with(|| {
+            let s = m.channel.schema.as_ref().unwrap();
+            let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+            w.add_channel(
+                sid,
+                &m.channel.topic,
+                &m.channel.message_encoding,
+                &BTreeMap::new(),
+            )
+            .unwrap()
+        });
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        if keep(&m.channel.topic, &v) {
+            let header = mcap::records::MessageHeader {
+                channel_id: id,
+                sequence: m.sequence,
+                log_time: m.log_time,
+                publish_time: m.publish_time,
+            };
+            w.write_to_known_channel(&header, &m.data).unwrap();
+        }
+    }
+    let mut edit = Some(edit);
+    for r in mcap::read::LinearReader::new(&bytes).unwrap() {
+        match r.unwrap() {
+            mcap::records::Record::Attachment { header, data, .. } => {
+                w.attach(&mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name,
+                    media_type: header.media_type,
+                    data,
+                })
+                .unwrap();
+            }
+            mcap::records::Record::Metadata(mut m) => {
+                if let Some(f) = edit.take() {
+                    f(&mut m.metadata);
+                }
+                w.write_metadata(&m).unwrap();
+            }
+            _ => {}
+        }
+    }
+    w.finish().unwrap();
+}
