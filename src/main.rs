@@ -9,7 +9,8 @@ use std::process::ExitCode;
 
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 a computation failed, a check failed or \
 output could not be written; 2 bad input (scenario, arguments, input files: the file, key and \
-allowed range are named); 130 interrupted by Ctrl-C (recordings are finished up to there).";
+allowed range are named); 130 interrupted by Ctrl-C (SIGINT), 143 by SIGTERM (recordings are \
+finished up to there, with an `interrupted` event).";
 
 #[derive(Parser)]
 #[command(
@@ -75,7 +76,7 @@ fn main() -> ExitCode {
         }
         Err(Failure::Interrupted(m)) => {
             eprintln!("interrupted: {m}");
-            ExitCode::from(130)
+            ExitCode::from(cli::interrupted_exit_code())
         }
     }
 }

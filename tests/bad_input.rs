@@ -72,7 +72,11 @@ fn bad_set_arguments_are_refused() {
         ("preload_n", &["--set preload_n", "key=value"]),
         (
             "ear.m_mi_kg=-1",
-            &["from --set ear.m_mi_kg=-1", "ear.m_mi_kg", "> 0"],
+            &[
+                "from --set ear.m_mi_kg=-1",
+                "ear.m_mi_kg",
+                "in (0, 0.001] (kg)",
+            ],
         ),
         (
             "nosuch=1",

@@ -89,14 +89,27 @@ fn two_runs_give_byte_identical_recordings() {
     assert!(files[0] == files[1], "the two recordings differ");
 }
 
+/// The time-domain jobs on a frequency-domain-only configuration: bad input (exit 2), said
+/// once, naming the file, the case and the key.
 #[test]
 fn unsupported_configurations_are_refused_clearly() {
-    let (_, err, code) = rwsim(&[
-        "run",
-        "scenarios/actuator.toml",
-        "--out",
-        tmp("x.mcap").to_str().unwrap(),
-    ]);
-    assert_eq!(code, Some(1));
-    assert!(err.contains("implanted"), "{err}");
+    let out = tmp("x.mcap");
+    for job in [
+        vec![
+            "run",
+            "scenarios/actuator.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        vec!["liftoff", "scenarios/forward.toml"],
+        vec!["creep", "scenarios/actuator.toml"],
+    ] {
+        let (stdout, err, code) = rwsim(&job);
+        assert_eq!(code, Some(2), "{job:?}: {err}");
+        assert!(stdout.is_empty());
+        assert_eq!(err.lines().count(), 1, "said once: {err}");
+        for part in ["scenarios/", "key `configuration`", "needs \"implanted\""] {
+            assert!(err.contains(part), "{job:?}: {err}");
+        }
+    }
 }

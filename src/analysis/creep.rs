@@ -10,7 +10,7 @@
 //! (L-stable; BDF's higher orders are held back by the lightly damped modes).
 
 use super::prepare::{prepare, transient_settings};
-use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions};
+use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions, WatchError};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, peaks, state_space::StateSpace};
 use crate::scenario::{Case, ScenarioSet};
@@ -30,12 +30,14 @@ pub struct Probe {
     /// Absolute RWM (fluid) displacement y_cf \[m\].
     pub y_cf_m: f64,
     /// First resonance of G_act about the current state \[Hz\] (null if lifted off or none).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub f1_hz: Option<f64>,
     /// F_e,ad = lambda / |G_F| per frequency \[N\].
     pub fe_ad_n: BTreeMap<String, f64>,
     /// L_eq,max per frequency \[dB SPL\].
     pub l_eq_max_db: BTreeMap<String, f64>,
     /// Whether the burst lifted off (null without a burst).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lift_off: Option<bool>,
 }
 
@@ -65,6 +67,7 @@ pub struct CreepCase {
     /// Integration method.
     pub method: &'static str,
     /// Recording path, if one was written.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub recording: Option<String>,
 }
 
@@ -132,6 +135,9 @@ pub struct CreepError {
     pub label: String,
     /// Reason.
     pub message: String,
+    /// Whether it was stopped by the user (Ctrl-C, SIGTERM); its recording is finished up to
+    /// there.
+    pub interrupted: bool,
 }
 
 /// Lift-off of a sine burst from state `x` (time restarts at 0 for the burst).
@@ -188,6 +194,7 @@ pub fn run_case(
     let err = |m: String| CreepError {
         label: case.label.clone(),
         message: m,
+        interrupted: false,
     };
     let prepared = prepare(case).map_err(err)?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
@@ -219,7 +226,10 @@ pub fn run_case(
         &mut probes,
         options,
     )
-    .map_err(|e| err(e.to_string()))?;
+    .map_err(|e| CreepError {
+        interrupted: matches!(e, WatchError::Interrupted { .. }),
+        ..err(e.to_string())
+    })?;
     let (first, last) = (
         probes.first.expect("a sample at t = 0"),
         probes.last.expect("a last sample"),

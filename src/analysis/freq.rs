@@ -35,8 +35,10 @@ pub struct FreqCase {
     /// Configuration of this case.
     pub configuration: &'static str,
     /// Preload F_p \[N\] (implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub preload_n: Option<f64>,
     /// The preloaded equilibrium (implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub equilibrium: Option<Equilibrium>,
     /// Resonance peaks \[Hz\] of |G_act| (forward: of |y_s|).
     pub resonances_hz: Vec<f64>,
@@ -45,20 +47,28 @@ pub struct FreqCase {
     /// Undamped natural frequencies of the linearized model \[Hz\].
     pub undamped_frequencies_hz: Vec<f64>,
     /// |G_act| = |y_h / F_e| \[m/N\] (actuator, implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub g_act_abs_m_per_n: Option<Vec<f64>>,
     /// |G_F| = |F_dyn / F_e| \[-\] (implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub g_f_abs: Option<Vec<f64>>,
     /// |G_io,rev| = |y_s / y_h| \[-\] (implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub g_io_rev_abs: Option<Vec<f64>>,
     /// Forward: |y_s| at the case's level \[m\]; implanted: |G_act G_io,rev| \[m/N\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub y_s_abs_m: Option<Vec<f64>>,
     /// Forward: equivalent level of the case's stapes motion (Eq. 14) \[dB SPL\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub l_eq_db: Option<Vec<f64>>,
     /// Admissible actuator force F_e,ad = F_p / |G_F| (Eq. 24) \[N\] (implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub fe_ad_n: Option<Vec<f64>>,
     /// Lift-off limit L_eq,max (Eq. 26) \[dB SPL\] (implanted).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub l_eq_max_db: Option<Vec<f64>>,
     /// Minimum of L_eq,max over the analysis band.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub l_eq_max_min_db: Option<Minimum>,
     /// The analysis band \[Hz\].
     pub band_hz: [f64; 2],
@@ -198,7 +208,43 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
     out.resonances_hz = peaks::resonances_hz(freqs, &curve);
     out.shoulders_hz = peaks::shoulders_hz(freqs, &curve);
     out.equilibrium = eq;
+    if let Some(what) = first_non_finite(&out, freqs) {
+        return Err(model_error(
+            set,
+            case,
+            format!("the model does not hold for these values: {what} is not finite (a combination of keys that overflows or is singular)"),
+        ));
+    }
     Ok(out)
+}
+
+/// The first curve value of `c` that is not finite, as "|G_act| at 1234 Hz".
+fn first_non_finite(c: &FreqCase, freqs: &[f64]) -> Option<String> {
+    let curves = [
+        ("|G_act|", &c.g_act_abs_m_per_n),
+        ("|G_F|", &c.g_f_abs),
+        ("|G_io,rev|", &c.g_io_rev_abs),
+        ("|y_s|", &c.y_s_abs_m),
+        ("L_eq", &c.l_eq_db),
+        ("F_e,ad", &c.fe_ad_n),
+        ("L_eq,max", &c.l_eq_max_db),
+    ];
+    for (name, curve) in curves {
+        if let Some(v) = curve {
+            if let Some((f, _)) = freqs.iter().zip(v).find(|(_, x)| !x.is_finite()) {
+                return Some(format!("{name} at {f} Hz"));
+            }
+        }
+    }
+    let lists = [
+        ("a resonance", &c.resonances_hz),
+        ("a shoulder", &c.shoulders_hz),
+        ("an undamped natural frequency", &c.undamped_frequencies_hz),
+    ];
+    lists
+        .iter()
+        .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
+        .map(|(name, _)| name.to_string())
 }
 
 /// The implanted case's curves (Eq. 20, 23-26): |G_act|, |G_F|, |y_s|, G_io,rev, F_e,ad and

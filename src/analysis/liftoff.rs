@@ -25,6 +25,7 @@ use crate::statics;
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, EventKind, Observer, Sample, Settings, TransientError};
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One point (the `--json` contract, plus its index for merging shards).
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
@@ -48,8 +49,10 @@ pub struct LiftoffPoint {
     /// Equivalent level of the onset amplitude through the linear stapes transfer \[dB SPL\].
     pub l_eq_onset_db: f64,
     /// THD of y_s just below the onset \[%\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_below_percent: Option<f64>,
     /// THD of y_s just above the onset \[%\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_above_percent: Option<f64>,
     /// Time-domain trials the bisection ran.
     pub trials: usize,
@@ -65,10 +68,13 @@ pub struct LiftoffError {
     pub freq_hz: f64,
     /// Reason.
     pub message: String,
+    /// Whether it was stopped by the user (Ctrl-C, SIGTERM) rather than failing.
+    pub interrupted: bool,
 }
 
 /// Watches a trial: lift-off from the RWM, and the y_s samples of the distortion window.
-struct Watch {
+struct Watch<'a> {
+    interrupt: Option<&'a AtomicBool>,
     stop_at_lift_off: bool,
     lifted: bool,
     window: Option<Window>,
@@ -77,7 +83,7 @@ struct Watch {
     i_h: f64,
 }
 
-impl Observer<{ state::N }> for Watch {
+impl Observer<{ state::N }> for Watch<'_> {
     fn sample(&mut self, s: &Sample<{ state::N }>) {
         if let (Some(w), Some(k)) = (self.window, s.grid_index) {
             if k >= w.k_start && k < w.k_end {
@@ -92,9 +98,16 @@ impl Observer<{ state::N }> for Watch {
         }
     }
     fn keep_going(&mut self) -> bool {
-        !(self.stop_at_lift_off && self.lifted)
+        !(interrupted(self.interrupt) || self.stop_at_lift_off && self.lifted)
     }
 }
+
+fn interrupted(flag: Option<&AtomicBool>) -> bool {
+    flag.is_some_and(|f| f.load(Ordering::Relaxed))
+}
+
+/// Message of a trial stopped by the user.
+const INTERRUPTED: &str = "interrupted";
 
 /// Outcome of one trial.
 struct Trial {
@@ -108,6 +121,7 @@ fn trial(
     x: &ExcitationSpec,
     amplitude_n: f64,
     with_distortion: bool,
+    interrupt: Option<&AtomicBool>,
 ) -> Result<Trial, String> {
     let t = &case.scenario.transient;
     let base = transient_settings(t, x);
@@ -127,6 +141,7 @@ fn trial(
     };
     let settings = densely_in(base, m, window);
     let mut w = Watch {
+        interrupt,
         stop_at_lift_off: !with_distortion,
         lifted: false,
         window,
@@ -137,6 +152,9 @@ fn trial(
     match simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w) {
         Ok(_) | Err(TransientError::Interrupted { .. }) => {}
         Err(e) => return Err(e.to_string()),
+    }
+    if interrupted(interrupt) {
+        return Err(INTERRUPTED.into());
     }
     let thd_percent = window
         .filter(|win| w.t.len() as u64 == win.k_end - win.k_start)
@@ -149,9 +167,20 @@ fn trial(
 
 /// The onset at one frequency of one case.
 pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, LiftoffError> {
+    onset_with(case, index, freq_hz, None)
+}
+
+/// [`onset`], stopped when `interrupt` is set.
+pub fn onset_with(
+    case: &Case,
+    index: usize,
+    freq_hz: f64,
+    interrupt: Option<&AtomicBool>,
+) -> Result<LiftoffPoint, LiftoffError> {
     let err = |m: String| LiftoffError {
         label: case.label.clone(),
         freq_hz,
+        interrupted: m == INTERRUPTED,
         message: m,
     };
     let model = &case.validated.model;
@@ -181,7 +210,9 @@ pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, Li
     let mut trials = 0;
     let mut lifts = |amp: f64| -> Result<bool, LiftoffError> {
         trials += 1;
-        Ok(trial(case, &tm, &x, amp, false).map_err(err)?.lift_off)
+        Ok(trial(case, &tm, &x, amp, false, interrupt)
+            .map_err(err)?
+            .lift_off)
     };
     let (lo, hi) = bracket_onset(fe_ad, a.liftoff_tolerance, &mut lifts)?.map_err(|(lo, hi)| {
         err(format!(
@@ -195,8 +226,8 @@ pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, Li
             .max(a.liftoff_periods),
         ..x.clone()
     };
-    let below = trial(case, &tm, &x_long, lo, true).map_err(err)?;
-    let above = trial(case, &tm, &x_long, hi, true).map_err(err)?;
+    let below = trial(case, &tm, &x_long, lo, true, interrupt).map_err(err)?;
+    let above = trial(case, &tm, &x_long, hi, true, interrupt).map_err(err)?;
     trials += 2;
     Ok(LiftoffPoint {
         index,
@@ -265,11 +296,18 @@ pub fn default_frequencies_hz() -> Vec<f64> {
         .collect()
 }
 
-/// All points of a scenario (every case at every frequency), or the shard's share, in parallel.
+/// The number of points of a scenario: every case at every frequency.
+pub fn point_count(set: &ScenarioSet, freqs_hz: &[f64]) -> usize {
+    set.cases.len() * freqs_hz.len()
+}
+
+/// All points of a scenario (every case at every frequency), or the shard's share, in
+/// parallel; stopped (the remaining points failing as interrupted) when `interrupt` is set.
 pub fn run(
     set: &ScenarioSet,
     freqs_hz: &[f64],
     shard: Option<Shard>,
+    interrupt: Option<&AtomicBool>,
 ) -> Vec<Result<LiftoffPoint, LiftoffError>> {
     let points: Vec<(usize, &Case, f64)> = set
         .cases
@@ -279,7 +317,7 @@ pub fn run(
         .map(|(i, (c, f))| (i, c, f))
         .filter(|(i, _, _)| shard.is_none_or(|s| s.takes(*i)))
         .collect();
-    parallel_map(&points, |&(i, c, f)| onset(c, i, f))
+    parallel_map(&points, |&(i, c, f)| onset_with(c, i, f, interrupt))
 }
 
 #[cfg(test)]

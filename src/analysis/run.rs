@@ -68,6 +68,7 @@ pub struct RunCase {
     /// Whether the housing lifted off the RWM.
     pub lift_off: bool,
     /// First lift-off \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub first_lift_off_s: Option<f64>,
     /// Number of lift-offs.
     pub lift_off_count: usize,
@@ -100,16 +101,22 @@ pub struct RunCase {
     /// F_e,ad at the excitation frequency \[N\].
     pub fe_ad_n: f64,
     /// THD of the stapes displacement y_s over harmonics 2-10 \[%\] (sine runs with a window).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_percent: Option<f64>,
     /// THD of the RWM contact force \[%\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_contact_force_percent: Option<f64>,
     /// Harmonics 2-10 of y_s relative to the fundamental \[dB\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub harmonics_db: Option<Vec<f64>>,
     /// y_s at f/2 and f/3 relative to the fundamental \[dB\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub subharmonic_db: Option<super::distortion::Subharmonics>,
     /// Period of the settled response: "T", "2T", "3T" or "none" (not periodic within 3T).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub periodicity: Option<String>,
     /// The distortion window \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub distortion_window_s: Option<[f64; 2]>,
 }
 

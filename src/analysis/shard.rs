@@ -35,24 +35,45 @@ impl Shard {
     }
 }
 
-/// Joins JSON lines of shards (each `{"points": [...]}` or `{"cases": [...]}`) into one object
-/// with the entries ordered by their `index` and duplicates dropped. `origin(n)` names line n
-/// for errors.
+/// Joins JSON lines of shards (each `{"points": [...], "total": T}` or `{"cases": [...],
+/// "total": T}`) into one object with the entries ordered by their `index` and duplicates
+/// dropped. Every index from 0 to T - 1 must be there: a missing shard is an error that names
+/// the missing indices (lines without `total` are checked for gaps below their largest index).
+/// `origin(n)` names line n for errors.
 pub fn merge_lines<'a>(
     lines: impl Iterator<Item = (String, &'a str)>,
 ) -> Result<serde_json::Value, String> {
     let mut key: Option<String> = None;
     let mut items: Vec<serde_json::Value> = Vec::new();
+    let mut total: Option<u64> = None;
     for (origin, line) in lines {
         if line.trim().is_empty() {
             continue;
         }
         let v: serde_json::Value = serde_json::from_str(line)
             .map_err(|e| format!("{origin}: not a JSON line of a --shard run: {e}"))?;
-        let obj = v.as_object().filter(|o| o.len() == 1).ok_or_else(|| {
-            format!("{origin}: expected {{\"points\": [...]}} or {{\"cases\": [...]}}")
-        })?;
-        let (k, arr) = obj.iter().next().expect("one key");
+        let obj = v
+            .as_object()
+            .filter(|o| o.keys().filter(|k| *k != "total").count() == 1)
+            .ok_or_else(|| {
+                format!("{origin}: expected {{\"points\": [...]}} or {{\"cases\": [...]}}")
+            })?;
+        if let Some(t) = obj.get("total") {
+            let t = t
+                .as_u64()
+                .ok_or_else(|| format!("{origin}: \"total\" is not a count"))?;
+            if total.is_some_and(|prev| prev != t) {
+                return Err(format!(
+                    "{origin}: a shard of a job with {t} entries mixed with one of {}",
+                    total.unwrap_or(0)
+                ));
+            }
+            total = Some(t);
+        }
+        let (k, arr) = obj
+            .iter()
+            .find(|(k, _)| *k != "total")
+            .expect("one list key");
         let arr = arr
             .as_array()
             .ok_or_else(|| format!("{origin}: \"{k}\" is not a list"))?;
@@ -74,6 +95,19 @@ pub fn merge_lines<'a>(
     let key = key.ok_or("no JSON lines to merge")?;
     items.sort_by_key(|v| v["index"].as_u64());
     items.dedup_by_key(|v| v["index"].as_u64());
+    let have: std::collections::BTreeSet<u64> =
+        items.iter().filter_map(|v| v["index"].as_u64()).collect();
+    let expected = total.unwrap_or_else(|| have.last().map_or(0, |m| m + 1));
+    let missing: Vec<u64> = (0..expected).filter(|i| !have.contains(i)).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+        return Err(format!(
+            "{} of {expected} {key} are missing (indices {}{}): a shard's output is not among the files",
+            missing.len(),
+            shown.join(", "),
+            if missing.len() > 20 { ", ..." } else { "" }
+        ));
+    }
     Ok(serde_json::json!({ key: items }))
 }
 
@@ -113,5 +147,24 @@ mod tests {
         ];
         assert!(merge_lines(mixed.iter().map(|l| ("f".to_string(), *l))).is_err());
         assert!(merge_lines(["nope"].iter().map(|l| ("f".to_string(), *l))).is_err());
+    }
+
+    #[test]
+    fn a_missing_shard_is_refused_with_its_indices() {
+        let lines = [
+            r#"{"points": [{"index": 0}], "total": 4}"#,
+            r#"{"points": [{"index": 2}], "total": 4}"#,
+        ];
+        let e = merge_lines(lines.iter().map(|l| ("f".to_string(), *l))).unwrap_err();
+        assert!(
+            e.contains("2 of 4 points are missing (indices 1, 3)"),
+            "{e}"
+        );
+        let gap = [
+            r#"{"cases": [{"index": 0}]}"#,
+            r#"{"cases": [{"index": 2}]}"#,
+        ];
+        let e = merge_lines(gap.iter().map(|l| ("f".to_string(), *l))).unwrap_err();
+        assert!(e.contains("indices 1)"), "{e}");
     }
 }

@@ -1,5 +1,5 @@
 //! `rwsim creep`: long holds with probes.
-use super::{print_results, JobOutput, Outcome};
+use super::{print_results, Failure, JobOutput, Outcome, INTERRUPT};
 use rwsim::analysis::watch::RunOptions;
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -23,23 +23,34 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let mut set = scenario::load_file(&a.scenario, &a.set.set)?;
+    super::require_implanted(&set, "creep")?;
     // Several cases name their recordings by label, also when a shard runs one of them.
-    let several = set.cases.len() > 1;
+    let (several, total) = (set.cases.len() > 1, set.cases.len());
     if let Some(sh) = a.output.shard {
         set.cases.retain(|c| sh.takes(c.index));
     }
     let multi = indicatif::MultiProgress::new();
+    super::handle_signals();
     let options = RunOptions {
-        interrupt: None,
+        interrupt: Some(&INTERRUPT),
         progress: Some(&multi),
     };
-    let (cases, errors) = super::partition(rwsim::analysis::creep::run(
-        &set,
-        a.out.as_deref(),
-        several,
-        options,
-    ));
-    print_results("cases", &cases, &errors, &a.output, || {
+    let results = rwsim::analysis::creep::run(&set, a.out.as_deref(), several, options);
+    let interrupted: Vec<String> = results
+        .iter()
+        .filter_map(|r| r.as_ref().err().filter(|e| e.interrupted))
+        .map(|e| e.to_string())
+        .collect();
+    let (cases, errors) = super::partition(
+        results
+            .into_iter()
+            .filter(|r| !r.as_ref().is_err_and(|e| e.interrupted)),
+    );
+    let printed = print_results("cases", (&cases, total), &errors, &a.output, || {
         print!("{}", rwsim::report::table::creep_table(&cases))
-    })
+    });
+    if !interrupted.is_empty() {
+        return Err(Failure::Interrupted(interrupted.join("; ")));
+    }
+    printed
 }

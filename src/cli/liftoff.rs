@@ -1,5 +1,5 @@
 //! `rwsim liftoff`: the lift-off onset per case and frequency.
-use super::{print_results, write_file, Failure, JobOutput, Outcome};
+use super::{print_results, write_file, Failure, JobOutput, Outcome, INTERRUPT};
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -27,6 +27,7 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
+    super::require_implanted(&set, "liftoff")?;
     let freqs = a
         .freqs
         .unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
@@ -35,8 +36,18 @@ pub fn run(a: Args) -> Outcome {
             "--freqs: {f} is not a frequency > 0 Hz (a comma-separated list, e.g. 500,1000)"
         )));
     }
-    let (points, errors) =
-        super::partition(rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard));
+    super::handle_signals();
+    let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
+    let results = rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard, Some(&INTERRUPT));
+    let interrupted = results
+        .iter()
+        .filter(|r| r.as_ref().is_err_and(|e| e.interrupted))
+        .count();
+    let (points, errors) = super::partition(
+        results
+            .into_iter()
+            .filter(|r| !r.as_ref().is_err_and(|e| e.interrupted)),
+    );
     if let Some(path) = &a.csv {
         write_file(path, |w| rwsim::report::csv::write_liftoff_csv(&points, w))?;
     }
@@ -45,7 +56,14 @@ pub fn run(a: Args) -> Outcome {
         rwsim::report::plot::write_liftoff_svg(&report, &points, path)
             .map_err(anyhow::Error::from)?;
     }
-    print_results("points", &points, &errors, &a.output, || {
+    let printed = print_results("points", (&points, total), &errors, &a.output, || {
         print!("{}", rwsim::report::table::liftoff_table(&points))
-    })
+    });
+    if interrupted > 0 {
+        return Err(Failure::Interrupted(format!(
+            "{interrupted} of {} points not finished; the finished ones are printed",
+            interrupted + points.len() + errors.len()
+        )));
+    }
+    printed
 }

@@ -16,7 +16,7 @@ pub mod verify;
 
 use anyhow::Context;
 use rwsim::scenario::ScenarioError;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 /// Why a subcommand failed; `main` maps each to its exit code.
 pub enum Failure {
@@ -49,17 +49,56 @@ pub fn failed(messages: &[String]) -> Failure {
     Failure::Other(anyhow::anyhow!(messages.join("; ")))
 }
 
-/// Set by the Ctrl-C handler; runs stop at their next step.
+/// Set by SIGINT (Ctrl-C) or SIGTERM; runs stop at their next step and finish their
+/// recordings.
 pub static INTERRUPT: AtomicBool = AtomicBool::new(false);
 
-/// Installs the Ctrl-C handler: the first sets [`INTERRUPT`], a second exits at once (130).
-pub fn handle_ctrl_c() {
-    // A failed handler install falls back to the default action.
-    let _ = ctrlc::set_handler(|| {
-        if INTERRUPT.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    });
+/// The signal that set [`INTERRUPT`] (0 before any).
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
+
+/// Installs the handlers of SIGINT and SIGTERM: the first signal sets [`INTERRUPT`], a second
+/// exits at once with 128 + its number. (Installing replaces an inherited "ignore", so a job
+/// started in the background still stops on SIGINT.)
+pub fn handle_signals() {
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // SAFETY: the action only touches atomics and calls `_exit`, both async-signal-safe.
+        let installed = unsafe {
+            signal_hook::low_level::register(sig, move || {
+                if INTERRUPT.swap(true, Ordering::SeqCst) {
+                    signal_hook::low_level::exit(128 + sig);
+                }
+                SIGNAL.store(sig, Ordering::SeqCst);
+            })
+        };
+        // Without a handler the signal keeps its default action (the process ends).
+        let _ = installed;
+    }
+}
+
+/// The exit code of an interrupted run: 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+pub fn interrupted_exit_code() -> u8 {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => 130,
+        sig => (128 + sig).clamp(0, 255) as u8,
+    }
+}
+
+/// The scenario's cases must all be implanted for a time-domain job (exit 2 naming the file,
+/// the case and the key otherwise).
+pub fn require_implanted(set: &rwsim::scenario::ScenarioSet, job: &str) -> Outcome {
+    match set
+        .cases
+        .iter()
+        .find(|c| c.validated.model.configuration != rwsim::model::Configuration::Implanted)
+    {
+        None => Ok(()),
+        Some(c) => Err(Failure::Usage(format!(
+            "{} (case \"{}\"): key `configuration` = \"{}\": `rwsim {job}` needs \"implanted\" (the actuator on the round window); `rwsim freq` analyses the other configurations",
+            set.file,
+            c.label,
+            c.validated.model.configuration.as_str()
+        ))),
+    }
 }
 
 /// `--set KEY=VALUE` overrides of scenario keys.
@@ -107,19 +146,20 @@ pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Outcome {
     Ok(())
 }
 
-/// Prints a job's results: one JSON line per item for a shard (`{key: [item]}`, for `rwsim
-/// merge`), `{key: [items]}` for --json, else the text report; then fails (exit 1) with the
-/// `errors` of the items that failed, if any.
+/// Prints a job's results: one JSON line per item for a shard (`{key: [item], "total":
+/// total}`, for `rwsim merge`, which checks that all `total` items arrived), `{key: [items]}`
+/// for --json, else the text report; then fails (exit 1) with the `errors` of the items that
+/// failed, if any.
 pub fn print_results<T: serde::Serialize>(
     key: &str,
-    items: &[T],
+    (items, total): (&[T], usize),
     errors: &[String],
     output: &JobOutput,
     text: impl FnOnce(),
 ) -> Outcome {
     if output.shard.is_some() {
         for it in items {
-            print_json(&serde_json::json!({ key: [it] }))?;
+            print_json(&serde_json::json!({ key: [it], "total": total }))?;
         }
     } else if output.json {
         print_json(&serde_json::json!({ key: items }))?;

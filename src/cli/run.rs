@@ -39,8 +39,9 @@ pub fn run(a: Args) -> Outcome {
             PathBuf::from("recordings/default.mcap"),
         ),
     };
+    super::require_implanted(&set, "run")?;
     let out = a.out.unwrap_or(default_out);
-    let single = set.cases.len() == 1;
+    let (single, total) = (set.cases.len() == 1, set.cases.len());
     if let Some(sh) = a.output.shard {
         set.cases.retain(|c| sh.takes(c.index));
     }
@@ -49,7 +50,7 @@ pub fn run(a: Args) -> Outcome {
         .iter()
         .map(|c| recording_path(&out, &c.label, single))
         .collect();
-    super::handle_ctrl_c();
+    super::handle_signals();
     let multi = indicatif::MultiProgress::new();
     let options = RunOptions {
         interrupt: Some(&INTERRUPT),
@@ -65,7 +66,7 @@ pub fn run(a: Args) -> Outcome {
             Err(e) => errors.push(e.to_string()),
         }
     }
-    print_results("cases", &results, &[], &a.output, || {
+    print_results("cases", (&results, total), &[], &a.output, || {
         results.iter().for_each(print_case)
     })?;
     if !interrupted.is_empty() {

@@ -183,7 +183,7 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
     let mut count = 0u64;
     let mut range: Option<[f64; 2]> = None;
     for m in messages {
-        let t = m.log_time as f64 * 1e-9;
+        let t = m.log_time as f64 / 1e9;
         count += 1;
         range = Some(range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
         let c = channels

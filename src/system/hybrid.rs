@@ -112,4 +112,11 @@ pub trait Hybrid<const N: usize> {
     fn active_states(&self) -> Vec<usize> {
         (0..N).collect()
     }
+    /// Why the state x at t lies outside the model's validity (not finite, or beyond what
+    /// the geometry allows), if it does; the driver stops there with an error.
+    fn invalid(&self, _t: f64, x: &[f64; N]) -> Option<String> {
+        x.iter()
+            .any(|v| !v.is_finite())
+            .then(|| "the state is not finite".to_string())
+    }
 }

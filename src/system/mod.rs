@@ -261,7 +261,29 @@ impl Hybrid<N> for Driven<'_> {
     fn active_states(&self) -> Vec<usize> {
         self.model.active_states()
     }
+    /// Not finite, or a body farther than [`MAX_EXCURSION_M`] from its equilibrium.
+    fn invalid(&self, _t: f64, x: &[f64; N]) -> Option<String> {
+        if x.iter().any(|v| !v.is_finite()) {
+            return Some("the state is not finite".into());
+        }
+        let names = [
+            (MI, "malleus-incus"),
+            (CF, "fluid at the round window"),
+            (H, "housing"),
+            (SM, "seismic mass"),
+        ];
+        names.iter().find(|(i, _)| x[*i].abs() > MAX_EXCURSION_M).map(|(i, body)| {
+            format!(
+                "the {body} moved {:.3e} m from its equilibrium, more than the {MAX_EXCURSION_M:e} m the round-window niche allows (an excitation far beyond F_e,ad?)",
+                x[*i]
+            )
+        })
+    }
 }
+
+/// The largest displacement of a body from its equilibrium for which the model holds \[m\]:
+/// the round-window niche is about a millimetre deep, the ossicles move micrometres.
+pub const MAX_EXCURSION_M: f64 = 1e-3;
 
 #[cfg(test)]
 mod tests;

@@ -273,6 +273,12 @@ impl<const N: usize> Run<'_, '_, N> {
             self.stats.steps += 1;
             let t_step = solver.state().t;
             let end: [f64; N] = self.active.of(solver.state().y);
+            if let Some(message) = sys.invalid(t_step, &end) {
+                return Err(TransientError::Invalid {
+                    t_s: t_step,
+                    message,
+                });
+            }
             let solver_root = match reason {
                 OdeSolverStopReason::RootFound(tr, idx) => Some((tr, idx)),
                 _ => None,

@@ -38,6 +38,14 @@ pub enum TransientError {
         /// diffsol's message.
         message: String,
     },
+    /// The state left the model's validity ([`crate::system::Hybrid::invalid`]).
+    #[error("the model does not hold at t = {t_s} s: {message}")]
+    Invalid {
+        /// Time \[s\].
+        t_s: f64,
+        /// Why.
+        message: String,
+    },
     /// An observer asked to stop (e.g. Ctrl-C).
     #[error("interrupted at t = {t_s} s")]
     Interrupted {
@@ -50,7 +58,9 @@ impl TransientError {
     /// The simulated time at which the run stopped \[s\].
     pub fn t_s(&self) -> f64 {
         match self {
-            Self::Solver { t_s, .. } | Self::Interrupted { t_s } => *t_s,
+            Self::Solver { t_s, .. } | Self::Invalid { t_s, .. } | Self::Interrupted { t_s } => {
+                *t_s
+            }
         }
     }
 }

@@ -113,6 +113,13 @@ impl Range {
             hi: Bound::Open(hi),
         }
     }
+    /// (lo, hi\].
+    pub const fn left_open(lo: f64, hi: f64) -> Self {
+        Self {
+            lo: Bound::Open(lo),
+            hi: Bound::Closed(hi),
+        }
+    }
     /// \[lo, hi\].
     pub const fn closed(lo: f64, hi: f64) -> Self {
         Self {
@@ -138,7 +145,14 @@ impl Range {
 
     /// The range in words: "> 0", ">= 0", "in (0, 1)", "from 1 to 5" (whole numbers).
     pub fn describe(&self, whole: bool) -> String {
-        let n = |x: f64| format!("{x}");
+        // Plain in [1e-3, 1e6), else in exponent form: 1e-20, 1e8.
+        let n = |x: f64| {
+            if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+                format!("{x}")
+            } else {
+                format!("{x:e}")
+            }
+        };
         match (self.lo, self.hi) {
             (Bound::None, Bound::None) => String::new(),
             (Bound::Open(a), Bound::None) => format!("> {}", n(a)),

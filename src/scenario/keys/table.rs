@@ -1,15 +1,12 @@
 //! The table of every scenario key. Order: top-level keys, then the sections in the order of
 //! [`crate::scenario::types::Scenario`]; `rwsim keys`, `rwsim defaults` and `docs/KEYS.md`
 //! follow it.
-use super::{Key, Kind, Range};
+use super::{Bound, Key, Kind, Range};
 use crate::model::Configuration;
 use crate::scenario::types::{ContactKind, ExcitationKind, LigamentKind, Scenario};
 
 const REAL: Kind = Kind::Real;
 const LIST: Kind = Kind::RealList;
-const POS: Range = Range::POSITIVE;
-const NONNEG: Range = Range::NON_NEGATIVE;
-const FINITE: Range = Range::FINITE;
 const NO_RANGE: Range = Range::FINITE;
 
 fn implanted(s: &Scenario) -> bool {
@@ -52,6 +49,33 @@ fn wall(s: &Scenario) -> bool {
     s.niche_wall.clearance_m.is_some()
 }
 
+/// Masses of the ear and the actuator: milligrams, so (0, 1 g].
+const MASS: Range = Range::left_open(0.0, 1e-3);
+/// Stiffnesses: the softest suspension is 0.01 N/m, the stiffest element 50 kN/m; 1e10 N/m
+/// holds a displacement as rigidly as the integrator can resolve.
+const STIFFNESS: Range = Range::left_open(0.0, 1e10);
+/// Dampings: at most 134 N s/m (Table 1's d2).
+const DAMPING: Range = Range::closed(0.0, 1e4);
+/// Frequencies of the analyses: the model's masses and stiffnesses mean nothing far outside
+/// the audible range.
+const FREQ: Range = Range::closed(1e-2, 1e6);
+/// Excitation frequencies: 1 Hz to 100 kHz.
+const EXC_FREQ: Range = Range::closed(1.0, 1e5);
+/// Times of a run or hold: up to a day.
+const TIME: Range = Range::left_open(0.0, 1e5);
+/// Start times: from 0 to a day.
+const START: Range = Range::closed(0.0, 1e5);
+/// Sound levels: below -50 dB SPL nothing moves; 194 dB SPL is the largest undistorted sound.
+const LEVEL: Range = Range::closed(-50.0, 200.0);
+/// Relative tolerances of the integrator.
+const RTOL: Range = Range::closed(1e-12, 1e-2);
+/// Absolute displacement tolerances: displacements are nanometres to micrometres.
+const ATOL: Range = Range::closed(1e-20, 1e-9);
+/// Lengths inside the ear: up to a centimetre.
+const LENGTH: Range = Range::left_open(0.0, 1e-2);
+/// Period counts.
+const PERIODS: Range = Range::left_open(0.0, 1e6);
+
 /// Every scenario key.
 pub static KEYS: &[Key] = &[
     // Top level.
@@ -72,14 +96,14 @@ pub static KEYS: &[Key] = &[
         "contact between housing and RWM: rigid, or through the intermediate layer [layer]",
     )
     .paper("Section 6.4"),
-    Key::new("preload_n", REAL, "N", POS, "static preload F_p of the housing on the RWM")
+    Key::new("preload_n", REAL, "N", Range::left_open(0.0, 1.0), "static preload F_p of the housing on the RWM")
         .paper("Eq. 2")
         .why("the implanted configuration needs a preload")
         .when(implanted, "configuration = \"implanted\""),
     // [frequencies]
-    Key::new("frequencies.start_hz", REAL, "Hz", POS, "first frequency of the grid")
+    Key::new("frequencies.start_hz", REAL, "Hz", FREQ, "first frequency of the grid")
         .when(generated_grid, "list_hz is absent"),
-    Key::new("frequencies.stop_hz", REAL, "Hz", POS, "last frequency of the grid (> start_hz)")
+    Key::new("frequencies.stop_hz", REAL, "Hz", FREQ, "last frequency of the grid (> start_hz)")
         .when(grid_with_stop, "list_hz is absent and points > 1"),
     Key::new(
         "frequencies.points",
@@ -101,7 +125,7 @@ pub static KEYS: &[Key] = &[
         "frequencies.list_hz",
         LIST,
         "Hz",
-        POS,
+        FREQ,
         "explicit frequencies, strictly increasing; replace the generated grid",
     )
     .optional("the grid from start_hz, stop_hz and points"),
@@ -110,7 +134,7 @@ pub static KEYS: &[Key] = &[
         "analysis.band_hz",
         Kind::Pair,
         "Hz",
-        POS,
+        FREQ,
         "band over which the minimum of L_eq,max is reported (low < high)",
     )
     .paper("Section 6.2: 100 Hz - 4 kHz"),
@@ -118,7 +142,7 @@ pub static KEYS: &[Key] = &[
         "analysis.liftoff_periods",
         REAL,
         "periods",
-        POS,
+        Range::left_open(0.0, 1e4),
         "`rwsim liftoff`: periods simulated after the ramp in each bisection trial",
     ),
     Key::new(
@@ -132,40 +156,40 @@ pub static KEYS: &[Key] = &[
         "analysis.liftoff_rtol",
         REAL,
         "-",
-        POS,
+        RTOL,
         "`rwsim liftoff`: relative tolerance of the bisection trials",
     ),
     Key::new(
         "analysis.liftoff_atol_m",
         REAL,
         "m",
-        POS,
+        ATOL,
         "`rwsim liftoff`: displacement tolerance of the bisection trials",
     ),
     // [ear]
-    Key::new("ear.m_mi_kg", REAL, "kg", POS, "malleus-incus mass m_mi").paper("Table 2"),
-    Key::new("ear.m_s_kg", REAL, "kg", POS, "stapes mass m_s").paper("Table 2"),
-    Key::new("ear.m_cf_kg", REAL, "kg", POS, "cochlear-fluid mass m_cf").paper("Table 2"),
-    Key::new("ear.c_tm_n_per_m", REAL, "N/m", POS, "tympanic-membrane stiffness c_tm")
+    Key::new("ear.m_mi_kg", REAL, "kg", MASS, "malleus-incus mass m_mi").paper("Table 2"),
+    Key::new("ear.m_s_kg", REAL, "kg", MASS, "stapes mass m_s").paper("Table 2"),
+    Key::new("ear.m_cf_kg", REAL, "kg", MASS, "cochlear-fluid mass m_cf").paper("Table 2"),
+    Key::new("ear.c_tm_n_per_m", REAL, "N/m", STIFFNESS, "tympanic-membrane stiffness c_tm")
         .paper("Table 2"),
-    Key::new("ear.d_tm_ns_per_m", REAL, "N s/m", NONNEG, "tympanic-membrane damping d_tm")
+    Key::new("ear.d_tm_ns_per_m", REAL, "N s/m", DAMPING, "tympanic-membrane damping d_tm")
         .paper("Table 2"),
-    Key::new("ear.c_is_n_per_m", REAL, "N/m", POS, "incudo-stapedial joint stiffness c_is")
+    Key::new("ear.c_is_n_per_m", REAL, "N/m", STIFFNESS, "incudo-stapedial joint stiffness c_is")
         .paper("Table 2"),
-    Key::new("ear.d_is_ns_per_m", REAL, "N s/m", NONNEG, "incudo-stapedial joint damping d_is")
+    Key::new("ear.d_is_ns_per_m", REAL, "N s/m", DAMPING, "incudo-stapedial joint damping d_is")
         .paper("Table 2"),
-    Key::new("ear.i_h", REAL, "-", Range::above(1.0), "hydraulic ratio i_h = A_ow / A_rw")
+    Key::new("ear.i_h", REAL, "-", Range { lo: Bound::Open(1.0), hi: Bound::Closed(100.0) }, "hydraulic ratio i_h = A_ow / A_rw")
         .paper("Eq. 12-13")
         .why("the oval window is larger than the round window, Eq. 12"),
     // [rwm]
-    Key::new("rwm.c1_n_per_m", LIST, "N/m", POS, "Kelvin c1 per load step").paper("Table 1"),
-    Key::new("rwm.c2_n_per_m", LIST, "N/m", POS, "Kelvin c2 per load step").paper("Table 1"),
-    Key::new("rwm.d2_ns_per_m", LIST, "N s/m", POS, "Kelvin d2 per load step").paper("Table 1"),
+    Key::new("rwm.c1_n_per_m", LIST, "N/m", STIFFNESS, "Kelvin c1 per load step").paper("Table 1"),
+    Key::new("rwm.c2_n_per_m", LIST, "N/m", STIFFNESS, "Kelvin c2 per load step").paper("Table 1"),
+    Key::new("rwm.d2_ns_per_m", LIST, "N s/m", Range::left_open(0.0, 1e4), "Kelvin d2 per load step").paper("Table 1"),
     Key::new(
         "rwm.step_displacement_m",
         REAL,
         "m",
-        POS,
+        Range::left_open(0.0, 1e-3),
         "displacement increment per load step: step k sits at k times this",
     )
     .when(even_steps, "step_y_m is absent"),
@@ -173,7 +197,7 @@ pub static KEYS: &[Key] = &[
         "rwm.step_y_m",
         LIST,
         "m",
-        POS,
+        LENGTH,
         "explicit displacements of the load steps, strictly increasing",
     )
     .optional("step k at k step_displacement_m"),
@@ -189,7 +213,7 @@ pub static KEYS: &[Key] = &[
         "rwm.load_factor",
         REAL,
         "-",
-        POS,
+        Range::left_open(0.0, 1e3),
         "pressure-load factor s on the volume coordinate y_cf",
     )
     .paper("Section 3: 12"),
@@ -197,7 +221,7 @@ pub static KEYS: &[Key] = &[
         "rwm.damping_ns_per_m",
         REAL,
         "N s/m",
-        NONNEG,
+        DAMPING,
         "viscous damping d_rw on top of the Kelvin element",
     )
     .paper("Table 2"),
@@ -205,7 +229,7 @@ pub static KEYS: &[Key] = &[
         "rwm.forward_stiffness_n_per_m",
         REAL,
         "N/m",
-        POS,
+        STIFFNESS,
         "linear RWM stiffness c_rw of the forward model",
     )
     .paper("Table 2"),
@@ -228,23 +252,23 @@ pub static KEYS: &[Key] = &[
         "rwm.long_term_branches[].tau_s",
         REAL,
         "s",
-        POS,
+        Range::left_open(0.0, 1e7),
         "time constant of a long-term branch",
     ),
     Key::new(
         "rwm.rest_shift_m",
         REAL,
         "m",
-        FINITE,
+        Range::closed(-1e-3, 1e-3),
         "slow shift of the RWM's rest position, positive into the cochlea (a pressure change); 0: none",
     )
     .paper("Fig. 12b"),
-    Key::new("rwm.rest_shift_start_s", REAL, "s", NONNEG, "start of the rest shift"),
+    Key::new("rwm.rest_shift_start_s", REAL, "s", START, "start of the rest shift"),
     Key::new(
         "rwm.rest_shift_duration_s",
         REAL,
         "s",
-        POS,
+        TIME,
         "duration of the rest shift's sin^2 ramp",
     ),
     // [annular_ligament]
@@ -259,20 +283,20 @@ pub static KEYS: &[Key] = &[
         "annular_ligament.stiffness_n_per_m",
         REAL,
         "N/m",
-        POS,
+        STIFFNESS,
         "small-signal stiffness c_ar",
     )
     .paper("Table 2")
     .when(not_tabulated, "law is not \"tabulated\""),
-    Key::new("annular_ligament.y0_m", REAL, "m", POS, "nonlinearity scale y0")
+    Key::new("annular_ligament.y0_m", REAL, "m", LENGTH, "nonlinearity scale y0")
         .when(scaled_law, "law = \"quadratic\", \"power\" or \"exponential\""),
-    Key::new("annular_ligament.exponent", REAL, "-", POS, "exponent of the power law")
+    Key::new("annular_ligament.exponent", REAL, "-", Range::left_open(0.0, 20.0), "exponent of the power law")
         .when(power_law, "law = \"power\""),
     Key::new(
         "annular_ligament.table_y_m",
         LIST,
         "m",
-        NONNEG,
+        Range::closed(0.0, 1e-2),
         "displacements of the tabulated law, from 0, strictly increasing",
     )
     .when(tabulated, "law = \"tabulated\""),
@@ -280,7 +304,7 @@ pub static KEYS: &[Key] = &[
         "annular_ligament.table_k_n_per_m",
         LIST,
         "N/m",
-        POS,
+        STIFFNESS,
         "tangent stiffnesses of the tabulated law, one per displacement",
     )
     .when(tabulated, "law = \"tabulated\""),
@@ -288,54 +312,54 @@ pub static KEYS: &[Key] = &[
         "annular_ligament.damping_ns_per_m",
         REAL,
         "N s/m",
-        NONNEG,
+        DAMPING,
         "damping d_ar",
     )
     .paper("Table 2"),
     // [actuator]
-    Key::new("actuator.m_h_kg", REAL, "kg", POS, "housing mass m_h").paper("Table 3"),
-    Key::new("actuator.m_sm_kg", REAL, "kg", POS, "seismic mass m_sm").paper("Table 3"),
-    Key::new("actuator.c_i_n_per_m", REAL, "N/m", POS, "inner stiffness c_i").paper("Table 3"),
-    Key::new("actuator.d_i_ns_per_m", REAL, "N s/m", NONNEG, "inner damping d_i")
+    Key::new("actuator.m_h_kg", REAL, "kg", MASS, "housing mass m_h").paper("Table 3"),
+    Key::new("actuator.m_sm_kg", REAL, "kg", MASS, "seismic mass m_sm").paper("Table 3"),
+    Key::new("actuator.c_i_n_per_m", REAL, "N/m", STIFFNESS, "inner stiffness c_i").paper("Table 3"),
+    Key::new("actuator.d_i_ns_per_m", REAL, "N s/m", DAMPING, "inner damping d_i")
         .paper("Table 3"),
-    Key::new("actuator.k_uf_n_per_v", REAL, "N/V", POS, "transducer constant k_UF")
+    Key::new("actuator.k_uf_n_per_v", REAL, "N/V", Range::left_open(0.0, 1.0), "transducer constant k_UF")
         .paper("Table 3"),
     // [suspension]
-    Key::new("suspension.stiffness_n_per_m", REAL, "N/m", POS, "suspension stiffness c_su")
+    Key::new("suspension.stiffness_n_per_m", REAL, "N/m", STIFFNESS, "suspension stiffness c_su")
         .paper("Table 3")
         .optional("from cable_length_m, else 0.01 N/m for the actuator alone and 10 N/m implanted"),
     Key::new(
         "suspension.cable_length_m",
         REAL,
         "m",
-        POS,
+        Range::left_open(0.0, 1.0),
         "cable length l_c: c_su = 0.01 N/m (0.05 m / l_c)^3 (not with stiffness_n_per_m)",
     )
     .paper("Eq. 21")
     .optional("the stiffness as above"),
-    Key::new("suspension.damping_ns_per_m", REAL, "N s/m", NONNEG, "suspension damping d_su")
+    Key::new("suspension.damping_ns_per_m", REAL, "N s/m", DAMPING, "suspension damping d_su")
         .paper("Table 3"),
     // [layer]
-    Key::new("layer.stiffness_n_per_m", REAL, "N/m", POS, "intermediate-layer stiffness c_il")
+    Key::new("layer.stiffness_n_per_m", REAL, "N/m", STIFFNESS, "intermediate-layer stiffness c_il")
         .paper("Section 6.4: 100")
         .when(layer, "contact = \"layer\""),
     Key::new(
         "layer.damping_ns_per_m",
         REAL,
         "N s/m",
-        NONNEG,
+        DAMPING,
         "intermediate-layer damping d_il",
     )
     .paper("Fig. 13: 0.001-0.1")
     .when(layer, "contact = \"layer\""),
     // [forward]
-    Key::new("forward.level_db", REAL, "dB SPL", FINITE, "sound-pressure level at the ear drum")
+    Key::new("forward.level_db", REAL, "dB SPL", LEVEL, "sound-pressure level at the ear drum")
         .paper("Section 4.1"),
     Key::new(
         "forward.tm_area_m2",
         REAL,
         "m^2",
-        POS,
+        Range::left_open(0.0, 1e-3),
         "effective tympanic-membrane area A_tm",
     )
     .paper("Section 4.1"),
@@ -351,42 +375,42 @@ pub static KEYS: &[Key] = &[
         "excitation.frequency_hz",
         REAL,
         "Hz",
-        POS,
+        EXC_FREQ,
         "frequency f (sine; chirp start; F_e,ad and L_eq of the amplitude refer to it)",
     ),
-    Key::new("excitation.chirp_end_hz", REAL, "Hz", POS, "chirp end frequency")
+    Key::new("excitation.chirp_end_hz", REAL, "Hz", EXC_FREQ, "chirp end frequency")
         .when(chirp, "kind = \"chirp\""),
     Key::new(
         "excitation.ramp_periods",
         REAL,
         "periods",
-        NONNEG,
+        Range::closed(0.0, 1e6),
         "length of the sin^2 ramp in periods of frequency_hz (sine and chirp)",
     ),
     Key::new(
         "excitation.periods",
         REAL,
         "periods",
-        POS,
+        PERIODS,
         "periods simulated after the ramp (sine)",
     ),
     Key::new(
         "excitation.duration_s",
         REAL,
         "s",
-        POS,
+        TIME,
         "simulated duration: required for chirp, step and none; for a sine it overrides the periods",
     )
     .optional("a sine runs (ramp_periods + periods) / frequency_hz"),
-    Key::new("excitation.step_time_s", REAL, "s", NONNEG, "time of the force step")
+    Key::new("excitation.step_time_s", REAL, "s", START, "time of the force step")
         .when(step, "kind = \"step\""),
-    Key::new("excitation.amplitude_n", REAL, "N", NONNEG, "amplitude A")
+    Key::new("excitation.amplitude_n", REAL, "N", Range::closed(0.0, 1.0), "amplitude A")
         .optional("1.1 F_e,ad unless another amplitude key is given (give at most one)"),
     Key::new(
         "excitation.amplitude_v",
         REAL,
         "V",
-        NONNEG,
+        Range::closed(0.0, 1e3),
         "amplitude as a voltage (force = k_UF times this)",
     )
     .optional("as for amplitude_n"),
@@ -394,7 +418,7 @@ pub static KEYS: &[Key] = &[
         "excitation.amplitude_l_eq_db",
         REAL,
         "dB SPL",
-        FINITE,
+        LEVEL,
         "amplitude as the equivalent level L_eq at frequency_hz",
     )
     .paper("Eq. 14")
@@ -403,7 +427,7 @@ pub static KEYS: &[Key] = &[
         "excitation.amplitude_fraction_of_fe_ad",
         REAL,
         "-",
-        NONNEG,
+        Range::closed(0.0, 1e3),
         "amplitude as a fraction of F_e,ad = F_p / |G_F| at frequency_hz",
     )
     .paper("Eq. 24")
@@ -416,12 +440,12 @@ pub static KEYS: &[Key] = &[
         NO_RANGE,
         "integration method; auto: bdf for sine and chirp, esdirk34 for step and none",
     ),
-    Key::new("transient.rtol", REAL, "-", POS, "relative tolerance of the integrator"),
+    Key::new("transient.rtol", REAL, "-", RTOL, "relative tolerance of the integrator"),
     Key::new(
         "transient.atol_m",
         REAL,
         "m",
-        POS,
+        ATOL,
         "absolute tolerance of displacements (velocities: times 2 pi 10 kHz; RWM branch: times 1000 N/m)",
     ),
     Key::new(
@@ -435,28 +459,28 @@ pub static KEYS: &[Key] = &[
         "transient.zeno_velocity_m_per_s",
         REAL,
         "m/s",
-        NONNEG,
+        Range::closed(0.0, 1.0),
         "impacts slower than this are plastic, ending impact accumulation",
     ),
     Key::new(
         "transient.zeno_flight_s",
         REAL,
         "s",
-        NONNEG,
+        Range::closed(0.0, 1e-3),
         "impacts sooner than this after the previous one are plastic, ending chatter",
     ),
     Key::new(
         "transient.samples_per_period",
         REAL,
         "1/period",
-        POS,
+        Range::left_open(0.0, 1e4),
         "recorded samples per period of the excitation (of its highest frequency for a chirp)",
     ),
     Key::new(
         "transient.sample_rate_hz",
         REAL,
         "Hz",
-        POS,
+        Range::left_open(0.0, 1e7),
         "recording rate; overrides samples_per_period (long holds want a low rate)",
     )
     .optional("samples_per_period times the excitation frequency"),
@@ -472,27 +496,27 @@ pub static KEYS: &[Key] = &[
         "niche_wall.clearance_m",
         REAL,
         "m",
-        POS,
+        LENGTH,
         "clearance between the housing at equilibrium and the bony niche wall behind it",
     )
     .optional("no wall"),
-    Key::new("niche_wall.stiffness_n_per_m", REAL, "N/m", POS, "wall contact stiffness")
+    Key::new("niche_wall.stiffness_n_per_m", REAL, "N/m", Range::left_open(0.0, 1e10), "wall contact stiffness")
         .when(wall, "clearance_m is given"),
-    Key::new("niche_wall.damping_ns_per_m", REAL, "N s/m", NONNEG, "wall contact damping")
+    Key::new("niche_wall.damping_ns_per_m", REAL, "N s/m", DAMPING, "wall contact damping")
         .when(wall, "clearance_m is given"),
     // [creep]
     Key::new(
         "creep.probes",
         Kind::Count,
         "-",
-        NONNEG,
+        Range::closed(0.0, 1e4),
         "`rwsim creep`: probes log-spaced from duration/1000 to the duration (plus t = 0)",
     ),
     Key::new(
         "creep.probe_times_s",
         LIST,
         "s",
-        NONNEG,
+        START,
         "explicit probe times, increasing, within the duration",
     )
     .optional("the log-spaced probes"),
@@ -500,14 +524,14 @@ pub static KEYS: &[Key] = &[
         "creep.frequencies_hz",
         LIST,
         "Hz",
-        POS,
+        FREQ,
         "frequencies of F_e,ad and L_eq,max at each probe",
     ),
     Key::new(
         "creep.burst_fraction_of_initial_fe_ad",
         REAL,
         "-",
-        POS,
+        Range::left_open(0.0, 1e3),
         "a sine burst at the first frequency, this fraction of the F_e,ad at t = 0, run from each probe's state",
     )
     .optional("no burst"),
@@ -515,7 +539,7 @@ pub static KEYS: &[Key] = &[
         "creep.burst_periods",
         REAL,
         "periods",
-        POS,
+        PERIODS,
         "periods of the burst after its ramp (the ramp is excitation.ramp_periods)",
     ),
 ];
