@@ -36,9 +36,13 @@ fn default_run_lifts_off_and_its_recording_matches_the_summary() {
     let bytes = std::fs::read(&out).unwrap();
     let mut counts = std::collections::BTreeMap::<String, usize>::new();
     let mut event_times = Vec::new();
+    let mut last_state_ns = 0;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         *counts.entry(m.channel.topic.clone()).or_default() += 1;
+        if m.channel.topic == "/state" {
+            last_state_ns = last_state_ns.max(m.log_time);
+        }
         if m.channel.topic == "/events" {
             let e: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
             event_times.push(e["t_s"].as_f64().unwrap());
@@ -48,6 +52,10 @@ fn default_run_lifts_off_and_its_recording_matches_the_summary() {
             );
         }
     }
+    // The recording reaches the end of the run: its last sample is at t_end (120 ms).
+    let t_end_ns = (c["t_end_s"].as_f64().unwrap() * 1e9).round() as u64;
+    assert_eq!(t_end_ns, 120_000_000);
+    assert_eq!(last_state_ns, t_end_ns);
     let events = c["events"].as_array().unwrap();
     assert_eq!(counts["/events"], events.len());
     for (a, b) in event_times.iter().zip(events) {

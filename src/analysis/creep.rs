@@ -138,6 +138,8 @@ pub struct CreepError {
     /// Whether it was stopped by the user (Ctrl-C, SIGTERM); its recording is finished up to
     /// there.
     pub interrupted: bool,
+    /// Whether the recording's path was refused (bad input; nothing was run).
+    pub refused: bool,
 }
 
 /// Lift-off of a sine burst from state `x` (time restarts at 0 for the burst).
@@ -195,6 +197,7 @@ pub fn run_case(
         label: case.label.clone(),
         message: m,
         interrupted: false,
+        refused: false,
     };
     let prepared = prepare(case).map_err(err)?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);

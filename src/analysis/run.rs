@@ -35,6 +35,14 @@ pub enum RunError {
         /// Recording path.
         recording: String,
     },
+    /// The recording's path was refused (bad input; nothing was run).
+    #[error("case \"{label}\": {message}")]
+    Refused {
+        /// Case label.
+        label: String,
+        /// Why.
+        message: String,
+    },
     /// Statics, integration or recording failed.
     #[error("case \"{label}\": {message}")]
     Failed {
@@ -244,6 +252,10 @@ pub fn run_case_with(
             label: label.clone(),
             t_s,
             recording: out.display().to_string(),
+        },
+        WatchError::Refused(message) => RunError::Refused {
+            label: label.clone(),
+            message,
         },
         WatchError::Failed(m) => failed(m),
     })?;

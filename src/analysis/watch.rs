@@ -84,16 +84,7 @@ pub fn recording_path(out: &Path, label: &str, single: bool) -> PathBuf {
     if single {
         return out.to_path_buf();
     }
-    let slug: String = label
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '_'
-            }
-        })
-        .collect();
+    let slug = crate::scenario::load::label_slug(label);
     let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
     out.with_file_name(format!("{stem}-{slug}.mcap"))
 }
@@ -107,6 +98,10 @@ pub enum WatchError {
         /// Simulated time reached \[s\].
         t_s: f64,
     },
+    /// The recording's path was refused (not a recording, a link, being written by another
+    /// process): bad input, nothing was run.
+    #[error("{0}")]
+    Refused(String),
     /// The recording could not be created, or the integration failed (the message says
     /// where the recording of everything up to the failure was kept).
     #[error("{0}")]
@@ -136,8 +131,12 @@ pub fn simulate_watched(
     let path = recording.as_ref().map(|r| r.path.display().to_string());
     let mut recorder = match recording {
         Some(r) => Some(
-            McapRecorder::create(r.path, tm, r.scenario_text, r.metadata, r.record_every)
-                .map_err(|e| WatchError::Failed(e.to_string()))?,
+            McapRecorder::create(r.path, tm, r.scenario_text, r.metadata, r.record_every).map_err(
+                |e| match e.refused {
+                    true => WatchError::Refused(e.to_string()),
+                    false => WatchError::Failed(e.to_string()),
+                },
+            )?,
         ),
         None => None,
     };

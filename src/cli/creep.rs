@@ -36,6 +36,14 @@ pub fn run(a: Args) -> Outcome {
         progress: Some(&multi),
     };
     let results = rwsim::analysis::creep::run(&set, a.out.as_deref(), several, options);
+    let refused: Vec<String> = results
+        .iter()
+        .filter_map(|r| r.as_ref().err().filter(|e| e.refused))
+        .map(|e| e.to_string())
+        .collect();
+    if !refused.is_empty() {
+        return Err(Failure::Usage(refused.join("; ")));
+    }
     let interrupted: Vec<String> = results
         .iter()
         .filter_map(|r| r.as_ref().err().filter(|e| e.interrupted))

@@ -20,6 +20,9 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let usage = |e: MeasureError| Failure::Usage(e.to_string());
+    if let Some(path) = &a.plot {
+        super::guard_output(path, &[&a.data])?;
+    }
     let table = Table::read(&a.data).map_err(usage)?;
     let record = kelvin_fit::Record::from_table(&table).map_err(usage)?;
     let fit = kelvin_fit::fit(&record).map_err(usage)?;

@@ -25,6 +25,9 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
     let report = rwsim::analysis::freq::run(&set)?;
+    for path in a.csv.iter().chain(&a.plot) {
+        super::guard_output(path, &[&a.scenario])?;
+    }
     if let Some(path) = &a.csv {
         write_file(path, |w| rwsim::report::csv::write_freq_csv(&report, w))?;
     }

@@ -28,6 +28,9 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
     super::require_implanted(&set, "liftoff")?;
+    for path in a.csv.iter().chain(&a.plot) {
+        super::guard_output(path, &[&a.scenario])?;
+    }
     let freqs = a
         .freqs
         .unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);

@@ -173,6 +173,28 @@ pub fn print_results<T: serde::Serialize>(
     }
 }
 
+/// Refuses an output path that would overwrite one of the command's `inputs` (the scenario,
+/// a data file) or write through a symbolic link (exit 2).
+pub fn guard_output(path: &std::path::Path, inputs: &[&std::path::Path]) -> Outcome {
+    let shown = path.display();
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(Failure::Usage(format!(
+            "{shown}: is a symbolic link; outputs are written only to regular files"
+        )));
+    }
+    if let Ok(out) = std::fs::canonicalize(path) {
+        if inputs
+            .iter()
+            .any(|i| std::fs::canonicalize(i).is_ok_and(|i| i == out))
+        {
+            return Err(Failure::Usage(format!(
+                "{shown}: is an input of this command; refusing to overwrite it"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Creates `path` and writes it with `write` (errors name the file).
 pub fn write_file(
     path: &std::path::Path,

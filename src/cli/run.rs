@@ -58,13 +58,18 @@ pub fn run(a: Args) -> Outcome {
     };
     let mut results = Vec::new();
     let mut interrupted = Vec::new();
+    let mut refused = Vec::new();
     let mut errors = Vec::new();
     for r in run_cases(&set, &paths, options) {
         match r {
             Ok(r) => results.push(r),
             Err(e @ RunError::Interrupted { .. }) => interrupted.push(e.to_string()),
+            Err(e @ RunError::Refused { .. }) => refused.push(e.to_string()),
             Err(e) => errors.push(e.to_string()),
         }
+    }
+    if !refused.is_empty() {
+        return Err(Failure::Usage(refused.join("; ")));
     }
     print_results("cases", (&results, total), &[], &a.output, || {
         results.iter().for_each(print_case)

@@ -70,6 +70,10 @@ pub fn verify(a: VerifyArgs) -> Outcome {
         samples: a.samples,
     };
     let refs = references(&a.references).map_err(|e| Failure::Usage(e.to_string()))?;
+    if let Some(path) = &a.junit {
+        let inputs: Vec<&std::path::Path> = refs.iter().map(|r| r.as_path()).collect();
+        super::guard_output(path, &inputs)?;
+    }
     let dir = a.keep.clone().unwrap_or_else(|| {
         std::env::temp_dir().join(format!("rwsim-verify-{}", std::process::id()))
     });

@@ -21,6 +21,51 @@ pub struct RecordError {
     pub file: String,
     /// Reason.
     pub message: String,
+    /// The path was refused before anything was written (bad input, exit 2): it is not a
+    /// recording, a link, or another process is writing it.
+    pub refused: bool,
+}
+
+/// Opens `path` for a recording: refused when it is a symbolic link, when it exists and is
+/// not an MCAP recording (a scenario, a CSV: never overwritten), or when another process is
+/// writing it (an exclusive lock on the open file, released by the kernel when the writer
+/// ends, also when it is killed). The file is emptied only once the lock is held.
+fn open_for_recording(path: &std::path::Path) -> Result<File, String> {
+    if let Ok(meta) = std::fs::symlink_metadata(path) {
+        if meta.file_type().is_symlink() {
+            return Err("is a symbolic link; recordings are written only to regular files".into());
+        }
+        if !meta.is_file() {
+            return Err("exists and is not a regular file".into());
+        }
+        let mut head = [0u8; 8];
+        let n = std::io::Read::read(
+            &mut File::open(path).map_err(|x| format!("cannot read: {x}"))?,
+            &mut head,
+        )
+        .unwrap_or(0);
+        if meta.len() > 0 && (n < 8 || &head != b"\x89MCAP0\r\n") {
+            return Err(
+                "exists and is not an MCAP recording; refusing to overwrite it (choose another --out)"
+                    .into(),
+            );
+        }
+    }
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(|x| format!("cannot create: {x}"))?;
+    match f.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err("another process is writing this recording; choose another --out".into())
+        }
+        Err(std::fs::TryLockError::Error(x)) => return Err(format!("cannot lock: {x}")),
+    }
+    f.set_len(0).map_err(|x| format!("cannot truncate: {x}"))?;
+    Ok(f)
 }
 
 /// Encodes samples and events into the MCAP file (on the writer thread).
@@ -78,11 +123,16 @@ impl Encoder {
         let e = |m: &dyn std::fmt::Display| RecordError {
             file: file.clone(),
             message: m.to_string(),
+            refused: false,
         };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|x| e(&x))?;
         }
-        let f = File::create(path).map_err(|x| e(&x))?;
+        let f = open_for_recording(path).map_err(|message| RecordError {
+            file: file.clone(),
+            message,
+            refused: true,
+        })?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             // zstd's fastest level, single-threaded (on the writer thread; zstd's own threads
@@ -191,6 +241,7 @@ impl Encoder {
         let e = |m: String| RecordError {
             file: self.file.clone(),
             message: m,
+            refused: false,
         };
         if let Some(m) = self.error.take() {
             return Err(e(m));
@@ -336,6 +387,7 @@ impl McapRecorder {
             .map_err(|x| RecordError {
                 file: file.clone(),
                 message: format!("cannot start the writer thread: {x}"),
+                refused: false,
             })?;
         Ok(Self {
             file,
@@ -379,6 +431,7 @@ impl McapRecorder {
             Some(Err(_)) => Err(RecordError {
                 file: self.file.clone(),
                 message: "the writer thread panicked".into(),
+                refused: false,
             }),
             None => Ok(()),
         }

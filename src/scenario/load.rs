@@ -213,6 +213,14 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
                 format!("the label \"{label}\" is used twice; labels name recordings and columns, so they must differ"),
             ));
         }
+        let slug = label_slug(&label);
+        if let Some((other, _)) = out.iter().find(|(l, _)| label_slug(l) == slug) {
+            return Err(src.error(
+                at,
+                &format!("cases[{i}].label"),
+                format!("the labels \"{other}\" and \"{label}\" give the same file name (\"{slug}\"): recordings are named by label, so labels must differ in more than case and punctuation"),
+            ));
+        }
         if t.contains_key("cases") {
             return Err(src.error(
                 at,
@@ -297,6 +305,21 @@ fn resolve_case(
         )
     })?;
     Ok((scenario, validated))
+}
+
+/// A label as it appears in file names: ASCII letters and digits in lower case, everything
+/// else `_` (recordings of several cases are named `<stem>-<slug>.mcap`).
+pub fn label_slug(label: &str) -> String {
+    label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// The dotted key an error is about: serde's path, plus the field named by an

@@ -289,8 +289,16 @@ impl<const N: usize> Run<'_, '_, N> {
                     solver.interpolate(t).ok().map(|x| active.of(&x))
                 });
             let t_out = root.map_or(t_step, |(_, tr)| tr);
-            while self.sample_time(self.k_sample) <= t_out.min(self.settings.t_end_s) {
-                let ts = self.sample_time(self.k_sample);
+            // The last grid time, k dt, can land a rounding error past t_end (0.12 / 1.25e-5
+            // = 9600, 9600 x 1.25e-5 = 0.12000000000000001): it is taken at t_end.
+            let t_end = self.settings.t_end_s;
+            let limit = if t_out >= t_end {
+                t_end + 1e-9 * self.settings.sample_dt_s
+            } else {
+                t_out
+            };
+            while self.sample_time(self.k_sample) <= limit {
+                let ts = self.sample_time(self.k_sample).min(t_end);
                 let (every, until) = self.settings.sparse;
                 if every > 1 && self.k_sample % every != 0 && ts < until {
                     self.k_sample += 1;
