@@ -226,3 +226,73 @@ fn a_second_writer_of_one_recording_is_refused_while_the_first_runs() {
     assert!(i.message_count > 1000, "{}", i.message_count);
     assert_eq!(i.metadata["case"], "default");
 }
+
+#[test]
+fn unbounded_work_is_refused_before_it_starts_with_the_estimate() {
+    let d = dir("work");
+    let out = d.join("w.mcap");
+    let out = out.to_str().unwrap();
+    assert_refused(
+        &["run", "--set", "excitation.duration_s=1e4", "--out", out],
+        &[
+            "limits.max_samples",
+            "2.000e8 samples",
+            "raise limits.max_samples",
+        ],
+    );
+    assert_refused(
+        &[
+            "run",
+            "--set",
+            "excitation.periods=1e6",
+            "--set",
+            "transient.samples_per_period=1",
+            "--out",
+            out,
+        ],
+        &["limits.max_steps", "1.000e6 excitation periods"],
+    );
+    assert!(!Path::new(out).exists(), "nothing was recorded");
+    // Raised deliberately, the same run is accepted (and stopped here at once).
+    let (_, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "excitation.duration_s=1e-3",
+        "--set",
+        "limits.max_samples=100",
+        "--out",
+        out,
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
+fn a_long_run_lists_a_bounded_number_of_events_and_says_how_many_it_left_out() {
+    let d = dir("events");
+    let out = d.join("long.mcap");
+    let (stdout, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "excitation.periods=3500",
+        "--set",
+        "transient.samples_per_period=4",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let c = &v["cases"][0];
+    let (n, listed) = (
+        c["event_count"].as_u64().unwrap(),
+        c["events"].as_array().unwrap().len(),
+    );
+    assert_eq!(listed, rwsim::analysis::run::EVENTS_LISTED);
+    assert!(n > listed as u64, "{n}");
+    assert_eq!(c["events_omitted"].as_u64().unwrap(), n - listed as u64);
+    // Every event is in the recording, and the counts come from all of them.
+    let i = rwsim::record::inspect::inspect("long", &std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!(i.events.len() as u64, n);
+    let lifts = i.events.iter().filter(|e| e["kind"] == "lift_off").count();
+    assert_eq!(c["lift_off_count"].as_u64().unwrap(), lifts as u64);
+}

@@ -9,7 +9,7 @@
 //! Holds integrate with large steps: the method "auto" takes ESDIRK 3(4) for excitation "none"
 //! (L-stable; BDF's higher orders are held back by the lightly damped modes).
 
-use super::prepare::{prepare, transient_settings};
+use super::prepare::{check_work, prepare, transient_settings};
 use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions, WatchError};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, peaks, state_space::StateSpace};
@@ -199,9 +199,15 @@ pub fn run_case(
         interrupted: false,
         refused: false,
     };
+    let settings = hold_settings(case);
+    check_work(&set.file, case, settings.t_end_s / settings.sample_dt_s).map_err(|m| {
+        CreepError {
+            refused: true,
+            ..err(m)
+        }
+    })?;
     let prepared = prepare(case).map_err(err)?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
-    let settings = hold_settings(case);
     let duration = settings.t_end_s;
     let times = probe_times_s(case, duration);
     // The probe times are breakpoints: the integration stops exactly there.

@@ -8,6 +8,7 @@
 use crate::excitation::{Chirp, Excitation, RampedSine};
 use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
+use crate::scenario::types::jobs::{BYTES_PER_SAMPLE, STEPS_PER_PERIOD};
 use crate::scenario::types::{ExcitationKind, ExcitationSpec, MethodSpec, TransientSpec};
 use crate::scenario::Case;
 use crate::statics;
@@ -102,27 +103,17 @@ pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
 
 /// Simulated duration \[s\]: `duration_s`, or for a sine without it (ramp + periods) / f.
 pub fn duration_s(x: &ExcitationSpec) -> f64 {
-    match (x.kind, x.duration_s) {
-        (_, Some(d)) => d,
-        (ExcitationKind::Sine, None) => (x.ramp_periods + x.periods) / x.frequency_hz,
-        // Validation requires a duration for the other kinds; one period as a last resort.
-        (_, None) => 1.0 / x.frequency_hz,
-    }
+    x.duration_s()
 }
 
 /// Driver settings of a run: the integrator and contact keys of `[transient]`, and the duration
 /// and sampling rate that `[excitation]` implies (`samples_per_period` of the highest
 /// frequency, unless `sample_rate_hz` is given).
 pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
-    let f_max = match x.kind {
-        ExcitationKind::Chirp => x.frequency_hz.max(x.chirp_end_hz),
-        _ => x.frequency_hz,
-    };
-    let rate = t.sample_rate_hz.unwrap_or(t.samples_per_period * f_max);
     Settings {
         method: method_of(t, x),
-        t_end_s: duration_s(x),
-        sample_dt_s: 1.0 / rate,
+        t_end_s: x.duration_s(),
+        sample_dt_s: 1.0 / t.sample_rate_for_hz(x),
         rtol: t.rtol,
         atol_m: t.atol_m,
         restitution: t.restitution,
@@ -157,4 +148,31 @@ pub fn simulate_ear(
         stops_s: &[],
     };
     simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
+}
+
+/// Refuses a run whose estimated work exceeds the case's `[limits]`: `samples` recorded
+/// samples, and for an oscillating excitation about [`STEPS_PER_PERIOD`] steps per period.
+/// The message names the file, the key to raise and the estimate.
+pub fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), String> {
+    let (x, l) = (&case.scenario.excitation, &case.scenario.limits);
+    let periods = x.duration_s() * x.highest_frequency_hz();
+    let steps = match x.kind {
+        ExcitationKind::Sine | ExcitationKind::Chirp => periods * STEPS_PER_PERIOD,
+        ExcitationKind::Step | ExcitationKind::None => 0.0,
+    };
+    if samples > l.max_samples as f64 {
+        return Err(format!(
+            "{file}: key `limits.max_samples` = {}: the run would record about {samples:.3e} samples ({:.3e} s; about {:.0} MB): shorten the run, lower the recording rate (transient.samples_per_period or sample_rate_hz), or raise limits.max_samples",
+            l.max_samples,
+            x.duration_s(),
+            samples * BYTES_PER_SAMPLE / 1e6
+        ));
+    }
+    if steps > l.max_steps as f64 {
+        return Err(format!(
+            "{file}: key `limits.max_steps` = {}: the run would take about {steps:.3e} integrator steps ({periods:.3e} excitation periods): shorten the run (excitation.duration_s or periods), or raise limits.max_steps",
+            l.max_steps
+        ));
+    }
+    Ok(())
 }

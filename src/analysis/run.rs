@@ -3,7 +3,7 @@
 //! run's result, with the distortion over the window of a sine run.
 
 use super::distortion::{densely_in, distortion_plan, Window};
-use super::prepare::{prepare, transient_settings, Prepared};
+use super::prepare::{check_work, prepare, transient_settings, Prepared};
 use super::watch::RunOptions;
 use super::watch::{metadata, simulate_watched, Recording, WatchError};
 use crate::model::Configuration;
@@ -80,8 +80,13 @@ pub struct RunCase {
     pub first_lift_off_s: Option<f64>,
     /// Number of lift-offs.
     pub lift_off_count: usize,
-    /// All events.
+    /// The events, the first [`EVENTS_LISTED`] of them (all are in the recording).
     pub events: Vec<EventSummary>,
+    /// Events of the run.
+    pub event_count: usize,
+    /// Events left out of `events` (the recording has them), absent when none.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub events_omitted: usize,
     /// Smallest contact force while in contact \[N\].
     pub min_contact_force_n: f64,
     /// Largest gap \[m\].
@@ -128,14 +133,28 @@ pub struct RunCase {
     pub distortion_window_s: Option<[f64; 2]>,
 }
 
-/// Tracks what the summary needs.
+/// At most this many events are listed in the result (`--json`, `/summary`): memory stays
+/// flat in the run's length, and the recording holds every event.
+pub const EVENTS_LISTED: usize = 10_000;
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// Tracks what the summary needs, in memory bounded by [`EVENTS_LISTED`] and the distortion
+/// window, whatever the run's length.
 #[derive(Default)]
 struct Summary {
     min_lambda: f64,
     max_gap: f64,
     first_lambda: Option<f64>,
     last: Option<Sample<N>>,
+    /// The first [`EVENTS_LISTED`] events.
     events: Vec<Event>,
+    event_count: usize,
+    lift_offs: usize,
+    first_lift_off_s: Option<f64>,
+    wall_contacts: usize,
     window: Option<Window>,
     /// (t \[s\], y_s deviation \[m\], contact force \[N\]) over the window.
     window_samples: Vec<(f64, f64, f64)>,
@@ -162,7 +181,17 @@ impl Observer<N> for Summary {
         }
     }
     fn event(&mut self, e: &Event) {
-        self.events.push(*e);
+        self.event_count += 1;
+        if e.kind == EventKind::LiftOff && e.contact == "rwm" {
+            self.lift_offs += 1;
+            self.first_lift_off_s.get_or_insert(e.t_s);
+        }
+        if e.kind == EventKind::Contact && e.contact == "niche_wall" {
+            self.wall_contacts += 1;
+        }
+        if self.events.len() < EVENTS_LISTED {
+            self.events.push(*e);
+        }
     }
 }
 
@@ -203,10 +232,17 @@ pub fn run_case_with(
             message: "the time domain needs configuration = \"implanted\"".into(),
         });
     }
-    let prepared = prepare(case).map_err(failed)?;
     let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
+    let base = transient_settings(t, x);
+    check_work(&set.file, case, base.t_end_s / base.sample_dt_s).map_err(|message| {
+        RunError::Refused {
+            label: label.clone(),
+            message,
+        }
+    })?;
+    let prepared = prepare(case).map_err(failed)?;
     let (oversample, window) = distortion_plan(t, x);
-    let settings = densely_in(transient_settings(t, x), oversample, window);
+    let settings = densely_in(base, oversample, window);
     let recording = Recording {
         path: out,
         scenario_text: &set.text,
@@ -280,12 +316,6 @@ fn summarize(
     out: &Path,
 ) -> RunCase {
     let x = &case.scenario.excitation;
-    let lifts: Vec<f64> = summary
-        .events
-        .iter()
-        .filter(|e| e.kind == EventKind::LiftOff && e.contact == "rwm")
-        .map(|e| e.t_s)
-        .collect();
     let last = summary.last.expect("at least one sample");
     let distortion = summary
         .window
@@ -304,9 +334,9 @@ fn summarize(
         index: case.index,
         label: case.label.clone(),
         t_end_s: settings.t_end_s,
-        lift_off: !lifts.is_empty(),
-        first_lift_off_s: lifts.first().copied(),
-        lift_off_count: lifts.len(),
+        lift_off: summary.lift_offs > 0,
+        first_lift_off_s: summary.first_lift_off_s,
+        lift_off_count: summary.lift_offs,
         events: summary
             .events
             .iter()
@@ -316,15 +346,13 @@ fn summarize(
                 contact: e.contact,
             })
             .collect(),
+        event_count: summary.event_count,
+        events_omitted: summary.event_count - summary.events.len(),
         min_contact_force_n: summary.min_lambda,
         max_gap_m: summary.max_gap,
         contact_force_start_n: summary.first_lambda.unwrap_or(0.0),
         contact_force_end_n: last.contacts[RWM].lambda_n,
-        wall_contacts: summary
-            .events
-            .iter()
-            .filter(|e| e.kind == EventKind::Contact && e.contact == "niche_wall")
-            .count(),
+        wall_contacts: summary.wall_contacts,
         segments: stats.segments,
         method: settings.method.as_str(),
         steps: stats.steps,

@@ -300,7 +300,7 @@ impl<const N: usize> Run<'_, '_, N> {
             while self.sample_time(self.k_sample) <= limit {
                 let ts = self.sample_time(self.k_sample).min(t_end);
                 let (every, until) = self.settings.sparse;
-                if every > 1 && self.k_sample % every != 0 && ts < until {
+                if every > 1 && !self.k_sample.is_multiple_of(every) && ts < until {
                     self.k_sample += 1;
                     continue;
                 }

@@ -542,4 +542,19 @@ pub static KEYS: &[Key] = &[
         PERIODS,
         "periods of the burst after its ramp (the ramp is excitation.ramp_periods)",
     ),
+    // [limits]
+    Key::new(
+        "limits.max_samples",
+        Kind::Count,
+        "-",
+        Range::closed(1.0, 1e12),
+        "refuse a run that would record more samples (duration x recording rate; about 250 bytes each)",
+    ),
+    Key::new(
+        "limits.max_steps",
+        Kind::Count,
+        "-",
+        Range::closed(1.0, 1e13),
+        "refuse an oscillating run estimated at more integrator steps (250 per excitation period)",
+    ),
 ];

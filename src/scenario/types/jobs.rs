@@ -71,6 +71,34 @@ impl Default for ExcitationSpec {
     }
 }
 
+impl ExcitationSpec {
+    /// Simulated duration \[s\]: `duration_s`, or for a sine without it (ramp + periods) / f.
+    pub fn duration_s(&self) -> f64 {
+        match (self.kind, self.duration_s) {
+            (_, Some(d)) => d,
+            (ExcitationKind::Sine, None) => (self.ramp_periods + self.periods) / self.frequency_hz,
+            // Validation requires a duration for the other kinds; one period as a last resort.
+            (_, None) => 1.0 / self.frequency_hz,
+        }
+    }
+    /// The highest frequency of the waveform \[Hz\] (a chirp's larger end).
+    pub fn highest_frequency_hz(&self) -> f64 {
+        match self.kind {
+            ExcitationKind::Chirp => self.frequency_hz.max(self.chirp_end_hz),
+            _ => self.frequency_hz,
+        }
+    }
+}
+
+impl TransientSpec {
+    /// The recording rate of a run of `x` \[Hz\]: `sample_rate_hz`, else
+    /// `samples_per_period` of the excitation's highest frequency.
+    pub fn sample_rate_for_hz(&self, x: &ExcitationSpec) -> f64 {
+        self.sample_rate_hz
+            .unwrap_or(self.samples_per_period * x.highest_frequency_hz())
+    }
+}
+
 pub use crate::system::PreloadSetup;
 pub use crate::transient::Method;
 
@@ -164,3 +192,32 @@ impl Default for CreepSpec {
         }
     }
 }
+
+/// Bounds on the work of one run: a run whose estimate exceeds them is refused before it
+/// starts, with the estimate in the message. Raise them deliberately for a long run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimitsSpec {
+    /// Recorded samples of one run (duration x recording rate); about 250 bytes each in the
+    /// recording.
+    pub max_samples: u64,
+    /// Integrator steps of one oscillating run, estimated at 250 per excitation period (the
+    /// engine takes 110-250).
+    pub max_steps: u64,
+}
+
+impl Default for LimitsSpec {
+    fn default() -> Self {
+        Self {
+            max_samples: 10_000_000,
+            max_steps: 200_000_000,
+        }
+    }
+}
+
+/// Recording bytes per sample of `/state`, `/contact` and `/excitation` (zstd), measured on the
+/// default run (610 kB for 2593 samples with its events).
+pub const BYTES_PER_SAMPLE: f64 = 250.0;
+
+/// Integrator steps per excitation period, the upper end measured (110-250).
+pub const STEPS_PER_PERIOD: f64 = 250.0;

@@ -5,14 +5,15 @@
 //! `jobs.rs`.
 
 mod ear;
-mod jobs;
+pub mod jobs;
 
 pub use ear::{
     ActuatorSpec, EarSpec, ForwardSpec, LayerSpec, LigamentKind, LigamentSpec, LongTermBranchSpec,
     NicheWallSpec, RwmSpec, SuspensionSpec,
 };
 pub use jobs::{
-    CreepSpec, ExcitationKind, ExcitationSpec, Method, MethodSpec, PreloadSetup, TransientSpec,
+    CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec, PreloadSetup,
+    TransientSpec,
 };
 
 use crate::model::Configuration;
@@ -56,6 +57,8 @@ pub struct Scenario {
     pub niche_wall: NicheWallSpec,
     /// Probes of `rwsim creep`.
     pub creep: CreepSpec,
+    /// Bounds on the work of one run.
+    pub limits: LimitsSpec,
 }
 
 impl Default for Scenario {
@@ -78,6 +81,7 @@ impl Default for Scenario {
             transient: TransientSpec::default(),
             niche_wall: NicheWallSpec::default(),
             creep: CreepSpec::default(),
+            limits: LimitsSpec::default(),
         }
     }
 }
