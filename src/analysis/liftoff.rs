@@ -70,6 +70,9 @@ pub struct LiftoffError {
     pub message: String,
     /// Whether it was stopped by the user (Ctrl-C, SIGTERM) rather than failing.
     pub interrupted: bool,
+    /// Whether a trial left the model's validity (a body beyond the niche): the onset lies
+    /// where the model does not hold.
+    pub beyond_validity: bool,
 }
 
 /// Watches a trial: lift-off from the RWM, and the y_s samples of the distortion window.
@@ -108,6 +111,9 @@ fn interrupted(flag: Option<&AtomicBool>) -> bool {
 
 /// Message of a trial stopped by the user.
 const INTERRUPTED: &str = "interrupted";
+
+/// Start of the message of a trial that left the model's validity.
+const BEYOND: &str = "beyond the model's validity: ";
 
 /// Outcome of one trial.
 struct Trial {
@@ -151,6 +157,7 @@ fn trial(
     };
     match simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w) {
         Ok(_) | Err(TransientError::Interrupted { .. }) => {}
+        Err(e @ TransientError::Invalid { .. }) => return Err(format!("{BEYOND}{e}")),
         Err(e) => return Err(e.to_string()),
     }
     if interrupted(interrupt) {
@@ -181,6 +188,7 @@ pub fn onset_with(
         label: case.label.clone(),
         freq_hz,
         interrupted: m == INTERRUPTED,
+        beyond_validity: m.starts_with(BEYOND),
         message: m,
     };
     let model = &case.validated.model;

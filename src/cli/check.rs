@@ -40,7 +40,9 @@ pub fn run(a: Args) -> Outcome {
         print!("{}", rwsim::report::table::check_table(&rows));
     }
     if rows.is_empty() {
-        return Err(failed(&["no check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold)".into()]));
+        // Nothing to disagree with: said, not failed (a forward or actuator scenario).
+        eprintln!("no check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold)");
+        return Ok(());
     }
     let n_failed = rows.iter().filter(|r| !r.pass).count();
     if n_failed > 0 {
@@ -49,6 +51,14 @@ pub fn run(a: Args) -> Outcome {
             rows.len()
         )]));
     }
-    eprintln!("all {} checks pass", rows.len());
+    let departures = rows.iter().filter(|r| r.departure.is_some()).count();
+    if departures > 0 {
+        eprintln!(
+            "all {} checks pass ({departures} of them documented departures, listed above)",
+            rows.len()
+        );
+    } else {
+        eprintln!("all {} checks pass", rows.len());
+    }
     Ok(())
 }

@@ -72,6 +72,28 @@ impl SecondOrderSystem {
     }
 }
 
+impl SecondOrderSystem {
+    /// The slowest decay rate of its free motion \[1/s\]: the smallest -Re(lambda) over the
+    /// eigenvalues lambda of the first-order form x' = [[0, I], [-M^-1 K, -M^-1 D]] x (how
+    /// long a transient takes to die out: e^(-rate t)). `None` if M is singular.
+    pub fn slowest_decay_rate_per_s(&self) -> Option<f64> {
+        let n = self.mass.nrows();
+        let m_inv = self.mass.clone().try_inverse()?;
+        let (mk, md) = (&m_inv * &self.stiffness, &m_inv * &self.damping);
+        let a = DMatrix::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => 0.0,
+            (true, false) => f64::from(u8::from(j - n == i)),
+            (false, true) => -mk[(i - n, j)],
+            (false, false) => -md[(i - n, j - n)],
+        });
+        a.complex_eigenvalues()
+            .iter()
+            .map(|l| -l.re)
+            .filter(|r| r.is_finite())
+            .reduce(f64::min)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,5 +120,14 @@ mod tests {
         assert_eq!(s.stiffness[(0, 0)], 3.0);
         assert_eq!(s.stiffness[(0, 1)], -6.0);
         assert_eq!(s.stiffness[(1, 1)], 12.0);
+    }
+
+    #[test]
+    fn the_slowest_decay_of_a_damped_oscillator_is_d_over_2m() {
+        // m x'' + d x' + c x = 0: lambda = -d/(2m) +- j sqrt(c/m - (d/2m)^2).
+        let mut s = SecondOrderSystem::with_masses(&[2e-3]);
+        s.add_element(&[(0, 1.0)], 50.0, 0.01);
+        let rate = s.slowest_decay_rate_per_s().unwrap();
+        assert!((rate / (0.01 / (2.0 * 2e-3)) - 1.0).abs() < 1e-9, "{rate}");
     }
 }

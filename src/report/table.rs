@@ -185,15 +185,24 @@ pub fn check_table(rows: &[crate::analysis::check::CheckRow]) -> String {
     );
     for r in rows {
         s += &format!(
-            "{:<26} {:<16} {:<62} {:>13.6e} {:>13.6e} {:>9} {}\n",
+            "{:<26} {:<16} {:<62} {:>13.6e} {:>13} {:>9} {}\n",
             r.scenario,
             r.case,
             r.check,
             r.expected,
-            r.found,
+            r.found.map_or("-".to_string(), |v| format!("{v:.6e}")),
             r.tolerance,
-            if r.pass { "pass" } else { "FAIL" }
+            match (&r.departure, r.pass) {
+                (Some(_), _) => "departure (see below)",
+                (None, true) => "pass",
+                (None, false) => "FAIL",
+            }
         );
+    }
+    for r in rows {
+        if let Some(d) = &r.departure {
+            s += &format!("departure: {} {}: {d}\n", r.case, r.check);
+        }
     }
     s
 }
