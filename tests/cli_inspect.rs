@@ -155,3 +155,74 @@ fn ctrl_c_finishes_the_recording_and_exits_130() {
     assert_eq!(last["kind"], "interrupted");
     assert_eq!(i["summary"]["interrupted"], true);
 }
+
+/// `rwsim recover` makes a killed run's recording readable by indexed readers: complete,
+/// with every recovered message and an event saying where the original was cut; the PyPI
+/// reader's `make_reader` reads it.
+#[test]
+fn recover_writes_a_complete_recording_of_a_killed_run() {
+    let killed = tmp("killed_for_recover.mcap");
+    let mut child = start_long_run(&killed, 1_000_000);
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let damaged = inspect_json(&killed);
+    assert_eq!(damaged["complete"], false);
+    let out = tmp("recovered.mcap");
+    let (stdout, err, code) = rwsim(&[
+        "recover",
+        killed.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let r: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(r["messages"], damaged["message_count"]);
+    let i = inspect_json(&out);
+    assert_eq!(i["complete"], true, "{i}");
+    let n = damaged["message_count"].as_u64().unwrap();
+    assert_eq!(i["message_count"].as_u64().unwrap(), n + 1);
+    let last = i["events"].as_array().unwrap().last().unwrap().clone();
+    assert_eq!(last["kind"], "recovered");
+    assert!(last["message"]
+        .as_str()
+        .unwrap()
+        .contains("stops inside a record"));
+    assert!(i["metadata"]["recovered_from"].as_str().is_some());
+    // Input errors: the input as output, a file that is no recording.
+    let (_, err, code) = rwsim(&["recover", out.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    let text = tmp("not_a_recording.txt");
+    std::fs::write(&text, "hello").unwrap();
+    let (_, err, code) = rwsim(&[
+        "recover",
+        text.to_str().unwrap(),
+        tmp("x.mcap").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("not an MCAP file"), "{err}");
+    // The independent reader opens it with its indexed reader.
+    let Some(python) = common::python_with(
+        "recover_writes_a_complete_recording_of_a_killed_run",
+        &[("mcap", "mcap")],
+    ) else {
+        return;
+    };
+    let py = std::process::Command::new(&python)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_mcap.py"))
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        py.status.success(),
+        "{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    let total: u64 = v["counts"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|c| c.as_u64().unwrap())
+        .sum();
+    assert_eq!(total, n + 1);
+}

@@ -1,5 +1,5 @@
 //! `rwsim inspect`: what a recording holds.
-use super::{print_json, Outcome};
+use super::{print_json, Failure, Outcome};
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -26,4 +26,47 @@ pub fn run(a: Args) -> Outcome {
         print!("{}", rwsim::record::inspect::report(&i));
         Ok(())
     }
+}
+
+/// Writes a complete, indexed recording of everything a truncated or damaged recording holds
+/// (a killed run), readable by every MCAP reader, with an event `recovered` that says where
+/// the original was cut.
+#[derive(clap::Args)]
+pub struct RecoverArgs {
+    /// The truncated or damaged recording.
+    input: PathBuf,
+    /// The complete recording to write.
+    output: PathBuf,
+    /// Print what was recovered as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `recover`.
+pub fn recover(a: RecoverArgs) -> Outcome {
+    super::guard_output(&a.output, &[&a.input])?;
+    let bytes = std::fs::read(&a.input)
+        .map_err(|e| Failure::Usage(format!("{}: cannot read: {e}", a.input.display())))?;
+    let name = a.input.display().to_string();
+    let r = rwsim::record::recover::recover(&name, &bytes, &a.output).map_err(|e| {
+        if e.file == name {
+            Failure::Usage(e.to_string())
+        } else {
+            Failure::Other(anyhow::anyhow!(e.to_string()))
+        }
+    })?;
+    if a.json {
+        return print_json(&r);
+    }
+    match &r.cut {
+        None => println!(
+            "{}: complete already; its {} messages copied to {}",
+            r.input, r.messages, r.output
+        ),
+        Some(cut) => println!(
+            "{}: {cut}\nrecovered {} messages up to t = {:.9} s into {} (complete and indexed; its last event, \"recovered\", says where the original was cut)",
+            r.input, r.messages, r.last_t_s, r.output
+        ),
+    }
+    Ok(())
 }

@@ -13,5 +13,6 @@ pub mod inspect;
 pub mod mcap_writer;
 pub mod progress;
 pub mod read;
+pub mod recover;
 pub mod schema;
 pub use mcap_writer::McapRecorder;

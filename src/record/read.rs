@@ -24,6 +24,40 @@ pub struct Message {
     pub data: Vec<u8>,
 }
 
+/// A schema as recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SchemaRecord {
+    /// Name.
+    pub name: String,
+    /// Encoding ("jsonschema").
+    pub encoding: String,
+    /// The schema.
+    pub data: Vec<u8>,
+}
+
+/// A channel as recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelRecord {
+    /// Topic.
+    pub topic: String,
+    /// Its schema's id.
+    pub schema_id: u16,
+    /// Message encoding ("json").
+    pub message_encoding: String,
+}
+
+/// Everything the message stream of a file holds: schemas and channels by id, and the
+/// messages with their channel id.
+#[derive(Debug, Clone, Default)]
+pub struct Contents {
+    /// Schemas by id.
+    pub schemas: BTreeMap<u16, SchemaRecord>,
+    /// Channels by id.
+    pub channels: BTreeMap<u16, ChannelRecord>,
+    /// (channel id, message) in file order.
+    pub messages: Vec<(u16, Message)>,
+}
+
 /// The messages of `bytes` in file order, for which `wanted(topic)` holds, and the error that
 /// stopped the reading early, if any. `ignore_end_magic` reads a truncated file.
 pub fn messages(
@@ -31,15 +65,23 @@ pub fn messages(
     ignore_end_magic: bool,
     wanted: impl Fn(&str) -> bool,
 ) -> (Vec<Message>, Option<String>) {
+    let (c, stopped) = contents(bytes, ignore_end_magic, wanted);
+    (c.messages.into_iter().map(|(_, m)| m).collect(), stopped)
+}
+
+/// [`messages`] with the schemas and channels they came with.
+pub fn contents(
+    bytes: &[u8],
+    ignore_end_magic: bool,
+    wanted: impl Fn(&str) -> bool,
+) -> (Contents, Option<String>) {
     let limit = RECORD_LIMIT_BYTES.max(bytes.len());
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_record_length_limit(limit)
             .with_skip_end_magic(ignore_end_magic),
     );
-    let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
-    let mut channels: BTreeMap<u16, (String, u16)> = BTreeMap::new();
-    let mut out = Vec::new();
+    let mut out = Contents::default();
     let mut pos = 0usize;
     while let Some(event) = reader.next_event() {
         let (opcode, data) = match event {
@@ -54,29 +96,42 @@ pub fn messages(
             Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
         };
         match mcap::parse_record(opcode, data) {
-            Ok(Record::Schema { header, .. }) => {
-                schemas.insert(header.id, header.name);
+            Ok(Record::Schema { header, data }) => {
+                out.schemas.insert(
+                    header.id,
+                    SchemaRecord {
+                        name: header.name,
+                        encoding: header.encoding,
+                        data: data.into_owned(),
+                    },
+                );
             }
             Ok(Record::Channel(c)) => {
-                channels.insert(c.id, (c.topic, c.schema_id));
+                out.channels.insert(
+                    c.id,
+                    ChannelRecord {
+                        topic: c.topic,
+                        schema_id: c.schema_id,
+                        message_encoding: c.message_encoding,
+                    },
+                );
             }
             Ok(Record::Message { header, data }) => {
-                let Some((topic, schema_id)) = channels.get(&header.channel_id) else {
-                    return (
-                        out,
-                        Some(format!(
-                            "a message on unknown channel {}",
-                            header.channel_id
-                        )),
-                    );
+                let Some(ch) = out.channels.get(&header.channel_id) else {
+                    let id = header.channel_id;
+                    return (out, Some(format!("a message on unknown channel {id}")));
                 };
-                if wanted(topic) {
-                    out.push(Message {
-                        topic: topic.clone(),
-                        schema: schemas.get(schema_id).cloned().unwrap_or_default(),
+                if wanted(&ch.topic) {
+                    let m = Message {
+                        topic: ch.topic.clone(),
+                        schema: out
+                            .schemas
+                            .get(&ch.schema_id)
+                            .map_or(String::new(), |s| s.name.clone()),
                         log_time: header.log_time,
                         data: data.into_owned(),
-                    });
+                    };
+                    out.messages.push((header.channel_id, m));
                 }
             }
             Ok(_) => {}
