@@ -45,6 +45,12 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so printing to a closed pipe (`rwsim freq --json | head`) would
+    // panic; with the default action the process ends quietly, as Unix tools do.
+    // SAFETY: called first, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let outcome = match Cli::parse().command {
         Command::Freq(a) => cli::freq::run(a),
         Command::Run(a) => cli::run::run(a),

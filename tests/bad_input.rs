@@ -75,7 +75,7 @@ fn bad_set_arguments_are_refused() {
             &[
                 "from --set ear.m_mi_kg=-1",
                 "ear.m_mi_kg",
-                "in (0, 0.001] (kg)",
+                "in [1e-12, 0.001] (kg)",
             ],
         ),
         (

@@ -3,22 +3,9 @@
 //! does to the length fields (the mcap crate's own message stream allocates whatever a damaged
 //! length claims; `record::read` bounds every length).
 
+mod common;
+use common::Rng;
 use rwsim::record::inspect::inspect;
-
-/// xorshift64*: a seeded, dependency-free generator for the mutations.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
 
 #[test]
 fn three_hundred_damaged_copies_of_a_reference_are_read_without_a_panic() {

@@ -35,7 +35,7 @@ fn values_that_panicked_or_printed_nan_are_refused_with_their_range() {
     std::fs::write(&only_c_is, "[ear]\nc_is_n_per_m = 1e308\n").unwrap();
     assert_refused(
         &["freq", only_c_is.to_str().unwrap()],
-        &["c_is.toml:2:1", "ear.c_is_n_per_m", "in (0, 1e10] (N/m)"],
+        &["c_is.toml:2:1", "ear.c_is_n_per_m", "in [1e-6, 1e10] (N/m)"],
     );
     let out = d.join("x.mcap");
     let out = out.to_str().unwrap();

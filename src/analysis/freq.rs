@@ -218,8 +218,23 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
     Ok(out)
 }
 
-/// The first curve value of `c` that is not finite, as "|G_act| at 1234 Hz".
+/// The first value of `c` that is not finite, as "|G_act| at 1234 Hz".
 fn first_non_finite(c: &FreqCase, freqs: &[f64]) -> Option<String> {
+    if let Some(eq) = &c.equilibrium {
+        let fields = [
+            ("y_cf", eq.y_cf_m),
+            ("y_s", eq.y_s_m),
+            ("y_mi", eq.y_mi_m),
+            ("y_h", eq.y_h_m),
+            ("the suspension infeed", eq.infeed_m),
+            ("the RWM share", eq.rwm_share),
+            ("c_rw,t", eq.c_rw_tangent_n_per_m),
+            ("c_ar,t", eq.c_ar_tangent_n_per_m),
+        ];
+        if let Some((name, _)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+            return Some(format!("the equilibrium's {name}"));
+        }
+    }
     let curves = [
         ("|G_act|", &c.g_act_abs_m_per_n),
         ("|G_F|", &c.g_f_abs),

@@ -49,11 +49,12 @@ fn wall(s: &Scenario) -> bool {
     s.niche_wall.clearance_m.is_some()
 }
 
-/// Masses of the ear and the actuator: milligrams, so (0, 1 g].
-const MASS: Range = Range::left_open(0.0, 1e-3);
+/// Masses of the ear and the actuator: milligrams, so from 1 ng to 1 g (a positive floor, so
+/// that 1/m and F/c stay finite).
+const MASS: Range = Range::closed(1e-12, 1e-3);
 /// Stiffnesses: the softest suspension is 0.01 N/m, the stiffest element 50 kN/m; 1e10 N/m
 /// holds a displacement as rigidly as the integrator can resolve.
-const STIFFNESS: Range = Range::left_open(0.0, 1e10);
+const STIFFNESS: Range = Range::closed(1e-6, 1e10);
 /// Dampings: at most 134 N s/m (Table 1's d2).
 const DAMPING: Range = Range::closed(0.0, 1e4);
 /// Frequencies of the analyses: the model's masses and stiffnesses mean nothing far outside
@@ -62,7 +63,7 @@ const FREQ: Range = Range::closed(1e-2, 1e6);
 /// Excitation frequencies: 1 Hz to 100 kHz.
 const EXC_FREQ: Range = Range::closed(1.0, 1e5);
 /// Times of a run or hold: up to a day.
-const TIME: Range = Range::left_open(0.0, 1e5);
+const TIME: Range = Range::closed(1e-9, 1e5);
 /// Start times: from 0 to a day.
 const START: Range = Range::closed(0.0, 1e5);
 /// Sound levels: below -50 dB SPL nothing moves; 194 dB SPL is the largest undistorted sound.
@@ -72,9 +73,9 @@ const RTOL: Range = Range::closed(1e-12, 1e-2);
 /// Absolute displacement tolerances: displacements are nanometres to micrometres.
 const ATOL: Range = Range::closed(1e-20, 1e-9);
 /// Lengths inside the ear: up to a centimetre.
-const LENGTH: Range = Range::left_open(0.0, 1e-2);
+const LENGTH: Range = Range::closed(1e-12, 1e-2);
 /// Period counts.
-const PERIODS: Range = Range::left_open(0.0, 1e6);
+const PERIODS: Range = Range::closed(1e-3, 1e6);
 
 /// Every scenario key.
 pub static KEYS: &[Key] = &[
@@ -96,7 +97,7 @@ pub static KEYS: &[Key] = &[
         "contact between housing and RWM: rigid, or through the intermediate layer [layer]",
     )
     .paper("Section 6.4"),
-    Key::new("preload_n", REAL, "N", Range::left_open(0.0, 1.0), "static preload F_p of the housing on the RWM")
+    Key::new("preload_n", REAL, "N", Range::closed(1e-9, 1.0), "static preload F_p of the housing on the RWM")
         .paper("Eq. 2")
         .why("the implanted configuration needs a preload")
         .when(implanted, "configuration = \"implanted\""),
@@ -142,7 +143,7 @@ pub static KEYS: &[Key] = &[
         "analysis.liftoff_periods",
         REAL,
         "periods",
-        Range::left_open(0.0, 1e4),
+        Range::closed(1e-6, 1e4),
         "`rwsim liftoff`: periods simulated after the ramp in each bisection trial",
     ),
     Key::new(
@@ -184,12 +185,12 @@ pub static KEYS: &[Key] = &[
     // [rwm]
     Key::new("rwm.c1_n_per_m", LIST, "N/m", STIFFNESS, "Kelvin c1 per load step").paper("Table 1"),
     Key::new("rwm.c2_n_per_m", LIST, "N/m", STIFFNESS, "Kelvin c2 per load step").paper("Table 1"),
-    Key::new("rwm.d2_ns_per_m", LIST, "N s/m", Range::left_open(0.0, 1e4), "Kelvin d2 per load step").paper("Table 1"),
+    Key::new("rwm.d2_ns_per_m", LIST, "N s/m", Range::closed(1e-6, 1e4), "Kelvin d2 per load step").paper("Table 1"),
     Key::new(
         "rwm.step_displacement_m",
         REAL,
         "m",
-        Range::left_open(0.0, 1e-3),
+        Range::closed(1e-12, 1e-3),
         "displacement increment per load step: step k sits at k times this",
     )
     .when(even_steps, "step_y_m is absent"),
@@ -213,7 +214,7 @@ pub static KEYS: &[Key] = &[
         "rwm.load_factor",
         REAL,
         "-",
-        Range::left_open(0.0, 1e3),
+        Range::closed(1e-6, 1e3),
         "pressure-load factor s on the volume coordinate y_cf",
     )
     .paper("Section 3: 12"),
@@ -252,7 +253,7 @@ pub static KEYS: &[Key] = &[
         "rwm.long_term_branches[].tau_s",
         REAL,
         "s",
-        Range::left_open(0.0, 1e7),
+        Range::closed(1e-6, 1e7),
         "time constant of a long-term branch",
     ),
     Key::new(
@@ -290,7 +291,7 @@ pub static KEYS: &[Key] = &[
     .when(not_tabulated, "law is not \"tabulated\""),
     Key::new("annular_ligament.y0_m", REAL, "m", LENGTH, "nonlinearity scale y0")
         .when(scaled_law, "law = \"quadratic\", \"power\" or \"exponential\""),
-    Key::new("annular_ligament.exponent", REAL, "-", Range::left_open(0.0, 20.0), "exponent of the power law")
+    Key::new("annular_ligament.exponent", REAL, "-", Range::closed(1e-3, 20.0), "exponent of the power law")
         .when(power_law, "law = \"power\""),
     Key::new(
         "annular_ligament.table_y_m",
@@ -322,7 +323,7 @@ pub static KEYS: &[Key] = &[
     Key::new("actuator.c_i_n_per_m", REAL, "N/m", STIFFNESS, "inner stiffness c_i").paper("Table 3"),
     Key::new("actuator.d_i_ns_per_m", REAL, "N s/m", DAMPING, "inner damping d_i")
         .paper("Table 3"),
-    Key::new("actuator.k_uf_n_per_v", REAL, "N/V", Range::left_open(0.0, 1.0), "transducer constant k_UF")
+    Key::new("actuator.k_uf_n_per_v", REAL, "N/V", Range::closed(1e-9, 1.0), "transducer constant k_UF")
         .paper("Table 3"),
     // [suspension]
     Key::new("suspension.stiffness_n_per_m", REAL, "N/m", STIFFNESS, "suspension stiffness c_su")
@@ -332,7 +333,7 @@ pub static KEYS: &[Key] = &[
         "suspension.cable_length_m",
         REAL,
         "m",
-        Range::left_open(0.0, 1.0),
+        Range::closed(1e-9, 1.0),
         "cable length l_c: c_su = 0.01 N/m (0.05 m / l_c)^3 (not with stiffness_n_per_m)",
     )
     .paper("Eq. 21")
@@ -359,7 +360,7 @@ pub static KEYS: &[Key] = &[
         "forward.tm_area_m2",
         REAL,
         "m^2",
-        Range::left_open(0.0, 1e-3),
+        Range::closed(1e-12, 1e-3),
         "effective tympanic-membrane area A_tm",
     )
     .paper("Section 4.1"),
@@ -473,14 +474,14 @@ pub static KEYS: &[Key] = &[
         "transient.samples_per_period",
         REAL,
         "1/period",
-        Range::left_open(0.0, 1e4),
+        Range::closed(1e-6, 1e4),
         "recorded samples per period of the excitation (of its highest frequency for a chirp)",
     ),
     Key::new(
         "transient.sample_rate_hz",
         REAL,
         "Hz",
-        Range::left_open(0.0, 1e7),
+        Range::closed(1e-6, 1e7),
         "recording rate; overrides samples_per_period (long holds want a low rate)",
     )
     .optional("samples_per_period times the excitation frequency"),
@@ -500,7 +501,7 @@ pub static KEYS: &[Key] = &[
         "clearance between the housing at equilibrium and the bony niche wall behind it",
     )
     .optional("no wall"),
-    Key::new("niche_wall.stiffness_n_per_m", REAL, "N/m", Range::left_open(0.0, 1e10), "wall contact stiffness")
+    Key::new("niche_wall.stiffness_n_per_m", REAL, "N/m", Range::closed(1e-6, 1e10), "wall contact stiffness")
         .when(wall, "clearance_m is given"),
     Key::new("niche_wall.damping_ns_per_m", REAL, "N s/m", DAMPING, "wall contact damping")
         .when(wall, "clearance_m is given"),
@@ -531,7 +532,7 @@ pub static KEYS: &[Key] = &[
         "creep.burst_fraction_of_initial_fe_ad",
         REAL,
         "-",
-        Range::left_open(0.0, 1e3),
+        Range::closed(1e-6, 1e3),
         "a sine burst at the first frequency, this fraction of the F_e,ad at t = 0, run from each probe's state",
     )
     .optional("no burst"),

@@ -144,7 +144,7 @@ fn a_value_outside_its_range_is_refused_with_the_range_and_unit_quoted() {
     let v = check_ranges(&s);
     assert_eq!(v.len(), 1);
     assert_eq!(v[0].0, "actuator.c_i_n_per_m");
-    assert_eq!(v[0].2, "a finite number in (0, 1e10] (N/m)");
+    assert_eq!(v[0].2, "a finite number in [1e-6, 1e10] (N/m)");
     assert_eq!(v[0].2, k.allowed());
     // A list element, and a field of a list of tables, are named by their own path.
     s.actuator.c_i_n_per_m = 400.0;

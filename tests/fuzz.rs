@@ -1,0 +1,198 @@
+//! A seeded mutation test of the scenario loader and of `freq` and `run`: the shipped
+//! scenarios with numbers replaced by extremes (0, negative, 1e308, 5e-324, NaN, inf), wrong
+//! types, deleted and duplicated lines, unknown keys, unicode and truncation. Every case must
+//! end within a bounded time, and either succeed with finite output, or refuse the input
+//! (exit 2) naming the file, or (a run only) stop where the model does not hold (exit 1 with
+//! an error event); it must never panic.
+//!
+//! `RWSIM_FUZZ_CASES=5000 cargo test --release --test fuzz` runs more cases (default 240);
+//! `RWSIM_FUZZ_SEED` picks another seed.
+
+mod common;
+use common::Rng;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const EXTREMES: [&str; 14] = [
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "5e-324",
+    "nan",
+    "inf",
+    "-inf",
+    "1e6",
+    "1e-12",
+    "\"text\"",
+    "true",
+    "[1, 2]",
+    "{ a = 1 }",
+];
+
+/// One mutation of `text`.
+fn mutate(text: &str, rng: &mut Rng) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    if out.is_empty() {
+        out.push(String::new());
+    }
+    let i = rng.below(out.len());
+    match rng.below(8) {
+        // A value replaced by an extreme (where the line assigns one).
+        0..=2 => {
+            if let Some((k, _)) = out[i].split_once('=') {
+                out[i] = format!("{k}= {}", EXTREMES[rng.below(EXTREMES.len())]);
+            } else {
+                out.insert(
+                    i,
+                    format!("preload_n = {}", EXTREMES[rng.below(EXTREMES.len())]),
+                );
+            }
+        }
+        3 => {
+            out.remove(i);
+        }
+        4 => {
+            let l = out[i].clone();
+            out.insert(i, l);
+        }
+        5 => out.insert(i, "zzz_unknown = 1".into()),
+        6 => out.insert(i, "ünïcödé = \"☃\"".into()),
+        _ => {
+            let all = out.join("\n");
+            let mut cut = rng.below(all.len().max(1));
+            while !all.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            return all[..cut].to_string();
+        }
+    }
+    out.join("\n")
+}
+
+/// Runs rwsim with a time limit: (stdout, stderr, exit code).
+fn run_bounded(args: &[&str], limit: Duration) -> (String, String, Option<i32>) {
+    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A watchdog kills the child past the limit; the pipes are read meanwhile, so a large
+    // output cannot block it.
+    let pid = child.id().to_string();
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<()>();
+    let watchdog = std::thread::spawn(move || {
+        if done_rx.recv_timeout(limit).is_err() {
+            let _ = Command::new("kill").args(["-KILL", &pid]).status();
+            return true;
+        }
+        false
+    });
+    let t0 = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let _ = done_tx.send(());
+    let killed = watchdog.join().unwrap();
+    assert!(
+        !killed,
+        "{args:?} ran longer than {limit:?} ({:?})",
+        t0.elapsed()
+    );
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code(),
+    )
+}
+
+fn non_finite(text: &str) -> bool {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .any(|w| matches!(w, "NaN" | "nan" | "inf" | "null"))
+}
+
+#[test]
+fn mutated_scenarios_are_run_or_refused_never_a_panic() {
+    let cases: usize = std::env::var("RWSIM_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(240);
+    let seed: u64 = std::env::var("RWSIM_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0x00f0_0d5e_ed00_0001);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut sources: Vec<(String, String)> = std::fs::read_dir(root.join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read_to_string(&p).unwrap(),
+            )
+        })
+        .collect();
+    sources.sort();
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = Rng(seed);
+    let mut tally = [0usize; 3];
+    for k in 0..cases {
+        let (name, text) = &sources[rng.below(sources.len())];
+        let mut mutated = mutate(text, &mut rng);
+        if rng.below(3) == 0 {
+            mutated = mutate(&mutated, &mut rng);
+        }
+        let file = dir.join(format!("case{k}-{name}"));
+        std::fs::write(&file, &mutated).unwrap();
+        let f = file.to_str().unwrap();
+        let out = dir.join(format!("case{k}.mcap"));
+        // A run is short whatever the mutation asks: the limits cap its work.
+        let run_args = [
+            "run",
+            f,
+            "--set",
+            "limits.max_steps=400000",
+            "--set",
+            "limits.max_samples=50000",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        let freq_args = ["freq", f, "--json"];
+        let args: &[&str] = if k % 3 == 0 { &run_args } else { &freq_args };
+        let (stdout, stderr, code) = run_bounded(args, Duration::from_secs(60));
+        let what = format!("case {k} ({name}, seed {seed}): {args:?}\n--- scenario\n{mutated}\n--- stderr\n{stderr}");
+        assert!(!stderr.contains("panicked"), "a panic: {what}");
+        match code {
+            Some(0) => {
+                assert!(!non_finite(&stdout), "non-finite output: {what}\n{stdout}");
+                tally[0] += 1;
+            }
+            Some(2) => {
+                assert!(stdout.is_empty(), "a result despite bad input: {what}");
+                assert!(
+                    stderr.contains(&format!("case{k}-{name}")) || stderr.contains("--set"),
+                    "the file is not named: {what}"
+                );
+                tally[1] += 1;
+            }
+            // A run where the model leaves its validity, or a configuration without a time
+            // domain: said, and recorded.
+            Some(1) if args[0] == "run" => {
+                assert!(
+                    stderr.contains("does not hold") || stderr.contains("error"),
+                    "{what}"
+                );
+                tally[2] += 1;
+            }
+            other => panic!("exit {other:?}: {what}"),
+        }
+    }
+    // The mutations reach both outcomes.
+    assert!(tally[0] > cases / 10 && tally[1] > cases / 10, "{tally:?}");
+}
