@@ -223,3 +223,36 @@ fn too_few_or_collinear_points_are_refused() {
         "{err}"
     );
 }
+
+/// Values no implant takes (a displacement of 1e308 m, which gave a row of -inf and NaN) are
+/// refused, naming the file and the row; nothing non-finite is printed.
+#[test]
+fn absurd_displacements_and_positions_are_refused_with_the_row() {
+    let (g, m) = files(&housing_points(), &motions(), 0.0);
+    let text = std::fs::read_to_string(&m).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut cells: Vec<String> = lines[3].split(',').map(str::to_string).collect();
+    cells[4] = "1e308".into();
+    lines[3] = cells.join(",");
+    let bad = dir().join("motion-absurd.csv");
+    std::fs::write(&bad, lines.join("\n") + "\n").unwrap();
+    let (v, err, code) = run(&g, &bad);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(v.is_null(), "nothing printed");
+    assert!(
+        err.contains("motion-absurd.csv") && err.contains("data row 3") && err.contains("1e308"),
+        "{err}"
+    );
+    let far = dir().join("points-far.csv");
+    std::fs::write(
+        &far,
+        "point,x_m,y_m,z_m\na,0,0,0\nb,1e300,0,0\nc,0,1e-3,0\n",
+    )
+    .unwrap();
+    let (_, err, code) = run(&far, &m);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("points-far.csv") && err.contains("line 3"),
+        "{err}"
+    );
+}

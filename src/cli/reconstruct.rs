@@ -1,6 +1,7 @@
 //! `rwsim reconstruct`: rigid-body motion from measured point displacements.
-use super::{print_json, Failure, Outcome};
+use super::{Failure, Outcome};
 use rwsim::measure::{rigid_body, MeasureError, Table};
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Rigid-body motion u = [x, y, z, alpha, beta, gamma] of the housing from measured 3-D point
@@ -27,7 +28,20 @@ pub fn run(a: Args) -> Outcome {
     let table = Table::read(&a.motion).map_err(usage)?;
     let samples = rigid_body::reconstruct(&points, &gname, &table).map_err(usage)?;
     if a.json {
-        return print_json(&serde_json::json!({ "samples": samples }));
+        // Streamed one sample at a time: a long record takes no more memory than its rows.
+        let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+        let write = |w: &mut std::io::BufWriter<std::io::StdoutLock>| -> std::io::Result<()> {
+            w.write_all(b"{\"samples\":[")?;
+            for (i, s) in samples.iter().enumerate() {
+                if i > 0 {
+                    w.write_all(b",")?;
+                }
+                serde_json::to_writer(&mut *w, s)?;
+            }
+            w.write_all(b"]}\n")?;
+            w.flush()
+        };
+        return write(&mut w).map_err(|e| Failure::Other(anyhow::anyhow!("cannot print: {e}")));
     }
     println!(
         "{:>14} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13} {:>12}",

@@ -58,10 +58,10 @@ pub fn read_points(file: &str, text: &str) -> Result<Vec<Point>, MeasureError> {
             r[k] = c
                 .parse()
                 .ok()
-                .filter(|v: &f64| v.is_finite())
+                .filter(|v: &f64| v.is_finite() && v.abs() <= MAX_LENGTH_M)
                 .ok_or_else(|| {
                     err(format!(
-                        "line {}, column `{}`: `{c}` is not a finite number",
+                        "line {}, column `{}`: `{c}` is not a position within {MAX_LENGTH_M} m",
                         n,
                         names[k + 1]
                     ))
@@ -176,6 +176,9 @@ pub struct Sample {
     pub residual_m: f64,
 }
 
+/// The largest position or displacement of a measured point \[m\]: an implant is millimetres.
+pub const MAX_LENGTH_M: f64 = 1.0;
+
 /// Reconstructs every row of MOTION.csv (`t_s` or `freq_hz`, then per point
 /// `<p>_ux_m, <p>_uy_m, <p>_uz_m`, with `_re`/`_im` suffixes for complex amplitudes).
 pub fn reconstruct(
@@ -203,14 +206,29 @@ pub fn reconstruct(
         parts.push(cols);
     }
     let mut out = Vec::with_capacity(x.len());
+    let err = |m: String| MeasureError {
+        file: motion.file.clone(),
+        message: m,
+    };
     for (row, &xv) in x.iter().enumerate() {
-        let solved: Vec<([f64; 6], f64)> = parts
-            .iter()
-            .map(|cols| {
-                let b: Vec<f64> = cols.iter().map(|c| c[row]).collect();
-                rec.solve(&b)
-            })
-            .collect();
+        let mut solved: Vec<([f64; 6], f64)> = Vec::with_capacity(parts.len());
+        for cols in &parts {
+            let b: Vec<f64> = cols.iter().map(|c| c[row]).collect();
+            if let Some(v) = b.iter().find(|v| v.abs() > MAX_LENGTH_M) {
+                return Err(err(format!(
+                    "data row {} ({axis} = {xv}): a displacement of {v:e} m; the points of an implant move far less than {MAX_LENGTH_M} m",
+                    row + 1
+                )));
+            }
+            let (u, residual) = rec.solve(&b);
+            if !(u.iter().all(|v| v.is_finite()) && residual.is_finite()) {
+                return Err(err(format!(
+                    "data row {} ({axis} = {xv}): the least-squares motion is not finite",
+                    row + 1
+                )));
+            }
+            solved.push((u, residual));
+        }
         out.push(if complex {
             let (re, im) = (solved[0], solved[1]);
             Sample {
