@@ -30,10 +30,24 @@ pub struct StepFit {
     pub c1_n_per_m: f64,
     /// c2 \[N/m\].
     pub c2_n_per_m: f64,
-    /// d2 = c2 tau \[N s/m\].
-    pub d2_ns_per_m: f64,
-    /// tau \[s\].
-    pub tau_s: f64,
+    /// d2 = c2 tau \[N s/m\] (absent where the relaxation is not resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d2_ns_per_m: Option<f64>,
+    /// tau \[s\] (absent where the relaxation is not resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_s: Option<f64>,
+    /// Standard error of c1 \[N/m\], from the Jacobian at the optimum.
+    pub c1_std_error_n_per_m: f64,
+    /// Standard error of c2 \[N/m\] (absent where the relaxation is not resolved: c2 is then
+    /// 0 by the purely elastic fit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub c2_std_error_n_per_m: Option<f64>,
+    /// Standard error of tau \[s\] (where resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_std_error_s: Option<f64>,
+    /// Standard error of d2 \[N s/m\] (where resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d2_std_error_ns_per_m: Option<f64>,
     /// RMS of the residual over the step \[N\].
     pub rms_residual_n: f64,
     /// Start of the ramp \[s\].
@@ -60,8 +74,46 @@ pub struct Polynomials {
 pub struct KelvinFit {
     /// Per step.
     pub steps: Vec<StepFit>,
-    /// Over displacement.
+    /// Over displacement (of the steps whose relaxation is resolved).
     pub polynomials: Polynomials,
+    /// What the data cannot determine, in words (empty when everything is).
+    pub warnings: Vec<String>,
+}
+
+/// The purely elastic fit of a step, F - F_0 = c1 (y - y_0) by least squares: (c1, its
+/// standard error, the RMS residual) \[N/m, N/m, N\].
+fn elastic_fit(t: &[f64], y: &[f64], f: &[f64], f0: f64) -> (f64, f64, f64) {
+    let dy: Vec<f64> = y.iter().map(|v| v - y[0]).collect();
+    let sxx: f64 = dy.iter().map(|d| d * d).sum();
+    let sxy: f64 = dy.iter().zip(f).map(|(d, fv)| d * (fv - f0)).sum();
+    let c1 = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let ssr: f64 = dy
+        .iter()
+        .zip(f)
+        .map(|(d, fv)| (fv - f0 - c1 * d).powi(2))
+        .sum();
+    let n = t.len().max(2);
+    let s2 = ssr / (n - 1) as f64;
+    let se = if sxx > 0.0 { (s2 / sxx).sqrt() } else { 0.0 };
+    (c1, se, (ssr / n as f64).sqrt())
+}
+
+/// Standard errors of (c1, c2, ln tau) from the Jacobian J and the residuals r at the
+/// optimum: cov = s^2 (J^T J)^-1 with s^2 = |r|^2 / (n - 3); `None` where J^T J is singular
+/// (a parameter the data cannot determine).
+fn std_errors(
+    j: &na::OMatrix<f64, na::Dyn, na::U3>,
+    r: &na::DVector<f64>,
+) -> Option<na::Matrix3<f64>> {
+    let n = r.len();
+    if n <= 3 {
+        return None;
+    }
+    let s2 = r.norm_squared() / (n - 3) as f64;
+    let jtj = j.transpose() * j;
+    jtj.try_inverse()
+        .map(|inv| inv * s2)
+        .filter(|c| c.iter().all(|v| v.is_finite()))
 }
 
 /// A record: time \[s\], displacement \[m\], force \[N\].
@@ -101,7 +153,80 @@ impl Record {
     }
 }
 
-/// Sample ranges \[ramp start, next ramp start) of the steps.
+/// The median of `v` (NaN-free), 0 for an empty slice.
+fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mut w = v.to_vec();
+    w.sort_by(f64::total_cmp);
+    let m = w.len() / 2;
+    if w.len() % 2 == 1 {
+        w[m]
+    } else {
+        0.5 * (w[m - 1] + w[m])
+    }
+}
+
+/// Ramps of the displacement as (first sample, one past the last sample), found robustly:
+/// the record is reduced to block medians on a grid of at most 100 Hz (outliers vanish in
+/// the medians), the level change over 0.1 s is compared with its own noise (8 robust
+/// standard deviations, from the median absolute deviation, or 2 % of the range), and a run of
+/// changes counts as a ramp only if the level after it differs from the level before by more
+/// than that threshold (a spike goes up and comes back). A ramp's range starts a little before
+/// the motion and ends a little after it.
+fn find_ramps(r: &Record) -> Vec<(usize, usize)> {
+    let n = r.t_s.len();
+    let dts: Vec<f64> = r.t_s.windows(2).map(|w| w[1] - w[0]).collect();
+    let dt = median(&dts);
+    let b = ((0.01 / dt).round() as usize).max(1);
+    let z: Vec<f64> = r.y_m.chunks(b).map(median).collect();
+    let lag = ((0.1 / (dt * b as f64)).round() as usize).max(1);
+    if z.len() <= lag + 1 {
+        return Vec::new();
+    }
+    let d: Vec<f64> = (0..z.len() - lag).map(|i| z[i + lag] - z[i]).collect();
+    let md = median(&d);
+    let sigma = 1.4826 * median(&d.iter().map(|x| (x - md).abs()).collect::<Vec<_>>());
+    let mut sorted = z.clone();
+    sorted.sort_by(f64::total_cmp);
+    let range = sorted[sorted.len() * 99 / 100] - sorted[sorted.len() / 100];
+    let thr = (8.0 * sigma).max(0.02 * range);
+    if thr.is_nan() || thr <= 0.0 {
+        return Vec::new();
+    }
+    // Runs of blocks in motion: [i, i + lag] for every |d_i| above the threshold.
+    let mut moving = vec![false; z.len()];
+    for (i, x) in d.iter().enumerate() {
+        if x.abs() > thr {
+            for m in moving.iter_mut().skip(i).take(lag + 1) {
+                *m = true;
+            }
+        }
+    }
+    let mut ramps = Vec::new();
+    let mut i = 0;
+    while i < z.len() {
+        if !moving[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < z.len() && moving[i] {
+            i += 1;
+        }
+        let (before, after) = (z[start.saturating_sub(1)], z[i.min(z.len() - 1)]);
+        if (after - before).abs() <= thr {
+            continue; // an outlier or a wobble, not a step
+        }
+        // The run starts before the ramp (by up to 0.1 s, while the old level still holds)
+        // and ends after it: the fit starts on the old level and the hold on the new one.
+        ramps.push(((start * b).min(n - 1), (i * b).min(n)));
+    }
+    ramps
+}
+
+/// Sample ranges \[ramp start, ramp end, next ramp start) of the steps.
 fn find_steps(r: &Record) -> Result<Vec<(usize, usize, usize)>, MeasureError> {
     let err = |m: String| MeasureError {
         file: r.file.clone(),
@@ -113,31 +238,16 @@ fn find_steps(r: &Record) -> Result<Vec<(usize, usize, usize)>, MeasureError> {
             "{n} samples are too few for a step-and-hold record"
         )));
     }
-    let v: Vec<f64> = (0..n - 1)
-        .map(|i| (r.y_m[i + 1] - r.y_m[i]) / (r.t_s[i + 1] - r.t_s[i]))
-        .collect();
-    let vmax = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    if vmax == 0.0 {
+    if r.y_m.iter().all(|y| *y == r.y_m[0]) {
         return Err(err("the displacement never changes: no steps".into()));
     }
-    let moving: Vec<bool> = v.iter().map(|x| x.abs() > 0.1 * vmax).collect();
-    // Ramps: maximal runs of moving intervals, (first sample, last sample + 1).
-    let mut ramps: Vec<(usize, usize)> = Vec::new();
-    let mut i = 0;
-    while i < moving.len() {
-        if moving[i] {
-            let s = i;
-            while i < moving.len() && moving[i] {
-                i += 1;
-            }
-            ramps.push((s, i));
-        } else {
-            i += 1;
-        }
-    }
+    let ramps = find_ramps(r);
     let mut steps = Vec::new();
     for (k, &(s, e)) in ramps.iter().enumerate() {
         let next = ramps.get(k + 1).map_or(n, |r| r.0);
+        if next <= e {
+            continue;
+        }
         let hold_s = r.t_s[next - 1] - r.t_s[e.min(n - 1)];
         if hold_s >= 1.0 {
             steps.push((s, e, next));
@@ -220,6 +330,7 @@ pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
         message: m,
     };
     let mut steps = Vec::new();
+    let mut warnings = Vec::new();
     let mut f_before = None;
     for (s, e, next) in find_steps(r)? {
         let (t, y, f) = (&r.t_s[s..next], &r.y_m[s..next], &r.f_n[s..next]);
@@ -254,12 +365,48 @@ pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
         let (c1, c2, tau) = (solved.p[0], solved.p[1], solved.p[2].exp());
         let hold = &r.y_m[hold_from..next];
         let y_hold = hold.iter().sum::<f64>() / hold.len() as f64;
+        let k = steps.len() + 1;
+        let cov = std_errors(&solved.jacobian().expect("jacobian"), &res);
+        let se = |i: usize| cov.map(|c| c[(i, i)].max(0.0).sqrt());
+        // The relaxation is resolved where c2 stands out of its error and tau lies between
+        // a few sample intervals and the hold.
+        let dt = (r.t_s[next - 1] - r.t_s[s]) / (next - s - 1).max(1) as f64;
+        let hold_s = r.t_s[next - 1] - r.t_s[hold_from];
+        let resolved = match (se(0), se(1), se(2)) {
+            (Some(_), Some(e2), Some(el)) => {
+                c2 > 3.0 * e2 && tau > 2.0 * dt && tau < hold_s && el < 0.5
+            }
+            _ => false,
+        };
+        // Without a resolved relaxation the step is purely elastic: F - F_0 = c1 (y - y_0).
+        let (c1, se_c1, rms) = if resolved {
+            (c1, se(0).expect("resolved"), rms)
+        } else {
+            warnings.push(format!(
+                "step {k} at {:.3} s: no relaxation resolved (c2 = {c2:.3e} N/m, tau = {tau:.3e} s against samples {dt:.2e} s apart and a {hold_s:.1} s hold): the step is fitted as a spring; c2 = 0, tau and d2 are undetermined and left out",
+                r.t_s[s]
+            ));
+            elastic_fit(t, y, f, f0)
+        };
+        if c1 + 2.0 * se_c1 <= 0.0 || (resolved && c2 + 2.0 * se(1).unwrap_or(0.0) < 0.0) {
+            return Err(err(format!(
+                "step {k} at {:.3} s: c1 = {c1:.4e} +- {se_c1:.2e} N/m, c2 = {c2:.4e} N/m is not physical (the stiffnesses of an indented membrane are > 0): the record does not hold step-and-hold indentations the fit can resolve",
+                r.t_s[s]
+            )));
+        }
+        let c2 = if resolved { c2 } else { 0.0 };
+        let var_d2 =
+            cov.map(|c| tau * tau * (c[(1, 1)] + c2 * c2 * c[(2, 2)] + 2.0 * c2 * c[(1, 2)]));
         steps.push(StepFit {
             y_m: y_hold,
             c1_n_per_m: c1,
             c2_n_per_m: c2,
-            d2_ns_per_m: c2 * tau,
-            tau_s: tau,
+            d2_ns_per_m: resolved.then_some(c2 * tau),
+            tau_s: resolved.then_some(tau),
+            c1_std_error_n_per_m: se_c1,
+            c2_std_error_n_per_m: se(1).filter(|_| resolved),
+            tau_std_error_s: se(2).filter(|_| resolved).map(|e| tau * e),
+            d2_std_error_ns_per_m: var_d2.filter(|_| resolved).map(|v| v.max(0.0).sqrt()),
             rms_residual_n: rms,
             t_start_s: r.t_s[s],
             t_end_s: r.t_s[next - 1],
@@ -276,17 +423,22 @@ pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
     if steps.is_empty() {
         return Err(err("no step with a displacement change".into()));
     }
-    let ys: Vec<f64> = steps.iter().map(|s| s.y_m).collect();
-    let degree = 3.min(steps.len() - 1);
+    let ok: Vec<&StepFit> = steps.iter().filter(|s| s.d2_ns_per_m.is_some()).collect();
+    let ys: Vec<f64> = ok.iter().map(|s| s.y_m).collect();
+    let degree = 3.min(ok.len().saturating_sub(1));
     let poly = |v: Vec<f64>| -> Vec<f64> {
         Poly::fit(&ys, &v, degree).map_or_else(Vec::new, |p| p.coeffs.clone())
     };
     let polynomials = Polynomials {
-        c1: poly(steps.iter().map(|s| s.c1_n_per_m).collect()),
-        c2: poly(steps.iter().map(|s| s.c2_n_per_m).collect()),
-        d2: poly(steps.iter().map(|s| s.d2_ns_per_m).collect()),
+        c1: poly(ok.iter().map(|s| s.c1_n_per_m).collect()),
+        c2: poly(ok.iter().map(|s| s.c2_n_per_m).collect()),
+        d2: poly(ok.iter().filter_map(|s| s.d2_ns_per_m).collect()),
     };
-    Ok(KelvinFit { steps, polynomials })
+    Ok(KelvinFit {
+        steps,
+        polynomials,
+        warnings,
+    })
 }
 
 /// The fitted force at the record's samples, step by step: (t \[s\], F \[N\]).
@@ -302,15 +454,26 @@ pub fn fitted_force(r: &Record, fit: &KelvinFit) -> Vec<(f64, f64)> {
             y: &r.y_m[a..b],
             f: &r.f_n[a..b],
             f0: st.f0_n,
-            p: na::Vector3::new(st.c1_n_per_m, st.c2_n_per_m, st.tau_s.ln()),
+            // An unresolved relaxation is drawn without its branch.
+            p: match st.tau_s {
+                Some(tau) => na::Vector3::new(st.c1_n_per_m, st.c2_n_per_m, tau.ln()),
+                None => na::Vector3::new(st.c1_n_per_m, 0.0, 0.0),
+            },
         };
         out.extend(r.t_s[a..b].iter().copied().zip(p.model(&p.p)));
     }
     out
 }
 
-/// A scenario fragment that rwsim loads: the steps as the RWM's table.
+/// A scenario fragment that rwsim loads: the steps as the RWM's table (only when every step's
+/// relaxation is resolved: the membrane law needs d2 > 0 at each step).
 pub fn scenario_fragment(fit: &KelvinFit) -> String {
+    if let Some(k) = fit.steps.iter().position(|s| s.d2_ns_per_m.is_none()) {
+        return format!(
+            "# no scenario fragment: step {} has no resolved relaxation (see the warnings); the RWM table needs c1, c2 and d2 at every step\n",
+            k + 1
+        );
+    }
     let list = |f: &dyn Fn(&StepFit) -> f64| {
         fit.steps
             .iter()
@@ -323,13 +486,13 @@ pub fn scenario_fragment(fit: &KelvinFit) -> String {
         list(&|s| s.y_m),
         list(&|s| s.c1_n_per_m),
         list(&|s| s.c2_n_per_m),
-        list(&|s| s.d2_ns_per_m),
+        list(&|s| s.d2_ns_per_m.unwrap_or(0.0)),
         3.min(fit.steps.len().saturating_sub(1))
     )
 }
 
 /// A row of the table: its name and how to get its value from a step.
-type Row = (&'static str, fn(&StepFit) -> f64);
+type Row = (&'static str, fn(&StepFit) -> Option<f64>);
 
 /// The Table 1 layout.
 pub fn table(fit: &KelvinFit) -> String {
@@ -338,20 +501,30 @@ pub fn table(fit: &KelvinFit) -> String {
         s += &format!("{k:>10}");
     }
     s += "\n";
-    let rows: [Row; 6] = [
-        ("y [um]", |s| s.y_m * 1e6),
-        ("c1 [N/m]", |s| s.c1_n_per_m),
-        ("c2 [N/m]", |s| s.c2_n_per_m),
+    let rows: [Row; 10] = [
+        ("y [um]", |s| Some(s.y_m * 1e6)),
+        ("c1 [N/m]", |s| Some(s.c1_n_per_m)),
+        ("+- c1", |s| Some(s.c1_std_error_n_per_m)),
+        ("c2 [N/m]", |s| Some(s.c2_n_per_m)),
+        ("+- c2", |s| s.c2_std_error_n_per_m),
         ("d2 [Ns/m]", |s| s.d2_ns_per_m),
+        ("+- d2", |s| s.d2_std_error_ns_per_m),
         ("tau [s]", |s| s.tau_s),
-        ("rms [uN]", |s| s.rms_residual_n * 1e6),
+        ("+- tau", |s| s.tau_std_error_s),
+        ("rms [uN]", |s| Some(s.rms_residual_n * 1e6)),
     ];
     for (name, get) in rows {
         s += &format!("{name:<10}");
         for st in &fit.steps {
-            s += &format!("{:>10.3}", get(st));
+            s += &match get(st) {
+                Some(v) => format!("{v:>10.3}"),
+                None => format!("{:>10}", "-"),
+            };
         }
         s += "\n";
+    }
+    for w in &fit.warnings {
+        s += &format!("warning: {w}\n");
     }
     let p = &fit.polynomials;
     s += &format!(

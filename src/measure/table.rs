@@ -31,6 +31,14 @@ pub fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
 }
 
+/// A cell as quoted in an error: at most 40 characters (a 1 MB field is not echoed).
+fn clip(cell: &str) -> String {
+    match cell.char_indices().nth(40) {
+        Some((i, _)) => format!("{}...", &cell[..i]),
+        None => cell.to_string(),
+    }
+}
+
 impl Table {
     /// Parses CSV text (comma-separated; lines starting with `#` and blank lines skipped).
     pub fn parse(file: &str, text: &str) -> Result<Self, MeasureError> {
@@ -38,6 +46,8 @@ impl Table {
             file: file.to_string(),
             message: m,
         };
+        // A byte-order mark (spreadsheets write one) is not part of the first column's name.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = content_lines(text);
         let (_, header) = lines
             .next()
@@ -57,8 +67,10 @@ impl Table {
             for (k, c) in cells.iter().enumerate() {
                 let v: f64 = c.parse().map_err(|_| {
                     err(format!(
-                        "line {}, column `{}`: `{c}` is not a number",
-                        n, names[k]
+                        "line {}, column `{}`: `{}` is not a number",
+                        n,
+                        clip(&names[k]),
+                        clip(c)
                     ))
                 })?;
                 if !v.is_finite() {
