@@ -115,7 +115,7 @@ fn synthetic(o: Synth) -> String {
                 f += steps[k].0 * d + q[k];
             }
             sample_index += 1;
-            if o.outliers > 0 && sample_index % outlier_every == 0 {
+            if o.outliers > 0 && sample_index.is_multiple_of(outlier_every) {
                 y += 5e-6;
             }
             let _ = writeln!(
