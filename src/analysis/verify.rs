@@ -176,6 +176,22 @@ fn tolerances(p_rtol: f64, o: &VerifyOptions) -> Tolerances {
     t
 }
 
+/// Events and summary of two read recordings compared, and with `--samples` their samples.
+fn compare_recordings(
+    (ra, ba): (&Inspection, &[u8]),
+    (rb, bb): (&Inspection, &[u8]),
+    tol: &Tolerances,
+    o: &VerifyOptions,
+) -> Comparison {
+    let mut comparison = compare(ra, rb, tol);
+    if o.samples {
+        let s = compare_samples(ba, bb, tol);
+        comparison.matches &= s.iter().all(|d| d.ok);
+        comparison.samples = Some(s);
+    }
+    comparison
+}
+
 /// Reruns the reference at `path` into `out` and compares.
 pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
     let (reference, ref_bytes) = read_recording(path)?;
@@ -198,12 +214,8 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
     })?;
     let (candidate, cand_bytes) = read_recording(out)?;
     let tol = tolerances(p.rtol, o);
-    let mut comparison = compare(&reference, &candidate, &tol);
-    if o.samples {
-        let s = compare_samples(&ref_bytes, &cand_bytes, &tol);
-        comparison.matches &= s.iter().all(|d| d.ok);
-        comparison.samples = Some(s);
-    }
+    let comparison =
+        compare_recordings((&reference, &ref_bytes), (&candidate, &cand_bytes), &tol, o);
     Ok(Verdict {
         reference: file,
         candidate: out.display().to_string(),
@@ -223,12 +235,7 @@ pub fn diff_files(a: &Path, b: &Path, o: &VerifyOptions) -> Result<Verdict, Veri
         .and_then(|r| r.parse().ok())
         .unwrap_or(1e-8);
     let tol = tolerances(rtol, o);
-    let mut comparison = compare(&ra, &rb, &tol);
-    if o.samples {
-        let s = compare_samples(&ba, &bb, &tol);
-        comparison.matches &= s.iter().all(|d| d.ok);
-        comparison.samples = Some(s);
-    }
+    let comparison = compare_recordings((&ra, &ba), (&rb, &bb), &tol, o);
     Ok(Verdict {
         reference: ra.file.clone(),
         candidate: rb.file.clone(),
