@@ -185,8 +185,15 @@ fn mutated_scenarios_are_run_or_refused_never_a_panic() {
             // domain: said, and recorded.
             Some(1) if args[0] == "run" => {
                 assert!(
-                    stderr.contains("does not hold") || stderr.contains("error"),
-                    "{what}"
+                    [
+                        "does not hold",
+                        "integrator failed",
+                        "quick preload set-up",
+                        "singular"
+                    ]
+                    .iter()
+                    .any(|m| stderr.contains(m)),
+                    "an unexpected failure: {what}"
                 );
                 tally[2] += 1;
             }

@@ -388,7 +388,9 @@ pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
             ));
             elastic_fit(t, y, f, f0)
         };
-        if c1 + 2.0 * se_c1 <= 0.0 || (resolved && c2 + 2.0 * se(1).unwrap_or(0.0) < 0.0) {
+        // An indented membrane is stiffer the more it is pressed: a stiffness that is not
+        // positive (within its error or not) is no Kelvin step, and never goes into a fragment.
+        if c1 <= 0.0 || (resolved && c2 <= 0.0) {
             return Err(err(format!(
                 "step {k} at {:.3} s: c1 = {c1:.4e} +- {se_c1:.2e} N/m, c2 = {c2:.4e} N/m is not physical (the stiffnesses of an indented membrane are > 0): the record does not hold step-and-hold indentations the fit can resolve",
                 r.t_s[s]
