@@ -62,3 +62,68 @@ fn the_python_mcap_reader_sees_what_the_summary_says() {
         .unwrap()
         .contains("bdf"));
 }
+
+/// Every message of a recording validates against its channel's schema (the PyPI
+/// `jsonschema`), and `/log` carries Foxglove's official `foxglove.Log` schema, byte for byte
+/// as `@foxglove/schemas` exports it, with one message per event.
+#[test]
+fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
+    let Some(python) = python_with(
+        "every_message_validates_against_its_schema_and_log_is_foxglove_log",
+        &[("mcap", "mcap"), ("jsonschema", "jsonschema")],
+    ) else {
+        return;
+    };
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python_reader");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, args) in [
+        ("hammering", vec!["run", "scenarios/hammering.toml"]),
+        (
+            "niche",
+            vec!["run", "--set", "excitation.amplitude_fraction_of_fe_ad=900"],
+        ),
+    ] {
+        let out = dir.join(format!("{name}-validate.mcap"));
+        let mut a = args.clone();
+        a.extend(["--out", out.to_str().unwrap()]);
+        let _ = rwsim(&a);
+        let py = std::process::Command::new(&python)
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validate_mcap.py"))
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            py.status.success(),
+            "{}",
+            String::from_utf8_lossy(&py.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+        assert!(v["errors"].as_array().unwrap().is_empty(), "{name}: {v}");
+        let topics = &v["topics"];
+        assert_eq!(topics["/log"]["schema"], "foxglove.Log");
+        assert_eq!(
+            topics["/log"]["messages"], topics["/events"]["messages"],
+            "{name}"
+        );
+        let levels = v["log_levels"].as_array().unwrap();
+        assert!(levels.contains(&2.into()), "{name}: {levels:?}");
+        if name == "niche" {
+            assert!(
+                levels.contains(&4.into()),
+                "the error is an ERROR: {levels:?}"
+            );
+        }
+    }
+    // The schema in the recording is the vendored official file.
+    let bytes = std::fs::read(dir.join("hammering-validate.mcap")).unwrap();
+    let official =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/record/foxglove/Log.json"))
+            .unwrap();
+    let stream = mcap::MessageStream::new(&bytes).unwrap();
+    let log_schema = stream
+        .map(|m| m.unwrap())
+        .find(|m| m.channel.topic == "/log")
+        .and_then(|m| m.channel.schema.clone())
+        .unwrap();
+    assert_eq!(log_schema.data.as_ref(), official.as_slice());
+}

@@ -221,12 +221,17 @@ impl Encoder {
     fn error(&mut self, t_s: f64, message: &str) {
         let v = json!({"t_s": t_s, "kind": "error", "contact": "", "message": message});
         self.write("/events", t_s, &v);
+        let l = super::log::message(t_s, super::log::ERROR, "rwsim", message);
+        self.write("/log", t_s, &l);
     }
 
     /// Records an interruption (Ctrl-C) on `/events` (kind "interrupted") at the time reached.
     fn interrupted(&mut self, t_s: f64) {
         let v = json!({"t_s": t_s, "kind": "interrupted", "contact": "", "message": "interrupted by the user"});
         self.write("/events", t_s, &v);
+        let text = format!("interrupted by the user at t = {t_s:.9} s");
+        let l = super::log::message(t_s, super::log::WARNING, "rwsim", &text);
+        self.write("/log", t_s, &l);
     }
 
     /// Writes the summary message (if any) and closes the file properly.
@@ -317,6 +322,7 @@ impl Encoder {
 
     fn event(&mut self, e: &Event) {
         self.write("/events", e.t_s, e);
+        self.write("/log", e.t_s, &super::log::event_message(e));
     }
 }
 

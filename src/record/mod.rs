@@ -10,6 +10,7 @@
 //! process loses at most the chunk being written; [`inspect`] reads such a file back.
 pub mod compare;
 pub mod inspect;
+pub mod log;
 pub mod mcap_writer;
 pub mod progress;
 pub mod read;

@@ -1,6 +1,7 @@
 //! The channels of a recording and their JSON schemas: `/state` (the integrated states as
 //! deviations, and the absolute positions), `/contact` (per contact: mode, lambda, gap),
-//! `/excitation` (F_e), `/events`, `/summary`.
+//! `/excitation` (F_e), `/events`, `/summary`, and `/log` (the events in words for
+//! Foxglove's Log panel, Foxglove's own schema).
 use crate::system::{state, TimeModel};
 use serde_json::json;
 
@@ -75,6 +76,7 @@ pub fn channels(tm: &TimeModel) -> Channels {
             ]),
         ),
         ("/summary", "rwsim.Summary", schema(&[])),
+        ("/log", "foxglove.Log", super::log::SCHEMA.to_vec()),
     ];
     Channels {
         defs,

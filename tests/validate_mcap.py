@@ -1,0 +1,28 @@
+"""Validates every message of an rwsim recording against its channel's JSON schema with the
+PyPI `jsonschema` package, reading the file with the PyPI `mcap` reader (both independent of
+rwsim). Prints JSON: per topic the schema name and the number of messages validated, the
+foxglove.Log levels seen, and the first errors. Used by tests/python_reader.rs."""
+import json
+import sys
+
+import jsonschema
+from mcap.reader import make_reader
+
+out = {"topics": {}, "log_levels": [], "errors": []}
+validators = {}
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, message in make_reader(f).iter_messages():
+        if schema.id not in validators:
+            s = json.loads(schema.data)
+            cls = jsonschema.validators.validator_for(s)
+            cls.check_schema(s)
+            validators[schema.id] = cls(s)
+        data = json.loads(message.data)
+        for e in validators[schema.id].iter_errors(data):
+            if len(out["errors"]) < 10:
+                out["errors"].append(f"{channel.topic} at {message.log_time} ns: {e.message}")
+        t = out["topics"].setdefault(channel.topic, {"schema": schema.name, "messages": 0})
+        t["messages"] += 1
+        if schema.name == "foxglove.Log" and data["level"] not in out["log_levels"]:
+            out["log_levels"].append(data["level"])
+print(json.dumps(out))
