@@ -207,17 +207,7 @@ fn recover_writes_a_complete_recording_of_a_killed_run() {
     ) else {
         return;
     };
-    let py = std::process::Command::new(&python)
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_mcap.py"))
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        py.status.success(),
-        "{}",
-        String::from_utf8_lossy(&py.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    let v = common::python_json(&python, "read_mcap.py", &out);
     let total: u64 = v["counts"]
         .as_object()
         .unwrap()

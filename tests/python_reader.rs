@@ -28,17 +28,7 @@ fn the_python_mcap_reader_sees_what_the_summary_says() {
     assert_eq!(code, Some(0), "{err}");
     let run: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let case = &run["cases"][0];
-    let py = std::process::Command::new(&python)
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_mcap.py"))
-        .arg(&out)
-        .output()
-        .expect("the Python interpreter runs");
-    assert!(
-        py.status.success(),
-        "the Python reader failed:\n{}",
-        String::from_utf8_lossy(&py.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    let v = common::python_json(&python, "read_mcap.py", &out);
     let events = case["events"].as_array().unwrap();
     let seen = v["events"].as_array().unwrap();
     assert_eq!(seen.len(), events.len());
@@ -87,17 +77,7 @@ fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
         let mut a = args.clone();
         a.extend(["--out", out.to_str().unwrap()]);
         let _ = rwsim(&a);
-        let py = std::process::Command::new(&python)
-            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validate_mcap.py"))
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            py.status.success(),
-            "{}",
-            String::from_utf8_lossy(&py.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+        let v = common::python_json(&python, "validate_mcap.py", &out);
         assert!(v["errors"].as_array().unwrap().is_empty(), "{name}: {v}");
         let topics = &v["topics"];
         assert_eq!(topics["/log"]["schema"], "foxglove.Log");

@@ -154,7 +154,7 @@ pub fn distortion_plan(t: &TransientSpec, x: &ExcitationSpec) -> (u64, Option<Wi
     }
     let m = (MIN_SAMPLES_PER_PERIOD as f64 / spp).ceil().max(1.0) as u64;
     let per_period = spp as usize * m as usize;
-    let total_periods = super::prepare::duration_s(x) * x.frequency_hz;
+    let total_periods = x.duration_s() * x.frequency_hz;
     let whole = total_periods.floor();
     let start = whole - DISTORTION_PERIODS as f64;
     if start < x.ramp_periods + SETTLE_PERIODS {

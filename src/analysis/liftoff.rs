@@ -109,11 +109,15 @@ fn interrupted(flag: Option<&AtomicBool>) -> bool {
     flag.is_some_and(|f| f.load(Ordering::Relaxed))
 }
 
-/// Message of a trial stopped by the user.
-const INTERRUPTED: &str = "interrupted";
-
-/// Start of the message of a trial that left the model's validity.
-const BEYOND: &str = "beyond the model's validity: ";
+/// Why a trial gave no answer.
+enum TrialStop {
+    /// The user stopped it (Ctrl-C, SIGTERM).
+    Interrupted,
+    /// Its state left the model's validity (a body beyond the niche).
+    BeyondValidity(String),
+    /// The integrator failed.
+    Failed(String),
+}
 
 /// Outcome of one trial.
 struct Trial {
@@ -128,7 +132,7 @@ fn trial(
     amplitude_n: f64,
     with_distortion: bool,
     interrupt: Option<&AtomicBool>,
-) -> Result<Trial, String> {
+) -> Result<Trial, TrialStop> {
     let t = &case.scenario.transient;
     let base = transient_settings(t, x);
     let base = if with_distortion {
@@ -157,11 +161,13 @@ fn trial(
     };
     match simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w) {
         Ok(_) | Err(TransientError::Interrupted { .. }) => {}
-        Err(e @ TransientError::Invalid { .. }) => return Err(format!("{BEYOND}{e}")),
-        Err(e) => return Err(e.to_string()),
+        Err(e @ TransientError::Invalid { .. }) => {
+            return Err(TrialStop::BeyondValidity(e.to_string()))
+        }
+        Err(e) => return Err(TrialStop::Failed(e.to_string())),
     }
     if interrupted(interrupt) {
-        return Err(INTERRUPTED.into());
+        return Err(TrialStop::Interrupted);
     }
     let thd_percent = window
         .filter(|win| w.t.len() as u64 == win.k_end - win.k_start)
@@ -187,9 +193,20 @@ pub fn onset_with(
     let err = |m: String| LiftoffError {
         label: case.label.clone(),
         freq_hz,
-        interrupted: m == INTERRUPTED,
-        beyond_validity: m.starts_with(BEYOND),
+        interrupted: false,
+        beyond_validity: false,
         message: m,
+    };
+    let stopped = |s: TrialStop| match s {
+        TrialStop::Interrupted => LiftoffError {
+            interrupted: true,
+            ..err("interrupted".into())
+        },
+        TrialStop::BeyondValidity(m) => LiftoffError {
+            beyond_validity: true,
+            ..err(format!("beyond the model's validity: {m}"))
+        },
+        TrialStop::Failed(m) => err(m),
     };
     let model = &case.validated.model;
     if model.configuration != Configuration::Implanted {
@@ -219,7 +236,7 @@ pub fn onset_with(
     let mut lifts = |amp: f64| -> Result<bool, LiftoffError> {
         trials += 1;
         Ok(trial(case, &tm, &x, amp, false, interrupt)
-            .map_err(err)?
+            .map_err(stopped)?
             .lift_off)
     };
     let (lo, hi) = bracket_onset(fe_ad, a.liftoff_tolerance, &mut lifts)?.map_err(|(lo, hi)| {
@@ -234,8 +251,8 @@ pub fn onset_with(
             .max(a.liftoff_periods),
         ..x.clone()
     };
-    let below = trial(case, &tm, &x_long, lo, true, interrupt).map_err(err)?;
-    let above = trial(case, &tm, &x_long, hi, true, interrupt).map_err(err)?;
+    let below = trial(case, &tm, &x_long, lo, true, interrupt).map_err(stopped)?;
+    let above = trial(case, &tm, &x_long, hi, true, interrupt).map_err(stopped)?;
     trials += 2;
     Ok(LiftoffPoint {
         index,

@@ -90,7 +90,7 @@ pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
             amplitude_n,
             start_hz: x.frequency_hz,
             end_hz: x.chirp_end_hz,
-            sweep_s: duration_s(x),
+            sweep_s: x.duration_s(),
             ramp_s: x.ramp_periods / x.frequency_hz,
         }),
         ExcitationKind::Step => Excitation::Step {
@@ -99,11 +99,6 @@ pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
         },
         ExcitationKind::None => Excitation::None,
     }
-}
-
-/// Simulated duration \[s\]: `duration_s`, or for a sine without it (ramp + periods) / f.
-pub fn duration_s(x: &ExcitationSpec) -> f64 {
-    x.duration_s()
 }
 
 /// Driver settings of a run: the integrator and contact keys of `[transient]`, and the duration

@@ -109,8 +109,7 @@ pub fn verify(a: VerifyArgs) -> Outcome {
     }
     let outcomes: Vec<Case> = results
         .iter()
-        .zip(&refs)
-        .map(|(r, _)| match r {
+        .map(|r| match r {
             Ok(v) => Case::Verdict(v),
             Err(
                 VerifyError::Unusable { file, message } | VerifyError::Failed { file, message },

@@ -147,6 +147,14 @@ fn whole_records_end(bytes: &[u8]) -> (usize, bool, Option<String>) {
 
 /// Inspects the recording `bytes` read from `file`.
 pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
+    inspect_contents(file, bytes).map(|(i, _)| i)
+}
+
+/// [`inspect`], with everything that was read (for [`super::recover`]).
+pub fn inspect_contents(
+    file: &str,
+    bytes: &[u8],
+) -> Result<(Inspection, super::read::Contents), InspectError> {
     let err = |m: String| InspectError {
         file: file.to_string(),
         message: m,
@@ -164,13 +172,7 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
             bytes.len() - end
         ),
     });
-    let prefix = &bytes[..end];
-    let options = if complete {
-        enumset::EnumSet::empty()
-    } else {
-        mcap::read::Options::IgnoreEndMagic.into()
-    };
-    let (messages, stopped) = super::read::messages(prefix, !complete, |_| true);
+    let (contents, stopped) = super::read::contents(&bytes[..end], !complete, |_| true);
     // A truncated file has no data-end record: the reading stops at the cut. In a file that
     // ends properly, a stop is damage inside it: what came before is still reported.
     let complete = complete && stopped.is_none();
@@ -182,7 +184,7 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
     let mut summary = None;
     let mut count = 0u64;
     let mut range: Option<[f64; 2]> = None;
-    for m in messages {
+    for (_, m) in &contents.messages {
         let t = m.log_time as f64 / 1e9;
         count += 1;
         range = Some(range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
@@ -204,8 +206,12 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
             _ => {}
         }
     }
-    let (metadata, scenario) = metadata_and_scenario(prefix, options);
-    Ok(Inspection {
+    let metadata = contents.metadata.get("rwsim").cloned().unwrap_or_default();
+    let scenario = contents
+        .attachments
+        .get("scenario.toml")
+        .and_then(|(_, d)| String::from_utf8(d.clone()).ok());
+    let inspection = Inspection {
         file: file.to_string(),
         file_bytes: bytes.len() as u64,
         complete,
@@ -218,33 +224,8 @@ pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
         summary,
         metadata,
         scenario,
-    })
-}
-
-/// The `rwsim` metadata record and the `scenario.toml` attachment among the top-level records
-/// of `prefix` (reading stops quietly where a truncated file does).
-fn metadata_and_scenario(
-    prefix: &[u8],
-    options: enumset::EnumSet<mcap::read::Options>,
-) -> (BTreeMap<String, String>, Option<String>) {
-    let mut metadata = BTreeMap::new();
-    let mut scenario = None;
-    let Ok(reader) = mcap::read::LinearReader::new_with_options(prefix, options) else {
-        return (metadata, scenario);
     };
-    for record in reader {
-        match record {
-            Ok(mcap::records::Record::Metadata(m)) if m.name == "rwsim" => metadata = m.metadata,
-            Ok(mcap::records::Record::Attachment { header, data, .. })
-                if header.name == "scenario.toml" =>
-            {
-                scenario = String::from_utf8(data.into_owned()).ok();
-            }
-            Ok(_) => {}
-            Err(_) => break,
-        }
-    }
-    (metadata, scenario)
+    Ok((inspection, contents))
 }
 
 /// A human-readable report.

@@ -56,6 +56,10 @@ pub struct Contents {
     pub channels: BTreeMap<u16, ChannelRecord>,
     /// (channel id, message) in file order.
     pub messages: Vec<(u16, Message)>,
+    /// Metadata records by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// Attachments by name: (media type, data).
+    pub attachments: BTreeMap<String, (String, Vec<u8>)>,
 }
 
 /// The messages of `bytes` in file order, for which `wanted(topic)` holds, and the error that
@@ -69,7 +73,8 @@ pub fn messages(
     (c.messages.into_iter().map(|(_, m)| m).collect(), stopped)
 }
 
-/// [`messages`] with the schemas and channels they came with.
+/// [`messages`] with the schemas, channels, metadata and attachments they came with, in one
+/// pass over the file.
 pub fn contents(
     bytes: &[u8],
     ignore_end_magic: bool,
@@ -133,6 +138,13 @@ pub fn contents(
                     };
                     out.messages.push((header.channel_id, m));
                 }
+            }
+            Ok(Record::Metadata(m)) => {
+                out.metadata.insert(m.name, m.metadata);
+            }
+            Ok(Record::Attachment { header, data, .. }) => {
+                out.attachments
+                    .insert(header.name, (header.media_type, data.into_owned()));
             }
             Ok(_) => {}
             Err(e) => return (out, Some(e.to_string())),

@@ -4,8 +4,7 @@
 //! channels, the scenario attachment and the metadata (plus `recovered_from`), and an event
 //! `recovered` at the last time read says where the original was cut.
 
-use super::inspect::inspect;
-use super::read::contents;
+use super::inspect::inspect_contents;
 use mcap::records::MessageHeader;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -45,7 +44,7 @@ pub fn recover(
     bytes: &[u8],
     output: &std::path::Path,
 ) -> Result<Recovery, RecoverError> {
-    let i = inspect(input, bytes).map_err(|e| RecoverError {
+    let (i, c) = inspect_contents(input, bytes).map_err(|e| RecoverError {
         file: input.to_string(),
         message: e.message,
     })?;
@@ -54,8 +53,6 @@ pub fn recover(
         file: out_name.clone(),
         message: m,
     };
-    let prefix = &bytes[..i.recovered_bytes as usize];
-    let (c, _) = contents(prefix, !i.complete, |_| true);
     let file = std::fs::File::create(output).map_err(|e| oe(format!("cannot create: {e}")))?;
     let mut w = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))

@@ -274,7 +274,7 @@ impl Hybrid<N> for Driven<'_> {
         ];
         names.iter().find(|(i, _)| x[*i].abs() > MAX_EXCURSION_M).map(|(i, body)| {
             format!(
-                "the {body} moved {:.3e} m from its equilibrium, more than the {MAX_EXCURSION_M:e} m the round-window niche allows (an excitation far beyond F_e,ad?)",
+                "the {body} moved {:.3e} m from its equilibrium, more than the {MAX_EXCURSION_M:e} m within which the model holds (the round-window niche is about a millimetre deep; an excitation far beyond F_e,ad?)",
                 x[*i]
             )
         })

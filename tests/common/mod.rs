@@ -189,3 +189,27 @@ impl Rng {
         (self.next() % n as u64) as usize
     }
 }
+
+/// Runs the Python script `tests/<script>` on `recording` with `python` and parses the JSON it
+/// prints (the independent readers' view of a recording).
+pub fn python_json(
+    python: &std::path::Path,
+    script: &str,
+    recording: &std::path::Path,
+) -> serde_json::Value {
+    let py = std::process::Command::new(python)
+        .arg(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("tests")
+                .join(script),
+        )
+        .arg(recording)
+        .output()
+        .expect("the Python interpreter runs");
+    assert!(
+        py.status.success(),
+        "{script} failed:\n{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    serde_json::from_slice(&py.stdout).expect("the script prints JSON")
+}
