@@ -257,6 +257,8 @@ fn unbounded_work_is_refused_before_it_starts_with_the_estimate() {
     let (_, err, code) = rwsim(&[
         "run",
         "--set",
+        "excitation.ramp_periods=1",
+        "--set",
         "excitation.duration_s=1e-3",
         "--set",
         "limits.max_samples=100",

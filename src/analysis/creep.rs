@@ -52,6 +52,9 @@ pub struct CreepCase {
     pub preload_n: f64,
     /// Suspension stiffness \[N/m\].
     pub c_su_n_per_m: f64,
+    /// The probe frequencies \[Hz\] in the scenario's order (`creep.frequencies_hz`); the
+    /// keys of each probe's `fe_ad_n` and `l_eq_max_db` are these numbers as text.
+    pub frequencies_hz: Vec<f64>,
     /// The probes in time order.
     pub probes: Vec<Probe>,
     /// Contact force at t = 0 \[N\].
@@ -258,6 +261,7 @@ pub fn run_case(
         label: case.label.clone(),
         preload_n: tm.eq.preload_n,
         c_su_n_per_m: case.validated.model.suspension.c_su_n_per_m,
+        frequencies_hz: case.scenario.creep.frequencies_hz.clone(),
         probes: out_probes,
         contact_force_start_n: start,
         contact_force_end_n: end,

@@ -133,10 +133,8 @@ pub fn creep_table(cases: &[crate::analysis::creep::CreepCase]) -> String {
             c.contact_force_end_n * 1e3,
             c.drop_percent
         );
-        let freqs: Vec<&String> = c
-            .probes
-            .first()
-            .map_or(Vec::new(), |p| p.fe_ad_n.keys().collect());
+        // The scenario's order, not the map's (which sorts "1000" before "500").
+        let freqs: Vec<String> = c.frequencies_hz.iter().map(f64::to_string).collect();
         s += &format!(
             "  {:>12} {:>12} {:>12} {:>9}",
             "t/s", "lambda/mN", "y_cf/um", "f1/Hz"
@@ -161,10 +159,10 @@ pub fn creep_table(cases: &[crate::analysis::creep::CreepCase]) -> String {
                 s += &format!(
                     " {:>14} {:>14}",
                     p.fe_ad_n
-                        .get(*f)
+                        .get(f)
                         .map_or("-".into(), |v| format!("{:.5}", v * 1e3)),
                     p.l_eq_max_db
-                        .get(*f)
+                        .get(f)
                         .map_or("-".into(), |v| format!("{v:.2}"))
                 );
             }

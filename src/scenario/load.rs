@@ -251,8 +251,18 @@ fn resolve_case(
     overrides: &[Override],
 ) -> Result<(Scenario, Validated), ScenarioError> {
     let mut merged = base.clone();
+    if let Some(x) = case_table.get("excitation").and_then(Value::as_table) {
+        for k in x.keys() {
+            supersede_partner(&mut merged, k);
+        }
+    }
     merge(&mut merged, case_table);
     for o in overrides {
+        if let [table, k] = o.key.as_slice() {
+            if table == "excitation" {
+                supersede_partner(&mut merged, k);
+            }
+        }
         set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
             arg: o.arg.clone(),
             message: m,
@@ -281,6 +291,7 @@ fn resolve_case(
             set_arg: None,
         }
     };
+    let mut contradictions = contradictory_keys(&merged);
     let scenario: Scenario =
         serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
             let path = e.path().to_string();
@@ -292,7 +303,15 @@ fn resolve_case(
                 message,
             }
         })?;
-    let validated = validate(&scenario).map_err(|vs| {
+    let validated = match validate(&scenario) {
+        Ok(v) if contradictions.is_empty() => Ok(v),
+        Ok(_) => Err(contradictions),
+        Err(mut vs) => {
+            vs.append(&mut contradictions);
+            Err(vs)
+        }
+    }
+    .map_err(|vs| {
         ScenarioError::Invalid(
             vs.into_iter()
                 .map(|(key, value, allowed)| Violation {
@@ -305,6 +324,48 @@ fn resolve_case(
         )
     })?;
     Ok((scenario, validated))
+}
+
+/// A sine's length is `excitation.periods` or `excitation.duration_s`. A later layer (a case over
+/// the file's top level, a `--set` over both) that gives one of them replaces the other given
+/// earlier, so that `--set excitation.duration_s=1` works on a scenario that states its periods.
+fn supersede_partner(merged: &mut Table, key: &str) {
+    let partner = match key {
+        "periods" => "duration_s",
+        "duration_s" => "periods",
+        _ => return,
+    };
+    if let Some(Value::Table(x)) = merged.get_mut("excitation") {
+        if x.get("kind")
+            .and_then(Value::as_str)
+            .is_none_or(|k| k == "sine")
+        {
+            x.remove(partner);
+        }
+    }
+}
+
+/// Keys given together that contradict each other, which only the written table shows (after
+/// deserializing, a default is indistinguishable from a given value): a sine with both
+/// `excitation.periods` and `excitation.duration_s` in the same layer, where the duration would
+/// silently win.
+fn contradictory_keys(merged: &Table) -> Vec<(String, String, String)> {
+    let Some(x) = merged.get("excitation").and_then(Value::as_table) else {
+        return Vec::new();
+    };
+    let sine = x
+        .get("kind")
+        .and_then(Value::as_str)
+        .is_none_or(|k| k == "sine");
+    if sine && x.contains_key("periods") && x.contains_key("duration_s") {
+        vec![(
+            "excitation.duration_s".to_string(),
+            "given together with excitation.periods".to_string(),
+            "one of the two for a sine: periods (the run lasts (ramp_periods + periods) / frequency_hz) or duration_s (the whole run, ramp included)".to_string(),
+        )]
+    } else {
+        Vec::new()
+    }
 }
 
 /// A label as it appears in file names: ASCII letters and digits in lower case, everything
@@ -387,4 +448,54 @@ fn case_line(text: &str, i: usize) -> Option<(usize, usize)> {
         .filter(|(_, l)| l.trim_start().starts_with("[[cases]]"))
         .nth(i)
         .map(|(n, l)| (n + 1, l.len() - l.trim_start().len() + 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn length(text: &str, sets: &[&str]) -> Result<(f64, Option<f64>), ScenarioError> {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let set = load_str("t.toml", text, &sets)?;
+        let x = &set.cases[0].scenario.excitation;
+        Ok((x.periods, x.duration_s))
+    }
+
+    #[test]
+    fn a_later_layer_replaces_the_partner_of_a_sines_length_and_one_layer_may_not_give_both() {
+        let file = "[excitation]\nperiods = 20\n";
+        // --set duration_s replaces the file's periods (which fall back to the default).
+        let (periods, d) = length(file, &["excitation.duration_s=0.05"]).unwrap();
+        assert_eq!(d, Some(0.05));
+        assert_eq!(
+            periods,
+            crate::scenario::types::ExcitationSpec::default().periods
+        );
+        // A case's periods replace the top level's duration.
+        let cased =
+            "[excitation]\nduration_s = 0.05\n[[cases]]\nlabel = \"a\"\nexcitation.periods = 7\n";
+        assert_eq!(length(cased, &[]).unwrap(), (7.0, None));
+        // Both in one layer: refused, naming the key.
+        let both = "[excitation]\nperiods = 20\nduration_s = 0.05\n";
+        let e = length(both, &[]).unwrap_err().to_string();
+        assert!(
+            e.contains("excitation.duration_s") && e.contains("one of the two"),
+            "{e}"
+        );
+        let e = length("", &["excitation.periods=3", "excitation.duration_s=0.05"]);
+        // Two --set in a row: the last one given wins, as for any key.
+        assert_eq!(
+            e.unwrap(),
+            (
+                crate::scenario::types::ExcitationSpec::default().periods,
+                Some(0.05)
+            )
+        );
+        // A chirp keeps its duration whatever periods say (they do not apply to it).
+        let chirp = "[excitation]\nkind = \"chirp\"\nchirp_end_hz = 2000\nduration_s = 0.05\n";
+        assert_eq!(
+            length(chirp, &["excitation.periods=3"]).unwrap(),
+            (3.0, Some(0.05))
+        );
+    }
 }

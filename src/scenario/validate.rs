@@ -97,6 +97,19 @@ fn check_rules(c: &mut Checker, s: &Scenario) {
             "a duration in s (required for kind = \"chirp\", \"step\" and \"none\")",
         );
     }
+    if let (ExcitationKind::Sine | ExcitationKind::Chirp, Some(d)) = (x.kind, x.duration_s) {
+        // A shorter run would end inside the ramp: the force never reaches its amplitude.
+        let ramp_s = x.ramp_periods / x.frequency_hz;
+        if d < ramp_s {
+            c.push(
+                "excitation.duration_s",
+                d,
+                format!(
+                    "at least the ramp, ramp_periods / frequency_hz = {ramp_s:.6e} s (shorten excitation.ramp_periods for a shorter run)"
+                ),
+            );
+        }
+    }
     let branches = &s.rwm.long_term_branches;
     if branches.len() > MAX_LONG_TERM {
         c.push(

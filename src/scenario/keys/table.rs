@@ -400,7 +400,7 @@ pub static KEYS: &[Key] = &[
         REAL,
         "s",
         TIME,
-        "simulated duration: required for chirp, step and none; for a sine it overrides the periods",
+        "simulated duration, ramp included (at least the ramp): required for chirp, step and none; a sine takes it or periods, not both",
     )
     .optional("a sine runs (ramp_periods + periods) / frequency_hz"),
     Key::new("excitation.step_time_s", REAL, "s", START, "time of the force step")
