@@ -66,21 +66,67 @@ fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
     };
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python_reader");
     std::fs::create_dir_all(&dir).unwrap();
-    for (name, args) in [
-        ("hammering", vec!["run", "scenarios/hammering.toml"]),
+    for (name, args, summary) in [
+        (
+            "hammering",
+            vec!["run", "scenarios/hammering.toml"],
+            "rwsim.RunSummary",
+        ),
         (
             "niche",
             vec!["run", "--set", "excitation.amplitude_fraction_of_fe_ad=900"],
+            "rwsim.FailedSummary",
+        ),
+        (
+            "scene",
+            vec![
+                "run",
+                "--set",
+                "recording.scene=true",
+                "--set",
+                "recording.start_time_unix_s=1765800000",
+                "--set",
+                "excitation.periods=10",
+            ],
+            "rwsim.RunSummary",
+        ),
+        (
+            "creep",
+            vec![
+                "creep",
+                "scenarios/creep.toml",
+                "--set",
+                "excitation.duration_s=1",
+                "--set",
+                "creep.burst_fraction_of_initial_fe_ad=1.2",
+            ],
+            "rwsim.CreepSummary",
         ),
     ] {
         let out = dir.join(format!("{name}-validate.mcap"));
         let mut a = args.clone();
         a.extend(["--out", out.to_str().unwrap()]);
         let _ = rwsim(&a);
+        // Several cases: the first case's label is appended to the file name.
+        let out = match name {
+            "creep" => dir.join("creep-validate-c_su___1000_n_m.mcap"),
+            _ => out,
+        };
         let v = common::python_json(&python, "validate_mcap.py", &out);
         assert!(v["errors"].as_array().unwrap().is_empty(), "{name}: {v}");
         let topics = &v["topics"];
+        assert_eq!(topics["/summary"]["schema"], summary, "{name}");
+        assert_eq!(topics["/summary"]["messages"], 1, "{name}");
+        if name == "creep" {
+            // A hold has no events, so neither /events nor /log has messages.
+            assert!(topics["/state"]["messages"].as_u64().unwrap() > 10, "{v}");
+            continue;
+        }
         assert_eq!(topics["/log"]["schema"], "foxglove.Log");
+        if name == "scene" {
+            assert_eq!(topics["/scene"]["schema"], "foxglove.SceneUpdate");
+            assert!(topics["/scene"]["messages"].as_u64().unwrap() > 100, "{v}");
+        }
         assert_eq!(
             topics["/log"]["messages"], topics["/events"]["messages"],
             "{name}"

@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One probe (the `--json` contract).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Probe {
     /// Time \[s\].
     pub t_s: f64,
@@ -42,7 +42,7 @@ pub struct Probe {
 }
 
 /// One case (the `--json` contract).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct CreepCase {
     /// Position of the case in the scenario (for merging shards).
     pub index: usize,
@@ -229,6 +229,7 @@ pub fn run_case(
         scenario_text: &set.text,
         metadata: metadata(set, case, settings.method, &[("job", "creep".to_string())]),
         record_every: 1,
+        options: super::watch::record_options(case, &settings, 1),
     });
     let watched = simulate_watched(
         &sys,
@@ -274,7 +275,7 @@ pub fn run_case(
     if let Some(r) = watched.recorder {
         r.finish(
             duration,
-            &serde_json::to_value(&result).expect("summary encodes"),
+            crate::record::summary::Summary::of("rwsim.CreepSummary", &result),
         )
         .map_err(|e| err(e.to_string()))?;
     }

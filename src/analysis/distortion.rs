@@ -43,7 +43,7 @@ pub struct Distortion {
 }
 
 /// Subharmonic content.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, schemars::JsonSchema)]
 pub struct Subharmonics {
     /// At f/2 \[dB re A_1\].
     pub half: f64,

@@ -5,7 +5,7 @@
 use super::distortion::{densely_in, distortion_plan, Window};
 use super::prepare::{check_work, prepare, transient_settings, Prepared};
 use super::watch::RunOptions;
-use super::watch::{metadata, simulate_watched, Recording, WatchError};
+use super::watch::{metadata, record_options, simulate_watched, Recording, WatchError};
 use crate::model::Configuration;
 use crate::scenario::types::ExcitationKind;
 use crate::scenario::{Case, ScenarioSet};
@@ -54,7 +54,7 @@ pub enum RunError {
 }
 
 /// One event in the JSON summary.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct EventSummary {
     /// Time \[s\].
     pub t_s: f64,
@@ -65,7 +65,7 @@ pub struct EventSummary {
 }
 
 /// Result of one case (the `--json` contract).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct RunCase {
     /// Position of the case in the scenario (for merging shards).
     pub index: usize,
@@ -80,7 +80,7 @@ pub struct RunCase {
     pub first_lift_off_s: Option<f64>,
     /// Number of lift-offs.
     pub lift_off_count: usize,
-    /// The events, the first [`EVENTS_LISTED`] of them (all are in the recording).
+    /// The events, the first 10 000 of them ([`EVENTS_LISTED`]; all are in the recording).
     pub events: Vec<EventSummary>,
     /// Events of the run.
     pub event_count: usize,
@@ -263,6 +263,7 @@ pub fn run_case_with(
             ],
         ),
         record_every: oversample,
+        options: record_options(case, &settings, oversample),
     };
     let mut summary = Summary {
         min_lambda: f64::INFINITY,
@@ -299,7 +300,7 @@ pub fn run_case_with(
     if let Some(rec) = watched.recorder {
         rec.finish(
             settings.t_end_s,
-            &serde_json::to_value(&result).expect("summary encodes"),
+            crate::record::summary::Summary::of("rwsim.RunSummary", &result),
         )
         .map_err(|e| failed(e.to_string()))?;
     }

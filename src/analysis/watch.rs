@@ -4,7 +4,9 @@
 //! once it has summarized), with an `interrupted` or `error` event and a short summary here
 //! otherwise, so a failed or interrupted run leaves a valid recording of everything simulated.
 
-use crate::record::{progress::Progress, McapRecorder};
+use crate::record::{
+    progress::Progress, summary::Summary, McapRecorder, RecordOptions, SceneOptions,
+};
 use crate::scenario::{Case, ScenarioSet};
 use crate::system::{state::N, Driven};
 use crate::transient::TransientError;
@@ -43,6 +45,28 @@ pub struct Recording<'a> {
     pub metadata: BTreeMap<String, String>,
     /// Record every m-th grid sample (the driver samples m times as densely for an analysis).
     pub record_every: u64,
+    /// Start time and `/scene` ([`record_options`]).
+    pub options: RecordOptions,
+}
+
+/// The recording options of `case` (its `[recording]` table) for a run sampled every
+/// `settings.sample_dt_s` of which every `record_every`-th sample is recorded: `/scene` frames
+/// are recorded samples, as close to the wanted rate as the recording allows.
+pub fn record_options(case: &Case, settings: &Settings, record_every: u64) -> RecordOptions {
+    let r = &case.scenario.recording;
+    let scene = r.scene.then(|| {
+        let rate = r.scene_rate_for_hz(&case.scenario.excitation);
+        let record_every = record_every.max(1);
+        let grid = ((1.0 / rate) / settings.sample_dt_s).round().max(1.0) as u64;
+        SceneOptions {
+            every: grid.div_ceil(record_every) * record_every,
+            exaggeration: r.scene_exaggeration,
+        }
+    });
+    RecordOptions {
+        start_ns: r.start_time_unix_s.saturating_mul(1_000_000_000),
+        scene,
+    }
 }
 
 /// The metadata every recording of a case carries: the rwsim version and the git revision it
@@ -72,6 +96,10 @@ pub fn metadata(
         ("atol_m", t.atol_m.to_string()),
         ("case", case.label.clone()),
         ("scenario_file", set.file.clone()),
+        (
+            "start_time_unix_s",
+            case.scenario.recording.start_time_unix_s.to_string(),
+        ),
     ]
     .into_iter()
     .chain(extra.iter().cloned())
@@ -131,12 +159,18 @@ pub fn simulate_watched(
     let path = recording.as_ref().map(|r| r.path.display().to_string());
     let mut recorder = match recording {
         Some(r) => Some(
-            McapRecorder::create(r.path, tm, r.scenario_text, r.metadata, r.record_every).map_err(
-                |e| match e.refused {
-                    true => WatchError::Refused(e.to_string()),
-                    false => WatchError::Failed(e.to_string()),
-                },
-            )?,
+            McapRecorder::create(
+                r.path,
+                tm,
+                r.scenario_text,
+                r.metadata,
+                r.record_every,
+                r.options,
+            )
+            .map_err(|e| match e.refused {
+                true => WatchError::Refused(e.to_string()),
+                false => WatchError::Failed(e.to_string()),
+            })?,
         ),
         None => None,
     };
@@ -170,7 +204,7 @@ pub fn simulate_watched(
         Err(TransientError::Interrupted { t_s }) => {
             if let Some(mut r) = recorder {
                 r.interrupted(t_s);
-                r.finish(t_s, &serde_json::json!({"interrupted": true, "t_s": t_s}))
+                r.finish(t_s, Summary::interrupted(t_s))
                     .map_err(|e| WatchError::Failed(e.to_string()))?;
             }
             Err(WatchError::Interrupted { t_s })
@@ -181,7 +215,7 @@ pub fn simulate_watched(
             match (recorder, path) {
                 (Some(mut r), Some(path)) => {
                     r.error(t_fail, &msg);
-                    let _ = r.finish(t_fail, &serde_json::json!({"error": msg, "t_s": t_fail}));
+                    let _ = r.finish(t_fail, Summary::failed(t_fail, &msg));
                     Err(WatchError::Failed(format!(
                         "{msg} (recording of everything up to the failure kept in {path})"
                     )))

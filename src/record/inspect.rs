@@ -184,8 +184,15 @@ pub fn inspect_contents(
     let mut summary = None;
     let mut count = 0u64;
     let mut range: Option<[f64; 2]> = None;
+    // Times are simulated times: log_time less the recording's start time, if it has one.
+    let start_ns: u64 = contents
+        .metadata
+        .get("rwsim")
+        .and_then(|m| m.get("start_time_unix_s"))
+        .and_then(|s| s.parse::<u64>().ok())
+        .map_or(0, |s| s.saturating_mul(1_000_000_000));
     for (_, m) in &contents.messages {
-        let t = m.log_time as f64 / 1e9;
+        let t = m.log_time.saturating_sub(start_ns) as f64 / 1e9;
         count += 1;
         range = Some(range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
         let c = channels

@@ -15,9 +15,9 @@ pub const ERROR: u8 = 4;
 /// The official schema of `foxglove.Log`.
 pub const SCHEMA: &[u8] = include_bytes!("foxglove/Log.json");
 
-/// A `foxglove.Log` message at simulated time `t_s` \[s\] (sec and nsec of log time).
-pub fn message(t_s: f64, level: u8, name: &str, text: &str) -> serde_json::Value {
-    let ns = (t_s.max(0.0) * 1e9).round() as u64;
+/// A `foxglove.Log` message stamped `log_time_ns` (its sec and nsec).
+pub fn message(log_time_ns: u64, level: u8, name: &str, text: &str) -> serde_json::Value {
+    let ns = log_time_ns;
     json!({
         "timestamp": {"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000},
         "level": level,
@@ -28,8 +28,9 @@ pub fn message(t_s: f64, level: u8, name: &str, text: &str) -> serde_json::Value
     })
 }
 
-/// An event in words: what happened, where, when, and the velocities of the contact's bodies.
-pub fn event_message(e: &Event) -> serde_json::Value {
+/// An event in words: what happened, where, when, and the velocities of the contact's bodies,
+/// stamped `log_time_ns`.
+pub fn event_message(e: &Event, log_time_ns: u64) -> serde_json::Value {
     let what = match e.kind {
         EventKind::LiftOff => "lift-off",
         EventKind::Contact => "contact",
@@ -43,7 +44,7 @@ pub fn event_message(e: &Event) -> serde_json::Value {
         format!("velocities {a:.4e}, {b:.4e} m/s")
     };
     message(
-        e.t_s,
+        log_time_ns,
         INFO,
         e.contact,
         &format!(

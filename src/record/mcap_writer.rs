@@ -1,6 +1,7 @@
 //! The MCAP recorder, an [`Observer`] of the transient driver.
 
 use super::schema::{channels, Channels, ABSOLUTE_NAMES};
+use super::summary::Summary;
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
 use mcap::records::MessageHeader;
@@ -86,6 +87,25 @@ struct Encoder {
     contact_keys: Vec<[String; 4]>,
     /// Indices of the states on `/state`.
     recorded: Vec<usize>,
+    options: RecordOptions,
+}
+
+/// What a recording holds beyond the trajectory, and its time axis.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RecordOptions {
+    /// log_time of t = 0 \[ns\] (0: log_time is the simulated time).
+    pub start_ns: u64,
+    /// The `/scene` channel, if wanted.
+    pub scene: Option<SceneOptions>,
+}
+
+/// How `/scene` is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneOptions {
+    /// A frame every this many recorded grid samples (and at every event).
+    pub every: u64,
+    /// Magnification of the displacements \[-\].
+    pub exaggeration: f64,
 }
 
 /// A flat JSON object: `t_s`, then string fields, then number fields, serialized without
@@ -118,6 +138,7 @@ impl Encoder {
         tm: &TimeModel,
         scenario_text: &str,
         metadata: BTreeMap<String, String>,
+        options: RecordOptions,
     ) -> Result<Self, RecordError> {
         let file = path.display().to_string();
         let e = |m: &dyn std::fmt::Display| RecordError {
@@ -151,7 +172,14 @@ impl Encoder {
             recorded,
         } = channels(tm);
         let mut channels = BTreeMap::new();
-        for (topic, name, data) in defs {
+        let scene = options.scene.map(|_| {
+            (
+                "/scene",
+                "foxglove.SceneUpdate",
+                super::scene::SCHEMA.to_vec(),
+            )
+        });
+        for (topic, name, data) in defs.into_iter().chain(scene) {
             let sid = w.add_schema(name, "jsonschema", &data).map_err(|x| e(&x))?;
             let cid = w
                 .add_channel(sid, topic, "json", &BTreeMap::new())
@@ -183,18 +211,24 @@ impl Encoder {
             unflushed: 0,
             contact_keys,
             recorded,
+            options,
         })
+    }
+
+    /// log_time of simulated time `t_s` \[ns\]: the start time plus `t_s`.
+    fn log_time_ns(&self, t_s: f64) -> u64 {
+        self.options.start_ns + (t_s * 1e9).round().max(0.0) as u64
     }
 
     fn write(&mut self, topic: &str, t_s: f64, value: &impl serde::Serialize) {
         if self.error.is_some() {
             return;
         }
+        let log_time = self.log_time_ns(t_s);
         let Some(w) = self.writer.as_mut() else {
             return;
         };
         self.last_t_s = self.last_t_s.max(t_s);
-        let log_time = (t_s * 1e9).round().max(0.0) as u64;
         self.sequence += 1;
         let header = MessageHeader {
             channel_id: self.channels[topic],
@@ -221,7 +255,7 @@ impl Encoder {
     fn error(&mut self, t_s: f64, message: &str) {
         let v = json!({"t_s": t_s, "kind": "error", "contact": "", "message": message});
         self.write("/events", t_s, &v);
-        let l = super::log::message(t_s, super::log::ERROR, "rwsim", message);
+        let l = super::log::message(self.log_time_ns(t_s), super::log::ERROR, "rwsim", message);
         self.write("/log", t_s, &l);
     }
 
@@ -230,24 +264,29 @@ impl Encoder {
         let v = json!({"t_s": t_s, "kind": "interrupted", "contact": "", "message": "interrupted by the user"});
         self.write("/events", t_s, &v);
         let text = format!("interrupted by the user at t = {t_s:.9} s");
-        let l = super::log::message(t_s, super::log::WARNING, "rwsim", &text);
+        let l = super::log::message(self.log_time_ns(t_s), super::log::WARNING, "rwsim", &text);
         self.write("/log", t_s, &l);
     }
 
     /// Writes the summary message (if any) and closes the file properly.
-    fn finish(
-        mut self,
-        t_end_s: f64,
-        summary: Option<&serde_json::Value>,
-    ) -> Result<(), RecordError> {
-        if let Some(v) = summary {
-            self.write("/summary", t_end_s, v);
-        }
+    fn finish(mut self, t_end_s: f64, summary: Option<&Summary>) -> Result<(), RecordError> {
+        let file = self.file.clone();
         let e = |m: String| RecordError {
-            file: self.file.clone(),
+            file: file.clone(),
             message: m,
             refused: false,
         };
+        if let (Some(s), Some(w)) = (summary, self.writer.as_mut()) {
+            // The summary's channel is made here: its schema depends on how the run ended.
+            let sid = w
+                .add_schema(s.schema_name, "jsonschema", &s.schema)
+                .map_err(|x| e(x.to_string()))?;
+            let cid = w
+                .add_channel(sid, "/summary", "json", &BTreeMap::new())
+                .map_err(|x| e(x.to_string()))?;
+            self.channels.insert("/summary", cid);
+            self.write("/summary", t_end_s, &s.value);
+        }
         if let Some(m) = self.error.take() {
             return Err(e(m));
         }
@@ -318,11 +357,26 @@ impl Encoder {
                 fe_n: s.input_n,
             },
         );
+        if let Some(sc) = self.options.scene {
+            if s.grid_index.is_none_or(|k| k.is_multiple_of(sc.every)) {
+                let modes: Vec<crate::system::Mode> = s.contacts().iter().map(|c| c.mode).collect();
+                let f = super::scene::frame(
+                    &self.tm,
+                    s.t_s,
+                    self.log_time_ns(s.t_s),
+                    &s.x,
+                    &modes,
+                    sc.exaggeration,
+                );
+                self.write("/scene", s.t_s, &f);
+            }
+        }
     }
 
     fn event(&mut self, e: &Event) {
         self.write("/events", e.t_s, e);
-        self.write("/log", e.t_s, &super::log::event_message(e));
+        let l = super::log::event_message(e, self.log_time_ns(e.t_s));
+        self.write("/log", e.t_s, &l);
     }
 }
 
@@ -335,7 +389,7 @@ enum Msg {
     Event(Event),
     Error(f64, String),
     Interrupted(f64),
-    Finish(f64, serde_json::Value),
+    Finish(f64, Box<Summary>),
 }
 
 /// Writes samples and events to an MCAP file: an [`Observer`] that hands the trajectory in
@@ -362,8 +416,9 @@ impl McapRecorder {
         scenario_text: &str,
         metadata: BTreeMap<String, String>,
         record_every: u64,
+        options: RecordOptions,
     ) -> Result<Self, RecordError> {
-        let mut enc = Encoder::create(path, tm, scenario_text, metadata)?;
+        let mut enc = Encoder::create(path, tm, scenario_text, metadata, options)?;
         let file = enc.file.clone();
         // Two batches in flight at most: a killed run loses little more than a chunk.
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Msg>>(1);
@@ -383,7 +438,7 @@ impl McapRecorder {
                     }
                 }
                 match summary {
-                    Some((t, v)) => enc.finish(t, Some(&v)),
+                    Some((t, v)) => enc.finish(t, Some(&*v)),
                     None => {
                         let t = enc.last_t_s;
                         enc.finish(t, None)
@@ -444,8 +499,8 @@ impl McapRecorder {
     }
 
     /// Writes the summary message, waits for the writer and closes the file properly.
-    pub fn finish(mut self, t_end_s: f64, summary: &serde_json::Value) -> Result<(), RecordError> {
-        self.batch.push(Msg::Finish(t_end_s, summary.clone()));
+    pub fn finish(mut self, t_end_s: f64, summary: Summary) -> Result<(), RecordError> {
+        self.batch.push(Msg::Finish(t_end_s, Box::new(summary)));
         self.close()
     }
 }

@@ -15,5 +15,7 @@ pub mod mcap_writer;
 pub mod progress;
 pub mod read;
 pub mod recover;
+pub mod scene;
 pub mod schema;
-pub use mcap_writer::McapRecorder;
+pub mod summary;
+pub use mcap_writer::{McapRecorder, RecordOptions, SceneOptions};

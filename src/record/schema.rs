@@ -8,16 +8,84 @@ use serde_json::json;
 /// Absolute positions on `/state`, beside the state vector's deviations \[m\].
 pub const ABSOLUTE_NAMES: [&str; 5] = ["y_mi_m", "y_s_m", "y_cf_m", "y_h_m", "y_sm_m"];
 
-fn number() -> serde_json::Value {
-    json!({"type": "number"})
+/// Meaning and unit of each state on `/state` (the order of [`state::NAMES`]).
+pub const STATE_DESCRIPTIONS: [&str; state::N] = [
+    "malleus-incus displacement from the preloaded equilibrium [m]",
+    "malleus-incus velocity [m/s]",
+    "RWM (cochlear fluid) displacement from the equilibrium [m]",
+    "RWM (cochlear fluid) velocity [m/s]",
+    "FMT housing displacement from the equilibrium [m]",
+    "FMT housing velocity [m/s]",
+    "seismic-mass displacement from the equilibrium [m]",
+    "seismic-mass velocity [m/s]",
+    "force of the RWM's Maxwell branch [N]",
+    "compression of the compliant RWM layer [m] (absolute)",
+    "compression of the niche-wall stop [m] (absolute)",
+    "force of the first long-term RWM branch [N]",
+    "force of the second long-term RWM branch [N]",
+];
+
+/// Meaning of the absolute positions on `/state` (the order of [`ABSOLUTE_NAMES`]).
+const ABSOLUTE_DESCRIPTIONS: [&str; 5] = [
+    "absolute malleus-incus position y_mi (equilibrium + deviation) [m]",
+    "absolute stapes position y_s [m] (from the fluid: y_cf / i_h)",
+    "absolute RWM (cochlear fluid) position y_cf [m]",
+    "absolute FMT housing position y_h [m]",
+    "absolute seismic-mass position y_sm [m]",
+];
+
+fn typed(t: &str, description: &str) -> serde_json::Value {
+    json!({"type": t, "description": description})
 }
 
-fn schema(props: &[(&str, serde_json::Value)]) -> Vec<u8> {
+fn number(description: &str) -> serde_json::Value {
+    typed("number", description)
+}
+
+fn time() -> serde_json::Value {
+    number("simulated time from the start of the run [s] (log_time is this plus the recording's start time)")
+}
+
+/// An object schema whose properties are all required but those in `optional`.
+fn schema_with(
+    description: &str,
+    props: &[(&str, serde_json::Value)],
+    optional: &[&str],
+) -> Vec<u8> {
     let p: serde_json::Map<String, serde_json::Value> = props
         .iter()
         .map(|(k, v)| (k.to_string(), v.clone()))
         .collect();
-    serde_json::to_vec(&json!({"type": "object", "properties": p})).expect("schema encodes")
+    let required: Vec<&str> = props
+        .iter()
+        .map(|(k, _)| *k)
+        .filter(|k| !optional.contains(k))
+        .collect();
+    serde_json::to_vec(&json!({
+        "type": "object",
+        "description": description,
+        "properties": p,
+        "required": required,
+    }))
+    .expect("schema encodes")
+}
+
+/// An object schema whose properties are all required.
+fn schema(description: &str, props: &[(&str, serde_json::Value)]) -> Vec<u8> {
+    schema_with(description, props, &[])
+}
+
+/// The velocities of an event's two bodies.
+fn velocity_pair(when: &str) -> serde_json::Value {
+    json!({
+        "type": "array",
+        "items": {"type": "number"},
+        "minItems": 2,
+        "maxItems": 2,
+        "description": format!(
+            "velocities [m/s] {when} the event of the contact's two bodies [a, b], a pushed in +y: rwm = [RWM fluid, FMT housing], niche_wall = [FMT housing, ground (0)]; absent for error and interrupted"
+        ),
+    })
 }
 
 /// The channels of a recording of `tm`.
@@ -32,50 +100,90 @@ pub struct Channels {
 
 /// The channels of a recording of `tm`.
 pub fn channels(tm: &TimeModel) -> Channels {
-    let mut state_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
+    let mut state_props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
     // Only the states this model integrates (unused optional slots stay out).
     let recorded = tm.active_states();
-    state_props.extend(recorded.iter().map(|&i| (state::NAMES[i], number())));
-    state_props.extend(ABSOLUTE_NAMES.map(|n| (n, number())));
+    state_props.extend(
+        recorded
+            .iter()
+            .map(|&i| (state::NAMES[i], number(STATE_DESCRIPTIONS[i]))),
+    );
+    state_props.extend(
+        ABSOLUTE_NAMES
+            .iter()
+            .zip(ABSOLUTE_DESCRIPTIONS)
+            .map(|(n, d)| (*n, number(d))),
+    );
     let contact_keys: Vec<[String; 4]> = tm
         .contact_defs()
         .iter()
         .map(|c| ["mode", "lambda_n", "gap_m", "in_contact"].map(|k| format!("{}_{k}", c.name)))
         .collect();
-    let mut contact_props: Vec<(&str, serde_json::Value)> = vec![("t_s", number())];
-    for [mode, lambda, gap, closed] in &contact_keys {
-        contact_props.push((mode, json!({"type": "string"})));
-        contact_props.push((lambda, number()));
-        contact_props.push((gap, number()));
-        contact_props.push((closed, number()));
+    let mut contact_props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
+    for ([mode, lambda, gap, closed], c) in contact_keys.iter().zip(tm.contact_defs()) {
+        let n = c.name;
+        contact_props.push((
+            mode,
+            json!({"type": "string", "enum": ["contact", "separated"], "description": format!("mode of the {n} contact: contact (closed) or separated (open)")}),
+        ));
+        contact_props.push((
+            lambda,
+            number(&format!("{n} contact force lambda [N] (0 while separated)")),
+        ));
+        contact_props.push((
+            gap,
+            number(&format!(
+                "{n} gap [m]: how far apart the surfaces are (0 while in contact)"
+            )),
+        ));
+        contact_props.push((
+            closed,
+            number(&format!(
+                "1 while the {n} contact is closed, 0 while open (for plots and state transitions)"
+            )),
+        ));
     }
     let defs = vec![
-        ("/state", "rwsim.State", schema(&state_props)),
-        ("/contact", "rwsim.Contact", schema(&contact_props)),
+        (
+            "/state",
+            "rwsim.State",
+            schema("the integrated state (deviations from the preloaded equilibrium) and the absolute positions", &state_props),
+        ),
+        (
+            "/contact",
+            "rwsim.Contact",
+            schema("per contact: mode, force and gap", &contact_props),
+        ),
         (
             "/excitation",
             "rwsim.Excitation",
-            schema(&[("t_s", number()), ("fe_n", number())]),
+            schema(
+                "the actuator force",
+                &[("t_s", time()), ("fe_n", number("actuator force F_e [N]"))],
+            ),
         ),
         (
             "/events",
             "rwsim.Event",
-            schema(&[
-                ("t_s", number()),
-                ("kind", json!({"type": "string"})),
-                ("contact", json!({"type": "string"})),
-                (
-                    "velocities_before_m_per_s",
-                    json!({"type": "array", "items": number()}),
-                ),
-                (
-                    "velocities_after_m_per_s",
-                    json!({"type": "array", "items": number()}),
-                ),
-                ("message", json!({"type": "string"})),
-            ]),
+            schema_with(
+                "a contact event, located in time (lift-off, contact, impact; error and interrupted end a run early)",
+                &[
+                    ("t_s", time()),
+                    (
+                        "kind",
+                        json!({"type": "string", "enum": ["lift_off", "contact", "impact", "error", "interrupted"], "description": "what happened: lift_off (the contact force fell through 0), contact (the contact closed), impact (a rigid gap closed with the bodies approaching), error (the run failed: see message), interrupted (stopped by the user)"}),
+                    ),
+                    (
+                        "contact",
+                        typed("string", "the contact (rwm, niche_wall), empty for error and interrupted"),
+                    ),
+                    ("velocities_before_m_per_s", velocity_pair("before")),
+                    ("velocities_after_m_per_s", velocity_pair("after")),
+                    ("message", typed("string", "what happened, in words (error and interrupted only)")),
+                ],
+                &["velocities_before_m_per_s", "velocities_after_m_per_s", "message"],
+            ),
         ),
-        ("/summary", "rwsim.Summary", schema(&[])),
         ("/log", "foxglove.Log", super::log::SCHEMA.to_vec()),
     ];
     Channels {

@@ -38,7 +38,10 @@ pub fn check_ranges(s: &Scenario) -> Vec<(String, String, String)> {
     let root = values_of(s);
     let mut out = Vec::new();
     for key in KEYS.iter() {
-        if matches!(key.kind, Kind::Choice(_) | Kind::Text | Kind::Tables) {
+        if matches!(
+            key.kind,
+            Kind::Choice(_) | Kind::Bool | Kind::Text | Kind::Tables
+        ) {
             continue;
         }
         if key.applies.is_some_and(|a| !(a.test)(s)) {

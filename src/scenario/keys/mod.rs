@@ -35,6 +35,8 @@ pub enum Kind {
     Pair,
     /// One of these words.
     Choice(&'static [&'static str]),
+    /// `true` or `false`.
+    Bool,
     /// Free text.
     Text,
     /// A list of tables (its fields are keys of their own, `path[].field`).
@@ -50,6 +52,7 @@ impl Kind {
             Self::RealList => "list of numbers".into(),
             Self::Pair => "[low, high]".into(),
             Self::Choice(c) => quoted(c, " | "),
+            Self::Bool => "true | false".into(),
             Self::Text => "text".into(),
             Self::Tables => "list of tables".into(),
         }

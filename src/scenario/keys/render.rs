@@ -18,6 +18,7 @@ pub fn default_text(key: &Key) -> String {
 fn allowed_text(key: &Key) -> String {
     let base = match key.kind {
         Kind::Choice(c) => super::quoted(c, ", "),
+        Kind::Bool => "true, false".into(),
         Kind::Text => "any text".into(),
         Kind::Tables => "see its fields".into(),
         _ => {

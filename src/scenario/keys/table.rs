@@ -558,4 +558,35 @@ pub static KEYS: &[Key] = &[
         Range::closed(1.0, 1e13),
         "refuse an oscillating run estimated at more integrator steps (250 per excitation period)",
     ),
+    // [recording]
+    Key::new(
+        "recording.start_time_unix_s",
+        Kind::Count,
+        "s",
+        // Up to the end of the year 9999.
+        Range::closed(0.0, 253_402_300_799.0),
+        "wall-clock time of t = 0 in seconds since 1970-01-01 UTC: log_time = this + simulated time (0: viewers show 1970 for t = 0)",
+    ),
+    Key::new(
+        "recording.scene",
+        Kind::Bool,
+        "-",
+        Range::FINITE,
+        "add the /scene channel (foxglove.SceneUpdate): the chain animated in Foxglove's 3D panel",
+    ),
+    Key::new(
+        "recording.scene_rate_hz",
+        REAL,
+        "Hz",
+        Range::closed(1.0, 1e7),
+        "frames of /scene per simulated second (taken from the recorded samples: at most their rate)",
+    )
+    .optional("20 per excitation period for a sine or chirp, 200 per second otherwise"),
+    Key::new(
+        "recording.scene_exaggeration",
+        REAL,
+        "-",
+        Range::closed(1.0, 1e9),
+        "magnification of the displacements in /scene (bodies in mm, motions in nm to um)",
+    ),
 ];

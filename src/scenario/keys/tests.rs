@@ -29,6 +29,7 @@ fn example(k: &Key) -> String {
     match k.kind {
         Kind::RealList => format!("[{x:?}, {:?}]", x + 1.0),
         Kind::Count => format!("{}", x.ceil() as i64),
+        Kind::Bool => "true".into(),
         _ => format!("{x:?}"),
     }
 }

@@ -215,6 +215,47 @@ impl Default for LimitsSpec {
     }
 }
 
+/// What a recording holds beyond the trajectory, and its time axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordingSpec {
+    /// Wall-clock time of t = 0 \[s since 1970-01-01 00:00 UTC, whole seconds\]: log_time is
+    /// this plus the simulated time. 0 (the default, reproducible) makes log_time the simulated
+    /// time, which viewers show as dates in January 1970.
+    pub start_time_unix_s: u64,
+    /// Adds the `/scene` channel (`foxglove.SceneUpdate`) that animates the chain in
+    /// Foxglove's 3D panel.
+    pub scene: bool,
+    /// Frames of `/scene` per simulated second \[Hz\]; absent: 20 per excitation period for a
+    /// sine or chirp (at its start frequency), 200 per second otherwise. Frames are taken from
+    /// the recorded samples, so the rate is at most the recording's.
+    pub scene_rate_hz: Option<f64>,
+    /// Magnification of the displacements in `/scene` \[-\] (the bodies are drawn in
+    /// millimetres, they move by nanometres to micrometres).
+    pub scene_exaggeration: f64,
+}
+
+impl Default for RecordingSpec {
+    fn default() -> Self {
+        Self {
+            start_time_unix_s: 0,
+            scene: false,
+            scene_rate_hz: None,
+            scene_exaggeration: 1000.0,
+        }
+    }
+}
+
+impl RecordingSpec {
+    /// The frame rate of `/scene` for `excitation` \[Hz\] (see `scene_rate_hz`).
+    pub fn scene_rate_for_hz(&self, excitation: &ExcitationSpec) -> f64 {
+        self.scene_rate_hz.unwrap_or(match excitation.kind {
+            ExcitationKind::Sine | ExcitationKind::Chirp => 20.0 * excitation.frequency_hz,
+            ExcitationKind::Step | ExcitationKind::None => 200.0,
+        })
+    }
+}
+
 /// Recording bytes per sample of `/state`, `/contact` and `/excitation` (zstd), measured on the
 /// default run (610 kB for 2593 samples with its events).
 pub const BYTES_PER_SAMPLE: f64 = 250.0;

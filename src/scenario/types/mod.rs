@@ -13,7 +13,7 @@ pub use ear::{
 };
 pub use jobs::{
     CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec, PreloadSetup,
-    TransientSpec,
+    RecordingSpec, TransientSpec,
 };
 
 use crate::model::Configuration;
@@ -59,6 +59,8 @@ pub struct Scenario {
     pub creep: CreepSpec,
     /// Bounds on the work of one run.
     pub limits: LimitsSpec,
+    /// Time axis and optional channels of the recordings.
+    pub recording: RecordingSpec,
 }
 
 impl Default for Scenario {
@@ -82,6 +84,7 @@ impl Default for Scenario {
             niche_wall: NicheWallSpec::default(),
             creep: CreepSpec::default(),
             limits: LimitsSpec::default(),
+            recording: RecordingSpec::default(),
         }
     }
 }

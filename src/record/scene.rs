@@ -1,0 +1,182 @@
+//! The opt-in `/scene` channel: the chain as simple primitives in a `foxglove.SceneUpdate`
+//! (Foxglove's official JSON schema, `foxglove/SceneUpdate.json` from `@foxglove/schemas`
+//! 2.1.0), so that Foxglove's 3D panel animates a run.
+//!
+//! All bodies move along the scene's x axis, the model's y (towards the FMT). Each body is drawn
+//! at a fixed schematic place plus its deviation from the preloaded equilibrium times the
+//! exaggeration E (displacements are nanometres to micrometres, the bodies millimetres):
+//! x = x_0 + E u. In the frame `rwsim` (metres):
+//! - malleus-incus (x_0 = -6 mm) and stapes (-3 mm, u_s = u_cf / i_h), bone-coloured cubes
+//!   joined by a line;
+//! - the cochlea, a still translucent box from -2.5 mm to 0, and the RWM at 0, a thin disc;
+//! - the FMT housing, a translucent cube whose face rests on the RWM at equilibrium, and the
+//!   seismic mass, a sphere on a rail above it (x_0 = the housing's centre);
+//! - the RWM contact, a sphere at the housing's face: green while in contact, red while
+//!   separated; with a niche wall, its rim (grey; orange in contact) at the clearance;
+//! - a text with E and the time.
+//!
+//! Every frame replaces the previous one (one entity, id `chain`, lifetime 0).
+
+use crate::system::{state, Mode, TimeModel};
+use serde_json::{json, Value};
+
+/// The official schema of `foxglove.SceneUpdate`.
+pub const SCHEMA: &[u8] = include_bytes!("foxglove/SceneUpdate.json");
+
+/// The frame every entity is drawn in.
+pub const FRAME_ID: &str = "rwsim";
+
+const MM: f64 = 1e-3;
+/// Half the RWM disc's thickness \[m\].
+const RWM_HALF_M: f64 = 0.05 * MM;
+/// Housing length along x \[m\] (an FMT is about 2.3 mm long).
+const HOUSING_LENGTH_M: f64 = 2.3 * MM;
+/// Housing width \[m\] (about 1.6 mm in diameter).
+const HOUSING_WIDTH_M: f64 = 1.6 * MM;
+
+fn v3(x: f64, y: f64, z: f64) -> Value {
+    json!({"x": x, "y": y, "z": z})
+}
+
+fn pose(x: f64, y: f64, z: f64) -> Value {
+    json!({"position": v3(x, y, z), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}})
+}
+
+fn rgba(r: f64, g: f64, b: f64, a: f64) -> Value {
+    json!({"r": r, "g": g, "b": b, "a": a})
+}
+
+fn cube(x: f64, size: [f64; 3], color: Value) -> Value {
+    cube_at([x, 0.0, 0.0], size, color)
+}
+
+fn cube_at(p: [f64; 3], size: [f64; 3], color: Value) -> Value {
+    json!({"pose": pose(p[0], p[1], p[2]), "size": v3(size[0], size[1], size[2]), "color": color})
+}
+
+fn sphere(p: [f64; 3], d: f64, color: Value) -> Value {
+    json!({"pose": pose(p[0], p[1], p[2]), "size": v3(d, d, d), "color": color})
+}
+
+fn line(points: &[[f64; 3]], color: Value) -> Value {
+    json!({
+        "type": 0,
+        "pose": pose(0.0, 0.0, 0.0),
+        "thickness": 2.0,
+        "scale_invariant": true,
+        "points": points.iter().map(|p| v3(p[0], p[1], p[2])).collect::<Vec<_>>(),
+        "color": color,
+        "colors": [],
+        "indices": [],
+    })
+}
+
+/// One frame of the scene at `t_s` \[s\] (stamped `log_time_ns`), from the state `x` and the
+/// contact modes, displacements magnified `exaggeration` times.
+pub fn frame(
+    tm: &TimeModel,
+    t_s: f64,
+    log_time_ns: u64,
+    x: &[f64; state::N],
+    modes: &[Mode],
+    exaggeration: f64,
+) -> Value {
+    let e = exaggeration;
+    let bone = || rgba(0.91, 0.86, 0.70, 1.0);
+    let u_s = x[state::CF] / tm.model.ear.i_h;
+    let x_mi = -6.0 * MM + e * x[state::MI];
+    let x_s = -3.0 * MM + e * u_s;
+    let x_rwm = e * x[state::CF];
+    // The housing's face rests on the RWM at equilibrium.
+    let x_face = RWM_HALF_M + e * x[state::H];
+    let x_h = x_face + HOUSING_LENGTH_M / 2.0;
+    let x_sm = RWM_HALF_M + HOUSING_LENGTH_M / 2.0 + e * x[state::SM];
+    let rail_z = HOUSING_WIDTH_M / 2.0 + 0.6 * MM;
+    let in_contact = modes.first() == Some(&Mode::Contact);
+    let contact_color = if in_contact {
+        rgba(0.1, 0.8, 0.2, 1.0)
+    } else {
+        rgba(0.9, 0.1, 0.1, 1.0)
+    };
+    let mut cubes = vec![
+        cube(x_mi, [2.0 * MM, 1.2 * MM, 1.2 * MM], bone()),
+        cube(x_s, [0.6 * MM, 1.4 * MM, 1.4 * MM], bone()),
+        cube(
+            -1.25 * MM,
+            [2.5 * MM, 3.0 * MM, 3.0 * MM],
+            rgba(0.3, 0.5, 0.9, 0.2),
+        ),
+        cube(
+            x_rwm,
+            [2.0 * RWM_HALF_M, 2.6 * MM, 2.6 * MM],
+            rgba(0.9, 0.5, 0.6, 0.9),
+        ),
+        cube(
+            x_h,
+            [HOUSING_LENGTH_M, HOUSING_WIDTH_M, HOUSING_WIDTH_M],
+            rgba(0.75, 0.75, 0.8, 0.45),
+        ),
+    ];
+    if let Some(w) = tm.model.niche_wall {
+        // The rim of the niche: the housing's face meets it at u_h = -clearance.
+        let touching = modes.get(1) == Some(&Mode::Contact);
+        let c = if touching {
+            rgba(1.0, 0.55, 0.0, 1.0)
+        } else {
+            rgba(0.55, 0.55, 0.55, 1.0)
+        };
+        let x_w = RWM_HALF_M - e * w.clearance_m - 0.15 * MM;
+        for y in [-1.0, 1.0] {
+            cubes.push(cube_at(
+                [x_w, y * (HOUSING_WIDTH_M / 2.0 + 0.1 * MM), 0.0],
+                [0.3 * MM, 0.6 * MM, 2.0 * MM],
+                c.clone(),
+            ));
+        }
+    }
+    let spheres = vec![
+        sphere([x_sm, 0.0, rail_z], 0.7 * MM, rgba(0.3, 0.3, 0.35, 1.0)),
+        sphere([x_face, 0.0, 0.0], 0.35 * MM, contact_color),
+    ];
+    let lines = vec![
+        line(
+            &[[x_mi + 1.0 * MM, 0.0, 0.0], [x_s - 0.3 * MM, 0.0, 0.0]],
+            bone(),
+        ),
+        line(
+            &[[x_h, 0.0, HOUSING_WIDTH_M / 2.0], [x_sm, 0.0, rail_z]],
+            rgba(0.3, 0.3, 0.35, 1.0),
+        ),
+    ];
+    let mode = if in_contact { "contact" } else { "separated" };
+    let texts = vec![json!({
+        "pose": pose(-MM, 0.0, 2.5 * MM),
+        "billboard": true,
+        "font_size": 14.0,
+        "scale_invariant": true,
+        "color": rgba(1.0, 1.0, 1.0, 1.0),
+        "text": format!("t = {:.4} ms   displacements x{e}   RWM {mode}", t_s * 1e3),
+    })];
+    json!({
+        "deletions": [],
+        "entities": [{
+            "timestamp": {"sec": log_time_ns / 1_000_000_000, "nsec": log_time_ns % 1_000_000_000},
+            "frame_id": FRAME_ID,
+            "id": "chain",
+            "lifetime": {"sec": 0, "nsec": 0},
+            "frame_locked": false,
+            "metadata": [
+                {"key": "exaggeration", "value": e.to_string()},
+                {"key": "units", "value": "m; displacements magnified by the exaggeration"},
+            ],
+            "arrows": [],
+            "cubes": cubes,
+            "spheres": spheres,
+            "cylinders": [],
+            "lines": lines,
+            "triangles": [],
+            "texts": texts,
+            "models": [],
+        }],
+    })
+}

@@ -1,0 +1,232 @@
+//! What Foxglove is shown: the shipped layout (`recordings/foxglove-layout.json`) names only
+//! panels that it lays out and message paths that exist in a recording with `/scene`; `/scene`
+//! carries Foxglove's official schema and draws the chain where the state says; the start-time
+//! key moves log_time and every stamp with it, and `inspect` still reports simulated time.
+
+mod common;
+
+use common::rwsim;
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+fn dir() -> std::path::PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("foxglove");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Per topic: schema name, schema, messages (log_time, JSON).
+type Topics = BTreeMap<String, (String, Value, Vec<(u64, Value)>)>;
+
+fn read(path: &Path) -> Topics {
+    let bytes = std::fs::read(path).unwrap();
+    let mut out = Topics::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let s = m
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        let e = out.entry(m.channel.topic.clone()).or_insert_with(|| {
+            (
+                s.name.clone(),
+                serde_json::from_slice(&s.data).unwrap(),
+                Vec::new(),
+            )
+        });
+        e.2.push((m.log_time, serde_json::from_slice(&m.data).unwrap()));
+    }
+    out
+}
+
+fn leaves(v: &Value, out: &mut BTreeSet<String>) {
+    match v {
+        Value::String(s) => {
+            out.insert(s.clone());
+        }
+        Value::Object(m) => {
+            leaves(&m["first"], out);
+            leaves(&m["second"], out);
+        }
+        _ => panic!("a layout node is a panel id or a split: {v}"),
+    }
+}
+
+#[test]
+fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
+    let layout: Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/foxglove-layout.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let out = dir().join("layout.mcap");
+    let (_, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "recording.scene=true",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let topics = read(&out);
+    let config = layout["configById"].as_object().unwrap();
+    let mut laid_out = BTreeSet::new();
+    leaves(&layout["layout"], &mut laid_out);
+    let configured: BTreeSet<String> = config.keys().cloned().collect();
+    assert_eq!(laid_out, configured, "every panel laid out is configured");
+    let field_of = |path: &str| {
+        let (topic, field) = path.split_once('.').expect("/topic.field");
+        let (_, schema, messages) = topics
+            .get(topic)
+            .unwrap_or_else(|| panic!("{path}: no topic {topic}"));
+        assert!(
+            schema["properties"].get(field).is_some(),
+            "{path}: {field} not in the schema of {topic}"
+        );
+        assert!(
+            messages.iter().all(|(_, m)| m.get(field).is_some()),
+            "{path}: a message without {field}"
+        );
+    };
+    let mut kinds = BTreeSet::new();
+    for (id, c) in config {
+        let kind = id.split('!').next().unwrap();
+        kinds.insert(kind.to_string());
+        match kind {
+            "Plot" | "StateTransitions" => {
+                for p in c["paths"].as_array().unwrap() {
+                    field_of(p["value"].as_str().unwrap());
+                }
+            }
+            "RosOut" => {
+                let t = c["topicToRender"].as_str().unwrap();
+                assert_eq!(topics[t].0, "foxglove.Log");
+            }
+            "3D" => {
+                for t in c["topics"].as_object().unwrap().keys() {
+                    assert_eq!(topics[t].0, "foxglove.SceneUpdate");
+                }
+                assert_eq!(c["followTf"], "rwsim");
+            }
+            "RawMessages" => {
+                assert!(topics.contains_key(c["topicPath"].as_str().unwrap()));
+            }
+            _ => panic!("{id}: a panel this test does not know"),
+        }
+    }
+    // What the issue asks for: plots, the mode's transitions, the Log panel and the 3D panel.
+    for k in ["Plot", "StateTransitions", "RosOut", "3D"] {
+        assert!(kinds.contains(k), "the layout has no {k} panel");
+    }
+}
+
+#[test]
+fn the_scene_draws_the_chain_from_the_state_with_the_official_schema() {
+    let out = dir().join("scene.mcap");
+    let (_, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "recording.scene=true",
+        "--set",
+        "recording.scene_exaggeration=2000",
+        "--set",
+        "recording.scene_rate_hz=5000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let topics = read(&out);
+    let official: Value = serde_json::from_slice(
+        &std::fs::read(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("src/record/foxglove/SceneUpdate.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let (name, schema, frames) = &topics["/scene"];
+    assert_eq!(name, "foxglove.SceneUpdate");
+    assert_eq!(schema, &official);
+    // 5 kHz over 0.12 s: 601 frames on the grid (every 200 us from 0), plus one at each
+    // event time.
+    let grid = frames.iter().filter(|(t, _)| t % 200_000 == 0).count();
+    assert_eq!(grid, 601, "grid frames");
+    let event_times: BTreeSet<u64> = topics["/events"].2.iter().map(|(t, _)| *t).collect();
+    let expected: BTreeSet<u64> = (0..=600u64)
+        .map(|k| k * 200_000)
+        .chain(event_times)
+        .collect();
+    let times: BTreeSet<u64> = frames.iter().map(|(t, _)| *t).collect();
+    assert_eq!(times, expected, "frames on the grid and at the events");
+    // The housing's cube moves by 2000 u_h from its place; u_h from /state at the same time.
+    let states: BTreeMap<u64, &Value> = topics["/state"].2.iter().map(|(t, v)| (*t, v)).collect();
+    let mut checked = 0;
+    for (t, f) in frames.iter().step_by(50) {
+        let e = &f["entities"][0];
+        assert_eq!(e["frame_id"], "rwsim");
+        let u_h = states[t]["u_h_m"].as_f64().unwrap();
+        let x = e["cubes"][4]["pose"]["position"]["x"].as_f64().unwrap();
+        // Face at 0.05 mm, half the 2.3 mm housing behind it.
+        let expected = 0.05e-3 + 2000.0 * u_h + 1.15e-3;
+        assert!((x - expected).abs() < 1e-12, "{x} vs {expected}");
+        let mode = &topics["/contact"]
+            .2
+            .iter()
+            .find(|(tc, _)| tc == t)
+            .unwrap()
+            .1["rwm_mode"];
+        let g = e["spheres"][1]["color"]["g"].as_f64().unwrap();
+        assert_eq!(
+            g > 0.5,
+            mode == "contact",
+            "the contact's colour is its mode"
+        );
+        checked += 1;
+    }
+    assert!(checked > 10);
+}
+
+#[test]
+fn a_start_time_moves_every_stamp_and_inspect_keeps_simulated_time() {
+    let out = dir().join("start.mcap");
+    let start: u64 = 1_765_800_000;
+    let (_, err, code) = rwsim(&[
+        "run",
+        "--set",
+        &format!("recording.start_time_unix_s={start}"),
+        "--set",
+        "recording.scene=true",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let topics = read(&out);
+    let start_ns = start * 1_000_000_000;
+    for (topic, (_, _, messages)) in &topics {
+        for (t, m) in messages {
+            assert!(*t >= start_ns, "{topic}");
+            if let Some(ts) = m.get("t_s").and_then(Value::as_f64) {
+                let sim = (*t - start_ns) as f64 / 1e9;
+                assert!((sim - ts).abs() < 1e-9, "{topic}: {sim} vs {ts}");
+            }
+            // foxglove.Log and foxglove.SceneUpdate carry their own stamps: log_time.
+            let stamp = m
+                .get("timestamp")
+                .or_else(|| m.pointer("/entities/0/timestamp"));
+            if let Some(s) = stamp {
+                let ns = s["sec"].as_u64().unwrap() * 1_000_000_000 + s["nsec"].as_u64().unwrap();
+                assert_eq!(ns, *t, "{topic}");
+            }
+        }
+    }
+    let i = rwsim::record::inspect::inspect("start", &std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!(i.metadata["start_time_unix_s"], start.to_string());
+    assert!(
+        (i.t_range_s.unwrap()[1] - 0.12).abs() < 1e-9,
+        "{:?}",
+        i.t_range_s
+    );
+}
