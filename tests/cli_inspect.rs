@@ -67,7 +67,10 @@ fn inspect_reports_what_the_run_summary_says() {
     let case = &run["cases"][0];
     let i = inspect_json(&out);
     assert_eq!(i["complete"], true);
-    assert!(i["truncation"].is_null());
+    assert!(
+        i.get("truncation").is_none(),
+        "absent, not null, for a complete file"
+    );
     let events = i["events"].as_array().unwrap();
     let expected = case["events"].as_array().unwrap();
     assert_eq!(events.len(), expected.len());

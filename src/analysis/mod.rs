@@ -13,3 +13,21 @@ pub mod run;
 pub mod shard;
 pub mod verify;
 pub mod watch;
+
+/// The time-domain jobs (`run`, `liftoff`, `creep`) need the implanted ear: the message for
+/// the first case of `set` that is not (bad input), naming the job.
+pub fn require_implanted(set: &crate::scenario::ScenarioSet, job: &str) -> Result<(), String> {
+    match set
+        .cases
+        .iter()
+        .find(|c| c.validated.model.configuration != crate::model::Configuration::Implanted)
+    {
+        None => Ok(()),
+        Some(c) => Err(format!(
+            "{} (case \"{}\"): key `configuration` = \"{}\": `rwsim {job}` needs \"implanted\" (the actuator on the round window); `rwsim freq` analyses the other configurations",
+            set.file,
+            c.label,
+            c.validated.model.configuration.as_str()
+        )),
+    }
+}

@@ -86,19 +86,7 @@ pub fn interrupted_exit_code() -> u8 {
 /// The scenario's cases must all be implanted for a time-domain job (exit 2 naming the file,
 /// the case and the key otherwise).
 pub fn require_implanted(set: &rwsim::scenario::ScenarioSet, job: &str) -> Outcome {
-    match set
-        .cases
-        .iter()
-        .find(|c| c.validated.model.configuration != rwsim::model::Configuration::Implanted)
-    {
-        None => Ok(()),
-        Some(c) => Err(Failure::Usage(format!(
-            "{} (case \"{}\"): key `configuration` = \"{}\": `rwsim {job}` needs \"implanted\" (the actuator on the round window); `rwsim freq` analyses the other configurations",
-            set.file,
-            c.label,
-            c.validated.model.configuration.as_str()
-        ))),
-    }
+    rwsim::analysis::require_implanted(set, job).map_err(Failure::Usage)
 }
 
 /// `--set KEY=VALUE` overrides of scenario keys.

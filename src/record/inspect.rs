@@ -39,16 +39,19 @@ pub struct Inspection {
     /// Bytes up to the end of the last whole record (all of them when complete).
     pub recovered_bytes: u64,
     /// Why the rest could not be read, for a truncated file.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub truncation: Option<String>,
     /// Channels by topic, with what was read from them.
     pub channels: Vec<ChannelInfo>,
     /// Total messages read.
     pub message_count: u64,
     /// Time range of all messages \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub t_range_s: Option<[f64; 2]>,
     /// The `/events` messages.
     pub events: Vec<serde_json::Value>,
     /// The `/summary` message, if the run got to write it.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub summary: Option<serde_json::Value>,
     /// The recording's `rwsim` metadata (version, revision, solver, tolerances, case, the
     /// scenario file and the `--set` arguments); empty for a file rwsim did not write.

@@ -1,0 +1,307 @@
+"""rwsim from Python: the middle ear with a round-window Floating Mass Transducer.
+
+The Rust crate is the single implementation; this package calls it (``rwsim._rwsim``) and
+returns what the CLI's ``--json`` prints, as dicts with numpy arrays, plus trajectories and
+recordings as pandas DataFrames when pandas is installed (dicts of numpy arrays otherwise).
+SI units everywhere, in the field names (``_n``, ``_m``, ``_hz``, ``_s``, ``_db``).
+
+    import rwsim
+    s = rwsim.load_scenario("scenarios/preload.toml")
+    f = rwsim.freq(s)                        # the paper's Section 6 per preload
+    r = rwsim.run(set={"preload_n": 5e-3})   # the built-in lift-off case at 5 mN
+    r.trajectory["rwm_lambda_n"]             # contact force over r.trajectory["t_s"]
+
+Errors raise :class:`InputError` (bad scenario, key or argument: the message names the file,
+the key and the allowed range, as the CLI's) or :class:`ComputationError`. Long jobs release
+the GIL and stop on Ctrl-C (KeyboardInterrupt), recordings finished first.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _rwsim
+from ._rwsim import ComputationError, InputError, RwsimError
+
+__version__ = _rwsim.__version__
+
+__all__ = [
+    "Scenario",
+    "RunResult",
+    "load_scenario",
+    "freq",
+    "run",
+    "liftoff",
+    "creep",
+    "read_recording",
+    "RwsimError",
+    "InputError",
+    "ComputationError",
+]
+
+try:  # pandas is optional
+    import pandas as _pd
+except ImportError:  # pragma: no cover - depends on the environment
+    _pd = None
+
+
+def _toml_value(key: str, v: Any) -> str:
+    """A Python value as the TOML text of ``--set key=value``."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(v):
+            raise InputError(f"set: key `{key}` = {v}: must be a finite number")
+        return repr(float(v))
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(key, x) for x in v) + "]"
+    raise InputError(f"set: key `{key}`: a {type(v).__name__} is not a scenario value")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: the file name it came from, its TOML text and the overrides
+    (``--set key=value``) applied to every case."""
+
+    file: str
+    text: str
+    set: List[str] = field(default_factory=list)
+    description: str = ""
+    cases: List[str] = field(default_factory=list)
+
+    def _args(self):
+        return self.file, self.text, list(self.set)
+
+
+ScenarioLike = Union[Scenario, str, "os.PathLike[str]", None]
+
+
+def load_scenario(
+    path_or_toml: ScenarioLike = None, set: Optional[Mapping[str, Any]] = None
+) -> Scenario:
+    """Loads and validates a scenario.
+
+    ``path_or_toml``: a path to a TOML file, TOML text (anything with a newline or ``=``), a
+    :class:`Scenario` (to add overrides), or None for the built-in default of ``rwsim run``.
+    ``set``: overrides, ``{"preload_n": 5e-3, "excitation.periods": 20}``, as ``--set``.
+    Raises :class:`InputError` with the CLI's message on bad input.
+    """
+    extra = [f"{k}={_toml_value(k, v)}" for k, v in (set or {}).items()]
+    if isinstance(path_or_toml, Scenario):
+        file, text, sets = path_or_toml.file, path_or_toml.text, list(path_or_toml.set) + extra
+    elif path_or_toml is None:
+        file, text, sets = "<built-in scenarios/liftoff.toml>", _rwsim.default_run_scenario(), extra
+    else:
+        s = os.fspath(path_or_toml)
+        if isinstance(path_or_toml, str) and ("\n" in s or "=" in s) and not os.path.exists(s):
+            file, text = "<string>", s
+        else:
+            try:
+                with open(s, encoding="utf-8") as f:
+                    text = f.read()
+            except OSError as e:
+                raise InputError(f"{s}: cannot read the scenario: {e.strerror}") from None
+            except UnicodeDecodeError as e:
+                raise InputError(f"{s}: not UTF-8 text: {e}") from None
+            file = s
+        sets = extra
+    info = json.loads(_rwsim.load(file, text, sets))
+    return Scenario(file, text, sets, info["description"], info["cases"])
+
+
+def _scenario(s: ScenarioLike, set: Optional[Mapping[str, Any]]) -> Scenario:
+    if isinstance(s, Scenario) and not set:
+        return s
+    return load_scenario(s, set)
+
+
+def _arrays(v: Any) -> Any:
+    """JSON with every list of numbers as a numpy array (lists of lists of numbers become 2-D
+    arrays); dicts, strings and lists of tables stay as they are."""
+    if isinstance(v, dict):
+        return {k: _arrays(x) for k, x in v.items()}
+    if isinstance(v, list):
+        if v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+            return np.asarray(v, dtype=float)
+        if v and all(isinstance(x, list) for x in v):
+            inner = [_arrays(x) for x in v]
+            if all(isinstance(x, np.ndarray) and x.shape == inner[0].shape for x in inner):
+                return np.stack(inner)
+            return inner
+        return [_arrays(x) for x in v]
+    return v
+
+
+def freq(scenario: ScenarioLike = None, *, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """``rwsim freq --json``: per case the equilibrium, G_act, G_F, G_io,rev, the resonances and
+    L_eq,max over ``frequencies_hz``. Lists of numbers are numpy arrays."""
+    s = _scenario(scenario, set)
+    return _arrays(json.loads(_rwsim.freq(*s._args())))
+
+
+def liftoff(
+    scenario: ScenarioLike = None,
+    *,
+    freqs_hz: Optional[Sequence[float]] = None,
+    set: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]:
+    """``rwsim liftoff --json``: the onset of lift-off per case and frequency (bisection on the
+    time-domain engine) beside F_e,ad. ``freqs_hz``: the CLI's default 10 frequencies from
+    200 Hz to 4 kHz when None."""
+    s = _scenario(scenario, set)
+    f = None if freqs_hz is None else [float(x) for x in freqs_hz]
+    return _arrays(json.loads(_rwsim.liftoff(*s._args(), f)))
+
+
+def creep(
+    scenario: ScenarioLike,
+    *,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    set: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]:
+    """``rwsim creep --json``: a held infeed with probes of the contact force, the first
+    resonance, F_e,ad and L_eq,max. ``out``: record the hold (several cases: the label is
+    appended to the file name, as in the CLI)."""
+    s = _scenario(scenario, set)
+    o = None if out is None else os.fspath(out)
+    return _arrays(json.loads(_rwsim.creep(*s._args(), o)))
+
+
+@dataclass
+class RunResult:
+    """One case of :func:`run`.
+
+    ``summary``: the case as ``rwsim run --json`` gives it (lift-off, events, contact forces,
+    distortion, ...). ``events``: every event (from the recording's ``/events``).
+    ``trajectory``: one row per recorded sample, columns ``t_s``, the states, the absolute
+    positions, the contact fields and ``fe_n`` (a DataFrame with pandas, else a dict of numpy
+    arrays). ``recording``: the MCAP file if one was asked for, else None.
+    """
+
+    label: str
+    summary: Dict[str, Any]
+    events: List[Dict[str, Any]]
+    trajectory: Any
+    recording: Optional[str]
+
+
+def run(
+    scenario: ScenarioLike = None,
+    *,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    set: Optional[Mapping[str, Any]] = None,
+) -> Union[RunResult, List[RunResult]]:
+    """``rwsim run``: the nonlinear ear in the time domain with unilateral contact.
+
+    ``scenario``: as :func:`load_scenario` (None: the built-in lift-off case). ``out``: keep
+    the recording there (several cases: the label is appended); without it the recording is
+    read back and removed (after a failure it is kept where the error message says). Returns a :class:`RunResult`, or a list of them when the scenario
+    has several cases.
+    """
+    s = _scenario(scenario, set)
+    # Without `out`, the recordings go to a temporary folder, removed once read back; after a
+    # failure it is kept, since the error names the recording of what was simulated.
+    tmp = tempfile.mkdtemp(prefix="rwsim-") if out is None else None
+    if tmp is not None:
+        paths = [os.path.join(tmp, f"case{i}.mcap") for i in range(len(s.cases))]
+    elif len(s.cases) == 1:
+        paths = [os.fspath(out)]
+    else:
+        root, _ = os.path.splitext(os.fspath(out))
+        paths = [f"{root}-{_slug(label)}.mcap" for label in s.cases]
+    doc = json.loads(_rwsim.run(*s._args(), paths))
+    results = []
+    for case, path in zip(doc["cases"], paths):
+        rec = read_recording(path, frames=False)
+        results.append(
+            RunResult(
+                label=case["label"],
+                summary=_arrays(case),
+                events=rec["topics"].get("/events", {}).get("messages", []),
+                trajectory=_trajectory(rec),
+                recording=None if tmp is not None else path,
+            )
+        )
+    if tmp is not None:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return results[0] if len(results) == 1 else results
+
+
+def _slug(label: str) -> str:
+    """A label as the CLI puts it in file names."""
+    return "".join(c.lower() if c.isascii() and c.isalnum() else "_" for c in label)
+
+
+def _columns(messages: List[Dict[str, Any]], log_time_ns: Optional[List[int]] = None) -> Dict[str, Any]:
+    """Columns of a channel: one per field, numbers as float arrays, the rest as object
+    arrays (strings, lists, nested messages)."""
+    keys: List[str] = []
+    seen = {}
+    for m in messages:
+        for k in m:
+            if k not in seen:
+                seen[k] = True
+                keys.append(k)
+    # Time first, the rest in the recording's (alphabetical) order.
+    keys.sort(key=lambda k: k != "t_s")
+    cols: Dict[str, Any] = {}
+    if log_time_ns is not None:
+        cols["log_time_ns"] = np.asarray(log_time_ns, dtype=np.int64)
+    for k in keys:
+        vals = [m.get(k) for m in messages]
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+            cols[k] = np.asarray(vals, dtype=float)
+        elif all(isinstance(v, str) for v in vals):
+            cols[k] = np.asarray(vals, dtype=object)
+        else:
+            arr = np.empty(len(vals), dtype=object)
+            arr[:] = vals
+            cols[k] = arr
+    return cols
+
+
+def _frame(cols: Dict[str, Any]) -> Any:
+    return _pd.DataFrame(cols) if _pd is not None else cols
+
+
+def _trajectory(rec: Dict[str, Any]) -> Any:
+    """/state, /contact and /excitation side by side (each sample writes all three)."""
+    t = rec["topics"]
+    parts = [_columns(t[k]["messages"]) for k in ("/state", "/contact", "/excitation") if k in t]
+    cols: Dict[str, Any] = {}
+    for p in parts:
+        for k, v in p.items():
+            if k == "t_s" and "t_s" in cols:
+                if not np.array_equal(cols["t_s"], v):
+                    raise ComputationError("the recording's channels are not sampled together")
+                continue
+            cols[k] = v
+    return _frame(cols)
+
+
+def read_recording(path: Union[str, "os.PathLike[str]"], *, frames: bool = True) -> Dict[str, Any]:
+    """Reads any rwsim recording (MCAP), also a truncated one.
+
+    Returns ``{"topics": {topic: table}, "metadata": {...}, "scenario": text, "complete":
+    bool, "stopped": reason or None}``; each table has a column per field plus
+    ``log_time_ns`` (a DataFrame with pandas, else a dict of numpy arrays). With
+    ``frames=False`` the topics hold the raw ``{"schema", "log_time_ns", "messages"}``.
+    """
+    raw = json.loads(_rwsim.read_recording(os.fspath(path)))
+    if frames:
+        raw["topics"] = {
+            k: _frame(_columns(v["messages"], v["log_time_ns"])) for k, v in raw["topics"].items()
+        }
+    return raw

@@ -1,0 +1,293 @@
+//! `rwsim._rwsim`: the Python extension module behind the `rwsim` package (`python/rwsim/`).
+//!
+//! A thin shell over the rwsim crate, like the CLI: every job takes the scenario as its file
+//! name, its TOML text and the `--set` arguments, and returns the same JSON document that the
+//! CLI prints with `--json` (the Python package turns it into dicts and numpy arrays). Errors
+//! raise `InputError` (what the CLI refuses with exit 2: the message names the file, the key
+//! and the allowed range) or `ComputationError` (exit 1), with the CLI's messages.
+//!
+//! Long computations run on a worker thread with the GIL released; the calling thread waits
+//! for it and checks for signals meanwhile, so Ctrl-C (KeyboardInterrupt) stops the job at
+//! its next step, as in the CLI.
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use rwsim::analysis::watch::RunOptions;
+use rwsim::scenario::{self, ScenarioSet};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+create_exception!(
+    _rwsim,
+    RwsimError,
+    PyException,
+    "An error of rwsim (the base of InputError and ComputationError)."
+);
+create_exception!(
+    _rwsim,
+    InputError,
+    RwsimError,
+    "Bad input: the scenario, a key, an argument or a file (the CLI's exit code 2)."
+);
+create_exception!(
+    _rwsim,
+    ComputationError,
+    RwsimError,
+    "A computation failed (the CLI's exit code 1): the model left its validity, the solver failed, or output could not be written."
+);
+
+fn input(e: impl std::fmt::Display) -> PyErr {
+    InputError::new_err(e.to_string())
+}
+
+fn computation(e: impl std::fmt::Display) -> PyErr {
+    ComputationError::new_err(e.to_string())
+}
+
+fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+    serde_json::to_string(v).map_err(computation)
+}
+
+/// Loads and validates a scenario (as the CLI does with a file and `--set`).
+fn load_set(file: &str, text: &str, sets: &[String]) -> PyResult<ScenarioSet> {
+    scenario::load_str(file, text, sets).map_err(input)
+}
+
+/// Runs `work` on a worker thread with the GIL released, handing it an interruption flag; the
+/// calling thread waits, checking for signals every 50 ms. On Ctrl-C the flag is raised, the
+/// worker stops at its next step, and the KeyboardInterrupt is raised once it has (recordings
+/// are finished first).
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<T> {
+    let flag = AtomicBool::new(false);
+    let waiter = std::thread::current();
+    std::thread::scope(|s| {
+        let worker = s.spawn(|| {
+            let r = work(&flag);
+            waiter.unpark();
+            r
+        });
+        let mut pending: Option<PyErr> = None;
+        while !worker.is_finished() {
+            if pending.is_none() {
+                if let Err(e) = py.check_signals() {
+                    flag.store(true, Ordering::SeqCst);
+                    pending = Some(e);
+                }
+            }
+            py.detach(|| std::thread::park_timeout(Duration::from_millis(50)));
+        }
+        let r = worker
+            .join()
+            .map_err(|_| computation("the computation panicked"))?;
+        match pending {
+            Some(e) => Err(e),
+            None => Ok(r),
+        }
+    })
+}
+
+/// The built-in default scenario of `rwsim run` (scenarios/liftoff.toml).
+#[pyfunction]
+fn default_run_scenario() -> &'static str {
+    rwsim::DEFAULT_RUN_SCENARIO
+}
+
+/// Validates a scenario; returns JSON `{"file", "description", "cases": [labels]}`.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets))]
+fn load(file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
+    let set = load_set(file, text, &sets)?;
+    let labels: Vec<&str> = set.cases.iter().map(|c| c.label.as_str()).collect();
+    let description = set
+        .cases
+        .first()
+        .map_or("", |c| c.scenario.description.as_str());
+    to_json(&serde_json::json!({
+        "file": set.file,
+        "description": description,
+        "cases": labels,
+    }))
+}
+
+/// `rwsim freq --json`.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets))]
+fn freq(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
+    let set = load_set(file, text, &sets)?;
+    let report = py
+        .detach(|| rwsim::analysis::freq::run(&set))
+        .map_err(input)?;
+    to_json(&report)
+}
+
+/// `rwsim run --json`, each case recorded to its path of `outs` (one per case, in order).
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, outs))]
+fn run(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    outs: Vec<String>,
+) -> PyResult<String> {
+    use rwsim::analysis::run::{run_cases, RunError};
+    let set = load_set(file, text, &sets)?;
+    require_implanted(&set, "run")?;
+    if outs.len() != set.cases.len() {
+        return Err(input(format!(
+            "{} recording paths for {} cases",
+            outs.len(),
+            set.cases.len()
+        )));
+    }
+    let paths: Vec<PathBuf> = outs.iter().map(PathBuf::from).collect();
+    let results = interruptible(py, |flag| {
+        let options = RunOptions {
+            interrupt: Some(flag),
+            progress: None,
+        };
+        run_cases(&set, &paths, options)
+    })?;
+    let mut cases = Vec::new();
+    for r in results {
+        match r {
+            Ok(c) => cases.push(c),
+            Err(e @ RunError::Refused { .. }) => return Err(input(e)),
+            Err(e) => return Err(computation(e)),
+        }
+    }
+    to_json(&serde_json::json!({ "cases": cases }))
+}
+
+/// `rwsim liftoff --json` at `freqs_hz` (the CLI's default frequencies when None).
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, freqs_hz=None))]
+fn liftoff(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    freqs_hz: Option<Vec<f64>>,
+) -> PyResult<String> {
+    let set = load_set(file, text, &sets)?;
+    require_implanted(&set, "liftoff")?;
+    let freqs = freqs_hz.unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
+    if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        return Err(input(format!("freqs_hz: {f} is not a frequency > 0 Hz")));
+    }
+    let results = interruptible(py, |flag| {
+        rwsim::analysis::liftoff::run(&set, &freqs, None, Some(flag))
+    })?;
+    let mut points = Vec::new();
+    let mut errors = Vec::new();
+    for r in results {
+        match r {
+            Ok(p) => points.push(p),
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(computation(errors.join("; ")));
+    }
+    to_json(&serde_json::json!({ "points": points }))
+}
+
+/// `rwsim creep --json`, recorded to `out` (with several cases, each label appended) if given.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, out=None))]
+fn creep(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    out: Option<String>,
+) -> PyResult<String> {
+    let set = load_set(file, text, &sets)?;
+    require_implanted(&set, "creep")?;
+    let several = set.cases.len() > 1;
+    let out = out.map(PathBuf::from);
+    let results = interruptible(py, |flag| {
+        let options = RunOptions {
+            interrupt: Some(flag),
+            progress: None,
+        };
+        rwsim::analysis::creep::run(&set, out.as_deref(), several, options)
+    })?;
+    let mut cases = Vec::new();
+    for r in results {
+        match r {
+            Ok(c) => cases.push(c),
+            Err(e) if e.refused => return Err(input(e)),
+            Err(e) => return Err(computation(e)),
+        }
+    }
+    to_json(&serde_json::json!({ "cases": cases }))
+}
+
+/// Reads any rwsim recording, also a truncated one: JSON `{"topics": {topic: {"schema",
+/// "log_time_ns": [...], "messages": [...]}}, "metadata", "scenario", "complete",
+/// "stopped"}` (`stopped`: why the reading stopped early, if it did).
+#[pyfunction]
+fn read_recording(py: Python<'_>, path: &str) -> PyResult<String> {
+    let bytes = std::fs::read(path).map_err(|e| input(format!("{path}: {e}")))?;
+    py.detach(|| {
+        let complete = bytes.ends_with(b"\x89MCAP0\r\n");
+        let (contents, stopped) = rwsim::record::read::contents(&bytes, !complete, |_| true);
+        let mut topics = serde_json::Map::new();
+        for (_, m) in &contents.messages {
+            let t = topics.entry(m.topic.clone()).or_insert_with(
+                || serde_json::json!({"schema": m.schema, "log_time_ns": [], "messages": []}),
+            );
+            let data: serde_json::Value = serde_json::from_slice(&m.data)
+                .map_err(|e| input(format!("{path}: a message on {} is not JSON: {e}", m.topic)))?;
+            t["log_time_ns"]
+                .as_array_mut()
+                .expect("a list")
+                .push(m.log_time.into());
+            t["messages"].as_array_mut().expect("a list").push(data);
+        }
+        if topics.is_empty() {
+            if let Some(e) = &stopped {
+                return Err(input(format!("{path}: not a readable MCAP recording: {e}")));
+            }
+        }
+        let scenario = contents
+            .attachments
+            .get("scenario.toml")
+            .and_then(|(_, d)| String::from_utf8(d.clone()).ok());
+        to_json(&serde_json::json!({
+            "topics": topics,
+            "metadata": contents.metadata.get("rwsim").cloned().unwrap_or_default(),
+            "scenario": scenario,
+            "complete": complete && stopped.is_none(),
+            "stopped": stopped,
+        }))
+    })
+}
+
+/// The time-domain jobs need the implanted ear (the CLI's message).
+fn require_implanted(set: &ScenarioSet, job: &str) -> PyResult<()> {
+    rwsim::analysis::require_implanted(set, job).map_err(input)
+}
+
+/// The extension module.
+#[pymodule]
+fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("RwsimError", m.py().get_type::<RwsimError>())?;
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("ComputationError", m.py().get_type::<ComputationError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(default_run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(freq, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(liftoff, m)?)?;
+    m.add_function(wrap_pyfunction!(creep, m)?)?;
+    m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    Ok(())
+}
