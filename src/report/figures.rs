@@ -90,6 +90,7 @@ fn fig4(path: &Path) -> Result<(), PlotError> {
                 x_label: "indentation y [um]",
                 y_label: "stiffness [N/m]",
                 log_x: false,
+                log_y: false,
                 lines: vec![
                     ("c1 fit".into(), curve(&|y| law.c1_n_per_m(y))),
                     ("c2 fit".into(), curve(&|y| law.c2_n_per_m(y))),
@@ -104,6 +105,7 @@ fn fig4(path: &Path) -> Result<(), PlotError> {
                 x_label: "indentation y [um]",
                 y_label: "d2 [N s/m]",
                 log_x: false,
+                log_y: false,
                 lines: vec![("d2 fit".into(), curve(&|y| law.d2_ns_per_m(y)))],
                 markers: vec![("d2 Table 1".into(), table(&table1::D2_NS_PER_M))],
             },
@@ -166,6 +168,7 @@ fn liftoff_trajectory(path: &Path) -> Result<(), PlotError> {
                 x_label: "time [ms]",
                 y_label: "force [mN]",
                 log_x: false,
+                log_y: false,
                 lines: vec![
                     ("contact force lambda".into(), force),
                     ("actuator force F_e".into(), fe),
@@ -177,6 +180,7 @@ fn liftoff_trajectory(path: &Path) -> Result<(), PlotError> {
                 x_label: "time [ms]",
                 y_label: "gap [nm]",
                 log_x: false,
+                log_y: false,
                 lines: vec![("gap g".into(), gap)],
                 markers: vec![],
             },
@@ -186,28 +190,52 @@ fn liftoff_trajectory(path: &Path) -> Result<(), PlotError> {
 
 fn creep(path: &Path) -> Result<(), PlotError> {
     let set = load("creep.toml")?;
-    let mut lines = Vec::new();
+    let mut force = Vec::new();
+    let mut lost = Vec::new();
     for case in &set.cases {
         let cap = trajectory("creep.toml", case, &case.scenario.transient)?;
-        lines.push((
+        let start = cap
+            .samples
+            .first()
+            .map_or(1.0, |s| s.contacts[RWM].lambda_n);
+        let held = || cap.samples.iter().filter(|s| s.t_s > 0.0);
+        force.push((
             case.label.clone(),
-            cap.samples
-                .iter()
-                .filter(|s| s.t_s > 0.0)
+            held()
                 .map(|s| (s.t_s, s.contacts[RWM].lambda_n * 1e3))
+                .collect(),
+        ));
+        // The compliant suspension loses 0.6 %: on the force axis it is a flat line, so the
+        // loss is drawn on its own logarithmic axis too.
+        lost.push((
+            case.label.clone(),
+            held()
+                .map(|s| (s.t_s, 100.0 * (1.0 - s.contacts[RWM].lambda_n / start)))
                 .collect(),
         ));
     }
     write_panels_svg(
         path,
-        &[Panel {
-            title: "Preload creep with the infeed held (1 mN applied quickly): stiff vs compliant suspension",
-            x_label: "time [s]",
-            y_label: "contact force [mN]",
-            log_x: true,
-            lines,
-            markers: vec![],
-        }],
+        &[
+            Panel {
+                title: "Preload creep with the infeed held (1 mN applied quickly)",
+                x_label: "time [s]",
+                y_label: "contact force [mN]",
+                log_x: true,
+                log_y: false,
+                lines: force,
+                markers: vec![],
+            },
+            Panel {
+                title: "Preload lost: stiff vs compliant suspension",
+                x_label: "time [s]",
+                y_label: "preload lost [%]",
+                log_x: true,
+                log_y: true,
+                lines: lost,
+                markers: vec![],
+            },
+        ],
     )
 }
 

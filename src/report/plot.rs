@@ -75,92 +75,29 @@ fn freq_panels(configuration: &str) -> Vec<(&'static str, &'static str, Getter, 
 
 /// Draws the panels that fit the configuration into an SVG file.
 pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), PlotError> {
-    let file = path.display().to_string();
-    let err = |e: &dyn std::fmt::Display| PlotError {
-        file: file.clone(),
-        message: e.to_string(),
-    };
-    let panels = freq_panels(r.configuration);
-    let height = 330 * panels.len() as u32;
-    let root = SVGBackend::new(path, (900, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let areas = root.split_evenly((panels.len(), 1));
     let f = &r.frequencies_hz;
-    let (f0, f1) = (f[0], f[f.len() - 1].max(f[0] * 1.0001));
-    for ((title, ylabel, get, log_y), area) in panels.into_iter().zip(areas.iter()) {
-        let vals: Vec<f64> = r
-            .cases
-            .iter()
-            .filter_map(get)
-            .flatten()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        if vals.is_empty() {
-            continue;
-        }
-        let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let mut chart = ChartBuilder::on(area);
-        chart
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80);
-        let y_format = move |v: &f64| {
-            if log_y {
-                format!("{v:.0e}")
-            } else {
-                format!("{v:.0}")
-            }
-        };
-        macro_rules! draw {
-            ($chart:expr) => {{
-                let mut ch = $chart;
-                ch.configure_mesh()
-                    .x_desc("frequency [Hz]")
-                    .y_desc(ylabel)
-                    .y_label_formatter(&y_format)
-                    .draw()
-                    .map_err(|e| err(&e))?;
-                for (k, c) in r.cases.iter().enumerate() {
-                    if let Some(v) = get(c) {
-                        let color = PALETTE[k % PALETTE.len()];
-                        ch.draw_series(LineSeries::new(
-                            f.iter()
-                                .zip(v)
-                                .filter(|(_, y)| y.is_finite())
-                                .map(|(x, y)| (*x, *y)),
-                            color.stroke_width(2),
-                        ))
-                        .map_err(|e| err(&e))?
-                        .label(c.label.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
-                    }
-                }
-                ch.configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| err(&e))?;
-            }};
-        }
-        if log_y {
-            let (a, b) = (lo.max(hi * 1e-9) / 1.5, hi * 1.5);
-            draw!(chart
-                .build_cartesian_2d((f0..f1).log_scale(), (a..b).log_scale())
-                .map_err(|e| err(&e))?);
-        } else {
-            let pad = ((hi - lo) * 0.05).max(1.0);
-            draw!(chart
-                .build_cartesian_2d((f0..f1).log_scale(), (lo - pad)..(hi + pad))
-                .map_err(|e| err(&e))?);
-        }
-    }
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
+    let panels: Vec<Panel> = freq_panels(r.configuration)
+        .into_iter()
+        .map(|(title, y_label, get, log_y)| Panel {
+            title,
+            x_label: "frequency [Hz]",
+            y_label,
+            log_x: true,
+            log_y,
+            lines: r
+                .cases
+                .iter()
+                .filter_map(|c| {
+                    get(c).map(|v| {
+                        let pts = f.iter().zip(v).map(|(x, y)| (*x, *y)).collect();
+                        (c.label.clone(), pts)
+                    })
+                })
+                .collect(),
+            markers: vec![],
+        })
+        .collect();
+    write_panels_svg(path, &panels)
 }
 
 /// The lift-off limits L_eq,max over frequency (one curve per case, from `freq`) with the
@@ -205,6 +142,7 @@ pub fn write_liftoff_svg(
             x_label: "frequency [Hz]",
             y_label: "L_eq [dB SPL]",
             log_x: true,
+            log_y: false,
             lines,
             markers,
         }],
@@ -225,6 +163,7 @@ pub fn write_kelvin_fit_svg(
             x_label: "time [s]",
             y_label: "force [mN]",
             log_x: false,
+            log_y: false,
             lines: vec![
                 (
                     "measured".into(),
@@ -247,88 +186,227 @@ pub struct Panel<'a> {
     pub y_label: &'a str,
     /// Logarithmic x axis.
     pub log_x: bool,
+    /// Logarithmic y axis (values that are not positive are left out).
+    pub log_y: bool,
     /// Labelled curves; the k-th takes the k-th colour.
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
     /// Labelled point sets; the k-th takes the k-th colour too (a curve's markers).
     pub markers: Vec<(String, Vec<(f64, f64)>)>,
 }
 
-/// Draws the panels, one above the other, into an SVG file.
+/// Drawing scale: the SVG is drawn at twice its displayed size and shown through a viewBox,
+/// so that curves are placed to half a pixel (plotters rounds coordinates to whole units:
+/// at 1x, a slowly varying curve is drawn as steps).
+const SCALE: u32 = 2;
+/// Displayed width \[px\], the legend column on the right of it, the height of a panel.
+const WIDTH: u32 = 1040;
+const LEGEND_WIDTH: u32 = 230;
+const PANEL_HEIGHT: u32 = 340;
+/// Font sizes as plotters takes them (it draws 1/1.24 of that in px): panel titles, axis
+/// labels, tick labels and legends; displayed about 17, 14.5 and 13.7 px.
+const TITLE_PX: u32 = 21;
+const LABEL_PX: u32 = 18;
+const TICK_PX: u32 = 17;
+
+fn px(v: u32) -> u32 {
+    v * SCALE
+}
+
+fn font(size: u32) -> (&'static str, u32) {
+    ("sans-serif", px(size))
+}
+
+/// A tick label of a logarithmic axis: plain numbers from 0.1 to 1e5, powers beyond.
+fn log_tick(v: f64) -> String {
+    let a = v.abs();
+    if (0.1..1e5).contains(&a) {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.0e}")
+    }
+}
+
+/// A tick label of a linear axis: as few digits as the spacing needs.
+fn lin_tick(v: f64, step: f64) -> String {
+    let digits = if step > 0.0 && step.is_finite() {
+        (-step.log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        2
+    };
+    let s = format!("{v:.digits$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+/// Draws the panels, one above the other, into an SVG file: each with its title, axis labels
+/// with units, and its legend in a column beside the plot (never over the curves).
 pub fn write_panels_svg(path: &std::path::Path, panels: &[Panel]) -> Result<(), PlotError> {
     let file = path.display().to_string();
     let err = |e: &dyn std::fmt::Display| PlotError {
         file: file.clone(),
         message: e.to_string(),
     };
-    let root = SVGBackend::new(path, (900, 330 * panels.len() as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    for (p, area) in panels
-        .iter()
-        .zip(root.split_evenly((panels.len(), 1)).iter())
+    let height = PANEL_HEIGHT * panels.len().max(1) as u32;
     {
-        let all = p.lines.iter().chain(&p.markers).flat_map(|(_, v)| v.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for &(x, y) in all {
-            if x.is_finite() && y.is_finite() {
-                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        let root = SVGBackend::new(path, (px(WIDTH), px(height))).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        for (p, area) in panels
+            .iter()
+            .zip(root.split_evenly((panels.len().max(1), 1)).iter())
+        {
+            let (plot, legend) = area.split_horizontally(px(WIDTH - LEGEND_WIDTH));
+            draw_panel(p, &plot, &legend).map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    // Shown at the displayed size.
+    let svg = std::fs::read_to_string(path).map_err(|e| err(&e))?;
+    let (w, h) = (px(WIDTH), px(height));
+    let head = format!(r#"<svg width="{w}" height="{h}" viewBox="0 0 {w} {h}""#);
+    let shown = format!(r#"<svg width="{WIDTH}" height="{height}" viewBox="0 0 {w} {h}""#);
+    if !svg.contains(&head) {
+        return Err(err(&"the SVG backend wrote an unexpected header"));
+    }
+    std::fs::write(path, svg.replacen(&head, &shown, 1)).map_err(|e| err(&e))
+}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+fn draw_panel(
+    p: &Panel,
+    plot: &Area<'_>,
+    legend: &Area<'_>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let keep = |&(x, y): &(f64, f64)| {
+        x.is_finite() && y.is_finite() && (!p.log_x || x > 0.0) && (!p.log_y || y > 0.0)
+    };
+    let lines: Vec<(&String, Vec<(f64, f64)>)> = p
+        .lines
+        .iter()
+        .map(|(l, v)| (l, v.iter().copied().filter(keep).collect()))
+        .collect();
+    let markers: Vec<(&String, Vec<(f64, f64)>)> = p
+        .markers
+        .iter()
+        .map(|(l, v)| (l, v.iter().copied().filter(keep).collect()))
+        .collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in lines.iter().chain(&markers).flat_map(|(_, v)| v.iter()) {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !x0.is_finite() {
+        return Ok(());
+    }
+    if x1 <= x0 {
+        x1 = x0 + x0.abs().max(1.0) * 1e-6;
+    }
+    let mut chart = ChartBuilder::on(plot);
+    chart
+        .caption(p.title, font(TITLE_PX))
+        .margin(px(10))
+        // Room for the last tick label beyond the axis' end.
+        .margin_right(px(34))
+        .x_label_area_size(px(48))
+        .y_label_area_size(px(86));
+    let x_step = (x1 - x0) / 10.0;
+    macro_rules! body {
+        ($ch:expr, $y_step:expr) => {{
+            let mut ch = $ch;
+            let y_step: f64 = $y_step;
+            ch.configure_mesh()
+                .x_desc(p.x_label)
+                .y_desc(p.y_label)
+                .label_style(font(TICK_PX))
+                .axis_desc_style(font(LABEL_PX))
+                .x_label_formatter(&|v: &f64| {
+                    if p.log_x {
+                        log_tick(*v)
+                    } else {
+                        lin_tick(*v, x_step)
+                    }
+                })
+                .y_label_formatter(&|v: &f64| {
+                    if p.log_y {
+                        log_tick(*v)
+                    } else {
+                        lin_tick(*v, y_step)
+                    }
+                })
+                .bold_line_style(BLACK.mix(0.25))
+                .light_line_style(BLACK.mix(0.07))
+                .draw()?;
+            for (k, (_, v)) in lines.iter().enumerate() {
+                let c = PALETTE[k % PALETTE.len()];
+                ch.draw_series(LineSeries::new(v.iter().copied(), c.stroke_width(px(2))))?;
+            }
+            for (k, (_, v)) in markers.iter().enumerate() {
+                let c = PALETTE[k % PALETTE.len()];
+                ch.draw_series(
+                    v.iter()
+                        .map(|&(x, y)| Circle::new((x, y), px(4), c.filled())),
+                )?;
+            }
+        }};
+    }
+    match (p.log_x, p.log_y) {
+        (lx, true) => {
+            let (a, b) = (y0.max(y1 * 1e-12) / 1.5, y1 * 1.5);
+            if lx {
+                body!(
+                    chart.build_cartesian_2d((x0..x1).log_scale(), (a..b).log_scale())?,
+                    0.0
+                );
+            } else {
+                body!(chart.build_cartesian_2d(x0..x1, (a..b).log_scale())?, 0.0);
             }
         }
-        if !x0.is_finite() {
-            continue;
-        }
-        let pad = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
-        let mut chart = ChartBuilder::on(area);
-        chart
-            .caption(p.title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80);
-        macro_rules! body {
-            ($ch:expr) => {{
-                let mut ch = $ch;
-                ch.configure_mesh()
-                    .x_desc(p.x_label)
-                    .y_desc(p.y_label)
-                    .draw()
-                    .map_err(|e| err(&e))?;
-                for (k, (label, v)) in p.lines.iter().enumerate() {
-                    let c = PALETTE[k % PALETTE.len()];
-                    ch.draw_series(LineSeries::new(v.iter().copied(), c.stroke_width(2)))
-                        .map_err(|e| err(&e))?
-                        .label(label.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                        });
-                }
-                for (k, (label, v)) in p.markers.iter().enumerate() {
-                    let c = PALETTE[k % PALETTE.len()];
-                    ch.draw_series(v.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled())))
-                        .map_err(|e| err(&e))?
-                        .label(label.clone())
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
-                }
-                ch.configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| err(&e))?;
-            }};
-        }
-        if p.log_x {
-            body!(chart
-                .build_cartesian_2d((x0..x1).log_scale(), (y0 - pad)..(y1 + pad))
-                .map_err(|e| err(&e))?);
-        } else {
-            body!(chart
-                .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-                .map_err(|e| err(&e))?);
+        (lx, false) => {
+            let pad = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
+            let (a, b) = (y0 - pad, y1 + pad);
+            let y_step = (b - a) / 10.0;
+            if lx {
+                body!(
+                    chart.build_cartesian_2d((x0..x1).log_scale(), a..b)?,
+                    y_step
+                );
+            } else {
+                body!(chart.build_cartesian_2d(x0..x1, a..b)?, y_step);
+            }
         }
     }
-    root.present().map_err(|e| err(&e))?;
+    // The legend, in its own column: a swatch and the label per curve and marker set.
+    let entries = lines
+        .iter()
+        .map(|(l, _)| (*l, false))
+        .enumerate()
+        .chain(markers.iter().map(|(l, _)| (*l, true)).enumerate());
+    let (mut y, line_h) = (px(46) as i32, px(24) as i32);
+    for (k, (label, marker)) in entries {
+        let c = PALETTE[k % PALETTE.len()];
+        let x = px(4) as i32;
+        if marker {
+            legend.draw(&Circle::new((x + px(12) as i32, y), px(4), c.filled()))?;
+        } else {
+            legend.draw(&PathElement::new(
+                vec![(x, y), (x + px(24) as i32, y)],
+                c.stroke_width(px(2)),
+            ))?;
+        }
+        let style = TextStyle::from(font(TICK_PX)).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Left,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+        legend.draw(&Text::new(label.clone(), (x + px(32) as i32, y), style))?;
+        y += line_h;
+    }
     Ok(())
 }
