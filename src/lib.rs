@@ -72,6 +72,7 @@ pub mod linear;
 pub mod math;
 pub mod measure;
 pub mod model;
+pub mod population;
 pub mod record;
 pub mod reference;
 pub mod report;

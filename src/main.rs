@@ -40,6 +40,7 @@ enum Command {
     Recover(cli::inspect::RecoverArgs),
     Defaults(cli::defaults::DefaultsArgs),
     Keys(cli::defaults::KeysArgs),
+    Population(cli::population::Args),
     Verify(cli::verify::VerifyArgs),
     Diff(cli::verify::DiffArgs),
 }
@@ -65,6 +66,7 @@ fn main() -> ExitCode {
         Command::Recover(a) => cli::inspect::recover(a),
         Command::Defaults(a) => cli::defaults::defaults(a),
         Command::Keys(a) => cli::defaults::keys(a),
+        Command::Population(a) => cli::population::run(a),
         Command::Verify(a) => cli::verify::verify(a),
         Command::Diff(a) => cli::verify::diff(a),
     };

@@ -10,6 +10,7 @@ pub mod freq;
 pub mod inspect;
 pub mod liftoff;
 pub mod merge;
+pub mod population;
 pub mod reconstruct;
 pub mod run;
 pub mod verify;

@@ -4,5 +4,6 @@
 pub mod csv;
 pub mod figures;
 pub mod plot;
+pub mod population;
 pub mod table;
 pub mod verify;

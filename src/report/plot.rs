@@ -16,7 +16,7 @@ pub struct PlotError {
 
 type Getter = fn(&FreqCase) -> Option<&Vec<f64>>;
 
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -197,27 +197,27 @@ pub struct Panel<'a> {
 /// Drawing scale: the SVG is drawn at twice its displayed size and shown through a viewBox,
 /// so that curves are placed to half a pixel (plotters rounds coordinates to whole units:
 /// at 1x, a slowly varying curve is drawn as steps).
-const SCALE: u32 = 2;
+pub(crate) const SCALE: u32 = 2;
 /// Displayed width \[px\], the legend column on the right of it, the height of a panel.
-const WIDTH: u32 = 1040;
-const LEGEND_WIDTH: u32 = 230;
-const PANEL_HEIGHT: u32 = 340;
+pub(crate) const WIDTH: u32 = 1040;
+pub(crate) const LEGEND_WIDTH: u32 = 230;
+pub(crate) const PANEL_HEIGHT: u32 = 340;
 /// Font sizes as plotters takes them (it draws 1/1.24 of that in px): panel titles, axis
 /// labels, tick labels and legends; displayed about 17, 14.5 and 13.7 px.
-const TITLE_PX: u32 = 21;
-const LABEL_PX: u32 = 18;
-const TICK_PX: u32 = 17;
+pub(crate) const TITLE_PX: u32 = 21;
+pub(crate) const LABEL_PX: u32 = 18;
+pub(crate) const TICK_PX: u32 = 17;
 
-fn px(v: u32) -> u32 {
+pub(crate) fn px(v: u32) -> u32 {
     v * SCALE
 }
 
-fn font(size: u32) -> (&'static str, u32) {
+pub(crate) fn font(size: u32) -> (&'static str, u32) {
     ("sans-serif", px(size))
 }
 
 /// A tick label of a logarithmic axis: plain numbers from 0.1 to 1e5, powers beyond.
-fn log_tick(v: f64) -> String {
+pub(crate) fn log_tick(v: f64) -> String {
     let a = v.abs();
     if (0.1..1e5).contains(&a) {
         let s = format!("{v:.2}");
@@ -263,20 +263,28 @@ pub fn write_panels_svg(path: &std::path::Path, panels: &[Panel]) -> Result<(), 
         }
         root.present().map_err(|e| err(&e))?;
     }
-    // Shown at the displayed size.
+    shown_at(path, WIDTH, height)
+}
+
+/// Makes the SVG at `path`, drawn at [`SCALE`] times `width` x `height`, show at that size.
+pub(crate) fn shown_at(path: &std::path::Path, width: u32, height: u32) -> Result<(), PlotError> {
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    };
     let svg = std::fs::read_to_string(path).map_err(|e| err(&e))?;
-    let (w, h) = (px(WIDTH), px(height));
+    let (w, h) = (px(width), px(height));
     let head = format!(r#"<svg width="{w}" height="{h}" viewBox="0 0 {w} {h}""#);
-    let shown = format!(r#"<svg width="{WIDTH}" height="{height}" viewBox="0 0 {w} {h}""#);
+    let shown = format!(r#"<svg width="{width}" height="{height}" viewBox="0 0 {w} {h}""#);
     if !svg.contains(&head) {
         return Err(err(&"the SVG backend wrote an unexpected header"));
     }
     std::fs::write(path, svg.replacen(&head, &shown, 1)).map_err(|e| err(&e))
 }
 
-type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
-fn draw_panel(
+pub(crate) fn draw_panel(
     p: &Panel,
     plot: &Area<'_>,
     legend: &Area<'_>,

@@ -30,6 +30,7 @@ fn example(k: &Key) -> String {
         Kind::RealList => format!("[{x:?}, {:?}]", x + 1.0),
         Kind::Count => format!("{}", x.ceil() as i64),
         Kind::Bool => "true".into(),
+        Kind::Text => "\"x\"".into(),
         _ => format!("{x:?}"),
     }
 }

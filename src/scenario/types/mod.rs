@@ -6,6 +6,7 @@
 
 mod ear;
 pub mod jobs;
+pub mod study;
 
 pub use ear::{
     ActuatorSpec, EarSpec, ForwardSpec, LayerSpec, LigamentKind, LigamentSpec, LongTermBranchSpec,
@@ -14,6 +15,9 @@ pub use ear::{
 pub use jobs::{
     CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec, PreloadSetup,
     RecordingSpec, TransientSpec,
+};
+pub use study::{
+    CalibrateKey, CalibrateSpec, CorrelationSpec, PopulationSpec, Quantity, SamplerKind, VarySpec,
 };
 
 use crate::model::Configuration;
@@ -61,6 +65,10 @@ pub struct Scenario {
     pub limits: LimitsSpec,
     /// Time axis and optional channels of the recordings.
     pub recording: RecordingSpec,
+    /// A population study (`rwsim population`).
+    pub population: PopulationSpec,
+    /// A calibration to measured data (`rwsim calibrate`).
+    pub calibrate: CalibrateSpec,
 }
 
 impl Default for Scenario {
@@ -85,6 +93,8 @@ impl Default for Scenario {
             creep: CreepSpec::default(),
             limits: LimitsSpec::default(),
             recording: RecordingSpec::default(),
+            population: PopulationSpec::default(),
+            calibrate: CalibrateSpec::default(),
         }
     }
 }

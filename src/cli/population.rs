@@ -1,0 +1,144 @@
+//! `rwsim population`: the scenario's ear across a population (`[population]`).
+use super::{print_json, write_file, Failure, Outcome, INTERRUPT};
+use rwsim::population::{PopulationError, PopulationReport, PERCENTILES};
+use rwsim::scenario;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Samples of the ear with keys drawn from distributions (`[population]`): percentiles of the
+/// resonance, L_eq,max and F_e,ad, the risk that L_eq,max falls below a threshold, and Sobol
+/// sensitivities of every varied key.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML) with a `[population]` table (see `rwsim keys`).
+    scenario: PathBuf,
+    #[command(flatten)]
+    set: super::Overrides,
+    /// Print the report as JSON on stdout (with every sample) instead of the tables.
+    #[arg(long)]
+    json: bool,
+    /// Write one row per sample (its values and results) to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<PathBuf>,
+    /// Write one JSON line per sample to this file.
+    #[arg(long, value_name = "FILE.jsonl")]
+    jsonl: Option<PathBuf>,
+    /// Draw the L_eq,max percentile band and a tornado chart of the indices (SVG, and a PNG
+    /// beside it).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let set = scenario::load_file(&a.scenario, &a.set.set)?;
+    for path in a.csv.iter().chain(&a.jsonl).chain(&a.plot) {
+        super::guard_output(path, &[&a.scenario])?;
+    }
+    super::handle_signals();
+    let r = match rwsim::population::run(&set, Some(&INTERRUPT)) {
+        Ok(r) => r,
+        Err(e @ PopulationError::Invalid { .. }) => return Err(Failure::Usage(e.to_string())),
+        Err(e @ PopulationError::Interrupted { .. }) => {
+            return Err(Failure::Interrupted(e.to_string()))
+        }
+    };
+    if let Some(path) = &a.csv {
+        write_file(path, |w| write_csv(&r, w))?;
+    }
+    if let Some(path) = &a.jsonl {
+        write_file(path, |mut w| {
+            for s in &r.sample_rows {
+                serde_json::to_writer(&mut w, s)?;
+                writeln!(w)?;
+            }
+            Ok(())
+        })?;
+    }
+    if let Some(path) = &a.plot {
+        rwsim::report::population::write_svg(&r, path).map_err(anyhow::Error::from)?;
+        rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
+    }
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
+    if a.json {
+        print_json(&r)
+    } else {
+        print!("{}", table(&r));
+        Ok(())
+    }
+}
+
+/// The per-sample CSV: index, the drawn values, the results (empty for a failed sample), and
+/// the error.
+fn write_csv(r: &PopulationReport, mut w: impl Write) -> std::io::Result<()> {
+    let head: Vec<String> = ["index".to_string()]
+        .into_iter()
+        .chain(r.keys.iter().cloned())
+        .chain(r.results.iter().cloned())
+        .chain(["error".to_string()])
+        .collect();
+    writeln!(w, "{}", head.join(","))?;
+    for s in &r.sample_rows {
+        let mut row = vec![s.index.to_string()];
+        row.extend(s.values.iter().map(|v| format!("{v:e}")));
+        if s.results.is_empty() {
+            row.extend(r.results.iter().map(|_| String::new()));
+        } else {
+            row.extend(s.results.iter().map(|v| format!("{v:e}")));
+        }
+        // A CSV field: quotes doubled, the whole quoted.
+        row.push(
+            s.error
+                .as_ref()
+                .map_or(String::new(), |e| format!("\"{}\"", e.replace('"', "\"\""))),
+        );
+        writeln!(w, "{}", row.join(","))?;
+    }
+    Ok(())
+}
+
+/// The text report.
+fn table(r: &PopulationReport) -> String {
+    let mut s = format!(
+        "population of {} ({} sampler): {} samples of {} keys, {} ears evaluated, {} failed\n",
+        r.scenario,
+        r.sampler,
+        r.samples,
+        r.keys.len(),
+        r.evaluated,
+        r.failed
+    );
+    s += &format!("  {:<24}", "result");
+    for p in PERCENTILES {
+        s += &format!(" {:>12}", format!("p{p}"));
+    }
+    s += &format!(" {:>12}\n", "mean");
+    for st in &r.statistics {
+        s += &format!("  {:<24}", st.name);
+        for v in st.percentiles {
+            s += &format!(" {v:>12.5e}");
+        }
+        s += &format!(" {:>12.5e}\n", st.mean);
+    }
+    s += &format!("P(L_eq,max < {} dB SPL):", r.threshold_db);
+    for k in &r.risk {
+        s += &format!("  {} Hz {:.3}", k.freq_hz, k.probability);
+    }
+    s += "\n";
+    if !r.sensitivities.is_empty() {
+        s += &format!(
+            "Sobol indices (first order, total; 95 % bootstrap intervals) over {} rows:\n",
+            r.sensitivity_rows.unwrap_or(0)
+        );
+        for x in &r.sensitivities {
+            let (a, t) = (x.indices.first_order, x.indices.total);
+            s += &format!(
+                "  {:<24} {:<32} S1 {:>6.3} [{:>6.3}, {:>6.3}]  ST {:>6.3} [{:>6.3}, {:>6.3}]\n",
+                x.result, x.key, a.value, a.low, a.high, t.value, t.low, t.high
+            );
+        }
+    }
+    s
+}

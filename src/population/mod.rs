@@ -1,0 +1,556 @@
+//! Population studies (`rwsim population`): the scenario's ear as one of many, with keys drawn
+//! from distributions ([`distribution`]) at points of a sampler ([`sampler`]), each sample
+//! analysed in the frequency domain (and optionally by the time-domain lift-off onset), the
+//! results summarized by percentiles ([`stats`]), the risk that L_eq,max falls below a
+//! threshold, and variance-based sensitivities ([`sobol`]).
+//!
+//! A sample is the scenario with `--set key=value` for its drawn values: it goes through the
+//! same loading and validation as any scenario, so a value outside a key's range fails that
+//! sample with the message, and the sample is counted and reported with its values.
+//!
+//! Sensitivities use the Saltelli design: points of 2d dimensions give the matrices A (the
+//! population itself) and B, and the d matrices AB_i; N (d + 2) ears in all.
+
+pub mod distribution;
+pub mod sampler;
+pub mod sobol;
+pub mod stats;
+
+use crate::analysis::freq::{normal_stapes_amplitude_m, run_case};
+use crate::model::Configuration;
+use crate::scenario::types::{PopulationSpec, SamplerKind};
+use crate::scenario::{Case, ScenarioSet};
+use distribution::Distribution;
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The percentiles reported.
+pub const PERCENTILES: [f64; 5] = [5.0, 25.0, 50.0, 75.0, 95.0];
+
+/// Why a population cannot run (bad input: exit 2) or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum PopulationError {
+    /// The `[population]` table or the scenario does not allow a study.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// Scenario file.
+        file: String,
+        /// What is wrong, with the key.
+        message: String,
+    },
+    /// Stopped by the user.
+    #[error("interrupted after {done} of {total} ears")]
+    Interrupted {
+        /// Ears evaluated.
+        done: usize,
+        /// Ears planned.
+        total: usize,
+    },
+}
+
+/// One varied key, resolved.
+#[derive(Debug, Clone)]
+struct Varied {
+    key: String,
+    dist: Distribution,
+    low: Option<f64>,
+    high: Option<f64>,
+}
+
+/// The results of one ear.
+#[derive(Debug, Clone, Serialize)]
+pub struct Sample {
+    /// Position in the population (0-based; the Saltelli rows B and AB_i are not listed).
+    pub index: usize,
+    /// The drawn values, in the order of `keys`.
+    pub values: Vec<f64>,
+    /// Why the ear could not be analysed (no equilibrium, a value out of range, ...).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// The results by name (see `results` of the report), when analysed.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub results: Vec<f64>,
+}
+
+/// Percentiles of one result.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResultStats {
+    /// Result name, its unit in the name.
+    pub name: String,
+    /// Mean over the analysed samples.
+    pub mean: f64,
+    /// The 5, 25, 50, 75 and 95th percentiles.
+    pub percentiles: [f64; 5],
+}
+
+/// The risk at one frequency.
+#[derive(Debug, Clone, Serialize)]
+pub struct Risk {
+    /// Frequency \[Hz\].
+    pub freq_hz: f64,
+    /// Share of the analysed samples with L_eq,max below `threshold_db` \[-\].
+    pub probability: f64,
+}
+
+/// The indices of one key on one result.
+#[derive(Debug, Clone, Serialize)]
+pub struct Sensitivity {
+    /// Result name.
+    pub result: String,
+    /// The varied key.
+    pub key: String,
+    /// First-order and total index with 95 % bootstrap intervals.
+    #[serde(flatten)]
+    pub indices: sobol::Indices,
+}
+
+/// The L_eq,max percentile band over the scenario's frequency grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct Band {
+    /// Frequencies \[Hz\].
+    pub frequencies_hz: Vec<f64>,
+    /// Per percentile of [`PERCENTILES`], L_eq,max over frequency \[dB SPL\].
+    pub l_eq_max_db: Vec<Vec<f64>>,
+}
+
+/// The report of a population (the `--json` contract).
+#[derive(Debug, Clone, Serialize)]
+pub struct PopulationReport {
+    /// The scenario file.
+    pub scenario: String,
+    /// The varied keys.
+    pub keys: Vec<String>,
+    /// The sampler.
+    pub sampler: &'static str,
+    /// Samples in the population (N).
+    pub samples: usize,
+    /// Ears evaluated in all (N, or N (d + 2) with sensitivities).
+    pub evaluated: usize,
+    /// Samples that could not be analysed (with their values and why).
+    pub failed: usize,
+    /// The names of the results, their units in the names.
+    pub results: Vec<String>,
+    /// Percentiles of every result over the analysed samples.
+    pub statistics: Vec<ResultStats>,
+    /// L_eq,max threshold of the risk \[dB SPL\].
+    pub threshold_db: f64,
+    /// The risk per frequency of `frequencies_hz`.
+    pub risk: Vec<Risk>,
+    /// Sobol indices (absent without sensitivities or with correlations).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sensitivities: Vec<Sensitivity>,
+    /// Saltelli rows used by the indices (rows with a failed ear are left out).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensitivity_rows: Option<usize>,
+    /// The L_eq,max band over frequency.
+    pub band: Band,
+    /// What the reader should know (failed samples, skipped indices).
+    pub warnings: Vec<String>,
+    /// Every sample (the population A).
+    pub sample_rows: Vec<Sample>,
+}
+
+fn invalid(set: &ScenarioSet, message: String) -> PopulationError {
+    PopulationError::Invalid {
+        file: set.file.clone(),
+        message,
+    }
+}
+
+/// Resolves the `[population]` table: every varied key with its distribution's parameters.
+fn varied(set: &ScenarioSet, p: &PopulationSpec) -> Result<Vec<Varied>, PopulationError> {
+    let mut out: Vec<Varied> = Vec::new();
+    for (i, v) in p.vary.iter().enumerate() {
+        let at = format!("population.vary[{i}]");
+        let need = |name: &str, x: Option<f64>| {
+            x.ok_or_else(|| {
+                invalid(
+                    set,
+                    format!("{at}: distribution \"{}\" needs `{name}`", v.distribution),
+                )
+            })
+        };
+        if out.iter().any(|o| o.key == v.key) {
+            return Err(invalid(
+                set,
+                format!("{at}: key `{}` is varied twice", v.key),
+            ));
+        }
+        let (dist, low, high) = match v.distribution.as_str() {
+            "normal" => (
+                Distribution::Normal {
+                    mean: need("mean", v.mean)?,
+                    sd: need("sd", v.sd)?,
+                },
+                v.low,
+                v.high,
+            ),
+            "lognormal" => (
+                Distribution::LogNormal {
+                    median: need("median", v.median)?,
+                    gsd: need("gsd", v.gsd)?,
+                },
+                v.low,
+                v.high,
+            ),
+            "uniform" => {
+                let (l, h) = (need("low", v.low)?, need("high", v.high)?);
+                (Distribution::Uniform { low: l, high: h }, None, None)
+            }
+            "triangular" => {
+                let (l, m, h) = (need("low", v.low)?, need("mode", v.mode)?, need("high", v.high)?);
+                if !(l <= m && m <= h) {
+                    return Err(invalid(set, format!("{at}: needs low <= mode <= high, got {l}, {m}, {h}")));
+                }
+                (Distribution::Triangular { low: l, mode: m, high: h }, None, None)
+            }
+            d => {
+                return Err(invalid(
+                    set,
+                    format!("{at}.distribution = \"{d}\": must be one of \"normal\", \"lognormal\", \"uniform\", \"triangular\""),
+                ))
+            }
+        };
+        if let (Some(l), Some(h)) = (low.or(v.low), high.or(v.high)) {
+            if l > h {
+                return Err(invalid(
+                    set,
+                    format!("{at}: low = {l} must not be above high = {h}"),
+                ));
+            }
+        }
+        out.push(Varied {
+            key: v.key.clone(),
+            dist,
+            low,
+            high,
+        });
+    }
+    Ok(out)
+}
+
+/// The names of the results of one ear.
+fn result_names(p: &PopulationSpec) -> Vec<String> {
+    let mut n = vec![
+        "f1_hz".to_string(),
+        "l_eq_max_min_db".to_string(),
+        "l_eq_max_min_freq_hz".to_string(),
+        "preload_rwm_share".to_string(),
+    ];
+    for f in &p.frequencies_hz {
+        n.push(format!("l_eq_max_db@{f}"));
+        n.push(format!("fe_ad_n@{f}"));
+    }
+    if p.time_domain {
+        for f in &p.frequencies_hz {
+            n.push(format!("onset_ratio@{f}"));
+        }
+    }
+    n
+}
+
+/// What one ear gives: its results and its L_eq,max curve on the grid.
+type Outcome = Result<(Vec<f64>, Vec<f64>), String>;
+
+/// Analyses the scenario with the drawn `values` of `keys`.
+fn evaluate(
+    set: &ScenarioSet,
+    keys: &[Varied],
+    values: &[f64],
+    p: &PopulationSpec,
+    ysn: &[f64],
+) -> Outcome {
+    let mut sets = set.overrides.clone();
+    sets.extend(
+        keys.iter()
+            .zip(values)
+            .map(|(k, v)| format!("{}={v:e}", k.key)),
+    );
+    let one = crate::scenario::load_str(&set.file, &set.text, &sets).map_err(|e| e.to_string())?;
+    let case: &Case = &one.cases[0];
+    let fc = run_case(&one, case, ysn).map_err(|e| e.to_string())?;
+    let f1 = fc
+        .resonances_hz
+        .first()
+        .copied()
+        .ok_or("no resonance of |G_act| on the grid")?;
+    let m = fc.l_eq_max_min_db.ok_or("no L_eq,max in the band")?;
+    let share = fc.equilibrium.as_ref().map_or(f64::NAN, |e| e.rwm_share);
+    // The requested frequencies exactly: the same case on their grid.
+    let mut at = case.clone();
+    at.validated.frequencies_hz = p.frequencies_hz.clone();
+    let ysn_at = normal_stapes_amplitude_m(&p.frequencies_hz);
+    let fa = run_case(&one, &at, &ysn_at).map_err(|e| e.to_string())?;
+    let mut r = vec![f1, m.value, m.freq_hz, share];
+    let (lmax, fe) = (
+        fa.l_eq_max_db.expect("implanted"),
+        fa.fe_ad_n.expect("implanted"),
+    );
+    for i in 0..p.frequencies_hz.len() {
+        r.push(lmax[i]);
+        r.push(fe[i]);
+    }
+    if p.time_domain {
+        for (i, &f) in p.frequencies_hz.iter().enumerate() {
+            let pt = crate::analysis::liftoff::onset(case, i, f).map_err(|e| e.to_string())?;
+            r.push(pt.ratio);
+        }
+    }
+    if let Some(i) = r.iter().position(|v| !v.is_finite()) {
+        return Err(format!("result {i} is not finite"));
+    }
+    Ok((r, fc.l_eq_max_db.expect("implanted")))
+}
+
+/// Runs the population of `set` (one implanted case, a `[population]` table with keys to
+/// vary). `interrupt` stops it between ears.
+pub fn run(
+    set: &ScenarioSet,
+    interrupt: Option<&AtomicBool>,
+) -> Result<PopulationReport, PopulationError> {
+    if set.cases.len() != 1 {
+        return Err(invalid(
+            set,
+            format!(
+                "a population varies one ear: the scenario has {} cases (leave out [[cases]])",
+                set.cases.len()
+            ),
+        ));
+    }
+    let case = &set.cases[0];
+    if case.validated.model.configuration != Configuration::Implanted {
+        return Err(invalid(set, "a population needs configuration = \"implanted\" (its results are the lift-off limits)".into()));
+    }
+    let p = &case.scenario.population;
+    let keys = varied(set, p)?;
+    if keys.is_empty() {
+        return Err(invalid(set, "population.vary: no keys to vary (give at least one table, e.g. [[population.vary]] key = \"preload_n\" ...)".into()));
+    }
+    let n = p.samples as usize;
+    let d = keys.len();
+    let mut warnings = Vec::new();
+    let sobol = p.sensitivities && p.correlations.is_empty();
+    if p.sensitivities && !p.correlations.is_empty() {
+        warnings.push("no Sobol indices: they assume independent keys, and population.correlations correlates some".into());
+    }
+    let dims = if sobol { 2 * d } else { d };
+    let sampler = match p.sampler {
+        SamplerKind::Sobol => {
+            if n > 1 << 16 {
+                return Err(invalid(set, format!("population.samples = {n}: the Sobol sampler gives at most 65536 points (use sampler = \"lhs\" or \"random\")")));
+            }
+            if dims > 256 {
+                return Err(invalid(
+                    set,
+                    format!("population.vary: {d} keys need {dims} Sobol dimensions, at most 256"),
+                ));
+            }
+            sampler::Sampler::Sobol
+        }
+        SamplerKind::Lhs => sampler::Sampler::Lhs,
+        SamplerKind::Random => sampler::Sampler::Random,
+    };
+    let mut u = sampler::points(sampler, n, dims, p.seed);
+    if !p.correlations.is_empty() {
+        let mut target = nalgebra::DMatrix::<f64>::identity(d, d);
+        for (i, c) in p.correlations.iter().enumerate() {
+            let pos = |k: &str| {
+                keys.iter().position(|v| v.key == k).ok_or_else(|| {
+                    invalid(
+                        set,
+                        format!("population.correlations[{i}]: `{k}` is not a varied key"),
+                    )
+                })
+            };
+            let (a, b) = (pos(&c.a)?, pos(&c.b)?);
+            if a == b {
+                return Err(invalid(
+                    set,
+                    format!("population.correlations[{i}]: a key with itself"),
+                ));
+            }
+            target[(a, b)] = c.rank;
+            target[(b, a)] = c.rank;
+        }
+        sampler::induce_rank_correlation(&mut u, &target)
+            .map_err(|m| invalid(set, format!("population.correlations: {m}")))?;
+    }
+    let value = |row: &[f64]| -> Vec<f64> {
+        keys.iter()
+            .zip(row)
+            .map(|(k, &x)| k.dist.sample(x, k.low, k.high))
+            .collect()
+    };
+    // The ears: A, then (with indices) B and every AB_i.
+    let mut ears: Vec<Vec<f64>> = u.iter().map(|r| value(&r[..d])).collect();
+    if sobol {
+        let b: Vec<Vec<f64>> = u.iter().map(|r| value(&r[d..])).collect();
+        ears.extend(b.iter().cloned());
+        for i in 0..d {
+            for j in 0..n {
+                let mut r = ears[j].clone();
+                r[i] = b[j][i];
+                ears.push(r);
+            }
+        }
+    }
+    let ysn = normal_stapes_amplitude_m(&case.validated.frequencies_hz);
+    let stop = AtomicBool::new(false);
+    let outcomes: Vec<Option<Outcome>> = crate::analysis::parallel::parallel_map(&ears, |values| {
+        if stop.load(Ordering::Relaxed) || interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            stop.store(true, Ordering::Relaxed);
+            return None;
+        }
+        Some(evaluate(set, &keys, values, p, &ysn))
+    });
+    let done = outcomes.iter().filter(|o| o.is_some()).count();
+    if done < outcomes.len() {
+        return Err(PopulationError::Interrupted {
+            done,
+            total: outcomes.len(),
+        });
+    }
+    let outcomes: Vec<Outcome> = outcomes.into_iter().map(|o| o.expect("all done")).collect();
+    let names = result_names(p);
+    // The population A.
+    let rows: Vec<Sample> = (0..n)
+        .map(|j| match &outcomes[j] {
+            Ok((r, _)) => Sample {
+                index: j,
+                values: ears[j].clone(),
+                error: None,
+                results: r.clone(),
+            },
+            Err(e) => Sample {
+                index: j,
+                values: ears[j].clone(),
+                error: Some(e.clone()),
+                results: Vec::new(),
+            },
+        })
+        .collect();
+    let ok: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|s| s.error.is_none())
+        .map(|s| &s.results)
+        .collect();
+    let failed = n - ok.len();
+    if failed > 0 {
+        let first = rows
+            .iter()
+            .find_map(|s| s.error.as_ref())
+            .expect("a failure");
+        warnings.push(format!("{failed} of {n} samples could not be analysed (listed with their values); the first: {first}"));
+    }
+    if ok.is_empty() {
+        return Err(invalid(
+            set,
+            format!(
+                "no sample could be analysed; the first failure: {}",
+                rows[0].error.clone().unwrap_or_default()
+            ),
+        ));
+    }
+    let statistics: Vec<ResultStats> = names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let v: Vec<f64> = ok.iter().map(|r| r[k]).collect();
+            let ps = stats::percentiles(&v, &PERCENTILES);
+            ResultStats {
+                name: name.clone(),
+                mean: v.iter().sum::<f64>() / v.len() as f64,
+                percentiles: [ps[0], ps[1], ps[2], ps[3], ps[4]],
+            }
+        })
+        .collect();
+    let risk = p
+        .frequencies_hz
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| {
+            let v: Vec<f64> = ok.iter().map(|r| r[4 + 2 * i]).collect();
+            Risk {
+                freq_hz: f,
+                probability: stats::share_below(&v, p.threshold_db),
+            }
+        })
+        .collect();
+    let grid = &case.validated.frequencies_hz;
+    let curves: Vec<&Vec<f64>> = outcomes[..n]
+        .iter()
+        .filter_map(|o| o.as_ref().ok().map(|(_, c)| c))
+        .collect();
+    let band = Band {
+        frequencies_hz: grid.clone(),
+        l_eq_max_db: PERCENTILES
+            .iter()
+            .map(|&q| {
+                (0..grid.len())
+                    .map(|g| {
+                        let v: Vec<f64> = curves.iter().map(|c| c[g]).collect();
+                        stats::percentiles(&v, &[q])[0]
+                    })
+                    .collect()
+            })
+            .collect(),
+    };
+    let (sensitivities, sensitivity_rows) = if sobol {
+        let usable: Vec<usize> = (0..n)
+            .filter(|&j| (0..d + 2).all(|m| outcomes[m * n + j].is_ok()))
+            .collect();
+        if usable.len() < n {
+            warnings.push(format!("the Sobol indices use {} of {n} Saltelli rows (the others have an ear that could not be analysed)", usable.len()));
+        }
+        let get = |m: usize, k: usize| -> Vec<f64> {
+            usable
+                .iter()
+                .map(|&j| outcomes[m * n + j].as_ref().expect("usable").0[k])
+                .collect()
+        };
+        let mut s = Vec::new();
+        if usable.len() >= 2 {
+            for (k, name) in names.iter().enumerate() {
+                let (fa, fb) = (get(0, k), get(1, k));
+                for (i, key) in keys.iter().enumerate() {
+                    let fab = get(2 + i, k);
+                    s.push(Sensitivity {
+                        result: name.clone(),
+                        key: key.key.clone(),
+                        indices: sobol::indices(
+                            &fa,
+                            &fb,
+                            &fab,
+                            p.bootstrap as usize,
+                            p.seed ^ ((k as u64) << 8) ^ (i as u64),
+                        ),
+                    });
+                }
+            }
+        }
+        (s, Some(usable.len()))
+    } else {
+        (Vec::new(), None)
+    };
+    Ok(PopulationReport {
+        scenario: set.file.clone(),
+        keys: keys.iter().map(|k| k.key.clone()).collect(),
+        sampler: match p.sampler {
+            SamplerKind::Sobol => "sobol",
+            SamplerKind::Lhs => "lhs",
+            SamplerKind::Random => "random",
+        },
+        samples: n,
+        evaluated: ears.len(),
+        failed,
+        results: names,
+        statistics,
+        threshold_db: p.threshold_db,
+        risk,
+        sensitivities,
+        sensitivity_rows,
+        band,
+        warnings,
+        sample_rows: rows,
+    })
+}
