@@ -27,6 +27,8 @@
 //! - [`analysis::liftoff`], [`analysis::creep`], [`analysis::distortion`], [`analysis::check`]:
 //!   the analyses built on the engine; [`linear::state_space`] linearizes about any state.
 //! - [`measure`]: evaluation of indentation records and point motions.
+//! - [`population`], [`calibrate`]: studies over many ears, and the model fitted to a
+//!   measured one.
 //! - [`system`], [`contact`], [`excitation`], [`transient`], [`record`]: the time-domain engine
 //!   behind `rwsim run` ([`system::hybrid`] is the interface between a system and the driver).
 //!
@@ -66,6 +68,7 @@ pub const CHECK_SCENARIOS: [(&str, &str); 3] = [
 ];
 
 pub mod analysis;
+pub mod calibrate;
 pub mod contact;
 pub mod excitation;
 pub mod linear;

@@ -41,6 +41,7 @@ enum Command {
     Defaults(cli::defaults::DefaultsArgs),
     Keys(cli::defaults::KeysArgs),
     Population(cli::population::Args),
+    Calibrate(cli::calibrate::Args),
     Verify(cli::verify::VerifyArgs),
     Diff(cli::verify::DiffArgs),
 }
@@ -67,6 +68,7 @@ fn main() -> ExitCode {
         Command::Defaults(a) => cli::defaults::defaults(a),
         Command::Keys(a) => cli::defaults::keys(a),
         Command::Population(a) => cli::population::run(a),
+        Command::Calibrate(a) => cli::calibrate::run(a),
         Command::Verify(a) => cli::verify::verify(a),
         Command::Diff(a) => cli::verify::diff(a),
     };

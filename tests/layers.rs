@@ -12,6 +12,8 @@ const LAYERS: &[&[&str]] = &[
     &["linear", "transient"],
     &["scenario", "record"],
     &["analysis"],
+    &["population"],
+    &["calibrate"],
     &["report"],
 ];
 

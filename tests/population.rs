@@ -208,3 +208,35 @@ fn bad_population_tables_are_refused_naming_the_key() {
         assert!(err.contains("bad.toml"), "{err}");
     }
 }
+
+#[test]
+fn shards_merged_give_the_report_of_a_single_run() {
+    let base = [
+        "population",
+        "scenarios/population.toml",
+        "--set",
+        "population.samples=32",
+    ];
+    let whole = json(&[&base[..], &["--json"]].concat());
+    let mut files = Vec::new();
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let (out, err, code) = rwsim(&[&base[..], &["--shard", &shard]].concat());
+        assert_eq!(code, Some(0), "{err}");
+        assert_eq!(out.lines().count(), 1, "one JSON line per shard");
+        let p = dir().join(format!("shard{k}.jsonl"));
+        std::fs::write(&p, out).unwrap();
+        files.push(p.to_str().unwrap().to_string());
+    }
+    // Any order of the files.
+    files.reverse();
+    let args: Vec<&str> = std::iter::once("merge")
+        .chain(files.iter().map(String::as_str))
+        .collect();
+    let merged = json(&args);
+    assert_eq!(merged, whole);
+    // A missing shard is named.
+    let (_, err, code) = rwsim(&["merge", &files[0], &files[1]]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("is missing"), "{err}");
+}

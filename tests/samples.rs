@@ -9,7 +9,12 @@ use common::rwsim;
 use rwsim::reference::table1;
 use std::path::Path;
 
-const SAMPLES: [&str; 3] = ["indentation.csv", "points.csv", "motion.csv"];
+const SAMPLES: [&str; 4] = [
+    "indentation.csv",
+    "points.csv",
+    "motion.csv",
+    "g_act_measured.csv",
+];
 
 fn samples() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("samples")
@@ -37,6 +42,15 @@ fn the_samples_are_small_synthetic_and_remade_by_their_script() {
         .stdout(std::process::Stdio::null())
         .status()
         .unwrap_or_else(|e| panic!("{}: {e} (Python 3 is a prerequisite)", python.display()));
+    assert!(status.success());
+    // The calibration sample is made by rwsim itself.
+    let status = std::process::Command::new(&python)
+        .arg(samples().join("make_calibration_sample.py"))
+        .args(["--rwsim", env!("CARGO_BIN_EXE_rwsim")])
+        .args(["--out", out.join("g_act_measured.csv").to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
     assert!(status.success());
     for name in SAMPLES {
         assert_eq!(
@@ -104,5 +118,32 @@ fn reconstruct_gives_the_prescribed_motion_back_from_the_sample_points() {
             assert!((g - e).abs() < tol, "t = {t}: u[{i}] = {g} vs {e}");
         }
         assert!(s["residual_m"].as_f64().unwrap() < 2e-9);
+    }
+}
+
+#[test]
+fn calibrate_gives_the_keys_of_the_sample_back_within_three_standard_errors() {
+    let (stdout, err, code) = rwsim(&[
+        "calibrate",
+        "scenarios/calibrate.toml",
+        "--data",
+        "samples/g_act_measured.csv",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    // The values samples/make_calibration_sample.py made the data with.
+    let truth = [
+        ("annular_ligament.stiffness_n_per_m", 1600.0),
+        ("actuator.c_i_n_per_m", 300.0),
+        ("ear.c_tm_n_per_m", 450.0),
+    ];
+    for (p, (key, t)) in v["parameters"].as_array().unwrap().iter().zip(truth) {
+        assert_eq!(p["key"], key);
+        let (x, se) = (
+            p["value"].as_f64().unwrap(),
+            p["std_error"].as_f64().unwrap(),
+        );
+        assert!((x - t).abs() < 3.0 * se, "{key}: {x} +- {se} vs {t}");
     }
 }

@@ -41,6 +41,9 @@ __all__ = [
     "run",
     "liftoff",
     "creep",
+    "population",
+    "population_table",
+    "calibrate",
     "read_recording",
     "RwsimError",
     "InputError",
@@ -177,6 +180,52 @@ def creep(
     s = _scenario(scenario, set)
     o = None if out is None else os.fspath(out)
     return _arrays(json.loads(_rwsim.creep(*s._args(), o)))
+
+
+def population(scenario: ScenarioLike, *, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """``rwsim population --json``: the ear across a population (``[population]``):
+    percentiles, the risk below the threshold, Sobol indices, the L_eq,max band and every
+    sample (``sample_rows``; :func:`population_table` makes it a table)."""
+    s = _scenario(scenario, set)
+    return _arrays(json.loads(_rwsim.population(*s._args())))
+
+
+def population_table(report: Dict[str, Any]) -> Any:
+    """The samples of a :func:`population` report as one row per sample: ``index``, the
+    drawn values, the results (NaN for a failed sample) and ``error`` (a DataFrame with
+    pandas, else a dict of numpy arrays)."""
+    keys, names = list(report["keys"]), list(report["results"])
+    rows = report["sample_rows"]
+    cols: Dict[str, Any] = {"index": np.asarray([r["index"] for r in rows], dtype=np.int64)}
+    for i, k in enumerate(keys):
+        cols[k] = np.asarray([r["values"][i] for r in rows], dtype=float)
+    for i, n in enumerate(names):
+        cols[n] = np.asarray(
+            [r["results"][i] if "results" in r else np.nan for r in rows], dtype=float
+        )
+    err = np.empty(len(rows), dtype=object)
+    err[:] = [r.get("error", "") for r in rows]
+    cols["error"] = err
+    return _frame(cols)
+
+
+def calibrate(
+    scenario: ScenarioLike,
+    data: Union[str, "os.PathLike[str]"],
+    *,
+    set: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]:
+    """``rwsim calibrate --data DATA --json``: the ``[calibrate]`` keys fitted to the measured
+    frequency response in the CSV file ``data`` (columns f_hz, magnitude, optionally
+    phase_deg, weight)."""
+    s = _scenario(scenario, set)
+    path = os.fspath(data)
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    return _arrays(json.loads(_rwsim.calibrate(*s._args(), path, text)))
 
 
 @dataclass

@@ -229,6 +229,44 @@ fn creep(
     to_json(&serde_json::json!({ "cases": cases }))
 }
 
+/// `rwsim population --json`.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets))]
+fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
+    use rwsim::population::PopulationError;
+    let set = load_set(file, text, &sets)?;
+    let r = interruptible(py, |flag| rwsim::population::run(&set, Some(flag)))?;
+    match r {
+        Ok(r) => to_json(&r),
+        Err(e @ PopulationError::Invalid { .. }) => Err(input(e)),
+        Err(e) => Err(computation(e)),
+    }
+}
+
+/// `rwsim calibrate --json` with the data's CSV text.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, data_file, data_text))]
+fn calibrate(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    data_file: &str,
+    data_text: &str,
+) -> PyResult<String> {
+    use rwsim::calibrate::CalibrateError;
+    let set = load_set(file, text, &sets)?;
+    let err = |e: CalibrateError| match e {
+        e @ CalibrateError::Invalid { .. } => input(e),
+        e => computation(e),
+    };
+    let data = rwsim::calibrate::Data::parse(data_file, data_text).map_err(err)?;
+    let c = py
+        .detach(|| rwsim::calibrate::run(&set, &data))
+        .map_err(err)?;
+    to_json(&c)
+}
+
 /// Reads any rwsim recording, also a truncated one: JSON `{"topics": {topic: {"schema",
 /// "log_time_ns": [...], "messages": [...]}}, "metadata", "scenario", "complete",
 /// "stopped"}` (`stopped`: why the reading stopped early, if it did).
@@ -288,6 +326,8 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(liftoff, m)?)?;
     m.add_function(wrap_pyfunction!(creep, m)?)?;
+    m.add_function(wrap_pyfunction!(population, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     Ok(())
 }

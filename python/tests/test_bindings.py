@@ -217,3 +217,23 @@ def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt(tmp_path):
     kinds = list(rec["topics"]["/events"]["kind"])
     assert kinds[-1] == "interrupted"
     assert "rwsim.InterruptedSummary" == rwsim.read_recording(out, frames=False)["topics"]["/summary"]["schema"]
+
+
+def test_population_and_calibrate_equal_the_cli_json():
+    path = REPO / "scenarios" / "population.toml"
+    got = rwsim.population(path, set={"population.samples": 16})
+    want = cli_json("population", path, "--set", "population.samples=16")
+    assert plain(got) == want
+    t = rwsim.population_table(got)
+    assert len(t["index"]) == 16 and list(t["preload_n"]) == [r["values"][0] for r in want["sample_rows"]]
+    got = rwsim.calibrate(REPO / "scenarios" / "calibrate.toml", REPO / "samples" / "g_act_measured.csv")
+    want = cli_json("calibrate", REPO / "scenarios" / "calibrate.toml", "--data", "samples/g_act_measured.csv")
+    got = plain(got)
+    # The data file is named as given: an absolute path here, a relative one for the CLI.
+    assert got.pop("data").endswith("samples/g_act_measured.csv")
+    want.pop("data")
+    assert got == want
+    with pytest.raises(rwsim.InputError, match="magnitude"):
+        bad = REPO / "target" / "py-bad.csv"
+        bad.write_text("f_hz,magnitude\n300,1e-3\n400,-1\n")
+        rwsim.calibrate(REPO / "scenarios" / "calibrate.toml", bad)

@@ -3,7 +3,8 @@ use super::{print_json, Failure, Outcome};
 use anyhow::Context;
 use std::path::PathBuf;
 
-/// Merges the JSON lines of `--shard` runs (liftoff, run, creep) into one `--json` result.
+/// Merges the JSON lines of `--shard` runs (liftoff, run, creep, population) into one `--json`
+/// result.
 #[derive(clap::Args)]
 pub struct Args {
     /// JSON-lines files of the shards (any order).
@@ -23,6 +24,14 @@ pub fn run(a: Args) -> Outcome {
             .enumerate()
             .map(move |(n, l)| (format!("{name}:{}", n + 1), l))
     });
+    let first = texts
+        .iter()
+        .flat_map(|(_, t)| t.lines())
+        .find(|l| !l.trim().is_empty());
+    if first.is_some_and(rwsim::population::is_shard_line) {
+        let report = rwsim::population::merge_shard_lines(lines).map_err(Failure::Usage)?;
+        return print_json(&report);
+    }
     let merged = rwsim::analysis::shard::merge_lines(lines).map_err(Failure::Usage)?;
     print_json(&merged)
 }

@@ -1,6 +1,7 @@
 //! The subcommands of `rwsim`, one module each: its clap arguments, the library call, the
 //! printing. What they share is here: the error type that `main` maps to exit codes, the
 //! output options of jobs over many cases or points, and the Ctrl-C flag.
+pub mod calibrate;
 pub mod check;
 pub mod creep;
 pub mod defaults;

@@ -27,6 +27,10 @@ pub struct Args {
     /// beside it).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Only shard K of N of the ears (cluster job arrays): prints one JSON line with them for
+    /// `rwsim merge`, which gives the report of a single run.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<rwsim::analysis::shard::Shard>,
 }
 
 /// Runs it.
@@ -36,13 +40,17 @@ pub fn run(a: Args) -> Outcome {
         super::guard_output(path, &[&a.scenario])?;
     }
     super::handle_signals();
-    let r = match rwsim::population::run(&set, Some(&INTERRUPT)) {
-        Ok(r) => r,
-        Err(e @ PopulationError::Invalid { .. }) => return Err(Failure::Usage(e.to_string())),
-        Err(e @ PopulationError::Interrupted { .. }) => {
-            return Err(Failure::Interrupted(e.to_string()))
-        }
+    let fail = |e: PopulationError| match e {
+        e @ PopulationError::Invalid { .. } => Failure::Usage(e.to_string()),
+        e @ PopulationError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
     };
+    if let Some(sh) = a.shard {
+        let plan = rwsim::population::plan(&set).map_err(fail)?;
+        let ears =
+            rwsim::population::evaluate(&set, &plan, Some(sh), Some(&INTERRUPT)).map_err(fail)?;
+        return print_json(&rwsim::population::ShardLine::new(&set, &plan, ears));
+    }
+    let r = rwsim::population::run(&set, Some(&INTERRUPT)).map_err(fail)?;
     if let Some(path) = &a.csv {
         write_file(path, |w| write_csv(&r, w))?;
     }

@@ -199,7 +199,7 @@ fn varied(set: &ScenarioSet, p: &PopulationSpec) -> Result<Vec<Varied>, Populati
             }
             "triangular" => {
                 let (l, m, h) = (need("low", v.low)?, need("mode", v.mode)?, need("high", v.high)?);
-                if !(l <= m && m <= h) {
+                if l > m || m > h {
                     return Err(invalid(set, format!("{at}: needs low <= mode <= high, got {l}, {m}, {h}")));
                 }
                 (Distribution::Triangular { low: l, mode: m, high: h }, None, None)
@@ -253,7 +253,7 @@ fn result_names(p: &PopulationSpec) -> Vec<String> {
 type Outcome = Result<(Vec<f64>, Vec<f64>), String>;
 
 /// Analyses the scenario with the drawn `values` of `keys`.
-fn evaluate(
+fn evaluate_ear(
     set: &ScenarioSet,
     keys: &[Varied],
     values: &[f64],
@@ -302,12 +302,103 @@ fn evaluate(
     Ok((r, fc.l_eq_max_db.expect("implanted")))
 }
 
+/// What a population evaluates: the varied keys and every ear's values (A, then with
+/// sensitivities B and each AB_i), deterministic for the scenario and its seed.
+pub struct Plan {
+    keys: Vec<Varied>,
+    /// The values of every ear, in the order of the keys.
+    pub ears: Vec<Vec<f64>>,
+    n: usize,
+    d: usize,
+    sobol: bool,
+    warnings: Vec<String>,
+}
+
+/// What one ear gave, as a `--shard` run prints it (`{"ears": [...], "total", "scenario"}`
+/// lines that `rwsim merge` joins into the report).
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub struct Ear {
+    /// Its position among all ears.
+    pub index: usize,
+    /// Its results (absent when it failed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub results: Vec<f64>,
+    /// Its L_eq,max on the scenario's grid \[dB SPL\] (absent when it failed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub curve: Vec<f64>,
+    /// Why it failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl Ear {
+    fn outcome(&self) -> Outcome {
+        match &self.error {
+            Some(e) => Err(e.clone()),
+            None => Ok((self.results.clone(), self.curve.clone())),
+        }
+    }
+}
+
 /// Runs the population of `set` (one implanted case, a `[population]` table with keys to
 /// vary). `interrupt` stops it between ears.
 pub fn run(
     set: &ScenarioSet,
     interrupt: Option<&AtomicBool>,
 ) -> Result<PopulationReport, PopulationError> {
+    let plan = plan(set)?;
+    let ears = evaluate(set, &plan, None, interrupt)?;
+    summarize(set, &plan, &ears)
+}
+
+/// Evaluates the ears of `plan` that `shard` takes (all without one), in parallel.
+pub fn evaluate(
+    set: &ScenarioSet,
+    plan: &Plan,
+    shard: Option<crate::analysis::shard::Shard>,
+    interrupt: Option<&AtomicBool>,
+) -> Result<Vec<Ear>, PopulationError> {
+    let case = &set.cases[0];
+    let p = &case.scenario.population;
+    let ysn = normal_stapes_amplitude_m(&case.validated.frequencies_hz);
+    let chosen: Vec<usize> = (0..plan.ears.len())
+        .filter(|i| shard.is_none_or(|s| s.takes(*i)))
+        .collect();
+    let stop = AtomicBool::new(false);
+    let out: Vec<Option<Ear>> = crate::analysis::parallel::parallel_map(&chosen, |&i| {
+        if stop.load(Ordering::Relaxed) || interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            stop.store(true, Ordering::Relaxed);
+            return None;
+        }
+        Some(
+            match evaluate_ear(set, &plan.keys, &plan.ears[i], p, &ysn) {
+                Ok((results, curve)) => Ear {
+                    index: i,
+                    results,
+                    curve,
+                    error: None,
+                },
+                Err(e) => Ear {
+                    index: i,
+                    results: Vec::new(),
+                    curve: Vec::new(),
+                    error: Some(e),
+                },
+            },
+        )
+    });
+    let done = out.iter().filter(|o| o.is_some()).count();
+    if done < out.len() {
+        return Err(PopulationError::Interrupted {
+            done,
+            total: out.len(),
+        });
+    }
+    Ok(out.into_iter().map(|o| o.expect("all done")).collect())
+}
+
+/// Plans the population of `set`: checks the tables, draws the points, makes the ears.
+pub fn plan(set: &ScenarioSet) -> Result<Plan, PopulationError> {
     if set.cases.len() != 1 {
         return Err(invalid(
             set,
@@ -394,23 +485,47 @@ pub fn run(
             }
         }
     }
-    let ysn = normal_stapes_amplitude_m(&case.validated.frequencies_hz);
-    let stop = AtomicBool::new(false);
-    let outcomes: Vec<Option<Outcome>> = crate::analysis::parallel::parallel_map(&ears, |values| {
-        if stop.load(Ordering::Relaxed) || interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-            stop.store(true, Ordering::Relaxed);
-            return None;
+    Ok(Plan {
+        keys,
+        ears,
+        n,
+        d,
+        sobol,
+        warnings,
+    })
+}
+
+/// The report from the ears of `plan` (all of them, in any order: from one run or from the
+/// shards that `rwsim merge` joins).
+pub fn summarize(
+    set: &ScenarioSet,
+    plan: &Plan,
+    ears: &[Ear],
+) -> Result<PopulationReport, PopulationError> {
+    let case = &set.cases[0];
+    let p = &case.scenario.population;
+    let (n, d, sobol, keys) = (plan.n, plan.d, plan.sobol, &plan.keys);
+    let mut warnings = plan.warnings.clone();
+    let mut by_index: Vec<Option<&Ear>> = vec![None; plan.ears.len()];
+    for e in ears {
+        if e.index < by_index.len() {
+            by_index[e.index] = Some(e);
         }
-        Some(evaluate(set, &keys, values, p, &ysn))
-    });
-    let done = outcomes.iter().filter(|o| o.is_some()).count();
-    if done < outcomes.len() {
-        return Err(PopulationError::Interrupted {
-            done,
-            total: outcomes.len(),
-        });
     }
-    let outcomes: Vec<Outcome> = outcomes.into_iter().map(|o| o.expect("all done")).collect();
+    if let Some(missing) = by_index.iter().position(Option::is_none) {
+        return Err(invalid(
+            set,
+            format!(
+                "ear {missing} of {} is missing (a shard's output is not among the files)",
+                plan.ears.len()
+            ),
+        ));
+    }
+    let outcomes: Vec<Outcome> = by_index
+        .iter()
+        .map(|e| e.expect("checked").outcome())
+        .collect();
+    let ears = &plan.ears;
     let names = result_names(p);
     // The population A.
     let rows: Vec<Sample> = (0..n)
@@ -553,4 +668,92 @@ pub fn run(
         warnings,
         sample_rows: rows,
     })
+}
+
+/// The scenario a shard line carries, so that `rwsim merge` can summarize without it.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct ShardScenario {
+    /// File name as given.
+    pub file: String,
+    /// Its text.
+    pub text: String,
+    /// The `--set` arguments.
+    pub set: Vec<String>,
+}
+
+/// One `--shard` line: the shard's ears, how many there are in all, and the scenario.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub struct ShardLine {
+    /// The ears this shard evaluated.
+    pub ears: Vec<Ear>,
+    /// Ears of the whole population.
+    pub total: usize,
+    /// The scenario.
+    pub scenario: ShardScenario,
+}
+
+impl ShardLine {
+    /// The line of a shard of `set`.
+    pub fn new(set: &ScenarioSet, plan: &Plan, ears: Vec<Ear>) -> Self {
+        Self {
+            ears,
+            total: plan.ears.len(),
+            scenario: ShardScenario {
+                file: set.file.clone(),
+                text: set.text.clone(),
+                set: set.overrides.clone(),
+            },
+        }
+    }
+}
+
+/// Whether a JSON line is a population shard's.
+pub fn is_shard_line(line: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(line)
+        .is_ok_and(|v| v.get("ears").is_some() && v.get("scenario").is_some())
+}
+
+/// Joins the lines of population shards (`origin` names each for errors) into the report a
+/// single run gives.
+pub fn merge_shard_lines<'a>(
+    lines: impl Iterator<Item = (String, &'a str)>,
+) -> Result<PopulationReport, String> {
+    let mut scenario: Option<ShardScenario> = None;
+    let mut ears = Vec::new();
+    let mut total = None;
+    for (origin, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let l: ShardLine = serde_json::from_str(line)
+            .map_err(|e| format!("{origin}: not a line of `rwsim population --shard`: {e}"))?;
+        match &scenario {
+            Some(s) if *s != l.scenario => {
+                return Err(format!(
+                    "{origin}: a shard of another scenario or other --set arguments"
+                ))
+            }
+            _ => scenario = Some(l.scenario.clone()),
+        }
+        if total.is_some_and(|t| t != l.total) {
+            return Err(format!(
+                "{origin}: a shard of a population of {} ears mixed with one of {}",
+                l.total,
+                total.unwrap_or(0)
+            ));
+        }
+        total = Some(l.total);
+        ears.extend(l.ears);
+    }
+    let s = scenario.ok_or("no JSON lines to merge")?;
+    let set = crate::scenario::load_str(&s.file, &s.text, &s.set).map_err(|e| e.to_string())?;
+    let plan = plan(&set).map_err(|e| e.to_string())?;
+    if plan.ears.len() != total.unwrap_or(0) {
+        return Err(format!(
+            "the shards hold a population of {} ears, the scenario makes {}",
+            total.unwrap_or(0),
+            plan.ears.len()
+        ));
+    }
+    summarize(&set, &plan, &ears).map_err(|e| e.to_string())
 }

@@ -227,6 +227,20 @@ pub(crate) fn log_tick(v: f64) -> String {
     }
 }
 
+/// A tick label of a logarithmic frequency axis: only at 1, 2 and 5 times a power of ten (a
+/// short range gets a tick at every multiple, whose labels would run into each other).
+pub(crate) fn log_tick_125(v: f64) -> String {
+    let m = v / 10f64.powf(v.abs().log10().floor());
+    if [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|k| (m - k).abs() < 1e-6 * k)
+    {
+        log_tick(v)
+    } else {
+        String::new()
+    }
+}
+
 /// A tick label of a linear axis: as few digits as the spacing needs.
 fn lin_tick(v: f64, step: f64) -> String {
     let digits = if step > 0.0 && step.is_finite() {
@@ -337,7 +351,7 @@ pub(crate) fn draw_panel(
                 .axis_desc_style(font(LABEL_PX))
                 .x_label_formatter(&|v: &f64| {
                     if p.log_x {
-                        log_tick(*v)
+                        log_tick_125(*v)
                     } else {
                         lin_tick(*v, x_step)
                     }

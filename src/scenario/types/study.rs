@@ -118,6 +118,16 @@ pub enum Quantity {
 }
 
 impl Quantity {
+    /// An axis label with the unit.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::YSAbsM => "|y_s| [m, or m/N implanted]",
+            Self::GActAbsMPerN => "|G_act| [m/N]",
+            Self::GFAbs => "|G_F| [-]",
+            Self::GIoRevAbs => "|G_io,rev| [-]",
+        }
+    }
+
     /// The field name of `freq --json`.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -1,0 +1,136 @@
+//! `rwsim calibrate`: the `[calibrate]` keys fitted to a measured frequency response.
+use super::{print_json, Failure, Outcome};
+use rwsim::calibrate::{CalibrateError, Calibration, Data};
+use rwsim::scenario;
+use std::path::PathBuf;
+
+/// Fits chosen keys (`[calibrate]`) to a measured frequency response: weighted least squares
+/// on log magnitude (and phase, where given) by Levenberg-Marquardt within bounds, from
+/// several starts; fitted values with standard errors and correlations, residuals, and a
+/// scenario fragment.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML) with a `[calibrate]` table (see `rwsim keys`).
+    scenario: PathBuf,
+    /// Measured data: CSV columns f_hz, magnitude (in the quantity's unit), optionally
+    /// phase_deg and weight.
+    #[arg(long, value_name = "MEASURED.csv")]
+    data: PathBuf,
+    #[command(flatten)]
+    set: super::Overrides,
+    /// Print the report as JSON on stdout instead of the tables.
+    #[arg(long)]
+    json: bool,
+    /// Draw the measured and the fitted magnitude over frequency (SVG, and a PNG beside it).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Outcome {
+    let set = scenario::load_file(&a.scenario, &a.set.set)?;
+    if let Some(path) = &a.plot {
+        super::guard_output(path, &[&a.scenario, &a.data])?;
+    }
+    let file = a.data.display().to_string();
+    let text = std::fs::read_to_string(&a.data)
+        .map_err(|e| Failure::Usage(format!("{file}: cannot read: {e}")))?;
+    let usage = |e: CalibrateError| match e {
+        e @ CalibrateError::Invalid { .. } => Failure::Usage(e.to_string()),
+        e @ CalibrateError::Failed(_) => Failure::Other(anyhow::anyhow!(e)),
+    };
+    let data = Data::parse(&file, &text).map_err(usage)?;
+    let c = rwsim::calibrate::run(&set, &data).map_err(usage)?;
+    if let Some(path) = &a.plot {
+        write_plot(&c, path)?;
+    }
+    for w in &c.warnings {
+        eprintln!("warning: {w}");
+    }
+    if a.json {
+        print_json(&c)
+    } else {
+        print!("{}", table(&c));
+        Ok(())
+    }
+}
+
+fn write_plot(c: &Calibration, path: &std::path::Path) -> Outcome {
+    use rwsim::report::plot::{write_panels_svg, Panel};
+    let pts = |f: fn(&rwsim::calibrate::Residual) -> f64| {
+        c.residuals
+            .iter()
+            .map(|r| (r.freq_hz, f(r)))
+            .collect::<Vec<_>>()
+    };
+    let title = format!("Calibration of {} to {}", c.quantity, c.data);
+    let y_label = c.quantity_label;
+    write_panels_svg(
+        path,
+        &[
+            Panel {
+                title: &title,
+                x_label: "frequency [Hz]",
+                y_label,
+                log_x: true,
+                log_y: true,
+                lines: vec![("fitted model".into(), pts(|r| r.model))],
+                markers: vec![("measured".into(), pts(|r| r.measured))],
+            },
+            Panel {
+                title: "Residual 20 log10(model / measured)",
+                x_label: "frequency [Hz]",
+                y_label: "residual [dB]",
+                log_x: true,
+                log_y: false,
+                lines: vec![("residual".into(), pts(|r| r.residual_db))],
+                markers: vec![],
+            },
+        ],
+    )
+    .map_err(anyhow::Error::from)?;
+    rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
+    Ok(())
+}
+
+fn table(c: &Calibration) -> String {
+    let mut s = format!(
+        "calibration of {} to {}: {} points, RMS residual {:.3} dB{}, {} iterations, {} of {} starts at the best fit\n",
+        c.quantity,
+        c.data,
+        c.residuals.len(),
+        c.residual_rms_db,
+        c.phase_residual_rms_deg
+            .map_or(String::new(), |p| format!(" and {p:.2} deg")),
+        c.iterations,
+        c.starts_at_best,
+        c.starts
+    );
+    s += &format!(
+        "  {:<36} {:>14} {:>14} {:>30}\n",
+        "key", "value", "std error", "bounds"
+    );
+    for p in &c.parameters {
+        s += &format!(
+            "  {:<36} {:>14.6e} {:>14} {:>30}{}\n",
+            p.key,
+            p.value,
+            p.std_error.map_or("-".into(), |e| format!("{e:.3e}")),
+            format!("[{:e}, {:e}]", p.bounds[0], p.bounds[1]),
+            if p.at_bound { "  AT BOUND" } else { "" }
+        );
+    }
+    if let Some(corr) = &c.correlation {
+        s += "correlation:\n";
+        for row in corr {
+            s += "  ";
+            for v in row {
+                s += &format!(" {v:>7.3}");
+            }
+            s += "\n";
+        }
+    }
+    s += "\n";
+    s += &c.fragment;
+    s
+}

@@ -1,0 +1,197 @@
+//! `rwsim calibrate` on data made by the model itself (`rwsim freq`) at known values of the
+//! keys, with 2 % log-normal noise: the fit gives the values back within 3 standard errors,
+//! the standard errors match the scatter of the fits over 20 noise draws within a factor 2,
+//! keys that enter only as a product are flagged, and bad data is refused with the file, line
+//! and column.
+
+mod common;
+use common::rwsim;
+use serde_json::Value;
+use std::path::Path;
+
+fn dir() -> std::path::PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibrate");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SCENARIO: &str = "configuration = \"implanted\"\npreload_n = 5e-3\n\
+[calibrate]\nquantity = \"g_act_abs_m_per_n\"\nband_hz = [200, 8000]\nstarts = 3\n\
+[[calibrate.keys]]\nkey = \"annular_ligament.stiffness_n_per_m\"\nlow = 100\nhigh = 10000\n\
+[[calibrate.keys]]\nkey = \"actuator.c_i_n_per_m\"\nlow = 40\nhigh = 4000\n";
+
+const TRUE: [(&str, f64); 2] = [
+    ("annular_ligament.stiffness_n_per_m", 2500.0),
+    ("actuator.c_i_n_per_m", 550.0),
+];
+
+fn freqs() -> Vec<f64> {
+    (0..60)
+        .map(|i| 200.0 * 40f64.powf(i as f64 / 59.0))
+        .collect()
+}
+
+/// |quantity| of `scenario` by `rwsim freq` with `sets`, at `freqs`.
+fn model(scenario: &Path, field: &str, sets: &[String]) -> Vec<f64> {
+    let list = freqs()
+        .iter()
+        .map(|f| format!("{f:e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let mut args = vec![
+        "freq".to_string(),
+        scenario.to_str().unwrap().to_string(),
+        "--json".into(),
+        "--set".into(),
+        format!("frequencies.list_hz=[{list}]"),
+    ];
+    for s in sets {
+        args.push("--set".into());
+        args.push(s.clone());
+    }
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (out, err, code) = rwsim(&a);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    v["cases"][0][field]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn data_file(name: &str, clean: &[f64], seed: u64) -> std::path::PathBuf {
+    let mut n = common::Rng(seed);
+    let mut text = String::from("# synthetic\nf_hz,magnitude\n");
+    for (f, v) in freqs().iter().zip(clean) {
+        text += &format!("{f:e},{:e}\n", v * (0.02 * n.normal()).exp());
+    }
+    let p = dir().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn calibrate(scenario: &Path, data: &Path) -> Value {
+    let (out, err, code) = rwsim(&[
+        "calibrate",
+        scenario.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn data_made_by_the_model_is_fitted_back_within_its_standard_errors() {
+    let scenario = dir().join("two.toml");
+    std::fs::write(&scenario, SCENARIO).unwrap();
+    let sets: Vec<String> = TRUE.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let clean = model(&scenario, "g_act_abs_m_per_n", &sets);
+    let mut fits: Vec<Vec<f64>> = Vec::new();
+    let mut ses: Vec<Vec<f64>> = Vec::new();
+    for draw in 0..20u64 {
+        let data = data_file(&format!("d{draw}.csv"), &clean, 0x5EED + draw);
+        let c = calibrate(&scenario, &data);
+        let ps = c["parameters"].as_array().unwrap();
+        let v: Vec<f64> = ps.iter().map(|p| p["value"].as_f64().unwrap()).collect();
+        let se: Vec<f64> = ps
+            .iter()
+            .map(|p| p["std_error"].as_f64().unwrap())
+            .collect();
+        for (i, (key, truth)) in TRUE.iter().enumerate() {
+            assert_eq!(ps[i]["key"], *key);
+            assert!(
+                (v[i] - truth).abs() < 3.0 * se[i],
+                "draw {draw}: {key} = {} +- {} vs {truth}",
+                v[i],
+                se[i]
+            );
+        }
+        // 2 % noise is 0.17 dB RMS.
+        let rms = c["residual_rms_db"].as_f64().unwrap();
+        assert!((rms / 0.1737 - 1.0).abs() < 0.3, "{rms}");
+        fits.push(v);
+        ses.push(se);
+    }
+    for i in 0..TRUE.len() {
+        let m = fits.iter().map(|v| v[i]).sum::<f64>() / 20.0;
+        let scatter = (fits.iter().map(|v| (v[i] - m).powi(2)).sum::<f64>() / 19.0).sqrt();
+        let se = ses.iter().map(|s| s[i]).sum::<f64>() / 20.0;
+        assert!(
+            (0.5..2.0).contains(&(se / scatter)),
+            "{}: standard error {se} against a scatter of {scatter}",
+            TRUE[i].0
+        );
+    }
+}
+
+#[test]
+fn keys_that_enter_only_as_a_product_are_flagged() {
+    // The forward stapes motion is proportional to the force p A_tm: the level (p = p_ref
+    // 10^(L/20)) and the area enter only as their product.
+    let scenario = dir().join("product.toml");
+    std::fs::write(
+        &scenario,
+        "configuration = \"forward\"\n[calibrate]\nquantity = \"y_s_abs_m\"\nband_hz = [200, 8000]\nstarts = 2\n\
+         [[calibrate.keys]]\nkey = \"forward.level_db\"\nlow = 40\nhigh = 80\n\
+         [[calibrate.keys]]\nkey = \"forward.tm_area_m2\"\nlow = 2e-5\nhigh = 5e-4\n",
+    )
+    .unwrap();
+    let clean = model(&scenario, "y_s_abs_m", &[]);
+    let data = data_file("product.csv", &clean, 3);
+    let (_, err, code) = rwsim(&[
+        "calibrate",
+        scenario.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("cannot be told apart"), "{err}");
+}
+
+#[test]
+fn bad_data_is_refused_with_the_file_line_and_column() {
+    let scenario = dir().join("bad.toml");
+    std::fs::write(&scenario, SCENARIO).unwrap();
+    for (text, fragment) in [
+        (
+            "f_hz,magnitude\n100,1e-3\n200,nan\n",
+            "line 3, column `magnitude`",
+        ),
+        (
+            "f_hz,magnitude\n300,1e-3\n400,0\n",
+            "line 3, column `magnitude`: 0 (a magnitude must be > 0)",
+        ),
+        (
+            "f_hz,magnitude\n300,1e-3\n250,1e-3\n",
+            "line 3, column `f_hz`: 250 after 300",
+        ),
+        (
+            "# c\nf_hz,magnitude\n300,1e-3\n2e6,1e-3\n",
+            "line 4, column `f_hz`: 2000000 is outside",
+        ),
+        (
+            "f_hz,magnitude\n300,1e-3\n400,1e-3\n",
+            "2 points in the band",
+        ),
+        ("f_hz,mag\n300,1e-3\n", "no column `magnitude`"),
+    ] {
+        let p = dir().join("bad.csv");
+        std::fs::write(&p, text).unwrap();
+        let (out, err, code) = rwsim(&[
+            "calibrate",
+            scenario.to_str().unwrap(),
+            "--data",
+            p.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(2), "{text}: {err}");
+        assert!(out.is_empty());
+        assert!(
+            err.contains("bad.csv") && err.contains(fragment),
+            "{text}: {err}"
+        );
+    }
+}
