@@ -44,13 +44,15 @@ pub fn run(a: Args) -> Outcome {
         e @ PopulationError::Invalid { .. } => Failure::Usage(e.to_string()),
         e @ PopulationError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
     };
-    if let Some(sh) = a.shard {
-        let plan = rwsim::population::plan(&set).map_err(fail)?;
-        let ears =
-            rwsim::population::evaluate(&set, &plan, Some(sh), Some(&INTERRUPT)).map_err(fail)?;
+    let plan = rwsim::population::plan(&set).map_err(fail)?;
+    let ears = with_progress(&plan, a.shard, |done| {
+        rwsim::population::evaluate_counted(&set, &plan, a.shard, Some(&INTERRUPT), Some(done))
+    })
+    .map_err(fail)?;
+    if a.shard.is_some() {
         return print_json(&rwsim::population::ShardLine::new(&set, &plan, ears));
     }
-    let r = rwsim::population::run(&set, Some(&INTERRUPT)).map_err(fail)?;
+    let r = rwsim::population::summarize(&set, &plan, &ears).map_err(fail)?;
     if let Some(path) = &a.csv {
         write_file(path, |w| write_csv(&r, w))?;
     }
@@ -149,4 +151,36 @@ fn table(r: &PopulationReport) -> String {
         }
     }
     s
+}
+
+/// Runs `work` with a progress bar of the ears done on stderr (shown only on a terminal).
+fn with_progress<T>(
+    plan: &rwsim::population::Plan,
+    shard: Option<rwsim::analysis::shard::Shard>,
+    work: impl FnOnce(&std::sync::atomic::AtomicUsize) -> T,
+) -> T {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let total = (0..plan.ears.len())
+        .filter(|i| shard.is_none_or(|s| s.takes(*i)))
+        .count();
+    let done = AtomicUsize::new(0);
+    let finished = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            let bar = indicatif::ProgressBar::new(total as u64).with_style(
+                indicatif::ProgressStyle::with_template(
+                    "population [{bar:30}] {pos}/{len} ears, {eta} left",
+                )
+                .expect("a valid template"),
+            );
+            while !finished.load(Ordering::Relaxed) {
+                bar.set_position(done.load(Ordering::Relaxed) as u64);
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+            bar.finish_and_clear();
+        });
+        let r = work(&done);
+        finished.store(true, Ordering::Relaxed);
+        r
+    })
 }

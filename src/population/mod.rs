@@ -358,6 +358,17 @@ pub fn evaluate(
     shard: Option<crate::analysis::shard::Shard>,
     interrupt: Option<&AtomicBool>,
 ) -> Result<Vec<Ear>, PopulationError> {
+    evaluate_counted(set, plan, shard, interrupt, None)
+}
+
+/// As [`evaluate`], counting the ears done in `done` (for a progress bar).
+pub fn evaluate_counted(
+    set: &ScenarioSet,
+    plan: &Plan,
+    shard: Option<crate::analysis::shard::Shard>,
+    interrupt: Option<&AtomicBool>,
+    done: Option<&std::sync::atomic::AtomicUsize>,
+) -> Result<Vec<Ear>, PopulationError> {
     let case = &set.cases[0];
     let p = &case.scenario.population;
     let ysn = normal_stapes_amplitude_m(&case.validated.frequencies_hz);
@@ -370,27 +381,30 @@ pub fn evaluate(
             stop.store(true, Ordering::Relaxed);
             return None;
         }
-        Some(
-            match evaluate_ear(set, &plan.keys, &plan.ears[i], p, &ysn) {
-                Ok((results, curve)) => Ear {
-                    index: i,
-                    results,
-                    curve,
-                    error: None,
-                },
-                Err(e) => Ear {
-                    index: i,
-                    results: Vec::new(),
-                    curve: Vec::new(),
-                    error: Some(e),
-                },
+        let ear = evaluate_ear(set, &plan.keys, &plan.ears[i], p, &ysn);
+        if let Some(d) = done {
+            d.fetch_add(1, Ordering::Relaxed);
+        }
+        Some(match ear {
+            // Only the population A makes the band: the Saltelli rows keep their results.
+            Ok((results, curve)) => Ear {
+                index: i,
+                results,
+                curve: if i < plan.n { curve } else { Vec::new() },
+                error: None,
             },
-        )
+            Err(e) => Ear {
+                index: i,
+                results: Vec::new(),
+                curve: Vec::new(),
+                error: Some(e),
+            },
+        })
     });
-    let done = out.iter().filter(|o| o.is_some()).count();
-    if done < out.len() {
+    let finished = out.iter().filter(|o| o.is_some()).count();
+    if finished < out.len() {
         return Err(PopulationError::Interrupted {
-            done,
+            done: finished,
             total: out.len(),
         });
     }
@@ -419,6 +433,11 @@ pub fn plan(set: &ScenarioSet) -> Result<Plan, PopulationError> {
     }
     let n = p.samples as usize;
     let d = keys.len();
+    // Memory: every sample of the population keeps its L_eq,max curve for the band.
+    let grid = case.validated.frequencies_hz.len();
+    if (n as f64) * (grid as f64) > 1e8 {
+        return Err(invalid(set, format!("population.samples = {n} with {grid} frequencies would keep {:.1e} values for the L_eq,max band (at most 1e8, 0.8 GB): lower population.samples or frequencies.points", n as f64 * grid as f64)));
+    }
     let mut warnings = Vec::new();
     let sobol = p.sensitivities && p.correlations.is_empty();
     if p.sensitivities && !p.correlations.is_empty() {

@@ -563,8 +563,8 @@ pub static KEYS: &[Key] = &[
         "recording.start_time_unix_s",
         Kind::Count,
         "s",
-        // Up to the end of the year 9999.
-        Range::closed(0.0, 253_402_300_799.0),
+        // Up to 2286-11-20, so that log_time in ns fits its 64 bits.
+        Range::closed(0.0, 1e10),
         "wall-clock time of t = 0 in seconds since 1970-01-01 UTC: log_time = this + simulated time (0: viewers show 1970 for t = 0)",
     ),
     Key::new(
@@ -597,7 +597,7 @@ pub static KEYS: &[Key] = &[
         Range::closed(2.0, 1e6),
         "samples N of `rwsim population` (sobol: at most 65536); with sensitivities N (d + 2) ears are evaluated",
     ),
-    Key::new("population.seed", Kind::Count, "-", Range::closed(0.0, 1.8e19), "seed of the sampler and the bootstrap"),
+    Key::new("population.seed", Kind::Count, "-", Range::closed(0.0, 9e18), "seed of the sampler and the bootstrap"),
     Key::new(
         "population.sampler",
         Kind::Choice(&["sobol", "lhs", "random"]),
@@ -707,7 +707,7 @@ pub static KEYS: &[Key] = &[
         Range::closed(1.0, 1000.0),
         "starts of the fit: the given start, then Sobol points within the bounds",
     ),
-    Key::new("calibrate.seed", Kind::Count, "-", Range::closed(0.0, 1.8e19), "seed of the starts"),
+    Key::new("calibrate.seed", Kind::Count, "-", Range::closed(0.0, 9e18), "seed of the starts"),
     Key::new(
         "calibrate.keys",
         Kind::Tables,
