@@ -1,4 +1,4 @@
-//! Actuator excitation F_e(t) (SPEC section 5): a ramped sinusoid, a linear chirp, a force step
+//! Actuator excitation F_e(t) (docs/MODEL.md, "The time domain"): a ramped sinusoid, a linear chirp, a force step
 //! or nothing.
 
 use std::f64::consts::PI;

@@ -45,13 +45,13 @@ pub mod table2 {
     pub const D_RW_NS_PER_M: f64 = 1e-6;
     /// Hydraulic transmission ratio A_ow / A_rw (reference calibration, Eq. 12).
     pub const I_H: f64 = 1.833;
-    /// Calibrated effective tympanic-membrane area \[m^2\] (SPEC section 4).
+    /// Calibrated effective tympanic-membrane area \[m^2\] (docs/MODEL.md, "Configurations").
     pub const A_TM_M2: f64 = 110.3e-6;
     /// Reference sound pressure \[Pa\] (0 dB SPL, RMS).
     pub const P_REF_PA: f64 = 20e-6;
     /// Level of the normal stapes response y_s,n \[dB SPL\] (Eq. 14).
     pub const NORMAL_LEVEL_DB: f64 = 60.0;
-    /// Annular-ligament nonlinearity scale y0 \[m\] (reference calibration, SPEC section 3).
+    /// Annular-ligament nonlinearity scale y0 \[m\] (reference calibration, docs/MODEL.md, "The annular ligament").
     pub const AR_Y0_M: f64 = 3.686e-6;
 }
 

@@ -1,4 +1,4 @@
-//! Nonlinear static equilibrium of the implanted ear under the preload F_p (SPEC section 4.3).
+//! Nonlinear static equilibrium of the implanted ear under the preload F_p (docs/MODEL.md, "Configurations".3).
 //!
 //! Statically the malleus-incus complex only adds the series stiffness k_ser of c_tm and c_is,
 //! the RWM acts with its quasi-static law s F1, and the ligament with F_ar. The contact force
@@ -7,7 +7,7 @@
 //! F_p = s F1(y_cf) + [F_ar(y_s) + k_ser y_s] / i_h,   y_s = y_cf / i_h,
 //!
 //! which is strictly increasing in y_cf and is solved by a safeguarded Newton iteration.
-//! (SPEC writes the first term as "s F_rw,static"; F_rw,static already contains s, and the
+//! (The project's specification wrote the first term as "s F_rw,static"; F_rw,static already contains s, and the
 //! paper's 530 Hz / 1140 Hz resonances are reproduced with s applied once.)
 //! The suspension then carries F_p: c_su (s0 - y_h) = F_p, which sets its infeed s0.
 

@@ -258,7 +258,7 @@ pub fn run_case_with(
                 ),
                 (
                     "calibration",
-                    "Heckeler & Eiber 2017 reference calibration (SPEC sections 1-5)".to_string(),
+                    "Heckeler & Eiber 2017 reference calibration (docs/MODEL.md)".to_string(),
                 ),
             ],
         ),

@@ -1,4 +1,4 @@
-//! Unilateral contact decisions (SPEC section 5): the size-1 LCP at a switch and the Newton
+//! Unilateral contact decisions (docs/MODEL.md, "The time domain"): the size-1 LCP at a switch and the Newton
 //! impact law. Pure functions of accelerations and velocities; no solver here.
 //!
 //! Two bodies a (membrane side, mass m_a) and b (housing, mass m_b) with gap g = y_a - y_b >= 0;

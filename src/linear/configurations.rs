@@ -1,4 +1,4 @@
-//! The three configurations of SPEC section 4, linearized, as [`SecondOrderSystem`]s with their
+//! The three configurations of docs/MODEL.md, "Configurations", linearized, as [`SecondOrderSystem`]s with their
 //! outputs.
 //!
 //! - forward (Fig. 5a): q = [y_mi, y_s]; input F_ec on the malleus-incus complex; the fluid
@@ -105,7 +105,7 @@ impl LinearModel {
         }
     }
 
-    /// The implanted ear linearized at `eq` (SPEC section 4.3).
+    /// The implanted ear linearized at `eq` (docs/MODEL.md, "Configurations".3).
     pub fn implanted(model: &Model, eq: &Equilibrium) -> Self {
         let ear = &model.ear;
         let a = &model.actuator;

@@ -1,4 +1,4 @@
-//! The nonlinear annular ligament (stapes - ground), SPEC section 3.
+//! The nonlinear annular ligament (stapes - ground), docs/MODEL.md, "The annular ligament".
 //!
 //! Each law is given by its tangent stiffness k(y) (even in y); the elastic force is
 //! F_el(y) = int_0^y k (odd in y). The same law holds statically and dynamically; the damper
@@ -46,7 +46,7 @@ pub enum LigamentLaw {
 }
 
 impl LigamentLaw {
-    /// The reference calibration (SPEC section 3): quadratic with c_ar and y0.
+    /// The reference calibration (docs/MODEL.md, "The annular ligament"): quadratic with c_ar and y0.
     pub fn quadratic(c_n_per_m: f64, y0_m: f64) -> Self {
         Self::Power {
             c_n_per_m,

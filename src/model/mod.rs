@@ -20,7 +20,7 @@ pub use rwm::RwmLaw;
 pub use rwm_creep::RwmCreep;
 pub use suspension::Suspension;
 
-/// Which model of the paper a case uses (SPEC section 4).
+/// Which model of the paper a case uses (docs/MODEL.md, "Configurations").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Configuration {

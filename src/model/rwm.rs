@@ -1,4 +1,4 @@
-//! The nonlinear visco-elastic round-window membrane (Section 3, Table 1, SPEC section 2).
+//! The nonlinear visco-elastic round-window membrane (Section 3, Table 1, docs/MODEL.md, "The round-window membrane").
 //!
 //! Per load step the RWM is a Kelvin element ([`super::kelvin`]); over displacement its
 //! parameters follow least-squares polynomials through the steps (the paper's Fig. 4):

@@ -1,5 +1,5 @@
 //! The forces of the time model at a state, without the rigid constraint force: the free
-//! forces on each body (SPEC section 5), the RWM law with its Maxwell branches on the
+//! forces on each body (docs/MODEL.md, "The time domain"), the RWM law with its Maxwell branches on the
 //! membrane's own coordinate, the compliant contacts' laws, the rigid constraint force and the
 //! gaps.
 use super::state::*;

@@ -1,4 +1,4 @@
-//! The full nonlinear implanted system in the time domain (SPEC section 5).
+//! The full nonlinear implanted system in the time domain (docs/MODEL.md, "The time domain").
 //!
 //! Equations of motion, with y = y_eq + u and y_s = y_cf / i_h:
 //! - m_mi y_mi'' = -c_tm y_mi - d_tm y_mi' - F_is

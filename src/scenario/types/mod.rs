@@ -1,5 +1,5 @@
 //! Serde types of a scenario file. Every field defaults to the reference calibration
-//! (SPEC sections 1-4, [`crate::reference`]), so a scenario states only what differs.
+//! (docs/MODEL.md, [`crate::reference`]), so a scenario states only what differs.
 //! Field names carry their SI unit. The ranges, meanings and paper references of the keys are
 //! in the key registry ([`super::keys`]). The model's sections are in `ear.rs`, the jobs' in
 //! `jobs.rs`.
@@ -43,7 +43,7 @@ pub struct Scenario {
     pub ear: EarSpec,
     /// Round-window membrane (Table 1, Section 3).
     pub rwm: RwmSpec,
-    /// Annular ligament (SPEC section 3).
+    /// Annular ligament (docs/MODEL.md, "The annular ligament").
     pub annular_ligament: LigamentSpec,
     /// Actuator (Table 3).
     pub actuator: ActuatorSpec,
