@@ -315,6 +315,22 @@ fn burst_amplitude_n(case: &Case, tm: &TimeModel, exc: &Excitation) -> Option<f6
 /// One probe from the state `s`: the contact force and RWM position, and while in contact the
 /// first resonance, F_e,ad and L_eq,max of the linearization about `s`; with a burst of
 /// `burst_amp` \[N\], whether it lifts off from `s`; `ysn` is y_s,n at the creep frequencies.
+/// The first resonance of |G_act| = `mag(f)` between 50 Hz and 5 kHz: the first local maximum
+/// on 100 log-spaced points, then refined on 41 points between its neighbours (a parabola in
+/// log-log through the finest three). 141 evaluations where a uniform grid of the same
+/// resolution would need 2000; a test checks it against a 4000-point sweep.
+pub fn first_resonance_hz(mag: impl Fn(f64) -> f64) -> Option<f64> {
+    let coarse: Vec<f64> = (0..100)
+        .map(|i| 50.0 * (100.0f64).powf(i as f64 / 99.0))
+        .collect();
+    let m: Vec<f64> = coarse.iter().map(|&f| mag(f)).collect();
+    let k = (1..coarse.len() - 1).find(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])?;
+    let (a, b) = (coarse[k - 1], coarse[k + 1]);
+    let fine: Vec<f64> = (0..41).map(|i| a * (b / a).powf(i as f64 / 40.0)).collect();
+    let mf: Vec<f64> = fine.iter().map(|&f| mag(f)).collect();
+    peaks::resonances_hz(&fine, &mf).first().copied()
+}
+
 fn probe(
     case: &Case,
     tm: &TimeModel,
@@ -336,14 +352,9 @@ fn probe(
     };
     if c.mode == Mode::Contact && c.lambda_n > 0.0 {
         let ss = StateSpace::about(tm, s.t_s, &s.x, s.input_n, wall_mode);
-        let grid: Vec<f64> = (0..400)
-            .map(|i| 50.0 * (100.0f64).powf(i as f64 / 399.0))
-            .collect();
-        let mag: Vec<f64> = grid
-            .iter()
-            .map(|&f| ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm()))
-            .collect();
-        probe.f1_hz = peaks::resonances_hz(&grid, &mag).first().copied();
+        probe.f1_hz = first_resonance_hz(|f| {
+            ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm())
+        });
         for (f, yn) in creep.frequencies_hz.iter().zip(ysn) {
             if let Some(r) = ss.respond(*f) {
                 let (g_f, ys) = (r.f_dyn.expect("set").norm(), r.y_s.expect("set").norm());
@@ -406,5 +417,26 @@ mod tests {
         assert!(ts[2..]
             .windows(2)
             .all(|w| (w[1] / w[0] / r - 1.0).abs() < 1e-9));
+    }
+
+    #[test]
+    fn the_refined_first_resonance_agrees_with_a_dense_sweep() {
+        // |G_act| of the implanted ear at 1 to 50 mN (the paper's preloads): the first peak
+        // from 141 evaluations against a 4000-point sweep refined by the same parabola.
+        use crate::linear::LinearModel;
+        for fp in [1e-3, 2e-3, 5e-3, 10e-3, 20e-3, 50e-3] {
+            let set = crate::scenario::load_str("c", &format!("preload_n = {fp}"), &[]).unwrap();
+            let model = &set.cases[0].validated.model;
+            let eq = crate::statics::equilibrium(model, fp).unwrap();
+            let lin = LinearModel::implanted(model, &eq);
+            let mag = |f: f64| lin.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm());
+            let dense: Vec<f64> = (0..4000)
+                .map(|i| 50.0 * (100.0f64).powf(i as f64 / 3999.0))
+                .collect();
+            let m: Vec<f64> = dense.iter().map(|&f| mag(f)).collect();
+            let want = peaks::resonances_hz(&dense, &m)[0];
+            let got = first_resonance_hz(mag).unwrap();
+            assert!((got / want - 1.0).abs() < 2e-4, "{fp} N: {got} vs {want} Hz");
+        }
     }
 }
