@@ -128,3 +128,49 @@ fn run_and_creep_shards_merge_into_the_whole() {
         assert_eq!(a, b, "{cmd}: merged shards differ from the whole");
     }
 }
+
+#[test]
+fn onsets_beyond_the_models_validity_are_findings_and_shards_keep_them() {
+    // At 200 Hz the bisection for 50 mN drives the seismic mass beyond 1 mm before lift-off.
+    let args = [
+        "liftoff",
+        "scenarios/preload.toml",
+        "--freqs",
+        "200,2000",
+        "--set",
+        "analysis.liftoff_periods=10",
+    ];
+    let (out, err, code) = rwsim(&[&args[..], &["--json"]].concat());
+    assert_eq!(code, Some(0), "{err}");
+    let whole: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let beyond = whole["beyond_validity"].as_array().unwrap();
+    assert!(
+        beyond
+            .iter()
+            .any(|b| b["label"] == "50 mN" && b["freq_hz"] == 200.0),
+        "{whole}"
+    );
+    assert!(beyond
+        .iter()
+        .all(|b| b["message"].as_str().unwrap().contains("validity")));
+    let n = whole["points"].as_array().unwrap().len() + beyond.len();
+    assert_eq!(n, 12, "every point is an onset or beyond validity");
+    let (text, _, code) = rwsim(&args);
+    assert_eq!(code, Some(0));
+    assert!(text.contains("beyond the model's validity"), "{text}");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_liftoff_beyond");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = Vec::new();
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let (out, err, code) = rwsim(&[&args[..], &["--shard", &shard]].concat());
+        assert_eq!(code, Some(0), "{err}");
+        let f = dir.join(format!("{k}.jsonl"));
+        std::fs::write(&f, out).unwrap();
+        files.push(f.to_str().unwrap().to_string());
+    }
+    let (merged, err, code) = rwsim(&["merge", &files[0], &files[1]]);
+    assert_eq!(code, Some(0), "{err}");
+    let merged: serde_json::Value = serde_json::from_str(&merged).unwrap();
+    assert_eq!(merged, whole);
+}

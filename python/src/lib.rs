@@ -184,17 +184,25 @@ fn liftoff(
         rwsim::analysis::liftoff::run(&set, &freqs, None, Some(flag))
     })?;
     let mut points = Vec::new();
+    let mut beyond = Vec::new();
     let mut errors = Vec::new();
     for r in results {
         match r {
             Ok(p) => points.push(p),
-            Err(e) => errors.push(e.to_string()),
+            Err(e) => match e.beyond() {
+                Some(b) => beyond.push(b),
+                None => errors.push(e.to_string()),
+            },
         }
     }
     if !errors.is_empty() {
         return Err(computation(errors.join("; ")));
     }
-    to_json(&serde_json::json!({ "points": points }))
+    let mut doc = serde_json::json!({ "points": points });
+    if !beyond.is_empty() {
+        doc["beyond_validity"] = serde_json::to_value(&beyond).map_err(computation)?;
+    }
+    to_json(&doc)
 }
 
 /// `rwsim creep --json`, recorded to `out` (with several cases, each label appended) if given.

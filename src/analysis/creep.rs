@@ -352,9 +352,8 @@ fn probe(
     };
     if c.mode == Mode::Contact && c.lambda_n > 0.0 {
         let ss = StateSpace::about(tm, s.t_s, &s.x, s.input_n, wall_mode);
-        probe.f1_hz = first_resonance_hz(|f| {
-            ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm())
-        });
+        probe.f1_hz =
+            first_resonance_hz(|f| ss.respond(f).and_then(|r| r.y_h).map_or(0.0, |v| v.norm()));
         for (f, yn) in creep.frequencies_hz.iter().zip(ysn) {
             if let Some(r) = ss.respond(*f) {
                 let (g_f, ys) = (r.f_dyn.expect("set").norm(), r.y_s.expect("set").norm());
@@ -436,7 +435,10 @@ mod tests {
             let m: Vec<f64> = dense.iter().map(|&f| mag(f)).collect();
             let want = peaks::resonances_hz(&dense, &m)[0];
             let got = first_resonance_hz(mag).unwrap();
-            assert!((got / want - 1.0).abs() < 2e-4, "{fp} N: {got} vs {want} Hz");
+            assert!(
+                (got / want - 1.0).abs() < 2e-4,
+                "{fp} N: {got} vs {want} Hz"
+            );
         }
     }
 }

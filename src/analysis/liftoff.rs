@@ -62,6 +62,8 @@ pub struct LiftoffPoint {
 #[derive(Debug, thiserror::Error)]
 #[error("case \"{label}\" at {freq_hz} Hz: {message}")]
 pub struct LiftoffError {
+    /// Position of the point (as [`LiftoffPoint::index`]).
+    pub index: usize,
     /// Case label.
     pub label: String,
     /// Frequency \[Hz\].
@@ -73,6 +75,33 @@ pub struct LiftoffError {
     /// Whether a trial left the model's validity (a body beyond the niche): the onset lies
     /// where the model does not hold.
     pub beyond_validity: bool,
+}
+
+/// A point whose onset lies beyond the model's validity (the `--json` contract): the
+/// bisection drove a body more than 1 mm from its equilibrium before the housing lifted off,
+/// so the model cannot say where the onset is (a finding, not a failure).
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct BeyondValidity {
+    /// Position of the point.
+    pub index: usize,
+    /// Case label.
+    pub label: String,
+    /// Frequency \[Hz\].
+    pub freq_hz: f64,
+    /// What left the validity, and where.
+    pub message: String,
+}
+
+impl LiftoffError {
+    /// The point as beyond validity, if that is why it has no onset.
+    pub fn beyond(&self) -> Option<BeyondValidity> {
+        self.beyond_validity.then(|| BeyondValidity {
+            index: self.index,
+            label: self.label.clone(),
+            freq_hz: self.freq_hz,
+            message: self.message.clone(),
+        })
+    }
 }
 
 /// Watches a trial: lift-off from the RWM, and the y_s samples of the distortion window.
@@ -191,6 +220,7 @@ pub fn onset_with(
     interrupt: Option<&AtomicBool>,
 ) -> Result<LiftoffPoint, LiftoffError> {
     let err = |m: String| LiftoffError {
+        index,
         label: case.label.clone(),
         freq_hz,
         interrupted: false,

@@ -45,6 +45,7 @@ pub fn merge_lines<'a>(
 ) -> Result<serde_json::Value, String> {
     let mut key: Option<String> = None;
     let mut items: Vec<serde_json::Value> = Vec::new();
+    let mut beyond: Vec<serde_json::Value> = Vec::new();
     let mut total: Option<u64> = None;
     for (origin, line) in lines {
         if line.trim().is_empty() {
@@ -58,6 +59,28 @@ pub fn merge_lines<'a>(
             .ok_or_else(|| {
                 format!("{origin}: expected {{\"points\": [...]}} or {{\"cases\": [...]}}")
             })?;
+        // Lift-off points beyond the model's validity come on lines of their own.
+        if let Some(b) = obj.get("beyond_validity") {
+            let arr = b
+                .as_array()
+                .ok_or_else(|| format!("{origin}: \"beyond_validity\" is not a list"))?;
+            if let Some(t) = obj.get("total").and_then(|t| t.as_u64()) {
+                if total.is_some_and(|prev| prev != t) {
+                    return Err(format!(
+                        "{origin}: a shard of a job with {t} entries mixed with one of {}",
+                        total.unwrap_or(0)
+                    ));
+                }
+                total = Some(t);
+            }
+            for it in arr {
+                if it["index"].as_u64().is_none() {
+                    return Err(format!("{origin}: an entry without an index"));
+                }
+                beyond.push(it.clone());
+            }
+            continue;
+        }
         if let Some(t) = obj.get("total") {
             let t = t
                 .as_u64()
@@ -92,11 +115,20 @@ pub fn merge_lines<'a>(
             items.push(it.clone());
         }
     }
-    let key = key.ok_or("no JSON lines to merge")?;
+    let key = match key {
+        Some(k) => k,
+        None if !beyond.is_empty() => "points".to_string(),
+        None => return Err("no JSON lines to merge".into()),
+    };
     items.sort_by_key(|v| v["index"].as_u64());
     items.dedup_by_key(|v| v["index"].as_u64());
-    let have: std::collections::BTreeSet<u64> =
-        items.iter().filter_map(|v| v["index"].as_u64()).collect();
+    beyond.sort_by_key(|v| v["index"].as_u64());
+    beyond.dedup_by_key(|v| v["index"].as_u64());
+    let have: std::collections::BTreeSet<u64> = items
+        .iter()
+        .chain(&beyond)
+        .filter_map(|v| v["index"].as_u64())
+        .collect();
     let expected = total.unwrap_or_else(|| have.last().map_or(0, |m| m + 1));
     let missing: Vec<u64> = (0..expected).filter(|i| !have.contains(i)).collect();
     if !missing.is_empty() {
@@ -108,7 +140,11 @@ pub fn merge_lines<'a>(
             if missing.len() > 20 { ", ..." } else { "" }
         ));
     }
-    Ok(serde_json::json!({ key: items }))
+    let mut out = serde_json::json!({ key: items });
+    if !beyond.is_empty() {
+        out["beyond_validity"] = serde_json::Value::Array(beyond);
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -46,11 +46,16 @@ pub fn run(a: Args) -> Outcome {
         .iter()
         .filter(|r| r.as_ref().is_err_and(|e| e.interrupted))
         .count();
-    let (points, errors) = super::partition(
-        results
-            .into_iter()
-            .filter(|r| !r.as_ref().is_err_and(|e| e.interrupted)),
-    );
+    // A point whose onset lies beyond the model's validity is a finding, reported beside the
+    // points; only other failures make the job fail.
+    let beyond: Vec<rwsim::analysis::liftoff::BeyondValidity> = results
+        .iter()
+        .filter_map(|r| r.as_ref().err().and_then(|e| e.beyond()))
+        .collect();
+    let (points, errors) = super::partition(results.into_iter().filter(|r| {
+        !r.as_ref()
+            .is_err_and(|e| e.interrupted || e.beyond_validity)
+    }));
     if let Some(path) = &a.csv {
         write_file(path, |w| rwsim::report::csv::write_liftoff_csv(&points, w))?;
     }
@@ -59,13 +64,38 @@ pub fn run(a: Args) -> Outcome {
         rwsim::report::plot::write_liftoff_svg(&report, &points, path)
             .map_err(anyhow::Error::from)?;
     }
-    let printed = print_results("points", (&points, total), &errors, &a.output, || {
-        print!("{}", rwsim::report::table::liftoff_table(&points))
-    });
+    let printed = if a.output.shard.is_some() || !a.output.json {
+        let p = print_results("points", (&points, total), &errors, &a.output, || {
+            print!("{}", rwsim::report::table::liftoff_table(&points));
+            if !beyond.is_empty() {
+                println!("beyond the model's validity (no onset where the model holds):");
+                for b in &beyond {
+                    println!("  case \"{}\" at {} Hz: {}", b.label, b.freq_hz, b.message);
+                }
+            }
+        });
+        if a.output.shard.is_some() {
+            for b in &beyond {
+                super::print_json(&serde_json::json!({"beyond_validity": [b], "total": total}))?;
+            }
+        }
+        p
+    } else {
+        let mut doc = serde_json::json!({ "points": points });
+        if !beyond.is_empty() {
+            doc["beyond_validity"] = serde_json::to_value(&beyond).expect("encodes");
+        }
+        super::print_json(&doc)?;
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(super::failed(&errors))
+        }
+    };
     if interrupted > 0 {
         return Err(Failure::Interrupted(format!(
             "{interrupted} of {} points not finished; the finished ones are printed",
-            interrupted + points.len() + errors.len()
+            interrupted + points.len() + beyond.len() + errors.len()
         )));
     }
     printed
