@@ -195,3 +195,39 @@ fn bad_data_is_refused_with_the_file_line_and_column() {
         );
     }
 }
+
+#[test]
+fn phase_data_is_fitted_too_and_its_residual_reported() {
+    // Data with phase: the model's complex |G_act| at known values (from the library), 2 %
+    // magnitude noise and 1 degree of phase noise.
+    let scenario = dir().join("phase.toml");
+    std::fs::write(&scenario, SCENARIO).unwrap();
+    let sets: Vec<String> = TRUE.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let set = rwsim::scenario::load_str("phase.toml", SCENARIO, &sets).unwrap();
+    let h = rwsim::calibrate::response(
+        &set.cases[0],
+        rwsim::scenario::types::Quantity::GActAbsMPerN,
+        &freqs(),
+    )
+    .unwrap();
+    let mut n = common::Rng(11);
+    let mut text = String::from("f_hz,magnitude,phase_deg\n");
+    for (f, c) in freqs().iter().zip(&h) {
+        let m = c.norm() * (0.02 * n.normal()).exp();
+        let p = c.arg().to_degrees() + n.normal();
+        text += &format!("{f:e},{m:e},{p:e}\n");
+    }
+    let data = dir().join("phase.csv");
+    std::fs::write(&data, text).unwrap();
+    let c = calibrate(&scenario, &data);
+    for (p, (key, t)) in c["parameters"].as_array().unwrap().iter().zip(TRUE) {
+        let (x, se) = (
+            p["value"].as_f64().unwrap(),
+            p["std_error"].as_f64().unwrap(),
+        );
+        assert!((x - t).abs() < 3.0 * se, "{key}: {x} +- {se} vs {t}");
+    }
+    let ph = c["phase_residual_rms_deg"].as_f64().unwrap();
+    assert!((0.6..1.5).contains(&ph), "1 degree of noise: {ph}");
+    assert!(c["residuals"][0]["phase_residual_deg"].is_number());
+}
