@@ -192,6 +192,14 @@ fn bad_population_tables_are_refused_naming_the_key() {
         ("[[population.vary]]\nkey = \"preload_n\"\ndistribution = \"normal\"\nmean = 1e-3\n", "needs `sd`"),
         ("[population]\nsamples = 4\n", "no keys to vary"),
         (
+            "[[population.vary]]\nkey = \"rwm.fit_degree\"\ndistribution = \"uniform\"\nlow = 1\nhigh = 3\n",
+            "population.vary[0].key: `rwm.fit_degree` is of type integer",
+        ),
+        (
+            "[[population.vary]]\nkey = \"ear.no_such_key\"\ndistribution = \"uniform\"\nlow = 1\nhigh = 3\n",
+            "`ear.no_such_key` is not a scenario key",
+        ),
+        (
             "[population]\nsampler = \"sobol\"\nsamples = 100000\n[[population.vary]]\nkey = \"preload_n\"\ndistribution = \"uniform\"\nlow = 1e-3\nhigh = 2e-3\n",
             "at most 65536",
         ),

@@ -304,6 +304,8 @@ pub fn run(set: &ScenarioSet, data: &Data) -> Result<Calibration, CalibrateError
         return Err(invalid("calibrate.keys: no keys to fit (e.g. [[calibrate.keys]] key = \"ear.c_tm_n_per_m\", low = 30, high = 3000)".into()));
     }
     for (i, k) in keys.iter().enumerate() {
+        crate::scenario::keys::require_real_scalar(&k.key)
+            .map_err(|m| invalid(format!("calibrate.keys[{i}].key: {m}")))?;
         if k.low >= k.high {
             return Err(invalid(format!(
                 "calibrate.keys[{i}]: low = {} must be below high = {}",

@@ -170,6 +170,8 @@ fn varied(set: &ScenarioSet, p: &PopulationSpec) -> Result<Vec<Varied>, Populati
                 )
             })
         };
+        crate::scenario::keys::require_real_scalar(&v.key)
+            .map_err(|m| invalid(set, format!("{at}.key: {m}")))?;
         if out.iter().any(|o| o.key == v.key) {
             return Err(invalid(
                 set,

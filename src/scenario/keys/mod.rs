@@ -298,3 +298,18 @@ pub fn find(path: &str) -> Option<&'static Key> {
 
 #[cfg(test)]
 mod tests;
+
+/// Whether `path` names a key that takes one real number (the keys a population can vary and a
+/// calibration can fit); the error says what the key is instead.
+pub fn require_real_scalar(path: &str) -> Result<&'static Key, String> {
+    match find(path) {
+        None => Err(format!(
+            "`{path}` is not a scenario key (`rwsim keys` lists them)"
+        )),
+        Some(k) if k.kind == Kind::Real && !path.contains("[]") => Ok(k),
+        Some(k) => Err(format!(
+            "`{path}` is of type {}; only keys that take one real number can vary (`rwsim keys`)",
+            k.kind.name()
+        )),
+    }
+}
