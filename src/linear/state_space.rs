@@ -22,6 +22,91 @@ pub struct StateSpace {
     i_h: f64,
     /// Contact force lambda at the state \[N\].
     pub contact_force_n: f64,
+    schur: Option<Schur>,
+}
+
+/// The real Schur form A = Q T Q^T (T quasi-upper-triangular, 1x1 and 2x2 blocks on its
+/// diagonal), computed once per state: then (j w I - A) x = b is (j w I - T) y = Q^T b with
+/// x = Q y, solved by back substitution in O(n^2) per frequency instead of an O(n^3) complex LU.
+/// Only the rows of Q that the responses need are kept.
+#[derive(Debug, Clone)]
+struct Schur {
+    t: SMatrix<f64, N, N>,
+    /// Q^T b.
+    c: SVector<f64, N>,
+    /// Row H of Q (x_h = q_h y), row CF, and g^T Q (g^T x = gq y).
+    q_h: SVector<f64, N>,
+    q_cf: SVector<f64, N>,
+    gq: SVector<f64, N>,
+}
+
+impl Schur {
+    /// The Schur form of `a`, if its QR iteration converges to blocks of at most 2x2.
+    fn of(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>, g: &SVector<f64, N>) -> Option<Self> {
+        // Balanced first (Parlett-Reinsch): A = D B D^-1, so that the stiff and the slow parts
+        // of A (1e8 against 1 1/s^2) do not cost the slow modes their accuracy.
+        let mut bal = *a;
+        let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut bal);
+        let s = nalgebra::Schur::try_new(bal, 1e-15, 100 * N)?;
+        let (q, t) = s.unpack();
+        // x = D Q y: the rows of D Q, and g^T D Q; the right-hand side Q^T D^-1 b.
+        let q = SMatrix::<f64, N, N>::from_fn(|i, j| d[i] * q[(i, j)]);
+        let b = SVector::<f64, N>::from_fn(|i, _| b[i] / d[i]);
+        let q_t_unscaled = SMatrix::<f64, N, N>::from_fn(|i, j| q[(j, i)] / d[j]);
+        if !t.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        // No two successive non-zero subdiagonals: every block is 1x1 or 2x2.
+        if (1..N - 1).any(|i| t[(i, i - 1)] != 0.0 && t[(i + 1, i)] != 0.0) {
+            return None;
+        }
+        Some(Self {
+            t,
+            c: q_t_unscaled * b,
+            q_h: q.row(H).transpose(),
+            q_cf: q.row(CF).transpose(),
+            gq: (g.transpose() * q).transpose(),
+        })
+    }
+
+    /// y of (j w I - T) y = c by back substitution over the diagonal blocks.
+    fn solve(&self, w: f64) -> Option<SVector<Complex<f64>, N>> {
+        let t = &self.t;
+        let jw = Complex::new(0.0, w);
+        let mut y = SVector::<Complex<f64>, N>::zeros();
+        // rhs_i = c_i + sum_{k > block} T_ik y_k (the sign of -T moved over).
+        let rhs = |i: usize, from: usize, y: &SVector<Complex<f64>, N>| {
+            (from..N).fold(Complex::new(self.c[i], 0.0), |acc, k| {
+                acc + y[k] * t[(i, k)]
+            })
+        };
+        let mut i = N;
+        while i > 0 {
+            if i >= 2 && t[(i - 1, i - 2)] != 0.0 {
+                // The 2x2 block of rows i-2, i-1.
+                let (p, r) = (i - 2, i - 1);
+                let (b1, b2) = (rhs(p, i, &y), rhs(r, i, &y));
+                let (a11, a12) = (jw - t[(p, p)], Complex::new(-t[(p, r)], 0.0));
+                let (a21, a22) = (Complex::new(-t[(r, p)], 0.0), jw - t[(r, r)]);
+                let det = a11 * a22 - a12 * a21;
+                if det.norm() == 0.0 {
+                    return None;
+                }
+                y[p] = (b1 * a22 - a12 * b2) / det;
+                y[r] = (a11 * b2 - a21 * b1) / det;
+                i -= 2;
+            } else {
+                let r = i - 1;
+                let d = jw - t[(r, r)];
+                if d.norm() == 0.0 {
+                    return None;
+                }
+                y[r] = rhs(r, i, &y) / d;
+                i -= 1;
+            }
+        }
+        Some(y)
+    }
 }
 
 /// Step of the central differences per state: displacements and compressions \[m\],
@@ -55,6 +140,7 @@ impl StateSpace {
         let he = 1e-6;
         let g_e = (lam(x, fe_n + he) - lam(x, fe_n - he)) / (2.0 * he);
         Self {
+            schur: Schur::of(&a, &b, &g),
             a,
             b,
             g,
@@ -64,8 +150,24 @@ impl StateSpace {
         }
     }
 
-    /// G_act, y_s / F_e and G_F at `f_hz` (`None` if j w I - A is singular).
+    /// G_act, y_s / F_e and G_F at `f_hz` (`None` if j w I - A is singular): by the Schur
+    /// form where it exists, else by a complex LU ([`Self::respond_lu`]).
     pub fn respond(&self, f_hz: f64) -> Option<Response> {
+        let Some(s) = &self.schur else {
+            return self.respond_lu(f_hz);
+        };
+        let y = s.solve(2.0 * std::f64::consts::PI * f_hz)?;
+        let dot =
+            |q: &SVector<f64, N>| (0..N).fold(Complex::new(0.0, 0.0), |acc, k| acc + y[k] * q[k]);
+        Some(Response {
+            y_h: Some(dot(&s.q_h)),
+            y_s: Some(dot(&s.q_cf) / self.i_h),
+            f_dyn: Some(dot(&s.gq) + self.g_e),
+        })
+    }
+
+    /// As [`Self::respond`], by a complex LU of j w I - A.
+    pub fn respond_lu(&self, f_hz: f64) -> Option<Response> {
         let w = 2.0 * std::f64::consts::PI * f_hz;
         let m = SMatrix::<Complex<f64>, N, N>::from_fn(|i, j| {
             let d = if i == j {
@@ -93,6 +195,28 @@ mod tests {
     use super::*;
     use crate::linear::LinearModel;
     use crate::scenario::{validate, Scenario};
+
+    #[test]
+    fn the_schur_solve_equals_the_complex_lu_and_is_used() {
+        let m = validate(&Scenario::default()).unwrap().model;
+        for fp in [1e-3, 10e-3, 50e-3] {
+            let eq = crate::statics::equilibrium(&m, fp).unwrap();
+            let tm = TimeModel::new(&m, &eq);
+            let ss = StateSpace::about(&tm, 0.0, &tm.initial, 0.0, Mode::Separated);
+            assert!(ss.schur.is_some(), "{fp} N: the Schur form exists");
+            let mut worst = 0.0f64;
+            for i in 0..200 {
+                let f = 10.0 * 2000f64.powf(i as f64 / 199.0);
+                let (a, b) = (ss.respond(f).unwrap(), ss.respond_lu(f).unwrap());
+                for (x, y) in [(a.y_h, b.y_h), (a.y_s, b.y_s), (a.f_dyn, b.f_dyn)] {
+                    let (x, y) = (x.unwrap(), y.unwrap());
+                    worst = worst.max((x - y).norm() / y.norm());
+                }
+            }
+            eprintln!("{fp}: worst {worst:e}");
+            assert!(worst < 1e-6, "{fp} N: {worst}");
+        }
+    }
 
     #[test]
     fn at_the_relaxed_equilibrium_it_matches_the_frequency_domain_model() {
