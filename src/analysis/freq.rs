@@ -130,6 +130,52 @@ fn model_error(set: &ScenarioSet, case: &Case, message: String) -> ScenarioError
     }
 }
 
+/// The linearized model of a configuration: forward, actuator, or implanted about its
+/// preloaded equilibrium (which is returned too; the error is the statics').
+pub fn linear_model(model: &Model) -> Result<(LinearModel, Option<Equilibrium>), String> {
+    Ok(match model.configuration {
+        Configuration::Forward => (LinearModel::forward(&model.ear), None),
+        Configuration::Actuator => (LinearModel::actuator(model), None),
+        Configuration::Implanted => {
+            let fp = model
+                .preload_n
+                .expect("validated implanted case has a preload");
+            let eq = statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+            (LinearModel::implanted(model, &eq), Some(eq))
+        }
+    })
+}
+
+/// The peak force of the forward excitation on the tympanic membrane, p A_tm \[N\] (p the
+/// peak pressure of `forward.level_db`).
+pub fn forward_force_n(model: &Model) -> f64 {
+    level::peak_pressure_pa(model.forward_level_db) * model.tm_area_m2
+}
+
+/// F_e,ad = F_p / |G_F| \[N\] and L_eq,max \[dB SPL\] (Eq. 24, 26) of the implanted `lin` with
+/// preload `fp` \[N\] at `freqs`, exactly there (not interpolated from a grid).
+pub fn limits_at(
+    lin: &LinearModel,
+    fp: f64,
+    freqs: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let ysn = normal_stapes_amplitude_m(freqs);
+    let mut fe = Vec::with_capacity(freqs.len());
+    let mut lmax = Vec::with_capacity(freqs.len());
+    for (&f, yn) in freqs.iter().zip(ysn) {
+        let r = lin
+            .respond(f)
+            .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))?;
+        let (g_f, ys) = match (r.f_dyn, r.y_s) {
+            (Some(g), Some(y)) => (g.norm(), y.norm()),
+            _ => return Err("the lift-off limits need configuration = \"implanted\"".into()),
+        };
+        fe.push(level::admissible_force_n(fp, g_f));
+        lmax.push(level::lift_off_limit_db(fp, ys, g_f, yn));
+    }
+    Ok((fe, lmax))
+}
+
 /// One case; `ysn` is y_s,n on the case's grid.
 pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase, ScenarioError> {
     let model: &Model = &case.validated.model;
@@ -153,18 +199,7 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
         l_eq_max_min_db: None,
         band_hz: band,
     };
-    let (lin, eq) = match model.configuration {
-        Configuration::Forward => (LinearModel::forward(&model.ear), None),
-        Configuration::Actuator => (LinearModel::actuator(model), None),
-        Configuration::Implanted => {
-            let fp = model
-                .preload_n
-                .expect("validated implanted case has a preload");
-            let eq = statics::equilibrium(model, fp)
-                .map_err(|e| model_error(set, case, e.to_string()))?;
-            (LinearModel::implanted(model, &eq), Some(eq))
-        }
-    };
+    let (lin, eq) = linear_model(model).map_err(|m| model_error(set, case, m))?;
     out.undamped_frequencies_hz = lin.system.undamped_frequencies_hz();
     let responses: Vec<_> = freqs
         .iter()
@@ -180,7 +215,7 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
         };
     let curve = match model.configuration {
         Configuration::Forward => {
-            let force = level::peak_pressure_pa(model.forward_level_db) * model.tm_area_m2;
+            let force = forward_force_n(model);
             let ys: Vec<f64> = abs(|r| r.y_s)
                 .expect("forward has y_s")
                 .iter()

@@ -16,7 +16,6 @@
 
 pub mod levmar;
 
-use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
 use crate::scenario::types::{CalibrateKey, Quantity};
 use crate::scenario::{Case, ScenarioSet};
@@ -117,16 +116,8 @@ pub fn response(
     freqs: &[f64],
 ) -> Result<Vec<Complex<f64>>, String> {
     let model = &case.validated.model;
-    let lin = match model.configuration {
-        Configuration::Forward => LinearModel::forward(&model.ear),
-        Configuration::Actuator => LinearModel::actuator(model),
-        Configuration::Implanted => {
-            let fp = model.preload_n.ok_or("no preload")?;
-            let eq = crate::statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
-            LinearModel::implanted(model, &eq)
-        }
-    };
-    let force = level::peak_pressure_pa(model.forward_level_db) * model.tm_area_m2;
+    let (lin, _) = crate::analysis::freq::linear_model(model)?;
+    let force = crate::analysis::freq::forward_force_n(model);
     let what = || {
         format!(
             "the quantity `{}` is not defined for configuration = \"{}\"",

@@ -277,17 +277,11 @@ fn evaluate_ear(
         .copied()
         .ok_or("no resonance of |G_act| on the grid")?;
     let m = fc.l_eq_max_min_db.ok_or("no L_eq,max in the band")?;
-    let share = fc.equilibrium.as_ref().map_or(f64::NAN, |e| e.rwm_share);
-    // The requested frequencies exactly: the same case on their grid.
-    let mut at = case.clone();
-    at.validated.frequencies_hz = p.frequencies_hz.clone();
-    let ysn_at = normal_stapes_amplitude_m(&p.frequencies_hz);
-    let fa = run_case(&one, &at, &ysn_at).map_err(|e| e.to_string())?;
-    let mut r = vec![f1, m.value, m.freq_hz, share];
-    let (lmax, fe) = (
-        fa.l_eq_max_db.expect("implanted"),
-        fa.fe_ad_n.expect("implanted"),
-    );
+    let eq = fc.equilibrium.as_ref().expect("implanted");
+    // The requested frequencies exactly, about the same equilibrium.
+    let lin = crate::linear::LinearModel::implanted(&case.validated.model, eq);
+    let (fe, lmax) = crate::analysis::freq::limits_at(&lin, eq.preload_n, &p.frequencies_hz)?;
+    let mut r = vec![f1, m.value, m.freq_hz, eq.rwm_share];
     for i in 0..p.frequencies_hz.len() {
         r.push(lmax[i]);
         r.push(fe[i]);
@@ -331,15 +325,6 @@ pub struct Ear {
     /// Why it failed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
-}
-
-impl Ear {
-    fn outcome(&self) -> Outcome {
-        match &self.error {
-            Some(e) => Err(e.clone()),
-            None => Ok((self.results.clone(), self.curve.clone())),
-        }
-    }
 }
 
 /// Runs the population of `set` (one implanted case, a `[population]` table with keys to
@@ -542,56 +527,38 @@ pub fn summarize(
             ),
         ));
     }
-    let outcomes: Vec<Outcome> = by_index
-        .iter()
-        .map(|e| e.expect("checked").outcome())
-        .collect();
-    let ears = &plan.ears;
+    let by: Vec<&Ear> = by_index.into_iter().map(|e| e.expect("checked")).collect();
     let names = result_names(p);
     // The population A.
     let rows: Vec<Sample> = (0..n)
-        .map(|j| match &outcomes[j] {
-            Ok((r, _)) => Sample {
-                index: j,
-                values: ears[j].clone(),
-                error: None,
-                results: r.clone(),
-            },
-            Err(e) => Sample {
-                index: j,
-                values: ears[j].clone(),
-                error: Some(e.clone()),
-                results: Vec::new(),
-            },
+        .map(|j| Sample {
+            index: j,
+            values: plan.ears[j].clone(),
+            error: by[j].error.clone(),
+            results: by[j].results.clone(),
         })
         .collect();
-    let ok: Vec<&Vec<f64>> = rows
+    let ok: Vec<&Ear> = by[..n]
         .iter()
-        .filter(|s| s.error.is_none())
-        .map(|s| &s.results)
+        .copied()
+        .filter(|e| e.error.is_none())
         .collect();
     let failed = n - ok.len();
-    if failed > 0 {
-        let first = rows
-            .iter()
-            .find_map(|s| s.error.as_ref())
-            .expect("a failure");
+    if let Some(first) = rows.iter().find_map(|s| s.error.as_ref()) {
         warnings.push(format!("{failed} of {n} samples could not be analysed (listed with their values); the first: {first}"));
+        if ok.is_empty() {
+            return Err(invalid(
+                set,
+                format!("no sample could be analysed; the first failure: {first}"),
+            ));
+        }
     }
-    if ok.is_empty() {
-        return Err(invalid(
-            set,
-            format!(
-                "no sample could be analysed; the first failure: {}",
-                rows[0].error.clone().unwrap_or_default()
-            ),
-        ));
-    }
+    let column = |k: usize| -> Vec<f64> { ok.iter().map(|e| e.results[k]).collect() };
     let statistics: Vec<ResultStats> = names
         .iter()
         .enumerate()
         .map(|(k, name)| {
-            let v: Vec<f64> = ok.iter().map(|r| r[k]).collect();
+            let v = column(k);
             let ps = stats::percentiles(&v, &PERCENTILES);
             ResultStats {
                 name: name.clone(),
@@ -603,46 +570,40 @@ pub fn summarize(
     let risk = p
         .frequencies_hz
         .iter()
-        .enumerate()
-        .map(|(i, &f)| {
-            let v: Vec<f64> = ok.iter().map(|r| r[4 + 2 * i]).collect();
+        .map(|&f| {
+            let k = names
+                .iter()
+                .position(|n| *n == format!("l_eq_max_db@{f}"))
+                .expect("a result per frequency");
             Risk {
                 freq_hz: f,
-                probability: stats::share_below(&v, p.threshold_db),
+                probability: stats::share_below(&column(k), p.threshold_db),
             }
         })
         .collect();
+    // The band: the percentiles of the curves at each grid frequency, sorted once there.
     let grid = &case.validated.frequencies_hz;
-    let curves: Vec<&Vec<f64>> = outcomes[..n]
-        .iter()
-        .filter_map(|o| o.as_ref().ok().map(|(_, c)| c))
+    let at_grid: Vec<Vec<f64>> = (0..grid.len())
+        .map(|g| {
+            let v: Vec<f64> = ok.iter().map(|e| e.curve[g]).collect();
+            stats::percentiles(&v, &PERCENTILES)
+        })
         .collect();
     let band = Band {
         frequencies_hz: grid.clone(),
-        l_eq_max_db: PERCENTILES
-            .iter()
-            .map(|&q| {
-                (0..grid.len())
-                    .map(|g| {
-                        let v: Vec<f64> = curves.iter().map(|c| c[g]).collect();
-                        stats::percentiles(&v, &[q])[0]
-                    })
-                    .collect()
-            })
+        l_eq_max_db: (0..PERCENTILES.len())
+            .map(|q| at_grid.iter().map(|ps| ps[q]).collect())
             .collect(),
     };
     let (sensitivities, sensitivity_rows) = if sobol {
         let usable: Vec<usize> = (0..n)
-            .filter(|&j| (0..d + 2).all(|m| outcomes[m * n + j].is_ok()))
+            .filter(|&j| (0..d + 2).all(|m| by[m * n + j].error.is_none()))
             .collect();
         if usable.len() < n {
             warnings.push(format!("the Sobol indices use {} of {n} Saltelli rows (the others have an ear that could not be analysed)", usable.len()));
         }
         let get = |m: usize, k: usize| -> Vec<f64> {
-            usable
-                .iter()
-                .map(|&j| outcomes[m * n + j].as_ref().expect("usable").0[k])
-                .collect()
+            usable.iter().map(|&j| by[m * n + j].results[k]).collect()
         };
         let mut s = Vec::new();
         if usable.len() >= 2 {
