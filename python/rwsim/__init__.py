@@ -265,11 +265,8 @@ def run(
     tmp = tempfile.mkdtemp(prefix="rwsim-") if out is None else None
     if tmp is not None:
         paths = [os.path.join(tmp, f"case{i}.mcap") for i in range(len(s.cases))]
-    elif len(s.cases) == 1:
-        paths = [os.fspath(out)]
     else:
-        root, _ = os.path.splitext(os.fspath(out))
-        paths = [f"{root}-{_slug(label)}.mcap" for label in s.cases]
+        paths = _rwsim.recording_paths(os.fspath(out), list(s.cases))
     doc = json.loads(_rwsim.run(*s._args(), paths))
     results = []
     for case, path in zip(doc["cases"], paths):
@@ -286,11 +283,6 @@ def run(
     if tmp is not None:
         shutil.rmtree(tmp, ignore_errors=True)
     return results[0] if len(results) == 1 else results
-
-
-def _slug(label: str) -> str:
-    """A label as the CLI puts it in file names."""
-    return "".join(c.lower() if c.isascii() and c.isalnum() else "_" for c in label)
 
 
 def _columns(messages: List[Dict[str, Any]], log_time_ns: Optional[List[int]] = None) -> Dict[str, Any]:

@@ -91,6 +91,21 @@ fn interruptible<T: Send>(
     })
 }
 
+/// The recording path of each case of a run recorded to `out`, as the CLI names them (`out`
+/// itself for one case, else its stem plus the case's label).
+#[pyfunction]
+fn recording_paths(out: &str, labels: Vec<String>) -> Vec<String> {
+    let single = labels.len() == 1;
+    labels
+        .iter()
+        .map(|l| {
+            rwsim::analysis::watch::recording_path(std::path::Path::new(out), l, single)
+                .display()
+                .to_string()
+        })
+        .collect()
+}
+
 /// The built-in default scenario of `rwsim run` (scenarios/liftoff.toml).
 #[pyfunction]
 fn default_run_scenario() -> &'static str {
@@ -329,6 +344,7 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ComputationError", m.py().get_type::<ComputationError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(default_run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(recording_paths, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(freq, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
