@@ -41,6 +41,21 @@ fn read(path: &Path) -> Topics {
     out
 }
 
+/// Runs the default case with `sets` (each a `--set` argument) into `name` and reads it back.
+fn record(name: &str, sets: &[&str]) -> (std::path::PathBuf, Topics) {
+    let out = dir().join(name);
+    let mut args = vec!["run".to_string()];
+    for s in sets {
+        args.extend(["--set".to_string(), s.to_string()]);
+    }
+    args.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (_, err, code) = rwsim(&a);
+    assert_eq!(code, Some(0), "{err}");
+    let topics = read(&out);
+    (out, topics)
+}
+
 fn leaves(v: &Value, out: &mut BTreeSet<String>) {
     match v {
         Value::String(s) => {
@@ -63,16 +78,7 @@ fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
         .unwrap(),
     )
     .unwrap();
-    let out = dir().join("layout.mcap");
-    let (_, err, code) = rwsim(&[
-        "run",
-        "--set",
-        "recording.scene=true",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let topics = read(&out);
+    let (_, topics) = record("layout.mcap", &["recording.scene=true"]);
     let config = layout["configById"].as_object().unwrap();
     let mut laid_out = BTreeSet::new();
     leaves(&layout["layout"], &mut laid_out);
@@ -126,20 +132,14 @@ fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
 
 #[test]
 fn the_scene_draws_the_chain_from_the_state_with_the_official_schema() {
-    let out = dir().join("scene.mcap");
-    let (_, err, code) = rwsim(&[
-        "run",
-        "--set",
-        "recording.scene=true",
-        "--set",
-        "recording.scene_exaggeration=2000",
-        "--set",
-        "recording.scene_rate_hz=5000",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let topics = read(&out);
+    let (_, topics) = record(
+        "scene.mcap",
+        &[
+            "recording.scene=true",
+            "recording.scene_exaggeration=2000",
+            "recording.scene_rate_hz=5000",
+        ],
+    );
     let official: Value = serde_json::from_slice(
         &std::fs::read(
             Path::new(env!("CARGO_MANIFEST_DIR")).join("src/record/foxglove/SceneUpdate.json"),
@@ -191,19 +191,14 @@ fn the_scene_draws_the_chain_from_the_state_with_the_official_schema() {
 
 #[test]
 fn a_start_time_moves_every_stamp_and_inspect_keeps_simulated_time() {
-    let out = dir().join("start.mcap");
     let start: u64 = 1_765_800_000;
-    let (_, err, code) = rwsim(&[
-        "run",
-        "--set",
-        &format!("recording.start_time_unix_s={start}"),
-        "--set",
-        "recording.scene=true",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let topics = read(&out);
+    let (out, topics) = record(
+        "start.mcap",
+        &[
+            &format!("recording.start_time_unix_s={start}"),
+            "recording.scene=true",
+        ],
+    );
     let start_ns = start * 1_000_000_000;
     for (topic, (_, _, messages)) in &topics {
         for (t, m) in messages {
