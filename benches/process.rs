@@ -45,5 +45,47 @@ fn process(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, process);
+/// Issue 13's speed targets: 10 s of speech-shaped noise at 44.1 kHz (made here by
+/// `rwsim::audio::synth`, as samples/sounds/speech-shaped.wav is, but longer and faster),
+/// 80 dB SPL, 1 mN preload, recorded at 4 kHz (target <= 2 s); and the lift-off level
+/// bisection of the shipped 4 s speech scenario (target <= 20 s for one sound).
+fn audio(c: &mut Criterion) {
+    let out = std::env::temp_dir().join("rwsim-bench-audio");
+    std::fs::create_dir_all(&out).unwrap();
+    let fs = 44_100.0;
+    let x = rwsim::audio::synth::speech_shaped_noise(fs, 10.0, 0.1, 2024);
+    rwsim::audio::wav::write_pcm16(
+        &out.join("speech-10s.wav"),
+        fs as u32,
+        &x,
+        "speech",
+        "synthetic bench sound",
+    )
+    .unwrap();
+    let scenario = out.join("speech-10s.toml");
+    std::fs::write(
+        &scenario,
+        "preload_n = 1e-3\n[analysis]\nband_hz = [100.0, 8000.0]\n[transient]\nsample_rate_hz = 4000.0\n[excitation]\nkind = \"audio\"\nfile = \"speech-10s.wav\"\nlevel_db_spl = 80.0\nramp_s = 0.02\n",
+    )
+    .unwrap();
+    let rec = out.join("speech.mcap");
+    let mut g = c.benchmark_group("process-audio");
+    g.sample_size(10).measurement_time(Duration::from_secs(30));
+    g.bench_function("rwsim run 10 s speech at 44.1 kHz, 80 dB SPL", |b| {
+        b.iter(|| {
+            rwsim(&[
+                "run",
+                scenario.to_str().unwrap(),
+                "--out",
+                rec.to_str().unwrap(),
+            ])
+        })
+    });
+    g.bench_function("rwsim liftoff scenarios/audio-speech.toml", |b| {
+        b.iter(|| rwsim(&["liftoff", "scenarios/audio-speech.toml"]))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, process, audio);
 criterion_main!(benches);

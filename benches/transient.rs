@@ -33,7 +33,12 @@ fn default_run(c: &mut Criterion) {
         ramp_periods: spec.ramp_periods,
     });
     let mut group = c.benchmark_group("transient default (liftoff.toml)");
-    for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
+    for method in [
+        Method::Bdf,
+        Method::Esdirk34,
+        Method::TrBdf2,
+        Method::Tsit45,
+    ] {
         let settings = rwsim::transient::Settings {
             method,
             ..transient_settings(&case.scenario.transient, spec)

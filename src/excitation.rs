@@ -1,7 +1,9 @@
-//! Actuator excitation F_e(t) (docs/MODEL.md, "The time domain"): a ramped sinusoid, a linear chirp, a force step
-//! or nothing.
+//! Actuator excitation F_e(t) (docs/MODEL.md, "The time domain"): a ramped sinusoid, a linear chirp, a force step,
+//! a sampled waveform (audio) or nothing.
 
+use crate::math::spline::UniformSpline;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The sin^2 ramp w(t) = sin^2(pi t / (2 T_r)) for 0 < t < T_r, 0 before, 1 after.
 pub fn ramp(t_s: f64, ramp_s: f64) -> f64 {
@@ -77,8 +79,39 @@ impl Chirp {
     }
 }
 
+/// A sampled force: F_e(t) = scale s(t), s the natural cubic spline through the samples
+/// ([`UniformSpline`]; 0 outside them). The samples are shared, the scale is the level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled {
+    /// The spline through the unit waveform \[N per unit of `scale`\].
+    pub waveform: Arc<UniformSpline>,
+    /// The scale \[-\].
+    pub scale: f64,
+    /// max |samples| of the unit waveform \[N\].
+    pub peak: f64,
+}
+
+impl Sampled {
+    /// The waveform through `samples` \[N\] at spacing `dt_s`, at scale 1.
+    pub fn new(samples: &[f64], dt_s: f64) -> Self {
+        Self {
+            waveform: Arc::new(UniformSpline::new(samples, dt_s)),
+            scale: 1.0,
+            peak: samples.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+        }
+    }
+
+    /// The same waveform at another scale.
+    pub fn scaled(&self, scale: f64) -> Self {
+        Self {
+            scale,
+            ..self.clone()
+        }
+    }
+}
+
 /// The actuator force over time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Excitation {
     /// F_e = 0.
     None,
@@ -93,6 +126,8 @@ pub enum Excitation {
         /// t_step \[s\].
         time_s: f64,
     },
+    /// A sampled waveform (an audio excitation).
+    Sampled(Sampled),
 }
 
 impl Excitation {
@@ -112,6 +147,7 @@ impl Excitation {
                     0.0
                 }
             }
+            Self::Sampled(w) => w.scale * w.waveform.value(t_s),
         }
     }
 
@@ -124,13 +160,14 @@ impl Excitation {
         }
     }
 
-    /// Amplitude \[N\].
+    /// Amplitude \[N\] (a sampled waveform: its peak sample).
     pub fn amplitude_n(&self) -> f64 {
         match self {
             Self::None => 0.0,
             Self::Sine(s) => s.amplitude_n,
             Self::Chirp(c) => c.amplitude_n,
             Self::Step { amplitude_n, .. } => *amplitude_n,
+            Self::Sampled(w) => w.scale * w.peak,
         }
     }
 }

@@ -29,6 +29,9 @@
 //! - [`measure`]: evaluation of indentation records and point motions.
 //! - [`population`], [`calibrate`]: studies over many ears, and the model fitted to a
 //!   measured one.
+//! - [`audio`], [`analysis::audio`]: real sound through the implant (a WAV file as the
+//!   excitation, the equivalent drive, distortion per third octave, the lift-off level of a
+//!   sound).
 //! - [`system`], [`contact`], [`excitation`], [`transient`], [`record`]: the time-domain engine
 //!   behind `rwsim run` ([`system::hybrid`] is the interface between a system and the driver).
 //!
@@ -68,6 +71,7 @@ pub const CHECK_SCENARIOS: [(&str, &str); 3] = [
 ];
 
 pub mod analysis;
+pub mod audio;
 pub mod calibrate;
 pub mod contact;
 pub mod excitation;

@@ -6,7 +6,7 @@ use std::path::Path;
 /// Layers, lowest first; modules in one layer do not import each other.
 const LAYERS: &[&[&str]] = &[
     &["reference", "math"],
-    &["model", "measure"],
+    &["model", "measure", "audio"],
     &["statics", "contact", "excitation"],
     &["system"],
     &["linear", "transient"],

@@ -91,6 +91,19 @@ fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
             "rwsim.RunSummary",
         ),
         (
+            // An audio run with lift-offs: its summary carries the audio report.
+            "audio",
+            vec![
+                "run",
+                "scenarios/audio-speech.toml",
+                "--set",
+                "excitation.duration_s=0.5",
+                "--set",
+                "excitation.level_db_spl=112",
+            ],
+            "rwsim.RunSummary",
+        ),
+        (
             "creep",
             vec![
                 "creep",

@@ -165,6 +165,7 @@ fn run(
         let options = RunOptions {
             interrupt: Some(flag),
             progress: None,
+            ..Default::default()
         };
         run_cases(&set, &paths, options)
     })?;
@@ -238,6 +239,7 @@ fn creep(
         let options = RunOptions {
             interrupt: Some(flag),
             progress: None,
+            ..Default::default()
         };
         rwsim::analysis::creep::run(&set, out.as_deref(), several, options)
     })?;

@@ -78,18 +78,26 @@ pub struct FreqCase {
 /// forward model with the reference calibration (Table 2) and its calibrated A_tm. It is the
 /// fixed yardstick of every equivalent level, whatever a case changes.
 pub fn normal_stapes_amplitude_m(freqs_hz: &[f64]) -> Vec<f64> {
+    let p = level::peak_pressure_pa(crate::reference::table2::NORMAL_LEVEL_DB);
+    normal_stapes_per_pa(freqs_hz)
+        .iter()
+        .map(|y| y.map_or(f64::NAN, |y| y.norm() * p))
+        .collect()
+}
+
+/// The normal ear's complex stapes displacement per sound pressure, y_s,n / p = A_tm Y_fwd
+/// \[m/Pa\], of the same yardstick as [`normal_stapes_amplitude_m`] (None where the forward
+/// model is singular).
+pub fn normal_stapes_per_pa(freqs_hz: &[f64]) -> Vec<Option<nalgebra::Complex<f64>>> {
     let reference = crate::scenario::validate(&crate::scenario::Scenario::default())
         .expect("the reference calibration is valid");
     let lin = LinearModel::forward(&reference.model.ear);
-    let force = level::peak_pressure_pa(crate::reference::table2::NORMAL_LEVEL_DB)
-        * crate::reference::table2::A_TM_M2;
     freqs_hz
         .iter()
         .map(|&f| {
             lin.respond(f)
                 .and_then(|r| r.y_s)
-                .map(|y| y.norm() * force)
-                .unwrap_or(f64::NAN)
+                .map(|y| y * crate::reference::table2::A_TM_M2)
         })
         .collect()
 }

@@ -307,7 +307,7 @@ type Bracket = (f64, f64);
 /// \[lo, hi\] narrower than `tolerance` hi: it starts at +-3 % of `guess` and widens by growing
 /// factors (10 %, 20 %, 40 %, then 50 % per trial) until the lower end stays in contact and the
 /// upper end lifts off, then bisects. `Err((lo, hi))` inside: no bracket within 30 widenings.
-fn bracket_onset<E>(
+pub(crate) fn bracket_onset<E>(
     guess: f64,
     tolerance: f64,
     lifts: &mut impl FnMut(f64) -> Result<bool, E>,

@@ -2,6 +2,7 @@
 //! which all go the same way: [`prepare`] a case, simulate it through [`watch`] with the job's
 //! own observer, summarize what that observer saw. `run`, `creep`, `liftoff`, `check` and
 //! `figures` differ only in what they ask and what they summarize.
+pub mod audio;
 pub mod check;
 pub mod creep;
 pub mod distortion;
@@ -28,6 +29,22 @@ pub fn require_implanted(set: &crate::scenario::ScenarioSet, job: &str) -> Resul
             set.file,
             c.label,
             c.validated.model.configuration.as_str()
+        )),
+    }
+}
+
+/// `rwsim creep` holds the preload (excitation "none", or a sine, chirp or step): the message
+/// for the first case of `set` with an audio excitation (bad input), naming the job.
+pub fn refuse_audio(set: &crate::scenario::ScenarioSet, job: &str) -> Result<(), String> {
+    match set
+        .cases
+        .iter()
+        .find(|c| c.scenario.excitation.kind == crate::scenario::types::ExcitationKind::Audio)
+    {
+        None => Ok(()),
+        Some(c) => Err(format!(
+            "{} (case \"{}\"): key `excitation.kind` = \"audio\": `rwsim {job}` takes \"none\", \"sine\", \"chirp\" or \"step\"; a sound runs with `rwsim run` and `rwsim liftoff`",
+            set.file, c.label
         )),
     }
 }

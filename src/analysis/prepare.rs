@@ -28,6 +28,8 @@ pub struct Prepared {
     pub amplitude_n: f64,
     /// F_e,ad = F_p / |G_F| at `excitation.frequency_hz` \[N\].
     pub fe_ad_n: f64,
+    /// An audio excitation's force and its filter.
+    pub audio: Option<super::audio::Drive>,
 }
 
 /// The equilibrium, time model, excitation and F_e,ad of an implanted case.
@@ -42,17 +44,27 @@ pub fn prepare(case: &Case) -> Result<Prepared, String> {
     let (amplitude_n, fe_ad_n) = amplitude_of(model, &eq, x)?;
     let tm = TimeModel::with_setup(model, &eq, case.scenario.transient.preload_setup)
         .map_err(|e| format!("quick preload set-up: {e}"))?;
+    let audio = match &case.validated.sound {
+        Some(sound) => Some(super::audio::drive(case, sound, &tm)?),
+        None => None,
+    };
+    let (excitation, amplitude_n) = match &audio {
+        Some(d) => (Excitation::Sampled(d.force.clone()), d.force.peak),
+        None => (excitation_of(x, amplitude_n), amplitude_n),
+    };
     Ok(Prepared {
         eq,
         tm,
-        excitation: excitation_of(x, amplitude_n),
+        excitation,
         amplitude_n,
         fe_ad_n,
+        audio,
     })
 }
 
 /// The excitation amplitude A \[N\] that `[excitation]` asks for (in N, in V, as L_eq or as a
-/// fraction of F_e,ad at `frequency_hz`; 0 for kind "none"), and F_e,ad = F_p / |G_F| there.
+/// fraction of F_e,ad at `frequency_hz`; 0 for kind "none" and "audio", whose force comes from
+/// its sound), and F_e,ad = F_p / |G_F| there.
 pub fn amplitude_of(
     model: &crate::model::Model,
     eq: &statics::Equilibrium,
@@ -63,7 +75,7 @@ pub fn amplitude_of(
         .respond(f)
         .ok_or_else(|| format!("singular dynamics at {f} Hz"))?;
     let fe_ad = level::admissible_force_n(eq.preload_n, r.f_dyn.expect("implanted").norm());
-    let a = if x.kind == ExcitationKind::None {
+    let a = if matches!(x.kind, ExcitationKind::None | ExcitationKind::Audio) {
         0.0
     } else if let Some(a) = x.amplitude_n {
         a
@@ -78,7 +90,8 @@ pub fn amplitude_of(
     Ok((a, fe_ad))
 }
 
-/// The excitation of `[excitation]` with amplitude A \[N\].
+/// The excitation of `[excitation]` with amplitude A \[N\]. An audio excitation's force is
+/// made from its sound by [`prepare`] ([`super::audio::drive`]); here it is none.
 pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
     match x.kind {
         ExcitationKind::Sine => Excitation::Sine(RampedSine {
@@ -97,7 +110,7 @@ pub fn excitation_of(x: &ExcitationSpec, amplitude_n: f64) -> Excitation {
             amplitude_n,
             time_s: x.step_time_s,
         },
-        ExcitationKind::None => Excitation::None,
+        ExcitationKind::None | ExcitationKind::Audio => Excitation::None,
     }
 }
 
@@ -115,6 +128,7 @@ pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
         zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
         zeno_flight_s: t.zeno_flight_s,
         sparse: (1, 0.0),
+        max_step_s: None,
     }
 }
 
@@ -125,7 +139,9 @@ pub fn method_of(t: &TransientSpec, x: &ExcitationSpec) -> Method {
         (MethodSpec::Bdf, _) => Method::Bdf,
         (MethodSpec::Esdirk34, _) => Method::Esdirk34,
         (MethodSpec::TrBdf2, _) => Method::TrBdf2,
+        (MethodSpec::Tsit45, _) => Method::Tsit45,
         (MethodSpec::Auto, ExcitationKind::Sine | ExcitationKind::Chirp) => Method::Bdf,
+        (MethodSpec::Auto, ExcitationKind::Audio) => Method::Tsit45,
         (MethodSpec::Auto, ExcitationKind::Step | ExcitationKind::None) => Method::Esdirk34,
     }
 }
@@ -150,16 +166,22 @@ pub fn simulate_ear(
 /// The message names the file, the key to raise and the estimate.
 pub fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), String> {
     let (x, l) = (&case.scenario.excitation, &case.scenario.limits);
-    let periods = x.duration_s() * x.highest_frequency_hz();
+    let (duration, highest) = match &case.validated.sound {
+        Some(sound) => (sound.t_end_s(), case.validated.band_hz[1]),
+        None => (x.duration_s(), x.highest_frequency_hz()),
+    };
+    let periods = duration * highest;
     let steps = match x.kind {
-        ExcitationKind::Sine | ExcitationKind::Chirp => periods * STEPS_PER_PERIOD,
+        ExcitationKind::Sine | ExcitationKind::Chirp | ExcitationKind::Audio => {
+            periods * STEPS_PER_PERIOD
+        }
         ExcitationKind::Step | ExcitationKind::None => 0.0,
     };
     if samples > l.max_samples as f64 {
         return Err(format!(
             "{file}: key `limits.max_samples` = {}: the run would record about {samples:.3e} samples ({:.3e} s; about {:.0} MB): shorten the run, lower the recording rate (transient.samples_per_period or sample_rate_hz), or raise limits.max_samples",
             l.max_samples,
-            x.duration_s(),
+            duration,
             samples * BYTES_PER_SAMPLE / 1e6
         ));
     }

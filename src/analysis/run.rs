@@ -2,6 +2,7 @@
 //! [`Summary`] observer and the MCAP recorder ([`simulate_watched`]), and [`summarize`]: the
 //! run's result, with the distortion over the window of a sine run.
 
+use super::audio::AudioWatch;
 use super::distortion::{densely_in, distortion_plan, Window};
 use super::prepare::{check_work, prepare, transient_settings, Prepared};
 use super::watch::RunOptions;
@@ -10,7 +11,7 @@ use crate::model::Configuration;
 use crate::scenario::types::ExcitationKind;
 use crate::scenario::{Case, ScenarioSet};
 use crate::system::{state::N, Driven, Mode, RWM};
-use crate::transient::{Event, EventKind, Observer, Sample, Settings, Stats};
+use crate::transient::{Event, EventKind, Observer, Sample, Settings, Stats, Tee};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -105,11 +106,12 @@ pub struct RunCase {
     pub wall_contacts: usize,
     /// Recording path.
     pub recording: String,
-    /// Excitation waveform: sine, chirp, step or none.
+    /// Excitation waveform: sine, chirp, step, none or audio.
     pub excitation: &'static str,
-    /// Excitation frequency \[Hz\] (chirp: start).
+    /// Excitation frequency \[Hz\] (chirp: start; audio: the scenario's frequency_hz, where
+    /// fe_ad_n is taken).
     pub frequency_hz: f64,
-    /// Excitation amplitude \[N\].
+    /// Excitation amplitude \[N\] (audio: the peak force).
     pub amplitude_n: f64,
     /// F_e,ad at the excitation frequency \[N\].
     pub fe_ad_n: f64,
@@ -131,6 +133,9 @@ pub struct RunCase {
     /// The distortion window \[s\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distortion_window_s: Option<[f64; 2]>,
+    /// An audio run's lift-offs, flight and distortion against the linearized ear.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub audio: Option<super::audio::AudioReport>,
 }
 
 /// At most this many events are listed in the result (`--json`, `/summary`): memory stays
@@ -233,16 +238,38 @@ pub fn run_case_with(
         });
     }
     let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
-    let base = transient_settings(t, x);
-    check_work(&set.file, case, base.t_end_s / base.sample_dt_s).map_err(|message| {
-        RunError::Refused {
-            label: label.clone(),
-            message,
+    let sound = case.validated.sound.as_deref();
+    // An audio run is sampled at the sound's rate (its analyses), recorded every m-th sample.
+    let (base, oversample, window) = match sound {
+        Some(sound) => {
+            let fs = sound.sample_rate_hz;
+            let every = (fs / t.sample_rate_for_hz(x)).round().max(1.0) as u64;
+            let base = Settings {
+                t_end_s: sound.t_end_s(),
+                sample_dt_s: 1.0 / fs,
+                max_step_s: Some(1.0 / fs),
+                ..transient_settings(t, x)
+            };
+            (base, every, None)
         }
+        None => {
+            let (oversample, window) = distortion_plan(t, x);
+            (transient_settings(t, x), oversample, window)
+        }
+    };
+    let recorded = match sound {
+        Some(_) => base.t_end_s / (base.sample_dt_s * oversample as f64),
+        None => base.t_end_s / base.sample_dt_s,
+    };
+    check_work(&set.file, case, recorded).map_err(|message| RunError::Refused {
+        label: label.clone(),
+        message,
     })?;
     let prepared = prepare(case).map_err(failed)?;
-    let (oversample, window) = distortion_plan(t, x);
-    let settings = densely_in(base, oversample, window);
+    let settings = match sound {
+        Some(_) => base,
+        None => densely_in(base, oversample, window),
+    };
     let recording = Recording {
         path: out,
         scenario_text: &set.text,
@@ -276,27 +303,56 @@ pub fn run_case_with(
         excitation: &prepared.excitation,
         stops_s: &[],
     };
-    let watched = simulate_watched(
-        &sys,
-        &settings,
-        &label,
-        Some(recording),
-        &mut summary,
-        options,
-    )
-    .map_err(|e| match e {
-        WatchError::Interrupted { t_s } => RunError::Interrupted {
-            label: label.clone(),
-            t_s,
-            recording: out.display().to_string(),
-        },
-        WatchError::Refused(message) => RunError::Refused {
-            label: label.clone(),
-            message,
-        },
-        WatchError::Failed(m) => failed(m),
-    })?;
-    let result = summarize(case, &prepared, &settings, &watched.stats, &summary, out);
+    let mut audio_watch =
+        sound.map(|s| AudioWatch::new(case.validated.model.ear.i_h, s.samples.len()));
+    let mut tee;
+    let observer: &mut dyn Observer<N> = match &mut audio_watch {
+        Some(a) => {
+            tee = Tee(vec![&mut summary, a]);
+            &mut tee
+        }
+        None => &mut summary,
+    };
+    let watched = simulate_watched(&sys, &settings, &label, Some(recording), observer, options)
+        .map_err(|e| match e {
+            WatchError::Interrupted { t_s } => RunError::Interrupted {
+                label: label.clone(),
+                t_s,
+                recording: out.display().to_string(),
+            },
+            WatchError::Refused(message) => RunError::Refused {
+                label: label.clone(),
+                message,
+            },
+            WatchError::Failed(m) => failed(m),
+        })?;
+    let mut result = summarize(case, &prepared, &settings, &watched.stats, &summary, out);
+    if let (Some(sound), Some(drive), Some(watch)) = (sound, &prepared.audio, &audio_watch) {
+        let (mut report, nonlinear, linear) = super::audio::report::report(
+            case,
+            sound,
+            &prepared.tm,
+            drive,
+            watch,
+            &watched.stats,
+            settings.t_end_s,
+            oversample,
+        );
+        if let Some(wav) = options.wav_out {
+            let path = wav_path(wav, &case.label, options.single_case);
+            super::audio::report::write_velocity_wav(
+                &path,
+                sound.sample_rate_hz,
+                &nonlinear,
+                &linear,
+                &case.label,
+                &set.file,
+            )
+            .map_err(|e| failed(format!("{}: {e}", path.display())))?;
+            report.wav_out = Some(path.display().to_string());
+        }
+        result.audio = Some(report);
+    }
     if let Some(rec) = watched.recorder {
         rec.finish(
             settings.t_end_s,
@@ -363,6 +419,7 @@ fn summarize(
             ExcitationKind::Chirp => "chirp",
             ExcitationKind::Step => "step",
             ExcitationKind::None => "none",
+            ExcitationKind::Audio => "audio",
         },
         frequency_hz: x.frequency_hz,
         amplitude_n: prepared.amplitude_n,
@@ -377,5 +434,16 @@ fn summarize(
             None => "none".to_string(),
         }),
         distortion_window_s: analysed.as_ref().map(|a| a.2),
+        audio: None,
     }
+}
+
+/// The `--wav-out` file of a case: `wav` for a single case, else its stem plus the label.
+pub fn wav_path(wav: &Path, label: &str, single: bool) -> PathBuf {
+    if single {
+        return wav.to_path_buf();
+    }
+    let slug = crate::scenario::load::label_slug(label);
+    let stem = wav.file_stem().and_then(|s| s.to_str()).unwrap_or("stapes");
+    wav.with_file_name(format!("{stem}-{slug}.wav"))
 }

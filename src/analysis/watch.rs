@@ -22,6 +22,11 @@ pub struct RunOptions<'a> {
     pub interrupt: Option<&'a AtomicBool>,
     /// Show progress bars (after a second of wall time, on a terminal), grouped here.
     pub progress: Option<&'a indicatif::MultiProgress>,
+    /// Audio runs: write the stapes velocity (nonlinear and linear) as a float WAV here
+    /// (with several cases, the case's label appended).
+    pub wav_out: Option<&'a Path>,
+    /// Whether the run is the scenario's only case (then `wav_out` is the file itself).
+    pub single_case: bool,
 }
 
 /// Stops the run when the flag is set.

@@ -24,6 +24,7 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let mut set = scenario::load_file(&a.scenario, &a.set.set)?;
     super::require_implanted(&set, "creep")?;
+    rwsim::analysis::refuse_audio(&set, "creep").map_err(Failure::Usage)?;
     // Several cases name their recordings by label, also when a shard runs one of them.
     let (several, total) = (set.cases.len() > 1, set.cases.len());
     if let Some(sh) = a.output.shard {
@@ -34,6 +35,7 @@ pub fn run(a: Args) -> Outcome {
     let options = RunOptions {
         interrupt: Some(&INTERRUPT),
         progress: Some(&multi),
+        ..Default::default()
     };
     let results = rwsim::analysis::creep::run(&set, a.out.as_deref(), several, options);
     let refused: Vec<String> = results

@@ -17,7 +17,8 @@ pub struct Args {
     /// Write one row per point to this CSV file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
-    /// Draw L_eq,max with the onsets as markers into this SVG file.
+    /// Draw L_eq,max with the onsets as markers into this SVG file (an audio scenario: the
+    /// sound's third octaves at its lift-off level over L_eq,max, also as FILE.png).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     #[command(flatten)]
@@ -30,6 +31,20 @@ pub fn run(a: Args) -> Outcome {
     super::require_implanted(&set, "liftoff")?;
     for path in a.csv.iter().chain(&a.plot) {
         super::guard_output(path, &[&a.scenario])?;
+    }
+    let audio = set
+        .cases
+        .iter()
+        .filter(|c| c.validated.sound.is_some())
+        .count();
+    if audio > 0 {
+        if audio < set.cases.len() || a.freqs.is_some() {
+            return Err(Failure::Usage(format!(
+                "{}: an audio scenario's lift-off is a level of its sound: every case needs excitation.kind = \"audio\", and --freqs does not apply",
+                set.file
+            )));
+        }
+        return sound_levels(&set, &a);
     }
     let freqs = a
         .freqs
@@ -96,6 +111,100 @@ pub fn run(a: Args) -> Outcome {
         return Err(Failure::Interrupted(format!(
             "{interrupted} of {} points not finished; the finished ones are printed",
             interrupted + points.len() + beyond.len() + errors.len()
+        )));
+    }
+    printed
+}
+
+/// The lift-off level of each case's sound (an audio scenario).
+fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
+    use rwsim::analysis::audio::level::{liftoff_level, LevelError};
+    super::handle_signals();
+    let mut cases: Vec<&scenario::Case> = set.cases.iter().collect();
+    if let Some(sh) = a.output.shard {
+        cases.retain(|c| sh.takes(c.index));
+    }
+    let results =
+        rwsim::analysis::parallel::parallel_map(&cases, |c| liftoff_level(c, Some(&INTERRUPT)));
+    let interrupted = results
+        .iter()
+        .filter(|r| matches!(r, Err(LevelError::Interrupted { .. })))
+        .count();
+    if let Some(e) = results.iter().find_map(|r| match r {
+        Err(e @ LevelError::Unsupported { .. }) => Some(e),
+        _ => None,
+    }) {
+        return Err(Failure::Usage(format!("{}: {e}", set.file)));
+    }
+    let (sounds, errors) = super::partition(
+        results
+            .into_iter()
+            .filter(|r| !matches!(r, Err(LevelError::Interrupted { .. }))),
+    );
+    if let Some(path) = &a.csv {
+        write_file(path, |w| {
+            rwsim::report::csv::write_sound_liftoff_csv(&sounds, w)
+        })?;
+    }
+    if let Some(path) = &a.plot {
+        let report = rwsim::analysis::freq::run(set)?;
+        rwsim::report::plot::write_sound_liftoff_svg(&report, &sounds, path)
+            .map_err(anyhow::Error::from)?;
+        rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
+    }
+    let printed = {
+        print_results(
+            "sounds",
+            (&sounds, set.cases.len()),
+            &errors,
+            &a.output,
+            || {
+                println!(
+                    "{:<20} {:>8} {:>11} {:>17} {:>11} {:>17} {:>10} {:>7}",
+                    "case",
+                    "F_p/mN",
+                    "level/dB",
+                    "bracket/dB",
+                    "linear/dB",
+                    "Leqmax,min/dB",
+                    "first/ms",
+                    "trials"
+                );
+                for s in &sounds {
+                    println!(
+                    "{:<20} {:>8.3} {:>11.2} {:>8.2}-{:<8.2} {:>11.2} {:>8.2} @{:>6.0} {:>10.3} {:>7}",
+                    s.label,
+                    s.preload_n * 1e3,
+                    s.level_db_spl,
+                    s.bracket_db_spl[0],
+                    s.bracket_db_spl[1],
+                    s.linear_level_db_spl,
+                    s.l_eq_max_min_db,
+                    s.l_eq_max_min_hz,
+                    s.first_lift_off_s * 1e3,
+                    s.trials
+                );
+                    let bands: Vec<String> = s
+                        .bands
+                        .iter()
+                        .filter_map(|b| {
+                            b.level_db_spl
+                                .map(|l| format!("{}: {l:.1}/{:.1}", b.centre_hz, b.l_eq_max_db))
+                        })
+                        .collect();
+                    println!(
+                        "  {}: third octaves at the lift-off level / L_eq,max [dB SPL]",
+                        s.file
+                    );
+                    println!("  {}", bands.join(", "));
+                }
+            },
+        )
+    };
+    if interrupted > 0 {
+        return Err(Failure::Interrupted(format!(
+            "{interrupted} of {} cases not finished; the finished ones are printed",
+            interrupted + sounds.len() + errors.len()
         )));
     }
     printed

@@ -16,6 +16,11 @@ pub struct Args {
     /// Recording file; with several cases each gets the case label appended.
     #[arg(long, value_name = "FILE.mcap")]
     out: Option<PathBuf>,
+    /// Audio runs: write the stapes velocity, nonlinear (channel 1) and linearized (channel
+    /// 2), as a float WAV at the sound's rate, its scale in FILE.wav.json beside it; with
+    /// several cases each gets the case label appended.
+    #[arg(long, value_name = "FILE.wav")]
+    wav_out: Option<PathBuf>,
     #[command(flatten)]
     output: JobOutput,
 }
@@ -41,6 +46,9 @@ pub fn run(a: Args) -> Outcome {
     };
     super::require_implanted(&set, "run")?;
     let out = a.out.unwrap_or(default_out);
+    if let Some(w) = &a.wav_out {
+        check_wav_out(&set, w)?;
+    }
     let (single, total) = (set.cases.len() == 1, set.cases.len());
     if let Some(sh) = a.output.shard {
         set.cases.retain(|c| sh.takes(c.index));
@@ -55,6 +63,8 @@ pub fn run(a: Args) -> Outcome {
     let options = RunOptions {
         interrupt: Some(&INTERRUPT),
         progress: Some(&multi),
+        wav_out: a.wav_out.as_deref(),
+        single_case: single,
     };
     let mut results = Vec::new();
     let mut interrupted = Vec::new();
@@ -84,6 +94,27 @@ pub fn run(a: Args) -> Outcome {
     Ok(())
 }
 
+/// `--wav-out` needs an audio excitation and a folder that exists (bad input otherwise).
+fn check_wav_out(set: &scenario::ScenarioSet, w: &std::path::Path) -> Outcome {
+    if let Some(c) = set.cases.iter().find(|c| c.validated.sound.is_none()) {
+        return Err(Failure::Usage(format!(
+            "--wav-out {}: case \"{}\" of {} has no sound (excitation.kind = \"audio\" writes the stapes velocity as a WAV)",
+            w.display(),
+            c.label,
+            set.file
+        )));
+    }
+    let folder = w.parent().filter(|p| !p.as_os_str().is_empty());
+    if folder.is_some_and(|p| !p.is_dir()) {
+        return Err(Failure::Usage(format!(
+            "--wav-out {}: the folder {} does not exist",
+            w.display(),
+            folder.expect("some").display()
+        )));
+    }
+    Ok(())
+}
+
 /// The text report of one case.
 fn print_case(r: &RunCase) {
     println!(
@@ -95,6 +126,7 @@ fn print_case(r: &RunCase) {
     );
     match r.excitation {
         "none" => println!("  excitation            none (a hold)"),
+        "audio" => {}
         kind => println!(
             "  excitation            {kind}, {:.4} mN at {} Hz ({:.3} F_e,ad; F_e,ad = {:.4} mN)",
             r.amplitude_n * 1e3,
@@ -102,6 +134,16 @@ fn print_case(r: &RunCase) {
             r.amplitude_n / r.fe_ad_n,
             r.fe_ad_n * 1e3
         ),
+    }
+    if let Some(a) = &r.audio {
+        print_audio(a);
+        println!(
+            "  contact force         smallest {:.4} mN; {:.4} mN at the start, {:.4} mN at the end",
+            r.min_contact_force_n * 1e3,
+            r.contact_force_start_n * 1e3,
+            r.contact_force_end_n * 1e3
+        );
+        return;
     }
     match r.first_lift_off_s {
         Some(t) => println!(
@@ -143,4 +185,80 @@ fn print_case(r: &RunCase) {
         r.contact_force_start_n * 1e3,
         r.contact_force_end_n * 1e3
     );
+}
+
+/// The text report of an audio run.
+fn print_audio(a: &rwsim::analysis::audio::AudioReport) {
+    let level = a
+        .level_db_spl
+        .map_or(String::new(), |l| format!(" at {l:.1} dB SPL"));
+    println!(
+        "  sound                 {} (channel {}, {} Hz), {:.3} s from {:.3} s, fades {:.3} s",
+        a.file, a.channel, a.sample_rate_hz, a.duration_s, a.start_s, a.ramp_s
+    );
+    println!(
+        "  drive                 {}{level}: peak force {:.4} mN, RMS {:.4} mN",
+        a.drive,
+        a.peak_force_n * 1e3,
+        a.rms_force_n * 1e3
+    );
+    if let Some(f) = &a.filter {
+        println!(
+            "  equivalent filter     {} taps (latency {:.1} ms, left out), {:.0}-{:.0} Hz: within {:.3} dB and {:.2} deg of the model (worst at {:.0} Hz)",
+            f.taps,
+            f.latency_s * 1e3,
+            f.band_hz[0],
+            f.band_hz[1],
+            f.max_gain_error_db,
+            f.max_phase_error_deg,
+            f.worst_hz
+        );
+    }
+    match (a.first_lift_off_s, a.worst_lift_off_s) {
+        (Some(first), Some(worst)) => {
+            println!(
+                "  lift-off              yes: {} times, first at {:.3} ms, worst (largest gap) at {:.3} ms",
+                a.lift_off_count,
+                first * 1e3,
+                worst * 1e3
+            );
+            println!(
+                "  flight                {:.4} ms in all, {:.3} % of the span; largest gap {:.3} nm",
+                a.flight_time_s * 1e3,
+                100.0 * a.flight_fraction,
+                a.max_gap_m * 1e9
+            );
+        }
+        _ => println!("  lift-off              no"),
+    }
+    println!(
+        "  linear model          smallest contact force {:.4} mN{}",
+        a.linear_min_contact_force_n * 1e3,
+        if a.linear_min_contact_force_n < 0.0 {
+            " (below 0: it predicts lift-off)"
+        } else {
+            ""
+        }
+    );
+    let d = &a.distortion;
+    println!(
+        "  distortion            {:.1} dB re the linear response over the band ({:.1} % of it during flight)",
+        d.dsr_db,
+        100.0 * d.share_in_flight
+    );
+    let bands: Vec<String> = d
+        .bands
+        .iter()
+        .filter_map(|b| b.dsr_db.map(|x| format!("{}: {x:.1}", b.centre_hz)))
+        .collect();
+    println!("  per third octave [dB] {}", bands.join(", "));
+    println!(
+        "  integration           longest step {:.2} us (sample interval {:.2} us); recorded at {:.1} Hz",
+        a.longest_step_s * 1e6,
+        1e6 / a.sample_rate_hz,
+        a.recording_rate_hz
+    );
+    if let Some(w) = &a.wav_out {
+        println!("  stapes velocity WAV   {w} (scale in {w}.json)");
+    }
 }

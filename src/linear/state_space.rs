@@ -166,6 +166,19 @@ impl StateSpace {
         })
     }
 
+    /// The matrices of x' = A x + b F_e, lambda = g x + g_e F_e, and i_h.
+    pub fn parts(
+        &self,
+    ) -> (
+        &SMatrix<f64, N, N>,
+        &SVector<f64, N>,
+        &SVector<f64, N>,
+        f64,
+        f64,
+    ) {
+        (&self.a, &self.b, &self.g, self.g_e, self.i_h)
+    }
+
     /// As [`Self::respond`], by a complex LU of j w I - A.
     pub fn respond_lu(&self, f_hz: f64) -> Option<Response> {
         let w = 2.0 * std::f64::consts::PI * f_hz;

@@ -2,3 +2,4 @@
 pub mod interp;
 pub mod poly;
 pub mod root;
+pub mod spline;

@@ -4,7 +4,8 @@
 use crate::analysis::freq::FreqReport;
 use std::io::Write;
 
-fn quote(s: &str) -> String {
+/// A CSV field: quoted (quotes doubled) when it holds a comma, a quote or a newline.
+pub fn quote(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -69,6 +70,33 @@ pub fn write_liftoff_csv(
             p.l_eq_onset_db,
             opt(p.thd_below_percent),
             opt(p.thd_above_percent)
+        )?;
+    }
+    Ok(())
+}
+
+/// One row per sound (`rwsim liftoff --csv` with an audio scenario): the lift-off level, its
+/// bracket, the linear prediction \[dB SPL\], the sine's smallest L_eq,max and where.
+pub fn write_sound_liftoff_csv(
+    sounds: &[crate::analysis::audio::level::SoundLiftoff],
+    mut w: impl Write,
+) -> std::io::Result<()> {
+    writeln!(w, "label,preload_n,file,level_db_spl,bracket_lo_db_spl,bracket_hi_db_spl,linear_level_db_spl,l_eq_max_min_db,l_eq_max_min_hz,first_lift_off_s,trials")?;
+    for s in sounds {
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            quote(&s.label),
+            s.preload_n,
+            quote(&s.file),
+            s.level_db_spl,
+            s.bracket_db_spl[0],
+            s.bracket_db_spl[1],
+            s.linear_level_db_spl,
+            s.l_eq_max_min_db,
+            s.l_eq_max_min_hz,
+            s.first_lift_off_s,
+            s.trials
         )?;
     }
     Ok(())

@@ -149,6 +149,69 @@ pub fn write_liftoff_svg(
     )
 }
 
+/// A sound's third-octave levels at its lift-off level (markers joined by lines) over the
+/// sine's L_eq,max (lines), per case (`rwsim liftoff --plot` with an audio scenario).
+pub fn write_sound_liftoff_svg(
+    r: &FreqReport,
+    sounds: &[crate::analysis::audio::level::SoundLiftoff],
+    path: &std::path::Path,
+) -> Result<(), PlotError> {
+    let f = &r.frequencies_hz;
+    let mut lines = Vec::new();
+    let mut markers = Vec::new();
+    for s in sounds {
+        let Some(v) = r
+            .cases
+            .iter()
+            .find(|c| c.label == s.label)
+            .and_then(|c| c.l_eq_max_db.as_ref())
+        else {
+            continue;
+        };
+        let who = if sounds.len() > 1 {
+            format!("{}: ", s.label)
+        } else {
+            String::new()
+        };
+        lines.push((
+            format!("{who}L_eq,max (sine)"),
+            f.iter()
+                .zip(v)
+                .filter(|(_, y)| y.is_finite())
+                .map(|(x, y)| (*x, *y))
+                .collect(),
+        ));
+        let bands: Vec<(f64, f64)> = s
+            .bands
+            .iter()
+            .filter_map(|b| b.level_db_spl.map(|l| (b.centre_hz, l)))
+            .collect();
+        lines.push((
+            format!("{who}sound, {:.1} dB SPL", s.level_db_spl),
+            bands.clone(),
+        ));
+        markers.push((format!("{who}third octaves"), bands));
+    }
+    if lines.is_empty() {
+        return Err(PlotError {
+            file: path.display().to_string(),
+            message: "nothing to draw (no implanted case)".into(),
+        });
+    }
+    write_panels_svg(
+        path,
+        &[Panel {
+            title: "A sound at its lift-off level (third octaves) over the sine's L_eq,max",
+            x_label: "frequency [Hz]",
+            y_label: "level [dB SPL]",
+            log_x: true,
+            log_y: false,
+            lines,
+            markers,
+        }],
+    )
+}
+
 /// The indentation record's force and the fitted Kelvin steps over time (`fit-kelvin --plot`).
 pub fn write_kelvin_fit_svg(
     r: &crate::measure::kelvin_fit::Record,

@@ -323,7 +323,87 @@ fn resolve_case(
                 .collect(),
         )
     })?;
+    let mut validated = validated;
+    if scenario.excitation.kind == crate::scenario::types::ExcitationKind::Audio {
+        let sound = load_sound(src.file, &scenario).map_err(|(key, value, allowed)| {
+            ScenarioError::Invalid(vec![Violation {
+                origin: origin_of(&key),
+                key,
+                value,
+                allowed,
+            }])
+        })?;
+        validated.sound = Some(std::sync::Arc::new(sound));
+    }
     Ok((scenario, validated))
+}
+
+/// Reads the sound of an audio excitation (the file relative to the scenario's folder) and
+/// checks it against the scenario: samples in the span, finite, not silent, a rate of at least
+/// twice the band's upper edge, fades of at most half the span.
+fn load_sound(
+    scenario_file: &str,
+    s: &Scenario,
+) -> Result<crate::audio::Sound, super::validate::RawViolation> {
+    use crate::audio::{Sound, WavError};
+    let x = &s.excitation;
+    let file = x
+        .file
+        .clone()
+        .expect("validated: an audio excitation names its file");
+    let folder = if scenario_file.starts_with('<') {
+        std::path::Path::new(".")
+    } else {
+        std::path::Path::new(scenario_file)
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+    };
+    let shown = format!("\"{file}\"");
+    let sound =
+        Sound::load(folder, &file, x.channel, x.start_s, x.duration_s, x.ramp_s).map_err(|e| {
+            let key = match e {
+                WavError::Channel { .. } => "excitation.channel",
+                WavError::Span { .. } if x.duration_s.is_some() => "excitation.duration_s",
+                WavError::Span { .. } => "excitation.start_s",
+                _ => "excitation.file",
+            };
+            let value = match key {
+                "excitation.channel" => x.channel.map_or(String::new(), |c| c.to_string()),
+                "excitation.duration_s" => x.duration_s.map_or(String::new(), |d| d.to_string()),
+                "excitation.start_s" => x.start_s.to_string(),
+                _ => shown.clone(),
+            };
+            let read_from = folder.join(&file).display().to_string();
+            (
+                key.to_string(),
+                value,
+                format!("a span of a readable sound ({read_from}): {e}"),
+            )
+        })?;
+    let upper = s.analysis.band_hz[1];
+    if sound.sample_rate_hz < 2.0 * upper {
+        return Err((
+            "excitation.file".into(),
+            shown,
+            format!(
+                "a sample rate of at least 2 x analysis.band_hz[1] = {} Hz (the file has {} Hz): resample the sound, or lower analysis.band_hz",
+                2.0 * upper,
+                sound.sample_rate_hz
+            ),
+        ));
+    }
+    if 2.0 * x.ramp_s > sound.duration_s() {
+        return Err((
+            "excitation.ramp_s".into(),
+            x.ramp_s.to_string(),
+            format!(
+                "at most half the span, {} s (the span lasts {} s)",
+                sound.duration_s() / 2.0,
+                sound.duration_s()
+            ),
+        ));
+    }
+    Ok(sound)
 }
 
 /// A sine's length is `excitation.periods` or `excitation.duration_s`. A later layer (a case over

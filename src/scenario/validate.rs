@@ -3,7 +3,7 @@
 //! (a list's length to another's, one of two keys, a value required by another), then the
 //! model is built.
 
-use super::types::{ContactKind, ExcitationKind, LigamentKind, Scenario, Spacing};
+use super::types::{AudioDrive, ContactKind, ExcitationKind, LigamentKind, Scenario, Spacing};
 use crate::model::rwm_creep::{LongTermBranch, RestShift, MAX_LONG_TERM};
 use crate::model::{
     suspension, Actuator, Configuration, Contact, Ear, LigamentLaw, Model, NicheWall, RwmCreep,
@@ -23,6 +23,8 @@ pub struct Validated {
     pub frequencies_hz: Vec<f64>,
     /// Band for the minimum of L_eq,max \[Hz\].
     pub band_hz: [f64; 2],
+    /// The sound of an audio excitation (read when the scenario is loaded).
+    pub sound: Option<std::sync::Arc<crate::audio::Sound>>,
 }
 
 /// Violations found so far.
@@ -49,6 +51,72 @@ impl Checker {
     }
 }
 
+/// The rules of an audio excitation that need no file: a file named, the amplitude its drive
+/// needs, and a fade that fits a given span. (The file itself is read and checked when the
+/// scenario is loaded, [`super::load`].)
+fn check_audio(c: &mut Checker, s: &Scenario) {
+    let x = &s.excitation;
+    if x.file.is_none() {
+        c.push(
+            "excitation.file",
+            "(missing)",
+            "a WAV file (required for kind = \"audio\")",
+        );
+    }
+    let (needs, given) = match x.drive {
+        AudioDrive::Force => (Some("amplitude_n"), x.amplitude_n.is_some()),
+        AudioDrive::Voltage => (Some("amplitude_v"), x.amplitude_v.is_some()),
+        AudioDrive::Equivalent => (None, true),
+    };
+    if let (Some(key), false) = (needs, given) {
+        c.push(
+            &format!("excitation.{key}"),
+            "(missing)",
+            format!(
+                "the peak of the waveform (required for drive = \"{}\")",
+                if key == "amplitude_n" {
+                    "force"
+                } else {
+                    "voltage"
+                }
+            ),
+        );
+    }
+    let other = [
+        (
+            "amplitude_n",
+            x.amplitude_n.is_some() && x.drive != AudioDrive::Force,
+        ),
+        (
+            "amplitude_v",
+            x.amplitude_v.is_some() && x.drive != AudioDrive::Voltage,
+        ),
+        ("amplitude_l_eq_db", x.amplitude_l_eq_db.is_some()),
+        (
+            "amplitude_fraction_of_fe_ad",
+            x.amplitude_fraction_of_fe_ad.is_some(),
+        ),
+    ];
+    for (key, set) in other {
+        if set {
+            c.push(
+                &format!("excitation.{key}"),
+                "(set)",
+                "absent for kind = \"audio\": drive = \"equivalent\" takes level_db_spl, \"force\" amplitude_n, \"voltage\" amplitude_v",
+            );
+        }
+    }
+    if let Some(d) = x.duration_s {
+        if 2.0 * x.ramp_s > d {
+            c.push(
+                "excitation.ramp_s",
+                x.ramp_s,
+                format!("at most half the span, duration_s / 2 = {} s", d / 2.0),
+            );
+        }
+    }
+}
+
 /// Validates `s` and builds its model.
 pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
     let mut c = Checker(super::keys::check_ranges(s));
@@ -67,6 +135,7 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
         model: build_model(s, rwm),
         frequencies_hz: grid_hz(s),
         band_hz: s.analysis.band_hz,
+        sound: None,
     })
 }
 
@@ -90,7 +159,7 @@ fn check_rules(c: &mut Checker, s: &Scenario) {
     if given.iter().filter(|v| v.is_some()).count() > 1 {
         c.push("excitation.amplitude_n", "(several amplitudes)", "given once: one of amplitude_n, amplitude_v, amplitude_l_eq_db, amplitude_fraction_of_fe_ad");
     }
-    if x.kind != ExcitationKind::Sine && x.duration_s.is_none() {
+    if !matches!(x.kind, ExcitationKind::Sine | ExcitationKind::Audio) && x.duration_s.is_none() {
         c.push(
             "excitation.duration_s",
             "(missing)",
@@ -109,6 +178,9 @@ fn check_rules(c: &mut Checker, s: &Scenario) {
                 ),
             );
         }
+    }
+    if x.kind == ExcitationKind::Audio {
+        check_audio(c, s);
     }
     let branches = &s.rwm.long_term_branches;
     if branches.len() > MAX_LONG_TERM {

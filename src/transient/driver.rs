@@ -90,17 +90,40 @@ pub fn simulate<const N: usize>(
     let idx = sys.active_states();
     let atol_full = sys.atol(settings.atol_m);
     let atol: Vec<f64> = idx.iter().map(|&i| atol_full[i]).collect();
+    let mut stalled = 0usize;
     while run.t < settings.t_end_s {
         let stop = breaks
             .iter()
             .copied()
             .find(|&b| b > run.t)
             .unwrap_or(settings.t_end_s);
+        let t_before = run.t;
         let end = run.next_segment(stop, &idx, &atol)?;
         run.finish_segment(end);
+        // Progress guard: segments that end where they began (an event at the start of each)
+        // would loop forever.
+        stalled = if run.t - t_before < MIN_SEGMENT_S {
+            stalled + 1
+        } else {
+            0
+        };
+        if stalled >= MAX_STALLED_SEGMENTS {
+            return Err(TransientError::Solver {
+                t_s: run.t,
+                message: format!(
+                    "no progress: {MAX_STALLED_SEGMENTS} segments in a row advanced less than {MIN_SEGMENT_S:e} s (mode switches the event location cannot separate; try another transient.method or tighter tolerances)"
+                ),
+            });
+        }
     }
     Ok(run.stats)
 }
+
+/// A segment shorter than this \[s\] makes no progress ([`MAX_STALLED_SEGMENTS`] in a row
+/// stop the run).
+pub const MIN_SEGMENT_S: f64 = 1e-13;
+/// Segments in a row without progress that stop a run.
+pub const MAX_STALLED_SEGMENTS: usize = 1000;
 
 fn solver_error(t_s: f64, e: diffsol::DiffsolError) -> TransientError {
     TransientError::Solver {
@@ -224,6 +247,7 @@ impl<const N: usize> Run<'_, '_, N> {
             Method::Bdf => self.segment(problem.bdf::<NalgebraLU<f64>>(), stop),
             Method::Esdirk34 => self.segment(problem.esdirk34::<NalgebraLU<f64>>(), stop),
             Method::TrBdf2 => self.segment(problem.tr_bdf2::<NalgebraLU<f64>>(), stop),
+            Method::Tsit45 => self.segment(problem.tsit45(), stop),
         }
     }
 
@@ -249,6 +273,19 @@ impl<const N: usize> Run<'_, '_, N> {
         }
     }
 
+    /// Limits the solver's next step to `settings.max_step_s` (one-step methods only).
+    fn cap_step<'a, Eqn, S>(&self, solver: &mut S)
+    where
+        Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        if let Some(h_max) = self.settings.max_step_s {
+            if self.settings.method != Method::Bdf && solver.state().h > h_max {
+                *solver.state_mut().h = h_max;
+            }
+        }
+    }
+
     /// Steps one segment until a genuine event or `stop`, handing out the samples on the way.
     fn segment<'a, Eqn, S>(
         &mut self,
@@ -264,6 +301,7 @@ impl<const N: usize> Run<'_, '_, N> {
         solver
             .set_stop_time(stop)
             .map_err(|e| solver_error(seg_start, e))?;
+        self.cap_step(&mut solver);
         let mut t_prev = seg_start;
         let mut arming = Arming::new(sys, &modes, seg_start, &self.x, self.settings.atol_m);
         loop {
@@ -272,6 +310,7 @@ impl<const N: usize> Run<'_, '_, N> {
                 .map_err(|e| solver_error(solver.state().t, e))?;
             self.stats.steps += 1;
             let t_step = solver.state().t;
+            self.stats.max_step_s = self.stats.max_step_s.max(t_step - t_prev);
             let end: [f64; N] = self.active.of(solver.state().y);
             if let Some(message) = sys.invalid(t_step, &end) {
                 return Err(TransientError::Invalid {
@@ -328,6 +367,9 @@ impl<const N: usize> Run<'_, '_, N> {
                         .map_err(|e| solver_error(stop, e))?),
                 });
             }
+            // The cap on the next step (after this step's interpolation: diffsol's
+            // interpolant is gone once the state is touched).
+            self.cap_step(&mut solver);
             t_prev = t_step;
         }
     }

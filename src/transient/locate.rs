@@ -8,10 +8,22 @@
 //! ([`illinois_crossing`], [`EVENT_TIME_TOL_S`]) and the earliest is taken.
 //!
 //! A root function is armed once it has been positive at a step end (or at the segment
-//! start); an armed function negative at the end of the step crossed in it. An unarmed one (0
+//! start); an armed function negative at the end of the step crossed in it.
+//!
+//! A graze, a function that dips below 0 and comes back within one step, is positive at both
+//! ends. Where it can dip that far, the step's interior is searched too: when the smaller end
+//! value m is below |v_end - v_start| + c h^2 / 2 (c the magnitude of the second divided
+//! difference over the last three step ends, so that c h^2 / 8 bounds the dip below the chord
+//! with a factor 4 to spare; on a segment's first step always), the interpolant is sampled at
+//! 1/4, 1/2 and 3/4 of the step and at the vertex of the parabola through the smallest sample
+//! and its neighbours. A negative value brackets the crossing, which is then located as any
+//! other. An unarmed one (0
 //! right after a switch) only counts once it is clearly negative; its crossing is then
-//! searched after the first positive value inside the step, or taken at the start of the step
-//! if there is none.
+//! searched after the first positive value inside the step, or taken at the end of the step
+//! if there is none: the function never left 0 upwards, so the switch that armed it was a
+//! graze (lambda or the gap touching 0), the step's dynamics differ from the other mode's by
+//! that near-zero force, and ending the segment at the step's end rather than its start keeps
+//! the driver from switching back and forth without advancing.
 use crate::math::root::illinois_crossing;
 use crate::system::{Hybrid, Mode, Modes, MAX_CONTACTS};
 
@@ -41,6 +53,8 @@ pub fn root_value<const N: usize>(
 pub struct Arming {
     armed: [bool; MAX_CONTACTS],
     unarmed_tol: [f64; MAX_CONTACTS],
+    /// (t, value) at the last two step ends (or the segment start), newest last.
+    history: [[Option<(f64, f64)>; 2]; MAX_CONTACTS],
 }
 
 impl Arming {
@@ -55,9 +69,12 @@ impl Arming {
         let mut a = Self {
             armed: [false; MAX_CONTACTS],
             unarmed_tol: [0.0; MAX_CONTACTS],
+            history: [[None; 2]; MAX_CONTACTS],
         };
         for i in 0..sys.contacts().len() {
-            a.armed[i] = root_value(sys, modes, i, t0, x0) > 0.0;
+            let v0 = root_value(sys, modes, i, t0, x0);
+            a.armed[i] = v0 > 0.0;
+            a.history[i] = [None, Some((t0, v0))];
             a.unarmed_tol[i] = match modes[i] {
                 Mode::Contact => UNARMED_FORCE_TOL_PER_ATOL * atol_m,
                 Mode::Separated => atol_m,
@@ -81,34 +98,46 @@ impl Arming {
         let nc = sys.contacts().len();
         let armed_before = self.armed;
         let value_at = |i: usize, t: f64| at(t).map(|x| root_value(sys, modes, i, t, &x));
-        let mut crossed: Vec<(usize, f64)> = Vec::new();
+        // (contact, bracket start, bracket end).
+        let mut crossed: Vec<(usize, f64, f64)> = Vec::new();
         for i in 0..nc {
             let v = root_value(sys, modes, i, t_step, end);
             if self.armed[i] && v < 0.0 {
-                crossed.push((i, t_prev));
+                crossed.push((i, t_prev, t_step));
             } else if !self.armed[i] && v < -self.unarmed_tol[i] {
                 let inside = (1..16)
                     .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
                     .find(|&t| value_at(i, t).is_some_and(|v| v > 0.0));
-                crossed.push((i, inside.unwrap_or(t_prev)));
+                match inside {
+                    Some(t) => crossed.push((i, t, t_step)),
+                    None => crossed.push((i, t_step, t_step)),
+                }
+            } else if self.armed[i] && self.may_graze(i, t_step, v) {
+                if let Some(t_neg) = graze(|t| value_at(i, t), t_prev, t_step) {
+                    crossed.push((i, t_prev, t_neg));
+                }
             }
             self.armed[i] |= v > 0.0;
+            self.history[i] = [self.history[i][1], Some((t_step, v))];
         }
         if let Some((tr, idx)) = solver_root {
-            if tr > t_prev && armed_before[idx] && crossed.len() == 1 && crossed[0] == (idx, t_prev)
+            if tr > t_prev
+                && armed_before[idx]
+                && crossed.len() == 1
+                && crossed[0] == (idx, t_prev, t_step)
             {
                 return Some((idx, tr));
             }
         }
         let mut best: Option<(usize, f64)> = None;
-        for &(i, from) in &crossed {
-            let tc = if from == t_prev && !armed_before[i] {
-                t_prev
+        for &(i, from, to) in &crossed {
+            let tc = if from == to {
+                to
             } else {
                 illinois_crossing(
                     |t| value_at(i, t).unwrap_or(-1.0),
                     from,
-                    t_step,
+                    to,
                     EVENT_TIME_TOL_S,
                 )
             };
@@ -118,4 +147,43 @@ impl Arming {
         }
         best
     }
+
+    /// Whether contact i's function, `v` at `t_step`, may dip below 0 inside the step that
+    /// started at its last history entry (see the module's doc).
+    fn may_graze(&self, i: usize, t_step: f64, v: f64) -> bool {
+        let [older, Some((t0, v0))] = self.history[i] else {
+            return true;
+        };
+        let h = t_step - t0;
+        let m = v.min(v0);
+        let Some((tm, vm)) = older else {
+            return true;
+        };
+        // Second divided difference over (tm, t0, t_step), times 2 (f'' = 2 f[a, b, c]).
+        let c = 2.0 * ((v - v0) / h - (v0 - vm) / (t0 - tm)).abs() / (t_step - tm);
+        m < (v - v0).abs() + c * h * h / 2.0
+    }
+}
+
+/// A time in (a, b) where `f` is negative, if the samples at 1/4, 1/2, 3/4 of the interval or
+/// the vertex of the parabola through the smallest of them and its neighbours find one.
+fn graze(f: impl Fn(f64) -> Option<f64>, a: f64, b: f64) -> Option<f64> {
+    let h = b - a;
+    let ts = [a + 0.25 * h, a + 0.5 * h, a + 0.75 * h];
+    let mut vs = [0.0; 3];
+    for (k, &t) in ts.iter().enumerate() {
+        vs[k] = f(t)?;
+        if vs[k] < 0.0 {
+            return Some(t);
+        }
+    }
+    // Parabola through the three samples (equally spaced by h/4): vertex offset from the
+    // middle, -d/4 (v3 - v1) / (2 (v1 - 2 v2 + v3)) in units of h.
+    let curv = vs[0] - 2.0 * vs[1] + vs[2];
+    if curv <= 0.0 {
+        return None;
+    }
+    let off = -0.25 * h * (vs[2] - vs[0]) / (2.0 * curv);
+    let tv = (ts[1] + off).clamp(a + 1e-3 * h, b - 1e-3 * h);
+    f(tv).filter(|&v| v < 0.0).map(|_| tv)
 }

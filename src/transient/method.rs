@@ -1,6 +1,7 @@
-//! The implicit integration methods of diffsol that the driver offers.
+//! The integration methods of diffsol that the driver offers: three implicit ones, and an
+//! explicit one for non-stiff runs.
 
-/// Implicit integration method.
+/// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
@@ -10,6 +11,9 @@ pub enum Method {
     Esdirk34,
     /// TR-BDF2 (diffsol `tr_bdf2`), second order.
     TrBdf2,
+    /// Tsitouras 5(4) (diffsol `tsit45`): explicit, with dense output; for non-stiff runs
+    /// (the ear is stable with it up to steps of about 190 us, |lambda|max = 1.6e4 1/s).
+    Tsit45,
 }
 
 impl Method {
@@ -19,6 +23,7 @@ impl Method {
             Self::Bdf => "bdf",
             Self::Esdirk34 => "esdirk34",
             Self::TrBdf2 => "tr_bdf2",
+            Self::Tsit45 => "tsit45",
         }
     }
 }

@@ -25,6 +25,10 @@ pub struct Settings {
     /// \[s\]: chatter under a force that keeps pushing the bodies together does not decay in
     /// speed, only in flight time.
     pub zeno_flight_s: f64,
+    /// The longest step \[s\] of the one-step methods (tsit45, esdirk34, tr_bdf2): a sampled
+    /// input's interval, so that no step passes over a sample; BDF is not limited (changing
+    /// its step from outside would restart it at order 1).
+    pub max_step_s: Option<f64>,
 }
 
 /// What went wrong in a run.
@@ -72,4 +76,6 @@ pub struct Stats {
     pub steps: usize,
     /// Integration segments (mode switches and input breakpoints + 1).
     pub segments: usize,
+    /// The longest accepted step \[s\].
+    pub max_step_s: f64,
 }

@@ -3,7 +3,7 @@
 //! follow it.
 use super::{Bound, Key, Kind, Range};
 use crate::model::Configuration;
-use crate::scenario::types::{ContactKind, ExcitationKind, LigamentKind, Scenario};
+use crate::scenario::types::{AudioDrive, ContactKind, ExcitationKind, LigamentKind, Scenario};
 
 const REAL: Kind = Kind::Real;
 const LIST: Kind = Kind::RealList;
@@ -44,6 +44,12 @@ fn chirp(s: &Scenario) -> bool {
 }
 fn step(s: &Scenario) -> bool {
     s.excitation.kind == ExcitationKind::Step
+}
+fn audio(s: &Scenario) -> bool {
+    s.excitation.kind == ExcitationKind::Audio
+}
+fn audio_equivalent(s: &Scenario) -> bool {
+    audio(s) && s.excitation.drive == AudioDrive::Equivalent
 }
 fn wall(s: &Scenario) -> bool {
     s.niche_wall.clearance_m.is_some()
@@ -367,10 +373,10 @@ pub static KEYS: &[Key] = &[
     // [excitation]
     Key::new(
         "excitation.kind",
-        Kind::Choice(&["sine", "chirp", "step", "none"]),
+        Kind::Choice(&["sine", "chirp", "step", "none", "audio"]),
         "",
         NO_RANGE,
-        "waveform of the actuator force F_e(t) in `rwsim run`",
+        "waveform of the actuator force F_e(t) in `rwsim run`; audio: a span of a WAV file",
     ),
     Key::new(
         "excitation.frequency_hz",
@@ -433,13 +439,64 @@ pub static KEYS: &[Key] = &[
     )
     .paper("Eq. 24")
     .optional("as for amplitude_n"),
+    Key::new(
+        "excitation.file",
+        Kind::Text,
+        "",
+        NO_RANGE,
+        "the WAV file (PCM 8/16/24/32-bit or 32-bit float, any channels and rate >= 2 analysis.band_hz[1]); a relative path is taken from the scenario's folder",
+    )
+    .why("an audio excitation needs its sound")
+    .optional("none: required for kind = \"audio\"")
+    .when(audio, "kind = \"audio\""),
+    Key::new(
+        "excitation.channel",
+        Kind::Count,
+        "-",
+        Range::closed(1.0, 65535.0),
+        "the channel of the file, counted from 1",
+    )
+    .optional("the mean of all channels")
+    .when(audio, "kind = \"audio\""),
+    Key::new(
+        "excitation.start_s",
+        REAL,
+        "s",
+        START,
+        "start of the span in the file (its length is duration_s, absent: to the end of the file)",
+    )
+    .when(audio, "kind = \"audio\""),
+    Key::new(
+        "excitation.ramp_s",
+        REAL,
+        "s",
+        Range::closed(0.0, 10.0),
+        "length of the sin^2 fade-in and fade-out of the span (at most half the span)",
+    )
+    .when(audio, "kind = \"audio\""),
+    Key::new(
+        "excitation.level_db_spl",
+        REAL,
+        "dB SPL",
+        LEVEL,
+        "level of the sound at the ear: the RMS of the span, re 20 uPa",
+    )
+    .when(audio_equivalent, "kind = \"audio\" and drive = \"equivalent\""),
+    Key::new(
+        "excitation.drive",
+        Kind::Choice(&["equivalent", "force", "voltage"]),
+        "",
+        NO_RANGE,
+        "how the sound becomes F_e: equivalent (the stapes moves as the normal ear's would at level_db_spl), force (peak amplitude_n), voltage (peak amplitude_v times k_UF)",
+    )
+    .when(audio, "kind = \"audio\""),
     // [transient]
     Key::new(
         "transient.method",
-        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2"]),
+        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45"]),
         "",
         NO_RANGE,
-        "integration method; auto: bdf for sine and chirp, esdirk34 for step and none",
+        "integration method; auto: bdf for sine and chirp, tsit45 (explicit) for audio, esdirk34 for step and none",
     ),
     Key::new("transient.rtol", REAL, "-", RTOL, "relative tolerance of the integrator"),
     Key::new(

@@ -14,6 +14,21 @@ pub enum ExcitationKind {
     Step,
     /// No excitation (F_e = 0): a hold, e.g. for creep.
     None,
+    /// A span of a WAV file (`file`), driven as `drive` says.
+    Audio,
+}
+
+/// How a sound becomes the actuator force (`kind = "audio"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AudioDrive {
+    /// The force that moves the implanted ear's stapes as the normal ear's would move for the
+    /// sound at `level_db_spl` (an ideally fitted audio processor, [`crate::audio::equivalent`]).
+    Equivalent,
+    /// The waveform scaled to a peak of `amplitude_n`.
+    Force,
+    /// The waveform scaled to a peak of `amplitude_v`, times k_UF.
+    Voltage,
 }
 
 /// Actuator excitation. The amplitude A is given by exactly one of `amplitude_n`,
@@ -51,6 +66,21 @@ pub struct ExcitationSpec {
     /// Amplitude as a fraction of F_e,ad at f \[-\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub amplitude_fraction_of_fe_ad: Option<f64>,
+    /// Audio: the WAV file (relative paths from the scenario's folder).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Audio: the channel, counted from 1; absent: the mean of all channels.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub channel: Option<usize>,
+    /// Audio: start of the span in the file \[s\].
+    pub start_s: f64,
+    /// Audio: length of the sin^2 fade-in and fade-out \[s\].
+    pub ramp_s: f64,
+    /// Audio: level of the sound at the ear, the RMS of the span \[dB SPL\] (drive
+    /// "equivalent").
+    pub level_db_spl: f64,
+    /// Audio: "equivalent" (default), "force" or "voltage".
+    pub drive: AudioDrive,
 }
 
 impl Default for ExcitationSpec {
@@ -67,12 +97,19 @@ impl Default for ExcitationSpec {
             amplitude_v: None,
             amplitude_l_eq_db: None,
             amplitude_fraction_of_fe_ad: None,
+            file: None,
+            channel: None,
+            start_s: 0.0,
+            ramp_s: 0.01,
+            level_db_spl: 70.0,
+            drive: AudioDrive::Equivalent,
         }
     }
 }
 
 impl ExcitationSpec {
     /// Simulated duration \[s\]: `duration_s`, or for a sine without it (ramp + periods) / f.
+    /// (An audio run lasts its span, [`crate::audio::Sound::t_end_s`].)
     pub fn duration_s(&self) -> f64 {
         match (self.kind, self.duration_s) {
             (_, Some(d)) => d,
@@ -92,10 +129,13 @@ impl ExcitationSpec {
 
 impl TransientSpec {
     /// The recording rate of a run of `x` \[Hz\]: `sample_rate_hz`, else
-    /// `samples_per_period` of the excitation's highest frequency.
+    /// `samples_per_period` of the excitation's highest frequency (audio:
+    /// [`AUDIO_RECORDING_RATE_HZ`]).
     pub fn sample_rate_for_hz(&self, x: &ExcitationSpec) -> f64 {
-        self.sample_rate_hz
-            .unwrap_or(self.samples_per_period * x.highest_frequency_hz())
+        self.sample_rate_hz.unwrap_or(match x.kind {
+            ExcitationKind::Audio => AUDIO_RECORDING_RATE_HZ,
+            _ => self.samples_per_period * x.highest_frequency_hz(),
+        })
     }
 }
 
@@ -108,7 +148,10 @@ pub use crate::transient::Method;
 pub enum MethodSpec {
     /// Chosen by benchmark: BDF for oscillating excitations (sine, chirp: the default run takes
     /// a quarter of ESDIRK's time), ESDIRK 3(4) for step and none (a quasi-static hold takes
-    /// about 200 times fewer steps: L-stable, no order limit from lightly damped modes).
+    /// about 200 times fewer steps: L-stable, no order limit from lightly damped modes), tsit45
+    /// for audio (a broadband force keeps BDF changing its step: 4 s of speech-shaped noise
+    /// took 671 000 BDF steps and 2.7 s, 157 000 tsit45 steps and 0.8 s, the same distortion to
+    /// 0.1 dB; the ear is not stiff in contact or flight, |lambda|max = 1.6e4 1/s).
     Auto,
     /// BDF.
     Bdf,
@@ -116,14 +159,16 @@ pub enum MethodSpec {
     Esdirk34,
     /// TR-BDF2.
     TrBdf2,
+    /// Tsitouras 5(4), explicit (non-stiff runs only).
+    Tsit45,
 }
 
 /// Integrator and contact settings of a time-domain run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TransientSpec {
-    /// Integration method: "auto" (default: bdf for sine and chirp, esdirk34 for step and
-    /// none), "bdf", "esdirk34" or "tr_bdf2".
+    /// Integration method: "auto" (default: bdf for sine and chirp, tsit45 for audio, esdirk34
+    /// for step and none), "bdf", "esdirk34", "tr_bdf2" or "tsit45" (explicit).
     pub method: MethodSpec,
     /// Relative tolerance.
     pub rtol: f64,
@@ -251,10 +296,14 @@ impl RecordingSpec {
     pub fn scene_rate_for_hz(&self, excitation: &ExcitationSpec) -> f64 {
         self.scene_rate_hz.unwrap_or(match excitation.kind {
             ExcitationKind::Sine | ExcitationKind::Chirp => 20.0 * excitation.frequency_hz,
-            ExcitationKind::Step | ExcitationKind::None => 200.0,
+            ExcitationKind::Step | ExcitationKind::None | ExcitationKind::Audio => 200.0,
         })
     }
 }
+
+/// The recording rate of an audio run without `transient.sample_rate_hz` \[Hz\]: the run is
+/// sampled at the sound's rate for its analyses, the recording thinned to about this.
+pub const AUDIO_RECORDING_RATE_HZ: f64 = 4000.0;
 
 /// Recording bytes per sample of `/state`, `/contact` and `/excitation` (zstd), measured on the
 /// default run (610 kB for 2593 samples with its events).

@@ -13,8 +13,8 @@ pub use ear::{
     NicheWallSpec, RwmSpec, SuspensionSpec,
 };
 pub use jobs::{
-    CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec, PreloadSetup,
-    RecordingSpec, TransientSpec,
+    AudioDrive, CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec,
+    PreloadSetup, RecordingSpec, TransientSpec,
 };
 pub use study::{
     CalibrateKey, CalibrateSpec, CorrelationSpec, PopulationSpec, Quantity, SamplerKind, VarySpec,

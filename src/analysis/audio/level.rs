@@ -1,0 +1,246 @@
+//! The lift-off level of a sound (`rwsim liftoff` with an audio scenario): the level in dB SPL
+//! at which it first lifts the housing off the RWM, by bisection over `level_db_spl` with the
+//! engine's lift-off detection.
+//!
+//! The force is linear in the sound pressure, so a trial at level L drives the force of the
+//! scenario's level L0 scaled by 10^((L - L0)/20). The linear prediction comes first: the
+//! linearized ear's contact force lambda0 + dlambda(t) at L0 reaches 0 at the scale
+//! lambda0 / max(-dlambda), L_lin = L0 + 20 log10 of it. The bisection
+//! ([`crate::analysis::liftoff`]'s bracket) starts at +-3 % of that scale, widens until it
+//! holds a lift-off-free and a lifting level, and stops at a relative width of
+//! `analysis.liftoff_tolerance`; trials use `analysis.liftoff_rtol` and `liftoff_atol_m` and
+//! stop at the first lift-off. Beside it: the sine-based L_eq,max over the band, its minimum,
+//! and the sound's third-octave levels at the found level.
+
+use super::drive::linear_reference;
+use crate::analysis::prepare::{prepare, simulate_ear, transient_settings};
+use crate::audio::bands::{mean_squares, third_octaves};
+use crate::audio::P_REF_PA;
+use crate::excitation::Excitation;
+use crate::scenario::types::AudioDrive;
+use crate::scenario::Case;
+use crate::transient::{Event, EventKind, Observer, Sample, Settings, TransientError};
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// A third-octave band level of the sound.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+pub struct BandLevel {
+    /// Nominal centre \[Hz\].
+    pub centre_hz: f64,
+    /// Band level at the lift-off level \[dB SPL\]; absent where the band is more than 60 dB
+    /// below the sound's strongest band (nothing there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub level_db_spl: Option<f64>,
+    /// The sine's L_eq,max at the centre \[dB SPL\].
+    pub l_eq_max_db: f64,
+}
+
+/// The lift-off level of one case's sound.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+pub struct SoundLiftoff {
+    /// Position of the case in the scenario.
+    pub index: usize,
+    /// Case label.
+    pub label: String,
+    /// The sound file.
+    pub file: String,
+    /// Preload F_p \[N\].
+    pub preload_n: f64,
+    /// The level at which the sound first lifts the housing off \[dB SPL\] (the bracket's
+    /// midpoint).
+    pub level_db_spl: f64,
+    /// The bracket: no lift-off at its lower end, lift-off at its upper \[dB SPL\].
+    pub bracket_db_spl: [f64; 2],
+    /// The linearized ear's prediction \[dB SPL\].
+    pub linear_level_db_spl: f64,
+    /// First lift-off time at the bracket's upper end \[s\].
+    pub first_lift_off_s: f64,
+    /// The smallest sine L_eq,max over analysis.band_hz \[dB SPL\].
+    pub l_eq_max_min_db: f64,
+    /// Where it is \[Hz\].
+    pub l_eq_max_min_hz: f64,
+    /// The sound's third-octave levels at its lift-off level, with L_eq,max.
+    pub bands: Vec<BandLevel>,
+    /// Time-domain trials the bisection ran.
+    pub trials: usize,
+}
+
+/// Watches a trial: stop at the first lift-off from the RWM.
+struct FirstLiftOff<'a> {
+    interrupt: Option<&'a AtomicBool>,
+    at: Option<f64>,
+}
+
+impl Observer<{ crate::system::state::N }> for FirstLiftOff<'_> {
+    fn sample(&mut self, _s: &Sample<{ crate::system::state::N }>) {}
+    fn event(&mut self, e: &Event) {
+        if e.kind == EventKind::LiftOff && e.contact == "rwm" && self.at.is_none() {
+            self.at = Some(e.t_s);
+        }
+    }
+    fn keep_going(&mut self) -> bool {
+        !(self.interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) || self.at.is_some())
+    }
+}
+
+/// Why a case has no lift-off level.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum LevelError {
+    /// The input cannot give one (not an audio case, another drive).
+    #[error("case \"{label}\": {message}")]
+    Unsupported {
+        /// Case label.
+        label: String,
+        /// Why.
+        message: String,
+    },
+    /// Stopped by the user.
+    #[error("case \"{label}\": interrupted")]
+    Interrupted {
+        /// Case label.
+        label: String,
+    },
+    /// Statics, integration or the bisection failed.
+    #[error("case \"{label}\": {message}")]
+    Failed {
+        /// Case label.
+        label: String,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// The lift-off level of `case`'s sound.
+pub fn liftoff_level(
+    case: &Case,
+    interrupt: Option<&AtomicBool>,
+) -> Result<SoundLiftoff, LevelError> {
+    let label = case.label.clone();
+    let failed = |message: String| LevelError::Failed {
+        label: label.clone(),
+        message,
+    };
+    let x = &case.scenario.excitation;
+    let Some(sound) = &case.validated.sound else {
+        return Err(LevelError::Unsupported {
+            label,
+            message: "not an audio excitation".into(),
+        });
+    };
+    if x.drive != AudioDrive::Equivalent {
+        return Err(LevelError::Unsupported {
+            label,
+            message: "the lift-off level in dB SPL needs excitation.drive = \"equivalent\"".into(),
+        });
+    }
+    let p = prepare(case).map_err(&failed)?;
+    let drive = p.audio.as_ref().expect("an audio case has its drive");
+    let l0 = x.level_db_spl;
+    let lin = linear_reference(&p.tm, &drive.force);
+    let lambda0 = lin.lambda_n[0];
+    let swing = lin.lambda_n.iter().fold(0.0f64, |m, l| m.max(lambda0 - l));
+    if swing <= 0.0 {
+        return Err(failed("the sound does not move the contact force".into()));
+    }
+    let linear_scale = lambda0 / swing;
+    let a = &case.scenario.analysis;
+    let settings = Settings {
+        rtol: a.liftoff_rtol,
+        atol_m: a.liftoff_atol_m,
+        t_end_s: sound.t_end_s(),
+        sample_dt_s: sound.t_end_s(),
+        max_step_s: Some(1.0 / sound.sample_rate_hz),
+        ..transient_settings(&case.scenario.transient, x)
+    };
+    let mut trials = 0;
+    let mut first_at_hi = f64::NAN;
+    let mut hi_seen = f64::INFINITY;
+    let mut stop = None;
+    let mut lifts = |scale: f64| -> Result<bool, String> {
+        trials += 1;
+        let exc = Excitation::Sampled(drive.force.scaled(scale));
+        let mut w = FirstLiftOff {
+            interrupt,
+            at: None,
+        };
+        match simulate_ear(&p.tm, &exc, &settings, &mut w) {
+            Ok(_) | Err(TransientError::Interrupted { .. }) => {}
+            Err(e) => return Err(e.to_string()),
+        }
+        if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            stop = Some(());
+            return Err("interrupted".into());
+        }
+        if let Some(t) = w.at {
+            if scale < hi_seen {
+                hi_seen = scale;
+                first_at_hi = t;
+            }
+        }
+        Ok(w.at.is_some())
+    };
+    let bracket =
+        crate::analysis::liftoff::bracket_onset(linear_scale, a.liftoff_tolerance, &mut lifts);
+    if stop.is_some() {
+        return Err(LevelError::Interrupted { label });
+    }
+    let (lo, hi) = bracket.map_err(&failed)?.map_err(|(lo, hi)| {
+        failed(format!(
+            "no lift-off level between {:.1} and {:.1} dB SPL",
+            l0 + 20.0 * lo.log10(),
+            l0 + 20.0 * hi.log10()
+        ))
+    })?;
+    let db = |s: f64| l0 + 20.0 * s.log10();
+    let level = db(0.5 * (lo + hi));
+    // The sine's limits over the band, and at the sound's band centres.
+    let model = &case.validated.model;
+    let fp = model.preload_n.expect("implanted");
+    let lin_model = crate::linear::LinearModel::implanted(model, &p.eq);
+    let band = case.validated.band_hz;
+    let grid: Vec<f64> = (0..200)
+        .map(|i| band[0] * (band[1] / band[0]).powf(i as f64 / 199.0))
+        .collect();
+    let (_, lmax) = crate::analysis::freq::limits_at(&lin_model, fp, &grid).map_err(&failed)?;
+    let (imin, lmin) =
+        lmax.iter().enumerate().fold(
+            (0, f64::INFINITY),
+            |(i, m), (j, &v)| if v < m { (j, v) } else { (i, m) },
+        );
+    let bands = third_octaves(band);
+    let ranges: Vec<[f64; 2]> = bands.iter().map(|b| [b.lo_hz, b.hi_hz]).collect();
+    let gain = crate::audio::rms_pressure_pa(level) / sound.rms;
+    let pressure: Vec<f64> = sound.faded().iter().map(|v| v * gain).collect();
+    let levels: Vec<f64> = mean_squares(&pressure, sound.sample_rate_hz, &ranges)
+        .iter()
+        .map(|m| 10.0 * (m.max(1e-300) / (P_REF_PA * P_REF_PA)).log10())
+        .collect();
+    let strongest = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let centres: Vec<f64> = bands.iter().map(|b| b.centre_hz).collect();
+    let (_, lmax_c) =
+        crate::analysis::freq::limits_at(&lin_model, fp, &centres).map_err(&failed)?;
+    Ok(SoundLiftoff {
+        index: case.index,
+        label: case.label.clone(),
+        file: sound.file.clone(),
+        preload_n: fp,
+        level_db_spl: level,
+        bracket_db_spl: [db(lo), db(hi)],
+        linear_level_db_spl: db(linear_scale),
+        first_lift_off_s: first_at_hi,
+        l_eq_max_min_db: lmin,
+        l_eq_max_min_hz: grid[imin],
+        bands: bands
+            .iter()
+            .zip(levels)
+            .zip(lmax_c)
+            .map(|((b, l), lmax)| BandLevel {
+                centre_hz: b.nominal_hz(),
+                level_db_spl: (l > strongest - 60.0).then_some(l),
+                l_eq_max_db: lmax,
+            })
+            .collect(),
+        trials,
+    })
+}

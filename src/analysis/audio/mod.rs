@@ -1,0 +1,10 @@
+//! Audio runs (issue 13): the force a sound makes ([`drive`]), what a run of it reports
+//! ([`report`]: lift-offs, flight, distortion against the linear reference, the stapes
+//! velocity as a WAV), and the level at which it first lifts the housing off ([`level`]).
+
+pub mod drive;
+pub mod level;
+pub mod report;
+
+pub use drive::{drive, linear_reference, Drive};
+pub use report::{AudioReport, AudioWatch};

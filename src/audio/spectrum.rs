@@ -1,0 +1,101 @@
+//! Real FFTs (the `realfft` crate) and what the audio analyses build on them: the spectrum of
+//! a real signal, its inverse, a linear convolution, and a band-pass by masking bins.
+//!
+//! X_j = sum_{k=0}^{L-1} x_k exp(-2 pi i j k / L), j = 0..L/2; the inverse divides by L.
+
+use nalgebra::Complex;
+use realfft::RealFftPlanner;
+
+/// The spectrum of `x` zero-padded to `len` (>= x.len()), bins j = 0..=len/2.
+pub fn rfft(x: &[f64], len: usize) -> Vec<Complex<f64>> {
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(len);
+    let mut input = fft.make_input_vec();
+    input[..x.len()].copy_from_slice(x);
+    let mut out = fft.make_output_vec();
+    fft.process(&mut input, &mut out)
+        .expect("lengths from the plan");
+    out.into_iter().map(|c| Complex::new(c.re, c.im)).collect()
+}
+
+/// The real signal of length `len` whose spectrum is `spec` (len/2 + 1 bins); the imaginary
+/// parts of the DC bin (and of the Nyquist bin for an even length) are ignored.
+pub fn irfft(spec: &[Complex<f64>], len: usize) -> Vec<f64> {
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_inverse(len);
+    let mut input: Vec<realfft::num_complex::Complex<f64>> = spec
+        .iter()
+        .map(|c| realfft::num_complex::Complex::new(c.re, c.im))
+        .collect();
+    input[0].im = 0.0;
+    if len.is_multiple_of(2) {
+        input[len / 2].im = 0.0;
+    }
+    let mut out = fft.make_output_vec();
+    fft.process(&mut input, &mut out)
+        .expect("lengths from the plan");
+    out.iter_mut().for_each(|v| *v /= len as f64);
+    out
+}
+
+/// A fast length for a zero-padded FFT of at least `n` points (a power of two).
+pub fn fft_len(n: usize) -> usize {
+    n.next_power_of_two().max(2)
+}
+
+/// The linear convolution (x * h)_k for k = 0..x.len() + h.len() - 1, by FFT.
+pub fn convolve(x: &[f64], h: &[f64]) -> Vec<f64> {
+    let n = x.len() + h.len() - 1;
+    let len = fft_len(n);
+    let (xs, hs) = (rfft(x, len), rfft(h, len));
+    let prod: Vec<Complex<f64>> = xs.iter().zip(&hs).map(|(a, b)| a * b).collect();
+    let mut y = irfft(&prod, len);
+    y.truncate(n);
+    y
+}
+
+/// `x` band-passed to \[lo, hi\] Hz (bins outside set to zero; periodic extension, so the
+/// signal should start and end near zero, as a faded span does), at `fs`.
+pub fn band_pass(x: &[f64], fs: f64, band_hz: [f64; 2]) -> Vec<f64> {
+    let len = x.len();
+    let mut s = rfft(x, len);
+    for (j, c) in s.iter_mut().enumerate() {
+        let f = j as f64 * fs / len as f64;
+        if f < band_hz[0] || f > band_hz[1] {
+            *c = Complex::new(0.0, 0.0);
+        }
+    }
+    irfft(&s, len)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn convolution_by_fft_equals_the_direct_sum() {
+        let x: Vec<f64> = (0..37).map(|k| ((k * 7 % 11) as f64) - 5.0).collect();
+        let h = [0.5, -1.0, 0.25, 2.0];
+        let y = convolve(&x, &h);
+        assert_eq!(y.len(), 40);
+        for (k, yk) in y.iter().enumerate() {
+            let direct: f64 = (0..h.len())
+                .filter(|&j| k >= j && k - j < x.len())
+                .map(|j| h[j] * x[k - j])
+                .sum();
+            assert!((yk - direct).abs() < 1e-12, "{k}");
+        }
+    }
+
+    #[test]
+    fn the_band_pass_keeps_a_tone_inside_and_removes_one_outside() {
+        let fs = 8000.0;
+        let n = 8000;
+        let w = |f: f64, k: usize| (2.0 * std::f64::consts::PI * f * k as f64 / fs).sin();
+        let x: Vec<f64> = (0..n).map(|k| w(500.0, k) + w(3000.0, k)).collect();
+        let y = band_pass(&x, fs, [100.0, 1000.0]);
+        for (k, yk) in y.iter().enumerate() {
+            assert!((yk - w(500.0, k)).abs() < 1e-9);
+        }
+    }
+}
