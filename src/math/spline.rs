@@ -17,6 +17,8 @@
 pub struct UniformSpline {
     /// Grid spacing h \[s\].
     pub h: f64,
+    /// 1 / h \[1/s\].
+    inv_h: f64,
     /// Per interval k: the coefficients (x_k, b_k, M_k / 2, (M_{k+1} - M_k) / (6 h)).
     coef: Vec<[f64; 4]>,
 }
@@ -58,7 +60,11 @@ impl UniformSpline {
                 ]
             })
             .collect();
-        Self { h, coef }
+        Self {
+            h,
+            inv_h: 1.0 / h,
+            coef,
+        }
     }
 
     /// Number of samples.
@@ -83,7 +89,7 @@ impl UniformSpline {
         if t.is_nan() || t < 0.0 {
             return None;
         }
-        let k = (t / self.h) as usize;
+        let k = (t * self.inv_h) as usize;
         match k.cmp(&self.coef.len()) {
             std::cmp::Ordering::Less => Some((k, t - k as f64 * self.h)),
             // t exactly at the end (or a rounding past it): the last interval's end.

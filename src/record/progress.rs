@@ -16,6 +16,9 @@ pub struct Progress {
     start: Instant,
     shown: bool,
     t_end_s: f64,
+    /// Samples seen, and the bar's position last drawn (in 1/1000 of the run).
+    seen: u64,
+    position: u64,
 }
 
 impl Progress {
@@ -35,6 +38,8 @@ impl Progress {
             start: Instant::now(),
             shown: false,
             t_end_s,
+            seen: 0,
+            position: u64::MAX,
         }
     }
 
@@ -45,8 +50,11 @@ impl Progress {
 }
 
 impl<const N: usize> Observer<N> for Progress {
+    /// At most one update per thousandth of the run (a long audio run has millions of samples;
+    /// formatting each one's message cost 8 % of the run).
     fn sample(&mut self, s: &Sample<N>) {
-        if !self.shown && self.start.elapsed() >= SHOW_AFTER {
+        self.seen += 1;
+        if !self.shown && self.seen.is_multiple_of(64) && self.start.elapsed() >= SHOW_AFTER {
             self.shown = true;
             self.bar = match &self.multi {
                 Some(m) => m.add(self.bar.clone()),
@@ -58,8 +66,12 @@ impl<const N: usize> Observer<N> for Progress {
         }
         if self.shown {
             let frac = (s.t_s / self.t_end_s).clamp(0.0, 1.0);
-            self.bar.set_position((frac * 1000.0) as u64);
-            self.bar.set_message(format!("t = {:.4} s", s.t_s));
+            let position = (frac * 1000.0) as u64;
+            if position != self.position {
+                self.position = position;
+                self.bar.set_position(position);
+                self.bar.set_message(format!("t = {:.4} s", s.t_s));
+            }
         }
     }
     fn event(&mut self, _e: &Event) {}

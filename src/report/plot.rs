@@ -158,7 +158,7 @@ pub fn write_sound_liftoff_svg(
 ) -> Result<(), PlotError> {
     let f = &r.frequencies_hz;
     let mut lines = Vec::new();
-    let mut markers = Vec::new();
+    let mut preloads: Vec<f64> = Vec::new();
     for s in sounds {
         let Some(v) = r
             .cases
@@ -168,30 +168,32 @@ pub fn write_sound_liftoff_svg(
         else {
             continue;
         };
+        // One L_eq,max line per preload (cases that differ in their sound share it).
+        if !preloads.contains(&s.preload_n) {
+            preloads.push(s.preload_n);
+            lines.push((
+                format!("L_eq,max, {} mN", s.preload_n * 1e3),
+                f.iter()
+                    .zip(v)
+                    .filter(|(_, y)| y.is_finite())
+                    .map(|(x, y)| (*x, *y))
+                    .collect(),
+            ));
+        }
         let who = if sounds.len() > 1 {
-            format!("{}: ", s.label)
+            s.label.clone()
         } else {
-            String::new()
+            "sound".to_string()
         };
         lines.push((
-            format!("{who}L_eq,max (sine)"),
-            f.iter()
-                .zip(v)
-                .filter(|(_, y)| y.is_finite())
-                .map(|(x, y)| (*x, *y))
+            format!("{who}, {:.1} dB", s.level_db_spl),
+            s.bands
+                .iter()
+                .filter_map(|b| b.level_db_spl.map(|l| (b.centre_hz, l)))
                 .collect(),
         ));
-        let bands: Vec<(f64, f64)> = s
-            .bands
-            .iter()
-            .filter_map(|b| b.level_db_spl.map(|l| (b.centre_hz, l)))
-            .collect();
-        lines.push((
-            format!("{who}sound, {:.1} dB SPL", s.level_db_spl),
-            bands.clone(),
-        ));
-        markers.push((format!("{who}third octaves"), bands));
     }
+    let markers = Vec::new();
     if lines.is_empty() {
         return Err(PlotError {
             file: path.display().to_string(),

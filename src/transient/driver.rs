@@ -69,6 +69,7 @@ pub fn simulate<const N: usize>(
             idx: (0..N).collect(),
             template: x0,
         },
+        stalled: false,
     };
     for (i, def) in sys.contacts().iter().enumerate() {
         if modes0[i] == Mode::Contact {
@@ -103,8 +104,10 @@ pub fn simulate<const N: usize>(
         // Progress guard: segments that end where they began (an event at the start of each)
         // would loop forever.
         stalled = if run.t - t_before < MIN_SEGMENT_S {
+            run.stalled = true;
             stalled + 1
         } else {
+            run.stalled = false;
             0
         };
         if stalled >= MAX_STALLED_SEGMENTS {
@@ -153,6 +156,8 @@ pub(super) struct Run<'s, 'o, const N: usize> {
     pub(super) last_impact_s: [f64; MAX_CONTACTS],
     /// The integrated states of the current segment.
     active: Active<N>,
+    /// Whether the last segment made no progress (it ended where it began).
+    stalled: bool,
 }
 
 /// The integrated (active) states within the full state vector: the inactive ones keep the
@@ -304,6 +309,7 @@ impl<const N: usize> Run<'_, '_, N> {
         self.cap_step(&mut solver);
         let mut t_prev = seg_start;
         let mut arming = Arming::new(sys, &modes, seg_start, &self.x, self.settings.atol_m);
+        arming.stalled = self.stalled;
         loop {
             let reason = solver
                 .step()

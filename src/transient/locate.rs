@@ -19,11 +19,12 @@
 //! and its neighbours. A negative value brackets the crossing, which is then located as any
 //! other. An unarmed one (0
 //! right after a switch) only counts once it is clearly negative; its crossing is then
-//! searched after the first positive value inside the step, or taken at the end of the step
-//! if there is none: the function never left 0 upwards, so the switch that armed it was a
-//! graze (lambda or the gap touching 0), the step's dynamics differ from the other mode's by
-//! that near-zero force, and ending the segment at the step's end rather than its start keeps
-//! the driver from switching back and forth without advancing.
+//! searched after the first positive value inside the step, or taken at the start of the step
+//! if there is none. When that start is where the previous segment began too (a segment
+//! without progress), it is taken at the end of the step instead: the function never left 0
+//! upwards, so the switches were a graze (lambda or the gap touching 0), the step's dynamics
+//! differ from the other mode's by that near-zero force, and ending the segment at the step's
+//! end keeps the driver from switching back and forth without advancing.
 use crate::math::root::illinois_crossing;
 use crate::system::{Hybrid, Mode, Modes, MAX_CONTACTS};
 
@@ -51,6 +52,9 @@ pub fn root_value<const N: usize>(
 
 /// The arming state of a segment's root functions.
 pub struct Arming {
+    /// The segment follows one that made no progress: an unarmed crossing without a positive
+    /// value inside the first step is then taken at the step's end (see the module's doc).
+    pub stalled: bool,
     armed: [bool; MAX_CONTACTS],
     unarmed_tol: [f64; MAX_CONTACTS],
     /// (t, value) at the last two step ends (or the segment start), newest last.
@@ -67,6 +71,7 @@ impl Arming {
         atol_m: f64,
     ) -> Self {
         let mut a = Self {
+            stalled: false,
             armed: [false; MAX_CONTACTS],
             unarmed_tol: [0.0; MAX_CONTACTS],
             history: [[None; 2]; MAX_CONTACTS],
@@ -108,9 +113,10 @@ impl Arming {
                 let inside = (1..16)
                     .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
                     .find(|&t| value_at(i, t).is_some_and(|v| v > 0.0));
-                match inside {
-                    Some(t) => crossed.push((i, t, t_step)),
-                    None => crossed.push((i, t_step, t_step)),
+                match (inside, self.stalled) {
+                    (Some(t), _) => crossed.push((i, t, t_step)),
+                    (None, false) => crossed.push((i, t_prev, t_prev)),
+                    (None, true) => crossed.push((i, t_step, t_step)),
                 }
             } else if self.armed[i] && self.may_graze(i, t_step, v) {
                 if let Some(t_neg) = graze(|t| value_at(i, t), t_prev, t_step) {
