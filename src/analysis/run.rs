@@ -327,6 +327,7 @@ pub fn run_case_with(
             WatchError::Failed(m) => failed(m),
         })?;
     let mut result = summarize(case, &prepared, &settings, &watched.stats, &summary, out);
+    let mut wav_error = None;
     if let (Some(sound), Some(drive), Some(watch)) = (sound, &prepared.audio, &audio_watch) {
         let (mut report, nonlinear, linear) = super::audio::report::report(
             case,
@@ -340,16 +341,18 @@ pub fn run_case_with(
         );
         if let Some(wav) = options.wav_out {
             let path = wav_path(wav, &case.label, options.single_case);
-            super::audio::report::write_velocity_wav(
+            match super::audio::report::write_velocity_wav(
                 &path,
                 sound.sample_rate_hz,
                 &nonlinear,
                 &linear,
                 &case.label,
                 &set.file,
-            )
-            .map_err(|e| failed(format!("{}: {e}", path.display())))?;
-            report.wav_out = Some(path.display().to_string());
+            ) {
+                Ok(_) => report.wav_out = Some(path.display().to_string()),
+                // Reported after the recording is finished, which it must be either way.
+                Err(e) => wav_error = Some(failed(format!("{}: {e}", path.display()))),
+            }
         }
         result.audio = Some(report);
     }
@@ -359,6 +362,9 @@ pub fn run_case_with(
             crate::record::summary::Summary::of("rwsim.RunSummary", &result),
         )
         .map_err(|e| failed(e.to_string()))?;
+    }
+    if let Some(e) = wav_error {
+        return Err(e);
     }
     Ok(result)
 }
