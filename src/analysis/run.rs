@@ -332,7 +332,6 @@ pub fn run_case_with(
         let (mut report, nonlinear, linear) = super::audio::report::report(
             case,
             sound,
-            &prepared.tm,
             drive,
             watch,
             &watched.stats,

@@ -129,6 +129,23 @@ pub fn write_liftoff_svg(
                 .collect(),
         ));
     }
+    level_panel_svg(
+        path,
+        "Lift-off limit L_eq,max (lines) and time-domain onsets (markers)",
+        "L_eq [dB SPL]",
+        lines,
+        markers,
+    )
+}
+
+/// One panel of levels over log frequency, refused when there is nothing to draw.
+fn level_panel_svg(
+    path: &std::path::Path,
+    title: &'static str,
+    y_label: &'static str,
+    lines: Vec<(String, Vec<(f64, f64)>)>,
+    markers: Vec<(String, Vec<(f64, f64)>)>,
+) -> Result<(), PlotError> {
     if lines.is_empty() {
         return Err(PlotError {
             file: path.display().to_string(),
@@ -138,9 +155,9 @@ pub fn write_liftoff_svg(
     write_panels_svg(
         path,
         &[Panel {
-            title: "Lift-off limit L_eq,max (lines) and time-domain onsets (markers)",
+            title,
             x_label: "frequency [Hz]",
-            y_label: "L_eq [dB SPL]",
+            y_label,
             log_x: true,
             log_y: false,
             lines,
@@ -193,24 +210,12 @@ pub fn write_sound_liftoff_svg(
                 .collect(),
         ));
     }
-    let markers = Vec::new();
-    if lines.is_empty() {
-        return Err(PlotError {
-            file: path.display().to_string(),
-            message: "nothing to draw (no implanted case)".into(),
-        });
-    }
-    write_panels_svg(
+    level_panel_svg(
         path,
-        &[Panel {
-            title: "A sound at its lift-off level (third octaves) over the sine's L_eq,max",
-            x_label: "frequency [Hz]",
-            y_label: "level [dB SPL]",
-            log_x: true,
-            log_y: false,
-            lines,
-            markers,
-        }],
+        "A sound at its lift-off level (third octaves) over the sine's L_eq,max",
+        "level [dB SPL]",
+        lines,
+        Vec::new(),
     )
 }
 

@@ -30,6 +30,9 @@ pub struct Drive {
     pub filter: Option<FilterReport>,
     /// The sound's level \[dB SPL\] (equivalent drive).
     pub level_db_spl: Option<f64>,
+    /// The ear linearized about its initial state, and the drift there ([`linearization`]):
+    /// the equivalent filter's y_s / F_e and the linear reference's matrices.
+    pub linear: (StateSpace, SVector<f64, N>),
 }
 
 /// The linearization of `tm` about its initial state (the preloaded equilibrium of a relaxed
@@ -50,11 +53,13 @@ pub fn drive(case: &Case, sound: &Sound, tm: &TimeModel) -> Result<Drive, String
     let peak = faded.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let scaled = |a: f64| -> Vec<f64> { faded.iter().map(|v| v * a / peak).collect() };
     let dt = 1.0 / fs;
+    let linear = linearization(tm);
     Ok(match x.drive {
         AudioDrive::Force => Drive {
             force: Sampled::new(&scaled(x.amplitude_n.expect("validated")), dt),
             filter: None,
             level_db_spl: None,
+            linear,
         },
         AudioDrive::Voltage => Drive {
             force: Sampled::new(
@@ -63,9 +68,10 @@ pub fn drive(case: &Case, sound: &Sound, tm: &TimeModel) -> Result<Drive, String
             ),
             filter: None,
             level_db_spl: None,
+            linear,
         },
         AudioDrive::Equivalent => {
-            let (ss, _) = linearization(tm);
+            let ss = &linear.0;
             let target = |freqs: &[f64]| {
                 let normal = crate::analysis::freq::normal_stapes_per_pa(freqs);
                 freqs
@@ -87,13 +93,15 @@ pub fn drive(case: &Case, sound: &Sound, tm: &TimeModel) -> Result<Drive, String
                 force: Sampled::new(&force, dt),
                 filter: Some(report),
                 level_db_spl: Some(x.level_db_spl),
+                linear,
             }
         }
     })
 }
 
-/// The linearized ear's response to `force` at its knots ([`Discrete`]).
-pub fn linear_reference(tm: &TimeModel, force: &Sampled) -> Trace {
-    let (ss, r0) = linearization(tm);
-    Discrete::new(&ss, &r0, force.waveform.h).respond(&force.waveform, force.scale)
+/// The linearized ear's response to `force` (the drive's force at some scale) at its knots
+/// ([`Discrete`]).
+pub fn linear_reference(drive: &Drive, force: &Sampled) -> Trace {
+    let (ss, r0) = &drive.linear;
+    Discrete::new(ss, r0, force.waveform.h).respond(&force.waveform, force.scale)
 }

@@ -137,7 +137,7 @@ pub fn liftoff_level(
     let p = prepare(case).map_err(&failed)?;
     let drive = p.audio.as_ref().expect("an audio case has its drive");
     let l0 = x.level_db_spl;
-    let lin = linear_reference(&p.tm, &drive.force);
+    let lin = linear_reference(drive, &drive.force);
     let lambda0 = lin.lambda_n[0];
     let swing = lin.lambda_n.iter().fold(0.0f64, |m, l| m.max(lambda0 - l));
     if swing <= 0.0 {

@@ -10,7 +10,7 @@ use crate::audio::equivalent::FilterReport;
 use crate::audio::{wav, Sound};
 use crate::scenario::types::AudioDrive;
 use crate::scenario::Case;
-use crate::system::{state::*, Mode, TimeModel, RWM};
+use crate::system::{state::*, Mode, RWM};
 use crate::transient::{Event, EventKind, Observer, Sample, Stats};
 use serde::Serialize;
 use std::path::Path;
@@ -136,11 +136,9 @@ pub struct AudioReport {
 }
 
 /// The report of a completed audio run, and the stapes velocities (nonlinear, linear) \[m/s\].
-#[allow(clippy::too_many_arguments)]
 pub fn report(
     case: &Case,
     sound: &Sound,
-    tm: &TimeModel,
     drive: &Drive,
     watch: &AudioWatch,
     stats: &Stats,
@@ -148,7 +146,7 @@ pub fn report(
     record_every: u64,
 ) -> (AudioReport, Vec<f64>, Vec<f64>) {
     let fs = sound.sample_rate_hz;
-    let lin = linear_reference(tm, &drive.force);
+    let lin = linear_reference(drive, &drive.force);
     let n = watch.y_s.len().min(lin.y_s_m.len());
     let distortion = bands::distortion(
         &watch.y_s[..n],
