@@ -160,6 +160,17 @@ impl Excitation {
         }
     }
 
+    /// The shortest period \[s\] of an oscillating force: 1/f of a sine, 1/f of a chirp's
+    /// highest frequency; None for none, a step and a sampled waveform (whose steps the
+    /// sample interval limits, [`crate::transient::Settings::max_step_s`]).
+    pub fn period_s(&self) -> Option<f64> {
+        match self {
+            Self::Sine(s) => Some(1.0 / s.frequency_hz),
+            Self::Chirp(c) => Some(1.0 / c.start_hz.max(c.end_hz)),
+            Self::None | Self::Step { .. } | Self::Sampled(_) => None,
+        }
+    }
+
     /// Amplitude \[N\] (a sampled waveform: its peak sample).
     pub fn amplitude_n(&self) -> f64 {
         match self {

@@ -7,7 +7,9 @@
 //! detects lift-off directly.
 //!
 //! Holds integrate with large steps: the method "auto" takes ESDIRK 3(4) for excitation "none"
-//! (L-stable; BDF's higher orders are held back by the lightly damped modes).
+//! where a segment is stiff (L-stable; BDF's higher orders are held back by the lightly damped
+//! modes), tsit45 in segments short enough for it ([`crate::transient::stiffness`]); a burst
+//! takes tsit45 or BDF.
 
 use super::prepare::{check_work, prepare, transient_settings};
 use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions, WatchError};
@@ -175,11 +177,15 @@ fn burst_lifts_off(
         Excitation::Sine(s) => s.frequency_hz,
         _ => unreachable!("a sine burst"),
     };
+    let base = transient_settings(t, &case.scenario.excitation);
     let settings = Settings {
-        method: crate::transient::Method::Bdf,
+        method: match t.method {
+            crate::scenario::types::MethodSpec::Auto => crate::transient::Method::AutoBdf,
+            _ => base.method,
+        },
         t_end_s: (case.scenario.excitation.ramp_periods + periods) / f,
         sample_dt_s: 1.0 / (4.0 * f),
-        ..transient_settings(t, &case.scenario.excitation)
+        ..base
     };
     let mut o = Lift(false);
     match simulate(&sys, *x, modes, &settings, &mut o) {

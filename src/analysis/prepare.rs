@@ -132,17 +132,19 @@ pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
     }
 }
 
-/// The integration method: as given, or for "auto" BDF for oscillating excitations and
-/// ESDIRK 3(4) for holds (see [`MethodSpec::Auto`]).
+/// The integration method: as given, or for "auto" the per-segment choice of tsit45 where a
+/// segment is not stiff, with BDF as the implicit method for oscillating excitations and
+/// ESDIRK 3(4) for holds and sampled inputs (see [`MethodSpec::Auto`]).
 pub fn method_of(t: &TransientSpec, x: &ExcitationSpec) -> Method {
     match (t.method, x.kind) {
         (MethodSpec::Bdf, _) => Method::Bdf,
         (MethodSpec::Esdirk34, _) => Method::Esdirk34,
         (MethodSpec::TrBdf2, _) => Method::TrBdf2,
         (MethodSpec::Tsit45, _) => Method::Tsit45,
-        (MethodSpec::Auto, ExcitationKind::Sine | ExcitationKind::Chirp) => Method::Bdf,
-        (MethodSpec::Auto, ExcitationKind::Audio) => Method::Tsit45,
-        (MethodSpec::Auto, ExcitationKind::Step | ExcitationKind::None) => Method::Esdirk34,
+        (MethodSpec::Auto, ExcitationKind::Sine | ExcitationKind::Chirp) => Method::AutoBdf,
+        (MethodSpec::Auto, ExcitationKind::Audio | ExcitationKind::Step | ExcitationKind::None) => {
+            Method::AutoEsdirk34
+        }
     }
 }
 

@@ -100,7 +100,11 @@ pub struct RunCase {
     pub steps: usize,
     /// Integration segments (mode switches + 1).
     pub segments: usize,
-    /// Integration method.
+    /// Segments integrated with the explicit tsit45 (method auto_bdf or auto_esdirk34 picks it
+    /// per segment where the segment is not stiff; 0 for a fixed method).
+    pub explicit_segments: usize,
+    /// Integration method: bdf, esdirk34, tr_bdf2, tsit45, or auto_bdf / auto_esdirk34 (tsit45
+    /// where a segment is not stiff, else BDF / ESDIRK 3(4)).
     pub method: &'static str,
     /// Closures of the niche-wall stop (hammering).
     pub wall_contacts: usize,
@@ -416,6 +420,7 @@ fn summarize(
         contact_force_end_n: last.contacts[RWM].lambda_n,
         wall_contacts: summary.wall_contacts,
         segments: stats.segments,
+        explicit_segments: stats.explicit_segments,
         method: settings.method.as_str(),
         steps: stats.steps,
         recording: out.display().to_string(),

@@ -106,6 +106,12 @@ pub trait Hybrid<const N: usize> {
     fn breakpoints_s(&self) -> Vec<f64> {
         Vec::new()
     }
+    /// The shortest period of the input \[s\] if it oscillates (a sine: 1/f; a chirp: 1/f of
+    /// its highest frequency); the per-segment method choice predicts an implicit method's step
+    /// from it ([`crate::transient::stiffness`]).
+    fn input_period_s(&self) -> Option<f64> {
+        None
+    }
     /// The states that evolve, ascending. The others keep their initial values (their
     /// derivatives are 0 and they enter no other derivative), so the driver integrates only
     /// these: a state layout with optional slots costs nothing when they are unused.

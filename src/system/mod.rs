@@ -253,6 +253,9 @@ impl Hybrid<N> for Driven<'_> {
     fn input_n(&self, t: f64) -> f64 {
         self.excitation.force_n(t)
     }
+    fn input_period_s(&self) -> Option<f64> {
+        self.excitation.period_s()
+    }
     fn breakpoints_s(&self) -> Vec<f64> {
         let mut b = self.excitation.breakpoints_s();
         b.extend(self.stops_s);

@@ -3,6 +3,7 @@
 //! interpolated at fixed times on the way, then the switch ([`super::switch`]) and the next
 //! segment. Only the states the system uses ([`Hybrid::active_states`]) are integrated.
 use super::locate::Arming;
+use super::stiffness;
 use super::ContactSample;
 use super::{Event, EventKind, Method, Observer, Sample, Settings, Stats, TransientError};
 use crate::system::{ContactDef, Hybrid, Mode, Modes, MAX_CONTACTS};
@@ -70,6 +71,8 @@ pub fn simulate<const N: usize>(
             template: x0,
         },
         stalled: false,
+        method: settings.method,
+        rho: [None; 1 << MAX_CONTACTS],
     };
     for (i, def) in sys.contacts().iter().enumerate() {
         if modes0[i] == Mode::Contact {
@@ -158,6 +161,11 @@ pub(super) struct Run<'s, 'o, const N: usize> {
     active: Active<N>,
     /// Whether the last segment made no progress (it ended where it began).
     stalled: bool,
+    /// The method of the current segment (the per-segment choice resolved).
+    method: Method,
+    /// Spectral radius of the active Jacobian \[1/s\] per combination of modes (bit i:
+    /// contact i closed), taken at the first segment in it.
+    rho: [Option<f64>; 1 << MAX_CONTACTS],
 }
 
 /// The integrated (active) states within the full state vector: the inactive ones keep the
@@ -205,12 +213,8 @@ impl<const N: usize> Run<'_, '_, N> {
         };
         let (t0, modes) = (self.t, self.modes);
         let x0 = self.active.compact(&self.x);
-        let (act_f, act_j, act_r) = (
-            self.active.clone(),
-            self.active.clone(),
-            self.active.clone(),
-        );
-        let (n, nc) = (idx.len(), sys.contacts().len());
+        let (act_f, act_j) = (self.active.clone(), self.active.clone());
+        let n = idx.len();
         let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
             .t0(t0)
             .rtol(settings.rtol)
@@ -236,23 +240,51 @@ impl<const N: usize> Run<'_, '_, N> {
                 move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x0),
                 n,
             )
-            .root(
-                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
-                    let full = act_r.expand(x);
-                    for (i, yi) in y.iter_mut().enumerate() {
-                        *yi = super::locate::root_value(sys, &modes, i, t, &full);
-                    }
-                },
-                nc,
-            )
             .build()
             .map_err(|e| solver_error(t0, e))?;
         problem.ode_options.max_number_timesteps = usize::MAX;
-        match settings.method {
+        self.method = self.method_of_segment(stop, idx);
+        if self.method == Method::Tsit45 && settings.method.fallback().is_some() {
+            self.stats.explicit_segments += 1;
+        }
+        match self.method {
             Method::Bdf => self.segment(problem.bdf::<NalgebraLU<f64>>(), stop),
             Method::Esdirk34 => self.segment(problem.esdirk34::<NalgebraLU<f64>>(), stop),
             Method::TrBdf2 => self.segment(problem.tr_bdf2::<NalgebraLU<f64>>(), stop),
             Method::Tsit45 => self.segment(problem.tsit45(), stop),
+            Method::AutoBdf | Method::AutoEsdirk34 => {
+                unreachable!("method_of_segment resolves the per-segment choice")
+            }
+        }
+    }
+
+    /// The method of the segment from the current state to `stop`: the fixed one, or for a
+    /// per-segment choice tsit45 where the segment is not stiff ([`super::stiffness`]).
+    fn method_of_segment(&mut self, stop: f64, idx: &[usize]) -> Method {
+        let Some(implicit) = self.settings.method.fallback() else {
+            return self.settings.method;
+        };
+        let key = self
+            .modes
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| **m == Mode::Contact)
+            .fold(0usize, |k, (i, _)| k | 1 << i);
+        let rho = *self.rho[key].get_or_insert_with(|| {
+            let j = self.sys.jacobian(&self.modes, self.t, &self.x);
+            stiffness::spectral_radius(nalgebra::DMatrix::from_fn(idx.len(), idx.len(), |r, c| {
+                j[(idx[r], idx[c])]
+            }))
+        });
+        let h_imp = stiffness::implicit_step_s(
+            self.sys.input_period_s(),
+            self.settings.max_step_s,
+            stop - self.t,
+        );
+        if stiffness::explicit_pays(rho, h_imp) {
+            Method::Tsit45
+        } else {
+            implicit
         }
     }
 
@@ -285,7 +317,7 @@ impl<const N: usize> Run<'_, '_, N> {
         S: OdeSolverMethod<'a, Eqn>,
     {
         if let Some(h_max) = self.settings.max_step_s {
-            if self.settings.method != Method::Bdf && solver.state().h > h_max {
+            if self.method != Method::Bdf && solver.state().h > h_max {
                 *solver.state_mut().h = h_max;
             }
         }
@@ -324,15 +356,10 @@ impl<const N: usize> Run<'_, '_, N> {
                     message,
                 });
             }
-            let solver_root = match reason {
-                OdeSolverStopReason::RootFound(tr, idx) => Some((tr, idx)),
-                _ => None,
-            };
             let active = &self.active;
-            let root =
-                arming.event_in_step(sys, &modes, solver_root, (t_prev, t_step), &end, |t| {
-                    solver.interpolate(t).ok().map(|x| active.of(&x))
-                });
+            let root = arming.event_in_step(sys, &modes, (t_prev, t_step), &end, |t| {
+                solver.interpolate(t).ok().map(|x| active.of(&x))
+            });
             let t_out = root.map_or(t_step, |(_, tr)| tr);
             // The last grid time, k dt, can land a rounding error past t_end (0.12 / 1.25e-5
             // = 9600, 9600 x 1.25e-5 = 0.12000000000000001): it is taken at t_end.

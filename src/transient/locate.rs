@@ -1,11 +1,13 @@
 //! Event location within an accepted step.
 //!
 //! Per contact i the root function is lambda_i(t) while closed (a lift-off is lambda_i falling
-//! through 0) and the gap g_i(t) while open (a re-contact is g_i falling through 0). diffsol's
-//! roots fire in both directions, so a root is kept only if its function is negative at the
-//! end of the step. When the reported root is not genuine, or another contact's function also
-//! crossed in the same step, each crossing is located on the step's interpolant
-//! ([`illinois_crossing`], [`EVENT_TIME_TOL_S`]) and the earliest is taken.
+//! through 0) and the gap g_i(t) while open (a re-contact is g_i falling through 0). The
+//! functions are evaluated once per accepted step, at its end; each crossing is located on the
+//! step's interpolant ([`illinois_crossing`], [`EVENT_TIME_TOL_S`]) and the earliest is taken.
+//! (diffsol's own root finding is not used: its roots fire in both directions, it evaluates
+//! the functions a second time per step, and after a root the driver rejects it keeps the
+//! start of that step as the start of the next bracket, which an explicit method's interpolant
+//! no longer covers: diffsol 0.19 then panics.)
 //!
 //! A root function is armed once it has been positive at a step end (or at the segment
 //! start); an armed function negative at the end of the step crossed in it.
@@ -89,19 +91,16 @@ impl Arming {
     }
 
     /// The earliest genuine event (contact, time) in the step (t_prev, t_step], which ended in
-    /// `end`; `solver_root` is diffsol's root, if it reported one; `at(t)` is the step's
-    /// interpolant.
+    /// `end`; `at(t)` is the step's interpolant.
     pub fn event_in_step<const N: usize>(
         &mut self,
         sys: &dyn Hybrid<N>,
         modes: &Modes,
-        solver_root: Option<(f64, usize)>,
         (t_prev, t_step): (f64, f64),
         end: &[f64; N],
         at: impl Fn(f64) -> Option<[f64; N]>,
     ) -> Option<(usize, f64)> {
         let nc = sys.contacts().len();
-        let armed_before = self.armed;
         let value_at = |i: usize, t: f64| at(t).map(|x| root_value(sys, modes, i, t, &x));
         // (contact, bracket start, bracket end).
         let mut crossed: Vec<(usize, f64, f64)> = Vec::new();
@@ -125,15 +124,6 @@ impl Arming {
             }
             self.armed[i] |= v > 0.0;
             self.history[i] = [self.history[i][1], Some((t_step, v))];
-        }
-        if let Some((tr, idx)) = solver_root {
-            if tr > t_prev
-                && armed_before[idx]
-                && crossed.len() == 1
-                && crossed[0] == (idx, t_prev, t_step)
-            {
-                return Some((idx, tr));
-            }
         }
         let mut best: Option<(usize, f64)> = None;
         for &(i, from, to) in &crossed {

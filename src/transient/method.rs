@@ -1,5 +1,6 @@
-//! The integration methods of diffsol that the driver offers: three implicit ones, and an
-//! explicit one for non-stiff runs.
+//! The integration methods of diffsol that the driver offers: three implicit ones, an
+//! explicit one for non-stiff runs, and two per-segment choices between the explicit one and an
+//! implicit one ([`super::stiffness`]).
 
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -14,6 +15,12 @@ pub enum Method {
     /// Tsitouras 5(4) (diffsol `tsit45`): explicit, with dense output; for non-stiff runs
     /// (the ear is stable with it up to steps of about 190 us, |lambda|max = 1.6e4 1/s).
     Tsit45,
+    /// Per segment: tsit45 where the segment is not stiff ([`super::stiffness`]), BDF where it
+    /// is (oscillating inputs).
+    AutoBdf,
+    /// Per segment: tsit45 where the segment is not stiff, ESDIRK 3(4) where it is (holds,
+    /// steps, sampled inputs).
+    AutoEsdirk34,
 }
 
 impl Method {
@@ -24,6 +31,18 @@ impl Method {
             Self::Esdirk34 => "esdirk34",
             Self::TrBdf2 => "tr_bdf2",
             Self::Tsit45 => "tsit45",
+            Self::AutoBdf => "auto_bdf",
+            Self::AutoEsdirk34 => "auto_esdirk34",
+        }
+    }
+
+    /// The implicit method a per-segment choice falls back to where a segment is stiff (None
+    /// for a fixed method).
+    pub fn fallback(self) -> Option<Method> {
+        match self {
+            Self::AutoBdf => Some(Self::Bdf),
+            Self::AutoEsdirk34 => Some(Self::Esdirk34),
+            _ => None,
         }
     }
 }

@@ -1,6 +1,7 @@
-//! The time-domain driver: integrates a [`Hybrid`] system with an implicit diffsol method
-//! (BDF, ESDIRK 3(4) or TR-BDF2), one integration segment per combination of contact modes, and
-//! switches modes at located events.
+//! The time-domain driver: integrates a [`Hybrid`] system with a diffsol method (BDF, ESDIRK
+//! 3(4), TR-BDF2, the explicit tsit45, or per segment tsit45 where the segment is not stiff and
+//! an implicit one where it is, [`stiffness`]), one integration segment per combination of
+//! contact modes, and switches modes at located events.
 //!
 //! Per contact i the root function is lambda_i(t) while closed (a lift-off is lambda_i falling
 //! through 0) and the gap g_i(t) while open (a re-contact is g_i falling through 0).
@@ -23,6 +24,7 @@ pub mod locate;
 mod method;
 mod observer;
 mod settings;
+pub mod stiffness;
 mod switch;
 
 pub use driver::simulate;

@@ -78,4 +78,7 @@ pub struct Stats {
     pub segments: usize,
     /// The longest accepted step \[s\].
     pub max_step_s: f64,
+    /// Segments a per-segment choice ([`super::Method::AutoBdf`], [`super::Method::AutoEsdirk34`])
+    /// integrated with the explicit tsit45; the others took its implicit method.
+    pub explicit_segments: usize,
 }

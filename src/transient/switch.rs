@@ -68,10 +68,38 @@ impl<const N: usize> Run<'_, '_, N> {
                 let a_free = dx[def.a.velocity] - def.b.map_or(0.0, |b| dx[b.velocity]);
                 let lam = contact::lcp_force_n(a_free, def.delassus_per_kg());
                 if e == 0.0 && lam > 0.0 {
-                    emit(self.observer, EventKind::Contact, after, after);
+                    // Closed, the two bodies move as one (y_a'' = y_b''), so their relative
+                    // velocity must be 0. It is after a plastic impact; it is not when the
+                    // event came with the bodies already separating, slower than the free
+                    // acceleration lets them part for longer than zeno_flight_s (chatter): the
+                    // plastic law then takes that relative velocity out too, momentum kept.
+                    // Without it the closed contact's gap drifts (measured 1e-9 m in 40 us).
+                    self.equalize(&def);
+                    let closed = velocities(&def, &self.x);
+                    emit(self.observer, EventKind::Contact, after, closed);
                     self.modes[i] = Mode::Contact;
                 }
             }
+        }
+    }
+
+    /// The plastic impact law (e = 0) on contact `def`'s bodies: both at their common,
+    /// momentum-weighted velocity (against ground: at rest).
+    fn equalize(&mut self, def: &crate::system::ContactDef) {
+        let va = self.x[def.a.velocity];
+        match def.b {
+            Some(b) => {
+                let (va2, vb2) = contact::impact_velocities(
+                    def.a.mass_kg,
+                    va,
+                    b.mass_kg,
+                    self.x[b.velocity],
+                    0.0,
+                );
+                self.x[def.a.velocity] = va2;
+                self.x[b.velocity] = vb2;
+            }
+            None => self.x[def.a.velocity] = 0.0,
         }
     }
 }

@@ -496,7 +496,7 @@ pub static KEYS: &[Key] = &[
         Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45"]),
         "",
         NO_RANGE,
-        "integration method; auto: bdf for sine and chirp, tsit45 (explicit) for audio, esdirk34 for step and none",
+        "integration method; auto: per segment tsit45 (explicit) where the segment is not stiff, else bdf for sine and chirp, esdirk34 for step, none and audio",
     ),
     Key::new("transient.rtol", REAL, "-", RTOL, "relative tolerance of the integrator"),
     Key::new(

@@ -146,12 +146,16 @@ pub use crate::transient::Method;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MethodSpec {
-    /// Chosen by benchmark: BDF for oscillating excitations (sine, chirp: the default run takes
-    /// a quarter of ESDIRK's time), ESDIRK 3(4) for step and none (a quasi-static hold takes
-    /// about 200 times fewer steps: L-stable, no order limit from lightly damped modes), tsit45
-    /// for audio (a broadband force keeps BDF changing its step: 4 s of speech-shaped noise
-    /// took 671 000 BDF steps and 2.7 s, 157 000 tsit45 steps and 0.8 s, the same distortion to
-    /// 0.1 dB; the ear is not stiff in contact or flight, |lambda|max = 1.6e4 1/s).
+    /// Per segment (issue 11): the explicit tsit45 where a segment is not stiff, an implicit
+    /// method where it is, decided from the spectral radius of the Jacobian against the step
+    /// the implicit method would take ([`crate::transient::stiffness`]). The implicit one is
+    /// BDF for oscillating excitations (sine, chirp: the default run takes a quarter of
+    /// ESDIRK's time) and ESDIRK 3(4) for step, none and audio (a quasi-static hold takes about
+    /// 200 times fewer steps: L-stable, no order limit from lightly damped modes). The ear is
+    /// not stiff in contact or flight (|lambda|max = 1.6e4 1/s), so sine and audio runs go
+    /// explicit: the default run takes 8 531 steps instead of BDF's 26 126, its 289 events
+    /// within 0.4 ns of BDF's; 4 s of speech-shaped noise took 671 000 BDF steps and 2.7 s,
+    /// 157 000 tsit45 steps and 0.8 s, the same distortion to 0.1 dB. Long holds stay implicit.
     Auto,
     /// BDF.
     Bdf,
@@ -167,8 +171,9 @@ pub enum MethodSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TransientSpec {
-    /// Integration method: "auto" (default: bdf for sine and chirp, tsit45 for audio, esdirk34
-    /// for step and none), "bdf", "esdirk34", "tr_bdf2" or "tsit45" (explicit).
+    /// Integration method: "auto" (default: per segment tsit45 where it is not stiff, else bdf
+    /// for sine and chirp, esdirk34 for step, none and audio), "bdf", "esdirk34", "tr_bdf2" or
+    /// "tsit45" (explicit).
     pub method: MethodSpec,
     /// Relative tolerance.
     pub rtol: f64,
