@@ -11,6 +11,7 @@ use diffsol::{
     NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
     OdeSolverStopReason,
 };
+use nalgebra::SMatrix;
 
 pub(super) fn sample_of<const N: usize>(
     sys: &dyn Hybrid<N>,
@@ -168,6 +169,32 @@ pub(super) struct Run<'s, 'o, const N: usize> {
     rho: [Option<f64>; 1 << MAX_CONTACTS],
 }
 
+/// The last Jacobian built, with the (t, x) it was built at.
+#[derive(Default)]
+struct JacobianCache<const N: usize> {
+    last: std::cell::RefCell<Option<(f64, Vec<f64>, SMatrix<f64, N, N>)>>,
+}
+
+impl<const N: usize> JacobianCache<N> {
+    /// The Jacobian at (t, x): the cached one if it was built there, else `build()`'s.
+    fn at(
+        &self,
+        t: f64,
+        x: &[f64],
+        build: impl FnOnce() -> SMatrix<f64, N, N>,
+    ) -> SMatrix<f64, N, N> {
+        let mut last = self.last.borrow_mut();
+        match &*last {
+            Some((tc, xc, j)) if *tc == t && xc.as_slice() == x => *j,
+            _ => {
+                let j = build();
+                *last = Some((t, x.to_vec(), j));
+                j
+            }
+        }
+    }
+}
+
 /// The integrated (active) states within the full state vector: the inactive ones keep the
 /// values of `template`.
 #[derive(Debug, Clone)]
@@ -214,6 +241,7 @@ impl<const N: usize> Run<'_, '_, N> {
         let (t0, modes) = (self.t, self.modes);
         let x0 = self.active.compact(&self.x);
         let (act_f, act_j) = (self.active.clone(), self.active.clone());
+        let jac = JacobianCache::default();
         let n = idx.len();
         let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
             .t0(t0)
@@ -229,10 +257,15 @@ impl<const N: usize> Run<'_, '_, N> {
                     }
                 },
                 move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
-                    let j = sys.jacobian(&modes, t, &act_j.expand(x));
+                    // diffsol assembles the Jacobian from products with unit (or coloured)
+                    // vectors at one (t, x): it is built once for them all.
+                    let j = jac.at(t, x, || sys.jacobian(&modes, t, &act_j.expand(x)));
                     let a = &act_j.idx;
                     for (yi, &r) in y.iter_mut().zip(a) {
-                        *yi = a.iter().zip(v).map(|(&c, vk)| j[(r, c)] * vk).sum();
+                        *yi = a
+                            .iter()
+                            .zip(v)
+                            .fold(0.0, |acc, (&c, vk)| acc + j[(r, c)] * vk);
                     }
                 },
             )
