@@ -169,10 +169,13 @@ pub(super) struct Run<'s, 'o, const N: usize> {
     rho: [Option<f64>; 1 << MAX_CONTACTS],
 }
 
-/// The last Jacobian built, with the (t, x) it was built at.
+/// A Jacobian with the time and (active) state it was built at.
+type Built<const N: usize> = (f64, Vec<f64>, SMatrix<f64, N, N>);
+
+/// The last Jacobian built.
 #[derive(Default)]
 struct JacobianCache<const N: usize> {
-    last: std::cell::RefCell<Option<(f64, Vec<f64>, SMatrix<f64, N, N>)>>,
+    last: std::cell::RefCell<Option<Built<N>>>,
 }
 
 impl<const N: usize> JacobianCache<N> {
