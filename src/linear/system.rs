@@ -4,7 +4,11 @@
 //! the relative displacement r = sum_k a_k q_k adds c a a^T to K and d a a^T to D, so a lever
 //! (the hydraulic ratio i_h) is an element coefficient, not a hand-derived matrix entry.
 
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
+
+/// Systems with up to this many coordinates are solved on the stack
+/// ([`SecondOrderSystem::response`]).
+pub const FIXED_DOF: usize = 4;
 
 /// A linear mechanical system with one scalar input.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,14 +47,34 @@ impl SecondOrderSystem {
 
     /// Complex amplitudes Q of the coordinates for a unit input at angular frequency omega:
     /// (K + j omega D - omega^2 M) Q = b. `None` if the dynamic stiffness is singular.
+    ///
+    /// Up to [`FIXED_DOF`] coordinates (every configuration of the paper's model) the system is
+    /// solved on the stack, padded to [[A, 0], [0, I]] (the same solution for the used block,
+    /// and the same pivots); larger ones on the heap.
     pub fn response(&self, omega_rad_s: f64) -> Option<DVector<Complex<f64>>> {
         let n = self.mass.nrows();
-        let a = DMatrix::from_fn(n, n, |i, j| {
+        let entry = |i: usize, j: usize| {
             Complex::new(
                 self.stiffness[(i, j)] - omega_rad_s * omega_rad_s * self.mass[(i, j)],
                 omega_rad_s * self.damping[(i, j)],
             )
-        });
+        };
+        if n <= FIXED_DOF {
+            let one = Complex::new(1.0, 0.0);
+            let a = SMatrix::<Complex<f64>, FIXED_DOF, FIXED_DOF>::from_fn(|i, j| {
+                match (i < n && j < n, i == j) {
+                    (true, _) => entry(i, j),
+                    (false, true) => one,
+                    (false, false) => Complex::new(0.0, 0.0),
+                }
+            });
+            let b = SVector::<Complex<f64>, FIXED_DOF>::from_fn(|i, _| {
+                Complex::new(if i < n { self.input[i] } else { 0.0 }, 0.0)
+            });
+            let q = a.lu().solve(&b)?;
+            return Some(DVector::from_fn(n, |i, _| q[i]));
+        }
+        let a = DMatrix::from_fn(n, n, entry);
         let b = self.input.map(|v| Complex::new(v, 0.0));
         a.lu().solve(&b)
     }
@@ -111,6 +135,35 @@ mod tests {
         }
         let f = s.undamped_frequencies_hz()[0];
         assert!((f - (c / m).sqrt() / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_stack_solve_equals_the_heap_lu() {
+        // A 3-mass chain with a lever, against nalgebra's heap LU of the same matrix.
+        let mut s = SecondOrderSystem::with_masses(&[1e-5, 3e-6, 2e-4]);
+        s.add_element(&[(0, 1.0)], 400.0, 0.02);
+        s.add_element(&[(0, 1.0), (1, -1.3)], 900.0, 0.005);
+        s.add_element(&[(1, 1.0), (2, -1.0)], 150.0, 0.001);
+        s.input[1] = 1.0;
+        s.input[2] = -1.0;
+        for f in [10.0, 950.0, 4000.0, 20000.0] {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let a = DMatrix::from_fn(3, 3, |i, j| {
+                Complex::new(
+                    s.stiffness[(i, j)] - w * w * s.mass[(i, j)],
+                    w * s.damping[(i, j)],
+                )
+            });
+            let want = a
+                .lu()
+                .solve(&s.input.map(|v| Complex::new(v, 0.0)))
+                .unwrap();
+            let got = s.response(w).unwrap();
+            assert_eq!(got.len(), 3);
+            for (g, e) in got.iter().zip(want.iter()) {
+                assert!((g - e).norm() <= 1e-12 * e.norm(), "{f} Hz: {g} vs {e}");
+            }
+        }
     }
 
     #[test]
