@@ -198,8 +198,9 @@ def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt(tmp_path):
         "except KeyboardInterrupt:\n"
         "    print('interrupted'); sys.exit(130)\n"
     )
-    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+    # -X faulthandler: should it hang, SIGABRT below makes it print every thread's stack.
+    p = subprocess.Popen([sys.executable, "-X", "faulthandler", "-c", script],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     # Wait until the run has started writing, then interrupt it.
     deadline = time.monotonic() + 60
     while not out.exists() and time.monotonic() < deadline:
@@ -207,7 +208,12 @@ def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt(tmp_path):
     time.sleep(0.5)
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    stdout, stderr = p.communicate(timeout=60)
+    try:
+        stdout, stderr = p.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        p.send_signal(signal.SIGABRT)
+        stdout, stderr = p.communicate(timeout=30)
+        raise AssertionError(f"no exit 60 s after SIGINT; stacks at SIGABRT:\n{stderr}\n{stdout}")
     assert p.returncode == 130, stderr
     assert "interrupted" in stdout
     assert time.monotonic() - t0 < 10

@@ -12,13 +12,14 @@
 //!   chatter end in contact.
 //! - Compliant re-contact: the compression takes the penetration; the force starts at 0.
 //!
-//! Events are located with diffsol's root finding, checked and refined on the step's
-//! interpolant ([`locate`]). Samples are interpolated at fixed times. The driver knows nothing
+//! Events are located on each accepted step's interpolant ([`locate`]), which also finds the
+//! grazes a step passes over. Samples are interpolated at fixed times. The driver knows nothing
 //! of files: it hands samples and events to an [`Observer`], which can also stop the run
 //! ([`Observer::keep_going`]).
 //!
 //! Where things are: the segment loop in [`driver`], event location in [`locate`], what
-//! happens at an event (impact law, LCP) in [`switch`], the observer types in [`observer`].
+//! happens at an event (impact law, LCP) in [`switch`], the observer types in [`observer`], the
+//! per-segment method choice in [`stiffness`].
 mod driver;
 pub mod locate;
 mod method;
