@@ -34,18 +34,27 @@ pub const IMPLICIT_STEPS_PER_PERIOD: f64 = 100.0;
 /// ESDIRK 3(4) crosses a quasi-static hold in tens to hundreds of steps).
 pub const IMPLICIT_STEPS_PER_SEGMENT: f64 = 100.0;
 
-/// Spectral radius max |lambda_k| of the square matrix `j` (0 for an empty one; infinite if it
-/// has a non-finite entry, so that such a segment goes to the implicit method).
-pub fn spectral_radius(j: DMatrix<f64>) -> f64 {
-    if j.is_empty() {
+/// Spectral radius max |lambda_k| of the square matrix `j`: the eigenvalues of its real Schur
+/// form after Parlett-Reinsch balancing (a similarity, so the same eigenvalues; the ear's
+/// Jacobian in SI units mixes entries of 1 and 1e10). 0 for an empty matrix; infinite if an
+/// entry is not finite or the QR iteration does not converge within 100 n sweeps, so that such
+/// a segment goes to the implicit method.
+pub fn spectral_radius(mut j: DMatrix<f64>) -> f64 {
+    let n = j.nrows();
+    if n == 0 {
         return 0.0;
     }
     if j.iter().any(|v| !v.is_finite()) {
         return f64::INFINITY;
     }
-    j.complex_eigenvalues()
-        .iter()
-        .fold(0.0f64, |m, l| m.max(l.norm()))
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut j);
+    match nalgebra::Schur::try_new(j, 1e-15, 100 * n) {
+        Some(s) => s
+            .complex_eigenvalues()
+            .iter()
+            .fold(0.0f64, |m, l| m.max(l.norm())),
+        None => f64::INFINITY,
+    }
 }
 
 /// The step \[s\] an implicit method would take for accuracy (h_imp above).
@@ -84,6 +93,18 @@ mod tests {
         let j = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w]);
         let fast = w * (zeta + (zeta * zeta - 1.0).sqrt());
         assert!((spectral_radius(j) / fast - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_badly_scaled_oscillator_has_the_same_radius() {
+        // x' = 1e-6 v, v' = -1e16 x (a displacement in um against a velocity in m/s):
+        // lambda^2 = -1e10, |lambda| = 1e5.
+        let j = DMatrix::from_row_slice(2, 2, &[0.0, 1e-6, -1e16, 0.0]);
+        let rho = spectral_radius(j);
+        assert!((rho / 1e5 - 1.0).abs() < 1e-12, "{rho}");
+        // A triangular block with a stiff first-order pole at -2e9 (an open wall's recovery).
+        let j = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, -1e8, -10.0, 5e3, 0.0, 0.0, -2e9]);
+        assert!((spectral_radius(j) / 2e9 - 1.0).abs() < 1e-12);
     }
 
     #[test]
