@@ -42,21 +42,8 @@ impl<const N: usize> Run<'_, '_, N> {
                 } else {
                     s.restitution
                 };
-                let va = self.x[def.a.velocity];
-                match def.b {
-                    _ if approach <= 0.0 => {}
-                    Some(b) => {
-                        let (va2, vb2) = contact::impact_velocities(
-                            def.a.mass_kg,
-                            va,
-                            b.mass_kg,
-                            self.x[b.velocity],
-                            e,
-                        );
-                        self.x[def.a.velocity] = va2;
-                        self.x[b.velocity] = vb2;
-                    }
-                    None => self.x[def.a.velocity] = -e * va,
+                if approach > 0.0 {
+                    self.impact(&def, e);
                 }
                 self.sys.close(i, &mut self.x);
                 let after = velocities(&def, &self.x);
@@ -74,7 +61,7 @@ impl<const N: usize> Run<'_, '_, N> {
                     // acceleration lets them part for longer than zeno_flight_s (chatter): the
                     // plastic law then takes that relative velocity out too, momentum kept.
                     // Without it the closed contact's gap drifts (measured 1e-9 m in 40 us).
-                    self.equalize(&def);
+                    self.impact(&def, 0.0);
                     let closed = velocities(&def, &self.x);
                     emit(self.observer, EventKind::Contact, after, closed);
                     self.modes[i] = Mode::Contact;
@@ -83,23 +70,19 @@ impl<const N: usize> Run<'_, '_, N> {
         }
     }
 
-    /// The plastic impact law (e = 0) on contact `def`'s bodies: both at their common,
-    /// momentum-weighted velocity (against ground: at rest).
-    fn equalize(&mut self, def: &crate::system::ContactDef) {
+    /// Newton's impact law with restitution `e` on contact `def`'s bodies, momentum kept
+    /// ([`contact::impact_velocities`]; against ground v_a -> -e v_a). With e = 0 (plastic)
+    /// both move at their common velocity.
+    fn impact(&mut self, def: &crate::system::ContactDef, e: f64) {
         let va = self.x[def.a.velocity];
         match def.b {
             Some(b) => {
-                let (va2, vb2) = contact::impact_velocities(
-                    def.a.mass_kg,
-                    va,
-                    b.mass_kg,
-                    self.x[b.velocity],
-                    0.0,
-                );
+                let (va2, vb2) =
+                    contact::impact_velocities(def.a.mass_kg, va, b.mass_kg, self.x[b.velocity], e);
                 self.x[def.a.velocity] = va2;
                 self.x[b.velocity] = vb2;
             }
-            None => self.x[def.a.velocity] = 0.0,
+            None => self.x[def.a.velocity] = -e * va,
         }
     }
 }
