@@ -191,8 +191,12 @@ def test_the_gil_is_released_during_a_run():
 
 def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt(tmp_path):
     out = tmp_path / "long.mcap"
+    # SIGINT raises KeyboardInterrupt as in an interactive Python, whatever the disposition the
+    # test inherits (a background job of a non-interactive shell starts with SIGINT ignored,
+    # and Python then installs no handler).
     script = (
-        "import rwsim, sys\n"
+        "import rwsim, signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "try:\n"
         f"    rwsim.run(set={{'excitation.periods': 200000, 'limits.max_samples': 100000000}}, out={str(out)!r})\n"
         "except KeyboardInterrupt:\n"
