@@ -11,7 +11,7 @@
 //! modes), tsit45 in segments short enough for it ([`crate::transient::stiffness`]); a burst
 //! takes tsit45 or BDF.
 
-use super::prepare::{check_work, prepare, transient_settings};
+use super::prepare::{check_work, method_of, prepare, transient_settings};
 use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions, WatchError};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, peaks, state_space::StateSpace};
@@ -177,15 +177,16 @@ fn burst_lifts_off(
         Excitation::Sine(s) => s.frequency_hz,
         _ => unreachable!("a sine burst"),
     };
-    let base = transient_settings(t, &case.scenario.excitation);
+    // The burst is a sine, whatever the hold's excitation: the method a sine run would take.
+    let burst = crate::scenario::types::ExcitationSpec {
+        kind: crate::scenario::types::ExcitationKind::Sine,
+        ..case.scenario.excitation.clone()
+    };
     let settings = Settings {
-        method: match t.method {
-            crate::scenario::types::MethodSpec::Auto => crate::transient::Method::AutoBdf,
-            _ => base.method,
-        },
+        method: method_of(t, &burst),
         t_end_s: (case.scenario.excitation.ramp_periods + periods) / f,
         sample_dt_s: 1.0 / (4.0 * f),
-        ..base
+        ..transient_settings(t, &case.scenario.excitation)
     };
     let mut o = Lift(false);
     match simulate(&sys, *x, modes, &settings, &mut o) {

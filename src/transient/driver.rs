@@ -169,13 +169,13 @@ pub(super) struct Run<'s, 'o, const N: usize> {
     rho: [Option<f64>; 1 << MAX_CONTACTS],
 }
 
-/// A Jacobian with the time and (active) state it was built at.
-type Built<const N: usize> = (f64, Vec<f64>, SMatrix<f64, N, N>);
+/// A Jacobian with the time and the active state (its first n entries) it was built at.
+type Built<const N: usize> = (f64, [f64; N], SMatrix<f64, N, N>);
 
 /// The last Jacobian built.
 #[derive(Default)]
 struct JacobianCache<const N: usize> {
-    last: std::cell::RefCell<Option<Built<N>>>,
+    last: std::cell::Cell<Option<Built<N>>>,
 }
 
 impl<const N: usize> JacobianCache<N> {
@@ -186,12 +186,13 @@ impl<const N: usize> JacobianCache<N> {
         x: &[f64],
         build: impl FnOnce() -> SMatrix<f64, N, N>,
     ) -> SMatrix<f64, N, N> {
-        let mut last = self.last.borrow_mut();
-        match &*last {
-            Some((tc, xc, j)) if *tc == t && xc.as_slice() == x => *j,
+        match self.last.get() {
+            Some((tc, xc, j)) if tc == t && &xc[..x.len()] == x => j,
             _ => {
                 let j = build();
-                *last = Some((t, x.to_vec(), j));
+                let mut xc = [0.0; N];
+                xc[..x.len()].copy_from_slice(x);
+                self.last.set(Some((t, xc, j)));
                 j
             }
         }
@@ -280,9 +281,6 @@ impl<const N: usize> Run<'_, '_, N> {
             .map_err(|e| solver_error(t0, e))?;
         problem.ode_options.max_number_timesteps = usize::MAX;
         self.method = self.method_of_segment(stop, idx);
-        if self.method == Method::Tsit45 && settings.method.fallback().is_some() {
-            self.stats.explicit_segments += 1;
-        }
         match self.method {
             Method::Bdf => self.segment(problem.bdf::<NalgebraLU<f64>>(), stop),
             Method::Esdirk34 => self.segment(problem.esdirk34::<NalgebraLU<f64>>(), stop),
@@ -303,6 +301,7 @@ impl<const N: usize> Run<'_, '_, N> {
         let key = self
             .modes
             .iter()
+            .take(self.sys.contacts().len())
             .enumerate()
             .filter(|(_, m)| **m == Mode::Contact)
             .fold(0usize, |k, (i, _)| k | 1 << i);
@@ -318,6 +317,7 @@ impl<const N: usize> Run<'_, '_, N> {
             stop - self.t,
         );
         if stiffness::explicit_pays(rho, h_imp) {
+            self.stats.explicit_segments += 1;
             Method::Tsit45
         } else {
             implicit
