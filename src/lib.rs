@@ -75,6 +75,7 @@ pub mod audio;
 pub mod calibrate;
 pub mod contact;
 pub mod excitation;
+pub mod files;
 pub mod linear;
 pub mod math;
 pub mod measure;

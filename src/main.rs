@@ -53,7 +53,21 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let outcome = match Cli::parse().command {
+    let command = Cli::parse().command;
+    // The jobs that watch for Ctrl-C themselves (and finish their recordings or print what is
+    // done) install their handlers when they start; the others end at once with 130 or 143.
+    let watches_signals = matches!(
+        command,
+        Command::Run(_)
+            | Command::Liftoff(_)
+            | Command::Creep(_)
+            | Command::Population(_)
+            | Command::Verify(_)
+    );
+    if !watches_signals {
+        cli::exit_on_signals();
+    }
+    let outcome = match command {
         Command::Freq(a) => cli::freq::run(a),
         Command::Run(a) => cli::run::run(a),
         Command::Liftoff(a) => cli::liftoff::run(a),
@@ -75,19 +89,19 @@ fn main() -> ExitCode {
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", cli::escaped(&e.to_string()));
             ExitCode::from(2)
         }
         Err(Failure::Usage(m)) => {
-            eprintln!("error: {m}");
+            eprintln!("error: {}", cli::escaped(&m));
             ExitCode::from(2)
         }
         Err(Failure::Other(e)) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", cli::escaped(&format!("{e:#}")));
             ExitCode::from(1)
         }
         Err(Failure::Interrupted(m)) => {
-            eprintln!("interrupted: {m}");
+            eprintln!("interrupted: {}", cli::escaped(&m));
             ExitCode::from(cli::interrupted_exit_code())
         }
     }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// Layers, lowest first; modules in one layer do not import each other.
 const LAYERS: &[&[&str]] = &[
-    &["reference", "math"],
+    &["reference", "math", "files"],
     &["model", "measure", "audio"],
     &["statics", "contact", "excitation"],
     &["system"],

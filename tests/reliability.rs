@@ -159,7 +159,7 @@ fn outputs_never_overwrite_inputs_or_follow_links() {
     let before = std::fs::read(&scenario).unwrap();
     assert_refused(
         &["run", s, "--out", s],
-        &["s.toml", "not an MCAP recording"],
+        &["s.toml", "is an input of this command"],
     );
     assert_refused(
         &["freq", s, "--csv", s],

@@ -1,6 +1,7 @@
 //! `rwsim calibrate`: the `[calibrate]` keys fitted to a measured frequency response.
 use super::{print_json, Failure, Outcome};
 use rwsim::calibrate::{CalibrateError, Calibration, Data};
+use rwsim::files::Kind;
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -29,12 +30,13 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
-    if let Some(path) = &a.plot {
-        super::guard_output(path, &[&a.scenario, &a.data])?;
-    }
+    let png = a.plot.as_deref().map(rwsim::report::figures::png_beside);
+    super::check_outputs(
+        &super::outputs(&[(&a.plot, Kind::Svg), (&png, Kind::Png)]),
+        &[&a.scenario, &a.data],
+    )?;
     let file = a.data.display().to_string();
-    let text = std::fs::read_to_string(&a.data)
-        .map_err(|e| Failure::Usage(format!("{file}: cannot read: {e}")))?;
+    let text = super::read_input_text(&a.data)?;
     let usage = |e: CalibrateError| match e {
         e @ CalibrateError::Invalid { .. } => Failure::Usage(e.to_string()),
         e @ CalibrateError::Failed(_) => Failure::Other(anyhow::anyhow!(e)),

@@ -1,5 +1,6 @@
 //! `rwsim fit-kelvin`: Kelvin parameters of an indentation record.
 use super::{print_json, Failure, Outcome};
+use rwsim::files::Kind;
 use rwsim::measure::{kelvin_fit, MeasureError, Table};
 use std::path::PathBuf;
 
@@ -20,9 +21,7 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let usage = |e: MeasureError| Failure::Usage(e.to_string());
-    if let Some(path) = &a.plot {
-        super::guard_output(path, &[&a.data])?;
-    }
+    super::check_outputs(&super::outputs(&[(&a.plot, Kind::Svg)]), &[&a.data])?;
     let table = Table::read(&a.data).map_err(usage)?;
     let record = kelvin_fit::Record::from_table(&table).map_err(usage)?;
     let fit = kelvin_fit::fit(&record).map_err(usage)?;

@@ -1,5 +1,6 @@
 //! `rwsim freq`: the frequency-domain job.
 use super::{print_json, write_file, Outcome};
+use rwsim::files::Kind;
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -25,9 +26,10 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
     let report = rwsim::analysis::freq::run(&set)?;
-    for path in a.csv.iter().chain(&a.plot) {
-        super::guard_output(path, &[&a.scenario])?;
-    }
+    super::check_outputs(
+        &super::outputs(&[(&a.csv, Kind::Csv), (&a.plot, Kind::Svg)]),
+        &[&a.scenario],
+    )?;
     if let Some(path) = &a.csv {
         write_file(path, |w| rwsim::report::csv::write_freq_csv(&report, w))?;
     }

@@ -1,6 +1,5 @@
 //! `rwsim inspect`: what a recording holds.
 use super::{print_json, Failure, Outcome};
-use anyhow::Context;
 use std::path::PathBuf;
 
 /// Channels, message counts, time range, events and summary of a recording; also recovers
@@ -16,14 +15,13 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
-    let bytes =
-        std::fs::read(&a.file).with_context(|| format!("cannot read {}", a.file.display()))?;
+    let bytes = super::read_input(&a.file)?;
     let name = a.file.display().to_string();
     let i = rwsim::record::inspect::inspect(&name, &bytes).map_err(anyhow::Error::from)?;
     if a.json {
         print_json(&i)
     } else {
-        print!("{}", rwsim::record::inspect::report(&i));
+        print!("{}", super::escaped(&rwsim::record::inspect::report(&i)));
         Ok(())
     }
 }
@@ -44,9 +42,8 @@ pub struct RecoverArgs {
 
 /// Runs `recover`.
 pub fn recover(a: RecoverArgs) -> Outcome {
-    super::guard_output(&a.output, &[&a.input])?;
-    let bytes = std::fs::read(&a.input)
-        .map_err(|e| Failure::Usage(format!("{}: cannot read: {e}", a.input.display())))?;
+    super::check_outputs(&[(&a.output, rwsim::files::Kind::Mcap)], &[&a.input])?;
+    let bytes = super::read_input(&a.input)?;
     let name = a.input.display().to_string();
     let r = rwsim::record::recover::recover(&name, &bytes, &a.output).map_err(|e| {
         if e.file == name {
@@ -58,14 +55,20 @@ pub fn recover(a: RecoverArgs) -> Outcome {
     if a.json {
         return print_json(&r);
     }
+    for d in &r.dropped {
+        println!("dropped (CRC failed): {}", super::escaped(d));
+    }
     match &r.cut {
         None => println!(
             "{}: complete already; its {} messages copied to {}",
             r.input, r.messages, r.output
         ),
-        Some(cut) => println!(
-            "{}: {cut}\nrecovered {} messages up to t = {:.9} s into {} (complete and indexed; its last event, \"recovered\", says where the original was cut)",
-            r.input, r.messages, r.last_t_s, r.output
+        Some(cut) => print!(
+            "{}",
+            super::escaped(&format!(
+                "{}: {cut}\nrecovered {} messages up to t = {:.9} s into {} (complete and indexed; its last event, \"recovered\", says where the original was cut)\n",
+                r.input, r.messages, r.last_t_s, r.output
+            ))
         ),
     }
     Ok(())

@@ -1,6 +1,5 @@
 //! `rwsim merge`: joins the JSON lines of `--shard` runs.
 use super::{print_json, Failure, Outcome};
-use anyhow::Context;
 use std::path::PathBuf;
 
 /// Merges the JSON lines of `--shard` runs (liftoff, run, creep, population) into one `--json`
@@ -15,8 +14,7 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let mut texts = Vec::new();
     for file in &a.files {
-        let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read {}", file.display()))?;
+        let text = super::read_input_text(file)?;
         texts.push((file.display().to_string(), text));
     }
     let lines = texts.iter().flat_map(|(name, text)| {

@@ -77,6 +77,19 @@ pub fn handle_signals() {
     }
 }
 
+/// For the jobs that stop at once rather than at their next step (they keep no partial
+/// output: `freq`, `check`, `calibrate`, ...): SIGINT and SIGTERM end the process with
+/// 128 + the signal's number (130, 143), as the others do, instead of killing it.
+pub fn exit_on_signals() {
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // SAFETY: the action only calls `_exit`, which is async-signal-safe.
+        let installed = unsafe {
+            signal_hook::low_level::register(sig, move || signal_hook::low_level::exit(128 + sig))
+        };
+        let _ = installed;
+    }
+}
+
 /// The exit code of an interrupted run: 128 + the signal (130 for SIGINT, 143 for SIGTERM).
 pub fn interrupted_exit_code() -> u8 {
     match SIGNAL.load(Ordering::SeqCst) {
@@ -127,13 +140,46 @@ pub struct JobOutput {
     pub shard: Option<rwsim::analysis::shard::Shard>,
 }
 
-/// Prints `value` as one line of JSON.
+/// Prints `value` as one line of JSON, with every negative zero written as 0.0 (a -0.0 from
+/// a rounding means nothing to a reader, and some parsers keep the sign).
 pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Outcome {
-    println!(
-        "{}",
-        serde_json::to_string(value).context("cannot encode JSON")?
-    );
+    let text = serde_json::to_string(value).context("cannot encode JSON")?;
+    println!("{}", without_negative_zero(&text));
     Ok(())
+}
+
+/// JSON text with each number token `-0.0` (outside strings) written `0.0`; everything else
+/// byte for byte.
+fn without_negative_zero(json: &str) -> std::borrow::Cow<'_, str> {
+    if !json.contains("-0.0") {
+        return std::borrow::Cow::Borrowed(json);
+    }
+    let b = json.as_bytes();
+    let mut out = String::with_capacity(json.len());
+    let (mut in_string, mut escaped, mut from) = (false, false, 0);
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        if in_string {
+            match (escaped, c) {
+                (true, _) => escaped = false,
+                (false, b'\\') => escaped = true,
+                (false, b'"') => in_string = false,
+                _ => {}
+            }
+        } else if c == b'"' {
+            in_string = true;
+        } else if c == b'-'
+            && b[i..].starts_with(b"-0.0")
+            && b.get(i + 4).is_none_or(|n| matches!(n, b',' | b']' | b'}'))
+        {
+            out.push_str(&json[from..i]);
+            from = i + 1;
+        }
+        i += 1;
+    }
+    out.push_str(&json[from..]);
+    std::borrow::Cow::Owned(out)
 }
 
 /// Prints a job's results: one JSON line per item for a shard (`{key: [item], "total":
@@ -163,36 +209,84 @@ pub fn print_results<T: serde::Serialize>(
     }
 }
 
-/// Refuses an output path that would overwrite one of the command's `inputs` (the scenario,
-/// a data file) or write through a symbolic link (exit 2).
-pub fn guard_output(path: &std::path::Path, inputs: &[&std::path::Path]) -> Outcome {
-    let shown = path.display();
-    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
-        return Err(Failure::Usage(format!(
-            "{shown}: is a symbolic link; outputs are written only to regular files"
-        )));
-    }
-    if let Ok(out) = std::fs::canonicalize(path) {
-        if inputs
-            .iter()
-            .any(|i| std::fs::canonicalize(i).is_ok_and(|i| i == out))
-        {
-            return Err(Failure::Usage(format!(
-                "{shown}: is an input of this command; refusing to overwrite it"
-            )));
-        }
-    }
-    Ok(())
+/// Text from a file, safe for the terminal: control characters escaped
+/// ([`rwsim::report::terminal::escape_controls`]).
+pub fn escaped(text: &str) -> String {
+    rwsim::report::terminal::escape_controls(text).into_owned()
 }
 
-/// Creates `path` and writes it with `write` (errors name the file).
+impl From<rwsim::files::FileError> for Failure {
+    fn from(e: rwsim::files::FileError) -> Self {
+        match e.refused {
+            true => Self::Usage(e.to_string()),
+            false => Self::Other(anyhow::anyhow!(e.to_string())),
+        }
+    }
+}
+
+/// Refuses outputs that would overwrite one of the command's `inputs`, write through a
+/// symbolic link, replace a file of another kind, or share a path with another output (exit
+/// 2; [`rwsim::files::check_outputs`]).
+pub fn check_outputs(
+    outputs: &[(&std::path::Path, rwsim::files::Kind)],
+    inputs: &[&std::path::Path],
+) -> Outcome {
+    Ok(rwsim::files::check_outputs(outputs, inputs)?)
+}
+
+/// The outputs that were given, of the optional paths of a command.
+pub fn outputs<'a>(
+    paths: &[(&'a Option<std::path::PathBuf>, rwsim::files::Kind)],
+) -> Vec<(&'a std::path::Path, rwsim::files::Kind)> {
+    paths
+        .iter()
+        .filter_map(|(p, k)| p.as_deref().map(|p| (p, *k)))
+        .collect()
+}
+
+/// Reads an input file given on the command line: a regular file, bounded (exit 2 naming it
+/// otherwise: missing, a FIFO, too large).
+pub fn read_input(path: &std::path::Path) -> Result<Vec<u8>, Failure> {
+    Ok(rwsim::files::read_input(
+        path,
+        rwsim::files::MAX_BINARY_BYTES,
+    )?)
+}
+
+/// [`read_input`] of UTF-8 text.
+pub fn read_input_text(path: &std::path::Path) -> Result<String, Failure> {
+    Ok(rwsim::files::read_input_text(
+        path,
+        rwsim::files::MAX_TEXT_BYTES,
+    )?)
+}
+
+/// Writes `path` atomically with `write` ([`rwsim::files::write_atomic`]; errors name the
+/// file).
 pub fn write_file(
     path: &std::path::Path,
     write: impl FnOnce(std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Outcome {
-    let f =
-        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    write(std::io::BufWriter::new(f))
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    rwsim::files::write_atomic(path, |tmp| {
+        let f = std::fs::File::create(tmp)?;
+        write(std::io::BufWriter::new(f))
+    })?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::without_negative_zero;
+
+    #[test]
+    fn negative_zeros_become_zeros_and_nothing_else_changes() {
+        assert_eq!(
+            without_negative_zero(r#"{"a":-0.0,"b":[-0.0,-0.01,1.0],"c":"x -0.0 y","d":-0.0}"#),
+            r#"{"a":0.0,"b":[0.0,-0.01,1.0],"c":"x -0.0 y","d":0.0}"#
+        );
+        assert_eq!(
+            without_negative_zero(r#"{"e":"\"-0.0","f":-0.05}"#),
+            r#"{"e":"\"-0.0","f":-0.05}"#
+        );
+    }
 }

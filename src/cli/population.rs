@@ -1,5 +1,6 @@
 //! `rwsim population`: the scenario's ear across a population (`[population]`).
 use super::{print_json, write_file, Failure, Outcome, INTERRUPT};
+use rwsim::files::Kind;
 use rwsim::population::{PopulationError, PopulationReport, PERCENTILES};
 use rwsim::scenario;
 use std::io::Write;
@@ -36,9 +37,16 @@ pub struct Args {
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
-    for path in a.csv.iter().chain(&a.jsonl).chain(&a.plot) {
-        super::guard_output(path, &[&a.scenario])?;
-    }
+    let png = a.plot.as_deref().map(rwsim::report::figures::png_beside);
+    super::check_outputs(
+        &super::outputs(&[
+            (&a.csv, Kind::Csv),
+            (&a.jsonl, Kind::JsonLines),
+            (&a.plot, Kind::Svg),
+            (&png, Kind::Png),
+        ]),
+        &[&a.scenario],
+    )?;
     super::handle_signals();
     let fail = |e: PopulationError| match e {
         e @ PopulationError::Invalid { .. } => Failure::Usage(e.to_string()),
@@ -122,21 +130,32 @@ fn table(r: &PopulationReport) -> String {
     );
     s += &format!("  {:<24}", "result");
     for p in PERCENTILES {
-        s += &format!(" {:>12}", format!("p{p}"));
+        s += &format!(" {:>14}", format!("p{p}"));
     }
-    s += &format!(" {:>12}\n", "mean");
+    s += &format!(" {:>14}\n", "mean");
     for st in &r.statistics {
+        let name = st.name.split('@').next().unwrap_or(&st.name);
+        let unit = match rwsim::analysis::verify::unit_of(name) {
+            "dB" if name.starts_with("l_eq") => "dB SPL",
+            u => u,
+        };
+        let cell = |v: f64| rwsim::report::terminal::si(v, unit);
         s += &format!("  {:<24}", st.name);
         for v in st.percentiles {
-            s += &format!(" {v:>12.5e}");
+            s += &format!(" {:>14}", cell(v));
         }
-        s += &format!(" {:>12.5e}\n", st.mean);
+        s += &format!(" {:>14}\n", cell(st.mean));
     }
     s += &format!("P(L_eq,max < {} dB SPL):", r.threshold_db);
     for k in &r.risk {
-        s += &format!("  {} Hz {:.3}", k.freq_hz, k.probability);
+        s += &format!(
+            "  {} {:.3}",
+            rwsim::report::terminal::si(k.freq_hz, "Hz"),
+            k.probability
+        );
     }
     s += "\n";
+    s += "p5..p95: percentiles over the ears that could be analysed; f1_hz: the first resonance of |G_act|; preload_rwm_share: the share of the preload the RWM carries; @f: at that frequency.\n";
     if !r.sensitivities.is_empty() {
         s += &format!(
             "Sobol indices (first order, total; 95 % bootstrap intervals) over {} rows:\n",

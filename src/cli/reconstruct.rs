@@ -22,8 +22,7 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let usage = |e: MeasureError| Failure::Usage(e.to_string());
     let gname = a.geometry.display().to_string();
-    let gtext = std::fs::read_to_string(&a.geometry)
-        .map_err(|e| Failure::Usage(format!("{gname}: cannot read: {e}")))?;
+    let gtext = super::read_input_text(&a.geometry)?;
     let points = rigid_body::read_points(&gname, &gtext).map_err(usage)?;
     let table = Table::read(&a.motion).map_err(usage)?;
     let samples = rigid_body::reconstruct(&points, &gname, &table).map_err(usage)?;

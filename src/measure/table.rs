@@ -95,10 +95,13 @@ impl Table {
     /// Reads and parses a file.
     pub fn read(path: &std::path::Path) -> Result<Self, MeasureError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| MeasureError {
-            file: file.clone(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text =
+            crate::files::read_input_text(path, crate::files::MAX_TEXT_BYTES).map_err(|e| {
+                MeasureError {
+                    file: file.clone(),
+                    message: e.message,
+                }
+            })?;
         Self::parse(&file, &text)
     }
 

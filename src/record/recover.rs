@@ -26,6 +26,8 @@ pub struct Recovery {
     pub messages: usize,
     /// The last time recovered \[s\].
     pub last_t_s: f64,
+    /// What was left out because its CRC failed (chunks with their messages, attachments).
+    pub dropped: Vec<String>,
 }
 
 /// Why a recovery failed (the input is no recording, or the output cannot be written).
@@ -36,6 +38,12 @@ pub struct RecoverError {
     pub file: String,
     /// Why.
     pub message: String,
+}
+
+/// The sequence number after the last message of `channel` in `c` (each channel counts its
+/// own messages).
+fn sequence(c: &super::read::Contents, channel: u16) -> u32 {
+    c.messages.iter().filter(|(id, _)| *id == channel).count() as u32 + 1
 }
 
 /// Recovers `bytes` (read from `input`) into the file `output`.
@@ -53,11 +61,11 @@ pub fn recover(
         file: out_name.clone(),
         message: m,
     };
-    let file = std::fs::File::create(output).map_err(|e| oe(format!("cannot create: {e}")))?;
+    // Written in memory, then to the file atomically: a kill leaves no half-written output.
     let mut w = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .profile("")
-        .create(std::io::BufWriter::new(file))
+        .create(std::io::Cursor::new(Vec::new()))
         .map_err(|e| oe(e.to_string()))?;
     let mut schema_ids = BTreeMap::new();
     for (id, s) in &c.schemas {
@@ -75,11 +83,14 @@ pub fn recover(
         channel_ids.insert(*id, new);
     }
     let mut last_ns = 0u64;
-    for (seq, (channel, m)) in c.messages.iter().enumerate() {
+    let mut counts: BTreeMap<u16, u32> = BTreeMap::new();
+    for (channel, m) in &c.messages {
         last_ns = last_ns.max(m.log_time);
+        let seq = counts.entry(*channel).or_insert(0);
+        *seq += 1;
         let header = MessageHeader {
             channel_id: channel_ids[channel],
-            sequence: seq as u32,
+            sequence: *seq,
             log_time: m.log_time,
             publish_time: m.log_time,
         };
@@ -100,12 +111,26 @@ pub fn recover(
             let data = serde_json::to_vec(&event).expect("an event encodes");
             let header = MessageHeader {
                 channel_id: channel_ids[&id],
-                sequence: c.messages.len() as u32,
+                sequence: sequence(&c, id),
                 log_time: last_ns,
                 publish_time: last_ns,
             };
             w.write_to_known_channel(&header, &data)
                 .map_err(|e| oe(e.to_string()))?;
+            // The same on /log, for Foxglove's Log panel.
+            if let Some((&log, _)) = c.channels.iter().find(|(_, ch)| ch.topic == "/log") {
+                let text = event["message"].as_str().unwrap_or("recovered");
+                let l = super::log::message(last_ns, super::log::WARNING, "rwsim recover", text);
+                let header = MessageHeader {
+                    channel_id: channel_ids[&log],
+                    sequence: sequence(&c, log),
+                    log_time: last_ns,
+                    publish_time: last_ns,
+                };
+                let data = serde_json::to_vec(&l).expect("a log line encodes");
+                w.write_to_known_channel(&header, &data)
+                    .map_err(|e| oe(e.to_string()))?;
+            }
         }
     }
     if let Some(text) = &i.scenario {
@@ -134,6 +159,8 @@ pub fn recover(
     })
     .map_err(|e| oe(e.to_string()))?;
     w.finish().map_err(|e| oe(e.to_string()))?;
+    let bytes = w.into_inner().into_inner();
+    crate::files::write_atomic_bytes(output, &bytes).map_err(|e| oe(e.message))?;
     Ok(Recovery {
         input: input.to_string(),
         output: out_name,
@@ -141,5 +168,6 @@ pub fn recover(
         cut: i.truncation.clone(),
         messages: c.messages.len(),
         last_t_s,
+        dropped: c.crc_failures.clone(),
     })
 }

@@ -44,9 +44,15 @@ fn load(name: &str) -> Result<ScenarioSet, PlotError> {
     })
 }
 
-/// Renders `svg` to a PNG beside it.
+/// The PNG that [`svg_to_png`] writes beside `svg`.
+pub fn png_beside(svg: &Path) -> PathBuf {
+    svg.with_extension("png")
+}
+
+/// Renders `svg` to a PNG beside it (written atomically; the caller checks that path as an
+/// output, [`png_beside`]).
 pub fn svg_to_png(svg: &Path) -> Result<PathBuf, PlotError> {
-    let png = svg.with_extension("png");
+    let png = png_beside(svg);
     let err = |m: String| PlotError {
         file: png.display().to_string(),
         message: m,
@@ -65,7 +71,8 @@ pub fn svg_to_png(svg: &Path) -> Result<PathBuf, PlotError> {
         resvg::tiny_skia::Transform::default(),
         &mut pix.as_mut(),
     );
-    pix.save_png(&png).map_err(|e| err(e.to_string()))?;
+    let bytes = pix.encode_png().map_err(|e| err(e.to_string()))?;
+    crate::files::write_atomic_bytes(&png, &bytes).map_err(|e| err(e.message))?;
     Ok(png)
 }
 

@@ -73,12 +73,38 @@ fn freq_panels(configuration: &str) -> Vec<(&'static str, &'static str, Getter, 
     }
 }
 
-/// Draws the panels that fit the configuration into an SVG file.
+/// Whether the cases' curves are one curve (every value within 1e-9 relative of the first
+/// case's), so that a plot says so instead of showing one line where several are drawn.
+fn curves_coincide(curves: &[&Vec<f64>]) -> bool {
+    curves.len() > 1
+        && curves[1..].iter().all(|c| {
+            c.len() == curves[0].len()
+                && c.iter()
+                    .zip(curves[0].iter())
+                    .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()))
+        })
+}
+
+/// Draws the panels that fit the configuration into an SVG file; a panel whose curves
+/// coincide says so in its title.
 pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), PlotError> {
     let f = &r.frequencies_hz;
-    let panels: Vec<Panel> = freq_panels(r.configuration)
+    let specs = freq_panels(r.configuration);
+    let titles: Vec<String> = specs
+        .iter()
+        .map(|(title, _, get, _)| {
+            let curves: Vec<&Vec<f64>> = r.cases.iter().filter_map(get).collect();
+            if curves_coincide(&curves) {
+                format!("{title} (the {} cases' curves coincide)", curves.len())
+            } else {
+                title.to_string()
+            }
+        })
+        .collect();
+    let panels: Vec<Panel> = specs
         .into_iter()
-        .map(|(title, y_label, get, log_y)| Panel {
+        .zip(&titles)
+        .map(|((_, y_label, get, log_y), title)| Panel {
             title,
             x_label: "frequency [Hz]",
             y_label,
@@ -101,10 +127,12 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
 }
 
 /// The lift-off limits L_eq,max over frequency (one curve per case, from `freq`) with the
-/// time-domain onsets as markers in the case's colour.
+/// time-domain onsets as markers in the case's colour, and the points whose onset lies beyond
+/// the model's validity as markers of their own, on the case's L_eq,max (they have no onset).
 pub fn write_liftoff_svg(
     r: &FreqReport,
     points: &[crate::analysis::liftoff::LiftoffPoint],
+    beyond: &[crate::analysis::liftoff::BeyondValidity],
     path: &std::path::Path,
 ) -> Result<(), PlotError> {
     let f = &r.frequencies_hz;
@@ -128,6 +156,14 @@ pub fn write_liftoff_svg(
                 .map(|p| (p.freq_hz, p.l_eq_onset_db))
                 .collect(),
         ));
+        let outside: Vec<(f64, f64)> = beyond
+            .iter()
+            .filter(|b| b.label == c.label)
+            .filter_map(|b| nearest_on_grid(f, v, b.freq_hz).map(|y| (b.freq_hz, y)))
+            .collect();
+        if !outside.is_empty() {
+            markers.push((format!("{}: beyond validity, no onset", c.label), outside));
+        }
     }
     level_panel_svg(
         path,
@@ -136,6 +172,15 @@ pub fn write_liftoff_svg(
         lines,
         markers,
     )
+}
+
+/// The finite value of the curve `v` over `f` at the grid point nearest `x` in log frequency.
+fn nearest_on_grid(f: &[f64], v: &[f64], x: f64) -> Option<f64> {
+    f.iter()
+        .zip(v)
+        .filter(|(_, y)| y.is_finite())
+        .min_by(|a, b| (a.0 / x).ln().abs().total_cmp(&(b.0 / x).ln().abs()))
+        .map(|(_, y)| *y)
 }
 
 /// One panel of levels over log frequency, refused when there is nothing to draw.
@@ -335,8 +380,9 @@ pub fn write_panels_svg(path: &std::path::Path, panels: &[Panel]) -> Result<(), 
         message: e.to_string(),
     };
     let height = PANEL_HEIGHT * panels.len().max(1) as u32;
+    let mut svg = String::new();
     {
-        let root = SVGBackend::new(path, (px(WIDTH), px(height))).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (px(WIDTH), px(height))).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         for (p, area) in panels
             .iter()
@@ -347,23 +393,30 @@ pub fn write_panels_svg(path: &std::path::Path, panels: &[Panel]) -> Result<(), 
         }
         root.present().map_err(|e| err(&e))?;
     }
-    shown_at(path, WIDTH, height)
+    shown_at(path, &svg, WIDTH, height)
 }
 
-/// Makes the SVG at `path`, drawn at [`SCALE`] times `width` x `height`, show at that size.
-pub(crate) fn shown_at(path: &std::path::Path, width: u32, height: u32) -> Result<(), PlotError> {
+/// Writes the SVG text `svg`, drawn at [`SCALE`] times `width` x `height`, to `path` so that
+/// it shows at that size; atomically ([`crate::files::write_atomic`]: a kill leaves the old
+/// file or the new one).
+pub(crate) fn shown_at(
+    path: &std::path::Path,
+    svg: &str,
+    width: u32,
+    height: u32,
+) -> Result<(), PlotError> {
     let err = |e: &dyn std::fmt::Display| PlotError {
         file: path.display().to_string(),
         message: e.to_string(),
     };
-    let svg = std::fs::read_to_string(path).map_err(|e| err(&e))?;
     let (w, h) = (px(width), px(height));
     let head = format!(r#"<svg width="{w}" height="{h}" viewBox="0 0 {w} {h}""#);
     let shown = format!(r#"<svg width="{width}" height="{height}" viewBox="0 0 {w} {h}""#);
     if !svg.contains(&head) {
         return Err(err(&"the SVG backend wrote an unexpected header"));
     }
-    std::fs::write(path, svg.replacen(&head, &shown, 1)).map_err(|e| err(&e))
+    crate::files::write_atomic_bytes(path, svg.replacen(&head, &shown, 1).as_bytes())
+        .map_err(|e| err(&e.message))
 }
 
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;

@@ -37,8 +37,9 @@ pub fn write_svg(r: &PopulationReport, path: &std::path::Path) -> Result<(), Plo
     };
     let panels = if bars.is_empty() { 1 } else { 2 };
     let height = PANEL_HEIGHT * panels;
+    let mut svg = String::new();
     {
-        let root = SVGBackend::new(path, (px(WIDTH), px(height))).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (px(WIDTH), px(height))).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let areas = root.split_evenly((panels as usize, 1));
         let f = &r.band.frequencies_hz;
@@ -68,7 +69,7 @@ pub fn write_svg(r: &PopulationReport, path: &std::path::Path) -> Result<(), Plo
         }
         root.present().map_err(|e| err(&e))?;
     }
-    shown_at(path, WIDTH, height)
+    shown_at(path, &svg, WIDTH, height)
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;

@@ -243,9 +243,10 @@ pub fn write_velocity_wav(
     });
     let mut json_path = path.as_os_str().to_owned();
     json_path.push(".json");
-    std::fs::write(
-        std::path::PathBuf::from(json_path),
-        serde_json::to_string_pretty(&side).expect("json") + "\n",
-    )?;
+    crate::files::write_atomic_bytes(
+        &std::path::PathBuf::from(json_path),
+        (serde_json::to_string_pretty(&side).expect("json") + "\n").as_bytes(),
+    )
+    .map_err(|e| std::io::Error::other(e.to_string()))?;
     Ok(scale)
 }
