@@ -183,13 +183,14 @@ fn recover_writes_a_complete_recording_of_a_killed_run() {
     let i = inspect_json(&out);
     assert_eq!(i["complete"], true, "{i}");
     let n = damaged["message_count"].as_u64().unwrap();
-    assert_eq!(i["message_count"].as_u64().unwrap(), n + 1);
+    // The `recovered` event and its /log line.
+    assert_eq!(i["message_count"].as_u64().unwrap(), n + 2);
     let last = i["events"].as_array().unwrap().last().unwrap().clone();
     assert_eq!(last["kind"], "recovered");
     assert!(last["message"]
         .as_str()
         .unwrap()
-        .contains("stops inside a record"));
+        .contains("without its summary section"));
     assert!(i["metadata"]["recovered_from"].as_str().is_some());
     // Input errors: the input as output, a file that is no recording.
     let (_, err, code) = rwsim(&["recover", out.to_str().unwrap(), out.to_str().unwrap()]);

@@ -38,9 +38,14 @@ pub struct Inspection {
     pub complete: bool,
     /// Bytes up to the end of the last whole record (all of them when complete).
     pub recovered_bytes: u64,
-    /// Why the rest could not be read, for a truncated file.
+    /// Why the rest could not be read, for a truncated file; for a damaged one, what was
+    /// skipped.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub truncation: Option<String>,
+    /// The chunks and attachments skipped because their CRC failed, and sections whose CRC
+    /// does not match (empty for an intact file).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub crc_failures: Vec<String>,
     /// Channels by topic, with what was read from them.
     pub channels: Vec<ChannelInfo>,
     /// Total messages read.
@@ -59,6 +64,10 @@ pub struct Inspection {
     /// The attached scenario text, if any.
     #[serde(skip)]
     pub scenario: Option<String>,
+    /// The attached sound files by the name the scenario gives them (attachments
+    /// `sound/<name>`).
+    #[serde(skip)]
+    pub sounds: BTreeMap<String, std::sync::Arc<Vec<u8>>>,
 }
 
 /// Why a file cannot be inspected at all.
@@ -169,6 +178,9 @@ pub fn inspect_contents(
     let complete = ends_with_magic && matches!(mcap::Summary::read(bytes), Ok(Some(_)));
     let mut truncation = (!complete).then(|| match &damage {
         Some(d) => format!("{d}; {} bytes after it unread", bytes.len() - end),
+        None if end == bytes.len() => format!(
+            "the file ends after its last whole record, at byte {end}, without its summary section (the writer was stopped)"
+        ),
         None => format!(
             "the file stops inside a record at byte {end} of {} ({} bytes unreadable)",
             bytes.len(),
@@ -177,10 +189,22 @@ pub fn inspect_contents(
     });
     let (contents, stopped) = super::read::contents(&bytes[..end], !complete, |_| true);
     // A truncated file has no data-end record: the reading stops at the cut. In a file that
-    // ends properly, a stop is damage inside it: what came before is still reported.
-    let complete = complete && stopped.is_none();
+    // ends properly, a stop is damage inside it: what came before is still reported. A chunk
+    // or attachment whose CRC fails was skipped: the rest is reported, the file is damaged.
+    let complete = complete && stopped.is_none() && contents.crc_failures.is_empty();
     if let Some(e) = stopped {
         truncation.get_or_insert_with(|| format!("damaged: the reading stopped: {e}"));
+    }
+    if !contents.crc_failures.is_empty() {
+        let crc = format!(
+            "damaged: {} CRC failure(s), skipped: {}",
+            contents.crc_failures.len(),
+            contents.crc_failures.join("; ")
+        );
+        truncation = Some(match truncation {
+            Some(t) => format!("{crc}; {t}"),
+            None => crc,
+        });
     }
     let mut channels: BTreeMap<String, ChannelInfo> = BTreeMap::new();
     let mut events = Vec::new();
@@ -221,12 +245,21 @@ pub fn inspect_contents(
         .attachments
         .get("scenario.toml")
         .and_then(|(_, d)| String::from_utf8(d.clone()).ok());
+    let sounds = contents
+        .attachments
+        .iter()
+        .filter_map(|(name, (_, data))| {
+            let file = name.strip_prefix("sound/")?;
+            Some((file.to_string(), std::sync::Arc::new(data.clone())))
+        })
+        .collect();
     let inspection = Inspection {
         file: file.to_string(),
         file_bytes: bytes.len() as u64,
         complete,
         recovered_bytes: end as u64,
         truncation,
+        crc_failures: contents.crc_failures.clone(),
         channels: channels.into_values().collect(),
         message_count: count,
         t_range_s: range,
@@ -234,6 +267,7 @@ pub fn inspect_contents(
         summary,
         metadata,
         scenario,
+        sounds,
     };
     Ok((inspection, contents))
 }

@@ -8,7 +8,7 @@ use mcap::records::MessageHeader;
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{Seek, SeekFrom, Write};
 
 /// Chunk size \[bytes of uncompressed messages\]: each chunk is finished and flushed to the
 /// file when it reaches this size, so a killed run loses at most the chunk being written.
@@ -69,14 +69,94 @@ fn open_for_recording(path: &std::path::Path) -> Result<File, String> {
     Ok(f)
 }
 
+/// The file of a recording being written: what was written since the last flush is held in
+/// memory and reaches the file at the next flush, which the recorder calls once a chunk is
+/// finished (every [`CHUNK_BYTES`]). The file thus only ever holds whole records: a killed
+/// run leaves a file that ends after its last finished chunk, never inside a chunk whose
+/// length field still holds the writer's placeholder (u64::MAX), which stream readers would
+/// take for a 16-EiB record and fail on instead of ending.
+struct Committed<W: Write> {
+    inner: W,
+    /// File offset of `pending[0]` (all before it is in the file).
+    base: u64,
+    /// Bytes written since the last flush.
+    pending: Vec<u8>,
+    /// The write position, as a file offset (at least `base`).
+    pos: u64,
+}
+
+impl<W: Write> Committed<W> {
+    fn new(inner: W) -> Self {
+        Self {
+            inner,
+            base: 0,
+            pending: Vec::with_capacity(2 * CHUNK_BYTES),
+            pos: 0,
+        }
+    }
+}
+
+impl<W: Write> Write for Committed<W> {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        let at = (self.pos - self.base) as usize;
+        let end = at + data.len();
+        if end > self.pending.len() {
+            self.pending.resize(end, 0);
+        }
+        self.pending[at..end].copy_from_slice(data);
+        self.pos += data.len() as u64;
+        Ok(data.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.write_all(&self.pending)?;
+        self.inner.flush()?;
+        self.base += self.pending.len() as u64;
+        self.pos = self.base;
+        self.pending.clear();
+        Ok(())
+    }
+}
+
+impl<W: Write> Seek for Committed<W> {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        let end = self.base as i128 + self.pending.len() as i128;
+        let target = match to {
+            SeekFrom::Start(p) => p as i128,
+            SeekFrom::End(d) => end + d as i128,
+            SeekFrom::Current(d) => self.pos as i128 + d as i128,
+        };
+        if target < self.base as i128 || target > end {
+            return Err(std::io::Error::other(format!(
+                "a seek to {target} outside the unflushed bytes {}..{end}",
+                self.base
+            )));
+        }
+        self.pos = target as u64;
+        Ok(self.pos)
+    }
+}
+
+/// A file a recording carries besides its scenario (the sound of an audio run), so that its
+/// rerun needs nothing outside the recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attachment {
+    /// Its name in the recording (e.g. `sound/speech.wav`).
+    pub name: String,
+    /// Media type (e.g. `audio/wav`).
+    pub media_type: String,
+    /// Its bytes.
+    pub data: std::sync::Arc<Vec<u8>>,
+}
+
 /// Encodes samples and events into the MCAP file (on the writer thread).
 struct Encoder {
     file: String,
     /// Latest time written \[s\].
     last_t_s: f64,
-    writer: Option<mcap::Writer<BufWriter<File>>>,
+    writer: Option<mcap::Writer<Committed<File>>>,
     channels: BTreeMap<&'static str, u16>,
-    sequence: u32,
+    /// The last sequence number per channel id (each channel counts its own messages).
+    sequence: BTreeMap<u16, u32>,
     error: Option<String>,
     tm: TimeModel,
     /// Message buffer, reused for every message.
@@ -132,11 +212,12 @@ impl serde::Serialize for Flat<'_> {
 }
 
 impl Encoder {
-    /// Creates the file, its schemas and channels, the scenario attachment and the metadata.
+    /// Creates the file, its schemas and channels, the scenario attachment, the other
+    /// `attachments` and the metadata.
     fn create(
         path: &std::path::Path,
         tm: &TimeModel,
-        scenario_text: &str,
+        (scenario_text, attachments): (&str, &[Attachment]),
         metadata: BTreeMap<String, String>,
         options: RecordOptions,
     ) -> Result<Self, RecordError> {
@@ -164,7 +245,7 @@ impl Encoder {
             // Chunks are closed by `write` (every CHUNK_BYTES), which also flushes them.
             .chunk_size(None)
             .profile("")
-            .create(BufWriter::new(f))
+            .create(Committed::new(f))
             .map_err(|x| e(&x))?;
         let Channels {
             defs,
@@ -194,17 +275,29 @@ impl Encoder {
             data: std::borrow::Cow::Borrowed(scenario_text.as_bytes()),
         })
         .map_err(|x| e(&x))?;
+        for a in attachments {
+            w.attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: a.name.clone(),
+                media_type: a.media_type.clone(),
+                data: std::borrow::Cow::Borrowed(a.data.as_slice()),
+            })
+            .map_err(|x| e(&x))?;
+        }
         w.write_metadata(&mcap::records::Metadata {
             name: "rwsim".into(),
             metadata,
         })
         .map_err(|x| e(&x))?;
+        // The header, schemas, attachments and metadata reach the file before any sample.
+        w.flush().map_err(|x| e(&x))?;
         Ok(Self {
             file,
             last_t_s: 0.0,
             writer: Some(w),
             channels,
-            sequence: 0,
+            sequence: BTreeMap::new(),
             error: None,
             tm: tm.clone(),
             buf: Vec::with_capacity(1024),
@@ -229,10 +322,12 @@ impl Encoder {
             return;
         };
         self.last_t_s = self.last_t_s.max(t_s);
-        self.sequence += 1;
+        let channel_id = self.channels[topic];
+        let sequence = self.sequence.entry(channel_id).or_insert(0);
+        *sequence += 1;
         let header = MessageHeader {
-            channel_id: self.channels[topic],
-            sequence: self.sequence,
+            channel_id,
+            sequence: *sequence,
             log_time,
             publish_time: log_time,
         };
@@ -406,19 +501,19 @@ pub struct McapRecorder {
 }
 
 impl McapRecorder {
-    /// Creates the file, its schemas and channels, the scenario attachment and the metadata,
-    /// and starts the writer thread.
+    /// Creates the file, its schemas and channels, the scenario attachment, the other
+    /// `attachments` and the metadata, and starts the writer thread.
     /// Of the fixed-time samples only every `record_every`-th is recorded (the analyses may
     /// sample more densely than the recording); samples at events always are.
     pub fn create(
         path: &std::path::Path,
         tm: &TimeModel,
-        scenario_text: &str,
+        scenario: (&str, &[Attachment]),
         metadata: BTreeMap<String, String>,
         record_every: u64,
         options: RecordOptions,
     ) -> Result<Self, RecordError> {
-        let mut enc = Encoder::create(path, tm, scenario_text, metadata, options)?;
+        let mut enc = Encoder::create(path, tm, scenario, metadata, options)?;
         let file = enc.file.clone();
         // Two batches in flight at most: a killed run loses little more than a chunk.
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Msg>>(1);

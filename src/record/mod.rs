@@ -18,4 +18,4 @@ pub mod recover;
 pub mod scene;
 pub mod schema;
 pub mod summary;
-pub use mcap_writer::{McapRecorder, RecordOptions, SceneOptions};
+pub use mcap_writer::{Attachment, McapRecorder, RecordOptions, SceneOptions};

@@ -171,7 +171,7 @@ pub fn channels(tm: &TimeModel) -> Channels {
                     ("t_s", time()),
                     (
                         "kind",
-                        json!({"type": "string", "enum": ["lift_off", "contact", "impact", "error", "interrupted"], "description": "what happened: lift_off (the contact force fell through 0), contact (the contact closed), impact (a rigid gap closed with the bodies approaching), error (the run failed: see message), interrupted (stopped by the user)"}),
+                        json!({"type": "string", "enum": ["lift_off", "contact", "impact", "error", "interrupted", "recovered"], "description": "what happened: lift_off (the contact force fell through 0), contact (the contact closed), impact (a rigid gap closed with the bodies approaching), error (the run failed: see message), interrupted (stopped by the user), recovered (rwsim recover rebuilt a damaged recording up to here: see message)"}),
                     ),
                     (
                         "contact",
