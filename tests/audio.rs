@@ -285,7 +285,7 @@ fn bad_sound_files_are_refused_naming_the_file_and_what_is_wrong() {
             "",
             "sample rate of at least 2 x analysis.band_hz[1] = 8000 Hz",
         ),
-        ("missing.wav", "", "not a readable WAV"),
+        ("missing.wav", "", "does not exist"),
         (
             "ok.wav",
             "channel = 2\n",

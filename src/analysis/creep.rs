@@ -234,6 +234,7 @@ pub fn run_case(
     let recording = out.map(|path| Recording {
         path,
         scenario_text: &set.text,
+        attachments: super::watch::attachments(case),
         metadata: metadata(set, case, settings.method, &[("job", "creep".to_string())]),
         record_every: 1,
         options: super::watch::record_options(case, &settings, 1),

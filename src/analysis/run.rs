@@ -122,7 +122,8 @@ pub struct RunCase {
     /// THD of the stapes displacement y_s over harmonics 2-10 \[%\] (sine runs with a window).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_percent: Option<f64>,
-    /// THD of the RWM contact force \[%\].
+    /// THD of the RWM contact force \[%\] (absent where the force has no fundamental in the
+    /// window: the housing off the membrane throughout it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_contact_force_percent: Option<f64>,
     /// Harmonics 2-10 of y_s relative to the fundamental \[dB\].
@@ -277,6 +278,7 @@ pub fn run_case_with(
     let recording = Recording {
         path: out,
         scenario_text: &set.text,
+        attachments: super::watch::attachments(case),
         metadata: metadata(
             set,
             case,
@@ -434,8 +436,8 @@ fn summarize(
         frequency_hz: x.frequency_hz,
         amplitude_n: prepared.amplitude_n,
         fe_ad_n: prepared.fe_ad_n,
-        thd_percent: analysed.as_ref().map(|a| a.0.thd_percent),
-        thd_contact_force_percent: analysed.as_ref().map(|a| a.1.thd_percent),
+        thd_percent: analysed.as_ref().and_then(|a| a.0.thd()),
+        thd_contact_force_percent: analysed.as_ref().and_then(|a| a.1.thd()),
         harmonics_db: analysed.as_ref().map(|a| a.0.harmonics_db.clone()),
         subharmonic_db: analysed.as_ref().map(|a| a.0.subharmonic_db),
         periodicity: analysed.as_ref().map(|a| match a.0.period_multiple {

@@ -5,10 +5,11 @@
 //! the stored one ([`crate::record::compare`]); [`diff_files`] compares two recordings as they
 //! are.
 
-use super::run::run_case;
+use super::run::{run_case_with, RunError};
+use crate::audio::SoundFiles;
 use crate::record::compare::{compare, compare_samples, Comparison, Tolerances};
 use crate::record::inspect::{inspect, Inspection};
-use crate::scenario::load_str;
+use crate::scenario::load_str_with;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -32,6 +33,44 @@ pub enum VerifyError {
         /// Why.
         message: String,
     },
+    /// The rerun was interrupted (Ctrl-C or SIGTERM).
+    #[error("{file}: the rerun was interrupted")]
+    Interrupted {
+        /// The reference.
+        file: String,
+    },
+}
+
+/// Replaces `reference` with the recording `candidate` (`verify --bless`): under the lock
+/// that `rwsim run` takes on a recording it writes (refused while another process writes
+/// it), never through a symbolic link or over a file that is not a recording, and atomically
+/// (a copy beside it, flushed, then renamed over it: a kill at any moment leaves the old
+/// reference or the new one, whole).
+pub fn bless(candidate: &Path, reference: &Path) -> Result<(), crate::files::FileError> {
+    use crate::files::{check_output, write_atomic, FileError, Kind};
+    check_output(reference, Kind::Mcap, &[candidate])?;
+    let refused = |m: String| FileError {
+        file: reference.display().to_string(),
+        message: m,
+        refused: true,
+    };
+    let held = std::fs::OpenOptions::new()
+        .read(true)
+        .open(reference)
+        .map_err(|e| refused(format!("cannot open: {e}")))?;
+    match held.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(refused(
+                "another process is writing this recording; bless it once that run has ended"
+                    .into(),
+            ))
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(refused(format!("cannot lock: {e}"))),
+    }
+    let copied = write_atomic(reference, |tmp| std::fs::copy(candidate, tmp).map(|_| ()));
+    drop(held);
+    copied
 }
 
 /// How a reference was made, from its metadata.
@@ -75,6 +114,180 @@ pub struct Verdict {
     pub notes: Vec<String>,
     /// The comparison.
     pub comparison: Comparison,
+    /// The input keys that differ between the two recordings' scenarios (with their `--set`
+    /// arguments), resolved per case: empty for a rerun of the same scenario.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<InputChange>,
+    /// Every number of the two summaries that differs, largest relative change first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub changes: Vec<SummaryChange>,
+}
+
+/// A scenario key whose value differs between two recordings.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct InputChange {
+    /// Dotted key.
+    pub key: String,
+    /// In the reference (TOML text; "absent" when not set).
+    pub reference: String,
+    /// In the candidate.
+    pub candidate: String,
+    /// The key's SI unit ("-" none, "" words).
+    pub unit: String,
+}
+
+/// A number of the `/summary` that differs between two recordings.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct SummaryChange {
+    /// The summary field (a list element as `field[i]`).
+    pub field: String,
+    /// In the reference.
+    pub reference: f64,
+    /// In the candidate.
+    pub candidate: f64,
+    /// |candidate - reference| / max(|reference|, |candidate|) \[-\].
+    pub relative: f64,
+    /// The unit, from the field's name (`_n` N, `_s` s, `_m` m, `_hz` Hz, `_db` dB,
+    /// `_percent` %, `_m_per_s` m/s; "" for counts).
+    pub unit: String,
+}
+
+/// The unit a summary or scenario field's name states.
+pub fn unit_of(field: &str) -> &'static str {
+    let f = field.split('[').next().unwrap_or(field);
+    for (suffix, unit) in [
+        ("_m_per_s", "m/s"),
+        ("_n_per_m", "N/m"),
+        ("_percent", "%"),
+        ("_db_spl", "dB SPL"),
+        ("_db", "dB"),
+        ("_hz", "Hz"),
+        ("_kg", "kg"),
+        ("_ms", "ms"),
+        ("_n", "N"),
+        ("_s", "s"),
+        ("_m", "m"),
+    ] {
+        if f.ends_with(suffix) {
+            return unit;
+        }
+    }
+    ""
+}
+
+/// The numbers of a summary by field (list elements as `field[i]`).
+fn summary_numbers(v: &serde_json::Value) -> std::collections::BTreeMap<String, f64> {
+    let mut out = std::collections::BTreeMap::new();
+    if let Some(o) = v.as_object() {
+        for (k, x) in o {
+            match x {
+                serde_json::Value::Number(n) => {
+                    out.insert(k.clone(), n.as_f64().unwrap_or(0.0));
+                }
+                serde_json::Value::Array(items) => {
+                    for (i, it) in items.iter().enumerate() {
+                        if let Some(n) = it.as_f64() {
+                            out.insert(format!("{k}[{i}]"), n);
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
+}
+
+/// Every number that differs between two summaries, the largest relative change first.
+pub fn summary_changes(
+    a: Option<&serde_json::Value>,
+    b: Option<&serde_json::Value>,
+) -> Vec<SummaryChange> {
+    let (Some(a), Some(b)) = (a, b) else {
+        return Vec::new();
+    };
+    let (na, nb) = (summary_numbers(a), summary_numbers(b));
+    let mut out: Vec<SummaryChange> = na
+        .iter()
+        .filter_map(|(k, &x)| {
+            let y = *nb.get(k)?;
+            (x != y).then(|| SummaryChange {
+                field: k.clone(),
+                reference: x,
+                candidate: y,
+                relative: (y - x).abs() / x.abs().max(y.abs()),
+                unit: unit_of(k).to_string(),
+            })
+        })
+        .collect();
+    out.sort_by(|p, q| {
+        q.relative
+            .total_cmp(&p.relative)
+            .then(p.field.cmp(&q.field))
+    });
+    out
+}
+
+/// The resolved scenario values of `case` of a recording, by dotted key (TOML text), or None
+/// where its scenario does not load from what the recording carries.
+fn resolved_inputs(i: &Inspection) -> Option<std::collections::BTreeMap<String, String>> {
+    let p = provenance(i).ok()?;
+    let sounds = SoundFiles::Attached(i.sounds.clone());
+    let set = load_str_with(
+        &p.scenario_file,
+        i.scenario.as_deref()?,
+        &p.set_args,
+        &sounds,
+    )
+    .ok()?;
+    let case = set.cases.iter().find(|c| c.label == p.case)?;
+    let v = toml::Value::try_from(&case.scenario).ok()?;
+    let mut out = std::collections::BTreeMap::new();
+    flatten("", &v, &mut out);
+    Some(out)
+}
+
+fn flatten(prefix: &str, v: &toml::Value, out: &mut std::collections::BTreeMap<String, String>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, x, out);
+            }
+        }
+        other => {
+            out.insert(prefix.to_string(), other.to_string());
+        }
+    }
+}
+
+/// The input keys that differ between two recordings (empty where either scenario does not
+/// load from its recording).
+pub fn input_changes(a: &Inspection, b: &Inspection) -> Vec<InputChange> {
+    let (Some(ra), Some(rb)) = (resolved_inputs(a), resolved_inputs(b)) else {
+        return Vec::new();
+    };
+    let keys: std::collections::BTreeSet<&String> = ra.keys().chain(rb.keys()).collect();
+    keys.into_iter()
+        .filter(|k| ra.get(*k) != rb.get(*k))
+        .map(|k| {
+            let path = k.as_str();
+            let unit = crate::scenario::keys::KEYS
+                .iter()
+                .find(|key| key.path == path)
+                .map_or_else(|| unit_of(path).to_string(), |key| key.unit.to_string());
+            InputChange {
+                key: k.clone(),
+                reference: ra.get(k).cloned().unwrap_or_else(|| "absent".into()),
+                candidate: rb.get(k).cloned().unwrap_or_else(|| "absent".into()),
+                unit,
+            }
+        })
+        .collect()
 }
 
 fn unusable(file: &str, message: impl Into<String>) -> VerifyError {
@@ -87,7 +300,8 @@ fn unusable(file: &str, message: impl Into<String>) -> VerifyError {
 /// Reads a recording that must be a complete rwsim recording.
 pub fn read_recording(path: &Path) -> Result<(Inspection, Vec<u8>), VerifyError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| unusable(&file, format!("cannot read: {e}")))?;
+    let bytes = crate::files::read_input(path, crate::files::MAX_BINARY_BYTES)
+        .map_err(|e| unusable(&file, e.message))?;
     let i = inspect(&file, &bytes).map_err(|e| unusable(&file, e.message))?;
     if !i.complete {
         return Err(unusable(
@@ -160,12 +374,18 @@ fn notes(p: &Provenance) -> Vec<String> {
 }
 
 /// How to verify.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct VerifyOptions {
     /// Event-time tolerance \[s\]; default from the reference's rtol ([`Tolerances::for_rtol`]).
     pub time_tol_s: Option<f64>,
     /// Also compare the sampled channels.
     pub samples: bool,
+    /// When set, the rerun stops at its next step (Ctrl-C) and the verification ends as
+    /// interrupted.
+    pub interrupt: Option<&'static std::sync::atomic::AtomicBool>,
+    /// The limits a rerun is held to: this machine's (the defaults, or `verify --max-steps`
+    /// and `--max-samples`), never the `[limits]` of the recording's own scenario.
+    pub limits: crate::scenario::types::LimitsSpec,
 }
 
 fn tolerances(p_rtol: f64, o: &VerifyOptions) -> Tolerances {
@@ -192,7 +412,29 @@ fn compare_recordings(
     comparison
 }
 
-/// Reruns the reference at `path` into `out` and compares.
+/// The sound a recording carries must be the one it was made with: its SHA-256 against the
+/// metadata's `sound_sha256`.
+fn check_sounds(i: &Inspection) -> Result<(), VerifyError> {
+    let (Some(file), Some(hash)) = (i.metadata.get("sound_file"), i.metadata.get("sound_sha256"))
+    else {
+        return Ok(());
+    };
+    match i.sounds.get(file) {
+        None => Err(unusable(
+            &i.file,
+            format!("its sound \"{file}\" is not attached (attachment sound/{file})"),
+        )),
+        Some(bytes) if crate::audio::sha256_hex(bytes) != *hash => Err(unusable(
+            &i.file,
+            format!("its attached sound \"{file}\" does not have the SHA-256 its metadata gives ({hash})"),
+        )),
+        Some(_) => Ok(()),
+    }
+}
+
+/// Reruns the reference at `path` into `out` and compares. The rerun reads nothing but the
+/// recording: its scenario and sound come from its attachments (a path in the scenario that
+/// is absolute, leaves the folder or names a file it does not carry is refused).
 pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
     let (reference, ref_bytes) = read_recording(path)?;
     let p = provenance(&reference)?;
@@ -201,16 +443,36 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
         .scenario
         .as_deref()
         .ok_or_else(|| unusable(&file, "no scenario.toml attachment"))?;
-    let set = load_str(&p.scenario_file, text, &p.set_args)
-        .map_err(|e| unusable(&file, format!("its scenario no longer loads: {e}")))?;
-    let case = set
+    check_sounds(&reference)?;
+    let sounds = SoundFiles::Attached(reference.sounds.clone());
+    let set = load_str_with(&p.scenario_file, text, &p.set_args, &sounds)
+        .map_err(|e| unusable(&file, format!("its scenario does not load: {e}")))?;
+    let mut case = set
         .cases
         .iter()
         .find(|c| c.label == p.case)
-        .ok_or_else(|| unusable(&file, format!("its scenario has no case \"{}\"", p.case)))?;
-    run_case(&set, case, out).map_err(|e| VerifyError::Failed {
-        file: file.clone(),
-        message: e.to_string(),
+        .ok_or_else(|| unusable(&file, format!("its scenario has no case \"{}\"", p.case)))?
+        .clone();
+    case.scenario.limits = o.limits.clone();
+    let watch = super::watch::RunOptions {
+        interrupt: o.interrupt,
+        single_case: true,
+        ..Default::default()
+    };
+    run_case_with(&set, &case, out, watch).map_err(|e| match e {
+        RunError::Interrupted { .. } => VerifyError::Interrupted {
+            file: file.clone(),
+        },
+        RunError::Refused { message, .. } => unusable(
+            &file,
+            format!(
+                "its rerun is refused under this machine's limits (the recording's own [limits] do not apply; raise them with verify --max-steps / --max-samples): {message}"
+            ),
+        ),
+        e => VerifyError::Failed {
+            file: file.clone(),
+            message: e.to_string(),
+        },
     })?;
     let (candidate, cand_bytes) = read_recording(out)?;
     let tol = tolerances(p.rtol, o);
@@ -221,6 +483,8 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
         candidate: out.display().to_string(),
         notes: notes(&p),
         provenance: Some(p),
+        inputs: input_changes(&reference, &candidate),
+        changes: summary_changes(reference.summary.as_ref(), candidate.summary.as_ref()),
         comparison,
     })
 }
@@ -241,6 +505,8 @@ pub fn diff_files(a: &Path, b: &Path, o: &VerifyOptions) -> Result<Verdict, Veri
         candidate: rb.file.clone(),
         provenance: provenance(&ra).ok(),
         notes: Vec::new(),
+        inputs: input_changes(&ra, &rb),
+        changes: summary_changes(ra.summary.as_ref(), rb.summary.as_ref()),
         comparison,
     })
 }

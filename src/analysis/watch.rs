@@ -5,7 +5,7 @@
 //! otherwise, so a failed or interrupted run leaves a valid recording of everything simulated.
 
 use crate::record::{
-    progress::Progress, summary::Summary, McapRecorder, RecordOptions, SceneOptions,
+    progress::Progress, summary::Summary, Attachment, McapRecorder, RecordOptions, SceneOptions,
 };
 use crate::scenario::{Case, ScenarioSet};
 use crate::system::{state::N, Driven};
@@ -46,6 +46,8 @@ pub struct Recording<'a> {
     pub path: &'a Path,
     /// The scenario's text (attached to the recording).
     pub scenario_text: &'a str,
+    /// The other files the recording carries ([`attachments`]).
+    pub attachments: Vec<Attachment>,
     /// Metadata ([`metadata`]).
     pub metadata: BTreeMap<String, String>,
     /// Record every m-th grid sample (the driver samples m times as densely for an analysis).
@@ -107,9 +109,30 @@ pub fn metadata(
         ),
     ]
     .into_iter()
+    .chain(case.validated.sound.iter().flat_map(|s| {
+        [
+            ("sound_file", s.file.clone()),
+            ("sound_sha256", s.sha256.clone()),
+        ]
+    }))
     .chain(extra.iter().cloned())
     .map(|(k, v)| (k.to_string(), v))
     .collect()
+}
+
+/// The files a recording of `case` carries besides its scenario: the WAV file of an audio
+/// excitation, whole, as `sound/<excitation.file>` (its SHA-256 is in the metadata,
+/// `sound_sha256`).
+pub fn attachments(case: &Case) -> Vec<Attachment> {
+    case.validated
+        .sound
+        .iter()
+        .map(|s| Attachment {
+            name: crate::audio::attachment_name(&s.file),
+            media_type: "audio/wav".into(),
+            data: s.file_bytes.clone(),
+        })
+        .collect()
 }
 
 /// Recording path of a case: `out` for a single case, else `out`'s stem plus the label.
@@ -167,7 +190,7 @@ pub fn simulate_watched(
             McapRecorder::create(
                 r.path,
                 tm,
-                r.scenario_text,
+                (r.scenario_text, &r.attachments),
                 r.metadata,
                 r.record_every,
                 r.options,

@@ -1,4 +1,4 @@
-//! Real sound through the implant (issue 13): a WAV file's span as the excitation, the force
+//! Real sound through the implant: a WAV file's span as the excitation, the force
 //! an ideally fitted audio processor would drive ([`equivalent`]), and what the nonlinear ear
 //! does to it against its linearization ([`bands`]: distortion per third octave).
 //!
@@ -13,11 +13,23 @@ pub mod synth;
 pub mod wav;
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 pub use wav::WavError;
 
 /// Reference sound pressure of dB SPL \[Pa\].
 pub const P_REF_PA: f64 = 20e-6;
+
+/// Where the sound files a scenario names are read from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SoundFiles {
+    /// From the file system, relative paths from this folder (the scenario's).
+    Folder(PathBuf),
+    /// Only from these files, by the name the scenario gives them (a recording's attachments,
+    /// for `rwsim verify`): the name is a key, never opened; a name that is not among them is
+    /// refused (and one that is absolute or leaves its folder says so), and nothing is read
+    /// from the file system.
+    Attached(std::collections::BTreeMap<String, std::sync::Arc<Vec<u8>>>),
+}
 
 /// A sound as the scenario selects it: one span of one channel (or the mean of the channels)
 /// of a WAV file, at full scale 1.
@@ -25,8 +37,14 @@ pub const P_REF_PA: f64 = 20e-6;
 pub struct Sound {
     /// The file as the scenario names it.
     pub file: String,
-    /// Where it was read from (relative paths are taken from the scenario's folder).
+    /// Where it was read from (relative paths are taken from the scenario's folder; for an
+    /// attached sound, the attachment's name).
     pub path: PathBuf,
+    /// The WAV file's bytes as read, for the recording to carry (so that its rerun needs no
+    /// file outside it).
+    pub file_bytes: std::sync::Arc<Vec<u8>>,
+    /// The SHA-256 of [`Sound::file_bytes`], in lowercase hex.
+    pub sha256: String,
     /// The span's samples, before the fades \[-\].
     pub samples: Vec<f64>,
     /// Sampling rate \[Hz\].
@@ -45,20 +63,53 @@ pub struct Sound {
     pub rms: f64,
 }
 
+/// The name of the attachment that carries the sound file `file` in a recording.
+pub fn attachment_name(file: &str) -> String {
+    format!("sound/{file}")
+}
+
+/// SHA-256 of `bytes`, lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 impl Sound {
-    /// Reads the span (`duration_s` None: to the end of the file) of `file` (relative to
-    /// `folder`), checking what a run needs: samples, the span inside the file, finite values,
-    /// a non-silent span, fades that fit.
+    /// Reads the span (`duration_s` None: to the end of the file) of `file` from `files`,
+    /// checking what a run needs: samples, the span inside the file, finite values, a
+    /// non-silent span, fades that fit.
     pub fn load(
-        folder: &Path,
+        files: &SoundFiles,
         file: &str,
         channel: Option<usize>,
         start_s: f64,
         duration_s: Option<f64>,
         ramp_s: f64,
     ) -> Result<Self, WavError> {
-        let path = folder.join(file);
-        let span = wav::read_span(&path, channel, start_s, duration_s)?;
+        let (path, bytes) = match files {
+            SoundFiles::Folder(folder) => {
+                let path = folder.join(file);
+                let bytes = std::sync::Arc::new(wav::read_file(&path)?);
+                (path, bytes)
+            }
+            // The name is only a key into the attachments: nothing is opened, so no path can
+            // reach outside the recording. One that is not attached is refused, and one that is
+            // absolute or leaves the folder says so.
+            SoundFiles::Attached(attached) => {
+                let bytes = match attached.get(file) {
+                    Some(b) => b.clone(),
+                    None => {
+                        crate::files::inside_folder(file).map_err(WavError::Outside)?;
+                        return Err(WavError::NotAttached);
+                    }
+                };
+                (PathBuf::from(attachment_name(file)), bytes)
+            }
+        };
+        let span = wav::read_span_bytes(&bytes, channel, start_s, duration_s)?;
         let n = span.samples.len() as f64;
         let rms = (span.samples.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
         if rms == 0.0 {
@@ -69,6 +120,8 @@ impl Sound {
         Ok(Self {
             file: file.to_string(),
             path,
+            sha256: sha256_hex(&bytes),
+            file_bytes: bytes,
             samples: span.samples,
             sample_rate_hz: span.sample_rate_hz,
             channel,

@@ -11,6 +11,15 @@ use std::path::Path;
 /// What is wrong with a sound file (each names what is allowed).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WavError {
+    /// The file does not exist.
+    #[error("the file does not exist")]
+    Missing,
+    /// A recording's rerun names a path outside the recording's folder.
+    #[error("{0} and is not attached: a rerun reads only the sounds its recording carries, never a file outside it")]
+    Outside(String),
+    /// A recording's rerun names a sound the recording does not carry.
+    #[error("the recording does not carry this sound (recordings made before sounds were attached cannot be rerun)")]
+    NotAttached,
     /// Not readable, or not a WAV that `hound` can read.
     #[error("not a readable WAV file (PCM 8/16/24/32-bit integer or 32-bit float): {0}")]
     NotWav(String),
@@ -65,19 +74,52 @@ pub struct WavSpan {
 }
 
 /// Reads `duration_s` (None: to the end) from `start_s` of `path`, channel `channel`
-/// (1-based; None: the mean of all channels).
+/// (1-based; None: the mean of all channels). Only a regular file is read (a FIFO is refused).
 pub fn read_span(
     path: &Path,
     channel: Option<usize>,
     start_s: f64,
     duration_s: Option<f64>,
 ) -> Result<WavSpan, WavError> {
-    let mut r = hound::WavReader::open(path).map_err(|e| WavError::NotWav(e.to_string()))?;
+    let bytes = read_file(path)?;
+    read_span_bytes(&bytes, channel, start_s, duration_s)
+}
+
+/// The bytes of the WAV file `path`: a regular file of at most
+/// [`crate::files::MAX_BINARY_BYTES`]; a missing file says that it does not exist.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, WavError> {
+    crate::files::read_input(path, crate::files::MAX_BINARY_BYTES).map_err(|e| {
+        if e.message == "does not exist" {
+            WavError::Missing
+        } else {
+            WavError::NotWav(e.message)
+        }
+    })
+}
+
+/// [`read_span`] of a WAV file's bytes. Every length the file claims is bounded by its size
+/// before anything is allocated: a data chunk that claims more frames than the bytes hold is
+/// refused.
+pub fn read_span_bytes(
+    bytes: &[u8],
+    channel: Option<usize>,
+    start_s: f64,
+    duration_s: Option<f64>,
+) -> Result<WavSpan, WavError> {
+    let mut r = hound::WavReader::new(std::io::Cursor::new(bytes))
+        .map_err(|e| WavError::NotWav(e.to_string()))?;
     let spec = r.spec();
     let (nch, fs) = (spec.channels as usize, spec.sample_rate as f64);
     let frames = r.duration() as usize;
     if frames == 0 || nch == 0 {
         return Err(WavError::NoSamples);
+    }
+    let frame_bytes = nch * (spec.bits_per_sample as usize).div_ceil(8);
+    if frames.saturating_mul(frame_bytes) > bytes.len() {
+        return Err(WavError::NotWav(format!(
+            "its data chunk claims {frames} frames of {frame_bytes} bytes, more than the file's {} bytes hold",
+            bytes.len()
+        )));
     }
     if let Some(c) = channel {
         if c == 0 || c > nch {
@@ -211,10 +253,13 @@ fn write_with(
         hound::Error::IoError(e) => e,
         e => std::io::Error::other(e.to_string()),
     };
-    let mut w = hound::WavWriter::create(path, spec).map_err(io)?;
-    body(&mut w).map_err(io)?;
-    w.finalize().map_err(io)?;
-    append_info(path, title, comment)
+    crate::files::write_atomic(path, |tmp| {
+        let mut w = hound::WavWriter::create(tmp, spec).map_err(io)?;
+        body(&mut w).map_err(io)?;
+        w.finalize().map_err(io)?;
+        append_info(tmp, title, comment)
+    })
+    .map_err(|e| std::io::Error::other(e.message))
 }
 
 /// Appends a `LIST`/`INFO` chunk (INAM, ICMT, ISFT) to a finished WAV and updates the RIFF

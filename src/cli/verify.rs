@@ -1,6 +1,9 @@
 //! `rwsim verify` and `rwsim diff`: recordings as regression tests.
-use super::{print_json, Failure, Outcome};
-use rwsim::analysis::verify::{diff_files, references, verify_file, VerifyError, VerifyOptions};
+use super::{check_outputs, escaped, print_json, Failure, Outcome, INTERRUPT};
+use rwsim::analysis::verify::{
+    bless, diff_files, references, verify_file, VerifyError, VerifyOptions,
+};
+use rwsim::files::{Kind, ScratchDir};
 use rwsim::report::verify::{junit, verdict_text, Outcome as Case};
 use std::path::PathBuf;
 
@@ -26,12 +29,24 @@ pub struct VerifyArgs {
     /// Write a JUnit XML report here (one test case per reference).
     #[arg(long, value_name = "FILE.xml")]
     junit: Option<PathBuf>,
-    /// Keep the reruns in this folder (default: a temporary folder, removed afterwards).
+    /// Keep the reruns in this folder (default: a private temporary folder, removed
+    /// afterwards).
     #[arg(long, value_name = "DIR")]
     keep: Option<PathBuf>,
+    /// The most integrator steps a rerun may take (estimated before it starts; default that
+    /// of `[limits]`, 2e8). The recording's own `[limits]` never apply.
+    #[arg(long, value_name = "N")]
+    max_steps: Option<u64>,
+    /// The most samples a rerun may record (default that of `[limits]`, 1e7).
+    #[arg(long, value_name = "N")]
+    max_samples: Option<u64>,
     /// Print the verdicts as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// List every moved event, velocity and changed summary number (the text report
+    /// otherwise summarizes them).
+    #[arg(long, short)]
+    verbose: bool,
 }
 
 /// Compares two existing recordings of the same case, without rerunning: what did a change
@@ -52,6 +67,10 @@ pub struct DiffArgs {
     /// Print the verdict as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// List every moved event, velocity and changed summary number (the text report
+    /// otherwise summarizes them).
+    #[arg(long, short)]
+    verbose: bool,
 }
 
 fn checked_tolerance(t: Option<f64>) -> Result<Option<f64>, Failure> {
@@ -65,23 +84,46 @@ fn checked_tolerance(t: Option<f64>) -> Result<Option<f64>, Failure> {
 
 /// Runs `verify`.
 pub fn verify(a: VerifyArgs) -> Outcome {
+    let mut limits = rwsim::scenario::types::LimitsSpec::default();
+    limits.max_steps = a.max_steps.unwrap_or(limits.max_steps);
+    limits.max_samples = a.max_samples.unwrap_or(limits.max_samples);
     let options = VerifyOptions {
         time_tol_s: checked_tolerance(a.time_tol)?,
         samples: a.samples,
+        interrupt: Some(&INTERRUPT),
+        limits,
     };
-    let refs = references(&a.references).map_err(|e| Failure::Usage(e.to_string()))?;
+    let refs = references(&a.references).map_err(|e| Failure::Usage(escaped(&e.to_string())))?;
     if let Some(path) = &a.junit {
         let inputs: Vec<&std::path::Path> = refs.iter().map(|r| r.as_path()).collect();
-        super::guard_output(path, &inputs)?;
+        check_outputs(&[(path, Kind::Xml)], &inputs)?;
     }
-    let dir = a.keep.clone().unwrap_or_else(|| {
-        std::env::temp_dir().join(format!("rwsim-verify-{}", std::process::id()))
-    });
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| Failure::Usage(format!("{}: cannot create: {e}", dir.display())))?;
+    if a.bless {
+        for r in &refs {
+            check_outputs(&[(r, Kind::Mcap)], &[])?;
+        }
+    }
+    // Reruns go to --keep, or to a private folder made afresh (0700, a name that did not
+    // exist) and removed with its contents when this ends.
+    let scratch;
+    let dir = match &a.keep {
+        Some(d) => {
+            std::fs::create_dir_all(d)
+                .map_err(|e| Failure::Usage(format!("{}: cannot create: {e}", d.display())))?;
+            d.clone()
+        }
+        None => {
+            scratch = ScratchDir::new("verify").map_err(|e| Failure::Other(e.into()))?;
+            scratch.path().to_path_buf()
+        }
+    };
+    super::handle_signals();
     let mut results = Vec::new();
     let mut seconds = Vec::new();
     for (k, r) in refs.iter().enumerate() {
+        if INTERRUPT.load(std::sync::atomic::Ordering::SeqCst) {
+            break;
+        }
         let name = r
             .file_name()
             .map_or("ref.mcap".into(), |n| n.to_os_string());
@@ -91,21 +133,33 @@ pub fn verify(a: VerifyArgs) -> Outcome {
         seconds.push(start.elapsed().as_secs_f64());
         if !a.json {
             match &v {
-                Ok(v) => print!("{}", verdict_text(v)),
-                Err(e) => eprintln!("{e}"),
+                Ok(v) => print!("{}", escaped(&verdict_text(v, a.verbose))),
+                Err(e) => eprintln!("{}", escaped(&e.to_string())),
             }
         }
         if let (true, Ok(v)) = (a.bless, &v) {
             if !v.comparison.matches {
-                std::fs::copy(&out, r)
-                    .map_err(|e| anyhow::anyhow!("cannot bless {}: {e}", r.display()))?;
-                println!("  blessed: {} now holds the new recording", r.display());
+                bless(&out, r).map_err(|e| match e.refused {
+                    true => Failure::Usage(format!("cannot bless: {e}")),
+                    false => Failure::Other(anyhow::anyhow!("cannot bless: {e}")),
+                })?;
+                println!(
+                    "  blessed: {} now holds the new recording",
+                    escaped(&r.display().to_string())
+                );
             }
         }
         results.push(v);
     }
-    if a.keep.is_none() {
-        let _ = std::fs::remove_dir_all(&dir);
+    if INTERRUPT.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(Failure::Interrupted(format!(
+            "verified {} of {} references",
+            results
+                .iter()
+                .filter(|r| !matches!(r, Err(VerifyError::Interrupted { .. })))
+                .count(),
+            refs.len()
+        )));
     }
     let outcomes: Vec<Case> = results
         .iter()
@@ -114,6 +168,7 @@ pub fn verify(a: VerifyArgs) -> Outcome {
             Err(
                 VerifyError::Unusable { file, message } | VerifyError::Failed { file, message },
             ) => Case::Error(file, message),
+            Err(VerifyError::Interrupted { file }) => Case::Error(file, "interrupted"),
         })
         .collect();
     if let Some(path) = &a.junit {
@@ -175,12 +230,14 @@ pub fn diff(a: DiffArgs) -> Outcome {
     let options = VerifyOptions {
         time_tol_s: checked_tolerance(a.time_tol)?,
         samples: a.samples,
+        ..Default::default()
     };
-    let v = diff_files(&a.a, &a.b, &options).map_err(|e| Failure::Usage(e.to_string()))?;
+    let v =
+        diff_files(&a.a, &a.b, &options).map_err(|e| Failure::Usage(escaped(&e.to_string())))?;
     if a.json {
         print_json(&v)?;
     } else {
-        print!("{}", verdict_text(&v));
+        print!("{}", escaped(&verdict_text(&v, a.verbose)));
     }
     if v.comparison.matches {
         Ok(())

@@ -6,4 +6,5 @@ pub mod figures;
 pub mod plot;
 pub mod population;
 pub mod table;
+pub mod terminal;
 pub mod verify;

@@ -4,6 +4,7 @@
 
 use crate::analysis::verify::Verdict;
 use crate::record::compare::EventAt;
+use crate::report::terminal::si;
 
 /// At most this many moved, missing or added events are listed per reference.
 const LIST_AT_MOST: usize = 10;
@@ -30,8 +31,13 @@ fn list<T>(s: &mut String, title: &str, items: &[T], line: impl Fn(&T) -> String
     }
 }
 
-/// The readable report of one verdict.
-pub fn verdict_text(v: &Verdict) -> String {
+/// At most this many changed summary fields are listed (all with `verbose`).
+const CHANGES_AT_MOST: usize = 12;
+
+/// The readable report of one verdict, in the order a person asks: what changed in the input,
+/// what changed in the results (the summary, largest relative change first, with units), then
+/// the events, counted and summarized; `verbose` lists every moved event and velocity.
+pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
     let c = &v.comparison;
     let mut s = format!(
         "{}: {}\n",
@@ -42,14 +48,58 @@ pub fn verdict_text(v: &Verdict) -> String {
     for n in &v.notes {
         s.push_str(&format!("  note: {n}\n"));
     }
+    if !v.inputs.is_empty() {
+        s.push_str(&format!("  input: {} key(s) differ\n", v.inputs.len()));
+        for i in &v.inputs {
+            let unit = match i.unit.as_str() {
+                "" | "-" => String::new(),
+                u => format!(" [{u}]"),
+            };
+            s.push_str(&format!(
+                "    {}{unit}: {} -> {}\n",
+                i.key, i.reference, i.candidate
+            ));
+        }
+    }
+    if !v.changes.is_empty() {
+        let shown = if verbose {
+            v.changes.len()
+        } else {
+            CHANGES_AT_MOST
+        };
+        s.push_str(&format!(
+            "  summary: {} number(s) changed, largest relative change first\n",
+            v.changes.len()
+        ));
+        for ch in v.changes.iter().take(shown) {
+            s.push_str(&format!(
+                "    {:<32} {} -> {} ({:+.2} %)\n",
+                ch.field,
+                si(ch.reference, &ch.unit),
+                si(ch.candidate, &ch.unit),
+                relative_percent(ch.reference, ch.candidate)
+            ));
+        }
+        if v.changes.len() > shown {
+            s.push_str(&format!(
+                "    ... ({} more; --verbose lists them)\n",
+                v.changes.len() - shown
+            ));
+        }
+    }
     let t = &c.tolerances;
     s.push_str(&format!(
-        "  tolerances: event times {:.1e} s, velocities {:.0e} relative, summary {:.0e} relative\n",
-        t.time_s, t.velocity_rel, t.summary_rel
+        "  tolerances: event times {}, velocities {:.0e} relative, summary {:.0e} relative\n",
+        si(t.time_s, "s"),
+        t.velocity_rel,
+        t.summary_rel
     ));
     s.push_str(&format!(
-        "  events: {} in the reference, {} now, {} matched; largest time shift {:.3e} s\n",
-        c.event_counts[0], c.event_counts[1], c.matched, c.max_time_shift_s
+        "  events: {} in the reference, {} now, {} matched; largest time shift {}\n",
+        c.event_counts[0],
+        c.event_counts[1],
+        c.matched,
+        si(c.max_time_shift_s, "s")
     ));
     if let Some(d) = &c.first_difference {
         s.push_str(&format!("  first difference: {d}\n"));
@@ -60,34 +110,67 @@ pub fn verdict_text(v: &Verdict) -> String {
             k.kind, k.contact, k.reference, k.candidate
         ));
     }
-    list(&mut s, "moved", &c.moved, |m| {
-        format!(
-            "{} -> {:.9} s ({:+.3e} s)",
-            event(&m.reference),
-            m.candidate_t_s,
-            m.shift_s
-        )
-    });
+    if verbose {
+        list(&mut s, "moved", &c.moved, |m| {
+            format!(
+                "{} -> {:.9} s ({})",
+                event(&m.reference),
+                m.candidate_t_s,
+                si(m.shift_s, "s")
+            )
+        });
+    } else if !c.moved.is_empty() {
+        let mut shifts: Vec<f64> = c.moved.iter().map(|m| m.shift_s).collect();
+        shifts.sort_by(f64::total_cmp);
+        s.push_str(&format!(
+            "  moved: {} events, shifts from {} to {} (median {}); --verbose lists them\n",
+            shifts.len(),
+            si(shifts[0], "s"),
+            si(shifts[shifts.len() - 1], "s"),
+            si(shifts[shifts.len() / 2], "s")
+        ));
+    }
     list(&mut s, "missing", &c.missing, event);
     list(&mut s, "added", &c.added, event);
-    list(&mut s, "velocities", &c.velocities, |d| {
-        format!(
-            "{} {}: {:e} m/s, reference {:e} m/s",
-            event(&d.event),
-            d.field,
-            d.candidate,
-            d.reference
-        )
-    });
-    let opt = |x: Option<f64>| x.map_or("absent".to_string(), |x| format!("{x:e}"));
-    for f in c.summary.iter().filter(|f| !f.ok) {
+    if verbose {
+        list(&mut s, "velocities", &c.velocities, |d| {
+            format!(
+                "{} {}: {} now, reference {}",
+                event(&d.event),
+                d.field,
+                si(d.candidate, "m/s"),
+                si(d.reference, "m/s")
+            )
+        });
+    } else if let Some(worst) = c.velocities.iter().max_by(|a, b| {
+        relative(a.reference, a.candidate).total_cmp(&relative(b.reference, b.candidate))
+    }) {
         s.push_str(&format!(
-            "  summary {}: {} now, reference {} (tolerance {:e})\n",
-            f.field,
-            opt(f.candidate),
-            opt(f.reference),
-            f.tolerance
+            "  velocities: {} differ beyond {:.0e}; the largest, {:+.2} %, {} of {}; --verbose lists them\n",
+            c.velocities.len(),
+            t.velocity_rel,
+            relative_percent(worst.reference, worst.candidate),
+            worst.field,
+            event(&worst.event)
         ));
+    }
+    // The checked summary fields beyond their tolerance (their values are listed above).
+    let beyond: Vec<String> = c
+        .summary
+        .iter()
+        .filter(|f| !f.ok)
+        .map(|f| match (f.reference, f.candidate) {
+            (Some(_), Some(_)) => format!(
+                "{} (tolerance {})",
+                f.field,
+                si(f.tolerance, crate::analysis::verify::unit_of(&f.field))
+            ),
+            (None, _) => format!("{} (absent in the reference)", f.field),
+            (_, None) => format!("{} (absent now)", f.field),
+        })
+        .collect();
+    if !beyond.is_empty() {
+        s.push_str(&format!("  beyond tolerance: {}\n", beyond.join(", ")));
     }
     if let Some(samples) = &c.samples {
         let worst = samples.iter().filter(|d| !d.ok).count();
@@ -97,13 +180,40 @@ pub fn verdict_text(v: &Verdict) -> String {
             t.samples_rel
         ));
         for d in samples.iter().filter(|d| !d.ok).take(LIST_AT_MOST) {
+            let unit = crate::analysis::verify::unit_of(&d.field);
             s.push_str(&format!(
-                "    {} {}: largest deviation {:e} (largest value {:e})\n",
-                d.topic, d.field, d.max_deviation, d.max_abs_reference
+                "    {} {}: largest deviation {} (largest value {})\n",
+                d.topic,
+                d.field,
+                si(d.max_deviation, unit),
+                si(d.max_abs_reference, unit)
             ));
         }
     }
     s
+}
+
+/// |b - a| / max(|a|, |b|) (0 for two zeros).
+fn relative(a: f64, b: f64) -> f64 {
+    let m = a.abs().max(b.abs());
+    if m == 0.0 {
+        0.0
+    } else {
+        (b - a).abs() / m
+    }
+}
+
+/// (b - a) / |a| in per cent (100 % where a is 0 and b is not).
+fn relative_percent(a: f64, b: f64) -> f64 {
+    if a == 0.0 {
+        if b == 0.0 {
+            0.0
+        } else {
+            100.0f64.copysign(b)
+        }
+    } else {
+        100.0 * (b - a) / a.abs()
+    }
 }
 
 /// Escapes text for XML attributes and content.
@@ -158,7 +268,7 @@ pub fn junit(outcomes: &[Outcome], seconds: &[f64]) -> String {
                 s.push_str(&format!(
                     ">\n      <failure message=\"{}\" type=\"difference\">{}</failure>\n    </testcase>\n",
                     xml(&first),
-                    xml(&verdict_text(v))
+                    xml(&verdict_text(v, false))
                 ));
             }
             Outcome::Error(_, why) => s.push_str(&format!(

@@ -9,6 +9,7 @@ use super::error::{Origin, ScenarioError, Violation};
 use super::locate::locate_key;
 use super::types::Scenario;
 use super::validate::{validate, Validated};
+use crate::audio::SoundFiles;
 use toml::{Table, Value};
 
 /// One labelled case, validated.
@@ -94,20 +95,42 @@ pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
 /// Reads and validates a scenario file.
 pub fn load_file(path: &std::path::Path, sets: &[String]) -> Result<ScenarioSet, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-        file: file.clone(),
-        message: e.to_string(),
+    let text = crate::files::read_input_text(path, crate::files::MAX_TEXT_BYTES).map_err(|e| {
+        ScenarioError::Io {
+            file: file.clone(),
+            message: e.message,
+        }
     })?;
     load_str(&file, &text, sets)
 }
 
-/// Validates scenario text; `file` names it in errors.
+/// Validates scenario text; `file` names it in errors. Sound files are read relative to
+/// `file`'s folder.
 pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, ScenarioError> {
+    let folder = if file.starts_with('<') {
+        std::path::PathBuf::from(".")
+    } else {
+        std::path::Path::new(file).parent().map_or_else(
+            || std::path::PathBuf::from("."),
+            std::path::Path::to_path_buf,
+        )
+    };
+    load_str_with(file, text, sets, &SoundFiles::Folder(folder))
+}
+
+/// [`load_str`] with the sound files taken from `sounds` (for a recording's rerun: only its
+/// attachments).
+pub fn load_str_with(
+    file: &str,
+    text: &str,
+    sets: &[String],
+    sounds: &SoundFiles,
+) -> Result<ScenarioSet, ScenarioError> {
     let overrides = sets
         .iter()
         .map(|s| parse_override(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let src = Source { file, text };
+    let src = Source { file, text, sounds };
     let mut base: Table = toml::from_str(text).map_err(|e| ScenarioError::Parse {
         origin: Box::new(src.origin(e.span().map(|s| line_col(text, s.start)))),
         key: None,
@@ -154,6 +177,8 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
 struct Source<'a> {
     file: &'a str,
     text: &'a str,
+    /// Where its sound files come from.
+    sounds: &'a SoundFiles,
 }
 
 impl Source<'_> {
@@ -265,7 +290,7 @@ fn resolve_case(
         }
         set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
             arg: o.arg.clone(),
-            message: m,
+            message: format!("{m} (in case \"{label}\" of {})", src.file),
         })?;
     }
     // Where a key's value came from: the last --set, else the case, else the file's top level.
@@ -297,6 +322,14 @@ fn resolve_case(
             let path = e.path().to_string();
             let message = e.inner().message().trim().to_string();
             let key = full_key(&path, &message);
+            // An unknown table named by a --set key (`no.such.key`): the whole key, from the
+            // argument that gave it.
+            let key = overrides
+                .iter()
+                .rev()
+                .map(|o| o.key.join("."))
+                .find(|k| k.starts_with(&format!("{key}.")))
+                .unwrap_or(key);
             ScenarioError::Parse {
                 origin: Box::new(origin_of(&key)),
                 key: Some(key),
@@ -325,7 +358,7 @@ fn resolve_case(
     })?;
     let mut validated = validated;
     if scenario.excitation.kind == crate::scenario::types::ExcitationKind::Audio {
-        let sound = load_sound(src.file, &scenario).map_err(|(key, value, allowed)| {
+        let sound = load_sound(src.sounds, &scenario).map_err(|(key, value, allowed)| {
             ScenarioError::Invalid(vec![Violation {
                 origin: origin_of(&key),
                 key,
@@ -338,11 +371,11 @@ fn resolve_case(
     Ok((scenario, validated))
 }
 
-/// Reads the sound of an audio excitation (the file relative to the scenario's folder) and
-/// checks it against the scenario: samples in the span, finite, not silent, a rate of at least
-/// twice the band's upper edge, fades of at most half the span.
+/// Reads the sound of an audio excitation (from `sounds`: the scenario's folder, or a
+/// recording's attachments) and checks it against the scenario: samples in the span, finite,
+/// not silent, a rate of at least twice the band's upper edge, fades of at most half the span.
 fn load_sound(
-    scenario_file: &str,
+    sounds: &SoundFiles,
     s: &Scenario,
 ) -> Result<crate::audio::Sound, super::validate::RawViolation> {
     use crate::audio::{Sound, WavError};
@@ -351,16 +384,9 @@ fn load_sound(
         .file
         .clone()
         .expect("validated: an audio excitation names its file");
-    let folder = if scenario_file.starts_with('<') {
-        std::path::Path::new(".")
-    } else {
-        std::path::Path::new(scenario_file)
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-    };
     let shown = format!("\"{file}\"");
     let sound =
-        Sound::load(folder, &file, x.channel, x.start_s, x.duration_s, x.ramp_s).map_err(|e| {
+        Sound::load(sounds, &file, x.channel, x.start_s, x.duration_s, x.ramp_s).map_err(|e| {
             let key = match e {
                 WavError::Channel { .. } => "excitation.channel",
                 WavError::Span { .. } if x.duration_s.is_some() => "excitation.duration_s",
@@ -373,12 +399,18 @@ fn load_sound(
                 "excitation.start_s" => x.start_s.to_string(),
                 _ => shown.clone(),
             };
-            let read_from = folder.join(&file).display().to_string();
-            (
-                key.to_string(),
-                value,
-                format!("a span of a readable sound ({read_from}): {e}"),
-            )
+            let allowed = match (&e, sounds) {
+                (WavError::Missing, SoundFiles::Folder(folder)) => format!(
+                    "an existing WAV file: {} does not exist",
+                    folder.join(&file).display()
+                ),
+                (_, SoundFiles::Folder(folder)) => format!(
+                    "a span of a readable sound ({}): {e}",
+                    folder.join(&file).display()
+                ),
+                (_, SoundFiles::Attached(_)) => format!("a sound attached to the recording: {e}"),
+            };
+            (key.to_string(), value, allowed)
         })?;
     let upper = s.analysis.band_hz[1];
     if sound.sample_rate_hz < 2.0 * upper {
@@ -406,10 +438,30 @@ fn load_sound(
     Ok(sound)
 }
 
-/// A sine's length is `excitation.periods` or `excitation.duration_s`. A later layer (a case over
-/// the file's top level, a `--set` over both) that gives one of them replaces the other given
-/// earlier, so that `--set excitation.duration_s=1` works on a scenario that states its periods.
+/// The amplitude keys of an excitation: at most one is given; a later layer's replaces an
+/// earlier layer's.
+const AMPLITUDE_KEYS: [&str; 4] = [
+    "amplitude_n",
+    "amplitude_v",
+    "amplitude_l_eq_db",
+    "amplitude_fraction_of_fe_ad",
+];
+
+/// A sine's length is `excitation.periods` or `excitation.duration_s`, and an excitation's
+/// amplitude one of [`AMPLITUDE_KEYS`]. A later layer (a case over the file's top level, a
+/// `--set` over both) that gives one of them replaces the others given earlier, so that
+/// `--set excitation.duration_s=1` works on a scenario that states its periods, and
+/// `--set excitation.amplitude_n=2e-3` on one that states its amplitude as a fraction of
+/// F_e,ad.
 fn supersede_partner(merged: &mut Table, key: &str) {
+    if AMPLITUDE_KEYS.contains(&key) {
+        if let Some(Value::Table(x)) = merged.get_mut("excitation") {
+            for other in AMPLITUDE_KEYS.iter().filter(|k| **k != key) {
+                x.remove(*other);
+            }
+        }
+        return;
+    }
     let partner = match key {
         "periods" => "duration_s",
         "duration_s" => "periods",

@@ -9,6 +9,6 @@ pub mod types;
 pub mod validate;
 
 pub use error::{Origin, ScenarioError, Violation};
-pub use load::{load_file, load_str, parse_override, Case, ScenarioSet};
+pub use load::{load_file, load_str, load_str_with, parse_override, Case, ScenarioSet};
 pub use types::Scenario;
 pub use validate::{validate, Validated};
