@@ -163,7 +163,7 @@ fn bad_data_is_refused_with_the_file_line_and_column() {
         ),
         (
             "f_hz,magnitude\n300,1e-3\n400,0\n",
-            "line 3, column `magnitude`: 0 (a magnitude must be > 0)",
+            "line 3, column `magnitude`: 0 (a magnitude must be within 1e-100 to 1e100",
         ),
         (
             "f_hz,magnitude\n300,1e-3\n250,1e-3\n",

@@ -32,7 +32,8 @@ pub const MIN_SAMPLES_PER_PERIOD: usize = 64;
 pub struct Distortion {
     /// Fundamental amplitude A_1 (in the signal's unit).
     pub fundamental: f64,
-    /// THD over harmonics 2-10 \[%\].
+    /// THD over harmonics 2-10 \[%\] (not finite where the fundamental is 0: see
+    /// [`Distortion::thd`]).
     pub thd_percent: f64,
     /// Harmonics 2..10 relative to A_1 \[dB\].
     pub harmonics_db: Vec<f64>,
@@ -40,6 +41,15 @@ pub struct Distortion {
     pub subharmonic_db: Subharmonics,
     /// Smallest m in {1, 2, 3} with v(t) = v(t - mT) over the last m periods, or `None`.
     pub period_multiple: Option<usize>,
+}
+
+impl Distortion {
+    /// The THD \[%\] where it is defined: None where the signal has no fundamental in the
+    /// window (A_1 = 0, e.g. a contact force that is 0 throughout because the housing is off
+    /// the membrane), so that no NaN or infinity reaches a report.
+    pub fn thd(&self) -> Option<f64> {
+        self.thd_percent.is_finite().then_some(self.thd_percent)
+    }
 }
 
 /// Subharmonic content.

@@ -130,14 +130,25 @@ pub fn merge_lines<'a>(
         .filter_map(|v| v["index"].as_u64())
         .collect();
     let expected = total.unwrap_or_else(|| have.last().map_or(0, |m| m + 1));
-    let missing: Vec<u64> = (0..expected).filter(|i| !have.contains(i)).collect();
-    if !missing.is_empty() {
-        let shown: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+    if let Some(beyond_total) = have.iter().find(|i| **i >= expected) {
         return Err(format!(
-            "{} of {expected} {key} are missing (indices {}{}): a shard's output is not among the files",
-            missing.len(),
+            "an entry with index {beyond_total} in a job of {expected} {key} (indices 0 to {})",
+            expected.saturating_sub(1)
+        ));
+    }
+    // Every index is below `expected`, so expected - have.len() are missing; the first 20 are
+    // named (found without walking a huge claimed total).
+    let missing = expected - have.len() as u64;
+    if missing > 0 {
+        let shown: Vec<String> = (0..expected)
+            .filter(|i| !have.contains(i))
+            .take(20)
+            .map(|i| i.to_string())
+            .collect();
+        return Err(format!(
+            "{missing} of {expected} {key} are missing (indices {}{}): a shard's output is not among the files",
             shown.join(", "),
-            if missing.len() > 20 { ", ..." } else { "" }
+            if missing > 20 { ", ..." } else { "" }
         ));
     }
     let mut out = serde_json::json!({ key: items });

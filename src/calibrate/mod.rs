@@ -53,6 +53,10 @@ pub struct Data {
     pub weight: Vec<f64>,
 }
 
+/// The magnitudes a measured response may hold (SI units) \[-\]: far beyond any transfer
+/// function of an ear, yet with finite logarithmic residuals against any model value.
+pub const MAGNITUDE_RANGE: [f64; 2] = [1e-100, 1e100];
+
 impl Data {
     /// Reads the CSV `text` (columns `f_hz`, `magnitude`, optional `phase_deg`, `weight`);
     /// errors name the file, the line and the column.
@@ -85,16 +89,27 @@ impl Data {
             if k > 0 && f[k] <= f[k - 1] {
                 return Err(bad(format!("line {line}, column `f_hz`: {} after {}: frequencies must increase strictly (sort the file)", f[k], f[k - 1])));
             }
-            if m[k] <= 0.0 {
+            // Residuals are 20 log10(model / measured): a magnitude within 1e-100..1e100 keeps
+            // that ratio, and so every reported residual, finite.
+            if !(MAGNITUDE_RANGE[0]..=MAGNITUDE_RANGE[1]).contains(&m[k]) {
                 return Err(bad(format!(
-                    "line {line}, column `magnitude`: {} (a magnitude must be > 0)",
-                    m[k]
+                    "line {line}, column `magnitude`: {} (a magnitude must be within {:e} to {:e}, in SI units)",
+                    m[k], MAGNITUDE_RANGE[0], MAGNITUDE_RANGE[1]
                 )));
             }
-            if weight[k] < 0.0 {
+            if !(0.0..=1e100).contains(&weight[k]) {
                 return Err(bad(format!(
-                    "line {line}, column `weight`: {} (a weight must be >= 0)",
+                    "line {line}, column `weight`: {} (a weight must be within 0 to 1e100)",
                     weight[k]
+                )));
+            }
+            if let Some(p) = phase
+                .as_ref()
+                .map(|p| p[k])
+                .filter(|p| !(-1e6..=1e6).contains(p))
+            {
+                return Err(bad(format!(
+                    "line {line}, column `phase_deg`: {p} (a phase must be within -1e6 to 1e6 deg)"
                 )));
             }
         }

@@ -725,10 +725,13 @@ pub fn merge_shard_lines<'a>(
             ));
         }
         total = Some(l.total);
-        ears.extend(l.ears);
+        ears.extend(l.ears.into_iter().map(|e| (origin.clone(), e)));
     }
     let s = scenario.ok_or("no JSON lines to merge")?;
-    let set = crate::scenario::load_str(&s.file, &s.text, &s.set).map_err(|e| e.to_string())?;
+    // A shard's scenario is read from the line alone: a sound it names is not opened.
+    let no_files = crate::audio::SoundFiles::Attached(Default::default());
+    let set = crate::scenario::load_str_with(&s.file, &s.text, &s.set, &no_files)
+        .map_err(|e| format!("the shards' scenario: {e}"))?;
     let plan = plan(&set).map_err(|e| e.to_string())?;
     if plan.ears.len() != total.unwrap_or(0) {
         return Err(format!(
@@ -737,5 +740,81 @@ pub fn merge_shard_lines<'a>(
             plan.ears.len()
         ));
     }
+    let expected = EarShape {
+        ears: plan.ears.len(),
+        band_ears: plan.n,
+        results: result_names(&set.cases[0].scenario.population).len(),
+        grid: set.cases[0].validated.frequencies_hz.len(),
+    };
+    let mut seen = vec![false; plan.ears.len()];
+    for (origin, e) in &ears {
+        expected
+            .check(e)
+            .map_err(|m| format!("{origin}: ear {}: {m}", e.index))?;
+        if std::mem::replace(&mut seen[e.index], true) {
+            return Err(format!(
+                "{origin}: ear {} is given twice (the same shard merged twice?)",
+                e.index
+            ));
+        }
+    }
+    let ears: Vec<Ear> = ears.into_iter().map(|(_, e)| e).collect();
     summarize(&set, &plan, &ears).map_err(|e| e.to_string())
+}
+
+/// What an ear of a shard line must hold, read as untrusted input.
+struct EarShape {
+    /// Ears of the population (indices below it).
+    ears: usize,
+    /// Ears of the population A, which carry an L_eq,max curve.
+    band_ears: usize,
+    /// Results per ear.
+    results: usize,
+    /// Frequencies of the grid (the curve's length).
+    grid: usize,
+}
+
+impl EarShape {
+    /// Whether `e` is an ear of this population: an index in range, and, unless it failed,
+    /// as many finite results as the population has and a finite curve on its grid.
+    fn check(&self, e: &Ear) -> Result<(), String> {
+        if e.index >= self.ears {
+            return Err(format!(
+                "an index beyond the population's {} ears",
+                self.ears
+            ));
+        }
+        if e.error.is_some() {
+            return Ok(());
+        }
+        if e.results.len() != self.results {
+            return Err(format!(
+                "{} results where the population has {}",
+                e.results.len(),
+                self.results
+            ));
+        }
+        let curve = if e.index < self.band_ears {
+            self.grid
+        } else {
+            0
+        };
+        if e.curve.len() != curve {
+            return Err(format!(
+                "an L_eq,max curve of {} values where the grid has {curve}",
+                e.curve.len()
+            ));
+        }
+        // Results are levels, frequencies and forces: finite and far below 1e300 (a sum of
+        // 1e308 would overflow the mean).
+        if let Some(v) = e
+            .results
+            .iter()
+            .chain(&e.curve)
+            .find(|v| !(v.is_finite() && v.abs() < 1e300))
+        {
+            return Err(format!("a value of {v:e}, not a finite result below 1e300"));
+        }
+        Ok(())
+    }
 }

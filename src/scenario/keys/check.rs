@@ -21,14 +21,11 @@ fn number(v: &toml::Value) -> f64 {
     }
 }
 
-/// The numbers a key holds in `value`, with the value's text (a list's text is the list's).
-fn numbers(value: &toml::Value) -> Vec<(f64, String)> {
+/// The numbers a key holds in `value` (a list's elements, or the one number).
+fn numbers(value: &toml::Value) -> Vec<f64> {
     match value {
-        toml::Value::Array(items) => items
-            .iter()
-            .map(|v| (number(v), toml_text(value)))
-            .collect(),
-        v => vec![(number(v), toml_text(v))],
+        toml::Value::Array(items) => items.iter().map(number).collect(),
+        v => vec![number(v)],
     }
 }
 
@@ -48,28 +45,29 @@ pub fn check_ranges(s: &Scenario) -> Vec<(String, String, String)> {
             continue;
         }
         // (key text, values): a field of each table of a list is `list[i].field`.
-        let mut values: Vec<(String, Vec<(f64, String)>)> = Vec::new();
+        let mut values: Vec<(String, &toml::Value)> = Vec::new();
         match key.path.split_once("[].") {
             Some((list, field)) => {
                 if let Some(toml::Value::Array(items)) = lookup(&root, list) {
                     for (i, item) in items.iter().enumerate() {
                         if let Some(v) = item.get(field) {
-                            values.push((format!("{list}[{i}].{field}"), numbers(v)));
+                            values.push((format!("{list}[{i}].{field}"), v));
                         }
                     }
                 }
             }
             None => {
                 if let Some(v) = lookup(&root, key.path) {
-                    values.push((key.path.to_string(), numbers(v)));
+                    values.push((key.path.to_string(), v));
                 }
             }
         }
         let bad = |x: f64| !key.range.contains(x) || (key.kind == Kind::Count && x.fract() != 0.0);
-        // One violation per key text: its first value out of range.
-        for (k, vs) in values {
-            if let Some((_, text)) = vs.into_iter().find(|(x, _)| bad(*x)) {
-                out.push((k, text, key.allowed()));
+        // One violation per key text: its first value out of range, shown as the key's whole
+        // value (a list as the list), formatted only then (a list of F numbers costs O(F)).
+        for (k, v) in values {
+            if numbers(v).into_iter().any(bad) {
+                out.push((k, toml_text(v), key.allowed()));
             }
         }
     }
