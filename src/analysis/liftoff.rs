@@ -200,7 +200,7 @@ fn trial(
     }
     let thd_percent = window
         .filter(|win| w.t.len() as u64 == win.k_end - win.k_start)
-        .map(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd_percent);
+        .and_then(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd());
     Ok(Trial {
         lift_off: w.lifted,
         thd_percent,
@@ -349,6 +349,32 @@ pub fn default_frequencies_hz() -> Vec<f64> {
     (0..10)
         .map(|i| 200.0 * (4000.0f64 / 200.0).powf(i as f64 / 9.0))
         .collect()
+}
+
+/// The frequencies a lift-off sweep of `set` takes without `--freqs`: the scenario's own
+/// excitation frequencies where it states one (a `excitation.frequency_hz` in the file, a
+/// case or a `--set`; each distinct value once, ascending), else
+/// [`default_frequencies_hz`].
+pub fn frequencies_for(set: &ScenarioSet) -> Vec<f64> {
+    let key = "excitation.frequency_hz";
+    let stated = crate::scenario::locate::locate_key(&set.text, key, None).is_some()
+        || (0..set.cases.len())
+            .any(|i| crate::scenario::locate::locate_key(&set.text, key, Some(i)).is_some())
+        || set
+            .overrides
+            .iter()
+            .any(|o| o.split('=').next().map(str::trim) == Some(key));
+    if !stated {
+        return default_frequencies_hz();
+    }
+    let mut f: Vec<f64> = set
+        .cases
+        .iter()
+        .map(|c| c.scenario.excitation.frequency_hz)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    f.dedup();
+    f
 }
 
 /// The number of points of a scenario: every case at every frequency.

@@ -1,5 +1,6 @@
 //! `rwsim liftoff`: the lift-off onset per case and frequency.
 use super::{print_results, write_file, Failure, JobOutput, Outcome, INTERRUPT};
+use rwsim::files::Kind;
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -9,7 +10,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Scenario file (TOML), implanted.
     scenario: PathBuf,
-    /// Frequencies [Hz], comma-separated (default: 10 log-spaced from 200 Hz to 4 kHz).
+    /// Frequencies [Hz], comma-separated (default: the scenario's excitation.frequency_hz
+    /// where it states one, else 10 log-spaced from 200 Hz to 4 kHz).
     #[arg(long, value_name = "F1,F2,...", value_delimiter = ',')]
     freqs: Option<Vec<f64>>,
     #[command(flatten)]
@@ -29,9 +31,11 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let set = scenario::load_file(&a.scenario, &a.set.set)?;
     super::require_implanted(&set, "liftoff")?;
-    for path in a.csv.iter().chain(&a.plot) {
-        super::guard_output(path, &[&a.scenario])?;
-    }
+    let png = a.plot.as_deref().map(rwsim::report::figures::png_beside);
+    super::check_outputs(
+        &super::outputs(&[(&a.csv, Kind::Csv), (&a.plot, Kind::Svg), (&png, Kind::Png)]),
+        &[&a.scenario],
+    )?;
     let audio = set
         .cases
         .iter()
@@ -48,7 +52,7 @@ pub fn run(a: Args) -> Outcome {
     }
     let freqs = a
         .freqs
-        .unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
+        .unwrap_or_else(|| rwsim::analysis::liftoff::frequencies_for(&set));
     if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
         return Err(Failure::Usage(format!(
             "--freqs: {f} is not a frequency > 0 Hz (a comma-separated list, e.g. 500,1000)"
@@ -76,7 +80,7 @@ pub fn run(a: Args) -> Outcome {
     }
     if let Some(path) = &a.plot {
         let report = rwsim::analysis::freq::run(&set)?;
-        rwsim::report::plot::write_liftoff_svg(&report, &points, path)
+        rwsim::report::plot::write_liftoff_svg(&report, &points, &beyond, path)
             .map_err(anyhow::Error::from)?;
     }
     let printed = if a.output.shard.is_some() || !a.output.json {
@@ -85,7 +89,12 @@ pub fn run(a: Args) -> Outcome {
             if !beyond.is_empty() {
                 println!("beyond the model's validity (no onset where the model holds):");
                 for b in &beyond {
-                    println!("  case \"{}\" at {} Hz: {}", b.label, b.freq_hz, b.message);
+                    println!(
+                        "  case \"{}\" at {}: {}",
+                        b.label,
+                        rwsim::report::terminal::si(b.freq_hz, "Hz"),
+                        b.message
+                    );
                 }
             }
         });
@@ -160,19 +169,19 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
             &a.output,
             || {
                 println!(
-                    "{:<20} {:>8} {:>11} {:>17} {:>11} {:>17} {:>10} {:>7}",
+                    "{:<20} {:>8} {:>14} {:>19} {:>14} {:>26} {:>10} {:>7}",
                     "case",
                     "F_p/mN",
-                    "level/dB",
-                    "bracket/dB",
-                    "linear/dB",
-                    "Leqmax,min/dB",
+                    "level/dB SPL",
+                    "bracket/dB SPL",
+                    "linear/dB SPL",
+                    "L_eq,max min/dB SPL at Hz",
                     "first/ms",
                     "trials"
                 );
                 for s in &sounds {
                     println!(
-                    "{:<20} {:>8.3} {:>11.2} {:>8.2}-{:<8.2} {:>11.2} {:>8.2} @{:>6.0} {:>10.3} {:>7}",
+                    "{:<20} {:>8.3} {:>14.2} {:>9.2}-{:<9.2} {:>14.2} {:>14.2} at {:>6.0} Hz {:>10.3} {:>7}",
                     s.label,
                     s.preload_n * 1e3,
                     s.level_db_spl,
@@ -198,6 +207,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
                     );
                     println!("  {}", bands.join(", "));
                 }
+                println!("level: the sound's lift-off level found in the time domain (bracket: the last levels without and with lift-off); linear: where the linearized ear's contact force first reaches 0; L_eq,max min: the sine's lowest lift-off limit in the band, and where; first: the first lift-off at the level; trials: time-domain runs taken.");
             },
         )
     };

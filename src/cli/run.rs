@@ -58,6 +58,13 @@ pub fn run(a: Args) -> Outcome {
         .iter()
         .map(|c| recording_path(&out, &c.label, single))
         .collect();
+    check_run_outputs(
+        &set,
+        a.scenario.as_deref(),
+        &paths,
+        a.wav_out.as_deref(),
+        single,
+    )?;
     super::handle_signals();
     let multi = indicatif::MultiProgress::new();
     let options = RunOptions {
@@ -70,10 +77,22 @@ pub fn run(a: Args) -> Outcome {
     let mut interrupted = Vec::new();
     let mut refused = Vec::new();
     let mut errors = Vec::new();
+    let text = !a.output.json && a.output.shard.is_none();
     for r in run_cases(&set, &paths, options) {
         match r {
             Ok(r) => results.push(r),
-            Err(e @ RunError::Interrupted { .. }) => interrupted.push(e.to_string()),
+            Err(e @ RunError::Interrupted { .. }) => {
+                if let (
+                    true,
+                    RunError::Interrupted {
+                        label, recording, ..
+                    },
+                ) = (text, &e)
+                {
+                    print_partial(label, std::path::Path::new(recording));
+                }
+                interrupted.push(e.to_string());
+            }
             Err(e @ RunError::Refused { .. }) => refused.push(e.to_string()),
             Err(e) => errors.push(e.to_string()),
         }
@@ -113,6 +132,86 @@ fn check_wav_out(set: &scenario::ScenarioSet, w: &std::path::Path) -> Outcome {
         )));
     }
     Ok(())
+}
+
+/// Every file the run writes (the recordings, the WAVs and their `.json`) through the output
+/// guard: none may be the scenario or a sound it reads, a link, a file of another kind, or
+/// the path of another output.
+fn check_run_outputs(
+    set: &scenario::ScenarioSet,
+    scenario: Option<&std::path::Path>,
+    recordings: &[PathBuf],
+    wav_out: Option<&std::path::Path>,
+    single: bool,
+) -> Outcome {
+    use rwsim::files::Kind;
+    let mut outputs: Vec<(PathBuf, Kind)> =
+        recordings.iter().map(|p| (p.clone(), Kind::Mcap)).collect();
+    if let Some(w) = wav_out {
+        for c in &set.cases {
+            let wav = rwsim::analysis::run::wav_path(w, &c.label, single);
+            let mut json = wav.as_os_str().to_owned();
+            json.push(".json");
+            outputs.push((wav, Kind::Wav));
+            outputs.push((PathBuf::from(json), Kind::Json));
+        }
+    }
+    let sounds: Vec<PathBuf> = set
+        .cases
+        .iter()
+        .filter_map(|c| c.validated.sound.as_ref().map(|s| s.path.clone()))
+        .collect();
+    let inputs: Vec<&std::path::Path> = scenario
+        .into_iter()
+        .chain(sounds.iter().map(PathBuf::as_path))
+        .collect();
+    let outputs: Vec<(&std::path::Path, Kind)> =
+        outputs.iter().map(|(p, k)| (p.as_path(), *k)).collect();
+    super::check_outputs(&outputs, &inputs)
+}
+
+/// What an interrupted case did up to its interruption, as its recording has it: the time
+/// reached and its events by kind (lift-offs with the first one's time).
+fn print_partial(label: &str, recording: &std::path::Path) {
+    let Ok(bytes) = rwsim::files::read_input(recording, rwsim::files::MAX_BINARY_BYTES) else {
+        return;
+    };
+    let name = recording.display().to_string();
+    let Ok(i) = rwsim::record::inspect::inspect(&name, &bytes) else {
+        return;
+    };
+    let t_end = i.t_range_s.map_or(0.0, |[_, b]| b);
+    println!(
+        "case \"{}\": INTERRUPTED at {:.3} ms simulated; recording {} (finished, {} messages)",
+        super::escaped(label),
+        t_end * 1e3,
+        super::escaped(&name),
+        i.message_count
+    );
+    let kind = |e: &serde_json::Value| e["kind"].as_str().unwrap_or("").to_string();
+    let lift_offs: Vec<f64> = i
+        .events
+        .iter()
+        .filter(|e| kind(e) == "lift_off" && e["contact"] == "rwm")
+        .filter_map(|e| e["t_s"].as_f64())
+        .collect();
+    match lift_offs.first() {
+        Some(t) => println!(
+            "  lift-off              yes so far: first at {:.6} ms, {} times",
+            t * 1e3,
+            lift_offs.len()
+        ),
+        None => println!("  lift-off              none so far"),
+    }
+    let mut kinds: std::collections::BTreeMap<String, usize> = Default::default();
+    for e in &i.events {
+        *kinds.entry(kind(e)).or_default() += 1;
+    }
+    let counts: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    println!(
+        "  events                {}",
+        super::escaped(&counts.join(", "))
+    );
 }
 
 /// The text report of one case.
@@ -158,14 +257,15 @@ fn print_case(r: &RunCase) {
         r.min_contact_force_n * 1e3
     );
     println!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
-    if let (Some(thd), Some(thd_f), Some(p), Some([a, b])) = (
-        r.thd_percent,
-        r.thd_contact_force_percent,
-        &r.periodicity,
-        r.distortion_window_s,
-    ) {
+    if let (Some(thd), Some(p), Some([a, b])) =
+        (r.thd_percent, &r.periodicity, r.distortion_window_s)
+    {
+        let force = match r.thd_contact_force_percent {
+            Some(f) => format!("{f:.3} % of the contact force"),
+            None => "none of the contact force (it has no fundamental: off the membrane)".into(),
+        };
         println!(
-            "  distortion            THD {thd:.3} % of y_s, {thd_f:.3} % of the contact force ({:.1}-{:.1} ms)",
+            "  distortion            THD {thd:.3} % of y_s, {force} ({:.1}-{:.1} ms)",
             a * 1e3,
             b * 1e3
         );

@@ -47,13 +47,14 @@ fn case_block(s: &mut String, c: &FreqCase) {
         let _ = writeln!(s, "  preload F_p            {:.3} mN", p * 1e3);
     }
     if let Some(e) = &c.equilibrium {
+        let um = |x: f64| crate::report::terminal::fixed(x * 1e6, 3);
         let _ = writeln!(
             s,
-            "  equilibrium            y_cf = {:.3} um, y_s = {:.3} um, y_mi = {:.3} um, infeed s0 = {:.3} mm",
-            e.y_cf_m * 1e6,
-            e.y_s_m * 1e6,
-            e.y_mi_m * 1e6,
-            e.infeed_m * 1e3
+            "  equilibrium            y_cf = {} um, y_s = {} um, y_mi = {} um, infeed s0 = {} mm",
+            um(e.y_cf_m),
+            um(e.y_s_m),
+            um(e.y_mi_m),
+            crate::report::terminal::fixed(e.infeed_m * 1e3, 3)
         );
         let _ = writeln!(s, "  RWM share of preload   {:.1} %", e.rwm_share * 100.0);
         let _ = writeln!(
@@ -114,6 +115,7 @@ pub fn liftoff_table(points: &[crate::analysis::liftoff::LiftoffPoint]) -> Strin
             opt(p.thd_above_percent)
         );
     }
+    s += "F_e,ad: the linear lift-off limit F_p/|G_F|; onset: the smallest amplitude that lifts off in the time domain; ratio: onset/F_e,ad; Leqmax, Leq_on: the equivalent levels [dB SPL] of F_e,ad and of the onset; THD-/THD+: distortion of y_s just below and just above the onset.\n";
     s
 }
 
@@ -149,8 +151,8 @@ pub fn creep_table(cases: &[crate::analysis::creep::CreepCase]) -> String {
         s += "  lift-off\n";
         for p in &c.probes {
             s += &format!(
-                "  {:>12.4e} {:>12.5} {:>12.5} {:>9}",
-                p.t_s,
+                "  {:>12} {:>12.5} {:>12.5} {:>9}",
+                crate::report::terminal::si(p.t_s, "-"),
                 p.contact_force_n * 1e3,
                 p.y_cf_m * 1e6,
                 p.f1_hz.map_or("-".to_string(), |f| format!("{f:.1}"))
@@ -178,17 +180,18 @@ pub fn creep_table(cases: &[crate::analysis::creep::CreepCase]) -> String {
 /// The table of `rwsim check`.
 pub fn check_table(rows: &[crate::analysis::check::CheckRow]) -> String {
     let mut s = format!(
-        "{:<26} {:<16} {:<62} {:>13} {:>13} {:>9} {}\n",
+        "{:<26} {:<16} {:<62} {:>15} {:>15} {:>9} {}\n",
         "scenario", "case", "check", "expected", "found", "tol", "result"
     );
     for r in rows {
+        let with_unit = |v: f64| format!("{:.6e} {}", v, r.unit).trim_end().to_string();
         s += &format!(
-            "{:<26} {:<16} {:<62} {:>13.6e} {:>13} {:>9} {}\n",
+            "{:<26} {:<16} {:<62} {:>15} {:>15} {:>9} {}\n",
             r.scenario,
             r.case,
             r.check,
-            r.expected,
-            r.found.map_or("-".to_string(), |v| format!("{v:.6e}")),
+            with_unit(r.expected),
+            r.found.map_or("-".to_string(), with_unit),
             r.tolerance,
             match (&r.departure, r.pass) {
                 (Some(_), _) => "departure (see below)",
@@ -202,5 +205,6 @@ pub fn check_table(rows: &[crate::analysis::check::CheckRow]) -> String {
             s += &format!("departure: {} {}: {d}\n", r.case, r.check);
         }
     }
+    s += "expected: the independent value (the linear model, an analytic solution or a second method); found: the time-domain engine's; tol: the relative or absolute tolerance of the check.\n";
     s
 }
