@@ -203,3 +203,179 @@ fn mutated_scenarios_are_run_or_refused_never_a_panic() {
     // The mutations reach both outcomes.
     assert!(tally[0] > cases / 10 && tally[1] > cases / 10, "{tally:?}");
 }
+
+/// Files someone else made: a recording (bit flips, overwritten and cut bytes, a damaged
+/// length) through `inspect`, `verify` and `recover`; a WAV (its header's fields and its data
+/// overwritten, cut) under an audio scenario through `freq`; a CSV (cells replaced by
+/// extremes, cut, bytes that are not UTF-8) through `fit-kelvin` and `calibrate --data`.
+/// Each ends within its time, with exit 0 and finite output, or a refusal (exit 2) naming the
+/// file, or (verify only) exit 1 for a rerun that differs; never a panic or an abort.
+#[test]
+fn mutated_recordings_wavs_and_csvs_are_read_or_refused_never_a_panic() {
+    let cases: usize = std::env::var("RWSIM_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .map_or(90, |n: usize| n / 2);
+    let seed: u64 = std::env::var("RWSIM_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0x00f0_0d5e_ed00_0002);
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-files");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("sounds")).unwrap();
+    // The originals: a short recording, a tone, the shipped CSV samples.
+    let scenario = dir.join("short.toml");
+    std::fs::write(
+        &scenario,
+        "preload_n = 1e-3\n[excitation]\nfrequency_hz = 1000.0\namplitude_n = 0.0013\n\
+         ramp_periods = 5\nperiods = 5\n[transient]\nsamples_per_period = 10\n",
+    )
+    .unwrap();
+    let rec = dir.join("short.mcap");
+    let (_, err, code) = run_bounded(
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            rec.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let recording = std::fs::read(&rec).unwrap();
+    let tone: Vec<f64> = (0..3200)
+        .map(|k| 0.5 * (2.0 * std::f64::consts::PI * 1000.0 * k as f64 / 16000.0).sin())
+        .collect();
+    let wav_path = dir.join("tone.wav");
+    rwsim::audio::wav::write_pcm16(&wav_path, 16_000, &tone, "tone", "fuzz").unwrap();
+    let wav = std::fs::read(&wav_path).unwrap();
+    let audio = dir.join("audio.toml");
+    std::fs::write(
+        &audio,
+        "preload_n = 1e-3\n[analysis]\nband_hz = [200.0, 4000.0]\n[excitation]\nkind = \"audio\"\n\
+         file = \"sounds/tone.wav\"\nlevel_db_spl = 80.0\nramp_s = 0.01\n",
+    )
+    .unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let indentation = std::fs::read(root.join("samples/indentation.csv")).unwrap();
+    let g_act = std::fs::read(root.join("samples/g_act_measured.csv")).unwrap();
+    let mut rng = Rng(seed);
+    let mut tally = [0usize; 2];
+    for k in 0..cases {
+        let (kind, original): (&str, &[u8]) = match k % 4 {
+            0 | 1 => ("recording", &recording),
+            2 => ("wav", &wav),
+            _ => (
+                "csv",
+                if rng.below(2) == 0 {
+                    &indentation
+                } else {
+                    &g_act
+                },
+            ),
+        };
+        let bytes = mutate_bytes(original, kind, &mut rng);
+        let (file, args): (PathBuf, Vec<String>) = match kind {
+            "recording" => {
+                let f = dir.join(format!("case{k}.mcap"));
+                let out = dir.join(format!("case{k}-out.mcap"));
+                let job = ["inspect", "verify", "recover"][rng.below(3)];
+                let mut a = vec![job.to_string(), f.display().to_string()];
+                if job == "recover" {
+                    a.push(out.display().to_string());
+                }
+                (f, a)
+            }
+            "wav" => {
+                let f = dir.join("sounds/tone.wav");
+                (f, vec!["freq".into(), audio.display().to_string()])
+            }
+            _ => {
+                let f = dir.join(format!("case{k}.csv"));
+                let a = if std::ptr::eq(original, &indentation[..]) {
+                    vec!["fit-kelvin".into(), f.display().to_string()]
+                } else {
+                    vec![
+                        "calibrate".into(),
+                        "scenarios/calibrate.toml".into(),
+                        "--data".into(),
+                        f.display().to_string(),
+                        "--set".into(),
+                        "calibrate.starts=1".into(),
+                    ]
+                };
+                (f, a)
+            }
+        };
+        std::fs::write(&file, &bytes).unwrap();
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (stdout, stderr, code) = run_bounded(&a, Duration::from_secs(60));
+        let what = format!("case {k} ({kind}, seed {seed}): {a:?}\n--- stderr\n{stderr}");
+        assert!(!stderr.contains("panicked"), "a panic: {what}");
+        match code {
+            Some(0) => {
+                assert!(!non_finite(&stdout), "non-finite output: {what}\n{stdout}");
+                tally[0] += 1;
+            }
+            Some(2) => {
+                let name = file.file_name().unwrap().to_string_lossy().into_owned();
+                assert!(
+                    stderr.contains(&name) || stderr.contains("excitation.file"),
+                    "the file is not named: {what}"
+                );
+                tally[1] += 1;
+            }
+            // verify: a damaged but readable recording whose rerun differs; calibrate: a fit
+            // that fails on mutated data; both say so.
+            Some(1) if a[0] == "verify" || a[0] == "calibrate" || a[0] == "fit-kelvin" => {
+                assert!(stderr.contains("error"), "{what}");
+            }
+            other => panic!("exit {other:?}: {what}"),
+        }
+    }
+    assert!(tally[0] > 0 && tally[1] > 0, "{tally:?}");
+}
+
+/// One mutation of a file's bytes: bits flipped, a run overwritten, a cut, a length field
+/// made huge, or (text) a cell replaced by an extreme or a byte that is not UTF-8.
+fn mutate_bytes(original: &[u8], kind: &str, rng: &mut Rng) -> Vec<u8> {
+    let mut b = original.to_vec();
+    let n = b.len().max(1);
+    match rng.below(6) {
+        0 => {
+            for _ in 0..1 + rng.below(4) {
+                let i = rng.below(n);
+                b[i] ^= 1 << rng.below(8);
+            }
+        }
+        1 => {
+            let i = rng.below(n);
+            for x in b.iter_mut().skip(i).take(1 + rng.below(16)) {
+                *x = rng.below(256) as u8;
+            }
+        }
+        2 => b.truncate(rng.below(n)),
+        3 if kind == "csv" => {
+            let text = String::from_utf8_lossy(&b).into_owned();
+            let mut cells: Vec<String> = text.split(',').map(String::from).collect();
+            let i = rng.below(cells.len());
+            cells[i] = EXTREMES[rng.below(EXTREMES.len())].to_string();
+            b = cells.join(",").into_bytes();
+        }
+        3 | 4 => {
+            // A length field: the WAV header's sizes (bytes 4 and 40), or an MCAP record's.
+            let at = match kind {
+                "wav" => [4usize, 40][rng.below(2)],
+                _ => 8 + 1 + rng.below(n.saturating_sub(17).max(1)),
+            };
+            if at + 4 <= b.len() {
+                b[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+            }
+        }
+        _ => {
+            let i = rng.below(n);
+            b.insert(i.min(b.len()), 0xff);
+        }
+    }
+    b
+}

@@ -1,0 +1,833 @@
+//! Recordings, WAVs, CSVs and shard lines from someone else are input too, and no output ever
+//! destroys an input. Each test makes the hostile file itself: a recording whose attached
+//! scenario reads outside its folder or raises its own limits, a flipped bit, escape sequences
+//! in the metadata, a WAV that claims 1 GiB, cut and huge shard lines; and every output path a
+//! user can get wrong (an input, a link, a file of another kind, two outputs on one path).
+
+mod common;
+use common::rwsim;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("untrusted")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Runs rwsim in `cwd` with the environment `env`, killed after `limit` (a hang is a failure
+/// that names the command): (stdout, stderr, exit code).
+fn rwsim_in(
+    cwd: &Path,
+    env: &[(&str, &str)],
+    args: &[&str],
+    limit: Duration,
+) -> (String, String, Option<i32>) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
+        .current_dir(cwd)
+        .envs(env.iter().copied())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("rwsim {args:?} hung for {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code(),
+    )
+}
+
+fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(s(path)).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+}
+
+/// A short sine run (0.1 s at 1 kHz, 1 mN, rigid contact) recorded to `out`.
+const SHORT: &str = "preload_n = 1e-3\n[excitation]\nfrequency_hz = 1000.0\namplitude_n = 0.0013\n\
+ramp_periods = 10\nperiods = 10\n[transient]\nsamples_per_period = 10\n";
+
+fn record(d: &Path, name: &str, text: &str) -> PathBuf {
+    let scenario = d.join(format!("{name}.toml"));
+    std::fs::write(&scenario, text).unwrap();
+    let out = d.join(format!("{name}.mcap"));
+    let (_, err, code) = rwsim(&["run", s(&scenario), "--out", s(&out)]);
+    assert_eq!(code, Some(0), "{err}");
+    out
+}
+
+/// A 0.1 s, 1 kHz tone as a 16-bit WAV at 16 kHz.
+fn tone_wav(path: &Path) {
+    let fs = 16_000u32;
+    let x: Vec<f64> = (0..1600)
+        .map(|k| 0.5 * (2.0 * std::f64::consts::PI * 1000.0 * k as f64 / fs as f64).sin())
+        .collect();
+    rwsim::audio::wav::write_pcm16(path, fs, &x, "tone", "test").unwrap();
+}
+
+const AUDIO: &str = "preload_n = 1e-3\n[analysis]\nband_hz = [200.0, 4000.0]\n[excitation]\n\
+kind = \"audio\"\nfile = \"sounds/tone.wav\"\nlevel_db_spl = 80.0\nramp_s = 0.01\n";
+
+/// Copies the recording `src` to `dst` with its attachments edited by `attachments` (name ->
+/// bytes) and its metadata by `meta`: a valid, complete recording that someone could send.
+fn forge(
+    src: &Path,
+    dst: &Path,
+    attachments: impl FnOnce(&mut BTreeMap<String, Vec<u8>>),
+    meta: impl FnOnce(&mut BTreeMap<String, String>),
+) {
+    let bytes = std::fs::read(src).unwrap();
+    let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
+    assert!(stopped.is_none());
+    let mut w = mcap::WriteOptions::new()
+        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
+        .unwrap();
+    let mut ids = BTreeMap::new();
+    for (id, ch) in &c.channels {
+        let sc = &c.schemas[&ch.schema_id];
+        let sid = w.add_schema(&sc.name, &sc.encoding, &sc.data).unwrap();
+        let cid = w
+            .add_channel(sid, &ch.topic, &ch.message_encoding, &BTreeMap::new())
+            .unwrap();
+        ids.insert(*id, cid);
+    }
+    for (n, (id, m)) in c.messages.iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: ids[id],
+            sequence: n as u32,
+            log_time: m.log_time,
+            publish_time: m.log_time,
+        };
+        w.write_to_known_channel(&header, &m.data).unwrap();
+    }
+    let mut att: BTreeMap<String, Vec<u8>> = c
+        .attachments
+        .iter()
+        .map(|(k, (_, d))| (k.clone(), d.clone()))
+        .collect();
+    attachments(&mut att);
+    for (name, data) in &att {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.clone(),
+            media_type: "application/octet-stream".into(),
+            data: std::borrow::Cow::Borrowed(data),
+        })
+        .unwrap();
+    }
+    let mut m = c.metadata["rwsim"].clone();
+    meta(&mut m);
+    w.write_metadata(&mcap::records::Metadata {
+        name: "rwsim".into(),
+        metadata: m,
+    })
+    .unwrap();
+    w.finish().unwrap();
+}
+
+fn edit_scenario(att: &mut BTreeMap<String, Vec<u8>>, edit: impl FnOnce(String) -> String) {
+    let text = String::from_utf8(att["scenario.toml"].clone()).unwrap();
+    att.insert("scenario.toml".into(), edit(text).into_bytes());
+}
+
+#[test]
+fn an_audio_recording_carries_its_sound_and_verifies_from_any_folder() {
+    let d = dir("carries");
+    std::fs::create_dir_all(d.join("sounds")).unwrap();
+    tone_wav(&d.join("sounds/tone.wav"));
+    let rec = record(&d, "audio", AUDIO);
+    let i = rwsim::record::inspect::inspect("audio", &std::fs::read(&rec).unwrap()).unwrap();
+    let carried = &i.sounds["sounds/tone.wav"];
+    assert_eq!(**carried, std::fs::read(d.join("sounds/tone.wav")).unwrap());
+    assert_eq!(
+        i.metadata["sound_sha256"],
+        rwsim::audio::sha256_hex(carried)
+    );
+    // The sound is gone from the disk and the recording is verified elsewhere.
+    std::fs::remove_dir_all(d.join("sounds")).unwrap();
+    let elsewhere = dir("carries-elsewhere");
+    std::fs::copy(&rec, elsewhere.join("audio.mcap")).unwrap();
+    let (out, err, code) = rwsim_in(
+        &elsewhere,
+        &[],
+        &["verify", "--samples", "audio.mcap"],
+        Duration::from_secs(120),
+    );
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(out.contains("MATCHES"), "{out}");
+    // A carried sound that is not the one its hash names is refused.
+    let bad = d.join("swapped.mcap");
+    forge(
+        &rec,
+        &bad,
+        |a| {
+            let w = a.get_mut("sound/sounds/tone.wav").unwrap();
+            let n = w.len();
+            w[n - 2] ^= 1;
+        },
+        |_| {},
+    );
+    let (_, err, code) = rwsim(&["verify", s(&bad)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("SHA-256"), "{err}");
+}
+
+#[test]
+fn a_recording_that_names_a_file_outside_it_is_refused_without_opening_it() {
+    let d = dir("outside");
+    std::fs::create_dir_all(d.join("sounds")).unwrap();
+    tone_wav(&d.join("sounds/tone.wav"));
+    let rec = record(&d, "audio", AUDIO);
+    // A FIFO that would hang any reader that opened it, named absolute and by `..`.
+    let fifo = d.join("fifo.wav");
+    mkfifo(&fifo);
+    let abs = s(&fifo).to_string();
+    for (name, path) in [("absolute", abs.as_str()), ("dotdot", "../fifo.wav")] {
+        let forged = d.join(format!("{name}.mcap"));
+        forge(
+            &rec,
+            &forged,
+            |a| {
+                edit_scenario(a, |t| t.replace("sounds/tone.wav", path));
+                a.remove("sound/sounds/tone.wav");
+            },
+            |m| {
+                m.remove("sound_file");
+                m.remove("sound_sha256");
+            },
+        );
+        let (out, err, code) = rwsim_in(
+            &d.join("sounds"),
+            &[],
+            &["verify", s(&forged)],
+            Duration::from_secs(60),
+        );
+        assert_eq!(code, Some(2), "{name}: {out}{err}");
+        assert!(err.contains("excitation.file"), "{name}: {err}");
+        assert!(
+            err.contains("is absolute") || err.contains("leaves its folder"),
+            "{name}: {err}"
+        );
+        assert!(err.contains("is not attached"), "{name}: {err}");
+    }
+    // The same through --set in the metadata.
+    let forged = d.join("set.mcap");
+    forge(
+        &rec,
+        &forged,
+        |_| {},
+        |m| {
+            m.insert(
+                "set_args".into(),
+                serde_json::to_string(&[format!("excitation.file=\"{abs}\"")]).unwrap(),
+            );
+        },
+    );
+    let (_, err, code) = rwsim_in(&d, &[], &["verify", s(&forged)], Duration::from_secs(60));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("excitation.file") && err.contains("absolute"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_recording_cannot_raise_the_limits_of_its_rerun() {
+    let d = dir("limits");
+    let rec = record(&d, "short", SHORT);
+    let forged = d.join("huge.mcap");
+    forge(
+        &rec,
+        &forged,
+        |a| {
+            edit_scenario(a, |t| {
+                t.replace("\nperiods = 10\n", "\nperiods = 1000000\n")
+                    + "[limits]\nmax_steps = 1000000000000\nmax_samples = 1000000000000\n"
+            })
+        },
+        |_| {},
+    );
+    let t0 = Instant::now();
+    let (out, err, code) = rwsim_in(&d, &[], &["verify", s(&forged)], Duration::from_secs(60));
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("this machine's limits") && err.contains("--max-s"),
+        "{err}"
+    );
+    assert!(err.contains("would"), "the estimate is given: {err}");
+    assert!(t0.elapsed() < Duration::from_secs(30));
+    // Raised on verify's own command line, the estimate is still refused above it.
+    let (_, err, code) = rwsim(&[
+        "verify",
+        "--max-samples",
+        "1000000000000",
+        "--max-steps",
+        "1000",
+        s(&forged),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("limits.max_steps` = 1000"), "{err}");
+}
+
+#[test]
+fn verify_reruns_in_a_private_folder_and_leaves_nothing_behind() {
+    let d = dir("scratch");
+    let rec = record(&d, "short", SHORT);
+    let tmp = d.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    // Planted: a folder of the old fixed name and a link, both must stay as they are.
+    let planted = tmp.join(format!("rwsim-verify-{}", std::process::id()));
+    std::fs::create_dir_all(&planted).unwrap();
+    std::fs::write(planted.join("mine.txt"), "keep").unwrap();
+    let target = d.join("target");
+    std::fs::create_dir_all(&target).unwrap();
+    std::os::unix::fs::symlink(&target, tmp.join("rwsim-verify-link")).unwrap();
+    let (out, err, code) = rwsim_in(
+        &d,
+        &[("TMPDIR", s(&tmp))],
+        &["verify", s(&rec)],
+        Duration::from_secs(60),
+    );
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert_eq!(
+        std::fs::read_to_string(planted.join("mine.txt")).unwrap(),
+        "keep"
+    );
+    assert_eq!(std::fs::read_dir(&target).unwrap().count(), 0);
+    let left: Vec<_> = std::fs::read_dir(&tmp)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "only the planted entries remain: {left:?}");
+}
+
+/// Flips one bit in the middle of the first chunk's compressed records.
+fn flip_in_first_chunk(bytes: &mut [u8]) -> usize {
+    let mut pos = 8;
+    while bytes[pos] != 0x06 {
+        pos += 9 + u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+    }
+    let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+    let at = pos + 9 + len / 2;
+    bytes[at] ^= 0x08;
+    pos
+}
+
+#[test]
+fn a_flipped_bit_is_found_by_its_crc_and_the_chunk_is_skipped() {
+    let d = dir("crc");
+    let rec = record(&d, "short", SHORT);
+    let mut b = std::fs::read(&rec).unwrap();
+    let chunk = flip_in_first_chunk(&mut b);
+    let flipped = d.join("flipped.mcap");
+    std::fs::write(&flipped, &b).unwrap();
+    let (out, err, code) = rwsim(&["inspect", "--json", s(&flipped)]);
+    assert_eq!(code, Some(0), "{err}");
+    let i: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(i["complete"], false, "{i}");
+    let failures = i["crc_failures"].as_array().unwrap();
+    assert_eq!(failures.len(), 1, "{i}");
+    assert!(
+        failures[0]
+            .as_str()
+            .unwrap()
+            .contains(&format!("chunk at byte {chunk}")),
+        "{i}"
+    );
+    // Not a reference, and not "matching".
+    let (out, err, code) = rwsim(&["verify", "--samples", s(&flipped)]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(!out.contains("MATCHES"));
+    assert!(err.contains("CRC"), "{err}");
+    // recover keeps what passed and says what it dropped.
+    let fixed = d.join("fixed.mcap");
+    let (out, err, code) = rwsim(&["recover", "--json", s(&flipped), s(&fixed)]);
+    assert_eq!(code, Some(0), "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(r["dropped"].as_array().unwrap().len(), 1, "{r}");
+    let whole = rwsim::record::inspect::inspect("whole", &std::fs::read(&rec).unwrap()).unwrap();
+    let kept = rwsim::record::inspect::inspect("fixed", &std::fs::read(&fixed).unwrap()).unwrap();
+    assert!(kept.complete && kept.crc_failures.is_empty());
+    // The dropped chunk's messages are missing; the recovered event and its log line added.
+    assert!(kept.message_count + 2 <= whole.message_count + 2);
+    assert!(
+        kept.message_count < whole.message_count,
+        "a chunk was dropped"
+    );
+    // A bit flipped in the metadata record (outside the chunks): the data section's CRC.
+    let mut b = std::fs::read(&rec).unwrap();
+    let at = b
+        .windows(12)
+        .position(|w| w == b"rwsim_versio")
+        .expect("metadata");
+    b[at + 2] ^= 0x01;
+    let meta = d.join("meta.mcap");
+    std::fs::write(&meta, &b).unwrap();
+    let i = rwsim::record::inspect::inspect("meta", &b).unwrap();
+    assert!(!i.complete);
+    assert!(
+        i.crc_failures.iter().any(|f| f.contains("data section")),
+        "{:?}",
+        i.crc_failures
+    );
+    let _ = meta;
+}
+
+#[test]
+fn escape_sequences_from_a_recording_never_reach_the_terminal() {
+    let d = dir("escapes");
+    let rec = record(&d, "short", SHORT);
+    let forged = d.join("escapes.mcap");
+    forge(
+        &rec,
+        &forged,
+        |_| {},
+        |m| {
+            m.insert("git_revision".into(), "9\x1b[31mred\x1b]0;title\x07".into());
+        },
+    );
+    for args in [
+        vec!["inspect", s(&forged)],
+        vec!["verify", s(&forged)],
+        vec!["diff", s(&rec), s(&forged)],
+    ] {
+        let (out, err, _) = rwsim(&args);
+        for text in [&out, &err] {
+            assert!(
+                !text.contains('\x1b') && !text.contains('\x07'),
+                "{args:?}: {text:?}"
+            );
+        }
+    }
+    let (out, _, _) = rwsim(&["verify", s(&forged)]);
+    assert!(out.contains("9\\u{1b}[31mred"), "{out}");
+}
+
+/// The recording's bytes whole: a complete recording of the old or the new run.
+fn whole_recording(path: &Path) -> Option<u64> {
+    let b = std::fs::read(path).ok()?;
+    let i = rwsim::record::inspect::inspect("r", &b).ok()?;
+    i.complete.then_some(i.message_count)
+}
+
+#[test]
+fn bless_is_atomic_under_kill_and_takes_the_recording_lock() {
+    let d = dir("bless");
+    let rec = record(&d, "short", SHORT);
+    let old = d.join("old.mcap");
+    // A reference that differs (its impacts removed), so that bless rewrites it.
+    common::rewrite_recording(
+        &rec,
+        &old,
+        |topic, v| !(topic == "/events" && v["kind"] == "impact"),
+        |_| {},
+    );
+    let old_count = whole_recording(&old).unwrap();
+    let new_count = whole_recording(&rec).unwrap();
+    assert_ne!(old_count, new_count);
+    // SIGKILL at times spread over a bless: the reference is always one of the two, whole.
+    let pristine = std::fs::read(&old).unwrap();
+    let (mut saw_old, mut saw_new) = (false, false);
+    for k in 0..12u64 {
+        let r = d.join("r.mcap");
+        std::fs::write(&r, &pristine).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
+            .env("TMPDIR", &d)
+            .args(["verify", "--bless", s(&r)])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(20 + 15 * k));
+        let _ = child.kill();
+        child.wait().unwrap();
+        match whole_recording(&r) {
+            Some(n) if n == old_count => saw_old = true,
+            Some(n) if n == new_count => saw_new = true,
+            other => panic!("trial {k}: the reference is neither old nor new: {other:?}"),
+        }
+        // Nothing half-written is left beside it.
+        let names: Vec<String> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(".r.mcap"))
+            .collect();
+        for n in names {
+            let _ = std::fs::remove_file(d.join(n));
+        }
+    }
+    assert!(saw_old || saw_new);
+    // While another process holds the recording's lock (as `rwsim run --out` does), bless
+    // is refused and the file is untouched.
+    let r = d.join("locked.mcap");
+    std::fs::write(&r, &pristine).unwrap();
+    let held = std::fs::OpenOptions::new().read(true).open(&r).unwrap();
+    held.lock().unwrap();
+    let (out, err, code) = rwsim(&["verify", "--bless", s(&r)]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(err.contains("another process is writing"), "{err}");
+    assert_eq!(std::fs::read(&r).unwrap(), pristine);
+    drop(held);
+    // Through a link: refused, and the link's target untouched.
+    let link = d.join("link.mcap");
+    std::os::unix::fs::symlink(&r, &link).unwrap();
+    let (_, err, code) = rwsim(&["verify", "--bless", s(&link)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("symbolic link"), "{err}");
+    assert_eq!(std::fs::read(&r).unwrap(), pristine);
+}
+
+#[test]
+fn every_output_is_guarded_against_inputs_links_other_kinds_and_each_other() {
+    let d = dir("guard");
+    std::fs::create_dir_all(d.join("sounds")).unwrap();
+    tone_wav(&d.join("sounds/tone.wav"));
+    let scenario = d.join("audio.toml");
+    std::fs::write(&scenario, AUDIO).unwrap();
+    let wav = d.join("sounds/tone.wav");
+    let wav_before = std::fs::read(&wav).unwrap();
+    let notes = d.join("notes.txt");
+    std::fs::write(&notes, "my notes").unwrap();
+    let png_target = d.join("precious.png");
+    std::fs::write(&png_target, "not a png, my file").unwrap();
+    std::os::unix::fs::symlink(&png_target, d.join("p.png")).unwrap();
+    std::os::unix::fs::symlink(&notes, d.join("o.wav.json")).unwrap();
+    let out = d.join("o.mcap");
+    let (o, w) = (s(&out), s(&d).to_string());
+    let run_wav = |wav_out: &str| -> Vec<String> {
+        ["run", s(&scenario), "--out", o, "--wav-out", wav_out]
+            .map(String::from)
+            .to_vec()
+    };
+    let args = |a: &[&str]| -> Vec<String> { a.iter().map(|x| x.to_string()).collect() };
+    let (liftoff, population) = (
+        common::scenario_path("liftoff.toml"),
+        common::scenario_path("population.toml"),
+    );
+    let (p_svg, o_wav) = (format!("{w}/p.svg"), format!("{w}/o.wav"));
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        // --wav-out over the scenario, over the input WAV, over the recording.
+        (run_wav(s(&scenario)), "input of this command"),
+        (run_wav(s(&wav)), "input of this command"),
+        (run_wav(o), "two outputs"),
+        // Its .json beside it through a link.
+        (run_wav(&o_wav), "symbolic link"),
+        // recover over a text file.
+        (args(&["recover", o, s(&notes)]), "not an MCAP recording"),
+        // The PNG beside a plot through a link: freq draws no PNG, population does.
+        (args(&["freq", s(&liftoff), "--plot", &p_svg]), ""),
+        (
+            args(&[
+                "population",
+                s(&population),
+                "--set",
+                "population.samples=2",
+                "--set",
+                "population.sensitivities=false",
+                "--plot",
+                &p_svg,
+            ]),
+            "symbolic link",
+        ),
+        // A CSV over a text file that is not a CSV.
+        (
+            args(&["freq", s(&liftoff), "--csv", s(&notes)]),
+            "not a CSV file",
+        ),
+    ];
+    // The recording must exist first for recover.
+    let (_, err, code) = rwsim(&["run", "--out", o]);
+    assert_eq!(code, Some(0), "{err}");
+    for (args, says) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (stdout, err, code) = rwsim(&args);
+        if says.is_empty() {
+            // freq draws only the SVG: the link beside it is no output of freq.
+            assert_eq!(code, Some(0), "{args:?}: {err}");
+            continue;
+        }
+        assert_eq!(code, Some(2), "{args:?}: {stdout}{err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    assert_eq!(std::fs::read(&wav).unwrap(), wav_before);
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "my notes");
+    assert_eq!(
+        std::fs::read_to_string(&png_target).unwrap(),
+        "not a png, my file"
+    );
+    assert_eq!(std::fs::read_to_string(&scenario).unwrap(), AUDIO);
+    assert!(whole_recording(&out).is_some(), "the recording is intact");
+}
+
+#[test]
+fn a_wav_that_claims_a_gigabyte_is_refused_under_a_small_address_space() {
+    let d = dir("gigawav");
+    std::fs::create_dir_all(d.join("sounds")).unwrap();
+    let path = d.join("sounds/tone.wav");
+    tone_wav(&path);
+    let mut b = std::fs::read(&path).unwrap();
+    let at = b.windows(4).position(|w| w == b"data").unwrap();
+    b[at + 4..at + 8].copy_from_slice(&(1u32 << 30).to_le_bytes());
+    std::fs::write(&path, &b).unwrap();
+    let scenario = d.join("audio.toml");
+    std::fs::write(&scenario, AUDIO).unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rwsim"));
+    cmd.args(["freq", s(&scenario)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    // SAFETY: setrlimit is async-signal-safe; the closure touches nothing else.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(&mut cmd, || {
+            let lim = libc::rlimit {
+                rlim_cur: 3 << 30,
+                rlim_max: 3 << 30,
+            };
+            if libc::setrlimit(libc::RLIMIT_AS, &lim) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("excitation.file") && err.contains("claims"),
+        "{err}"
+    );
+}
+
+/// A population shard line of `scenarios/population.toml` at 4 samples, without sensitivities.
+fn shard_line(d: &Path) -> (PathBuf, serde_json::Value) {
+    let (out, err, code) = rwsim(&[
+        "population",
+        "scenarios/population.toml",
+        "--set",
+        "population.samples=4",
+        "--set",
+        "population.sensitivities=false",
+        "--shard",
+        "1/1",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let p = d.join("shard.jsonl");
+    std::fs::write(&p, &out).unwrap();
+    (p, serde_json::from_str(out.trim()).unwrap())
+}
+
+#[test]
+fn merge_refuses_damaged_shard_lines_naming_the_file_and_line() {
+    let d = dir("merge");
+    let (good, line) = shard_line(&d);
+    let (_, err, code) = rwsim(&["merge", s(&good)]);
+    assert_eq!(code, Some(0), "{err}");
+    let variants: Vec<(&str, serde_json::Value, &str)> = vec![
+        (
+            "short",
+            {
+                let mut l = line.clone();
+                l["ears"][0]["results"].as_array_mut().unwrap().pop();
+                l
+            },
+            "results where the population has",
+        ),
+        (
+            "huge",
+            {
+                let mut l = line.clone();
+                l["ears"][1]["results"][0] = serde_json::json!(1e308);
+                l
+            },
+            "not a finite result",
+        ),
+        (
+            "beyond",
+            {
+                let mut l = line.clone();
+                l["ears"][2]["index"] = serde_json::json!(1_000_000);
+                l
+            },
+            "beyond the population",
+        ),
+        (
+            "curve",
+            {
+                let mut l = line.clone();
+                l["ears"][0]["curve"].as_array_mut().unwrap().truncate(3);
+                l
+            },
+            "curve of 3 values",
+        ),
+    ];
+    for (name, l, says) in variants {
+        let p = d.join(format!("{name}.jsonl"));
+        std::fs::write(&p, serde_json::to_string(&l).unwrap() + "\n").unwrap();
+        let (_, err, code) = rwsim(&["merge", s(&p)]);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(
+            err.contains(&format!("{}:1", s(&p))) && err.contains(says),
+            "{name}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    // A lift-off shard claiming 1e18 points ends at once, naming the first missing ones.
+    let p = d.join("total.jsonl");
+    std::fs::write(
+        &p,
+        "{\"points\": [{\"index\": 0}], \"total\": 1000000000000000000}\n",
+    )
+    .unwrap();
+    let (_, err, code) = rwsim_in(&d, &[], &["merge", s(&p)], Duration::from_secs(20));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("are missing (indices 1, 2, 3"), "{err}");
+    // A FIFO and a missing file are refused at once, with exit 2.
+    let fifo = d.join("fifo.jsonl");
+    mkfifo(&fifo);
+    for p in [fifo, d.join("missing.jsonl")] {
+        let (_, err, code) = rwsim_in(&d, &[], &["merge", s(&p)], Duration::from_secs(20));
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains(s(&p)), "{err}");
+    }
+    let (_, err, code) = rwsim(&["inspect", s(&d.join("missing.mcap"))]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("does not exist"), "{err}");
+}
+
+#[test]
+fn fifos_as_inputs_are_refused_and_nothing_hangs() {
+    let d = dir("fifos");
+    let fifo = d.join("in.fifo");
+    mkfifo(&fifo);
+    for args in [
+        vec!["freq", s(&fifo)],
+        vec!["calibrate", "scenarios/calibrate.toml", "--data", s(&fifo)],
+        vec!["inspect", s(&fifo)],
+        vec!["verify", s(&fifo)],
+        vec!["fit-kelvin", s(&fifo)],
+    ] {
+        let (_, err, code) = rwsim_in(
+            Path::new(env!("CARGO_MANIFEST_DIR")),
+            &[],
+            &args,
+            Duration::from_secs(20),
+        );
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains("FIFO"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn results_that_would_not_be_finite_are_refused_or_left_out_with_a_reason() {
+    let d = dir("finite");
+    // A magnitude of 1e-320 would give an infinite residual: refused with the line.
+    let data = d.join("g.csv");
+    std::fs::write(&data, "f_hz,magnitude\n500,1e-6\n1000,1e-320\n2000,1e-7\n").unwrap();
+    let (_, err, code) = rwsim(&["calibrate", "scenarios/calibrate.toml", "--data", s(&data)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("line 3") && err.contains("magnitude"), "{err}");
+    // A layer so stiff that the housing flies off the membrane for the whole window: the
+    // contact force has no fundamental, and no THD of it is reported (never null).
+    let out = d.join("stiff.mcap");
+    let (stdout, err, code) = rwsim(&[
+        "run",
+        "scenarios/layer.toml",
+        "--set",
+        "layer.stiffness_n_per_m=4294967296",
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        !stdout.contains("null") && !stdout.contains("NaN"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn calibrate_check_and_verify_exit_130_and_143_on_signals() {
+    let d = dir("signals");
+    let rec = record(
+        &d,
+        "long",
+        &SHORT.replace("\nperiods = 10\n", "\nperiods = 3000\n"),
+    );
+    let tmp = d.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let cases: Vec<(Vec<&str>, i32, &str)> = vec![
+        (
+            vec![
+                "calibrate",
+                "scenarios/calibrate.toml",
+                "--data",
+                "samples/g_act_measured.csv",
+                "--set",
+                "calibrate.starts=1000",
+            ],
+            libc::SIGINT,
+            "130",
+        ),
+        (
+            vec![
+                "check",
+                "scenarios/liftoff.toml",
+                "--set",
+                "excitation.periods=30000",
+            ],
+            libc::SIGTERM,
+            "143",
+        ),
+        (vec!["verify", s(&rec)], libc::SIGINT, "130"),
+    ];
+    for (args, sig, code) in cases {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("TMPDIR", &tmp)
+            .args(&args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        // SAFETY: a valid pid of our own child and a valid signal number.
+        unsafe {
+            libc::kill(child.id() as i32, sig);
+        }
+        let t0 = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            assert!(
+                t0.elapsed() < Duration::from_secs(30),
+                "{args:?} did not stop"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let status = child.wait().unwrap();
+        assert_eq!(
+            status.code().map(|c| c.to_string()).as_deref(),
+            Some(code),
+            "{args:?}: {status:?}"
+        );
+    }
+    // verify's private folder is gone after its interruption.
+    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0);
+}
