@@ -18,6 +18,7 @@ the GIL and stop on Ctrl-C (KeyboardInterrupt), recordings finished first.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -56,6 +57,32 @@ except ImportError:  # pragma: no cover - depends on the environment
     _pd = None
 
 
+def _path(v: Any, what: str) -> str:
+    """A path argument as text, or InputError naming the argument."""
+    if not isinstance(v, (str, os.PathLike)):
+        raise InputError(f"{what}: expected a path (str or os.PathLike), got {type(v).__name__}")
+    p = os.fspath(v)
+    if not isinstance(p, str):
+        raise InputError(f"{what}: expected a text path, got {type(p).__name__}")
+    return p
+
+
+def _inputs(fn):
+    """Wrong argument types and values raise :class:`InputError`, as the CLI's exit 2, instead
+    of TypeError, ValueError or UnicodeEncodeError from the conversion to the Rust types."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except RwsimError:
+            raise
+        except (TypeError, ValueError, OverflowError, UnicodeError) as e:
+            raise InputError(f"{fn.__name__}: bad argument: {e}") from None
+
+    return wrapper
+
+
 def _toml_value(key: str, v: Any) -> str:
     """A Python value as the TOML text of ``--set key=value``."""
     if isinstance(v, bool):
@@ -91,6 +118,7 @@ class Scenario:
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]", None]
 
 
+@_inputs
 def load_scenario(
     path_or_toml: ScenarioLike = None, set: Optional[Mapping[str, Any]] = None
 ) -> Scenario:
@@ -101,6 +129,10 @@ def load_scenario(
     ``set``: overrides, ``{"preload_n": 5e-3, "excitation.periods": 20}``, as ``--set``.
     Raises :class:`InputError` with the CLI's message on bad input.
     """
+    if set is not None and not isinstance(set, Mapping):
+        raise InputError(f"set: expected a mapping of scenario keys to values, got {type(set).__name__}")
+    if any(not isinstance(k, str) for k in (set or {})):
+        raise InputError("set: every key must be a scenario key as text, e.g. \"preload_n\"")
     extra = [f"{k}={_toml_value(k, v)}" for k, v in (set or {}).items()]
     if isinstance(path_or_toml, Scenario):
         file, text, sets = path_or_toml.file, path_or_toml.text, list(path_or_toml.set) + extra
@@ -111,13 +143,7 @@ def load_scenario(
         if isinstance(path_or_toml, str) and ("\n" in s or "=" in s) and not os.path.exists(s):
             file, text = "<string>", s
         else:
-            try:
-                with open(s, encoding="utf-8") as f:
-                    text = f.read()
-            except OSError as e:
-                raise InputError(f"{s}: cannot read the scenario: {e.strerror}") from None
-            except UnicodeDecodeError as e:
-                raise InputError(f"{s}: not UTF-8 text: {e}") from None
+            text = _rwsim.read_text_file(s)
             file = s
         sets = extra
     info = json.loads(_rwsim.load(file, text, sets))
@@ -147,6 +173,7 @@ def _arrays(v: Any) -> Any:
     return v
 
 
+@_inputs
 def freq(scenario: ScenarioLike = None, *, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
     """``rwsim freq --json``: per case the equilibrium, G_act, G_F, G_io,rev, the resonances and
     L_eq,max over ``frequencies_hz``. Lists of numbers are numpy arrays."""
@@ -154,6 +181,7 @@ def freq(scenario: ScenarioLike = None, *, set: Optional[Mapping[str, Any]] = No
     return _arrays(json.loads(_rwsim.freq(*s._args())))
 
 
+@_inputs
 def liftoff(
     scenario: ScenarioLike = None,
     *,
@@ -168,6 +196,7 @@ def liftoff(
     return _arrays(json.loads(_rwsim.liftoff(*s._args(), f)))
 
 
+@_inputs
 def creep(
     scenario: ScenarioLike,
     *,
@@ -182,6 +211,7 @@ def creep(
     return _arrays(json.loads(_rwsim.creep(*s._args(), o)))
 
 
+@_inputs
 def population(scenario: ScenarioLike, *, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
     """``rwsim population --json``: the ear across a population (``[population]``):
     percentiles, the risk below the threshold, Sobol indices, the L_eq,max band and every
@@ -209,6 +239,7 @@ def population_table(report: Dict[str, Any]) -> Any:
     return _frame(cols)
 
 
+@_inputs
 def calibrate(
     scenario: ScenarioLike,
     data: Union[str, "os.PathLike[str]"],
@@ -219,12 +250,8 @@ def calibrate(
     frequency response in the CSV file ``data`` (columns f_hz, magnitude, optionally
     phase_deg, weight)."""
     s = _scenario(scenario, set)
-    path = os.fspath(data)
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    path = _path(data, "data")
+    text = _rwsim.read_text_file(path)
     return _arrays(json.loads(_rwsim.calibrate(*s._args(), path, text)))
 
 
@@ -246,6 +273,7 @@ class RunResult:
     recording: Optional[str]
 
 
+@_inputs
 def run(
     scenario: ScenarioLike = None,
     *,
@@ -266,11 +294,13 @@ def run(
     if tmp is not None:
         paths = [os.path.join(tmp, f"case{i}.mcap") for i in range(len(s.cases))]
     else:
-        paths = _rwsim.recording_paths(os.fspath(out), list(s.cases))
+        paths = _rwsim.recording_paths(_path(out, "out"), list(s.cases))
     doc = json.loads(_rwsim.run(*s._args(), paths))
     results = []
     for case, path in zip(doc["cases"], paths):
         rec = read_recording(path, frames=False)
+        if tmp is not None:
+            case["recording"] = None  # read back and removed: no file to name
         results.append(
             RunResult(
                 label=case["label"],
@@ -332,6 +362,7 @@ def _trajectory(rec: Dict[str, Any]) -> Any:
     return _frame(cols)
 
 
+@_inputs
 def read_recording(path: Union[str, "os.PathLike[str]"], *, frames: bool = True) -> Dict[str, Any]:
     """Reads any rwsim recording (MCAP), also a truncated one.
 
@@ -340,7 +371,7 @@ def read_recording(path: Union[str, "os.PathLike[str]"], *, frames: bool = True)
     ``log_time_ns`` (a DataFrame with pandas, else a dict of numpy arrays). With
     ``frames=False`` the topics hold the raw ``{"schema", "log_time_ns", "messages"}``.
     """
-    raw = json.loads(_rwsim.read_recording(os.fspath(path)))
+    raw = json.loads(_rwsim.read_recording(_path(path, "path")))
     if frames:
         raw["topics"] = {
             k: _frame(_columns(v["messages"], v["log_time_ns"])) for k, v in raw["topics"].items()

@@ -192,7 +192,7 @@ fn liftoff(
 ) -> PyResult<String> {
     let set = load_set(file, text, &sets)?;
     require_implanted(&set, "liftoff")?;
-    let freqs = freqs_hz.unwrap_or_else(rwsim::analysis::liftoff::default_frequencies_hz);
+    let freqs = freqs_hz.unwrap_or_else(|| rwsim::analysis::liftoff::frequencies_for(&set));
     if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
         return Err(input(format!("freqs_hz: {f} is not a frequency > 0 Hz")));
     }
@@ -297,7 +297,9 @@ fn calibrate(
 /// "stopped"}` (`stopped`: why the reading stopped early, if it did).
 #[pyfunction]
 fn read_recording(py: Python<'_>, path: &str) -> PyResult<String> {
-    let bytes = std::fs::read(path).map_err(|e| input(format!("{path}: {e}")))?;
+    let bytes =
+        rwsim::files::read_input(std::path::Path::new(path), rwsim::files::MAX_BINARY_BYTES)
+            .map_err(input)?;
     py.detach(|| {
         let complete = bytes.ends_with(b"\x89MCAP0\r\n");
         let (contents, stopped) = rwsim::record::read::contents(&bytes, !complete, |_| true);
@@ -327,10 +329,20 @@ fn read_recording(py: Python<'_>, path: &str) -> PyResult<String> {
             "topics": topics,
             "metadata": contents.metadata.get("rwsim").cloned().unwrap_or_default(),
             "scenario": scenario,
-            "complete": complete && stopped.is_none(),
+            "complete": complete && stopped.is_none() && contents.crc_failures.is_empty(),
             "stopped": stopped,
+            "crc_failures": contents.crc_failures,
         }))
     })
+}
+
+/// The text of a file the user names (a scenario, a data CSV): a regular file (a FIFO is
+/// refused, not waited on), UTF-8, as the CLI reads it; `InputError` naming the file
+/// otherwise.
+#[pyfunction]
+fn read_text_file(path: &str) -> PyResult<String> {
+    rwsim::files::read_input_text(std::path::Path::new(path), rwsim::files::MAX_TEXT_BYTES)
+        .map_err(input)
 }
 
 /// The time-domain jobs need the implanted ear (the CLI's message).
@@ -355,5 +367,6 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(population, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(read_text_file, m)?)?;
     Ok(())
 }

@@ -135,7 +135,7 @@ def test_errors_are_exceptions_with_the_clis_messages(tmp_path):
         assert fragment in str(e.value)
     with pytest.raises(rwsim.InputError, match="nonexistent_key"):
         rwsim.load_scenario(set={"nonexistent_key": 1})
-    with pytest.raises(rwsim.InputError, match="cannot read"):
+    with pytest.raises(rwsim.InputError, match="does not exist"):
         rwsim.load_scenario(tmp_path / "missing.toml")
     with pytest.raises(rwsim.InputError, match="finite"):
         rwsim.load_scenario(set={"preload_n": float("nan")})
@@ -147,6 +147,40 @@ def test_errors_are_exceptions_with_the_clis_messages(tmp_path):
     assert rwsim.read_recording(kept)["topics"]["/events"]["kind"][-1:].tolist() == ["error"]
     shutil.rmtree(os.path.dirname(kept))
     assert issubclass(rwsim.InputError, rwsim.RwsimError)
+
+
+def test_bad_files_and_argument_types_raise_input_error_with_the_clis_message(tmp_path):
+    # A data file that is not UTF-8: the CLI's message, naming the file and the offset.
+    data = tmp_path / "nonutf8.csv"
+    data.write_bytes(b"f_hz,magnitude\n500,1e-6\xff\n")
+    scenario = REPO / "scenarios" / "calibrate.toml"
+    with pytest.raises(rwsim.InputError, match="not UTF-8") as e:
+        rwsim.calibrate(scenario, data)
+    assert "nonutf8.csv" in str(e.value)
+    _, err, code = cli("calibrate", scenario, "--data", data, check=False)
+    assert code == 2 and str(e.value) in err
+    # A FIFO is refused at once, never waited on.
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(rwsim.InputError, match="FIFO"):
+        rwsim.load_scenario(fifo)
+    with pytest.raises(rwsim.InputError, match="FIFO"):
+        rwsim.read_recording(fifo)
+    # Wrong types and values of arguments: InputError, never TypeError or ValueError.
+    for call in (
+        lambda: rwsim.freq(123),
+        lambda: rwsim.freq(set=[("preload_n", 1e-3)]),
+        lambda: rwsim.freq(set={1: 2}),
+        lambda: rwsim.freq(set={"preload_n": object()}),
+        lambda: rwsim.liftoff(freqs_hz="abc"),
+        lambda: rwsim.liftoff(freqs_hz=[float("nan")]),
+        lambda: rwsim.run(out=42),
+        lambda: rwsim.read_recording(3.5),
+        lambda: rwsim.load_scenario("\udcff.toml"),
+        lambda: rwsim.calibrate(scenario, None),
+    ):
+        with pytest.raises(rwsim.InputError):
+            call()
 
 
 def test_read_recording_reads_a_reference_and_a_truncated_file(tmp_path):
