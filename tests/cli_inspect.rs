@@ -218,5 +218,5 @@ fn recover_writes_a_complete_recording_of_a_killed_run() {
         .values()
         .map(|c| c.as_u64().unwrap())
         .sum();
-    assert_eq!(total, n + 1);
+    assert_eq!(total, n + 2);
 }

@@ -421,6 +421,23 @@ fn escape_sequences_from_a_recording_never_reach_the_terminal() {
     }
     let (out, _, _) = rwsim(&["verify", s(&forged)]);
     assert!(out.contains("9\\u{1b}[31mred"), "{out}");
+    // A scenario is a file too: a label or a text with an escape sequence is refused, so no
+    // table ever prints one.
+    for text in [
+        "label = \"red\\u001b[31m\"\n",
+        "[[cases]]\nlabel = \"ok\"\n[[cases]]\nlabel = \"x\\u0007\"\n",
+        "description = \"a\\u009bb\"\n",
+    ] {
+        let sc = d.join("esc.toml");
+        std::fs::write(&sc, text).unwrap();
+        let (out, err, code) = rwsim(&["freq", s(&sc)]);
+        assert_eq!(code, Some(2), "{text}: {out}{err}");
+        assert!(
+            err.contains("control character") && err.contains("esc.toml"),
+            "{err}"
+        );
+        assert!(!err.contains('\x1b') && !err.contains('\x07'), "{err:?}");
+    }
 }
 
 /// The recording's bytes whole: a complete recording of the old or the new run.

@@ -82,6 +82,8 @@ def test_without_out_nothing_is_left_behind_and_pandas_is_used_when_present(tmp_
     monkeypatch.chdir(tmp_path)
     r = rwsim.run(set={"excitation.periods": 5})
     assert r.recording is None
+    # The summary names no recording either: it was read back and removed.
+    assert r.summary["recording"] is None
     assert list(tmp_path.iterdir()) == []
     pd = pytest.importorskip("pandas")
     assert isinstance(r.trajectory, pd.DataFrame)

@@ -71,10 +71,11 @@ fn open_for_recording(path: &std::path::Path) -> Result<File, String> {
 
 /// The file of a recording being written: what was written since the last flush is held in
 /// memory and reaches the file at the next flush, which the recorder calls once a chunk is
-/// finished (every [`CHUNK_BYTES`]). The file thus only ever holds whole records: a killed
-/// run leaves a file that ends after its last finished chunk, never inside a chunk whose
-/// length field still holds the writer's placeholder (u64::MAX), which stream readers would
-/// take for a 16-EiB record and fail on instead of ending.
+/// finished (every [`CHUNK_BYTES`]), in one write. No chunk whose length field still holds
+/// the writer's placeholder (u64::MAX) ever reaches the file, which stream readers would take
+/// for a 16-EiB record and fail on instead of reading up to it: a killed run leaves a file
+/// that ends after its last finished chunk, or, killed during that write, inside it with its
+/// true length.
 struct Committed<W: Write> {
     inner: W,
     /// File offset of `pending[0]` (all before it is in the file).

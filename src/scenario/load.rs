@@ -136,6 +136,14 @@ pub fn load_str_with(
         key: None,
         message: e.message().trim().to_string(),
     })?;
+    if let Some(key) = control_characters(&base, "") {
+        let at = locate_key(text, &key, None);
+        return Err(src.error(
+            at,
+            &key,
+            "a text with a control character (an escape sequence?): text keys hold printable characters, tabs and newlines".into(),
+        ));
+    }
     let top_label = match base.remove("label") {
         None => "default".to_string(),
         Some(Value::String(s)) => s,
@@ -197,6 +205,35 @@ impl Source<'_> {
             message,
         }
     }
+}
+
+/// The first key (dotted; a list's element as `key[i]`) whose text holds a control character
+/// other than tab and newline, or whose name does: such text would reach a terminal raw in
+/// every table that prints it.
+fn control_characters(t: &Table, prefix: &str) -> Option<String> {
+    let bad = |s: &str| s.chars().any(|c| c.is_control() && c != '\n' && c != '\t');
+    fn walk(v: &Value, key: &str, bad: &dyn Fn(&str) -> bool) -> Option<String> {
+        match v {
+            Value::String(s) if bad(s) => Some(key.to_string()),
+            Value::Table(t) => t.iter().find_map(|(k, x)| {
+                let key = if key.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{key}.{k}")
+                };
+                if bad(k) {
+                    return Some(key);
+                }
+                walk(x, &key, bad)
+            }),
+            Value::Array(items) => items
+                .iter()
+                .enumerate()
+                .find_map(|(i, x)| walk(x, &format!("{key}[{i}]"), bad)),
+            _ => None,
+        }
+    }
+    walk(&Value::Table(t.clone()), prefix, &bad)
 }
 
 /// The `[[cases]]` list: (label, table) per case; labels non-empty and distinct, no nesting.
