@@ -138,6 +138,7 @@ pub fn write_liftoff_svg(
     let f = &r.frequencies_hz;
     let mut lines = Vec::new();
     let mut markers = Vec::new();
+    let mut outside = Vec::new();
     for c in r.cases.iter().filter(|c| c.l_eq_max_db.is_some()) {
         let v = c.l_eq_max_db.as_ref().expect("filtered");
         lines.push((
@@ -156,14 +157,20 @@ pub fn write_liftoff_svg(
                 .map(|p| (p.freq_hz, p.l_eq_onset_db))
                 .collect(),
         ));
-        let outside: Vec<(f64, f64)> = beyond
-            .iter()
-            .filter(|b| b.label == c.label)
-            .filter_map(|b| nearest_on_grid(f, v, b.freq_hz).map(|y| (b.freq_hz, y)))
-            .collect();
-        if !outside.is_empty() {
-            markers.push((format!("{}: beyond validity, no onset", c.label), outside));
+        outside.extend(
+            beyond
+                .iter()
+                .filter(|b| b.label == c.label)
+                .filter_map(|b| nearest_on_grid(f, v, b.freq_hz).map(|y| (b.freq_hz, y))),
+        );
+    }
+    // One set for them all, in the palette's grey (its last colour): the sets before it keep
+    // the cases' colours, empty ones hold the slots between.
+    if !outside.is_empty() {
+        while markers.len() < PALETTE.len() - 1 {
+            markers.push((String::new(), Vec::new()));
         }
+        markers.push(("beyond validity: no onset".into(), outside));
     }
     level_panel_svg(
         path,
@@ -305,7 +312,8 @@ pub struct Panel<'a> {
     pub log_y: bool,
     /// Labelled curves; the k-th takes the k-th colour.
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
-    /// Labelled point sets; the k-th takes the k-th colour too (a curve's markers).
+    /// Labelled point sets; the k-th takes the k-th colour too (a curve's markers). An empty
+    /// set keeps its colour's slot and has no legend entry.
     pub markers: Vec<(String, Vec<(f64, f64)>)>,
 }
 
@@ -533,8 +541,13 @@ pub(crate) fn draw_panel(
         .iter()
         .map(|(l, _)| (*l, false))
         .enumerate()
-        .chain(markers.iter().map(|(l, _)| (*l, true)).enumerate());
-    let (mut y, line_h) = (px(46) as i32, px(24) as i32);
+        .chain(markers.iter().map(|(l, _)| (*l, true)).enumerate())
+        .filter(|(k, (_, marker))| !marker || !markers[*k].1.is_empty())
+        .collect::<Vec<_>>();
+    // Entries 24 px apart, closer where that many would run past the panel.
+    let room = legend.dim_in_pixel().1 as i32 - px(46) as i32;
+    let line_h = (px(24) as i32).min(room / entries.len().max(1) as i32);
+    let mut y = px(46) as i32;
     for (k, (label, marker)) in entries {
         let c = PALETTE[k % PALETTE.len()];
         let x = px(4) as i32;
