@@ -107,7 +107,7 @@ fn liftoff_of_a_sine_scenario_takes_its_frequency_unless_a_sweep_is_given() {
     assert_eq!(code, Some(0), "{err}");
     let svg = std::fs::read_to_string(&plot).unwrap();
     assert!(
-        svg.contains("beyond validity, no onset"),
+        svg.contains("beyond validity: no onset"),
         "no marker series"
     );
     // The text table explains its columns.
