@@ -79,16 +79,27 @@ pub fn messages(
 /// [`messages`] with the schemas, channels, metadata and attachments they came with, in one
 /// pass over the file. Chunks and attachments whose CRC fails are skipped ([`checked`]); the
 /// returned [`Contents::crc_failures`] says which.
+///
+/// An intact file is read once: the attachment, data-section and summary CRCs are checked
+/// first (no decompression), and the reader checks each chunk's CRC as it decompresses it.
+/// Only where something fails or the reading stops early is the file walked chunk by chunk,
+/// the failing ones taken out and the rest read again.
 pub fn contents(
     bytes: &[u8],
     ignore_end_magic: bool,
     wanted: impl Fn(&str) -> bool,
 ) -> (Contents, Option<String>) {
+    if checked_with(bytes, false).failures.is_empty() {
+        let (c, stopped) = contents_unchecked(bytes, ignore_end_magic, &wanted, true);
+        if stopped.is_none() {
+            return (c, stopped);
+        }
+    }
     let Checked {
         bytes: kept,
         failures,
     } = checked(bytes);
-    let (mut c, stopped) = contents_unchecked(&kept, ignore_end_magic, wanted);
+    let (mut c, stopped) = contents_unchecked(&kept, ignore_end_magic, &wanted, false);
     c.crc_failures = failures;
     (c, stopped)
 }
@@ -116,6 +127,11 @@ const MAGIC_LEN: usize = 8;
 /// reads everything else. The walk stops where a record does not fit in the file (a
 /// truncated file); the rest is left to the reader.
 pub fn checked(bytes: &[u8]) -> Checked<'_> {
+    checked_with(bytes, true)
+}
+
+/// [`checked`], the chunks' CRCs (which need their decompression) only with `chunks`.
+fn checked_with(bytes: &[u8], chunks: bool) -> Checked<'_> {
     let mut failures = Vec::new();
     let mut dropped: Vec<std::ops::Range<usize>> = Vec::new();
     let mut pos = MAGIC_LEN.min(bytes.len());
@@ -131,7 +147,7 @@ pub fn checked(bytes: &[u8]) -> Checked<'_> {
         let end = end as usize;
         let body = &bytes[pos + 9..end];
         let failure = match op {
-            OP_CHUNK => chunk_crc(body)
+            OP_CHUNK if chunks => chunk_crc(body)
                 .err()
                 .map(|why| format!("chunk at byte {pos}: {why}")),
             OP_ATTACHMENT => attachment_crc(body)
@@ -296,17 +312,20 @@ fn summary_crc(bytes: &[u8], pos: usize, body: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// [`contents`] without the CRC checks.
+/// [`contents`] without the checks of [`checked`]; with `chunk_crcs`, the reader checks each
+/// chunk's CRC before it yields the chunk's records (and stops with an error if one fails).
 fn contents_unchecked(
     bytes: &[u8],
     ignore_end_magic: bool,
     wanted: impl Fn(&str) -> bool,
+    chunk_crcs: bool,
 ) -> (Contents, Option<String>) {
     let limit = RECORD_LIMIT_BYTES.max(bytes.len());
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_record_length_limit(limit)
-            .with_skip_end_magic(ignore_end_magic),
+            .with_skip_end_magic(ignore_end_magic)
+            .with_prevalidate_chunk_crcs(chunk_crcs),
     );
     let mut out = Contents::default();
     let mut pos = 0usize;
