@@ -7,8 +7,8 @@
 //!   links are caught too);
 //! - never a symbolic link;
 //! - never an existing file that is not of the kind being written (an MCAP recording replaces
-//!   only an MCAP file, a WAV only a WAV, a CSV only a `.csv` text file; empty files count as
-//!   any kind);
+//!   only an MCAP file, a WAV only a WAV, a PNG only a PNG, a CSV only a `.csv` text file or one
+//!   that starts with a CSV header, an SVG only an SVG; empty files count as any kind);
 //! - never two outputs of one command on one path.
 //!
 //! [`write_atomic`] writes beside the target under a fresh name (created with `O_EXCL`),
@@ -64,9 +64,10 @@ pub fn open_input(path: &Path) -> Result<(File, u64), FileError> {
         .metadata()
         .map_err(|e| FileError::refused(path, format!("cannot read: {e}")))?;
     if !meta.is_file() {
+        use std::os::unix::fs::FileTypeExt;
         let kind = if meta.is_dir() {
             "a folder"
-        } else if meta.file_type().is_fifo_like() {
+        } else if meta.file_type().is_fifo() || meta.file_type().is_socket() {
             "a FIFO or socket"
         } else {
             "not a regular file"
@@ -77,17 +78,6 @@ pub fn open_input(path: &Path) -> Result<(File, u64), FileError> {
         ));
     }
     Ok((f, meta.len()))
-}
-
-/// Small extension: FIFOs and sockets, which would block a reader.
-trait FifoLike {
-    fn is_fifo_like(&self) -> bool;
-}
-impl FifoLike for std::fs::FileType {
-    fn is_fifo_like(&self) -> bool {
-        use std::os::unix::fs::FileTypeExt;
-        self.is_fifo() || self.is_socket()
-    }
 }
 
 /// The bytes of the regular file `path`, at most `max_bytes` of them (a larger file is
@@ -184,17 +174,35 @@ impl Kind {
             Kind::Mcap => head.starts_with(b"\x89MCAP0\r\n"),
             Kind::Wav => head.len() >= 12 && &head[..4] == b"RIFF" && &head[8..12] == b"WAVE",
             Kind::Png => head.starts_with(b"\x89PNG\r\n\x1a\n"),
-            Kind::Svg => ext(&["svg"]) && text_start() == Some(b'<'),
-            Kind::Xml => ext(&["xml"]) && text_start() == Some(b'<'),
-            Kind::Json => ext(&["json"]) && matches!(text_start(), Some(b'{' | b'[')),
-            Kind::JsonLines => ext(&["jsonl", "ndjson"]) && text_start() == Some(b'{'),
-            // Text: valid UTF-8 but for a character cut at the end of the bytes read.
+            // The text kinds by what they start with (so that a command run twice replaces its
+            // own output whatever its name), and SVG and XML by name too.
+            Kind::Svg => head.starts_with(b"<svg") || (ext(&["svg"]) && text_start() == Some(b'<')),
+            Kind::Xml => {
+                head.starts_with(b"<?xml") || (ext(&["xml"]) && text_start() == Some(b'<'))
+            }
+            Kind::Json | Kind::JsonLines => text_start() == Some(b'{'),
             Kind::Csv => {
-                ext(&["csv"])
-                    && std::str::from_utf8(head).map_or_else(|e| e.error_len().is_none(), |_| true)
+                let text =
+                    std::str::from_utf8(head).map_or_else(|e| e.error_len().is_none(), |_| true);
+                text && (ext(&["csv"]) || csv_header(head))
             }
         }
     }
+}
+
+/// Whether `head` starts with a line like the header of a CSV that rwsim writes: at least two
+/// comma-separated column names (letters, digits and `_ @ . [ ] -`), nothing else. A comment,
+/// a TOML line or prose has spaces or `=` and is not one.
+fn csv_header(head: &[u8]) -> bool {
+    let line = head.split(|b| *b == b'\n').next().unwrap_or(&[]);
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    let fields: Vec<&[u8]> = line.split(|b| *b == b',').collect();
+    fields.len() >= 2
+        && fields.iter().all(|f| {
+            !f.is_empty()
+                && f.iter()
+                    .all(|c| c.is_ascii_alphanumeric() || b"_@.[]-".contains(c))
+        })
 }
 
 /// The identity of an existing file: (device, inode).
@@ -481,6 +489,16 @@ mod tests {
         let csv = d.path().join("t.csv");
         std::fs::write(&csv, "a,b\n").unwrap();
         assert!(check_output(&csv, Kind::Csv, &[]).is_ok());
+        // A command run twice replaces its own output whatever its name; a comment line or
+        // prose with commas is no CSV header.
+        let own = d.path().join("out.txt");
+        std::fs::write(&own, "f_hz,l_eq_max_db@500\n1,2\n").unwrap();
+        assert!(check_output(&own, Kind::Csv, &[]).is_ok());
+        std::fs::write(&own, "# notes, mine\npreload_n = 1e-3\n").unwrap();
+        assert!(check_output(&own, Kind::Csv, &[]).is_err());
+        std::fs::write(&own, "<svg width=\"1\">").unwrap();
+        assert!(check_output(&own, Kind::Svg, &[]).is_ok());
+        assert!(check_output(&notes, Kind::Json, &[]).is_err());
         // Two outputs on one path.
         let a = d.path().join("x.mcap");
         let b = d.path().join("./x.mcap");
