@@ -306,6 +306,15 @@ fn tables_print_numbers_with_units_and_a_legend() {
         .unwrap();
     assert!(l.contains("dB SPL"), "{l}");
     assert!(out.contains("p5..p95: percentiles"), "{out}");
+    // The Sobol table has no negative zero (indices round to -0.000 where they are noise).
+    let (out, err, code) = rwsim(&[
+        "population",
+        "scenarios/population.toml",
+        "--set",
+        "population.samples=64",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains(" S1 ") && !out.contains("-0.000"), "{out}");
     let (out, _, code) = rwsim(&["check", "scenarios/liftoff.toml"]);
     assert_eq!(code, Some(0), "{out}");
     assert!(out.contains(" N ") || out.contains(" s "), "{out}");

@@ -161,11 +161,19 @@ fn table(r: &PopulationReport) -> String {
             "Sobol indices (first order, total; 95 % bootstrap intervals) over {} rows:\n",
             r.sensitivity_rows.unwrap_or(0)
         );
+        let f = |v: f64| rwsim::report::terminal::fixed(v, 3);
         for x in &r.sensitivities {
             let (a, t) = (x.indices.first_order, x.indices.total);
             s += &format!(
-                "  {:<24} {:<32} S1 {:>6.3} [{:>6.3}, {:>6.3}]  ST {:>6.3} [{:>6.3}, {:>6.3}]\n",
-                x.result, x.key, a.value, a.low, a.high, t.value, t.low, t.high
+                "  {:<24} {:<32} S1 {:>6} [{:>6}, {:>6}]  ST {:>6} [{:>6}, {:>6}]\n",
+                x.result,
+                x.key,
+                f(a.value),
+                f(a.low),
+                f(a.high),
+                f(t.value),
+                f(t.low),
+                f(t.high)
             );
         }
     }
