@@ -82,22 +82,13 @@ fn checked_tolerance(t: Option<f64>) -> Result<Option<f64>, Failure> {
     }
 }
 
-/// Runs `verify`.
+/// Runs `verify`: the options, the outputs checked, the reruns one by one (each printed and,
+/// with `--bless`, blessed), then the reports.
 pub fn verify(a: VerifyArgs) -> Outcome {
-    let mut limits = rwsim::scenario::types::LimitsSpec::default();
-    limits.max_steps = a.max_steps.unwrap_or(limits.max_steps);
-    limits.max_samples = a.max_samples.unwrap_or(limits.max_samples);
-    let options = VerifyOptions {
-        time_tol_s: checked_tolerance(a.time_tol)?,
-        samples: a.samples,
-        interrupt: Some(&INTERRUPT),
-        limits,
-    };
+    let options = options(&a)?;
     let refs = references(&a.references).map_err(|e| Failure::Usage(escaped(&e.to_string())))?;
-    if let Some(path) = &a.junit {
-        let inputs: Vec<&std::path::Path> = refs.iter().map(|r| r.as_path()).collect();
-        check_outputs(&[(path, Kind::Xml)], &inputs)?;
-    }
+    let inputs: Vec<&std::path::Path> = refs.iter().map(|r| r.as_path()).collect();
+    check_outputs(&super::outputs(&[(&a.junit, Kind::Xml)]), &inputs)?;
     if a.bless {
         for r in &refs {
             check_outputs(&[(r, Kind::Mcap)], &[])?;
@@ -121,59 +112,100 @@ pub fn verify(a: VerifyArgs) -> Outcome {
     let mut results = Vec::new();
     let mut seconds = Vec::new();
     for (k, r) in refs.iter().enumerate() {
-        if INTERRUPT.load(std::sync::atomic::Ordering::SeqCst) {
+        if interrupted() {
             break;
         }
-        let name = r
-            .file_name()
-            .map_or("ref.mcap".into(), |n| n.to_os_string());
-        let out = dir.join(format!("{k}-{}", name.to_string_lossy()));
         let start = std::time::Instant::now();
-        let v = verify_file(r, &out, &options);
+        results.push(verify_one(&a, &options, r, &dir.join(rerun_name(k, r)))?);
         seconds.push(start.elapsed().as_secs_f64());
-        if !a.json {
-            match &v {
-                Ok(v) => print!("{}", escaped(&verdict_text(v, a.verbose))),
-                Err(e) => eprintln!("{}", escaped(&e.to_string())),
-            }
-        }
-        if let (true, Ok(v)) = (a.bless, &v) {
-            if !v.comparison.matches {
-                bless(&out, r).map_err(|e| match e.refused {
-                    true => Failure::Usage(format!("cannot bless: {e}")),
-                    false => Failure::Other(anyhow::anyhow!("cannot bless: {e}")),
-                })?;
-                println!(
-                    "  blessed: {} now holds the new recording",
-                    escaped(&r.display().to_string())
-                );
-            }
-        }
-        results.push(v);
     }
-    if INTERRUPT.load(std::sync::atomic::Ordering::SeqCst) {
+    if interrupted() {
+        let done = results
+            .iter()
+            .filter(|r| !matches!(r, Err(VerifyError::Interrupted { .. })))
+            .count();
         return Err(Failure::Interrupted(format!(
-            "verified {} of {} references",
-            results
-                .iter()
-                .filter(|r| !matches!(r, Err(VerifyError::Interrupted { .. })))
-                .count(),
+            "verified {done} of {} references",
             refs.len()
         )));
     }
-    let outcomes: Vec<Case> = results
-        .iter()
-        .map(|r| match r {
-            Ok(v) => Case::Verdict(v),
-            Err(
-                VerifyError::Unusable { file, message } | VerifyError::Failed { file, message },
-            ) => Case::Error(file, message),
-            Err(VerifyError::Interrupted { file }) => Case::Error(file, "interrupted"),
-        })
-        .collect();
+    write_reports(&a, &results, &seconds)?;
+    finish(&results, a.bless)
+}
+
+fn interrupted() -> bool {
+    INTERRUPT.load(std::sync::atomic::Ordering::SeqCst)
+}
+
+/// The rerun's options: the tolerances asked for and this machine's limits.
+fn options(a: &VerifyArgs) -> Result<VerifyOptions, Failure> {
+    let mut limits = rwsim::scenario::types::LimitsSpec::default();
+    limits.max_steps = a.max_steps.unwrap_or(limits.max_steps);
+    limits.max_samples = a.max_samples.unwrap_or(limits.max_samples);
+    Ok(VerifyOptions {
+        time_tol_s: checked_tolerance(a.time_tol)?,
+        samples: a.samples,
+        interrupt: Some(&INTERRUPT),
+        limits,
+    })
+}
+
+/// The file name of the k-th reference's rerun.
+fn rerun_name(k: usize, r: &std::path::Path) -> String {
+    let name = r
+        .file_name()
+        .map_or("ref.mcap".into(), |n| n.to_string_lossy());
+    format!("{k}-{name}")
+}
+
+/// One reference's verdict, or why it has none.
+type Verdicted = Result<rwsim::analysis::verify::Verdict, VerifyError>;
+
+/// Reruns one reference into `out`, prints its verdict (unless --json) and, with --bless,
+/// replaces a reference that differs.
+fn verify_one(
+    a: &VerifyArgs,
+    options: &VerifyOptions,
+    r: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<Verdicted, Failure> {
+    let v = verify_file(r, out, options);
+    if !a.json {
+        match &v {
+            Ok(v) => print!("{}", escaped(&verdict_text(v, a.verbose))),
+            Err(e) => eprintln!("{}", escaped(&e.to_string())),
+        }
+    }
+    if let (true, Ok(v)) = (a.bless, &v) {
+        if !v.comparison.matches {
+            bless(out, r).map_err(|e| match e.refused {
+                true => Failure::Usage(format!("cannot bless: {e}")),
+                false => Failure::Other(anyhow::anyhow!("cannot bless: {e}")),
+            })?;
+            println!(
+                "  blessed: {} now holds the new recording",
+                escaped(&r.display().to_string())
+            );
+        }
+    }
+    Ok(v)
+}
+
+/// The JUnit file and the JSON on stdout, as asked for.
+fn write_reports(a: &VerifyArgs, results: &[Verdicted], seconds: &[f64]) -> Outcome {
     if let Some(path) = &a.junit {
+        let outcomes: Vec<Case> = results
+            .iter()
+            .map(|r| match r {
+                Ok(v) => Case::Verdict(v),
+                Err(
+                    VerifyError::Unusable { file, message } | VerifyError::Failed { file, message },
+                ) => Case::Error(file, message),
+                Err(VerifyError::Interrupted { file }) => Case::Error(file, "interrupted"),
+            })
+            .collect();
         super::write_file(path, |mut w| {
-            std::io::Write::write_all(&mut w, junit(&outcomes, &seconds).as_bytes())
+            std::io::Write::write_all(&mut w, junit(&outcomes, seconds).as_bytes())
         })?;
     }
     if a.json {
@@ -185,7 +217,7 @@ pub fn verify(a: VerifyArgs) -> Outcome {
             .collect();
         print_json(&serde_json::json!({"verdicts": verdicts, "errors": errors}))?;
     }
-    finish(&results, a.bless)
+    Ok(())
 }
 
 /// The exit of a verification: 2 if a reference could not be used, 1 if the rerun of one

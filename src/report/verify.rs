@@ -48,6 +48,15 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
     for n in &v.notes {
         s.push_str(&format!("  note: {n}\n"));
     }
+    inputs_text(&mut s, v);
+    changes_text(&mut s, v, verbose);
+    events_text(&mut s, c, verbose);
+    tolerances_text(&mut s, c);
+    s
+}
+
+/// The scenario keys that differ, with their units.
+fn inputs_text(s: &mut String, v: &Verdict) {
     if !v.inputs.is_empty() {
         s.push_str(&format!("  input: {} key(s) differ\n", v.inputs.len()));
         for i in &v.inputs {
@@ -61,6 +70,10 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
             ));
         }
     }
+}
+
+/// The summary numbers that changed, the largest relative change first (all with `verbose`).
+fn changes_text(s: &mut String, v: &Verdict, verbose: bool) {
     if !v.changes.is_empty() {
         let shown = if verbose {
             v.changes.len()
@@ -87,6 +100,11 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
             ));
         }
     }
+}
+
+/// The events: counts, the first difference, moved (summarized unless `verbose`), missing,
+/// added, velocities.
+fn events_text(s: &mut String, c: &crate::record::compare::Comparison, verbose: bool) {
     let t = &c.tolerances;
     s.push_str(&format!(
         "  tolerances: event times {}, velocities {:.0e} relative, summary {:.0e} relative\n",
@@ -111,7 +129,7 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
         ));
     }
     if verbose {
-        list(&mut s, "moved", &c.moved, |m| {
+        list(s, "moved", &c.moved, |m| {
             format!(
                 "{} -> {:.9} s ({})",
                 event(&m.reference),
@@ -130,10 +148,10 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
             si(shifts[shifts.len() / 2], "s")
         ));
     }
-    list(&mut s, "missing", &c.missing, event);
-    list(&mut s, "added", &c.added, event);
+    list(s, "missing", &c.missing, event);
+    list(s, "added", &c.added, event);
     if verbose {
-        list(&mut s, "velocities", &c.velocities, |d| {
+        list(s, "velocities", &c.velocities, |d| {
             format!(
                 "{} {}: {} now, reference {}",
                 event(&d.event),
@@ -154,6 +172,11 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
             event(&worst.event)
         ));
     }
+}
+
+/// The checked summary fields beyond their tolerance, and the samples.
+fn tolerances_text(s: &mut String, c: &crate::record::compare::Comparison) {
+    let t = &c.tolerances;
     // The checked summary fields beyond their tolerance (their values are listed above).
     let beyond: Vec<String> = c
         .summary
@@ -190,7 +213,6 @@ pub fn verdict_text(v: &Verdict, verbose: bool) -> String {
             ));
         }
     }
-    s
 }
 
 /// |b - a| / max(|a|, |b|) (0 for two zeros).

@@ -211,29 +211,35 @@ impl Source<'_> {
 /// other than tab and newline, or whose name does: such text would reach a terminal raw in
 /// every table that prints it.
 fn control_characters(t: &Table, prefix: &str) -> Option<String> {
-    let bad = |s: &str| s.chars().any(|c| c.is_control() && c != '\n' && c != '\t');
-    fn walk(v: &Value, key: &str, bad: &dyn Fn(&str) -> bool) -> Option<String> {
+    fn bad(s: &str) -> bool {
+        s.chars().any(|c| c.is_control() && c != '\n' && c != '\t')
+    }
+    fn in_table(t: &Table, prefix: &str) -> Option<String> {
+        t.iter().find_map(|(k, x)| {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            if bad(k) {
+                Some(key)
+            } else {
+                in_value(x, &key)
+            }
+        })
+    }
+    fn in_value(v: &Value, key: &str) -> Option<String> {
         match v {
             Value::String(s) if bad(s) => Some(key.to_string()),
-            Value::Table(t) => t.iter().find_map(|(k, x)| {
-                let key = if key.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{key}.{k}")
-                };
-                if bad(k) {
-                    return Some(key);
-                }
-                walk(x, &key, bad)
-            }),
+            Value::Table(t) => in_table(t, key),
             Value::Array(items) => items
                 .iter()
                 .enumerate()
-                .find_map(|(i, x)| walk(x, &format!("{key}[{i}]"), bad)),
+                .find_map(|(i, x)| in_value(x, &format!("{key}[{i}]"))),
             _ => None,
         }
     }
-    walk(&Value::Table(t.clone()), prefix, &bad)
+    in_table(t, prefix)
 }
 
 /// The `[[cases]]` list: (label, table) per case; labels non-empty and distinct, no nesting.
