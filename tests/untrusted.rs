@@ -163,6 +163,12 @@ fn an_audio_recording_carries_its_sound_and_verifies_from_any_folder() {
         i.metadata["sound_sha256"],
         rwsim::audio::sha256_hex(carried)
     );
+    // A recovered copy carries the sound too (recover copied only the scenario before).
+    let copy = d.join("copy.mcap");
+    let (_, err, code) = rwsim(&["recover", s(&rec), s(&copy)]);
+    assert_eq!(code, Some(0), "{err}");
+    let c = rwsim::record::inspect::inspect("copy", &std::fs::read(&copy).unwrap()).unwrap();
+    assert_eq!(c.sounds["sounds/tone.wav"], i.sounds["sounds/tone.wav"]);
     // The sound is gone from the disk and the recording is verified elsewhere.
     std::fs::remove_dir_all(d.join("sounds")).unwrap();
     let elsewhere = dir("carries-elsewhere");

@@ -1,10 +1,12 @@
 //! `rwsim recover IN OUT`: a complete, indexed recording of everything a truncated or damaged
 //! one holds, so that every reader (the PyPI `make_reader`, the TypeScript indexed reader,
 //! Foxglove) opens it. The messages that can be read are copied with their schemas and
-//! channels, the scenario attachment and the metadata (plus `recovered_from`), and an event
-//! `recovered` at the last time read says where the original was cut.
+//! channels, every attachment (the scenario, a sound) and the metadata (plus
+//! `recovered_from`), and an event `recovered` at the last time read says where the original
+//! was cut.
 
 use super::inspect::inspect_contents;
+use super::read::Contents;
 use mcap::records::MessageHeader;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -40,13 +42,12 @@ pub struct RecoverError {
     pub message: String,
 }
 
-/// The sequence number after the last message of `channel` in `c` (each channel counts its
-/// own messages).
-fn sequence(c: &super::read::Contents, channel: u16) -> u32 {
-    c.messages.iter().filter(|(id, _)| *id == channel).count() as u32 + 1
-}
+/// The MCAP writer of a recovery, in memory until it is written atomically.
+type Out = mcap::Writer<std::io::Cursor<Vec<u8>>>;
 
-/// Recovers `bytes` (read from `input`) into the file `output`.
+/// Recovers `bytes` (read from `input`) into the file `output`: the schemas, channels and
+/// messages that can be read, a `recovered` event (and its `/log` line) where the input was
+/// cut, every attachment (the scenario, a sound), and the metadata with `recovered_from`.
 pub fn recover(
     input: &str,
     bytes: &[u8],
@@ -67,91 +68,34 @@ pub fn recover(
         .profile("")
         .create(std::io::Cursor::new(Vec::new()))
         .map_err(|e| oe(e.to_string()))?;
-    let mut schema_ids = BTreeMap::new();
-    for (id, s) in &c.schemas {
-        let new = w
-            .add_schema(&s.name, &s.encoding, &s.data)
-            .map_err(|e| oe(e.to_string()))?;
-        schema_ids.insert(*id, new);
-    }
-    let mut channel_ids = BTreeMap::new();
-    for (id, ch) in &c.channels {
-        let schema = schema_ids.get(&ch.schema_id).copied().unwrap_or(0);
-        let new = w
-            .add_channel(schema, &ch.topic, &ch.message_encoding, &BTreeMap::new())
-            .map_err(|e| oe(e.to_string()))?;
-        channel_ids.insert(*id, new);
-    }
+    let mut copy = Copy {
+        ids: channels(&mut w, &c).map_err(|e| oe(e.to_string()))?,
+        sequences: BTreeMap::new(),
+    };
     let mut last_ns = 0u64;
-    let mut counts: BTreeMap<u16, u32> = BTreeMap::new();
     for (channel, m) in &c.messages {
         last_ns = last_ns.max(m.log_time);
-        let seq = counts.entry(*channel).or_insert(0);
-        *seq += 1;
-        let header = MessageHeader {
-            channel_id: channel_ids[channel],
-            sequence: *seq,
-            log_time: m.log_time,
-            publish_time: m.log_time,
-        };
-        w.write_to_known_channel(&header, &m.data)
+        copy.write(&mut w, *channel, m.log_time, &m.data)
             .map_err(|e| oe(e.to_string()))?;
     }
-    let last_t_s = last_ns as f64 / 1e9;
+    let cut = i.truncation.as_deref().unwrap_or("incomplete");
     if !i.complete {
-        if let Some((&id, _)) = c.channels.iter().find(|(_, ch)| ch.topic == "/events") {
-            let event = serde_json::json!({
-                "t_s": last_t_s,
-                "kind": "recovered",
-                "contact": "",
-                "velocities_before_m_per_s": [0.0, 0.0],
-                "velocities_after_m_per_s": [0.0, 0.0],
-                "message": format!("recovered by rwsim recover from {input}: {}", i.truncation.as_deref().unwrap_or("incomplete")),
-            });
-            let data = serde_json::to_vec(&event).expect("an event encodes");
-            let header = MessageHeader {
-                channel_id: channel_ids[&id],
-                sequence: sequence(&c, id),
-                log_time: last_ns,
-                publish_time: last_ns,
-            };
-            w.write_to_known_channel(&header, &data)
-                .map_err(|e| oe(e.to_string()))?;
-            // The same on /log, for Foxglove's Log panel.
-            if let Some((&log, _)) = c.channels.iter().find(|(_, ch)| ch.topic == "/log") {
-                let text = event["message"].as_str().unwrap_or("recovered");
-                let l = super::log::message(last_ns, super::log::WARNING, "rwsim recover", text);
-                let header = MessageHeader {
-                    channel_id: channel_ids[&log],
-                    sequence: sequence(&c, log),
-                    log_time: last_ns,
-                    publish_time: last_ns,
-                };
-                let data = serde_json::to_vec(&l).expect("a log line encodes");
-                w.write_to_known_channel(&header, &data)
-                    .map_err(|e| oe(e.to_string()))?;
-            }
-        }
+        let text = format!("recovered by rwsim recover from {input}: {cut}");
+        mark_recovered(&mut w, &mut copy, &c, last_ns, &text).map_err(|e| oe(e.to_string()))?;
     }
-    if let Some(text) = &i.scenario {
+    for (name, (media_type, data)) in &c.attachments {
         w.attach(&mcap::Attachment {
             log_time: 0,
             create_time: 0,
-            name: "scenario.toml".into(),
-            media_type: "application/toml".into(),
-            data: std::borrow::Cow::Borrowed(text.as_bytes()),
+            name: name.clone(),
+            media_type: media_type.clone(),
+            data: std::borrow::Cow::Borrowed(data),
         })
         .map_err(|e| oe(e.to_string()))?;
     }
     let mut metadata = i.metadata.clone();
     if !i.complete {
-        metadata.insert(
-            "recovered_from".into(),
-            format!(
-                "{input}: {}",
-                i.truncation.as_deref().unwrap_or("incomplete")
-            ),
-        );
+        metadata.insert("recovered_from".into(), format!("{input}: {cut}"));
     }
     w.write_metadata(&mcap::records::Metadata {
         name: "rwsim".into(),
@@ -167,7 +111,92 @@ pub fn recover(
         input_complete: i.complete,
         cut: i.truncation.clone(),
         messages: c.messages.len(),
-        last_t_s,
+        last_t_s: last_ns as f64 / 1e9,
         dropped: c.crc_failures.clone(),
     })
+}
+
+/// The input's schemas and channels added to `w`: the new id of each input channel id.
+fn channels(w: &mut Out, c: &Contents) -> mcap::McapResult<BTreeMap<u16, u16>> {
+    let mut schema_ids = BTreeMap::new();
+    for (id, s) in &c.schemas {
+        schema_ids.insert(*id, w.add_schema(&s.name, &s.encoding, &s.data)?);
+    }
+    let mut ids = BTreeMap::new();
+    for (id, ch) in &c.channels {
+        let schema = schema_ids.get(&ch.schema_id).copied().unwrap_or(0);
+        let new = w.add_channel(schema, &ch.topic, &ch.message_encoding, &BTreeMap::new())?;
+        ids.insert(*id, new);
+    }
+    Ok(ids)
+}
+
+/// Messages written to the copy: channel ids mapped, each channel counting its own sequence.
+struct Copy {
+    ids: BTreeMap<u16, u16>,
+    sequences: BTreeMap<u16, u32>,
+}
+
+impl Copy {
+    fn write(
+        &mut self,
+        w: &mut Out,
+        channel: u16,
+        log_time: u64,
+        data: &[u8],
+    ) -> mcap::McapResult<()> {
+        let seq = self.sequences.entry(channel).or_insert(0);
+        *seq += 1;
+        let header = MessageHeader {
+            channel_id: self.ids[&channel],
+            sequence: *seq,
+            log_time,
+            publish_time: log_time,
+        };
+        w.write_to_known_channel(&header, data)
+    }
+}
+
+/// The `recovered` event at the last time read, and its line on `/log` for Foxglove's Log
+/// panel (where the input has those channels).
+fn mark_recovered(
+    w: &mut Out,
+    copy: &mut Copy,
+    c: &Contents,
+    last_ns: u64,
+    text: &str,
+) -> mcap::McapResult<()> {
+    let channel = |topic: &str| {
+        c.channels
+            .iter()
+            .find(|(_, ch)| ch.topic == topic)
+            .map(|(id, _)| *id)
+    };
+    let Some(events) = channel("/events") else {
+        return Ok(());
+    };
+    let event = serde_json::json!({
+        "t_s": last_ns as f64 / 1e9,
+        "kind": "recovered",
+        "contact": "",
+        "velocities_before_m_per_s": [0.0, 0.0],
+        "velocities_after_m_per_s": [0.0, 0.0],
+        "message": text,
+    });
+    copy.write(
+        w,
+        events,
+        last_ns,
+        &serde_json::to_vec(&event).expect("an event encodes"),
+    )?;
+    if let Some(log) = channel("/log") {
+        let l = super::log::message(last_ns, super::log::WARNING, "rwsim recover", text);
+        copy.write(
+            w,
+            log,
+            last_ns,
+            &serde_json::to_vec(&l).expect("a log line encodes"),
+        )?;
+    }
+    Ok(())
 }
