@@ -111,24 +111,7 @@ pub fn read_span_bytes(
     let spec = r.spec();
     let (nch, fs) = (spec.channels as usize, spec.sample_rate as f64);
     let frames = r.duration() as usize;
-    if frames == 0 || nch == 0 {
-        return Err(WavError::NoSamples);
-    }
-    let frame_bytes = nch * (spec.bits_per_sample as usize).div_ceil(8);
-    if frames.saturating_mul(frame_bytes) > bytes.len() {
-        return Err(WavError::NotWav(format!(
-            "its data chunk claims {frames} frames of {frame_bytes} bytes, more than the file's {} bytes hold",
-            bytes.len()
-        )));
-    }
-    if let Some(c) = channel {
-        if c == 0 || c > nch {
-            return Err(WavError::Channel {
-                channel: c,
-                channels: nch,
-            });
-        }
-    }
+    check_layout(&spec, frames, bytes.len(), channel)?;
     let file_s = frames as f64 / fs;
     let first = (start_s * fs).round() as usize;
     let count = match duration_s {
@@ -144,11 +127,65 @@ pub fn read_span_bytes(
     }
     r.seek(first as u32)
         .map_err(|e| WavError::NotWav(e.to_string()))?;
+    let (raw, format) = interleaved(&mut r, first, count)?;
+    let samples = raw
+        .chunks_exact(nch)
+        .map(|f| match channel {
+            Some(c) => f[c - 1],
+            None => f.iter().sum::<f64>() / nch as f64,
+        })
+        .collect();
+    Ok(WavSpan {
+        samples,
+        sample_rate_hz: fs,
+        channels: nch,
+        format,
+        file_s,
+    })
+}
+
+/// The header's claims checked against the file's size and the channel asked for: samples
+/// there, no more frames than the bytes hold, the channel among the file's.
+fn check_layout(
+    spec: &hound::WavSpec,
+    frames: usize,
+    file_bytes: usize,
+    channel: Option<usize>,
+) -> Result<(), WavError> {
+    let nch = spec.channels as usize;
+    if frames == 0 || nch == 0 {
+        return Err(WavError::NoSamples);
+    }
+    let frame_bytes = nch * (spec.bits_per_sample as usize).div_ceil(8);
+    if frames.saturating_mul(frame_bytes) > file_bytes {
+        return Err(WavError::NotWav(format!(
+            "its data chunk claims {frames} frames of {frame_bytes} bytes, more than the file's {file_bytes} bytes hold"
+        )));
+    }
+    match channel {
+        Some(c) if c == 0 || c > nch => Err(WavError::Channel {
+            channel: c,
+            channels: nch,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// `count` frames from frame `first` (the reader is there), all channels interleaved at full
+/// scale 1, and the sample format's name; a NaN or infinite float sample is refused.
+fn interleaved(
+    r: &mut hound::WavReader<std::io::Cursor<&[u8]>>,
+    first: usize,
+    count: usize,
+) -> Result<(Vec<f64>, String), WavError> {
+    let spec = r.spec();
+    let (nch, fs) = (spec.channels as usize, spec.sample_rate as f64);
+    let bad = |e: hound::Error| WavError::NotWav(e.to_string());
     let mut raw = Vec::with_capacity(count * nch);
     let format = match spec.sample_format {
         hound::SampleFormat::Float => {
             for (i, s) in r.samples::<f32>().take(count * nch).enumerate() {
-                let v = s.map_err(|e| WavError::NotWav(e.to_string()))?;
+                let v = s.map_err(bad)?;
                 if !v.is_finite() {
                     let frame = first + i / nch;
                     return Err(WavError::NonFinite {
@@ -165,7 +202,7 @@ pub fn read_span_bytes(
         hound::SampleFormat::Int => {
             let full = 2f64.powi(spec.bits_per_sample as i32 - 1);
             for s in r.samples::<i32>().take(count * nch) {
-                raw.push(s.map_err(|e| WavError::NotWav(e.to_string()))? as f64 / full);
+                raw.push(s.map_err(bad)? as f64 / full);
             }
             format!("{}-bit PCM", spec.bits_per_sample)
         }
@@ -177,20 +214,7 @@ pub fn read_span_bytes(
             count * nch
         )));
     }
-    let samples = raw
-        .chunks_exact(nch)
-        .map(|f| match channel {
-            Some(c) => f[c - 1],
-            None => f.iter().sum::<f64>() / nch as f64,
-        })
-        .collect();
-    Ok(WavSpan {
-        samples,
-        sample_rate_hz: fs,
-        channels: nch,
-        format,
-        file_s,
-    })
+    Ok((raw, format))
 }
 
 /// Writes `channels` (equally long) as a 32-bit float WAV at `sample_rate_hz`, with
