@@ -167,26 +167,15 @@ pub fn inspect_contents(
     file: &str,
     bytes: &[u8],
 ) -> Result<(Inspection, super::read::Contents), InspectError> {
-    let err = |m: String| InspectError {
-        file: file.to_string(),
-        message: m,
-    };
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-        return Err(err("not an MCAP file (no MCAP magic at the start)".into()));
+        return Err(InspectError {
+            file: file.to_string(),
+            message: "not an MCAP file (no MCAP magic at the start)".into(),
+        });
     }
     let (end, ends_with_magic, damage) = whole_records_end(bytes);
     let complete = ends_with_magic && matches!(mcap::Summary::read(bytes), Ok(Some(_)));
-    let mut truncation = (!complete).then(|| match &damage {
-        Some(d) => format!("{d}; {} bytes after it unread", bytes.len() - end),
-        None if end == bytes.len() => format!(
-            "the file ends after its last whole record, at byte {end}, without its summary section (the writer was stopped)"
-        ),
-        None => format!(
-            "the file stops inside a record at byte {end} of {} ({} bytes unreadable)",
-            bytes.len(),
-            bytes.len() - end
-        ),
-    });
+    let mut truncation = (!complete).then(|| cut_note(bytes.len(), end, damage.as_deref()));
     let (contents, stopped) = super::read::contents(&bytes[..end], !complete, |_| true);
     // A truncated file has no data-end record: the reading stops at the cut. In a file that
     // ends properly, a stop is damage inside it: what came before is still reported. A chunk
@@ -201,58 +190,9 @@ pub fn inspect_contents(
             contents.crc_failures.len(),
             contents.crc_failures.join("; ")
         );
-        truncation = Some(match truncation {
-            Some(t) => format!("{crc}; {t}"),
-            None => crc,
-        });
+        truncation = Some(truncation.map_or(crc.clone(), |t| format!("{crc}; {t}")));
     }
-    let mut channels: BTreeMap<String, ChannelInfo> = BTreeMap::new();
-    let mut events = Vec::new();
-    let mut summary = None;
-    let mut count = 0u64;
-    let mut range: Option<[f64; 2]> = None;
-    // Times are simulated times: log_time less the recording's start time, if it has one.
-    let start_ns: u64 = contents
-        .metadata
-        .get("rwsim")
-        .and_then(|m| m.get("start_time_unix_s"))
-        .and_then(|s| s.parse::<u64>().ok())
-        .map_or(0, |s| s.saturating_mul(1_000_000_000));
-    for (_, m) in &contents.messages {
-        let t = m.log_time.saturating_sub(start_ns) as f64 / 1e9;
-        count += 1;
-        range = Some(range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
-        let c = channels
-            .entry(m.topic.clone())
-            .or_insert_with(|| ChannelInfo {
-                topic: m.topic.clone(),
-                schema: m.schema.clone(),
-                message_count: 0,
-                first_t_s: t,
-                last_t_s: t,
-            });
-        c.message_count += 1;
-        c.first_t_s = c.first_t_s.min(t);
-        c.last_t_s = c.last_t_s.max(t);
-        match m.topic.as_str() {
-            "/events" => events.push(serde_json::from_slice(&m.data).unwrap_or_default()),
-            "/summary" => summary = serde_json::from_slice(&m.data).ok(),
-            _ => {}
-        }
-    }
-    let metadata = contents.metadata.get("rwsim").cloned().unwrap_or_default();
-    let scenario = contents
-        .attachments
-        .get("scenario.toml")
-        .and_then(|(_, d)| String::from_utf8(d.clone()).ok());
-    let sounds = contents
-        .attachments
-        .iter()
-        .filter_map(|(name, (_, data))| {
-            let file = name.strip_prefix("sound/")?;
-            Some((file.to_string(), std::sync::Arc::new(data.clone())))
-        })
-        .collect();
+    let read = MessagesRead::of(&contents);
     let inspection = Inspection {
         file: file.to_string(),
         file_bytes: bytes.len() as u64,
@@ -260,16 +200,94 @@ pub fn inspect_contents(
         recovered_bytes: end as u64,
         truncation,
         crc_failures: contents.crc_failures.clone(),
-        channels: channels.into_values().collect(),
-        message_count: count,
-        t_range_s: range,
-        events,
-        summary,
-        metadata,
-        scenario,
-        sounds,
+        channels: read.channels.into_values().collect(),
+        message_count: read.count,
+        t_range_s: read.range,
+        events: read.events,
+        summary: read.summary,
+        metadata: contents.metadata.get("rwsim").cloned().unwrap_or_default(),
+        scenario: contents
+            .attachments
+            .get("scenario.toml")
+            .and_then(|(_, d)| String::from_utf8(d.clone()).ok()),
+        sounds: contents
+            .attachments
+            .iter()
+            .filter_map(|(name, (_, data))| {
+                let file = name.strip_prefix("sound/")?;
+                Some((file.to_string(), std::sync::Arc::new(data.clone())))
+            })
+            .collect(),
     };
     Ok((inspection, contents))
+}
+
+/// Where and why a file that does not end properly stops.
+fn cut_note(len: usize, end: usize, damage: Option<&str>) -> String {
+    match damage {
+        Some(d) => format!("{d}; {} bytes after it unread", len - end),
+        None if end == len => format!(
+            "the file ends after its last whole record, at byte {end}, without its summary section (the writer was stopped)"
+        ),
+        None => format!(
+            "the file stops inside a record at byte {end} of {len} ({} bytes unreadable)",
+            len - end
+        ),
+    }
+}
+
+/// What the messages of a recording say: per channel, the events, the summary, the count and
+/// the time range (simulated time: log_time less the recording's start time).
+struct MessagesRead {
+    channels: BTreeMap<String, ChannelInfo>,
+    events: Vec<serde_json::Value>,
+    summary: Option<serde_json::Value>,
+    count: u64,
+    range: Option<[f64; 2]>,
+}
+
+impl MessagesRead {
+    fn of(contents: &super::read::Contents) -> Self {
+        let start_ns: u64 = contents
+            .metadata
+            .get("rwsim")
+            .and_then(|m| m.get("start_time_unix_s"))
+            .and_then(|s| s.parse::<u64>().ok())
+            .map_or(0, |s| s.saturating_mul(1_000_000_000));
+        let mut r = Self {
+            channels: BTreeMap::new(),
+            events: Vec::new(),
+            summary: None,
+            count: 0,
+            range: None,
+        };
+        for (_, m) in &contents.messages {
+            let t = m.log_time.saturating_sub(start_ns) as f64 / 1e9;
+            r.count += 1;
+            r.range = Some(r.range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
+            let c = r
+                .channels
+                .entry(m.topic.clone())
+                .or_insert_with(|| ChannelInfo {
+                    topic: m.topic.clone(),
+                    schema: m.schema.clone(),
+                    message_count: 0,
+                    first_t_s: t,
+                    last_t_s: t,
+                });
+            c.message_count += 1;
+            c.first_t_s = c.first_t_s.min(t);
+            c.last_t_s = c.last_t_s.max(t);
+            match m.topic.as_str() {
+                "/events" => r
+                    .events
+                    .push(serde_json::from_slice(&m.data).unwrap_or_default()),
+                "/summary" => r.summary = serde_json::from_slice(&m.data).ok(),
+                _ => {}
+            }
+        }
+        r
+    }
 }
 
 /// A human-readable report.
