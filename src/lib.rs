@@ -51,6 +51,7 @@
 //! | G_act, G_F, G_io,rev | transfer functions (Eq. 20, 23, 25) | [`linear::Response`] |
 //! | y_s,n | normal stapes motion at 60 dB SPL | [`analysis::freq::normal_stapes_amplitude_m`] |
 //! | L_eq, F_e,ad, L_eq,max | Eq. 14, 24, 26 | [`linear::level`] |
+#![warn(missing_docs)]
 /// The built-in scenario of `rwsim run` without arguments (a copy of `scenarios/liftoff.toml`).
 pub const DEFAULT_RUN_SCENARIO: &str = include_str!("../scenarios/liftoff.toml");
 

@@ -231,3 +231,37 @@ fn phase_data_is_fitted_too_and_its_residual_reported() {
     assert!((0.6..1.5).contains(&ph), "1 degree of noise: {ph}");
     assert!(c["residuals"][0]["phase_residual_deg"].is_number());
 }
+
+#[test]
+fn bad_calibrate_tables_are_refused_at_their_line_and_column() {
+    // SCENARIO's first [[calibrate.keys]] table starts on line 7, its `high` on line 10; the
+    // second's `key` is on line 12.
+    let data = dir().join("tables.csv");
+    std::fs::write(&data, "f_hz,magnitude\n300,1e-3\n400,1e-3\n500,1e-3\n").unwrap();
+    for (edit, fragment) in [
+        (
+            ("high = 10000", "high = 50"),
+            "bad-table.toml:10:1: key `calibrate.keys[0].high` = 50: must be above low = 100",
+        ),
+        (
+            ("key = \"actuator.c_i_n_per_m\"", "key = \"annular_ligament.stiffness_n_per_m\""),
+            "bad-table.toml:12:1: key `calibrate.keys[1].key` = \"annular_ligament.stiffness_n_per_m\": must be a key fitted once",
+        ),
+        (
+            ("high = 10000", "high = 10000\nstart = 1"),
+            "bad-table.toml:11:1: key `calibrate.keys[0].start` = 1: must be within [100, 10000]",
+        ),
+    ] {
+        let scenario = dir().join("bad-table.toml");
+        std::fs::write(&scenario, SCENARIO.replacen(edit.0, edit.1, 1)).unwrap();
+        let (out, err, code) = rwsim(&[
+            "calibrate",
+            scenario.to_str().unwrap(),
+            "--data",
+            data.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(out.is_empty());
+        assert!(err.contains(fragment), "{fragment}\n{err}");
+    }
+}

@@ -189,11 +189,11 @@ fn a_sample_the_model_cannot_carry_is_counted_and_listed_with_its_values() {
 fn bad_population_tables_are_refused_naming_the_key() {
     for (body, fragment) in [
         ("[[population.vary]]\nkey = \"preload_n\"\ndistribution = \"gamma\"\n", "population.vary[0].distribution"),
-        ("[[population.vary]]\nkey = \"preload_n\"\ndistribution = \"normal\"\nmean = 1e-3\n", "needs `sd`"),
+        ("[[population.vary]]\nkey = \"preload_n\"\ndistribution = \"normal\"\nmean = 1e-3\n", "bad.toml:5:1: key `population.vary[0].sd` = (missing): must be given: distribution = \"normal\" needs `sd`"),
         ("[population]\nsamples = 4\n", "no keys to vary"),
         (
             "[[population.vary]]\nkey = \"rwm.fit_degree\"\ndistribution = \"uniform\"\nlow = 1\nhigh = 3\n",
-            "population.vary[0].key: `rwm.fit_degree` is of type integer",
+            "bad.toml:6:1: key `population.vary[0].key` = \"rwm.fit_degree\": must be a scenario key that takes one real number: `rwm.fit_degree` is of type integer",
         ),
         (
             "[[population.vary]]\nkey = \"ear.no_such_key\"\ndistribution = \"uniform\"\nlow = 1\nhigh = 3\n",
@@ -246,5 +246,5 @@ fn shards_merged_give_the_report_of_a_single_run() {
     // A missing shard is named.
     let (_, err, code) = rwsim(&["merge", &files[0], &files[1]]);
     assert_eq!(code, Some(2));
-    assert!(err.contains("is missing"), "{err}");
+    assert!(err.contains("ears are missing (indices"), "{err}");
 }

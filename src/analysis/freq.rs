@@ -140,7 +140,9 @@ fn model_error(set: &ScenarioSet, case: &Case, message: String) -> ScenarioError
 
 /// The linearized model of a configuration: forward, actuator, or implanted about its
 /// preloaded equilibrium (which is returned too; the error is the statics').
-pub fn linear_model(model: &Model) -> Result<(LinearModel, Option<Equilibrium>), String> {
+pub fn linear_model(
+    model: &Model,
+) -> Result<(LinearModel, Option<Equilibrium>), statics::StaticsError> {
     Ok(match model.configuration {
         Configuration::Forward => (LinearModel::forward(&model.ear), None),
         Configuration::Actuator => (LinearModel::actuator(model), None),
@@ -148,7 +150,7 @@ pub fn linear_model(model: &Model) -> Result<(LinearModel, Option<Equilibrium>),
             let fp = model
                 .preload_n
                 .expect("validated implanted case has a preload");
-            let eq = statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+            let eq = statics::equilibrium(model, fp)?;
             (LinearModel::implanted(model, &eq), Some(eq))
         }
     })
@@ -207,7 +209,7 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
         l_eq_max_min_db: None,
         band_hz: band,
     };
-    let (lin, eq) = linear_model(model).map_err(|m| model_error(set, case, m))?;
+    let (lin, eq) = linear_model(model).map_err(|m| model_error(set, case, m.to_string()))?;
     out.undamped_frequencies_hz = lin.system.undamped_frequencies_hz();
     let responses: Vec<_> = freqs
         .iter()

@@ -13,9 +13,13 @@ pub struct Shard {
 }
 
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/8");
+    type Err = ShardError;
+    fn from_str(s: &str) -> Result<Self, ShardError> {
+        let bad = || {
+            ShardError(format!(
+                "--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/8"
+            ))
+        };
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let (k, n): (usize, usize) = (
             k.trim().parse().map_err(|_| bad())?,
@@ -35,22 +39,94 @@ impl Shard {
     }
 }
 
-/// Joins JSON lines of shards (each `{"points": [...], "total": T}` or `{"cases": [...],
-/// "total": T}`) into one object with the entries ordered by their `index` and duplicates
-/// dropped. Every index from 0 to T - 1 must be there: a missing shard is an error that names
-/// the missing indices (lines without `total` are checked for gaps below their largest index).
-/// `origin(n)` names line n for errors.
-pub fn merge_lines<'a>(
-    lines: impl Iterator<Item = (String, &'a str)>,
-) -> Result<serde_json::Value, String> {
-    let mut key: Option<String> = None;
-    let mut items: Vec<serde_json::Value> = Vec::new();
-    let mut beyond: Vec<serde_json::Value> = Vec::new();
-    let mut total: Option<u64> = None;
-    for (origin, line) in lines {
-        if line.trim().is_empty() {
-            continue;
+/// A `--shard` argument that is not K/N, or shard lines that cannot be merged (bad input:
+/// exit 2); the message names the argument, or the file and line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ShardError(pub String);
+
+impl From<String> for ShardError {
+    fn from(m: String) -> Self {
+        Self(m)
+    }
+}
+
+/// The entries' count the shards of one job agree on (each line may state it as `total`).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Total(Option<u64>);
+
+impl Total {
+    /// Takes the count `t` that the line `origin` states; an error when an earlier line stated
+    /// another (`what` names the entries, e.g. "entries" or "ears").
+    pub fn agree(&mut self, origin: &str, t: u64, what: &str) -> Result<(), ShardError> {
+        if let Some(prev) = self.0.filter(|prev| *prev != t) {
+            return Err(ShardError(format!(
+                "{origin}: a shard of a job with {t} {what} mixed with one of {prev}"
+            )));
         }
+        self.0 = Some(t);
+        Ok(())
+    }
+
+    /// The count stated, if any line stated one.
+    pub fn get(self) -> Option<u64> {
+        self.0
+    }
+}
+
+/// The lines that hold something, with their origins (blank lines are skipped).
+pub fn content<'a>(
+    lines: impl Iterator<Item = (String, &'a str)>,
+) -> impl Iterator<Item = (String, &'a str)> {
+    lines.filter(|(_, l)| !l.trim().is_empty())
+}
+
+/// Checks that the indices `have` are exactly 0 to `expected` - 1: an index beyond is an error,
+/// and so are missing ones, the first 20 named (found without walking a huge claimed total).
+pub fn check_complete(
+    have: &std::collections::BTreeSet<u64>,
+    expected: u64,
+    what: &str,
+) -> Result<(), ShardError> {
+    if let Some(beyond_total) = have.iter().find(|i| **i >= expected) {
+        return Err(ShardError(format!(
+            "an entry with index {beyond_total} in a job of {expected} {what} (indices 0 to {})",
+            expected.saturating_sub(1)
+        )));
+    }
+    // Every index is below `expected`, so expected - have.len() are missing.
+    let missing = expected - have.len() as u64;
+    if missing > 0 {
+        let shown: Vec<String> = (0..expected)
+            .filter(|i| !have.contains(i))
+            .take(20)
+            .map(|i| i.to_string())
+            .collect();
+        return Err(ShardError(format!(
+            "{missing} of {expected} {what} are missing (indices {}{}): a shard's output is not among the files",
+            shown.join(", "),
+            if missing > 20 { ", ..." } else { "" }
+        )));
+    }
+    Ok(())
+}
+
+/// The entries of the untyped shard lines, by list.
+#[derive(Default)]
+struct Entries {
+    /// The list's key, "points" or "cases", once a line named it.
+    key: Option<String>,
+    /// Its entries.
+    items: Vec<serde_json::Value>,
+    /// Lift-off points beyond the model's validity (lines of their own).
+    beyond: Vec<serde_json::Value>,
+    /// The count the lines agree on.
+    total: Total,
+}
+
+impl Entries {
+    /// Takes one line.
+    fn take(&mut self, origin: &str, line: &str) -> Result<(), ShardError> {
         let v: serde_json::Value = serde_json::from_str(line)
             .map_err(|e| format!("{origin}: not a JSON line of a --shard run: {e}"))?;
         let obj = v
@@ -59,39 +135,11 @@ pub fn merge_lines<'a>(
             .ok_or_else(|| {
                 format!("{origin}: expected {{\"points\": [...]}} or {{\"cases\": [...]}}")
             })?;
-        // Lift-off points beyond the model's validity come on lines of their own.
-        if let Some(b) = obj.get("beyond_validity") {
-            let arr = b
-                .as_array()
-                .ok_or_else(|| format!("{origin}: \"beyond_validity\" is not a list"))?;
-            if let Some(t) = obj.get("total").and_then(|t| t.as_u64()) {
-                if total.is_some_and(|prev| prev != t) {
-                    return Err(format!(
-                        "{origin}: a shard of a job with {t} entries mixed with one of {}",
-                        total.unwrap_or(0)
-                    ));
-                }
-                total = Some(t);
-            }
-            for it in arr {
-                if it["index"].as_u64().is_none() {
-                    return Err(format!("{origin}: an entry without an index"));
-                }
-                beyond.push(it.clone());
-            }
-            continue;
-        }
         if let Some(t) = obj.get("total") {
             let t = t
                 .as_u64()
                 .ok_or_else(|| format!("{origin}: \"total\" is not a count"))?;
-            if total.is_some_and(|prev| prev != t) {
-                return Err(format!(
-                    "{origin}: a shard of a job with {t} entries mixed with one of {}",
-                    total.unwrap_or(0)
-                ));
-            }
-            total = Some(t);
+            self.total.agree(origin, t, "entries")?;
         }
         let (k, arr) = obj
             .iter()
@@ -100,57 +148,61 @@ pub fn merge_lines<'a>(
         let arr = arr
             .as_array()
             .ok_or_else(|| format!("{origin}: \"{k}\" is not a list"))?;
-        match &key {
-            Some(prev) if prev != k => {
-                return Err(format!(
-                    "{origin}: \"{k}\" lines mixed with \"{prev}\" lines"
-                ))
+        let into = if k == "beyond_validity" {
+            &mut self.beyond
+        } else {
+            match &self.key {
+                Some(prev) if prev != k => {
+                    return Err(ShardError(format!(
+                        "{origin}: \"{k}\" lines mixed with \"{prev}\" lines"
+                    )))
+                }
+                _ => self.key = Some(k.clone()),
             }
-            _ => key = Some(k.clone()),
-        }
+            &mut self.items
+        };
         for it in arr {
             if it["index"].as_u64().is_none() {
-                return Err(format!("{origin}: an entry without an index"));
+                return Err(ShardError(format!("{origin}: an entry without an index")));
             }
-            items.push(it.clone());
+            into.push(it.clone());
         }
+        Ok(())
     }
-    let key = match key {
+}
+
+/// Joins JSON lines of shards (each `{"points": [...], "total": T}` or `{"cases": [...],
+/// "total": T}`) into one object with the entries ordered by their `index` and duplicates
+/// dropped. Every index from 0 to T - 1 must be there: a missing shard is an error that names
+/// the missing indices (lines without `total` are checked for gaps below their largest index).
+/// Each line comes with its origin (file:line), which errors name.
+pub fn merge_lines<'a>(
+    lines: impl Iterator<Item = (String, &'a str)>,
+) -> Result<serde_json::Value, ShardError> {
+    let mut e = Entries::default();
+    for (origin, line) in content(lines) {
+        e.take(&origin, line)?;
+    }
+    let key = match e.key {
         Some(k) => k,
-        None if !beyond.is_empty() => "points".to_string(),
-        None => return Err("no JSON lines to merge".into()),
+        None if !e.beyond.is_empty() => "points".to_string(),
+        None => return Err(ShardError("no JSON lines to merge".into())),
     };
-    items.sort_by_key(|v| v["index"].as_u64());
-    items.dedup_by_key(|v| v["index"].as_u64());
-    beyond.sort_by_key(|v| v["index"].as_u64());
-    beyond.dedup_by_key(|v| v["index"].as_u64());
+    let (mut items, mut beyond) = (e.items, e.beyond);
+    for list in [&mut items, &mut beyond] {
+        list.sort_by_key(|v| v["index"].as_u64());
+        list.dedup_by_key(|v| v["index"].as_u64());
+    }
     let have: std::collections::BTreeSet<u64> = items
         .iter()
         .chain(&beyond)
         .filter_map(|v| v["index"].as_u64())
         .collect();
-    let expected = total.unwrap_or_else(|| have.last().map_or(0, |m| m + 1));
-    if let Some(beyond_total) = have.iter().find(|i| **i >= expected) {
-        return Err(format!(
-            "an entry with index {beyond_total} in a job of {expected} {key} (indices 0 to {})",
-            expected.saturating_sub(1)
-        ));
-    }
-    // Every index is below `expected`, so expected - have.len() are missing; the first 20 are
-    // named (found without walking a huge claimed total).
-    let missing = expected - have.len() as u64;
-    if missing > 0 {
-        let shown: Vec<String> = (0..expected)
-            .filter(|i| !have.contains(i))
-            .take(20)
-            .map(|i| i.to_string())
-            .collect();
-        return Err(format!(
-            "{missing} of {expected} {key} are missing (indices {}{}): a shard's output is not among the files",
-            shown.join(", "),
-            if missing > 20 { ", ..." } else { "" }
-        ));
-    }
+    let expected = e
+        .total
+        .get()
+        .unwrap_or_else(|| have.last().map_or(0, |m| m + 1));
+    check_complete(&have, expected, &key)?;
     let mut out = serde_json::json!({ key: items });
     if !beyond.is_empty() {
         out["beyond_validity"] = serde_json::Value::Array(beyond);
@@ -204,7 +256,7 @@ mod tests {
         ];
         let e = merge_lines(lines.iter().map(|l| ("f".to_string(), *l))).unwrap_err();
         assert!(
-            e.contains("2 of 4 points are missing (indices 1, 3)"),
+            e.0.contains("2 of 4 points are missing (indices 1, 3)"),
             "{e}"
         );
         let gap = [
@@ -212,6 +264,6 @@ mod tests {
             r#"{"cases": [{"index": 2}]}"#,
         ];
         let e = merge_lines(gap.iter().map(|l| ("f".to_string(), *l))).unwrap_err();
-        assert!(e.contains("indices 1)"), "{e}");
+        assert!(e.0.contains("indices 1)"), "{e}");
     }
 }

@@ -17,15 +17,27 @@ pub struct Minimum {
     pub iterations: usize,
 }
 
-/// The forward-difference Jacobian of `r` at `x` (step 1e-6 max(1, |x_i|)).
+/// The step 1e-6 max(1, |x|) for coordinates of order one (the free coordinates of a fit).
+pub fn absolute_step(x: f64) -> f64 {
+    1e-6 * x.abs().max(1.0)
+}
+
+/// The step 1e-6 |x| for values of any scale (a key's value in its unit).
+pub fn relative_step(x: f64) -> f64 {
+    1e-6 * x.abs().max(1e-300)
+}
+
+/// The forward-difference Jacobian of `r` at `x` (r0 = r(x)), J_ki = (r_k(x + h_i e_i) -
+/// r0_k) / h_i with h_i = step(x_i); None where r cannot be evaluated.
 pub fn jacobian(
     r: &mut dyn FnMut(&DVector<f64>) -> Option<DVector<f64>>,
     x: &DVector<f64>,
     r0: &DVector<f64>,
+    step: fn(f64) -> f64,
 ) -> Option<DMatrix<f64>> {
     let mut j = DMatrix::zeros(r0.len(), x.len());
     for i in 0..x.len() {
-        let h = 1e-6 * x[i].abs().max(1.0);
+        let h = step(x[i]);
         let mut xp = x.clone();
         xp[i] += h;
         let rp = r(&xp)?;
@@ -48,7 +60,7 @@ pub fn minimize(
     let mut it = 0;
     while it < max_iterations {
         it += 1;
-        let Some(j) = jacobian(r, &x, &res) else {
+        let Some(j) = jacobian(r, &x, &res, absolute_step) else {
             break;
         };
         let jtj = j.transpose() * &j;

@@ -27,9 +27,11 @@ pub fn run(a: Args) -> Outcome {
         .flat_map(|(_, t)| t.lines())
         .find(|l| !l.trim().is_empty());
     if first.is_some_and(rwsim::population::is_shard_line) {
-        let report = rwsim::population::merge_shard_lines(lines).map_err(Failure::Usage)?;
+        let report = rwsim::population::merge_shard_lines(lines)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
         return print_json(&report);
     }
-    let merged = rwsim::analysis::shard::merge_lines(lines).map_err(Failure::Usage)?;
+    let merged =
+        rwsim::analysis::shard::merge_lines(lines).map_err(|e| Failure::Usage(e.to_string()))?;
     print_json(&merged)
 }

@@ -187,7 +187,7 @@ fn with_progress<T>(
     work: impl FnOnce(&std::sync::atomic::AtomicUsize) -> T,
 ) -> T {
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-    let total = (0..plan.ears.len())
+    let total = (0..plan.len())
         .filter(|i| shard.is_none_or(|s| s.takes(*i)))
         .count();
     let done = AtomicUsize::new(0);

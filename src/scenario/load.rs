@@ -5,10 +5,10 @@
 //! top-level keys, the case's keys (deep-merged; dotted keys and sub-tables alike), then every
 //! `--set key=value` (applied to every case).
 
-use super::error::{Origin, ScenarioError, Violation};
+use super::error::{Origin, ScenarioError};
 use super::locate::locate_key;
 use super::types::Scenario;
-use super::validate::{validate, Validated};
+use super::validate::{validate, RuleViolation, Validated};
 use crate::audio::SoundFiles;
 use toml::{Table, Value};
 
@@ -337,9 +337,10 @@ fn resolve_case(
         })?;
     }
     // Where a key's value came from: the last --set, else the case, else the file's top level.
-    let origin_of = |key: &str| -> Origin {
-        // A list element (`rwm.c1_n_per_m[2]`) is located by its list's key.
-        let key = key.split('[').next().unwrap_or(key);
+    let origin_of = |full: &str| -> Origin {
+        // A list element (`rwm.c1_n_per_m[2]`) is located by its list's key, a table of an
+        // array (`population.vary[0].sd`) by its own.
+        let key = full.split('[').next().unwrap_or(full);
         if let Some(o) = overrides.iter().rev().find(|o| o.key.join(".") == key) {
             return Origin {
                 file: src.file.to_string(),
@@ -348,9 +349,19 @@ fn resolve_case(
                 set_arg: Some(o.arg.clone()),
             };
         }
-        let in_case = case_index.and_then(|ci| locate_key(src.text, key, Some(ci)));
-        let lc = in_case
-            .or_else(|| locate_key(src.text, key, None))
+        let find = |k: &str| {
+            case_index
+                .and_then(|ci| locate_key(src.text, k, Some(ci)))
+                .or_else(|| locate_key(src.text, k, None))
+        };
+        // A key missing from a table of an array is located at the table's header.
+        let table = full
+            .rsplit_once('.')
+            .map(|(t, _)| t)
+            .filter(|t| t.ends_with(']'));
+        let lc = find(full)
+            .or_else(|| table.and_then(find))
+            .or_else(|| find(key))
             .or_else(|| case_index.and_then(|ci| case_line(src.text, ci)));
         Origin {
             file: src.file.to_string(),
@@ -390,24 +401,18 @@ fn resolve_case(
     .map_err(|vs| {
         ScenarioError::Invalid(
             vs.into_iter()
-                .map(|(key, value, allowed)| Violation {
-                    origin: origin_of(&key),
-                    key,
-                    value,
-                    allowed,
+                .map(|v| {
+                    let origin = origin_of(&v.key);
+                    v.located(origin)
                 })
                 .collect(),
         )
     })?;
     let mut validated = validated;
     if scenario.excitation.kind == crate::scenario::types::ExcitationKind::Audio {
-        let sound = load_sound(src.sounds, &scenario).map_err(|(key, value, allowed)| {
-            ScenarioError::Invalid(vec![Violation {
-                origin: origin_of(&key),
-                key,
-                value,
-                allowed,
-            }])
+        let sound = load_sound(src.sounds, &scenario).map_err(|v| {
+            let origin = origin_of(&v.key);
+            ScenarioError::Invalid(vec![v.located(origin)])
         })?;
         validated.sound = Some(std::sync::Arc::new(sound));
     }
@@ -417,10 +422,7 @@ fn resolve_case(
 /// Reads the sound of an audio excitation (from `sounds`: the scenario's folder, or a
 /// recording's attachments) and checks it against the scenario: samples in the span, finite,
 /// not silent, a rate of at least twice the band's upper edge, fades of at most half the span.
-fn load_sound(
-    sounds: &SoundFiles,
-    s: &Scenario,
-) -> Result<crate::audio::Sound, super::validate::RawViolation> {
+fn load_sound(sounds: &SoundFiles, s: &Scenario) -> Result<crate::audio::Sound, RuleViolation> {
     use crate::audio::{Sound, WavError};
     let x = &s.excitation;
     let file = x
@@ -453,12 +455,12 @@ fn load_sound(
                 ),
                 (_, SoundFiles::Attached(_)) => format!("a sound attached to the recording: {e}"),
             };
-            (key.to_string(), value, allowed)
+            RuleViolation::new(key, value, allowed)
         })?;
     let upper = s.analysis.band_hz[1];
     if sound.sample_rate_hz < 2.0 * upper {
-        return Err((
-            "excitation.file".into(),
+        return Err(RuleViolation::new(
+            "excitation.file",
             shown,
             format!(
                 "a sample rate of at least 2 x analysis.band_hz[1] = {} Hz (the file has {} Hz): resample the sound, or lower analysis.band_hz",
@@ -468,9 +470,9 @@ fn load_sound(
         ));
     }
     if 2.0 * x.ramp_s > sound.duration_s() {
-        return Err((
-            "excitation.ramp_s".into(),
-            x.ramp_s.to_string(),
+        return Err(RuleViolation::new(
+            "excitation.ramp_s",
+            x.ramp_s,
             format!(
                 "at most half the span, {} s (the span lasts {} s)",
                 sound.duration_s() / 2.0,
@@ -524,7 +526,7 @@ fn supersede_partner(merged: &mut Table, key: &str) {
 /// deserializing, a default is indistinguishable from a given value): a sine with both
 /// `excitation.periods` and `excitation.duration_s` in the same layer, where the duration would
 /// silently win.
-fn contradictory_keys(merged: &Table) -> Vec<(String, String, String)> {
+fn contradictory_keys(merged: &Table) -> Vec<RuleViolation> {
     let Some(x) = merged.get("excitation").and_then(Value::as_table) else {
         return Vec::new();
     };
@@ -533,10 +535,10 @@ fn contradictory_keys(merged: &Table) -> Vec<(String, String, String)> {
         .and_then(Value::as_str)
         .is_none_or(|k| k == "sine");
     if sine && x.contains_key("periods") && x.contains_key("duration_s") {
-        vec![(
-            "excitation.duration_s".to_string(),
-            "given together with excitation.periods".to_string(),
-            "one of the two for a sine: periods (the run lasts (ramp_periods + periods) / frequency_hz) or duration_s (the whole run, ramp included)".to_string(),
+        vec![RuleViolation::new(
+            "excitation.duration_s",
+            "given together with excitation.periods",
+            "one of the two for a sine: periods (the run lasts (ramp_periods + periods) / frequency_hz) or duration_s (the whole run, ramp included)",
         )]
     } else {
         Vec::new()

@@ -5,11 +5,13 @@
 //! caller then reports the file without a position.
 
 /// 1-based (line, column) of `key` (dotted, relative to the document root or, with
-/// `case = Some(i)`, to the i-th `[[cases]]` table).
+/// `case = Some(i)`, to the i-th `[[cases]]` table; the i-th table of an array of tables is
+/// `array[i]`, e.g. `population.vary[1].sd`).
 pub fn locate_key(text: &str, key: &str, case: Option<usize>) -> Option<(usize, usize)> {
     let mut header: Vec<String> = Vec::new();
     let mut case_index: Option<usize> = None;
     let mut seen_cases = 0usize;
+    let mut arrays: Vec<String> = Vec::new();
     for (n, raw) in text.lines().enumerate() {
         let line = strip_comment(raw);
         let t = line.trim();
@@ -23,7 +25,18 @@ pub fn locate_key(text: &str, key: &str, case: Option<usize>) -> Option<(usize, 
                 seen_cases += 1;
                 header = Vec::new();
             } else {
+                // The i-th table of an array is `array[i]`, as serde's paths name it.
+                let name = parts.join(".");
+                let i = arrays.iter().filter(|a| **a == name).count();
+                arrays.push(name);
                 header = parts;
+                if let Some(last) = header.last_mut() {
+                    *last = format!("{last}[{i}]");
+                }
+                if case_index == case && header.join(".") == key {
+                    let col = raw.len() - raw.trim_start().len() + 1;
+                    return Some((n + 1, col));
+                }
             }
             continue;
         }
@@ -99,5 +112,17 @@ stiffness_n_per_m = 4
             Some((11, 1))
         );
         assert_eq!(locate_key(DOC, "ear.m_s_kg", None), None);
+    }
+
+    #[test]
+    fn finds_keys_in_arrays_of_tables_by_index() {
+        let doc = "[[population.vary]]\nkey = \"a\"\n[[population.vary]]\nkey = \"b\"\n  sd = 2\n";
+        assert_eq!(
+            locate_key(doc, "population.vary[0].key", None),
+            Some((2, 1))
+        );
+        assert_eq!(locate_key(doc, "population.vary[1].sd", None), Some((5, 3)));
+        assert_eq!(locate_key(doc, "population.vary[1]", None), Some((3, 1)));
+        assert_eq!(locate_key(doc, "population.vary[2].sd", None), None);
     }
 }

@@ -5,6 +5,7 @@ pub mod error;
 pub mod keys;
 pub mod load;
 pub mod locate;
+pub mod study_rules;
 pub mod types;
 pub mod validate;
 

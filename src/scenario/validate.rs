@@ -11,8 +11,42 @@ use crate::model::{
 };
 use crate::reference::table3;
 
-/// A rule broken by a value: (key, value as text, what is allowed).
-pub type RawViolation = (String, String, String);
+/// A rule broken by a value, before it is located in the file ([`super::Violation`] adds
+/// where it came from).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RuleViolation {
+    /// Dotted key, a list's element as `key[i]` (e.g. `population.vary[0].sd`).
+    pub key: String,
+    /// The offending value as text (`(missing)`, `(set)` where there is none to show).
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+impl RuleViolation {
+    /// The violation of `key` by `value`.
+    pub fn new(
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// The violation with where its value came from.
+    pub fn located(self, origin: super::Origin) -> super::Violation {
+        super::Violation {
+            origin,
+            key: self.key,
+            value: self.value,
+            allowed: self.allowed,
+        }
+    }
+}
 
 /// A case ready to analyse.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,12 +62,16 @@ pub struct Validated {
 }
 
 /// Violations found so far.
-struct Checker(Vec<RawViolation>);
+pub(super) struct Checker(pub(super) Vec<RuleViolation>);
 
 impl Checker {
-    fn push(&mut self, key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) {
-        self.0
-            .push((key.to_string(), value.to_string(), allowed.into()));
+    pub(super) fn push(
+        &mut self,
+        key: &str,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) {
+        self.0.push(RuleViolation::new(key, value, allowed));
     }
     /// A list that must be non-empty and strictly increasing (from 0 if `from_zero`); the
     /// range of each value is the registry's.
@@ -118,16 +156,16 @@ fn check_audio(c: &mut Checker, s: &Scenario) {
 }
 
 /// Validates `s` and builds its model.
-pub fn validate(s: &Scenario) -> Result<Validated, Vec<RawViolation>> {
+pub fn validate(s: &Scenario) -> Result<Validated, Vec<RuleViolation>> {
     let mut c = Checker(super::keys::check_ranges(s));
     check_rules(&mut c, s);
     if !c.0.is_empty() {
         return Err(c.0);
     }
     let rwm = fit_rwm(s).map_err(|e| {
-        vec![(
-            "rwm.c1_n_per_m".to_string(),
-            "(table)".to_string(),
+        vec![RuleViolation::new(
+            "rwm.c1_n_per_m",
+            "(table)",
             format!("a table whose polynomial fit is usable: {e}"),
         )]
     })?;
@@ -208,6 +246,8 @@ fn check_rules(c: &mut Checker, s: &Scenario) {
     check_ligament_table(c, s);
     check_rwm_table(c, s);
     check_grid(c, s);
+    super::study_rules::check_population(c, &s.population);
+    super::study_rules::check_calibrate(c, &s.calibrate);
 }
 
 /// The tabulated ligament law: as many stiffnesses as displacements, from 0, increasing.

@@ -29,9 +29,8 @@ fn numbers(value: &toml::Value) -> Vec<f64> {
     }
 }
 
-/// Checks every number of `s` against its key's range; each violation is
-/// (key, value as text, what is allowed).
-pub fn check_ranges(s: &Scenario) -> Vec<(String, String, String)> {
+/// Checks every number of `s` against its key's range.
+pub fn check_ranges(s: &Scenario) -> Vec<crate::scenario::validate::RuleViolation> {
     let root = values_of(s);
     let mut out = Vec::new();
     for key in KEYS.iter() {
@@ -67,7 +66,11 @@ pub fn check_ranges(s: &Scenario) -> Vec<(String, String, String)> {
         // value (a list as the list), formatted only then (a list of F numbers costs O(F)).
         for (k, v) in values {
             if numbers(v).into_iter().any(bad) {
-                out.push((k, toml_text(v), key.allowed()));
+                out.push(crate::scenario::validate::RuleViolation::new(
+                    k,
+                    toml_text(v),
+                    key.allowed(),
+                ));
             }
         }
     }

@@ -299,17 +299,33 @@ pub fn find(path: &str) -> Option<&'static Key> {
 #[cfg(test)]
 mod tests;
 
+/// Why a key cannot be varied or fitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScalarKeyError {
+    /// No such key.
+    #[error("`{0}` is not a scenario key (`rwsim keys` lists them)")]
+    Unknown(String),
+    /// A key of another type (an integer, a choice, a list).
+    #[error(
+        "`{path}` is of type {kind}; only keys that take one real number can vary (`rwsim keys`)"
+    )]
+    NotReal {
+        /// The key.
+        path: String,
+        /// Its type's name.
+        kind: String,
+    },
+}
+
 /// Whether `path` names a key that takes one real number (the keys a population can vary and a
 /// calibration can fit); the error says what the key is instead.
-pub fn require_real_scalar(path: &str) -> Result<&'static Key, String> {
+pub fn require_real_scalar(path: &str) -> Result<&'static Key, ScalarKeyError> {
     match find(path) {
-        None => Err(format!(
-            "`{path}` is not a scenario key (`rwsim keys` lists them)"
-        )),
+        None => Err(ScalarKeyError::Unknown(path.to_string())),
         Some(k) if k.kind == Kind::Real && !path.contains("[]") => Ok(k),
-        Some(k) => Err(format!(
-            "`{path}` is of type {}; only keys that take one real number can vary (`rwsim keys`)",
-            k.kind.name()
-        )),
+        Some(k) => Err(ScalarKeyError::NotReal {
+            path: path.to_string(),
+            kind: k.kind.name(),
+        }),
     }
 }

@@ -713,7 +713,7 @@ pub static KEYS: &[Key] = &[
     ),
     Key::new(
         "population.vary[].distribution",
-        Kind::Text,
+        Kind::Choice(&["normal", "lognormal", "uniform", "triangular"]),
         "",
         NO_RANGE,
         "\"normal\" (mean, sd), \"lognormal\" (median, gsd), \"uniform\" (low, high) or \"triangular\" (low, mode, high)",

@@ -31,6 +31,7 @@ fn example(k: &Key) -> String {
         Kind::Count => format!("{}", x.ceil() as i64),
         Kind::Bool => "true".into(),
         Kind::Text => "\"x\"".into(),
+        Kind::Choice(words) => format!("\"{}\"", words[0]),
         _ => format!("{x:?}"),
     }
 }
@@ -56,19 +57,29 @@ fn every_serde_key_is_in_the_registry_and_every_registry_key_has_a_default_or_is
     }
 }
 
+/// A scenario with one table in the list of `list` (`section.name`): every field of the
+/// registry with its example, `field` with `value` where given.
+fn list_table(list: &str, field: Option<(&str, &str)>) -> String {
+    let (sec, name) = list.split_once('.').expect("in a section");
+    let siblings: Vec<String> = KEYS
+        .iter()
+        .filter_map(|o| o.path.strip_prefix(&format!("{list}[].")).map(|f| (f, o)))
+        .map(|(f, o)| match field {
+            Some((name, value)) if name == f => format!("{f} = {value}"),
+            _ => format!("{f} = {}", example(o)),
+        })
+        .collect();
+    format!("[{sec}]\n{name} = [{{ {} }}]\n", siblings.join(", "))
+}
+
 #[test]
 fn every_optional_key_and_table_field_exists_in_the_serde_types() {
     for k in KEYS.iter() {
         let text = match k.path.split_once("[].") {
             Some((list, field)) => {
-                let (sec, name) = list.split_once('.').expect("in a section");
-                let siblings: Vec<String> = KEYS
-                    .iter()
-                    .filter_map(|o| o.path.strip_prefix(&format!("{list}[].")).map(|f| (f, o)))
-                    .map(|(f, o)| format!("{f} = {}", example(o)))
-                    .collect();
-                assert!(siblings.iter().any(|s| s.starts_with(field)));
-                format!("[{sec}]\n{name} = [{{ {} }}]\n", siblings.join(", "))
+                let text = list_table(list, None);
+                assert!(text.contains(&format!("{field} = ")));
+                text
             }
             None if k.absent.is_some() => {
                 let (sec, name) = k.split();
@@ -92,6 +103,15 @@ fn every_choice_deserializes_and_the_default_is_one_of_them() {
         let Kind::Choice(words) = k.kind else {
             continue;
         };
+        // A field of a list's tables: every word in a table, and a word that is none.
+        if let Some((list, field)) = k.path.split_once("[].") {
+            for w in words.iter().chain(&["no-such-choice"]) {
+                let text = list_table(list, Some((field, &format!("\"{w}\""))));
+                let parsed = toml::from_str::<Scenario>(&text);
+                assert_eq!(parsed.is_ok(), *w != "no-such-choice", "{}: {text}", k.path);
+            }
+            continue;
+        }
         let default = lookup(&root, k.path)
             .and_then(|v| v.as_str())
             .expect("a word");
@@ -145,16 +165,16 @@ fn a_value_outside_its_range_is_refused_with_the_range_and_unit_quoted() {
     s.actuator.c_i_n_per_m = 0.0;
     let v = check_ranges(&s);
     assert_eq!(v.len(), 1);
-    assert_eq!(v[0].0, "actuator.c_i_n_per_m");
-    assert_eq!(v[0].2, "a finite number in [1e-6, 1e10] (N/m)");
-    assert_eq!(v[0].2, k.allowed());
+    assert_eq!(v[0].key, "actuator.c_i_n_per_m");
+    assert_eq!(v[0].allowed, "a finite number in [1e-6, 1e10] (N/m)");
+    assert_eq!(v[0].allowed, k.allowed());
     // A list element, and a field of a list of tables, are named by their own path.
     s.actuator.c_i_n_per_m = 400.0;
     s.rwm.long_term_branches = vec![crate::scenario::types::LongTermBranchSpec {
         fraction: 1.5,
         tau_s: f64::INFINITY,
     }];
-    let keys: Vec<String> = check_ranges(&s).into_iter().map(|v| v.0).collect();
+    let keys: Vec<String> = check_ranges(&s).into_iter().map(|v| v.key).collect();
     assert_eq!(
         keys,
         [
@@ -170,7 +190,7 @@ fn a_key_switched_off_by_another_is_not_checked() {
     s.layer.stiffness_n_per_m = -1.0; // rigid contact: the layer is not used
     assert!(check_ranges(&s).is_empty());
     s.contact = crate::scenario::types::ContactKind::Layer;
-    assert_eq!(check_ranges(&s)[0].0, "layer.stiffness_n_per_m");
+    assert_eq!(check_ranges(&s)[0].key, "layer.stiffness_n_per_m");
 }
 
 #[test]

@@ -17,7 +17,8 @@ pub use jobs::{
     PreloadSetup, RecordingSpec, TransientSpec,
 };
 pub use study::{
-    CalibrateKey, CalibrateSpec, CorrelationSpec, PopulationSpec, Quantity, SamplerKind, VarySpec,
+    CalibrateKey, CalibrateSpec, CorrelationSpec, DistributionKind, PopulationSpec, Quantity,
+    SamplerKind, VarySpec,
 };
 
 use crate::model::Configuration;

@@ -58,6 +58,32 @@ impl Default for PopulationSpec {
     }
 }
 
+/// The kind of a varied key's distribution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistributionKind {
+    /// Normal (mean, sd).
+    Normal,
+    /// Log-normal (median, gsd).
+    Lognormal,
+    /// Uniform (low, high).
+    Uniform,
+    /// Triangular (low, mode, high).
+    Triangular,
+}
+
+impl DistributionKind {
+    /// Its name in a scenario.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Normal => "normal",
+            Self::Lognormal => "lognormal",
+            Self::Uniform => "uniform",
+            Self::Triangular => "triangular",
+        }
+    }
+}
+
 /// One varied key: `distribution` is "normal" (mean, sd), "lognormal" (median, gsd),
 /// "uniform" (low, high) or "triangular" (low, mode, high); `low` and `high` truncate a normal
 /// or log-normal.
@@ -66,8 +92,8 @@ impl Default for PopulationSpec {
 pub struct VarySpec {
     /// A scalar scenario key, as for `--set` (e.g. "ear.c_tm_n_per_m").
     pub key: String,
-    /// "normal", "lognormal", "uniform" or "triangular".
-    pub distribution: String,
+    /// Its distribution's kind.
+    pub distribution: DistributionKind,
     /// Mean (normal), in the key's unit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean: Option<f64>,

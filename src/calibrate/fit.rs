@@ -1,0 +1,75 @@
+//! The fit from several starts: the given start, then `starts - 1` Sobol points of the bounds,
+//! each minimized by Levenberg-Marquardt in the free coordinates t (p = value(t) stays within
+//! the bounds); the lowest cost is kept, and how many starts reached it is counted.
+
+use super::levmar::{self, Minimum};
+use super::problem::Problem;
+use super::CalibrateError;
+use crate::population::sampler::{points, Sampler};
+use nalgebra::DVector;
+
+/// The best fit.
+pub(super) struct Fit {
+    /// The keys' fitted values, in their units.
+    pub(super) p: Vec<f64>,
+    /// Its minimum in the free coordinates.
+    pub(super) best: Minimum,
+    /// Starts run.
+    pub(super) starts: usize,
+    /// Starts that reached the best cost (within 1e-6 of it).
+    pub(super) starts_at_best: usize,
+}
+
+/// The starts: the given one, then points of a Sobol sample of the bounds.
+fn starts(problem: &Problem) -> Vec<Vec<f64>> {
+    let spec = problem.spec;
+    let mut starts: Vec<Vec<f64>> = vec![problem.start()];
+    let extra = spec.starts.saturating_sub(1) as usize;
+    let pts = points(Sampler::Sobol, extra, problem.keys().len(), spec.seed);
+    starts.extend(pts.iter().map(|u| {
+        problem
+            .coords
+            .iter()
+            .zip(u)
+            .map(|(c, &u)| c.at(u))
+            .collect()
+    }));
+    starts
+}
+
+/// Minimizes from every start and keeps the best.
+pub(super) fn fit(problem: &Problem) -> Result<Fit, CalibrateError> {
+    let coords = &problem.coords;
+    let value = |t: &DVector<f64>| -> Vec<f64> {
+        coords
+            .iter()
+            .zip(t.iter())
+            .map(|(c, &t)| c.value(t))
+            .collect()
+    };
+    let starts = starts(problem);
+    let mut best: Option<Minimum> = None;
+    let mut finals = Vec::new();
+    for s in &starts {
+        let t0 = DVector::from_iterator(s.len(), coords.iter().zip(s).map(|(c, &p)| c.free(p)));
+        let mut r = |t: &DVector<f64>| problem.residuals_at(&value(t));
+        if let Some(mn) = levmar::minimize(&mut r, t0, 200) {
+            finals.push(mn.cost);
+            if best.as_ref().is_none_or(|b| mn.cost < b.cost) {
+                best = Some(mn);
+            }
+        }
+    }
+    let best = best
+        .ok_or_else(|| CalibrateError::Failed("no start of the fit could be evaluated".into()))?;
+    let starts_at_best = finals
+        .iter()
+        .filter(|&&c| c <= best.cost * (1.0 + 1e-6) + 1e-300)
+        .count();
+    Ok(Fit {
+        p: value(&best.x),
+        best,
+        starts: starts.len(),
+        starts_at_best,
+    })
+}

@@ -1,0 +1,147 @@
+//! The rules of the study tables, `[population]` and `[calibrate]`, that tie their keys
+//! together (each number's range is the key registry's): a varied or fitted key takes one real
+//! number and appears once; a distribution has the parameters its kind needs, with
+//! low <= mode <= high; a correlation joins two different varied keys; bounds are ordered and
+//! hold the start; the Sobol sampler's limits (2^16 points, 256 dimensions).
+
+use super::keys::require_real_scalar;
+use super::types::{CalibrateSpec, DistributionKind, PopulationSpec, SamplerKind, VarySpec};
+use super::validate::Checker;
+
+/// The points the Sobol sampler gives at the most (its direction numbers' length).
+pub const MAX_SOBOL_POINTS: u64 = 1 << 16;
+/// The dimensions the Sobol sampler gives at the most.
+pub const MAX_SOBOL_DIMENSIONS: usize = 256;
+
+/// The `[population]` table's rules.
+pub(super) fn check_population(c: &mut Checker, p: &PopulationSpec) {
+    for (i, v) in p.vary.iter().enumerate() {
+        let at = format!("population.vary[{i}]");
+        if let Err(e) = require_real_scalar(&v.key) {
+            c.push(
+                &format!("{at}.key"),
+                format!("\"{}\"", v.key),
+                format!("a scenario key that takes one real number: {e}"),
+            );
+        }
+        if p.vary[..i].iter().any(|o| o.key == v.key) {
+            c.push(
+                &format!("{at}.key"),
+                format!("\"{}\"", v.key),
+                "a key varied once (it is varied twice)",
+            );
+        }
+        check_distribution(c, &at, v);
+    }
+    for (i, k) in p.correlations.iter().enumerate() {
+        let at = format!("population.correlations[{i}]");
+        for (name, key) in [("a", &k.a), ("b", &k.b)] {
+            if !p.vary.iter().any(|v| v.key == *key) {
+                c.push(
+                    &format!("{at}.{name}"),
+                    format!("\"{key}\""),
+                    format!("a varied key (`{key}` is not a varied key)"),
+                );
+            }
+        }
+        if k.a == k.b {
+            c.push(
+                &format!("{at}.b"),
+                format!("\"{}\"", k.b),
+                "another key than `a` (a key with itself)",
+            );
+        }
+    }
+    if p.sampler == SamplerKind::Sobol {
+        if p.samples > MAX_SOBOL_POINTS {
+            c.push(
+                "population.samples",
+                p.samples,
+                format!("at most {MAX_SOBOL_POINTS} with the Sobol sampler (use sampler = \"lhs\" or \"random\")"),
+            );
+        }
+        let d = p.vary.len();
+        let dims = if p.sensitivities && p.correlations.is_empty() {
+            2 * d
+        } else {
+            d
+        };
+        if dims > MAX_SOBOL_DIMENSIONS {
+            c.push(
+                "population.vary",
+                format!("{d} keys"),
+                format!("keys that need at most {MAX_SOBOL_DIMENSIONS} Sobol dimensions ({dims} here: 2 per key with sensitivities)"),
+            );
+        }
+    }
+}
+
+/// A varied key's distribution: the parameters of its kind, in order.
+fn check_distribution(c: &mut Checker, at: &str, v: &VarySpec) {
+    let kind = v.distribution;
+    let needs: &[(&str, Option<f64>)] = match kind {
+        DistributionKind::Normal => &[("mean", v.mean), ("sd", v.sd)],
+        DistributionKind::Lognormal => &[("median", v.median), ("gsd", v.gsd)],
+        DistributionKind::Uniform => &[("low", v.low), ("high", v.high)],
+        DistributionKind::Triangular => &[("low", v.low), ("mode", v.mode), ("high", v.high)],
+    };
+    for (name, x) in needs {
+        if x.is_none() {
+            c.push(
+                &format!("{at}.{name}"),
+                "(missing)",
+                format!("given: distribution = \"{}\" needs `{name}`", kind.as_str()),
+            );
+        }
+    }
+    if let (DistributionKind::Triangular, Some(l), Some(m), Some(h)) = (kind, v.low, v.mode, v.high)
+    {
+        if l > m || m > h {
+            c.push(
+                &format!("{at}.mode"),
+                m,
+                format!("within low = {l} and high = {h} (low <= mode <= high)"),
+            );
+        }
+    }
+    if let (Some(l), Some(h)) = (v.low, v.high) {
+        if l > h {
+            c.push(&format!("{at}.high"), h, format!("at least low = {l}"));
+        }
+    }
+}
+
+/// The `[calibrate]` table's rules.
+pub(super) fn check_calibrate(c: &mut Checker, spec: &CalibrateSpec) {
+    for (i, k) in spec.keys.iter().enumerate() {
+        let at = format!("calibrate.keys[{i}]");
+        if let Err(e) = require_real_scalar(&k.key) {
+            c.push(
+                &format!("{at}.key"),
+                format!("\"{}\"", k.key),
+                format!("a scenario key that takes one real number: {e}"),
+            );
+        }
+        if spec.keys[..i].iter().any(|o| o.key == k.key) {
+            c.push(
+                &format!("{at}.key"),
+                format!("\"{}\"", k.key),
+                "a key fitted once (it is fitted twice)",
+            );
+        }
+        if k.low >= k.high {
+            c.push(
+                &format!("{at}.high"),
+                k.high,
+                format!("above low = {}", k.low),
+            );
+        }
+        if let Some(s) = k.start.filter(|s| !(k.low..=k.high).contains(s)) {
+            c.push(
+                &format!("{at}.start"),
+                s,
+                format!("within [{}, {}]", k.low, k.high),
+            );
+        }
+    }
+}
