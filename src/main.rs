@@ -37,13 +37,13 @@ enum Command {
     Reconstruct(cli::reconstruct::Args),
     Figures(cli::figures::Args),
     Inspect(cli::inspect::Args),
-    Recover(cli::inspect::RecoverArgs),
+    Recover(cli::recover::Args),
     Defaults(cli::defaults::DefaultsArgs),
-    Keys(cli::defaults::KeysArgs),
+    Keys(cli::keys::Args),
     Population(cli::population::Args),
     Calibrate(cli::calibrate::Args),
     Verify(cli::verify::VerifyArgs),
-    Diff(cli::verify::DiffArgs),
+    Diff(cli::diff::Args),
 }
 
 fn main() -> ExitCode {
@@ -78,13 +78,13 @@ fn main() -> ExitCode {
         Command::Reconstruct(a) => cli::reconstruct::run(a),
         Command::Figures(a) => cli::figures::run(a),
         Command::Inspect(a) => cli::inspect::run(a),
-        Command::Recover(a) => cli::inspect::recover(a),
+        Command::Recover(a) => cli::recover::run(a),
         Command::Defaults(a) => cli::defaults::defaults(a),
-        Command::Keys(a) => cli::defaults::keys(a),
+        Command::Keys(a) => cli::keys::run(a),
         Command::Population(a) => cli::population::run(a),
         Command::Calibrate(a) => cli::calibrate::run(a),
         Command::Verify(a) => cli::verify::verify(a),
-        Command::Diff(a) => cli::verify::diff(a),
+        Command::Diff(a) => cli::diff::run(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

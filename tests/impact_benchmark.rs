@@ -87,7 +87,7 @@ fn settings(method: Method, t_end_s: f64, restitution: f64) -> Settings {
         zeno_velocity_m_per_s: 1e-6,
         zeno_flight_s: 1e-9,
         max_step_s: None,
-        sparse: (1, 0.0),
+        sparse: rwsim::transient::Sparse::NONE,
     }
 }
 

@@ -99,9 +99,14 @@ fn recording_paths(out: &str, labels: Vec<String>) -> Vec<String> {
     labels
         .iter()
         .map(|l| {
-            rwsim::analysis::watch::recording_path(std::path::Path::new(out), l, single)
-                .display()
-                .to_string()
+            rwsim::analysis::watch::case_file(
+                std::path::Path::new(out),
+                l,
+                single,
+                rwsim::analysis::watch::CaseFile::Recording,
+            )
+            .display()
+            .to_string()
         })
         .collect()
 }

@@ -11,8 +11,10 @@
 //! modes), tsit45 in segments short enough for it ([`crate::transient::stiffness`]); a burst
 //! takes tsit45 or BDF.
 
-use super::prepare::{check_work, method_of, prepare, transient_settings};
-use super::watch::{metadata, recording_path, simulate_watched, Recording, RunOptions, WatchError};
+use super::prepare::{check_work, method_of, prepare, transient_settings, Prepared};
+use super::watch::{
+    case_file, metadata, simulate_watched, CaseFile, Recording, RunOptions, WatchError,
+};
 use crate::excitation::{Excitation, RampedSine};
 use crate::linear::{level, peaks, state_space::StateSpace};
 use crate::scenario::{Case, ScenarioSet};
@@ -220,37 +222,7 @@ pub fn run_case(
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
     let duration = settings.t_end_s;
     let times = probe_times_s(case, duration);
-    // The probe times are breakpoints: the integration stops exactly there.
-    let sys = Driven {
-        model: tm,
-        excitation: exc,
-        stops_s: &times,
-    };
-    let mut probes = Probes {
-        at: Vec::new(),
-        last: None,
-        first: None,
-    };
-    let recording = out.map(|path| Recording {
-        path,
-        scenario_text: &set.text,
-        attachments: super::watch::attachments(case),
-        metadata: metadata(set, case, settings.method, &[("job", "creep".to_string())]),
-        record_every: 1,
-        options: super::watch::record_options(case, &settings, 1),
-    });
-    let watched = simulate_watched(
-        &sys,
-        &settings,
-        &case.label,
-        recording,
-        &mut probes,
-        options,
-    )
-    .map_err(|e| CreepError {
-        interrupted: matches!(e, WatchError::Interrupted { .. }),
-        ..err(e.to_string())
-    })?;
+    let (probes, watched) = hold(set, case, &prepared, &settings, &times, out, options)?;
     let (first, last) = (
         probes.first.expect("a sample at t = 0"),
         probes.last.expect("a last sample"),
@@ -288,6 +260,46 @@ pub fn run_case(
         .map_err(|e| err(e.to_string()))?;
     }
     Ok(result)
+}
+
+/// Integrates the hold with the probes observing, stopping exactly at the probe times, and its
+/// recording at `out` where given.
+fn hold(
+    set: &ScenarioSet,
+    case: &Case,
+    prepared: &Prepared,
+    settings: &Settings,
+    times: &[f64],
+    out: Option<&Path>,
+    options: RunOptions<'_>,
+) -> Result<(Probes, super::watch::Watched), CreepError> {
+    // The probe times are breakpoints: the integration stops exactly there.
+    let sys = Driven {
+        model: &prepared.tm,
+        excitation: &prepared.excitation,
+        stops_s: times,
+    };
+    let mut probes = Probes {
+        at: Vec::new(),
+        last: None,
+        first: None,
+    };
+    let recording = out.map(|path| Recording {
+        path,
+        scenario_text: &set.text,
+        attachments: super::watch::attachments(case),
+        metadata: metadata(set, case, settings.method, &[("job", "creep".to_string())]),
+        record_every: 1,
+        options: super::watch::record_options(case, settings, 1),
+    });
+    let watched = simulate_watched(&sys, settings, &case.label, recording, &mut probes, options)
+        .map_err(|e| CreepError {
+            label: case.label.clone(),
+            message: e.to_string(),
+            interrupted: matches!(e, WatchError::Interrupted { .. }),
+            refused: false,
+        })?;
+    Ok((probes, watched))
 }
 
 /// The settings of a hold: the run's, but a long hold records about 2000 samples unless the
@@ -404,7 +416,7 @@ pub fn run(
 ) -> Vec<Result<CreepCase, CreepError>> {
     let single = !several;
     super::parallel::parallel_map(&set.cases, |case| {
-        let path = out.map(|o| recording_path(o, &case.label, single));
+        let path = out.map(|o| case_file(o, &case.label, single, CaseFile::Recording));
         run_case(set, case, path.as_deref(), options)
     })
 }

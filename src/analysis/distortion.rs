@@ -1,4 +1,4 @@
-//! Harmonic distortion measured from a trajectory (issue 5, item 3).
+//! Harmonic distortion measured from a trajectory.
 //!
 //! From uniform samples v_n = v(t_n) over a window of whole excitation periods, the amplitude
 //! of the component at frequency g is the DFT amplitude
@@ -188,10 +188,10 @@ pub fn densely_in(base: Settings, oversample: u64, window: Option<Window>) -> Se
     let fine_dt = base.sample_dt_s / oversample as f64;
     Settings {
         sample_dt_s: fine_dt,
-        sparse: (
-            oversample,
-            window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
-        ),
+        sparse: crate::transient::Sparse {
+            every: oversample,
+            until_s: window.map_or(f64::INFINITY, |w| w.k_start as f64 * fine_dt),
+        },
         ..base
     }
 }

@@ -162,23 +162,32 @@ pub fn forward_force_n(model: &Model) -> f64 {
     level::peak_pressure_pa(model.forward_level_db) * model.tm_area_m2
 }
 
+/// Why the lift-off limits cannot be taken at a frequency.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LimitsError {
+    /// The dynamic stiffness is singular at this frequency \[Hz\].
+    #[error("singular dynamic stiffness at {0} Hz")]
+    Singular(f64),
+    /// The model has no contact force or no stapes (not implanted).
+    #[error("the lift-off limits need configuration = \"implanted\"")]
+    NotImplanted,
+}
+
 /// F_e,ad = F_p / |G_F| \[N\] and L_eq,max \[dB SPL\] (Eq. 24, 26) of the implanted `lin` with
 /// preload `fp` \[N\] at `freqs`, exactly there (not interpolated from a grid).
 pub fn limits_at(
     lin: &LinearModel,
     fp: f64,
     freqs: &[f64],
-) -> Result<(Vec<f64>, Vec<f64>), String> {
+) -> Result<(Vec<f64>, Vec<f64>), LimitsError> {
     let ysn = normal_stapes_amplitude_m(freqs);
     let mut fe = Vec::with_capacity(freqs.len());
     let mut lmax = Vec::with_capacity(freqs.len());
     for (&f, yn) in freqs.iter().zip(ysn) {
-        let r = lin
-            .respond(f)
-            .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))?;
+        let r = lin.respond(f).ok_or(LimitsError::Singular(f))?;
         let (g_f, ys) = match (r.f_dyn, r.y_s) {
             (Some(g), Some(y)) => (g.norm(), y.norm()),
-            _ => return Err("the lift-off limits need configuration = \"implanted\"".into()),
+            _ => return Err(LimitsError::NotImplanted),
         };
         fe.push(level::admissible_force_n(fp, g_f));
         lmax.push(level::lift_off_limit_db(fp, ys, g_f, yn));

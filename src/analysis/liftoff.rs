@@ -244,15 +244,9 @@ pub fn onset_with(
     }
     let fp = model.preload_n.expect("implanted has a preload");
     let eq = statics::equilibrium(model, fp).map_err(|e| err(e.to_string()))?;
-    let r = LinearModel::implanted(model, &eq)
-        .respond(freq_hz)
-        .ok_or_else(|| err("singular dynamics".into()))?;
-    let (g_f, y_s_per_n) = (
-        r.f_dyn.expect("implanted").norm(),
-        r.y_s.expect("implanted").norm(),
-    );
-    let fe_ad = level::admissible_force_n(fp, g_f);
-    let ysn = super::freq::normal_stapes_amplitude_m(&[freq_hz])[0];
+    let lin =
+        SmallSignal::at(model, &eq, freq_hz).ok_or_else(|| err("singular dynamics".into()))?;
+    let fe_ad = level::admissible_force_n(fp, lin.g_f);
     let tm = TimeModel::new(model, &eq);
     let a = &case.scenario.analysis;
     let x = ExcitationSpec {
@@ -292,12 +286,35 @@ pub fn onset_with(
         fe_ad_n: fe_ad,
         onset_n,
         ratio: onset_n / fe_ad,
-        l_eq_max_db: level::lift_off_limit_db(fp, y_s_per_n, g_f, ysn),
-        l_eq_onset_db: level::equivalent_level_db(onset_n * y_s_per_n, ysn),
+        l_eq_max_db: level::lift_off_limit_db(fp, lin.y_s_per_n, lin.g_f, lin.ysn),
+        l_eq_onset_db: level::equivalent_level_db(onset_n * lin.y_s_per_n, lin.ysn),
         thd_below_percent: below.thd_percent,
         thd_above_percent: above.thd_percent,
         trials,
     })
+}
+
+/// The implanted ear's small-signal response at one frequency.
+struct SmallSignal {
+    /// |G_F| = |F_dyn / F_e| \[-\].
+    g_f: f64,
+    /// |y_s / F_e| \[m/N\].
+    y_s_per_n: f64,
+    /// The normal ear's stapes amplitude at 60 dB SPL there, y_s,n \[m\].
+    ysn: f64,
+}
+
+impl SmallSignal {
+    /// The response of `model` linearized about `eq` at `freq_hz` (None where the dynamic
+    /// stiffness is singular).
+    fn at(model: &crate::model::Model, eq: &statics::Equilibrium, freq_hz: f64) -> Option<Self> {
+        let r = LinearModel::implanted(model, eq).respond(freq_hz)?;
+        Some(Self {
+            g_f: r.f_dyn.expect("implanted").norm(),
+            y_s_per_n: r.y_s.expect("implanted").norm(),
+            ysn: super::freq::normal_stapes_amplitude_m(&[freq_hz])[0],
+        })
+    }
 }
 
 /// An amplitude interval (lo, hi) \[N\].

@@ -127,7 +127,7 @@ pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
         restitution: t.restitution,
         zeno_velocity_m_per_s: t.zeno_velocity_m_per_s,
         zeno_flight_s: t.zeno_flight_s,
-        sparse: (1, 0.0),
+        sparse: crate::transient::Sparse::NONE,
         max_step_s: None,
     }
 }

@@ -1,11 +1,11 @@
 //! The time-domain job (`rwsim run`): per case [`prepare`], one integration watched by the
-//! [`Summary`] observer and the MCAP recorder ([`simulate_watched`]), and [`summarize`]: the
+//! [`RunTally`] observer and the MCAP recorder ([`simulate_watched`]), and [`summarize`]: the
 //! run's result, with the distortion over the window of a sine run.
 
 use super::audio::AudioWatch;
 use super::distortion::{densely_in, distortion_plan, Window};
 use super::prepare::{check_work, prepare, transient_settings, Prepared};
-use super::watch::RunOptions;
+use super::watch::{case_file, CaseFile, RunOptions};
 use super::watch::{metadata, record_options, simulate_watched, Recording, WatchError};
 use crate::model::Configuration;
 use crate::scenario::types::ExcitationKind;
@@ -151,10 +151,21 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
-/// Tracks what the summary needs, in memory bounded by [`EVENTS_LISTED`] and the distortion
-/// window, whatever the run's length.
+/// One sample of the distortion window.
+#[derive(Debug, Clone, Copy)]
+struct WindowSample {
+    /// Time \[s\].
+    t_s: f64,
+    /// Stapes displacement from its equilibrium \[m\].
+    y_s_m: f64,
+    /// RWM contact force \[N\].
+    contact_force_n: f64,
+}
+
+/// Tallies what the run's result needs, in memory bounded by [`EVENTS_LISTED`] and the
+/// distortion window, whatever the run's length.
 #[derive(Default)]
-struct Summary {
+struct RunTally {
     min_lambda: f64,
     max_gap: f64,
     first_lambda: Option<f64>,
@@ -166,12 +177,24 @@ struct Summary {
     first_lift_off_s: Option<f64>,
     wall_contacts: usize,
     window: Option<Window>,
-    /// (t \[s\], y_s deviation \[m\], contact force \[N\]) over the window.
-    window_samples: Vec<(f64, f64, f64)>,
+    /// The samples of the window.
+    window_samples: Vec<WindowSample>,
+    /// The incus-stapes lever ratio, for y_s from the state \[-\].
     i_h: f64,
 }
 
-impl Observer<N> for Summary {
+impl RunTally {
+    fn new(case: &Case, window: Option<Window>) -> Self {
+        Self {
+            min_lambda: f64::INFINITY,
+            window,
+            i_h: case.validated.model.ear.i_h,
+            ..Default::default()
+        }
+    }
+}
+
+impl Observer<N> for RunTally {
     fn sample(&mut self, s: &Sample<N>) {
         let c = &s.contacts[RWM];
         if c.mode == Mode::Contact {
@@ -182,11 +205,11 @@ impl Observer<N> for Summary {
         self.last = Some(*s);
         if let (Some(w), Some(k)) = (self.window, s.grid_index) {
             if k >= w.k_start && k < w.k_end {
-                self.window_samples.push((
-                    s.t_s,
-                    s.x[crate::system::state::CF] / self.i_h,
-                    c.lambda_n,
-                ));
+                self.window_samples.push(WindowSample {
+                    t_s: s.t_s,
+                    y_s_m: s.x[crate::system::state::CF] / self.i_h,
+                    contact_force_n: c.lambda_n,
+                });
             }
         }
     }
@@ -223,8 +246,9 @@ pub fn run_cases(
     })
 }
 
-/// Runs one case and records it to `out`, watched as `options` says: prepare, simulate with
-/// the [`Summary`] observer and the recording, summarize.
+/// Runs one case and records it to `out`, watched as `options` says: its sampling, the work
+/// checked, prepare, integrate with the [`RunTally`] observer and the recording, summarize (an
+/// audio run's report and `--wav-out` too), finish the recording.
 pub fn run_case_with(
     set: &ScenarioSet,
     case: &Case,
@@ -242,40 +266,132 @@ pub fn run_case_with(
             message: "the time domain needs configuration = \"implanted\"".into(),
         });
     }
-    let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
-    let sound = case.validated.sound.as_deref();
-    // An audio run is sampled at the sound's rate (its analyses), recorded every m-th sample.
-    let (base, oversample, window) = match sound {
-        Some(sound) => {
-            let fs = sound.sample_rate_hz;
-            let every = (fs / t.sample_rate_for_hz(x)).round().max(1.0) as u64;
-            let base = Settings {
-                t_end_s: sound.t_end_s(),
-                sample_dt_s: 1.0 / fs,
-                max_step_s: Some(1.0 / fs),
-                ..transient_settings(t, x)
-            };
-            (base, every, None)
-        }
-        None => {
-            let (oversample, window) = distortion_plan(t, x);
-            (transient_settings(t, x), oversample, window)
-        }
-    };
-    let recorded = match sound {
-        Some(_) => base.t_end_s / (base.sample_dt_s * oversample as f64),
-        None => base.t_end_s / base.sample_dt_s,
-    };
-    check_work(&set.file, case, recorded).map_err(|message| RunError::Refused {
+    let sampling = Sampling::of(case);
+    check_work(&set.file, case, sampling.recorded_samples()).map_err(|e| RunError::Refused {
         label: label.clone(),
-        message,
+        message: e.to_string(),
     })?;
-    let prepared = prepare(case).map_err(failed)?;
-    let settings = match sound {
-        Some(_) => base,
-        None => densely_in(base, oversample, window),
-    };
-    let recording = Recording {
+    let prepared = prepare(case).map_err(|e| failed(e.to_string()))?;
+    let settings = sampling.settings();
+    let sound = case.validated.sound.as_deref();
+    let mut tally = RunTally::new(case, sampling.window);
+    let mut audio_watch =
+        sound.map(|s| AudioWatch::new(case.validated.model.ear.i_h, s.samples.len()));
+    let watched = integrate(
+        set,
+        case,
+        &prepared,
+        &settings,
+        (out, sampling.every),
+        (&mut tally, audio_watch.as_mut()),
+        options,
+    )?;
+    let mut result = summarize(case, &prepared, &settings, &watched.stats, &tally, out);
+    let mut wav_error = None;
+    if let (Some(sound), Some(drive), Some(watch)) = (sound, &prepared.audio, &audio_watch) {
+        let mut report = super::audio::report::report(
+            case,
+            sound,
+            drive,
+            watch,
+            &watched.stats,
+            settings.t_end_s,
+            sampling.every,
+        );
+        if let Some(wav) = options.wav_out {
+            // Reported after the recording is finished, which it must be either way.
+            wav_error = write_wav(set, case, sound, &mut report, wav, options.single_case)
+                .err()
+                .map(failed);
+        }
+        result.audio = Some(report.0);
+    }
+    if let Some(rec) = watched.recorder {
+        rec.finish(
+            settings.t_end_s,
+            crate::record::summary::Summary::of("rwsim.RunSummary", &result),
+        )
+        .map_err(|e| failed(e.to_string()))?;
+    }
+    wav_error.map_or(Ok(result), Err)
+}
+
+/// How a run is sampled: a sine's settings made dense over its distortion window, an audio
+/// run at the sound's rate (its analyses), recorded every `every`-th sample.
+struct Sampling {
+    /// The settings before the window's densification.
+    base: Settings,
+    /// Samples per recorded sample (the oversampling of the window, or of the sound).
+    every: u64,
+    /// The distortion window of a sine run.
+    window: Option<Window>,
+    /// Whether the run plays a sound.
+    audio: bool,
+}
+
+impl Sampling {
+    fn of(case: &Case) -> Self {
+        let (excitation, transient) = (&case.scenario.excitation, &case.scenario.transient);
+        match case.validated.sound.as_deref() {
+            Some(sound) => {
+                let fs = sound.sample_rate_hz;
+                let every = (fs / transient.sample_rate_for_hz(excitation))
+                    .round()
+                    .max(1.0) as u64;
+                let base = Settings {
+                    t_end_s: sound.t_end_s(),
+                    sample_dt_s: 1.0 / fs,
+                    max_step_s: Some(1.0 / fs),
+                    ..transient_settings(transient, excitation)
+                };
+                Self {
+                    base,
+                    every,
+                    window: None,
+                    audio: true,
+                }
+            }
+            None => {
+                let (every, window) = distortion_plan(transient, excitation);
+                Self {
+                    base: transient_settings(transient, excitation),
+                    every,
+                    window,
+                    audio: false,
+                }
+            }
+        }
+    }
+
+    /// The samples the recording will hold.
+    fn recorded_samples(&self) -> f64 {
+        if self.audio {
+            self.base.t_end_s / (self.base.sample_dt_s * self.every as f64)
+        } else {
+            self.base.t_end_s / self.base.sample_dt_s
+        }
+    }
+
+    /// The integration's settings.
+    fn settings(&self) -> Settings {
+        if self.audio {
+            self.base
+        } else {
+            densely_in(self.base, self.every, self.window)
+        }
+    }
+}
+
+/// The recording of a run: its scenario, attachments and metadata.
+fn recording<'a>(
+    set: &'a ScenarioSet,
+    case: &Case,
+    settings: &Settings,
+    out: &'a Path,
+    every: u64,
+) -> Recording<'a> {
+    let preload_setup = format!("{:?}", case.scenario.transient.preload_setup).to_lowercase();
+    Recording {
         path: out,
         scenario_text: &set.text,
         attachments: super::watch::attachments(case),
@@ -285,102 +401,93 @@ pub fn run_case_with(
             settings.method,
             &[
                 ("job", "run".to_string()),
-                (
-                    "preload_setup",
-                    format!("{:?}", t.preload_setup).to_lowercase(),
-                ),
+                ("preload_setup", preload_setup),
                 (
                     "calibration",
                     "Heckeler & Eiber 2017 reference calibration (docs/MODEL.md)".to_string(),
                 ),
             ],
         ),
-        record_every: oversample,
-        options: record_options(case, &settings, oversample),
-    };
-    let mut summary = Summary {
-        min_lambda: f64::INFINITY,
-        window,
-        i_h: case.validated.model.ear.i_h,
-        ..Default::default()
-    };
+        record_every: every,
+        options: record_options(case, settings, every),
+    }
+}
+
+/// Integrates the case with its tally (and an audio run's watch) observing and its recording
+/// at `out` (recorded every `every`-th sample).
+fn integrate(
+    set: &ScenarioSet,
+    case: &Case,
+    prepared: &Prepared,
+    settings: &Settings,
+    (out, every): (&Path, u64),
+    (tally, audio): (&mut RunTally, Option<&mut AudioWatch>),
+    options: RunOptions<'_>,
+) -> Result<super::watch::Watched, RunError> {
+    let label = &case.label;
     let sys = Driven {
         model: &prepared.tm,
         excitation: &prepared.excitation,
         stops_s: &[],
     };
-    let mut audio_watch =
-        sound.map(|s| AudioWatch::new(case.validated.model.ear.i_h, s.samples.len()));
     let mut tee;
-    let observer: &mut dyn Observer<N> = match &mut audio_watch {
+    let observer: &mut dyn Observer<N> = match audio {
         Some(a) => {
-            tee = Tee(vec![&mut summary, a]);
+            tee = Tee(vec![tally, a]);
             &mut tee
         }
-        None => &mut summary,
+        None => tally,
     };
-    let watched = simulate_watched(&sys, &settings, &label, Some(recording), observer, options)
-        .map_err(|e| match e {
-            WatchError::Interrupted { t_s } => RunError::Interrupted {
-                label: label.clone(),
-                t_s,
-                recording: out.display().to_string(),
-            },
-            WatchError::Refused(message) => RunError::Refused {
-                label: label.clone(),
-                message,
-            },
-            WatchError::Failed(m) => failed(m),
-        })?;
-    let mut result = summarize(case, &prepared, &settings, &watched.stats, &summary, out);
-    let mut wav_error = None;
-    if let (Some(sound), Some(drive), Some(watch)) = (sound, &prepared.audio, &audio_watch) {
-        let (mut report, nonlinear, linear) = super::audio::report::report(
-            case,
-            sound,
-            drive,
-            watch,
-            &watched.stats,
-            settings.t_end_s,
-            oversample,
-        );
-        if let Some(wav) = options.wav_out {
-            let path = wav_path(wav, &case.label, options.single_case);
-            match super::audio::report::write_velocity_wav(
-                &path,
-                sound.sample_rate_hz,
-                &nonlinear,
-                &linear,
-                &case.label,
-                &set.file,
-            ) {
-                Ok(_) => report.wav_out = Some(path.display().to_string()),
-                // Reported after the recording is finished, which it must be either way.
-                Err(e) => wav_error = Some(failed(format!("{}: {e}", path.display()))),
-            }
-        }
-        result.audio = Some(report);
-    }
-    if let Some(rec) = watched.recorder {
-        rec.finish(
-            settings.t_end_s,
-            crate::record::summary::Summary::of("rwsim.RunSummary", &result),
-        )
-        .map_err(|e| failed(e.to_string()))?;
-    }
-    if let Some(e) = wav_error {
-        return Err(e);
-    }
-    Ok(result)
+    let rec = recording(set, case, settings, out, every);
+    simulate_watched(&sys, settings, label, Some(rec), observer, options).map_err(|e| match e {
+        WatchError::Interrupted { t_s } => RunError::Interrupted {
+            label: label.clone(),
+            t_s,
+            recording: out.display().to_string(),
+        },
+        WatchError::Refused(message) => RunError::Refused {
+            label: label.clone(),
+            message,
+        },
+        WatchError::Failed(message) => RunError::Failed {
+            label: label.clone(),
+            message,
+        },
+    })
 }
 
-/// The result of a completed run from what its [`Summary`] observer collected.
+/// Writes the `--wav-out` file of an audio run and notes it in `report`; the error names the
+/// file.
+fn write_wav(
+    set: &ScenarioSet,
+    case: &Case,
+    sound: &crate::audio::Sound,
+    report: &mut (super::audio::AudioReport, Vec<f64>, Vec<f64>),
+    wav: &Path,
+    single: bool,
+) -> Result<(), String> {
+    let path = case_file(wav, &case.label, single, CaseFile::Wav);
+    let (report, nonlinear, linear) = report;
+    super::audio::report::write_velocity_wav(
+        &path,
+        sound.sample_rate_hz,
+        nonlinear,
+        linear,
+        &case.label,
+        &set.file,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    report.wav_out = Some(path.display().to_string());
+    Ok(())
+}
+
+/// The result of a completed run from what its [`RunTally`] observer collected.
 fn summarize(
     case: &Case,
     prepared: &Prepared,
     settings: &Settings,
     stats: &Stats,
-    summary: &Summary,
+    summary: &RunTally,
     out: &Path,
 ) -> RunCase {
     let x = &case.scenario.excitation;
@@ -389,9 +496,13 @@ fn summarize(
         .window
         .filter(|w| summary.window_samples.len() as u64 == w.k_end - w.k_start);
     let analysed = distortion.map(|w| {
-        let ts: Vec<f64> = summary.window_samples.iter().map(|s| s.0).collect();
-        let ys: Vec<f64> = summary.window_samples.iter().map(|s| s.1).collect();
-        let fc: Vec<f64> = summary.window_samples.iter().map(|s| s.2).collect();
+        let ts: Vec<f64> = summary.window_samples.iter().map(|s| s.t_s).collect();
+        let ys: Vec<f64> = summary.window_samples.iter().map(|s| s.y_s_m).collect();
+        let fc: Vec<f64> = summary
+            .window_samples
+            .iter()
+            .map(|s| s.contact_force_n)
+            .collect();
         (
             super::distortion::analyse(&ts, &ys, w.frequency_hz, w.per_period),
             super::distortion::analyse(&ts, &fc, w.frequency_hz, w.per_period),
@@ -448,14 +559,4 @@ fn summarize(
         distortion_window_s: analysed.as_ref().map(|a| a.2),
         audio: None,
     }
-}
-
-/// The `--wav-out` file of a case: `wav` for a single case, else its stem plus the label.
-pub fn wav_path(wav: &Path, label: &str, single: bool) -> PathBuf {
-    if single {
-        return wav.to_path_buf();
-    }
-    let slug = crate::scenario::load::label_slug(label);
-    let stem = wav.file_stem().and_then(|s| s.to_str()).unwrap_or("stapes");
-    wav.with_file_name(format!("{stem}-{slug}.wav"))
 }

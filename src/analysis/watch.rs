@@ -135,14 +135,32 @@ pub fn attachments(case: &Case) -> Vec<Attachment> {
         .collect()
 }
 
-/// Recording path of a case: `out` for a single case, else `out`'s stem plus the label.
-pub fn recording_path(out: &Path, label: &str, single: bool) -> PathBuf {
+/// A file a case writes: its recording, or its `--wav-out` sound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CaseFile {
+    /// The MCAP recording (`run.mcap` where no name is given).
+    Recording,
+    /// The stapes velocity WAV of an audio run (`stapes.wav` where no name is given).
+    Wav,
+}
+
+/// The path of a case's file: `out` itself for a single case, else `out`'s stem, the case's
+/// label as a slug ([`crate::scenario::load::label_slug`]) and the file's extension
+/// (`<stem>-<slug>.mcap`).
+pub fn case_file(out: &Path, label: &str, single: bool, file: CaseFile) -> PathBuf {
     if single {
         return out.to_path_buf();
     }
+    let (default_stem, ext) = match file {
+        CaseFile::Recording => ("run", "mcap"),
+        CaseFile::Wav => ("stapes", "wav"),
+    };
     let slug = crate::scenario::load::label_slug(label);
-    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-    out.with_file_name(format!("{stem}-{slug}.mcap"))
+    let stem = out
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(default_stem);
+    out.with_file_name(format!("{stem}-{slug}.{ext}"))
 }
 
 /// How a watched run ended early.

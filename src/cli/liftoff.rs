@@ -83,39 +83,7 @@ pub fn run(a: Args) -> Outcome {
         rwsim::report::plot::write_liftoff_svg(&report, &points, &beyond, path)
             .map_err(anyhow::Error::from)?;
     }
-    let printed = if a.output.shard.is_some() || !a.output.json {
-        let p = print_results("points", (&points, total), &errors, &a.output, || {
-            print!("{}", rwsim::report::table::liftoff_table(&points));
-            if !beyond.is_empty() {
-                println!("beyond the model's validity (no onset where the model holds):");
-                for b in &beyond {
-                    println!(
-                        "  case \"{}\" at {}: {}",
-                        b.label,
-                        rwsim::report::terminal::si(b.freq_hz, "Hz"),
-                        b.message
-                    );
-                }
-            }
-        });
-        if a.output.shard.is_some() {
-            for b in &beyond {
-                super::print_json(&serde_json::json!({"beyond_validity": [b], "total": total}))?;
-            }
-        }
-        p
-    } else {
-        let mut doc = serde_json::json!({ "points": points });
-        if !beyond.is_empty() {
-            doc["beyond_validity"] = serde_json::to_value(&beyond).expect("encodes");
-        }
-        super::print_json(&doc)?;
-        if errors.is_empty() {
-            Ok(())
-        } else {
-            Err(super::failed(&errors))
-        }
-    };
+    let printed = print_points(&points, &beyond, &errors, total, &a.output);
     if interrupted > 0 {
         return Err(Failure::Interrupted(format!(
             "{interrupted} of {} points not finished; the finished ones are printed",
@@ -123,6 +91,39 @@ pub fn run(a: Args) -> Outcome {
         )));
     }
     printed
+}
+
+/// Prints the points: the table (or with `--shard` the JSON lines) and the points beyond the
+/// model's validity, or the `--json` document; an error where some points failed.
+fn print_points(
+    points: &[rwsim::analysis::liftoff::LiftoffPoint],
+    beyond: &[rwsim::analysis::liftoff::BeyondValidity],
+    errors: &[String],
+    total: usize,
+    output: &JobOutput,
+) -> Outcome {
+    if output.shard.is_none() && output.json {
+        let mut doc = serde_json::json!({ "points": points });
+        if !beyond.is_empty() {
+            doc["beyond_validity"] = serde_json::to_value(beyond).expect("encodes");
+        }
+        super::print_json(&doc)?;
+        return if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(super::failed(errors))
+        };
+    }
+    let p = print_results("points", (points, total), errors, output, || {
+        print!("{}", rwsim::report::table::liftoff_table(points));
+        print!("{}", rwsim::report::table::beyond_validity_lines(beyond));
+    });
+    if output.shard.is_some() {
+        for b in beyond {
+            super::print_json(&serde_json::json!({"beyond_validity": [b], "total": total}))?;
+        }
+    }
+    p
 }
 
 /// The lift-off level of each case's sound (an audio scenario).
@@ -161,56 +162,13 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
             .map_err(anyhow::Error::from)?;
         rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
     }
-    let printed = {
-        print_results(
-            "sounds",
-            (&sounds, set.cases.len()),
-            &errors,
-            &a.output,
-            || {
-                println!(
-                    "{:<20} {:>8} {:>14} {:>19} {:>14} {:>26} {:>10} {:>7}",
-                    "case",
-                    "F_p/mN",
-                    "level/dB SPL",
-                    "bracket/dB SPL",
-                    "linear/dB SPL",
-                    "L_eq,max min/dB SPL at Hz",
-                    "first/ms",
-                    "trials"
-                );
-                for s in &sounds {
-                    println!(
-                    "{:<20} {:>8.3} {:>14.2} {:>9.2}-{:<9.2} {:>14.2} {:>14.2} at {:>6.0} Hz {:>10.3} {:>7}",
-                    s.label,
-                    s.preload_n * 1e3,
-                    s.level_db_spl,
-                    s.bracket_db_spl[0],
-                    s.bracket_db_spl[1],
-                    s.linear_level_db_spl,
-                    s.l_eq_max_min_db,
-                    s.l_eq_max_min_hz,
-                    s.first_lift_off_s * 1e3,
-                    s.trials
-                );
-                    let bands: Vec<String> = s
-                        .bands
-                        .iter()
-                        .filter_map(|b| {
-                            b.level_db_spl
-                                .map(|l| format!("{}: {l:.1}/{:.1}", b.centre_hz, b.l_eq_max_db))
-                        })
-                        .collect();
-                    println!(
-                        "  {}: third octaves at the lift-off level / L_eq,max [dB SPL]",
-                        s.file
-                    );
-                    println!("  {}", bands.join(", "));
-                }
-                println!("level: the sound's lift-off level found in the time domain (bracket: the last levels without and with lift-off); linear: where the linearized ear's contact force first reaches 0; L_eq,max min: the sine's lowest lift-off limit in the band, and where; first: the first lift-off at the level; trials: time-domain runs taken.");
-            },
-        )
-    };
+    let printed = print_results(
+        "sounds",
+        (&sounds, set.cases.len()),
+        &errors,
+        &a.output,
+        || print!("{}", rwsim::report::table::sound_liftoff_table(&sounds)),
+    );
     if interrupted > 0 {
         return Err(Failure::Interrupted(format!(
             "{interrupted} of {} cases not finished; the finished ones are printed",

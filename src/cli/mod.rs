@@ -5,14 +5,17 @@ pub mod calibrate;
 pub mod check;
 pub mod creep;
 pub mod defaults;
+pub mod diff;
 pub mod figures;
 pub mod fit_kelvin;
 pub mod freq;
 pub mod inspect;
+pub mod keys;
 pub mod liftoff;
 pub mod merge;
 pub mod population;
 pub mod reconstruct;
+pub mod recover;
 pub mod run;
 pub mod verify;
 

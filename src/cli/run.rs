@@ -1,7 +1,7 @@
 //! `rwsim run`: the time-domain job with its recording.
 use super::{failed, print_results, Failure, JobOutput, Outcome, INTERRUPT};
 use rwsim::analysis::run::{run_cases, RunCase, RunError};
-use rwsim::analysis::watch::{recording_path, RunOptions};
+use rwsim::analysis::watch::{case_file, CaseFile, RunOptions};
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -27,23 +27,7 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
-    let (mut set, default_out) = match &a.scenario {
-        Some(path) => {
-            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-            (
-                scenario::load_file(path, &a.set.set)?,
-                PathBuf::from("recordings").join(format!("{stem}.mcap")),
-            )
-        }
-        None => (
-            scenario::load_str(
-                "<built-in scenarios/liftoff.toml>",
-                rwsim::DEFAULT_RUN_SCENARIO,
-                &a.set.set,
-            )?,
-            PathBuf::from("recordings/default.mcap"),
-        ),
-    };
+    let (mut set, default_out) = scenario_of(&a)?;
     super::require_implanted(&set, "run")?;
     let out = a.out.unwrap_or(default_out);
     if let Some(w) = &a.wav_out {
@@ -56,7 +40,7 @@ pub fn run(a: Args) -> Outcome {
     let paths: Vec<PathBuf> = set
         .cases
         .iter()
-        .map(|c| recording_path(&out, &c.label, single))
+        .map(|c| case_file(&out, &c.label, single, CaseFile::Recording))
         .collect();
     check_run_outputs(
         &set,
@@ -73,30 +57,13 @@ pub fn run(a: Args) -> Outcome {
         wav_out: a.wav_out.as_deref(),
         single_case: single,
     };
-    let mut results = Vec::new();
-    let mut interrupted = Vec::new();
-    let mut refused = Vec::new();
-    let mut errors = Vec::new();
     let text = !a.output.json && a.output.shard.is_none();
-    for r in run_cases(&set, &paths, options) {
-        match r {
-            Ok(r) => results.push(r),
-            Err(e @ RunError::Interrupted { .. }) => {
-                if let (
-                    true,
-                    RunError::Interrupted {
-                        label, recording, ..
-                    },
-                ) = (text, &e)
-                {
-                    print_partial(label, std::path::Path::new(recording));
-                }
-                interrupted.push(e.to_string());
-            }
-            Err(e @ RunError::Refused { .. }) => refused.push(e.to_string()),
-            Err(e) => errors.push(e.to_string()),
-        }
-    }
+    let Sorted {
+        results,
+        interrupted,
+        refused,
+        errors,
+    } = sorted(run_cases(&set, &paths, options), text);
     if !refused.is_empty() {
         return Err(Failure::Usage(refused.join("; ")));
     }
@@ -111,6 +78,65 @@ pub fn run(a: Args) -> Outcome {
         return Err(failed(&errors));
     }
     Ok(())
+}
+
+/// The scenario (the file given, or the built-in default) and its default recording path.
+fn scenario_of(a: &Args) -> Result<(scenario::ScenarioSet, PathBuf), Failure> {
+    Ok(match &a.scenario {
+        Some(path) => {
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
+            (
+                scenario::load_file(path, &a.set.set)?,
+                PathBuf::from("recordings").join(format!("{stem}.mcap")),
+            )
+        }
+        None => (
+            scenario::load_str(
+                "<built-in scenarios/liftoff.toml>",
+                rwsim::DEFAULT_RUN_SCENARIO,
+                &a.set.set,
+            )?,
+            PathBuf::from("recordings/default.mcap"),
+        ),
+    })
+}
+
+/// The cases' outcomes sorted: results, interruptions, refusals (bad input) and failures.
+struct Sorted {
+    results: Vec<RunCase>,
+    interrupted: Vec<String>,
+    refused: Vec<String>,
+    errors: Vec<String>,
+}
+
+/// Sorts the outcomes; with `text`, an interrupted case's partial result is printed.
+fn sorted(outcomes: Vec<Result<RunCase, RunError>>, text: bool) -> Sorted {
+    let mut s = Sorted {
+        results: Vec::new(),
+        interrupted: Vec::new(),
+        refused: Vec::new(),
+        errors: Vec::new(),
+    };
+    for r in outcomes {
+        match r {
+            Ok(r) => s.results.push(r),
+            Err(e @ RunError::Interrupted { .. }) => {
+                if let (
+                    true,
+                    RunError::Interrupted {
+                        label, recording, ..
+                    },
+                ) = (text, &e)
+                {
+                    print_partial(label, std::path::Path::new(recording));
+                }
+                s.interrupted.push(e.to_string());
+            }
+            Err(e @ RunError::Refused { .. }) => s.refused.push(e.to_string()),
+            Err(e) => s.errors.push(e.to_string()),
+        }
+    }
+    s
 }
 
 /// `--wav-out` needs an audio excitation and a folder that exists (bad input otherwise).
@@ -149,7 +175,7 @@ fn check_run_outputs(
         recordings.iter().map(|p| (p.clone(), Kind::Mcap)).collect();
     if let Some(w) = wav_out {
         for c in &set.cases {
-            let wav = rwsim::analysis::run::wav_path(w, &c.label, single);
+            let wav = case_file(w, &c.label, single, CaseFile::Wav);
             let mut json = wav.as_os_str().to_owned();
             json.push(".json");
             outputs.push((wav, Kind::Wav));

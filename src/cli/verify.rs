@@ -1,8 +1,6 @@
-//! `rwsim verify` and `rwsim diff`: recordings as regression tests.
+//! `rwsim verify`: recordings as regression tests, rerun from what they carry.
 use super::{check_outputs, escaped, print_json, Failure, Outcome, INTERRUPT};
-use rwsim::analysis::verify::{
-    bless, diff_files, references, verify_file, VerifyError, VerifyOptions,
-};
+use rwsim::analysis::verify::{bless, references, verify_file, VerifyError, VerifyOptions};
 use rwsim::files::{Kind, ScratchDir};
 use rwsim::report::verify::{junit, verdict_text, Outcome as Case};
 use std::path::PathBuf;
@@ -49,31 +47,8 @@ pub struct VerifyArgs {
     verbose: bool,
 }
 
-/// Compares two existing recordings of the same case, without rerunning: what did a change
-/// do to the lift-off pattern? Exit 0 when they match, 1 when they differ, 2 when one
-/// cannot be read.
-#[derive(clap::Args)]
-pub struct DiffArgs {
-    /// The reference recording.
-    a: PathBuf,
-    /// The recording to compare with it.
-    b: PathBuf,
-    /// Event-time tolerance [s] (default as for verify, from A's rtol).
-    #[arg(long, value_name = "SECONDS")]
-    time_tol: Option<f64>,
-    /// Also compare /state and /contact sample by sample.
-    #[arg(long)]
-    samples: bool,
-    /// Print the verdict as JSON on stdout.
-    #[arg(long)]
-    json: bool,
-    /// List every moved event, velocity and changed summary number (the text report
-    /// otherwise summarizes them).
-    #[arg(long, short)]
-    verbose: bool,
-}
-
-fn checked_tolerance(t: Option<f64>) -> Result<Option<f64>, Failure> {
+/// The `--time-tol` of verify and diff: a time > 0 s where given.
+pub(super) fn checked_tolerance(t: Option<f64>) -> Result<Option<f64>, Failure> {
     match t {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(Failure::Usage(format!(
             "--time-tol: {x} is not a time > 0 s"
@@ -255,31 +230,4 @@ fn finish(
     }
     eprintln!("all {} references match", results.len());
     Ok(())
-}
-
-/// Runs `diff`.
-pub fn diff(a: DiffArgs) -> Outcome {
-    let options = VerifyOptions {
-        time_tol_s: checked_tolerance(a.time_tol)?,
-        samples: a.samples,
-        ..Default::default()
-    };
-    let v =
-        diff_files(&a.a, &a.b, &options).map_err(|e| Failure::Usage(escaped(&e.to_string())))?;
-    if a.json {
-        print_json(&v)?;
-    } else {
-        print!("{}", escaped(&verdict_text(&v, a.verbose)));
-    }
-    if v.comparison.matches {
-        Ok(())
-    } else {
-        Err(Failure::Other(anyhow::anyhow!(
-            "the recordings differ: {}",
-            v.comparison
-                .first_difference
-                .as_deref()
-                .unwrap_or("in the summary or the samples")
-        )))
-    }
 }

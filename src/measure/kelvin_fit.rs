@@ -1,4 +1,4 @@
-//! Kelvin parameters from a step-and-hold indentation record (Section 3, Eq. 4-7; issue 4).
+//! Kelvin parameters from a step-and-hold indentation record (Section 3, Eq. 4-7).
 //!
 //! The record (columns `t_s, y_m, f_n`) holds displacement steps: a ramp, then a hold. Ramps
 //! are the samples where |dy/dt| exceeds a tenth of its largest value; a step is a ramp and
@@ -323,124 +323,162 @@ impl LeastSquaresProblem<f64, na::Dyn, na::U3> for StepProblem<'_> {
     }
 }
 
-/// Fits every step of `r` and the polynomials over displacement.
+/// Fits every step of `r` (each from the force the earlier ones left) and the polynomials
+/// over displacement.
 pub fn fit(r: &Record) -> Result<KelvinFit, MeasureError> {
-    let err = |m: String| MeasureError {
-        file: r.file.clone(),
-        message: m,
-    };
     let mut steps = Vec::new();
     let mut warnings = Vec::new();
     let mut f_before = None;
     for (s, e, next) in find_steps(r)? {
-        let (t, y, f) = (&r.t_s[s..next], &r.y_m[s..next], &r.f_n[s..next]);
-        // The force the earlier steps left: the mean over the last second before the ramp (or
-        // the first sample), their branches relaxed by then.
-        let f0 = f_before.unwrap_or(f[0]);
-        let dy = r.y_m[next - 1] - r.y_m[s];
-        if dy.abs() < f64::EPSILON {
-            continue;
-        }
-        let hold_from = e.min(next - 1);
-        let f_end = f[f.len() - 1];
-        let f_peak = r.f_n[hold_from];
-        let c1_0 = (f_end - f0) / dy;
-        let c2_0 = ((f_peak - f_end) / dy * 1.5).max(1e-3 * c1_0.abs().max(1e-9));
-        let problem = StepProblem {
-            t,
-            y,
-            f,
-            f0,
-            p: na::Vector3::new(c1_0, c2_0, 0.5f64.ln()),
-        };
-        let (solved, report) = LevenbergMarquardt::new().minimize(problem);
-        if !report.termination.was_successful() {
-            return Err(err(format!(
-                "the fit of the step at {:.3} s did not converge ({:?})",
-                r.t_s[s], report.termination
-            )));
-        }
-        let res = solved.residuals().expect("residuals");
-        let rms = (res.iter().map(|x| x * x).sum::<f64>() / res.len() as f64).sqrt();
-        let (c1, c2, tau) = (solved.p[0], solved.p[1], solved.p[2].exp());
-        let hold = &r.y_m[hold_from..next];
-        let y_hold = hold.iter().sum::<f64>() / hold.len() as f64;
         let k = steps.len() + 1;
-        let cov = std_errors(&solved.jacobian().expect("jacobian"), &res);
-        let se = |i: usize| cov.map(|c| c[(i, i)].max(0.0).sqrt());
-        // The relaxation is resolved where c2 stands out of its error and tau lies between
-        // a few sample intervals and the hold.
-        let dt = (r.t_s[next - 1] - r.t_s[s]) / (next - s - 1).max(1) as f64;
-        let hold_s = r.t_s[next - 1] - r.t_s[hold_from];
-        let resolved = match (se(0), se(1), se(2)) {
-            (Some(_), Some(e2), Some(el)) => {
-                c2 > 3.0 * e2 && tau > 2.0 * dt && tau < hold_s && el < 0.5
-            }
-            _ => false,
-        };
-        // Without a resolved relaxation the step is purely elastic: F - F_0 = c1 (y - y_0).
-        let (c1, se_c1, rms) = if resolved {
-            (c1, se(0).expect("resolved"), rms)
-        } else {
-            warnings.push(format!(
-                "step {k} at {:.3} s: no relaxation resolved (c2 = {c2:.3e} N/m, tau = {tau:.3e} s against samples {dt:.2e} s apart and a {hold_s:.1} s hold): the step is fitted as a spring; c2 = 0, tau and d2 are undetermined and left out",
-                r.t_s[s]
-            ));
-            elastic_fit(t, y, f, f0)
-        };
-        // An indented membrane is stiffer the more it is pressed: a stiffness that is not
-        // positive (within its error or not) is no Kelvin step, and never goes into a fragment.
-        if c1 <= 0.0 || (resolved && c2 <= 0.0) {
-            return Err(err(format!(
-                "step {k} at {:.3} s: c1 = {c1:.4e} +- {se_c1:.2e} N/m, c2 = {c2:.4e} N/m is not physical (the stiffnesses of an indented membrane are > 0): the record does not hold step-and-hold indentations the fit can resolve",
-                r.t_s[s]
-            )));
+        if let Some(step) = fit_step(r, (s, e, next), f_before, k, &mut warnings)? {
+            steps.push(step);
+            f_before = Some(relaxed_force(r, s, next));
         }
-        let c2 = if resolved { c2 } else { 0.0 };
-        let var_d2 =
-            cov.map(|c| tau * tau * (c[(1, 1)] + c2 * c2 * c[(2, 2)] + 2.0 * c2 * c[(1, 2)]));
-        steps.push(StepFit {
-            y_m: y_hold,
-            c1_n_per_m: c1,
-            c2_n_per_m: c2,
-            d2_ns_per_m: resolved.then_some(c2 * tau),
-            tau_s: resolved.then_some(tau),
-            c1_std_error_n_per_m: se_c1,
-            c2_std_error_n_per_m: se(1).filter(|_| resolved),
-            tau_std_error_s: se(2).filter(|_| resolved).map(|e| tau * e),
-            d2_std_error_ns_per_m: var_d2.filter(|_| resolved).map(|v| v.max(0.0).sqrt()),
-            rms_residual_n: rms,
-            t_start_s: r.t_s[s],
-            t_end_s: r.t_s[next - 1],
-            f0_n: f0,
-        });
-        // The relaxed force of this step: the mean over the last second of its hold.
-        let t_last = r.t_s[next - 1];
-        let tail: Vec<f64> = (s..next)
-            .filter(|&i| r.t_s[i] >= t_last - 1.0)
-            .map(|i| r.f_n[i])
-            .collect();
-        f_before = Some(tail.iter().sum::<f64>() / tail.len() as f64);
     }
     if steps.is_empty() {
-        return Err(err("no step with a displacement change".into()));
+        return Err(MeasureError {
+            file: r.file.clone(),
+            message: "no step with a displacement change".into(),
+        });
     }
+    let polynomials = polynomials(&steps);
+    Ok(KelvinFit {
+        steps,
+        polynomials,
+        warnings,
+    })
+}
+
+/// Fits step `k` of `r`, samples s (ramp start) to e (hold start) to next (the next step):
+/// the Kelvin branch where its relaxation is resolved, else a spring (warned in `warnings`).
+/// None where the step does not move. `f_before` is the force the earlier steps left \[N\].
+fn fit_step(
+    r: &Record,
+    (s, e, next): (usize, usize, usize),
+    f_before: Option<f64>,
+    k: usize,
+    warnings: &mut Vec<String>,
+) -> Result<Option<StepFit>, MeasureError> {
+    let err = |m: String| MeasureError {
+        file: r.file.clone(),
+        message: m,
+    };
+    let (t, y, f) = (&r.t_s[s..next], &r.y_m[s..next], &r.f_n[s..next]);
+    // The force the earlier steps left: the mean over the last second before the ramp (or
+    // the first sample), their branches relaxed by then.
+    let f0 = f_before.unwrap_or(f[0]);
+    let dy = r.y_m[next - 1] - r.y_m[s];
+    if dy.abs() < f64::EPSILON {
+        return Ok(None);
+    }
+    let hold_from = e.min(next - 1);
+    let problem = StepProblem {
+        t,
+        y,
+        f,
+        f0,
+        p: start(f0, f[f.len() - 1], r.f_n[hold_from], dy),
+    };
+    let (solved, report) = LevenbergMarquardt::new().minimize(problem);
+    if !report.termination.was_successful() {
+        return Err(err(format!(
+            "the fit of the step at {:.3} s did not converge ({:?})",
+            r.t_s[s], report.termination
+        )));
+    }
+    let res = solved.residuals().expect("residuals");
+    let rms = (res.iter().map(|x| x * x).sum::<f64>() / res.len() as f64).sqrt();
+    let (c1, c2, tau) = (solved.p[0], solved.p[1], solved.p[2].exp());
+    let y_hold = r.y_m[hold_from..next].iter().sum::<f64>() / (next - hold_from) as f64;
+    let cov = std_errors(&solved.jacobian().expect("jacobian"), &res);
+    let se = |i: usize| cov.map(|c| c[(i, i)].max(0.0).sqrt());
+    let dt = (r.t_s[next - 1] - r.t_s[s]) / (next - s - 1).max(1) as f64;
+    let hold_s = r.t_s[next - 1] - r.t_s[hold_from];
+    let resolved = resolved(c2, tau, [se(0), se(1), se(2)], dt, hold_s);
+    // Without a resolved relaxation the step is purely elastic: F - F_0 = c1 (y - y_0).
+    let (c1, se_c1, rms) = if resolved {
+        (c1, se(0).expect("resolved"), rms)
+    } else {
+        warnings.push(format!(
+            "step {k} at {:.3} s: no relaxation resolved (c2 = {c2:.3e} N/m, tau = {tau:.3e} s against samples {dt:.2e} s apart and a {hold_s:.1} s hold): the step is fitted as a spring; c2 = 0, tau and d2 are undetermined and left out",
+            r.t_s[s]
+        ));
+        elastic_fit(t, y, f, f0)
+    };
+    // An indented membrane is stiffer the more it is pressed: a stiffness that is not
+    // positive (within its error or not) is no Kelvin step, and never goes into a fragment.
+    if c1 <= 0.0 || (resolved && c2 <= 0.0) {
+        return Err(err(format!(
+            "step {k} at {:.3} s: c1 = {c1:.4e} +- {se_c1:.2e} N/m, c2 = {c2:.4e} N/m is not physical (the stiffnesses of an indented membrane are > 0): the record does not hold step-and-hold indentations the fit can resolve",
+            r.t_s[s]
+        )));
+    }
+    let c2 = if resolved { c2 } else { 0.0 };
+    let var_d2 = cov.map(|c| tau * tau * (c[(1, 1)] + c2 * c2 * c[(2, 2)] + 2.0 * c2 * c[(1, 2)]));
+    Ok(Some(StepFit {
+        y_m: y_hold,
+        c1_n_per_m: c1,
+        c2_n_per_m: c2,
+        d2_ns_per_m: resolved.then_some(c2 * tau),
+        tau_s: resolved.then_some(tau),
+        c1_std_error_n_per_m: se_c1,
+        c2_std_error_n_per_m: se(1).filter(|_| resolved),
+        tau_std_error_s: se(2).filter(|_| resolved).map(|e| tau * e),
+        d2_std_error_ns_per_m: var_d2.filter(|_| resolved).map(|v| v.max(0.0).sqrt()),
+        rms_residual_n: rms,
+        t_start_s: r.t_s[s],
+        t_end_s: r.t_s[next - 1],
+        f0_n: f0,
+    }))
+}
+
+/// The fit's start (c1, c2, ln tau) of a step of `dy` \[m\] from the force `f0` to its peak
+/// `f_peak` and its end `f_end` \[N\]: c1 the relaxed stiffness, c2 1.5 times the relaxing
+/// part (at least 1e-3 c1), tau 0.5 s.
+fn start(f0: f64, f_end: f64, f_peak: f64, dy: f64) -> na::Vector3<f64> {
+    let c1_0 = (f_end - f0) / dy;
+    let c2_0 = ((f_peak - f_end) / dy * 1.5).max(1e-3 * c1_0.abs().max(1e-9));
+    na::Vector3::new(c1_0, c2_0, 0.5f64.ln())
+}
+
+/// Whether a step's relaxation is resolved: c2 stands out of its error (3 standard errors),
+/// tau lies between two sample intervals `dt` and the hold `hold_s` \[s\], and ln tau is known
+/// within 0.5. `se` are the standard errors of c1, c2 and ln tau (None where J^T J is
+/// singular).
+fn resolved(c2: f64, tau: f64, se: [Option<f64>; 3], dt: f64, hold_s: f64) -> bool {
+    match se {
+        [Some(_), Some(e2), Some(el)] => {
+            c2 > 3.0 * e2 && tau > 2.0 * dt && tau < hold_s && el < 0.5
+        }
+        _ => false,
+    }
+}
+
+/// The relaxed force of a step: the mean over the last second of its hold \[N\].
+fn relaxed_force(r: &Record, s: usize, next: usize) -> f64 {
+    let t_last = r.t_s[next - 1];
+    let tail: Vec<f64> = (s..next)
+        .filter(|&i| r.t_s[i] >= t_last - 1.0)
+        .map(|i| r.f_n[i])
+        .collect();
+    tail.iter().sum::<f64>() / tail.len() as f64
+}
+
+/// The polynomials over displacement of the steps with a resolved relaxation (degree up to 3,
+/// below their count).
+fn polynomials(steps: &[StepFit]) -> Polynomials {
     let ok: Vec<&StepFit> = steps.iter().filter(|s| s.d2_ns_per_m.is_some()).collect();
     let ys: Vec<f64> = ok.iter().map(|s| s.y_m).collect();
     let degree = 3.min(ok.len().saturating_sub(1));
     let poly = |v: Vec<f64>| -> Vec<f64> {
         Poly::fit(&ys, &v, degree).map_or_else(Vec::new, |p| p.coeffs.clone())
     };
-    let polynomials = Polynomials {
+    Polynomials {
         c1: poly(ok.iter().map(|s| s.c1_n_per_m).collect()),
         c2: poly(ok.iter().map(|s| s.c2_n_per_m).collect()),
         d2: poly(ok.iter().filter_map(|s| s.d2_ns_per_m).collect()),
-    };
-    Ok(KelvinFit {
-        steps,
-        polynomials,
-        warnings,
-    })
+    }
 }
 
 /// The fitted force at the record's samples, step by step: (t \[s\], F \[N\]).

@@ -1,4 +1,4 @@
-//! Rigid-body motion from measured point displacements (Section 5.1, Eq. 16-19; issue 4).
+//! Rigid-body motion from measured point displacements (Section 5.1, Eq. 16-19).
 //!
 //! A body-fixed point at r_i = (x_i, y_i, z_i) of a rigid body with small motion
 //! u = [x_h, y_h, z_h, alpha_h, beta_h, gamma_h] (translation of the reference point and small

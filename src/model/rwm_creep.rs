@@ -1,4 +1,4 @@
-//! Time-domain extensions of the RWM law for long holds (issue 5): long-term Maxwell branches
+//! Time-domain extensions of the RWM law for long holds: long-term Maxwell branches
 //! and a slow shift of the membrane's rest position (a pressure change, Fig. 12b).
 //!
 //! With long-term branches i (stiffness fraction phi_i of c1, time constant T_i) and the rest

@@ -84,6 +84,75 @@ fn case_block(s: &mut String, c: &FreqCase) {
     }
 }
 
+/// The lift-off levels of an audio scenario's sounds (`rwsim liftoff`) as a table: a row per
+/// case, its third octaves at the level found below it, and what the columns mean.
+pub fn sound_liftoff_table(sounds: &[crate::analysis::audio::level::SoundLiftoff]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<20} {:>8} {:>14} {:>19} {:>14} {:>26} {:>10} {:>7}",
+        "case",
+        "F_p/mN",
+        "level/dB SPL",
+        "bracket/dB SPL",
+        "linear/dB SPL",
+        "L_eq,max min/dB SPL at Hz",
+        "first/ms",
+        "trials"
+    );
+    for s in sounds {
+        let _ = writeln!(
+            out,
+            "{:<20} {:>8.3} {:>14.2} {:>9.2}-{:<9.2} {:>14.2} {:>14.2} at {:>6.0} Hz {:>10.3} {:>7}",
+            s.label,
+            s.preload_n * 1e3,
+            s.level_db_spl,
+            s.bracket_db_spl[0],
+            s.bracket_db_spl[1],
+            s.linear_level_db_spl,
+            s.l_eq_max_min_db,
+            s.l_eq_max_min_hz,
+            s.first_lift_off_s * 1e3,
+            s.trials
+        );
+        let bands: Vec<String> = s
+            .bands
+            .iter()
+            .filter_map(|b| {
+                b.level_db_spl
+                    .map(|l| format!("{}: {l:.1}/{:.1}", b.centre_hz, b.l_eq_max_db))
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "  {}: third octaves at the lift-off level / L_eq,max [dB SPL]",
+            s.file
+        );
+        let _ = writeln!(out, "  {}", bands.join(", "));
+    }
+    out.push_str("level: the sound's lift-off level found in the time domain (bracket: the last levels without and with lift-off); linear: where the linearized ear's contact force first reaches 0; L_eq,max min: the sine's lowest lift-off limit in the band, and where; first: the first lift-off at the level; trials: time-domain runs taken.\n");
+    out
+}
+
+/// The points of `rwsim liftoff` that lie beyond the model's validity, as lines below the
+/// table (empty without such points).
+pub fn beyond_validity_lines(beyond: &[crate::analysis::liftoff::BeyondValidity]) -> String {
+    let mut out = String::new();
+    if !beyond.is_empty() {
+        out.push_str("beyond the model's validity (no onset where the model holds):\n");
+        for b in beyond {
+            let _ = writeln!(
+                out,
+                "  case \"{}\" at {}: {}",
+                b.label,
+                super::terminal::si(b.freq_hz, "Hz"),
+                b.message
+            );
+        }
+    }
+    out
+}
+
 /// The points of `rwsim liftoff` as a table.
 pub fn liftoff_table(points: &[crate::analysis::liftoff::LiftoffPoint]) -> String {
     let mut s = format!(

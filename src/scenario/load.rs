@@ -318,58 +318,8 @@ fn resolve_case(
     case_index: Option<usize>,
     overrides: &[Override],
 ) -> Result<(Scenario, Validated), ScenarioError> {
-    let mut merged = base.clone();
-    if let Some(x) = case_table.get("excitation").and_then(Value::as_table) {
-        for k in x.keys() {
-            supersede_partner(&mut merged, k);
-        }
-    }
-    merge(&mut merged, case_table);
-    for o in overrides {
-        if let [table, k] = o.key.as_slice() {
-            if table == "excitation" {
-                supersede_partner(&mut merged, k);
-            }
-        }
-        set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
-            arg: o.arg.clone(),
-            message: format!("{m} (in case \"{label}\" of {})", src.file),
-        })?;
-    }
-    // Where a key's value came from: the last --set, else the case, else the file's top level.
-    let origin_of = |full: &str| -> Origin {
-        // A list element (`rwm.c1_n_per_m[2]`) is located by its list's key, a table of an
-        // array (`population.vary[0].sd`) by its own.
-        let key = full.split('[').next().unwrap_or(full);
-        if let Some(o) = overrides.iter().rev().find(|o| o.key.join(".") == key) {
-            return Origin {
-                file: src.file.to_string(),
-                line_col: None,
-                case: Some(label.to_string()),
-                set_arg: Some(o.arg.clone()),
-            };
-        }
-        let find = |k: &str| {
-            case_index
-                .and_then(|ci| locate_key(src.text, k, Some(ci)))
-                .or_else(|| locate_key(src.text, k, None))
-        };
-        // A key missing from a table of an array is located at the table's header.
-        let table = full
-            .rsplit_once('.')
-            .map(|(t, _)| t)
-            .filter(|t| t.ends_with(']'));
-        let lc = find(full)
-            .or_else(|| table.and_then(find))
-            .or_else(|| find(key))
-            .or_else(|| case_index.and_then(|ci| case_line(src.text, ci)));
-        Origin {
-            file: src.file.to_string(),
-            line_col: lc,
-            case: case_index.map(|_| label.to_string()),
-            set_arg: None,
-        }
-    };
+    let merged = layered(src, base, case_table, label, overrides)?;
+    let origin_of = |key: &str| origin_of(src, label, case_index, overrides, key);
     let mut contradictions = contradictory_keys(&merged);
     let scenario: Scenario =
         serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
@@ -390,15 +340,7 @@ fn resolve_case(
                 message,
             }
         })?;
-    let validated = match validate(&scenario) {
-        Ok(v) if contradictions.is_empty() => Ok(v),
-        Ok(_) => Err(contradictions),
-        Err(mut vs) => {
-            vs.append(&mut contradictions);
-            Err(vs)
-        }
-    }
-    .map_err(|vs| {
+    let located = |vs: Vec<RuleViolation>| {
         ScenarioError::Invalid(
             vs.into_iter()
                 .map(|v| {
@@ -407,16 +349,91 @@ fn resolve_case(
                 })
                 .collect(),
         )
-    })?;
-    let mut validated = validated;
+    };
+    let mut validated = match validate(&scenario) {
+        Ok(v) if contradictions.is_empty() => Ok(v),
+        Ok(_) => Err(contradictions),
+        Err(mut vs) => {
+            vs.append(&mut contradictions);
+            Err(vs)
+        }
+    }
+    .map_err(located)?;
     if scenario.excitation.kind == crate::scenario::types::ExcitationKind::Audio {
-        let sound = load_sound(src.sounds, &scenario).map_err(|v| {
-            let origin = origin_of(&v.key);
-            ScenarioError::Invalid(vec![v.located(origin)])
-        })?;
+        let sound = load_sound(src.sounds, &scenario).map_err(|v| located(vec![v]))?;
         validated.sound = Some(std::sync::Arc::new(sound));
     }
     Ok((scenario, validated))
+}
+
+/// The layers of a case merged: the file's top level, the case's keys over it, the `--set`
+/// arguments over both (a later layer's length or amplitude key replacing its partners).
+fn layered(
+    src: &Source,
+    base: &Table,
+    case_table: &Table,
+    label: &str,
+    overrides: &[Override],
+) -> Result<Table, ScenarioError> {
+    let mut merged = base.clone();
+    if let Some(x) = case_table.get("excitation").and_then(Value::as_table) {
+        for k in x.keys() {
+            supersede_partner(&mut merged, k);
+        }
+    }
+    merge(&mut merged, case_table);
+    for o in overrides {
+        if let [table, k] = o.key.as_slice() {
+            if table == "excitation" {
+                supersede_partner(&mut merged, k);
+            }
+        }
+        set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
+            arg: o.arg.clone(),
+            message: format!("{m} (in case \"{label}\" of {})", src.file),
+        })?;
+    }
+    Ok(merged)
+}
+
+/// Where a key's value came from: the last --set that gave it, else the case, else the file's
+/// top level. A list element (`rwm.c1_n_per_m[2]`) is located by its list's key, a table of an
+/// array (`population.vary[0].sd`) by its own, or where it is missing by the table's header.
+fn origin_of(
+    src: &Source,
+    label: &str,
+    case_index: Option<usize>,
+    overrides: &[Override],
+    full: &str,
+) -> Origin {
+    let key = full.split('[').next().unwrap_or(full);
+    if let Some(o) = overrides.iter().rev().find(|o| o.key.join(".") == key) {
+        return Origin {
+            file: src.file.to_string(),
+            line_col: None,
+            case: Some(label.to_string()),
+            set_arg: Some(o.arg.clone()),
+        };
+    }
+    let find = |k: &str| {
+        case_index
+            .and_then(|ci| locate_key(src.text, k, Some(ci)))
+            .or_else(|| locate_key(src.text, k, None))
+    };
+    let table = full
+        .rsplit_once('.')
+        .map(|(t, _)| t)
+        .filter(|t| t.ends_with(']'));
+    let lc = find(full)
+        .or_else(|| table.and_then(find))
+        .or_else(|| find(key))
+        .or_else(|| case_index.and_then(|ci| case_line(src.text, ci)));
+    Origin {
+        file: src.file.to_string(),
+        line_col: lc,
+        case: case_index.map(|_| label.to_string()),
+        set_arg: None,
+    }
 }
 
 /// Reads the sound of an audio excitation (from `sounds`: the scenario's folder, or a

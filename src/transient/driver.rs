@@ -407,14 +407,11 @@ impl<const N: usize> Run<'_, '_, N> {
             };
             while self.sample_time(self.k_sample) <= limit {
                 let ts = self.sample_time(self.k_sample).min(t_end);
-                let (every, until) = self.settings.sparse;
-                if every > 1 && !self.k_sample.is_multiple_of(every) && ts < until {
-                    self.k_sample += 1;
-                    continue;
+                if !self.settings.sparse.skips(self.k_sample, ts) {
+                    let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
+                    let s = sample_of(sys, &modes, ts, &self.active.of(&xs), Some(self.k_sample));
+                    self.observer.sample(&s);
                 }
-                let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
-                let s = sample_of(sys, &modes, ts, &self.active.of(&xs), Some(self.k_sample));
-                self.observer.sample(&s);
                 self.k_sample += 1;
             }
             if !self.observer.keep_going() {

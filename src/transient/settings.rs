@@ -1,6 +1,28 @@
 //! Settings, statistics and errors of a run.
 use super::Method;
 
+/// A grid sampled sparsely before a time: only every `every`-th sample before `until_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sparse {
+    /// Every how many grid samples one is taken before `until_s` (1: all) \[-\].
+    pub every: u64,
+    /// From this time on every sample is taken \[s\].
+    pub until_s: f64,
+}
+
+impl Sparse {
+    /// The whole grid sampled.
+    pub const NONE: Self = Self {
+        every: 1,
+        until_s: 0.0,
+    };
+
+    /// Whether grid sample `k` at time `t_s` \[s\] is left out.
+    pub fn skips(&self, k: u64, t_s: f64) -> bool {
+        self.every > 1 && !k.is_multiple_of(self.every) && t_s < self.until_s
+    }
+}
+
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
@@ -10,9 +32,8 @@ pub struct Settings {
     pub t_end_s: f64,
     /// Sampling interval \[s\].
     pub sample_dt_s: f64,
-    /// (m, t_s): before t_s only every m-th sample of the grid is taken (a dense grid only
-    /// where an analysis needs it); (1, 0) samples the whole grid.
-    pub sparse: (u64, f64),
+    /// Where the grid is sampled sparsely (a dense grid only where an analysis needs it).
+    pub sparse: Sparse,
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance of displacements \[m\] (the system scales it per state).

@@ -15,7 +15,7 @@
 //! h_max the step cap ([`super::Settings::max_step_s`]) and span the time to the segment's stop.
 //! Where explicit, the explicit step is accuracy-limited and about 3 times longer than the
 //! implicit one (the default run: 8 531 tsit45 steps against 26 126 BDF steps), while a step
-//! costs 1.2-1.6 times a BDF step (0.8 against 0.67 us when issue 11 was filed, 4.3 against
+//! costs 1.2-1.6 times a BDF step (0.8 against 0.67 us on one day, 4.3 against
 //! 2.7 us on a slower day), so it pays wherever the stability bound does not shorten it.
 //!
 //! The choice only moves cost, not accuracy: an explicit method whose estimate was low (the
@@ -126,7 +126,7 @@ mod tests {
 
     #[test]
     fn the_ear_at_1_khz_is_explicit_and_a_long_hold_implicit() {
-        // |lambda|max of the ear, 1.6e4 1/s (issue 11's measurement at 1-50 mN).
+        // |lambda|max of the ear, 1.6e4 1/s (measured at 1-50 mN).
         let rho = 1.6e4;
         assert!(explicit_pays(rho, implicit_step_s(Some(1e-3), None, 0.12)));
         // At 100 Hz too (h_imp = 100 us, h rho = 1.6).

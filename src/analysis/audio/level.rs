@@ -111,7 +111,9 @@ pub enum LevelError {
     },
 }
 
-/// The lift-off level of `case`'s sound.
+/// The lift-off level of `case`'s sound: the linear prediction, the bisection of the level
+/// in trials that stop at the first lift-off, and beside it the sine's limits over the band
+/// and the sound's third-octave levels at the level found.
 pub fn liftoff_level(
     case: &Case,
     interrupt: Option<&AtomicBool>,
@@ -134,16 +136,86 @@ pub fn liftoff_level(
             message: "the lift-off level in dB SPL needs excitation.drive = \"equivalent\"".into(),
         });
     }
-    let p = prepare(case).map_err(&failed)?;
+    let p = prepare(case).map_err(|e| failed(e.to_string()))?;
     let drive = p.audio.as_ref().expect("an audio case has its drive");
     let l0 = x.level_db_spl;
+    let linear_scale = linear_scale(drive)
+        .ok_or_else(|| failed("the sound does not move the contact force".into()))?;
+    let search = match search(case, &p, sound, linear_scale, interrupt) {
+        Err(Stopped::Interrupted) => return Err(LevelError::Interrupted { label }),
+        Err(Stopped::Failed(m)) => return Err(failed(m)),
+        Ok(s) => s,
+    };
+    let db = |s: f64| l0 + 20.0 * s.log10();
+    let (lo, hi) = search.bracket.map_err(|(lo, hi)| {
+        failed(format!(
+            "no lift-off level between {:.1} and {:.1} dB SPL",
+            db(lo),
+            db(hi)
+        ))
+    })?;
+    let level = db(0.5 * (lo + hi));
+    let model = &case.validated.model;
+    let fp = model.preload_n.expect("implanted");
+    let lin_model = crate::linear::LinearModel::implanted(model, &p.eq);
+    let (l_eq_max_min_db, l_eq_max_min_hz) =
+        sine_minimum(&lin_model, fp, case.validated.band_hz).map_err(|e| failed(e.to_string()))?;
+    let bands = band_levels(&lin_model, fp, sound, case.validated.band_hz, level)
+        .map_err(|e| failed(e.to_string()))?;
+    Ok(SoundLiftoff {
+        index: case.index,
+        label: case.label.clone(),
+        file: sound.file.clone(),
+        preload_n: fp,
+        level_db_spl: level,
+        bracket_db_spl: [db(lo), db(hi)],
+        linear_level_db_spl: db(linear_scale),
+        first_lift_off_s: search.first_at_hi,
+        l_eq_max_min_db,
+        l_eq_max_min_hz,
+        bands,
+        trials: search.trials,
+    })
+}
+
+/// The linear prediction of the lift-off scale: lambda0 / max(lambda0 - lambda(t)) of the
+/// linearized ear's contact force at the scenario's level (None where the sound does not move
+/// it).
+fn linear_scale(drive: &super::drive::Drive) -> Option<f64> {
     let lin = linear_reference(drive, &drive.force);
     let lambda0 = lin.lambda_n[0];
     let swing = lin.lambda_n.iter().fold(0.0f64, |m, l| m.max(lambda0 - l));
-    if swing <= 0.0 {
-        return Err(failed("the sound does not move the contact force".into()));
-    }
-    let linear_scale = lambda0 / swing;
+    (swing > 0.0).then(|| lambda0 / swing)
+}
+
+/// Why the level's search stopped without a bracket.
+enum Stopped {
+    /// By the user.
+    Interrupted,
+    /// A trial failed.
+    Failed(String),
+}
+
+/// The bisection's outcome.
+struct Search {
+    /// The bracket of scales (no lift-off, lift-off), or the widest one tried without it.
+    bracket: Result<(f64, f64), (f64, f64)>,
+    /// First lift-off time at the lowest lifting scale \[s\].
+    first_at_hi: f64,
+    /// Trials run.
+    trials: usize,
+}
+
+/// Brackets the lift-off scale of the sound's force from the linear prediction, one trial per
+/// scale, each stopped at its first lift-off.
+fn search(
+    case: &Case,
+    p: &crate::analysis::prepare::Prepared,
+    sound: &crate::audio::Sound,
+    linear_scale: f64,
+    interrupt: Option<&AtomicBool>,
+) -> Result<Search, Stopped> {
+    let drive = p.audio.as_ref().expect("an audio case has its drive");
     let a = &case.scenario.analysis;
     let settings = Settings {
         rtol: a.liftoff_rtol,
@@ -151,7 +223,7 @@ pub fn liftoff_level(
         t_end_s: sound.t_end_s(),
         sample_dt_s: sound.t_end_s(),
         max_step_s: Some(1.0 / sound.sample_rate_hz),
-        ..transient_settings(&case.scenario.transient, x)
+        ..transient_settings(&case.scenario.transient, &case.scenario.excitation)
     };
     let mut trials = 0;
     let mut first_at_hi = f64::NAN;
@@ -183,31 +255,43 @@ pub fn liftoff_level(
     let bracket =
         crate::analysis::liftoff::bracket_onset(linear_scale, a.liftoff_tolerance, &mut lifts);
     if stop.is_some() {
-        return Err(LevelError::Interrupted { label });
+        return Err(Stopped::Interrupted);
     }
-    let (lo, hi) = bracket.map_err(&failed)?.map_err(|(lo, hi)| {
-        failed(format!(
-            "no lift-off level between {:.1} and {:.1} dB SPL",
-            l0 + 20.0 * lo.log10(),
-            l0 + 20.0 * hi.log10()
-        ))
-    })?;
-    let db = |s: f64| l0 + 20.0 * s.log10();
-    let level = db(0.5 * (lo + hi));
-    // The sine's limits over the band, and at the sound's band centres.
-    let model = &case.validated.model;
-    let fp = model.preload_n.expect("implanted");
-    let lin_model = crate::linear::LinearModel::implanted(model, &p.eq);
-    let band = case.validated.band_hz;
+    Ok(Search {
+        bracket: bracket.map_err(Stopped::Failed)?,
+        first_at_hi,
+        trials,
+    })
+}
+
+/// The smallest sine L_eq,max over the band (200 log-spaced points) \[dB SPL\] and where it is
+/// \[Hz\].
+fn sine_minimum(
+    lin: &crate::linear::LinearModel,
+    fp: f64,
+    band: [f64; 2],
+) -> Result<(f64, f64), crate::analysis::freq::LimitsError> {
     let grid: Vec<f64> = (0..200)
         .map(|i| band[0] * (band[1] / band[0]).powf(i as f64 / 199.0))
         .collect();
-    let (_, lmax) = crate::analysis::freq::limits_at(&lin_model, fp, &grid).map_err(&failed)?;
+    let (_, lmax) = crate::analysis::freq::limits_at(lin, fp, &grid)?;
     let (imin, lmin) =
         lmax.iter().enumerate().fold(
             (0, f64::INFINITY),
             |(i, m), (j, &v)| if v < m { (j, v) } else { (i, m) },
         );
+    Ok((lmin, grid[imin]))
+}
+
+/// The sound's third-octave levels at `level` \[dB SPL\], with the sine's L_eq,max at each
+/// centre; a band more than 60 dB below the strongest has no level.
+fn band_levels(
+    lin: &crate::linear::LinearModel,
+    fp: f64,
+    sound: &crate::audio::Sound,
+    band: [f64; 2],
+    level: f64,
+) -> Result<Vec<BandLevel>, crate::analysis::freq::LimitsError> {
     let bands = third_octaves(band);
     let ranges: Vec<[f64; 2]> = bands.iter().map(|b| [b.lo_hz, b.hi_hz]).collect();
     let gain = crate::audio::rms_pressure_pa(level) / sound.rms;
@@ -218,29 +302,15 @@ pub fn liftoff_level(
         .collect();
     let strongest = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let centres: Vec<f64> = bands.iter().map(|b| b.centre_hz).collect();
-    let (_, lmax_c) =
-        crate::analysis::freq::limits_at(&lin_model, fp, &centres).map_err(&failed)?;
-    Ok(SoundLiftoff {
-        index: case.index,
-        label: case.label.clone(),
-        file: sound.file.clone(),
-        preload_n: fp,
-        level_db_spl: level,
-        bracket_db_spl: [db(lo), db(hi)],
-        linear_level_db_spl: db(linear_scale),
-        first_lift_off_s: first_at_hi,
-        l_eq_max_min_db: lmin,
-        l_eq_max_min_hz: grid[imin],
-        bands: bands
-            .iter()
-            .zip(levels)
-            .zip(lmax_c)
-            .map(|((b, l), lmax)| BandLevel {
-                centre_hz: b.nominal_hz(),
-                level_db_spl: (l > strongest - 60.0).then_some(l),
-                l_eq_max_db: lmax,
-            })
-            .collect(),
-        trials,
-    })
+    let (_, lmax_c) = crate::analysis::freq::limits_at(lin, fp, &centres)?;
+    Ok(bands
+        .iter()
+        .zip(levels)
+        .zip(lmax_c)
+        .map(|((b, l), lmax)| BandLevel {
+            centre_hz: b.nominal_hz(),
+            level_db_spl: (l > strongest - 60.0).then_some(l),
+            l_eq_max_db: lmax,
+        })
+        .collect())
 }

@@ -1,4 +1,4 @@
-//! Audio runs (issue 13): the force a sound makes ([`drive`]), what a run of it reports
+//! Audio runs: the force a sound makes ([`drive`]), what a run of it reports
 //! ([`report`]: lift-offs, flight, distortion against the linear reference, the stapes
 //! velocity as a WAV), and the level at which it first lifts the housing off ([`level`]).
 

@@ -146,7 +146,7 @@ pub use crate::transient::Method;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MethodSpec {
-    /// Per segment (issue 11): the explicit tsit45 where a segment is not stiff, an implicit
+    /// Per segment: the explicit tsit45 where a segment is not stiff, an implicit
     /// method where it is, decided from the spectral radius of the Jacobian against the step
     /// the implicit method would take ([`crate::transient::stiffness`]). The implicit one is
     /// BDF for oscillating excitations (sine, chirp: the default run takes a quarter of
