@@ -416,7 +416,7 @@ impl Drop for ScratchDir {
 
 /// A relative path that stays inside its folder: no root, no `..`, no empty name. `what`
 /// names the key in the error.
-pub fn inside_folder(path: &str) -> Result<&Path, String> {
+pub(crate) fn inside_folder(path: &str) -> Result<&Path, String> {
     let p = Path::new(path);
     if path.is_empty() {
         return Err("an empty path".into());

@@ -87,8 +87,18 @@ const ONSET_TOLERANCE: f64 = 0.03;
 /// within 0.15 % of F_e,ad; 2.6-17 % at 10-50 mN, where it departs by up to 8 %).
 const LINEAR_THD_PERCENT: f64 = 1.0;
 
+/// Why the checks could not run (a case without an equilibrium, an integration that failed).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct CheckError(pub String);
+
 /// Runs every check that applies to the cases of `set`.
-pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
+pub fn check(set: &ScenarioSet) -> Result<Vec<CheckRow>, CheckError> {
+    rows(set).map_err(CheckError)
+}
+
+/// The rows of every check of `set`.
+fn rows(set: &ScenarioSet) -> Result<Vec<CheckRow>, String> {
     let mut rows = Vec::new();
     for case in &set.cases {
         let m = &case.validated.model;
@@ -226,7 +236,7 @@ fn small_signal(set: &ScenarioSet, case: &Case) -> Result<Vec<CheckRow>, String>
 fn creep_end(set: &ScenarioSet, case: &Case) -> Result<CheckRow, String> {
     let m = &case.validated.model;
     let (x, t) = (&case.scenario.excitation, &case.scenario.transient);
-    let tm = prepare(case)?.tm;
+    let tm = prepare(case).map_err(|e| e.to_string())?.tm;
     let mut cap = Capture::default();
     simulate_ear(&tm, &Excitation::None, &transient_settings(t, x), &mut cap)
         .map_err(|e| e.to_string())?;
@@ -265,7 +275,7 @@ fn convergence(set: &ScenarioSet, case: &Case) -> Result<Vec<CheckRow>, String> 
         tm,
         excitation: exc,
         ..
-    } = prepare(case)?;
+    } = prepare(case).map_err(|e| e.to_string())?;
     let events = |t: &TransientSpec| -> Result<Vec<crate::transient::Event>, TransientError> {
         let mut cap = Capture::default();
         simulate_ear(&tm, &exc, &transient_settings(t, x), &mut cap)?;

@@ -218,7 +218,7 @@ pub fn run_case(
             ..err(m)
         }
     })?;
-    let prepared = prepare(case).map_err(err)?;
+    let prepared = prepare(case).map_err(|e| err(e.to_string()))?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
     let duration = settings.t_end_s;
     let times = probe_times_s(case, duration);

@@ -32,20 +32,40 @@ pub struct Prepared {
     pub audio: Option<super::audio::Drive>,
 }
 
+/// Why a case cannot be prepared for the time domain.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum PrepareError {
+    /// The time domain needs the implanted ear.
+    #[error("the time domain needs configuration = \"implanted\"")]
+    NotImplanted,
+    /// No preloaded equilibrium.
+    #[error(transparent)]
+    Statics(#[from] statics::StaticsError),
+    /// The excitation's amplitude cannot be taken (a singular response, no F_e,ad).
+    #[error("{0}")]
+    Amplitude(String),
+    /// The quick preload set-up failed.
+    #[error("quick preload set-up: {0}")]
+    Setup(String),
+    /// An audio excitation's drive cannot be made from its sound.
+    #[error("{0}")]
+    Drive(String),
+}
+
 /// The equilibrium, time model, excitation and F_e,ad of an implanted case.
-pub fn prepare(case: &Case) -> Result<Prepared, String> {
+pub fn prepare(case: &Case) -> Result<Prepared, PrepareError> {
     let model = &case.validated.model;
     if model.configuration != Configuration::Implanted {
-        return Err("the time domain needs configuration = \"implanted\"".into());
+        return Err(PrepareError::NotImplanted);
     }
     let fp = model.preload_n.expect("implanted has a preload");
-    let eq = statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+    let eq = statics::equilibrium(model, fp)?;
     let x = &case.scenario.excitation;
-    let (amplitude_n, fe_ad_n) = amplitude_of(model, &eq, x)?;
+    let (amplitude_n, fe_ad_n) = amplitude_of(model, &eq, x).map_err(PrepareError::Amplitude)?;
     let tm = TimeModel::with_setup(model, &eq, case.scenario.transient.preload_setup)
-        .map_err(|e| format!("quick preload set-up: {e}"))?;
+        .map_err(|e| PrepareError::Setup(e.to_string()))?;
     let audio = match &case.validated.sound {
-        Some(sound) => Some(super::audio::drive(case, sound, &tm)?),
+        Some(sound) => Some(super::audio::drive(case, sound, &tm).map_err(PrepareError::Drive)?),
         None => None,
     };
     let (excitation, amplitude_n) = match &audio {
@@ -65,7 +85,7 @@ pub fn prepare(case: &Case) -> Result<Prepared, String> {
 /// The excitation amplitude A \[N\] that `[excitation]` asks for (in N, in V, as L_eq or as a
 /// fraction of F_e,ad at `frequency_hz`; 0 for kind "none" and "audio", whose force comes from
 /// its sound), and F_e,ad = F_p / |G_F| there.
-pub fn amplitude_of(
+pub(crate) fn amplitude_of(
     model: &crate::model::Model,
     eq: &statics::Equilibrium,
     x: &ExcitationSpec,
@@ -166,7 +186,7 @@ pub fn simulate_ear(
 /// Refuses a run whose estimated work exceeds the case's `[limits]`: `samples` recorded
 /// samples, and for an oscillating excitation about [`STEPS_PER_PERIOD`] steps per period.
 /// The message names the file, the key to raise and the estimate.
-pub fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), String> {
+pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), String> {
     let (x, l) = (&case.scenario.excitation, &case.scenario.limits);
     let (duration, highest) = match &case.validated.sound {
         Some(sound) => (sound.t_end_s(), case.validated.band_hz[1]),

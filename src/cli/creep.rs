@@ -24,7 +24,7 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     let mut set = scenario::load_file(&a.scenario, &a.set.set)?;
     super::require_implanted(&set, "creep")?;
-    rwsim::analysis::refuse_audio(&set, "creep").map_err(Failure::Usage)?;
+    rwsim::analysis::refuse_audio(&set, "creep").map_err(|e| Failure::Usage(e.0))?;
     // Several cases name their recordings by label, also when a shard runs one of them.
     let (several, total) = (set.cases.len() > 1, set.cases.len());
     if let Some(sh) = a.output.shard {

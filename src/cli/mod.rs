@@ -104,7 +104,7 @@ pub fn interrupted_exit_code() -> u8 {
 /// The scenario's cases must all be implanted for a time-domain job (exit 2 naming the file,
 /// the case and the key otherwise).
 pub fn require_implanted(set: &rwsim::scenario::ScenarioSet, job: &str) -> Outcome {
-    rwsim::analysis::require_implanted(set, job).map_err(Failure::Usage)
+    rwsim::analysis::require_implanted(set, job).map_err(|e| Failure::Usage(e.0))
 }
 
 /// `--set KEY=VALUE` overrides of scenario keys.

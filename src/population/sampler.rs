@@ -108,7 +108,7 @@ pub fn rank_correlation(a: &[f64], b: &[f64]) -> f64 {
 /// Rearranges each dimension of `points` (n x d) so that the rank correlations approach
 /// `target` (d x d, symmetric, unit diagonal, positive definite): Iman-Conover with van der
 /// Waerden scores. Errors when `target` is not positive definite.
-pub fn induce_rank_correlation(
+pub(crate) fn induce_rank_correlation(
     points: &mut [Vec<f64>],
     target: &nalgebra::DMatrix<f64>,
 ) -> Result<(), String> {

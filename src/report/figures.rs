@@ -131,7 +131,7 @@ fn trajectory(
         file: name.into(),
         message: m,
     };
-    let p = crate::analysis::prepare::prepare(case).map_err(e)?;
+    let p = crate::analysis::prepare::prepare(case).map_err(|x| e(x.to_string()))?;
     let mut cap = Capture::default();
     simulate_ear(
         &p.tm,

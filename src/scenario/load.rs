@@ -182,9 +182,11 @@ pub fn load_str_with(
 }
 
 /// The scenario file being read, for errors.
-struct Source<'a> {
-    file: &'a str,
-    text: &'a str,
+pub(super) struct Source<'a> {
+    /// The file's name as given.
+    pub(super) file: &'a str,
+    /// Its text.
+    pub(super) text: &'a str,
     /// Where its sound files come from.
     sounds: &'a SoundFiles,
 }
@@ -318,9 +320,9 @@ fn resolve_case(
     case_index: Option<usize>,
     overrides: &[Override],
 ) -> Result<(Scenario, Validated), ScenarioError> {
-    let merged = layered(src, base, case_table, label, overrides)?;
+    let merged = super::layers::layered(src, base, case_table, label, overrides)?;
     let origin_of = |key: &str| origin_of(src, label, case_index, overrides, key);
-    let mut contradictions = contradictory_keys(&merged);
+    let mut contradictions = super::layers::contradictory_keys(&merged);
     let scenario: Scenario =
         serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
             let path = e.path().to_string();
@@ -360,40 +362,11 @@ fn resolve_case(
     }
     .map_err(located)?;
     if scenario.excitation.kind == crate::scenario::types::ExcitationKind::Audio {
-        let sound = load_sound(src.sounds, &scenario).map_err(|v| located(vec![v]))?;
+        let sound =
+            super::sound::load_sound(src.sounds, &scenario).map_err(|v| located(vec![v]))?;
         validated.sound = Some(std::sync::Arc::new(sound));
     }
     Ok((scenario, validated))
-}
-
-/// The layers of a case merged: the file's top level, the case's keys over it, the `--set`
-/// arguments over both (a later layer's length or amplitude key replacing its partners).
-fn layered(
-    src: &Source,
-    base: &Table,
-    case_table: &Table,
-    label: &str,
-    overrides: &[Override],
-) -> Result<Table, ScenarioError> {
-    let mut merged = base.clone();
-    if let Some(x) = case_table.get("excitation").and_then(Value::as_table) {
-        for k in x.keys() {
-            supersede_partner(&mut merged, k);
-        }
-    }
-    merge(&mut merged, case_table);
-    for o in overrides {
-        if let [table, k] = o.key.as_slice() {
-            if table == "excitation" {
-                supersede_partner(&mut merged, k);
-            }
-        }
-        set_key(&mut merged, &o.key, o.value.clone()).map_err(|m| ScenarioError::SetArgument {
-            arg: o.arg.clone(),
-            message: format!("{m} (in case \"{label}\" of {})", src.file),
-        })?;
-    }
-    Ok(merged)
 }
 
 /// Where a key's value came from: the last --set that gave it, else the case, else the file's
@@ -436,132 +409,6 @@ fn origin_of(
     }
 }
 
-/// Reads the sound of an audio excitation (from `sounds`: the scenario's folder, or a
-/// recording's attachments) and checks it against the scenario: samples in the span, finite,
-/// not silent, a rate of at least twice the band's upper edge, fades of at most half the span.
-fn load_sound(sounds: &SoundFiles, s: &Scenario) -> Result<crate::audio::Sound, RuleViolation> {
-    use crate::audio::{Sound, WavError};
-    let x = &s.excitation;
-    let file = x
-        .file
-        .clone()
-        .expect("validated: an audio excitation names its file");
-    let shown = format!("\"{file}\"");
-    let sound =
-        Sound::load(sounds, &file, x.channel, x.start_s, x.duration_s, x.ramp_s).map_err(|e| {
-            let key = match e {
-                WavError::Channel { .. } => "excitation.channel",
-                WavError::Span { .. } if x.duration_s.is_some() => "excitation.duration_s",
-                WavError::Span { .. } => "excitation.start_s",
-                _ => "excitation.file",
-            };
-            let value = match key {
-                "excitation.channel" => x.channel.map_or(String::new(), |c| c.to_string()),
-                "excitation.duration_s" => x.duration_s.map_or(String::new(), |d| d.to_string()),
-                "excitation.start_s" => x.start_s.to_string(),
-                _ => shown.clone(),
-            };
-            let allowed = match (&e, sounds) {
-                (WavError::Missing, SoundFiles::Folder(folder)) => format!(
-                    "an existing WAV file: {} does not exist",
-                    folder.join(&file).display()
-                ),
-                (_, SoundFiles::Folder(folder)) => format!(
-                    "a span of a readable sound ({}): {e}",
-                    folder.join(&file).display()
-                ),
-                (_, SoundFiles::Attached(_)) => format!("a sound attached to the recording: {e}"),
-            };
-            RuleViolation::new(key, value, allowed)
-        })?;
-    let upper = s.analysis.band_hz[1];
-    if sound.sample_rate_hz < 2.0 * upper {
-        return Err(RuleViolation::new(
-            "excitation.file",
-            shown,
-            format!(
-                "a sample rate of at least 2 x analysis.band_hz[1] = {} Hz (the file has {} Hz): resample the sound, or lower analysis.band_hz",
-                2.0 * upper,
-                sound.sample_rate_hz
-            ),
-        ));
-    }
-    if 2.0 * x.ramp_s > sound.duration_s() {
-        return Err(RuleViolation::new(
-            "excitation.ramp_s",
-            x.ramp_s,
-            format!(
-                "at most half the span, {} s (the span lasts {} s)",
-                sound.duration_s() / 2.0,
-                sound.duration_s()
-            ),
-        ));
-    }
-    Ok(sound)
-}
-
-/// The amplitude keys of an excitation: at most one is given; a later layer's replaces an
-/// earlier layer's.
-const AMPLITUDE_KEYS: [&str; 4] = [
-    "amplitude_n",
-    "amplitude_v",
-    "amplitude_l_eq_db",
-    "amplitude_fraction_of_fe_ad",
-];
-
-/// A sine's length is `excitation.periods` or `excitation.duration_s`, and an excitation's
-/// amplitude one of [`AMPLITUDE_KEYS`]. A later layer (a case over the file's top level, a
-/// `--set` over both) that gives one of them replaces the others given earlier, so that
-/// `--set excitation.duration_s=1` works on a scenario that states its periods, and
-/// `--set excitation.amplitude_n=2e-3` on one that states its amplitude as a fraction of
-/// F_e,ad.
-fn supersede_partner(merged: &mut Table, key: &str) {
-    if AMPLITUDE_KEYS.contains(&key) {
-        if let Some(Value::Table(x)) = merged.get_mut("excitation") {
-            for other in AMPLITUDE_KEYS.iter().filter(|k| **k != key) {
-                x.remove(*other);
-            }
-        }
-        return;
-    }
-    let partner = match key {
-        "periods" => "duration_s",
-        "duration_s" => "periods",
-        _ => return,
-    };
-    if let Some(Value::Table(x)) = merged.get_mut("excitation") {
-        if x.get("kind")
-            .and_then(Value::as_str)
-            .is_none_or(|k| k == "sine")
-        {
-            x.remove(partner);
-        }
-    }
-}
-
-/// Keys given together that contradict each other, which only the written table shows (after
-/// deserializing, a default is indistinguishable from a given value): a sine with both
-/// `excitation.periods` and `excitation.duration_s` in the same layer, where the duration would
-/// silently win.
-fn contradictory_keys(merged: &Table) -> Vec<RuleViolation> {
-    let Some(x) = merged.get("excitation").and_then(Value::as_table) else {
-        return Vec::new();
-    };
-    let sine = x
-        .get("kind")
-        .and_then(Value::as_str)
-        .is_none_or(|k| k == "sine");
-    if sine && x.contains_key("periods") && x.contains_key("duration_s") {
-        vec![RuleViolation::new(
-            "excitation.duration_s",
-            "given together with excitation.periods",
-            "one of the two for a sine: periods (the run lasts (ramp_periods + periods) / frequency_hz) or duration_s (the whole run, ramp included)",
-        )]
-    } else {
-        Vec::new()
-    }
-}
-
 /// A label as it appears in file names: ASCII letters and digits in lower case, everything
 /// else `_` (recordings of several cases are named `<stem>-<slug>.mcap`).
 pub fn label_slug(label: &str) -> String {
@@ -597,34 +444,6 @@ fn full_key(path: &str, message: &str) -> String {
         }
     }
     base
-}
-
-/// Deep merge: tables merge key by key, anything else is replaced.
-fn merge(base: &mut Table, over: &Table) {
-    for (k, v) in over {
-        match (base.get_mut(k), v) {
-            (Some(Value::Table(b)), Value::Table(o)) => merge(b, o),
-            _ => {
-                base.insert(k.clone(), v.clone());
-            }
-        }
-    }
-}
-
-fn set_key(t: &mut Table, key: &[String], value: Value) -> Result<(), String> {
-    let (last, parents) = key.split_last().expect("non-empty key");
-    let mut cur = t;
-    for (i, p) in parents.iter().enumerate() {
-        let entry = cur
-            .entry(p.clone())
-            .or_insert_with(|| Value::Table(Table::new()));
-        cur = match entry {
-            Value::Table(t) => t,
-            _ => return Err(format!("`{}` is a value, not a table", key[..=i].join("."))),
-        };
-    }
-    cur.insert(last.clone(), value);
-    Ok(())
 }
 
 /// 1-based line and column of a byte offset.

@@ -3,8 +3,10 @@
 //! file, line, key and what is allowed.
 pub mod error;
 pub mod keys;
+mod layers;
 pub mod load;
 pub mod locate;
+mod sound;
 pub mod study_rules;
 pub mod types;
 pub mod validate;

@@ -1,4 +1,4 @@
-//! Audio runs: the force a sound makes ([`drive`]), what a run of it reports
+//! Audio runs: the force a sound makes (`drive`), what a run of it reports
 //! ([`report`]: lift-offs, flight, distortion against the linear reference, the stapes
 //! velocity as a WAV), and the level at which it first lifts the housing off ([`level`]).
 
@@ -6,5 +6,6 @@ pub mod drive;
 pub mod level;
 pub mod report;
 
-pub use drive::{drive, linear_reference, Drive};
+pub(crate) use drive::drive;
+pub use drive::{linear_reference, Drive};
 pub use report::{AudioReport, AudioWatch};
