@@ -69,6 +69,65 @@ fn open_for_recording(path: &std::path::Path) -> Result<File, String> {
     Ok(f)
 }
 
+/// The MCAP writer of a new recording at `path` (its folder made where missing): zstd at its
+/// fastest level, single-threaded (on the writer thread; zstd's own threads made the default
+/// run slower: 31.9 ms against 24.4 ms), since compression is most of the recording's cost;
+/// chunks closed by `Encoder::write` every CHUNK_BYTES, which also flushes them.
+fn open_writer(path: &std::path::Path) -> Result<mcap::Writer<Committed<File>>, RecordError> {
+    let file = path.display().to_string();
+    let e = |m: &dyn std::fmt::Display| RecordError {
+        file: file.clone(),
+        message: m.to_string(),
+        refused: false,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|x| e(&x))?;
+    }
+    let f = open_for_recording(path).map_err(|message| RecordError {
+        file: file.clone(),
+        message,
+        refused: true,
+    })?;
+    mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
+        .compression_threads(0)
+        .chunk_size(None)
+        .profile("")
+        .create(Committed::new(f))
+        .map_err(|x| e(&x))
+}
+
+/// Attaches `data` as `name` (logged at time 0).
+fn attach(
+    w: &mut mcap::Writer<Committed<File>>,
+    name: &str,
+    media_type: &str,
+    data: &[u8],
+) -> Result<(), mcap::McapError> {
+    w.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: name.into(),
+        media_type: media_type.into(),
+        data: std::borrow::Cow::Borrowed(data),
+    })
+}
+
+/// Adds each channel (topic, schema name, JSON schema) with its schema; their ids by topic.
+fn register(
+    w: &mut mcap::Writer<Committed<File>>,
+    defs: impl Iterator<Item = (&'static str, &'static str, Vec<u8>)>,
+) -> Result<BTreeMap<&'static str, u16>, mcap::McapError> {
+    let mut channels = BTreeMap::new();
+    for (topic, name, data) in defs {
+        let sid = w.add_schema(name, "jsonschema", &data)?;
+        let cid = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
+        channels.insert(topic, cid);
+    }
+    Ok(channels)
+}
+
 /// The file of a recording being written: what was written since the last flush is held in
 /// memory and reaches the file at the next flush, which the recorder calls once a chunk is
 /// finished (every [`CHUNK_BYTES`]), in one write. No chunk whose length field still holds
@@ -228,32 +287,12 @@ impl Encoder {
             message: m.to_string(),
             refused: false,
         };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|x| e(&x))?;
-        }
-        let f = open_for_recording(path).map_err(|message| RecordError {
-            file: file.clone(),
-            message,
-            refused: true,
-        })?;
-        let mut w = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            // zstd's fastest level, single-threaded (on the writer thread; zstd's own threads
-            // made the default run slower: 31.9 ms against 24.4 ms): compression is most of the
-            // recording's cost.
-            .compression_level(1)
-            .compression_threads(0)
-            // Chunks are closed by `write` (every CHUNK_BYTES), which also flushes them.
-            .chunk_size(None)
-            .profile("")
-            .create(Committed::new(f))
-            .map_err(|x| e(&x))?;
+        let mut w = open_writer(path)?;
         let Channels {
             defs,
             contact_keys,
             recorded,
         } = channels(tm);
-        let mut channels = BTreeMap::new();
         let scene = options.scene.map(|_| {
             (
                 "/scene",
@@ -261,30 +300,16 @@ impl Encoder {
                 super::scene::SCHEMA.to_vec(),
             )
         });
-        for (topic, name, data) in defs.into_iter().chain(scene) {
-            let sid = w.add_schema(name, "jsonschema", &data).map_err(|x| e(&x))?;
-            let cid = w
-                .add_channel(sid, topic, "json", &BTreeMap::new())
-                .map_err(|x| e(&x))?;
-            channels.insert(topic, cid);
-        }
-        w.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: "scenario.toml".into(),
-            media_type: "application/toml".into(),
-            data: std::borrow::Cow::Borrowed(scenario_text.as_bytes()),
-        })
+        let channels = register(&mut w, defs.into_iter().chain(scene)).map_err(|x| e(&x))?;
+        attach(
+            &mut w,
+            "scenario.toml",
+            "application/toml",
+            scenario_text.as_bytes(),
+        )
         .map_err(|x| e(&x))?;
         for a in attachments {
-            w.attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: a.name.clone(),
-                media_type: a.media_type.clone(),
-                data: std::borrow::Cow::Borrowed(a.data.as_slice()),
-            })
-            .map_err(|x| e(&x))?;
+            attach(&mut w, &a.name, &a.media_type, &a.data).map_err(|x| e(&x))?;
         }
         w.write_metadata(&mcap::records::Metadata {
             name: "rwsim".into(),

@@ -81,73 +81,12 @@ pub fn frame(
     modes: &[Mode],
     exaggeration: f64,
 ) -> Value {
-    let e = exaggeration;
-    let bone = || rgba(0.91, 0.86, 0.70, 1.0);
-    let u_s = x[state::CF] / tm.model.ear.i_h;
-    let x_mi = -6.0 * MM + e * x[state::MI];
-    let x_s = -3.0 * MM + e * u_s;
-    let x_rwm = e * x[state::CF];
-    // The housing's face rests on the RWM at equilibrium.
-    let x_face = RWM_HALF_M + e * x[state::H];
-    let x_h = x_face + HOUSING_LENGTH_M / 2.0;
-    let x_sm = RWM_HALF_M + HOUSING_LENGTH_M / 2.0 + e * x[state::SM];
-    let rail_z = HOUSING_WIDTH_M / 2.0 + 0.6 * MM;
+    let at = Layout::of(tm, x, exaggeration);
     let in_contact = modes.first() == Some(&Mode::Contact);
-    let contact_color = if in_contact {
-        rgba(0.1, 0.8, 0.2, 1.0)
-    } else {
-        rgba(0.9, 0.1, 0.1, 1.0)
-    };
-    let mut cubes = vec![
-        cube(x_mi, [2.0 * MM, 1.2 * MM, 1.2 * MM], bone()),
-        cube(x_s, [0.6 * MM, 1.4 * MM, 1.4 * MM], bone()),
-        cube(
-            -1.25 * MM,
-            [2.5 * MM, 3.0 * MM, 3.0 * MM],
-            rgba(0.3, 0.5, 0.9, 0.2),
-        ),
-        cube(
-            x_rwm,
-            [2.0 * RWM_HALF_M, 2.6 * MM, 2.6 * MM],
-            rgba(0.9, 0.5, 0.6, 0.9),
-        ),
-        cube(
-            x_h,
-            [HOUSING_LENGTH_M, HOUSING_WIDTH_M, HOUSING_WIDTH_M],
-            rgba(0.75, 0.75, 0.8, 0.45),
-        ),
-    ];
+    let mut cubes = at.bodies();
     if let Some(w) = tm.model.niche_wall {
-        // The rim of the niche: the housing's face meets it at u_h = -clearance.
-        let touching = modes.get(1) == Some(&Mode::Contact);
-        let c = if touching {
-            rgba(1.0, 0.55, 0.0, 1.0)
-        } else {
-            rgba(0.55, 0.55, 0.55, 1.0)
-        };
-        let x_w = RWM_HALF_M - e * w.clearance_m - 0.15 * MM;
-        for y in [-1.0, 1.0] {
-            cubes.push(cube_at(
-                [x_w, y * (HOUSING_WIDTH_M / 2.0 + 0.1 * MM), 0.0],
-                [0.3 * MM, 0.6 * MM, 2.0 * MM],
-                c.clone(),
-            ));
-        }
+        cubes.extend(at.niche_rim(w.clearance_m, modes.get(1) == Some(&Mode::Contact)));
     }
-    let spheres = vec![
-        sphere([x_sm, 0.0, rail_z], 0.7 * MM, rgba(0.3, 0.3, 0.35, 1.0)),
-        sphere([x_face, 0.0, 0.0], 0.35 * MM, contact_color),
-    ];
-    let lines = vec![
-        line(
-            &[[x_mi + 1.0 * MM, 0.0, 0.0], [x_s - 0.3 * MM, 0.0, 0.0]],
-            bone(),
-        ),
-        line(
-            &[[x_h, 0.0, HOUSING_WIDTH_M / 2.0], [x_sm, 0.0, rail_z]],
-            rgba(0.3, 0.3, 0.35, 1.0),
-        ),
-    ];
     let mode = if in_contact { "contact" } else { "separated" };
     let texts = vec![json!({
         "pose": pose(-MM, 0.0, 2.5 * MM),
@@ -155,7 +94,7 @@ pub fn frame(
         "font_size": 14.0,
         "scale_invariant": true,
         "color": rgba(1.0, 1.0, 1.0, 1.0),
-        "text": format!("t = {:.4} ms   displacements x{e}   RWM {mode}", t_s * 1e3),
+        "text": format!("t = {:.4} ms   displacements x{exaggeration}   RWM {mode}", t_s * 1e3),
     })];
     json!({
         "deletions": [],
@@ -166,17 +105,140 @@ pub fn frame(
             "lifetime": {"sec": 0, "nsec": 0},
             "frame_locked": false,
             "metadata": [
-                {"key": "exaggeration", "value": e.to_string()},
+                {"key": "exaggeration", "value": exaggeration.to_string()},
                 {"key": "units", "value": "m; displacements magnified by the exaggeration"},
             ],
             "arrows": [],
             "cubes": cubes,
-            "spheres": spheres,
+            "spheres": at.spheres(in_contact),
             "cylinders": [],
-            "lines": lines,
+            "lines": at.lines(),
             "triangles": [],
             "texts": texts,
             "models": [],
         }],
     })
+}
+
+/// The bone colour of the ossicles.
+fn bone() -> Value {
+    rgba(0.91, 0.86, 0.70, 1.0)
+}
+
+/// Where the bodies are drawn along the chain's axis \[m\], displacements magnified.
+struct Layout {
+    /// The magnification of displacements \[-\].
+    e: f64,
+    /// Malleus-incus centre.
+    x_mi: f64,
+    /// Stapes centre.
+    x_s: f64,
+    /// RWM centre.
+    x_rwm: f64,
+    /// The housing's face (on the RWM at equilibrium).
+    x_face: f64,
+    /// Housing centre.
+    x_h: f64,
+    /// Seismic mass centre.
+    x_sm: f64,
+    /// Height of the seismic mass's rail.
+    rail_z: f64,
+}
+
+impl Layout {
+    fn of(tm: &TimeModel, x: &[f64; state::N], e: f64) -> Self {
+        let u_s = x[state::CF] / tm.model.ear.i_h;
+        let x_face = RWM_HALF_M + e * x[state::H];
+        Self {
+            e,
+            x_mi: -6.0 * MM + e * x[state::MI],
+            x_s: -3.0 * MM + e * u_s,
+            x_rwm: e * x[state::CF],
+            x_face,
+            x_h: x_face + HOUSING_LENGTH_M / 2.0,
+            x_sm: RWM_HALF_M + HOUSING_LENGTH_M / 2.0 + e * x[state::SM],
+            rail_z: HOUSING_WIDTH_M / 2.0 + 0.6 * MM,
+        }
+    }
+
+    /// Malleus-incus, stapes, cochlea, RWM and housing.
+    fn bodies(&self) -> Vec<Value> {
+        vec![
+            cube(self.x_mi, [2.0 * MM, 1.2 * MM, 1.2 * MM], bone()),
+            cube(self.x_s, [0.6 * MM, 1.4 * MM, 1.4 * MM], bone()),
+            cube(
+                -1.25 * MM,
+                [2.5 * MM, 3.0 * MM, 3.0 * MM],
+                rgba(0.3, 0.5, 0.9, 0.2),
+            ),
+            cube(
+                self.x_rwm,
+                [2.0 * RWM_HALF_M, 2.6 * MM, 2.6 * MM],
+                rgba(0.9, 0.5, 0.6, 0.9),
+            ),
+            cube(
+                self.x_h,
+                [HOUSING_LENGTH_M, HOUSING_WIDTH_M, HOUSING_WIDTH_M],
+                rgba(0.75, 0.75, 0.8, 0.45),
+            ),
+        ]
+    }
+
+    /// The rim of the niche: the housing's face meets it at u_h = -clearance \[m\]; orange
+    /// while `touching`.
+    fn niche_rim(&self, clearance_m: f64, touching: bool) -> Vec<Value> {
+        let c = if touching {
+            rgba(1.0, 0.55, 0.0, 1.0)
+        } else {
+            rgba(0.55, 0.55, 0.55, 1.0)
+        };
+        let x_w = RWM_HALF_M - self.e * clearance_m - 0.15 * MM;
+        [-1.0, 1.0]
+            .iter()
+            .map(|y| {
+                cube_at(
+                    [x_w, y * (HOUSING_WIDTH_M / 2.0 + 0.1 * MM), 0.0],
+                    [0.3 * MM, 0.6 * MM, 2.0 * MM],
+                    c.clone(),
+                )
+            })
+            .collect()
+    }
+
+    /// The seismic mass, and the contact point (green in contact, red separated).
+    fn spheres(&self, in_contact: bool) -> Vec<Value> {
+        let contact_color = if in_contact {
+            rgba(0.1, 0.8, 0.2, 1.0)
+        } else {
+            rgba(0.9, 0.1, 0.1, 1.0)
+        };
+        vec![
+            sphere(
+                [self.x_sm, 0.0, self.rail_z],
+                0.7 * MM,
+                rgba(0.3, 0.3, 0.35, 1.0),
+            ),
+            sphere([self.x_face, 0.0, 0.0], 0.35 * MM, contact_color),
+        ]
+    }
+
+    /// The incudostapedial link and the mass's suspension.
+    fn lines(&self) -> Vec<Value> {
+        vec![
+            line(
+                &[
+                    [self.x_mi + 1.0 * MM, 0.0, 0.0],
+                    [self.x_s - 0.3 * MM, 0.0, 0.0],
+                ],
+                bone(),
+            ),
+            line(
+                &[
+                    [self.x_h, 0.0, HOUSING_WIDTH_M / 2.0],
+                    [self.x_sm, 0.0, self.rail_z],
+                ],
+                rgba(0.3, 0.3, 0.35, 1.0),
+            ),
+        ]
+    }
 }

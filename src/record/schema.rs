@@ -100,59 +100,26 @@ pub struct Channels {
 
 /// The channels of a recording of `tm`.
 pub fn channels(tm: &TimeModel) -> Channels {
-    let mut state_props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
     // Only the states this model integrates (unused optional slots stay out).
     let recorded = tm.active_states();
-    state_props.extend(
-        recorded
-            .iter()
-            .map(|&i| (state::NAMES[i], number(STATE_DESCRIPTIONS[i]))),
-    );
-    state_props.extend(
-        ABSOLUTE_NAMES
-            .iter()
-            .zip(ABSOLUTE_DESCRIPTIONS)
-            .map(|(n, d)| (*n, number(d))),
-    );
     let contact_keys: Vec<[String; 4]> = tm
         .contact_defs()
         .iter()
         .map(|c| ["mode", "lambda_n", "gap_m", "in_contact"].map(|k| format!("{}_{k}", c.name)))
         .collect();
-    let mut contact_props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
-    for ([mode, lambda, gap, closed], c) in contact_keys.iter().zip(tm.contact_defs()) {
-        let n = c.name;
-        contact_props.push((
-            mode,
-            json!({"type": "string", "enum": ["contact", "separated"], "description": format!("mode of the {n} contact: contact (closed) or separated (open)")}),
-        ));
-        contact_props.push((
-            lambda,
-            number(&format!("{n} contact force lambda [N] (0 while separated)")),
-        ));
-        contact_props.push((
-            gap,
-            number(&format!(
-                "{n} gap [m]: how far apart the surfaces are (0 while in contact)"
-            )),
-        ));
-        contact_props.push((
-            closed,
-            number(&format!(
-                "1 while the {n} contact is closed, 0 while open (for plots and state transitions)"
-            )),
-        ));
-    }
     let defs = vec![
         (
             "/state",
             "rwsim.State",
-            schema("the integrated state (deviations from the preloaded equilibrium) and the absolute positions", &state_props),
+            schema("the integrated state (deviations from the preloaded equilibrium) and the absolute positions", &state_properties(&recorded)),
         ),
         (
             "/contact",
             "rwsim.Contact",
-            schema("per contact: mode, force and gap", &contact_props),
+            schema(
+                "per contact: mode, force and gap",
+                &contact_properties(tm, &contact_keys),
+            ),
         ),
         (
             "/excitation",
@@ -162,28 +129,7 @@ pub fn channels(tm: &TimeModel) -> Channels {
                 &[("t_s", time()), ("fe_n", number("actuator force F_e [N]"))],
             ),
         ),
-        (
-            "/events",
-            "rwsim.Event",
-            schema_with(
-                "a contact event, located in time (lift-off, contact, impact; error and interrupted end a run early)",
-                &[
-                    ("t_s", time()),
-                    (
-                        "kind",
-                        json!({"type": "string", "enum": ["lift_off", "contact", "impact", "error", "interrupted", "recovered"], "description": "what happened: lift_off (the contact force fell through 0), contact (the contact closed), impact (a rigid gap closed with the bodies approaching), error (the run failed: see message), interrupted (stopped by the user), recovered (rwsim recover rebuilt a damaged recording up to here: see message)"}),
-                    ),
-                    (
-                        "contact",
-                        typed("string", "the contact (rwm, niche_wall), empty for error and interrupted"),
-                    ),
-                    ("velocities_before_m_per_s", velocity_pair("before")),
-                    ("velocities_after_m_per_s", velocity_pair("after")),
-                    ("message", typed("string", "what happened, in words (error and interrupted only)")),
-                ],
-                &["velocities_before_m_per_s", "velocities_after_m_per_s", "message"],
-            ),
-        ),
+        ("/events", "rwsim.Event", event_schema()),
         ("/log", "foxglove.Log", super::log::SCHEMA.to_vec()),
     ];
     Channels {
@@ -191,4 +137,76 @@ pub fn channels(tm: &TimeModel) -> Channels {
         contact_keys,
         recorded,
     }
+}
+
+/// The fields of `/state`: time, the `recorded` states, the absolute positions.
+fn state_properties(recorded: &[usize]) -> Vec<(&'static str, serde_json::Value)> {
+    let mut props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
+    props.extend(
+        recorded
+            .iter()
+            .map(|&i| (state::NAMES[i], number(STATE_DESCRIPTIONS[i]))),
+    );
+    props.extend(
+        ABSOLUTE_NAMES
+            .iter()
+            .zip(ABSOLUTE_DESCRIPTIONS)
+            .map(|(n, d)| (*n, number(d))),
+    );
+    props
+}
+
+/// The fields of `/contact`: time, and per contact its mode, force, gap and closed flag
+/// (named by `keys`).
+fn contact_properties<'a>(
+    tm: &TimeModel,
+    keys: &'a [[String; 4]],
+) -> Vec<(&'a str, serde_json::Value)> {
+    let mut props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
+    for ([mode, lambda, gap, closed], c) in keys.iter().zip(tm.contact_defs()) {
+        let n = c.name;
+        props.push((
+            mode,
+            json!({"type": "string", "enum": ["contact", "separated"], "description": format!("mode of the {n} contact: contact (closed) or separated (open)")}),
+        ));
+        props.push((
+            lambda,
+            number(&format!("{n} contact force lambda [N] (0 while separated)")),
+        ));
+        props.push((
+            gap,
+            number(&format!(
+                "{n} gap [m]: how far apart the surfaces are (0 while in contact)"
+            )),
+        ));
+        props.push((
+            closed,
+            number(&format!(
+                "1 while the {n} contact is closed, 0 while open (for plots and state transitions)"
+            )),
+        ));
+    }
+    props
+}
+
+/// The schema of `/events`.
+fn event_schema() -> Vec<u8> {
+    schema_with(
+        "a contact event, located in time (lift-off, contact, impact; error and interrupted end a run early)",
+        &[
+            ("t_s", time()),
+            (
+                "kind",
+                json!({"type": "string", "enum": ["lift_off", "contact", "impact", "error", "interrupted", "recovered"], "description": "what happened: lift_off (the contact force fell through 0), contact (the contact closed), impact (a rigid gap closed with the bodies approaching), error (the run failed: see message), interrupted (stopped by the user), recovered (rwsim recover rebuilt a damaged recording up to here: see message)"}),
+            ),
+            (
+                "contact",
+                typed("string", "the contact (rwm, niche_wall), empty for error and interrupted"),
+            ),
+            ("velocities_before_m_per_s", velocity_pair("before")),
+            ("velocities_after_m_per_s", velocity_pair("after")),
+            ("message", typed("string", "what happened, in words (error and interrupted only)")),
+        ],
+        &["velocities_before_m_per_s", "velocities_after_m_per_s", "message"],
+    )
 }

@@ -429,39 +429,69 @@ pub(crate) fn shown_at(
 
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
-pub(crate) fn draw_panel(
-    p: &Panel,
+pub(crate) fn draw_panel<'a>(
+    p: &'a Panel,
     plot: &Area<'_>,
     legend: &Area<'_>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let keep = |&(x, y): &(f64, f64)| {
         x.is_finite() && y.is_finite() && (!p.log_x || x > 0.0) && (!p.log_y || y > 0.0)
     };
-    let lines: Vec<(&String, Vec<(f64, f64)>)> = p
-        .lines
-        .iter()
-        .map(|(l, v)| (l, v.iter().copied().filter(keep).collect()))
-        .collect();
-    let markers: Vec<(&String, Vec<(f64, f64)>)> = p
-        .markers
-        .iter()
-        .map(|(l, v)| (l, v.iter().copied().filter(keep).collect()))
-        .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for &(x, y) in lines.iter().chain(&markers).flat_map(|(_, v)| v.iter()) {
-        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-    }
-    if !x0.is_finite() {
+    let kept = |sets: &'a [(String, Vec<(f64, f64)>)]| -> Vec<Points<'a>> {
+        sets.iter()
+            .map(|(l, v)| (l, v.iter().copied().filter(keep).collect()))
+            .collect()
+    };
+    let (lines, markers) = (kept(&p.lines), kept(&p.markers));
+    let Some(bounds) = Bounds::of(lines.iter().chain(&markers).flat_map(|(_, v)| v.iter())) else {
         return Ok(());
+    };
+    draw_chart(p, plot, &lines, &markers, bounds)?;
+    draw_legend(legend, &lines, &markers)
+}
+
+/// A curve's or marker set's label and its drawable points.
+type Points<'a> = (&'a String, Vec<(f64, f64)>);
+
+/// The extent of a panel's points (a zero-width x range widened a little).
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Bounds {
+    /// None without a point.
+    fn of<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> Option<Self> {
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in points {
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+        if !x0.is_finite() {
+            return None;
+        }
+        if x1 <= x0 {
+            x1 = x0 + x0.abs().max(1.0) * 1e-6;
+        }
+        Some(Self { x0, x1, y0, y1 })
     }
-    if x1 <= x0 {
-        x1 = x0 + x0.abs().max(1.0) * 1e-6;
-    }
+}
+
+/// The axes, grid and series of a panel.
+fn draw_chart(
+    p: &Panel,
+    plot: &Area<'_>,
+    lines: &[Points<'_>],
+    markers: &[Points<'_>],
+    Bounds { x0, x1, y0, y1 }: Bounds,
+) -> Result<(), Box<dyn std::error::Error>> {
     let mut chart = ChartBuilder::on(plot);
     chart
         .caption(p.title, font(TITLE_PX))
@@ -536,7 +566,15 @@ pub(crate) fn draw_panel(
             }
         }
     }
-    // The legend, in its own column: a swatch and the label per curve and marker set.
+    Ok(())
+}
+
+/// The legend, in its own column: a swatch and the label per curve and marker set.
+fn draw_legend(
+    legend: &Area<'_>,
+    lines: &[Points<'_>],
+    markers: &[Points<'_>],
+) -> Result<(), Box<dyn std::error::Error>> {
     let entries = lines
         .iter()
         .map(|(l, _)| (*l, false))
