@@ -11,8 +11,7 @@
 mod common;
 use common::Rng;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const EXTREMES: [&str; 14] = [
     "0",
@@ -72,40 +71,9 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
     out.join("\n")
 }
 
-/// Runs rwsim with a time limit: (stdout, stderr, exit code).
+/// rwsim run from the package's folder with a time limit: (stdout, stderr, exit code).
 fn run_bounded(args: &[&str], limit: Duration) -> (String, String, Option<i32>) {
-    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // A watchdog kills the child past the limit; the pipes are read meanwhile, so a large
-    // output cannot block it.
-    let pid = child.id().to_string();
-    let (done_tx, done_rx) = std::sync::mpsc::channel::<()>();
-    let watchdog = std::thread::spawn(move || {
-        if done_rx.recv_timeout(limit).is_err() {
-            let _ = Command::new("kill").args(["-KILL", &pid]).status();
-            return true;
-        }
-        false
-    });
-    let t0 = Instant::now();
-    let out = child.wait_with_output().unwrap();
-    let _ = done_tx.send(());
-    let killed = watchdog.join().unwrap();
-    assert!(
-        !killed,
-        "{args:?} ran longer than {limit:?} ({:?})",
-        t0.elapsed()
-    );
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.code(),
-    )
+    common::rwsim_in(Path::new(env!("CARGO_MANIFEST_DIR")), &[], args, limit)
 }
 
 fn non_finite(text: &str) -> bool {

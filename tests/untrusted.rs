@@ -5,55 +5,18 @@
 //! user can get wrong (an input, a link, a file of another kind, two outputs on one path).
 
 mod common;
-use common::rwsim;
+use common::{rwsim, rwsim_in};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("untrusted")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir("untrusted", name)
 }
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
-}
-
-/// Runs rwsim in `cwd` with the environment `env`, killed after `limit` (a hang is a failure
-/// that names the command): (stdout, stderr, exit code).
-fn rwsim_in(
-    cwd: &Path,
-    env: &[(&str, &str)],
-    args: &[&str],
-    limit: Duration,
-) -> (String, String, Option<i32>) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(cwd)
-        .envs(env.iter().copied())
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if t0.elapsed() > limit {
-            child.kill().unwrap();
-            panic!("rwsim {args:?} hung for {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let out = child.wait_with_output().unwrap();
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.code(),
-    )
 }
 
 fn mkfifo(path: &Path) {

@@ -99,8 +99,8 @@ fn open_writer(path: &std::path::Path) -> Result<mcap::Writer<Committed<File>>, 
 }
 
 /// Attaches `data` as `name` (logged at time 0).
-fn attach(
-    w: &mut mcap::Writer<Committed<File>>,
+pub(super) fn attach<W: std::io::Write + std::io::Seek>(
+    w: &mut mcap::Writer<W>,
     name: &str,
     media_type: &str,
     data: &[u8],

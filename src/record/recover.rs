@@ -5,7 +5,7 @@
 //! `recovered_from`), and an event `recovered` at the last time read says where the original
 //! was cut.
 
-use super::inspect::inspect_contents;
+use super::inspect::{inspect_contents, Inspection};
 use super::read::Contents;
 use mcap::records::MessageHeader;
 use serde::Serialize;
@@ -45,6 +45,43 @@ pub struct RecoverError {
 /// The MCAP writer of a recovery, in memory until it is written atomically.
 type Out = mcap::Writer<std::io::Cursor<Vec<u8>>>;
 
+/// The recovered recording's bytes: the channels, every readable message (each channel's
+/// sequence counted anew), the `recovered` mark where the input was cut, the attachments and
+/// the metadata with `recovered_from`; with the last message's log time \[ns\].
+fn rebuilt(input: &str, i: &Inspection, c: &Contents) -> mcap::McapResult<(Vec<u8>, u64)> {
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .profile("")
+        .create(std::io::Cursor::new(Vec::new()))?;
+    let mut copy = Copy {
+        ids: channels(&mut w, c)?,
+        sequences: BTreeMap::new(),
+    };
+    let mut last_ns = 0u64;
+    for (channel, m) in &c.messages {
+        last_ns = last_ns.max(m.log_time);
+        copy.write(&mut w, *channel, m.log_time, &m.data)?;
+    }
+    let cut = i.truncation.as_deref().unwrap_or("incomplete");
+    if !i.complete {
+        let text = format!("recovered by rwsim recover from {input}: {cut}");
+        mark_recovered(&mut w, &mut copy, c, last_ns, &text)?;
+    }
+    for (name, (media_type, data)) in &c.attachments {
+        super::mcap_writer::attach(&mut w, name, media_type, data)?;
+    }
+    let mut metadata = i.metadata.clone();
+    if !i.complete {
+        metadata.insert("recovered_from".into(), format!("{input}: {cut}"));
+    }
+    w.write_metadata(&mcap::records::Metadata {
+        name: "rwsim".into(),
+        metadata,
+    })?;
+    w.finish()?;
+    Ok((w.into_inner().into_inner(), last_ns))
+}
+
 /// Recovers `bytes` (read from `input`) into the file `output`: the schemas, channels and
 /// messages that can be read, a `recovered` event (and its `/log` line) where the input was
 /// cut, every attachment (the scenario, a sound), and the metadata with `recovered_from`.
@@ -62,48 +99,8 @@ pub fn recover(
         file: out_name.clone(),
         message: m,
     };
+    let (bytes, last_ns) = rebuilt(input, &i, &c).map_err(|e| oe(e.to_string()))?;
     // Written in memory, then to the file atomically: a kill leaves no half-written output.
-    let mut w = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .profile("")
-        .create(std::io::Cursor::new(Vec::new()))
-        .map_err(|e| oe(e.to_string()))?;
-    let mut copy = Copy {
-        ids: channels(&mut w, &c).map_err(|e| oe(e.to_string()))?,
-        sequences: BTreeMap::new(),
-    };
-    let mut last_ns = 0u64;
-    for (channel, m) in &c.messages {
-        last_ns = last_ns.max(m.log_time);
-        copy.write(&mut w, *channel, m.log_time, &m.data)
-            .map_err(|e| oe(e.to_string()))?;
-    }
-    let cut = i.truncation.as_deref().unwrap_or("incomplete");
-    if !i.complete {
-        let text = format!("recovered by rwsim recover from {input}: {cut}");
-        mark_recovered(&mut w, &mut copy, &c, last_ns, &text).map_err(|e| oe(e.to_string()))?;
-    }
-    for (name, (media_type, data)) in &c.attachments {
-        w.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: name.clone(),
-            media_type: media_type.clone(),
-            data: std::borrow::Cow::Borrowed(data),
-        })
-        .map_err(|e| oe(e.to_string()))?;
-    }
-    let mut metadata = i.metadata.clone();
-    if !i.complete {
-        metadata.insert("recovered_from".into(), format!("{input}: {cut}"));
-    }
-    w.write_metadata(&mcap::records::Metadata {
-        name: "rwsim".into(),
-        metadata,
-    })
-    .map_err(|e| oe(e.to_string()))?;
-    w.finish().map_err(|e| oe(e.to_string()))?;
-    let bytes = w.into_inner().into_inner();
     crate::files::write_atomic_bytes(output, &bytes).map_err(|e| oe(e.message))?;
     Ok(Recovery {
         input: input.to_string(),

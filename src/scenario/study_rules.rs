@@ -17,20 +17,8 @@ pub const MAX_SOBOL_DIMENSIONS: usize = 256;
 pub(super) fn check_population(c: &mut Checker, p: &PopulationSpec) {
     for (i, v) in p.vary.iter().enumerate() {
         let at = format!("population.vary[{i}]");
-        if let Err(e) = require_real_scalar(&v.key) {
-            c.push(
-                &format!("{at}.key"),
-                format!("\"{}\"", v.key),
-                format!("a scenario key that takes one real number: {e}"),
-            );
-        }
-        if p.vary[..i].iter().any(|o| o.key == v.key) {
-            c.push(
-                &format!("{at}.key"),
-                format!("\"{}\"", v.key),
-                "a key varied once (it is varied twice)",
-            );
-        }
+        let twice = p.vary[..i].iter().any(|o| o.key == v.key);
+        check_key(c, &at, &v.key, twice.then_some("varied"));
         check_distribution(c, &at, v);
     }
     for (i, k) in p.correlations.iter().enumerate() {
@@ -111,24 +99,31 @@ fn check_distribution(c: &mut Checker, at: &str, v: &VarySpec) {
     }
 }
 
+/// The `key` of the table at `at`: one that takes one real number, and not `again` (varied,
+/// fitted) a second time.
+fn check_key(c: &mut Checker, at: &str, key: &str, again: Option<&str>) {
+    if let Err(e) = require_real_scalar(key) {
+        c.push(
+            &format!("{at}.key"),
+            format!("\"{key}\""),
+            format!("a scenario key that takes one real number: {e}"),
+        );
+    }
+    if let Some(verb) = again {
+        c.push(
+            &format!("{at}.key"),
+            format!("\"{key}\""),
+            format!("a key {verb} once (it is {verb} twice)"),
+        );
+    }
+}
+
 /// The `[calibrate]` table's rules.
 pub(super) fn check_calibrate(c: &mut Checker, spec: &CalibrateSpec) {
     for (i, k) in spec.keys.iter().enumerate() {
         let at = format!("calibrate.keys[{i}]");
-        if let Err(e) = require_real_scalar(&k.key) {
-            c.push(
-                &format!("{at}.key"),
-                format!("\"{}\"", k.key),
-                format!("a scenario key that takes one real number: {e}"),
-            );
-        }
-        if spec.keys[..i].iter().any(|o| o.key == k.key) {
-            c.push(
-                &format!("{at}.key"),
-                format!("\"{}\"", k.key),
-                "a key fitted once (it is fitted twice)",
-            );
-        }
+        let twice = spec.keys[..i].iter().any(|o| o.key == k.key);
+        check_key(c, &at, &k.key, twice.then_some("fitted"));
         if k.low >= k.high {
             c.push(
                 &format!("{at}.high"),

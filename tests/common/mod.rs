@@ -222,3 +222,56 @@ pub fn python_json(
     );
     serde_json::from_slice(&py.stdout).expect("the script prints JSON")
 }
+
+/// Runs rwsim in `cwd` with the environment `env`, killed after `limit` (a hang is a failure
+/// that names the command): (stdout, stderr, exit code). A watchdog kills the child past the
+/// limit while the pipes are read, so a large output cannot block it.
+pub fn rwsim_in(
+    cwd: &std::path::Path,
+    env: &[(&str, &str)],
+    args: &[&str],
+    limit: std::time::Duration,
+) -> (String, String, Option<i32>) {
+    use std::process::{Command, Stdio};
+    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
+        .current_dir(cwd)
+        .envs(env.iter().copied())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id().to_string();
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<()>();
+    let watchdog = std::thread::spawn(move || {
+        if done_rx.recv_timeout(limit).is_err() {
+            let _ = Command::new("kill").args(["-KILL", &pid]).status();
+            return true;
+        }
+        false
+    });
+    let t0 = std::time::Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let _ = done_tx.send(());
+    let killed = watchdog.join().unwrap();
+    assert!(
+        !killed,
+        "{args:?} ran longer than {limit:?} ({:?})",
+        t0.elapsed()
+    );
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code(),
+    )
+}
+
+/// A fresh, empty folder `suite/name` in the tests' temporary folder.
+pub fn fresh_dir(suite: &str, name: &str) -> PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(suite)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
