@@ -155,7 +155,8 @@ fn run(
     sets: Vec<String>,
     outs: Vec<String>,
 ) -> PyResult<String> {
-    use rwsim::analysis::run::{run_cases, RunError};
+    use rwsim::analysis::case_error::CaseErrorKind;
+    use rwsim::analysis::run::run_cases;
     let set = load_set(file, text, &sets)?;
     require_implanted(&set, "run")?;
     if outs.len() != set.cases.len() {
@@ -178,7 +179,7 @@ fn run(
     for r in results {
         match r {
             Ok(c) => cases.push(c),
-            Err(e @ RunError::Refused { .. }) => return Err(input(e)),
+            Err(e) if matches!(e.kind, CaseErrorKind::Refused(_)) => return Err(input(e)),
             Err(e) => return Err(computation(e)),
         }
     }
@@ -252,7 +253,7 @@ fn creep(
     for r in results {
         match r {
             Ok(c) => cases.push(c),
-            Err(e) if e.refused => return Err(input(e)),
+            Err(e) if e.is_input() => return Err(input(e)),
             Err(e) => return Err(computation(e)),
         }
     }

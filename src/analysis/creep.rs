@@ -11,6 +11,7 @@
 //! modes), tsit45 in segments short enough for it ([`crate::transient::stiffness`]); a burst
 //! takes tsit45 or BDF.
 
+use super::case_error::{CaseError, CaseErrorKind, FailedIn};
 use super::prepare::{check_work, method_of, prepare, transient_settings, Prepared};
 use super::watch::{
     case_file, metadata, simulate_watched, CaseFile, Recording, RunOptions, WatchError,
@@ -134,21 +135,6 @@ pub fn probe_times_s(case: &Case, duration_s: f64) -> Vec<f64> {
     ts
 }
 
-/// Why a creep case failed.
-#[derive(Debug, thiserror::Error)]
-#[error("case \"{label}\": {message}")]
-pub struct CreepError {
-    /// Case label.
-    pub label: String,
-    /// Reason.
-    pub message: String,
-    /// Whether it was stopped by the user (Ctrl-C, SIGTERM); its recording is finished up to
-    /// there.
-    pub interrupted: bool,
-    /// Whether the recording's path was refused (bad input; nothing was run).
-    pub refused: bool,
-}
-
 /// Lift-off of a sine burst from state `x` (time restarts at 0 for the burst).
 fn burst_lifts_off(
     tm: &TimeModel,
@@ -170,7 +156,7 @@ fn burst_lifts_off(
     }
     let exc = Excitation::Sine(exc);
     let sys = Driven {
-        model: tm,
+        tm,
         excitation: &exc,
         stops_s: &[],
     };
@@ -204,21 +190,12 @@ pub fn run_case(
     case: &Case,
     out: Option<&Path>,
     options: RunOptions<'_>,
-) -> Result<CreepCase, CreepError> {
-    let err = |m: String| CreepError {
-        label: case.label.clone(),
-        message: m,
-        interrupted: false,
-        refused: false,
-    };
+) -> Result<CreepCase, CaseError> {
+    let label = case.label.as_str();
     let settings = hold_settings(case);
-    check_work(&set.file, case, settings.t_end_s / settings.sample_dt_s).map_err(|m| {
-        CreepError {
-            refused: true,
-            ..err(m)
-        }
-    })?;
-    let prepared = prepare(case).map_err(|e| err(e.to_string()))?;
+    check_work(&set.file, case, settings.t_end_s / settings.sample_dt_s)
+        .map_err(|m| CaseError::new(label, CaseErrorKind::Refused(m)))?;
+    let prepared = prepare(case).map_err(|e| CaseError::new(label, e.into()))?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
     let duration = settings.t_end_s;
     let times = probe_times_s(case, duration);
@@ -234,7 +211,7 @@ pub fn run_case(
         .iter()
         .map(|s| probe(case, tm, s, &ysn, burst_amp))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(err)?;
+        .failed_in(label)?;
     let start = first.contacts[RWM].lambda_n;
     let end = last.contacts[RWM].lambda_n;
     let result = CreepCase {
@@ -257,7 +234,7 @@ pub fn run_case(
             duration,
             crate::record::summary::Summary::of("rwsim.CreepSummary", &result),
         )
-        .map_err(|e| err(e.to_string()))?;
+        .failed_in(label)?;
     }
     Ok(result)
 }
@@ -272,10 +249,10 @@ fn hold(
     times: &[f64],
     out: Option<&Path>,
     options: RunOptions<'_>,
-) -> Result<(Probes, super::watch::Watched), CreepError> {
+) -> Result<(Probes, super::watch::Watched), CaseError> {
     // The probe times are breakpoints: the integration stops exactly there.
     let sys = Driven {
-        model: &prepared.tm,
+        tm: &prepared.tm,
         excitation: &prepared.excitation,
         stops_s: times,
     };
@@ -293,11 +270,16 @@ fn hold(
         options: super::watch::record_options(case, settings, 1),
     });
     let watched = simulate_watched(&sys, settings, &case.label, recording, &mut probes, options)
-        .map_err(|e| CreepError {
-            label: case.label.clone(),
-            message: e.to_string(),
-            interrupted: matches!(e, WatchError::Interrupted { .. }),
-            refused: false,
+        .map_err(|e| {
+            let kind = match e {
+                WatchError::Interrupted { t_s } => CaseErrorKind::Interrupted {
+                    t_s: Some(t_s),
+                    recording: None,
+                },
+                WatchError::Refused(m) => CaseErrorKind::Refused(m),
+                WatchError::Failed(m) => CaseErrorKind::Failed(m),
+            };
+            CaseError::new(&case.label, kind)
         })?;
     Ok((probes, watched))
 }
@@ -413,7 +395,7 @@ pub fn run(
     out: Option<&Path>,
     several: bool,
     options: RunOptions<'_>,
-) -> Vec<Result<CreepCase, CreepError>> {
+) -> Vec<Result<CreepCase, CaseError>> {
     let single = !several;
     super::parallel::parallel_map(&set.cases, |case| {
         let path = out.map(|o| case_file(o, &case.label, single, CaseFile::Recording));

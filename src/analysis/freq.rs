@@ -103,6 +103,18 @@ pub fn normal_stapes_per_pa(freqs_hz: &[f64]) -> Vec<Option<nalgebra::Complex<f6
 }
 
 /// Runs the frequency-domain analysis of every case.
+///
+/// # Example
+/// The paper's lift-off limit: with a preload of 1 mN the housing stays on the RWM up to
+/// about 110 dB SPL (L_eq,max, its minimum over 100 Hz-4 kHz; Heckeler & Eiber 2017, Fig. 9).
+/// ```
+/// let text = "configuration = \"implanted\"\npreload_n = 1e-3\n";
+/// let set = rwsim::scenario::load_str("ear.toml", text, &[])?;
+/// let report = rwsim::analysis::freq::run(&set)?;
+/// let min = report.cases[0].l_eq_max_min_db.as_ref().expect("implanted");
+/// assert!((min.value - 110.0).abs() < 1.0, "{} dB SPL", min.value);
+/// # Ok::<(), rwsim::scenario::ScenarioError>(())
+/// ```
 pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
     let first = &set.cases[0];
     let mut normal_cache: Option<(Vec<f64>, Vec<f64>)> = None;

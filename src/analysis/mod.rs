@@ -3,6 +3,7 @@
 //! own observer, summarize what that observer saw. `run`, `creep`, `liftoff`, `check` and
 //! `figures` differ only in what they ask and what they summarize.
 pub mod audio;
+pub mod case_error;
 pub mod check;
 pub mod creep;
 pub mod distortion;

@@ -176,7 +176,7 @@ pub fn simulate_ear(
     observer: &mut dyn Observer<N>,
 ) -> Result<Stats, TransientError> {
     let sys = Driven {
-        model: tm,
+        tm,
         excitation: exc,
         stops_s: &[],
     };

@@ -3,6 +3,8 @@
 //! run's result, with the distortion over the window of a sine run.
 
 use super::audio::AudioWatch;
+use super::case_error::CaseErrorKind::{Failed, Interrupted, Refused, Unsupported};
+use super::case_error::{CaseError, FailedIn};
 use super::distortion::{densely_in, distortion_plan, Window};
 use super::prepare::{check_work, prepare, transient_settings, Prepared};
 use super::watch::{case_file, CaseFile, RunOptions};
@@ -14,45 +16,6 @@ use crate::system::{state::N, Driven, Mode, RWM};
 use crate::transient::{Event, EventKind, Observer, Sample, Settings, Stats, Tee};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-
-/// Errors of a run.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// The case cannot run in the time domain (yet).
-    #[error("case \"{label}\": {message}")]
-    Unsupported {
-        /// Case label.
-        label: String,
-        /// Why.
-        message: String,
-    },
-    /// Stopped by the user (Ctrl-C); the recording holds everything up to `t_s`.
-    #[error("case \"{label}\": interrupted at t = {t_s} s (recording of everything up to there kept in {recording})")]
-    Interrupted {
-        /// Case label.
-        label: String,
-        /// Simulated time reached \[s\].
-        t_s: f64,
-        /// Recording path.
-        recording: String,
-    },
-    /// The recording's path was refused (bad input; nothing was run).
-    #[error("case \"{label}\": {message}")]
-    Refused {
-        /// Case label.
-        label: String,
-        /// Why.
-        message: String,
-    },
-    /// Statics, integration or recording failed.
-    #[error("case \"{label}\": {message}")]
-    Failed {
-        /// Case label.
-        label: String,
-        /// What failed.
-        message: String,
-    },
-}
 
 /// One event in the JSON summary.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
@@ -229,7 +192,7 @@ impl Observer<N> for RunTally {
 }
 
 /// Runs one case and records it to `out`.
-pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, RunError> {
+pub fn run_case(set: &ScenarioSet, case: &Case, out: &Path) -> Result<RunCase, CaseError> {
     run_case_with(set, case, out, RunOptions::default())
 }
 
@@ -239,7 +202,7 @@ pub fn run_cases(
     set: &ScenarioSet,
     paths: &[PathBuf],
     options: RunOptions<'_>,
-) -> Vec<Result<RunCase, RunError>> {
+) -> Vec<Result<RunCase, CaseError>> {
     let jobs: Vec<(&Case, &PathBuf)> = set.cases.iter().zip(paths).collect();
     super::parallel::parallel_map(&jobs, |(case, path)| {
         run_case_with(set, case, path, options)
@@ -254,24 +217,18 @@ pub fn run_case_with(
     case: &Case,
     out: &Path,
     options: RunOptions<'_>,
-) -> Result<RunCase, RunError> {
-    let label = case.label.clone();
-    let failed = |m: String| RunError::Failed {
-        label: label.clone(),
-        message: m,
-    };
+) -> Result<RunCase, CaseError> {
+    let label = case.label.as_str();
     if case.validated.model.configuration != Configuration::Implanted {
-        return Err(RunError::Unsupported {
-            label: label.clone(),
-            message: "the time domain needs configuration = \"implanted\"".into(),
-        });
+        return Err(CaseError::new(
+            label,
+            Unsupported("the time domain needs configuration = \"implanted\"".into()),
+        ));
     }
     let sampling = Sampling::of(case);
-    check_work(&set.file, case, sampling.recorded_samples()).map_err(|e| RunError::Refused {
-        label: label.clone(),
-        message: e.to_string(),
-    })?;
-    let prepared = prepare(case).map_err(|e| failed(e.to_string()))?;
+    check_work(&set.file, case, sampling.recorded_samples())
+        .map_err(|e| CaseError::new(label, Refused(e)))?;
+    let prepared = prepare(case).map_err(|e| CaseError::new(label, e.into()))?;
     let settings = sampling.settings();
     let sound = case.validated.sound.as_deref();
     let mut tally = RunTally::new(case, sampling.window);
@@ -301,8 +258,8 @@ pub fn run_case_with(
         if let Some(wav) = options.wav_out {
             // Reported after the recording is finished, which it must be either way.
             wav_error = write_wav(set, case, sound, &mut report, wav, options.single_case)
-                .err()
-                .map(failed);
+                .failed_in(label)
+                .err();
         }
         result.audio = Some(report.0);
     }
@@ -311,7 +268,7 @@ pub fn run_case_with(
             settings.t_end_s,
             crate::record::summary::Summary::of("rwsim.RunSummary", &result),
         )
-        .map_err(|e| failed(e.to_string()))?;
+        .failed_in(label)?;
     }
     wav_error.map_or(Ok(result), Err)
 }
@@ -423,10 +380,10 @@ fn integrate(
     (out, every): (&Path, u64),
     (tally, audio): (&mut RunTally, Option<&mut AudioWatch>),
     options: RunOptions<'_>,
-) -> Result<super::watch::Watched, RunError> {
+) -> Result<super::watch::Watched, CaseError> {
     let label = &case.label;
     let sys = Driven {
-        model: &prepared.tm,
+        tm: &prepared.tm,
         excitation: &prepared.excitation,
         stops_s: &[],
     };
@@ -439,20 +396,16 @@ fn integrate(
         None => tally,
     };
     let rec = recording(set, case, settings, out, every);
-    simulate_watched(&sys, settings, label, Some(rec), observer, options).map_err(|e| match e {
-        WatchError::Interrupted { t_s } => RunError::Interrupted {
-            label: label.clone(),
-            t_s,
-            recording: out.display().to_string(),
-        },
-        WatchError::Refused(message) => RunError::Refused {
-            label: label.clone(),
-            message,
-        },
-        WatchError::Failed(message) => RunError::Failed {
-            label: label.clone(),
-            message,
-        },
+    simulate_watched(&sys, settings, label, Some(rec), observer, options).map_err(|e| {
+        let kind = match e {
+            WatchError::Interrupted { t_s } => Interrupted {
+                t_s: Some(t_s),
+                recording: Some(out.display().to_string()),
+            },
+            WatchError::Refused(message) => Refused(message),
+            WatchError::Failed(message) => Failed(message),
+        };
+        CaseError::new(label, kind)
     })
 }
 

@@ -5,7 +5,8 @@
 //! the stored one ([`crate::record::compare`]); [`diff_files`] compares two recordings as they
 //! are.
 
-use super::run::{run_case_with, RunError};
+use super::case_error::CaseErrorKind;
+use super::run::run_case_with;
 use crate::audio::SoundFiles;
 use crate::record::compare::{compare, compare_samples, Comparison, Tolerances};
 use crate::record::inspect::{inspect, Inspection};
@@ -459,19 +460,19 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
         single_case: true,
         ..Default::default()
     };
-    run_case_with(&set, &case, out, watch).map_err(|e| match e {
-        RunError::Interrupted { .. } => VerifyError::Interrupted {
+    run_case_with(&set, &case, out, watch).map_err(|e| match e.kind {
+        CaseErrorKind::Interrupted { .. } => VerifyError::Interrupted {
             file: file.clone(),
         },
-        RunError::Refused { message, .. } => unusable(
+        CaseErrorKind::Refused(message) => unusable(
             &file,
             format!(
                 "its rerun is refused under this machine's limits (the recording's own [limits] do not apply; raise them with verify --max-steps / --max-samples): {message}"
             ),
         ),
-        e => VerifyError::Failed {
+        kind => VerifyError::Failed {
             file: file.clone(),
-            message: e.to_string(),
+            message: super::case_error::CaseError { kind, ..e }.to_string(),
         },
     })?;
     let (candidate, cand_bytes) = read_recording(out)?;

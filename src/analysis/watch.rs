@@ -201,7 +201,7 @@ pub fn simulate_watched(
     job: &mut dyn Observer<N>,
     options: RunOptions<'_>,
 ) -> Result<Watched, WatchError> {
-    let tm = sys.model;
+    let tm = sys.tm;
     let path = recording.as_ref().map(|r| r.path.display().to_string());
     let mut recorder = match recording {
         Some(r) => Some(

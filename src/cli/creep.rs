@@ -40,7 +40,7 @@ pub fn run(a: Args) -> Outcome {
     let results = rwsim::analysis::creep::run(&set, a.out.as_deref(), several, options);
     let refused: Vec<String> = results
         .iter()
-        .filter_map(|r| r.as_ref().err().filter(|e| e.refused))
+        .filter_map(|r| r.as_ref().err().filter(|e| e.is_input()))
         .map(|e| e.to_string())
         .collect();
     if !refused.is_empty() {
@@ -48,13 +48,13 @@ pub fn run(a: Args) -> Outcome {
     }
     let interrupted: Vec<String> = results
         .iter()
-        .filter_map(|r| r.as_ref().err().filter(|e| e.interrupted))
+        .filter_map(|r| r.as_ref().err().filter(|e| e.is_interrupted()))
         .map(|e| e.to_string())
         .collect();
     let (cases, errors) = super::partition(
         results
             .into_iter()
-            .filter(|r| !r.as_ref().is_err_and(|e| e.interrupted)),
+            .filter(|r| !r.as_ref().is_err_and(|e| e.is_interrupted())),
     );
     let printed = print_results("cases", (&cases, total), &errors, &a.output, || {
         print!("{}", rwsim::report::table::creep_table(&cases))

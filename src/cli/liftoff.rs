@@ -128,7 +128,8 @@ fn print_points(
 
 /// The lift-off level of each case's sound (an audio scenario).
 fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
-    use rwsim::analysis::audio::level::{liftoff_level, LevelError};
+    use rwsim::analysis::audio::level::liftoff_level;
+    use rwsim::analysis::case_error::CaseErrorKind;
     super::handle_signals();
     let mut cases: Vec<&scenario::Case> = set.cases.iter().collect();
     if let Some(sh) = a.output.shard {
@@ -138,10 +139,10 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
         rwsim::analysis::parallel::parallel_map(&cases, |c| liftoff_level(c, Some(&INTERRUPT)));
     let interrupted = results
         .iter()
-        .filter(|r| matches!(r, Err(LevelError::Interrupted { .. })))
+        .filter(|r| r.as_ref().is_err_and(|e| e.is_interrupted()))
         .count();
     if let Some(e) = results.iter().find_map(|r| match r {
-        Err(e @ LevelError::Unsupported { .. }) => Some(e),
+        Err(e) if matches!(e.kind, CaseErrorKind::Unsupported(_)) => Some(e),
         _ => None,
     }) {
         return Err(Failure::Usage(format!("{}: {e}", set.file)));
@@ -149,7 +150,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
     let (sounds, errors) = super::partition(
         results
             .into_iter()
-            .filter(|r| !matches!(r, Err(LevelError::Interrupted { .. }))),
+            .filter(|r| !r.as_ref().is_err_and(|e| e.is_interrupted())),
     );
     if let Some(path) = &a.csv {
         write_file(path, |w| {

@@ -1,6 +1,7 @@
 //! `rwsim run`: the time-domain job with its recording.
 use super::{failed, print_results, Failure, JobOutput, Outcome, INTERRUPT};
-use rwsim::analysis::run::{run_cases, RunCase, RunError};
+use rwsim::analysis::case_error::{CaseError, CaseErrorKind};
+use rwsim::analysis::run::{run_cases, RunCase};
 use rwsim::analysis::watch::{case_file, CaseFile, RunOptions};
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -110,7 +111,7 @@ struct Sorted {
 }
 
 /// Sorts the outcomes; with `text`, an interrupted case's partial result is printed.
-fn sorted(outcomes: Vec<Result<RunCase, RunError>>, text: bool) -> Sorted {
+fn sorted(outcomes: Vec<Result<RunCase, CaseError>>, text: bool) -> Sorted {
     let mut s = Sorted {
         results: Vec::new(),
         interrupted: Vec::new(),
@@ -120,19 +121,20 @@ fn sorted(outcomes: Vec<Result<RunCase, RunError>>, text: bool) -> Sorted {
     for r in outcomes {
         match r {
             Ok(r) => s.results.push(r),
-            Err(e @ RunError::Interrupted { .. }) => {
+            Err(e) if e.is_interrupted() => {
                 if let (
                     true,
-                    RunError::Interrupted {
-                        label, recording, ..
+                    CaseErrorKind::Interrupted {
+                        recording: Some(recording),
+                        ..
                     },
-                ) = (text, &e)
+                ) = (text, &e.kind)
                 {
-                    print_partial(label, std::path::Path::new(recording));
+                    print_partial(&e.label, std::path::Path::new(recording));
                 }
                 s.interrupted.push(e.to_string());
             }
-            Err(e @ RunError::Refused { .. }) => s.refused.push(e.to_string()),
+            Err(e) if matches!(e.kind, CaseErrorKind::Refused(_)) => s.refused.push(e.to_string()),
             Err(e) => s.errors.push(e.to_string()),
         }
     }

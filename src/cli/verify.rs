@@ -2,7 +2,7 @@
 use super::{check_outputs, escaped, print_json, Failure, Outcome, INTERRUPT};
 use rwsim::analysis::verify::{bless, references, verify_file, VerifyError, VerifyOptions};
 use rwsim::files::{Kind, ScratchDir};
-use rwsim::report::verify::{junit, verdict_text, Outcome as Case};
+use rwsim::report::verify::{junit, verdict_text, JunitCase};
 use std::path::PathBuf;
 
 /// Reruns reference recordings from the scenario and settings they carry and compares the new
@@ -169,14 +169,14 @@ fn verify_one(
 /// The JUnit file and the JSON on stdout, as asked for.
 fn write_reports(a: &VerifyArgs, results: &[Verdicted], seconds: &[f64]) -> Outcome {
     if let Some(path) = &a.junit {
-        let outcomes: Vec<Case> = results
+        let outcomes: Vec<JunitCase> = results
             .iter()
             .map(|r| match r {
-                Ok(v) => Case::Verdict(v),
+                Ok(v) => JunitCase::Verdict(v),
                 Err(
                     VerifyError::Unusable { file, message } | VerifyError::Failed { file, message },
-                ) => Case::Error(file, message),
-                Err(VerifyError::Interrupted { file }) => Case::Error(file, "interrupted"),
+                ) => JunitCase::Error(file, message),
+                Err(VerifyError::Interrupted { file }) => JunitCase::Error(file, "interrupted"),
             })
             .collect();
         super::write_file(path, |mut w| {

@@ -63,6 +63,24 @@ fn invalid(set: &ScenarioSet, message: String) -> PopulationError {
 
 /// Runs the population of `set` (one implanted case, a `[population]` table with keys to
 /// vary): plans the ears, evaluates them, summarizes them. `interrupt` stops it between ears.
+///
+/// # Example
+/// Preloads drawn uniformly from 1 to 4 mN: L_eq,max grows with the preload (Eq. 26:
+/// F_e,ad = F_p / |G_F|), so its percentiles at 1 kHz lie within those of the ends and in order.
+/// ```
+/// let text = "configuration = \"implanted\"\n[population]\nsamples = 16\n\
+///     sensitivities = false\nfrequencies_hz = [1000]\n[[population.vary]]\n\
+///     key = \"preload_n\"\ndistribution = \"uniform\"\nlow = 1e-3\nhigh = 4e-3\n";
+/// let set = rwsim::scenario::load_str("ears.toml", text, &[])?;
+/// let r = rwsim::population::run(&set, None).expect("a population");
+/// assert_eq!((r.samples, r.failed), (16, 0));
+/// let at_1k = r.statistics.iter().find(|s| s.name == "l_eq_max_db@1000").unwrap();
+/// assert!(at_1k.percentiles.windows(2).all(|w| w[0] <= w[1]));
+/// // 20 log10(4): a fourfold preload raises the limit by 12 dB at the most.
+/// let spread = at_1k.percentiles[4] - at_1k.percentiles[0];
+/// assert!(spread > 0.0 && spread < 20.0 * 4f64.log10());
+/// # Ok::<(), rwsim::scenario::ScenarioError>(())
+/// ```
 pub fn run(
     set: &ScenarioSet,
     interrupt: Option<&AtomicBool>,

@@ -27,43 +27,70 @@ pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-/// The panels of a `freq` plot per configuration: (title, y label, curve, log y axis).
-fn freq_panels(configuration: &str) -> Vec<(&'static str, &'static str, Getter, bool)> {
+/// A panel of a `freq` plot.
+struct FreqPanel {
+    /// Its title.
+    title: &'static str,
+    /// The y axis' label, with the unit.
+    y_label: &'static str,
+    /// The curve of a case.
+    curve: Getter,
+    /// Whether the y axis is logarithmic.
+    log_y: bool,
+}
+
+/// A panel's spec, in the order of [`FreqPanel`]'s fields.
+const fn panel(
+    title: &'static str,
+    y_label: &'static str,
+    curve: Getter,
+    log_y: bool,
+) -> FreqPanel {
+    FreqPanel {
+        title,
+        y_label,
+        curve,
+        log_y,
+    }
+}
+
+/// The panels of a `freq` plot per configuration.
+fn freq_panels(configuration: &str) -> Vec<FreqPanel> {
     match configuration {
         "forward" => vec![
-            (
+            panel(
                 "Stapes displacement |y_s|",
                 "|y_s| [m]",
                 |c| c.y_s_abs_m.as_ref(),
                 true,
             ),
-            (
+            panel(
                 "Equivalent level L_eq",
                 "L_eq [dB SPL]",
                 |c| c.l_eq_db.as_ref(),
                 false,
             ),
         ],
-        "actuator" => vec![(
+        "actuator" => vec![panel(
             "Actuator transfer |G_act|",
             "|G_act| [m/N]",
             |c| c.g_act_abs_m_per_n.as_ref(),
             true,
         )],
         _ => vec![
-            (
+            panel(
                 "Housing |G_act| = |y_h/F_e|",
                 "|G_act| [m/N]",
                 |c| c.g_act_abs_m_per_n.as_ref(),
                 true,
             ),
-            (
+            panel(
                 "Stapes |G_act G_io,rev| = |y_s/F_e|",
                 "|y_s/F_e| [m/N]",
                 |c| c.y_s_abs_m.as_ref(),
                 true,
             ),
-            (
+            panel(
                 "Lift-off limit L_eq,max",
                 "L_eq,max [dB SPL]",
                 |c| c.l_eq_max_db.as_ref(),
@@ -92,8 +119,8 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
     let specs = freq_panels(r.configuration);
     let titles: Vec<String> = specs
         .iter()
-        .map(|(title, _, get, _)| {
-            let curves: Vec<&Vec<f64>> = r.cases.iter().filter_map(get).collect();
+        .map(|FreqPanel { title, curve, .. }| {
+            let curves: Vec<&Vec<f64>> = r.cases.iter().filter_map(curve).collect();
             if curves_coincide(&curves) {
                 format!("{title} (the {} cases' curves coincide)", curves.len())
             } else {
@@ -104,17 +131,17 @@ pub fn write_freq_svg(r: &FreqReport, path: &std::path::Path) -> Result<(), Plot
     let panels: Vec<Panel> = specs
         .into_iter()
         .zip(&titles)
-        .map(|((_, y_label, get, log_y), title)| Panel {
+        .map(|(spec, title)| Panel {
             title,
             x_label: "frequency [Hz]",
-            y_label,
+            y_label: spec.y_label,
             log_x: true,
-            log_y,
+            log_y: spec.log_y,
             lines: r
                 .cases
                 .iter()
                 .filter_map(|c| {
-                    get(c).map(|v| {
+                    (spec.curve)(c).map(|v| {
                         let pts = f.iter().zip(v).map(|(x, y)| (*x, *y)).collect();
                         (c.label.clone(), pts)
                     })

@@ -247,7 +247,7 @@ fn xml(text: &str) -> String {
 }
 
 /// One reference's outcome for JUnit: a verdict, or why the reference could not be used.
-pub enum Outcome<'a> {
+pub enum JunitCase<'a> {
     /// Compared.
     Verdict(&'a Verdict),
     /// Not comparable (file, reason).
@@ -255,14 +255,14 @@ pub enum Outcome<'a> {
 }
 
 /// JUnit XML of a verification: one `testcase` per reference.
-pub fn junit(outcomes: &[Outcome], seconds: &[f64]) -> String {
+pub fn junit(outcomes: &[JunitCase], seconds: &[f64]) -> String {
     let failures = outcomes
         .iter()
-        .filter(|o| matches!(o, Outcome::Verdict(v) if !v.comparison.matches))
+        .filter(|o| matches!(o, JunitCase::Verdict(v) if !v.comparison.matches))
         .count();
     let errors = outcomes
         .iter()
-        .filter(|o| matches!(o, Outcome::Error(..)))
+        .filter(|o| matches!(o, JunitCase::Error(..)))
         .count();
     let total: f64 = seconds.iter().sum();
     let mut s = format!(
@@ -272,16 +272,16 @@ pub fn junit(outcomes: &[Outcome], seconds: &[f64]) -> String {
     );
     for (o, t) in outcomes.iter().zip(seconds) {
         let name = match o {
-            Outcome::Verdict(v) => v.reference.as_str(),
-            Outcome::Error(f, _) => f,
+            JunitCase::Verdict(v) => v.reference.as_str(),
+            JunitCase::Error(f, _) => f,
         };
         s.push_str(&format!(
             "    <testcase classname=\"rwsim.verify\" name=\"{}\" time=\"{t:.3}\"",
             xml(name)
         ));
         match o {
-            Outcome::Verdict(v) if v.comparison.matches => s.push_str("/>\n"),
-            Outcome::Verdict(v) => {
+            JunitCase::Verdict(v) if v.comparison.matches => s.push_str("/>\n"),
+            JunitCase::Verdict(v) => {
                 let first = v
                     .comparison
                     .first_difference
@@ -293,7 +293,7 @@ pub fn junit(outcomes: &[Outcome], seconds: &[f64]) -> String {
                     xml(&verdict_text(v, false))
                 ));
             }
-            Outcome::Error(_, why) => s.push_str(&format!(
+            JunitCase::Error(_, why) => s.push_str(&format!(
                 ">\n      <error message=\"{}\" type=\"unusable reference\"/>\n    </testcase>\n",
                 xml(why)
             )),

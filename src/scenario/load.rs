@@ -106,6 +106,19 @@ pub fn load_file(path: &std::path::Path, sets: &[String]) -> Result<ScenarioSet,
 
 /// Validates scenario text; `file` names it in errors. Sound files are read relative to
 /// `file`'s folder.
+///
+/// # Example
+/// A scenario states only what differs from the reference calibration; `--set` arguments
+/// come last, and a value out of its key's range is refused naming the file, line and key.
+/// ```
+/// let text = "configuration = \"implanted\"\npreload_n = 1e-3\n";
+/// let set = rwsim::scenario::load_str("ear.toml", text, &["preload_n=5e-3".to_string()])?;
+/// assert_eq!(set.cases[0].validated.model.preload_n, Some(5e-3));
+///
+/// let bad = rwsim::scenario::load_str("ear.toml", "preload_n = -1.0\n", &[]).unwrap_err();
+/// assert!(bad.to_string().starts_with("ear.toml:1:1: key `preload_n` = -1"));
+/// # Ok::<(), rwsim::scenario::ScenarioError>(())
+/// ```
 pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, ScenarioError> {
     let folder = if file.starts_with('<') {
         std::path::PathBuf::from(".")

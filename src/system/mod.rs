@@ -215,8 +215,8 @@ impl TimeModel {
 /// The ear driven by an excitation: what the driver integrates.
 #[derive(Debug, Clone, Copy)]
 pub struct Driven<'a> {
-    /// The model.
-    pub model: &'a TimeModel,
+    /// The time model.
+    pub tm: &'a TimeModel,
     /// The actuator force.
     pub excitation: &'a Excitation,
     /// Extra times at which the integration stops exactly (probes) \[s\].
@@ -225,30 +225,30 @@ pub struct Driven<'a> {
 
 impl Hybrid<N> for Driven<'_> {
     fn contacts(&self) -> &[ContactDef] {
-        &self.model.contacts
+        &self.tm.contacts
     }
     fn rhs(&self, modes: &Modes, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.model.rhs(modes, t, x, self.excitation.force_n(t), dx)
+        self.tm.rhs(modes, t, x, self.excitation.force_n(t), dx)
     }
     fn jacobian(&self, modes: &Modes, t: f64, x: &[f64]) -> SMatrix<f64, N, N> {
-        self.model.jacobian(modes, t, x)
+        self.tm.jacobian(modes, t, x)
     }
     fn contact_force_n(&self, i: usize, modes: &Modes, t: f64, x: &[f64]) -> f64 {
-        self.model
+        self.tm
             .contact_force_n(i, modes, t, x, self.excitation.force_n(t))
     }
     fn gap_m(&self, i: usize, x: &[f64]) -> f64 {
-        self.model.gap_m(i, x)
+        self.tm.gap_m(i, x)
     }
     fn close(&self, i: usize, x: &mut [f64; N]) {
-        match (i, self.model.model.contact) {
-            (RWM, Contact::Rigid) => x[H] = x[CF] + (self.model.eq.y_cf_m - self.model.eq.y_h_m),
-            (RWM, Contact::Layer { .. }) => x[D_RW] = self.model.rwm_compression_m(x),
-            _ => x[D_W] = self.model.wall_penetration_m(x),
+        match (i, self.tm.model.contact) {
+            (RWM, Contact::Rigid) => x[H] = x[CF] + (self.tm.eq.y_cf_m - self.tm.eq.y_h_m),
+            (RWM, Contact::Layer { .. }) => x[D_RW] = self.tm.rwm_compression_m(x),
+            _ => x[D_W] = self.tm.wall_penetration_m(x),
         }
     }
     fn atol(&self, atol_m: f64) -> [f64; N] {
-        self.model.atol(atol_m)
+        self.tm.atol(atol_m)
     }
     fn input_n(&self, t: f64) -> f64 {
         self.excitation.force_n(t)
@@ -262,7 +262,7 @@ impl Hybrid<N> for Driven<'_> {
         b
     }
     fn active_states(&self) -> Vec<usize> {
-        self.model.active_states()
+        self.tm.active_states()
     }
     /// Not finite, or a body farther than [`MAX_EXCURSION_M`] from its equilibrium.
     fn invalid(&self, _t: f64, x: &[f64; N]) -> Option<String> {

@@ -125,7 +125,7 @@ fn compliant_gaps_close_where_compression_meets_penetration() {
     // The housing 3e-7 back: the wall penetrated by 1e-7; closing sets delta_w to it.
     x[H] = -3e-7;
     let d = Driven {
-        model: &tm,
+        tm: &tm,
         excitation: &Excitation::None,
         stops_s: &[],
     };

@@ -49,7 +49,38 @@ pub(super) fn velocities(def: &ContactDef, x: &[f64]) -> [f64; 2] {
     [x[def.a.velocity], def.b.map_or(0.0, |b| x[b.velocity])]
 }
 
-/// Integrates `sys` from `x0` in `modes0` at t = 0 to `settings.t_end_s`.
+/// Integrates `sys` from `x0` in `modes0` at t = 0 to `settings.t_end_s`, handing every
+/// sample and event to `observer`.
+///
+/// # Example
+/// The built-in case drives the implanted ear with a sine of 1.1 F_e,ad: above the
+/// frequency-domain limit F_e,ad = F_p / |G_F| (Eq. 24), so the housing lifts off the RWM.
+/// An observer that only counts the lift-offs:
+/// ```
+/// use rwsim::transient::{simulate, Event, EventKind, Observer, Sample};
+/// use rwsim::system::{state::N, Driven};
+///
+/// #[derive(Default)]
+/// struct LiftOffs(usize);
+/// impl Observer<N> for LiftOffs {
+///     fn sample(&mut self, _s: &Sample<N>) {}
+///     fn event(&mut self, e: &Event) {
+///         self.0 += usize::from(e.kind == EventKind::LiftOff && e.contact == "rwm");
+///     }
+/// }
+///
+/// let set = rwsim::scenario::load_str("built-in", rwsim::DEFAULT_RUN_SCENARIO, &[])?;
+/// let case = &set.cases[0];
+/// let p = rwsim::analysis::prepare::prepare(case).expect("an equilibrium");
+/// let settings =
+///     rwsim::analysis::prepare::transient_settings(&case.scenario.transient, &case.scenario.excitation);
+/// let sys = Driven { tm: &p.tm, excitation: &p.excitation, stops_s: &[] };
+/// let mut count = LiftOffs::default();
+/// let stats = simulate(&sys, p.tm.initial, p.tm.initial_modes(), &settings, &mut count)
+///     .expect("integrated");
+/// assert!(count.0 > 0 && stats.steps > 0);
+/// # Ok::<(), rwsim::scenario::ScenarioError>(())
+/// ```
 pub fn simulate<const N: usize>(
     sys: &dyn Hybrid<N>,
     x0: [f64; N],
@@ -57,7 +88,7 @@ pub fn simulate<const N: usize>(
     settings: &Settings,
     observer: &mut dyn Observer<N>,
 ) -> Result<Stats, TransientError> {
-    let mut run = Run {
+    let mut integration = Integration {
         sys,
         settings,
         observer,
@@ -77,7 +108,7 @@ pub fn simulate<const N: usize>(
     };
     for (i, def) in sys.contacts().iter().enumerate() {
         if modes0[i] == Mode::Contact {
-            run.observer.event(&Event {
+            integration.observer.event(&Event {
                 t_s: 0.0,
                 kind: EventKind::Contact,
                 contact: def.name,
@@ -96,34 +127,33 @@ pub fn simulate<const N: usize>(
     let atol_full = sys.atol(settings.atol_m);
     let atol: Vec<f64> = idx.iter().map(|&i| atol_full[i]).collect();
     let mut stalled = 0usize;
-    while run.t < settings.t_end_s {
+    while integration.t < settings.t_end_s {
         let stop = breaks
             .iter()
             .copied()
-            .find(|&b| b > run.t)
+            .find(|&b| b > integration.t)
             .unwrap_or(settings.t_end_s);
-        let t_before = run.t;
-        let end = run.next_segment(stop, &idx, &atol)?;
-        run.finish_segment(end);
+        let t_before = integration.t;
+        let end = integration.next_segment(stop, &idx, &atol)?;
+        integration.finish_segment(end);
         // Progress guard: segments that end where they began (an event at the start of each)
         // would loop forever.
-        stalled = if run.t - t_before < MIN_SEGMENT_S {
-            run.stalled = true;
+        stalled = if integration.t - t_before < MIN_SEGMENT_S {
+            integration.stalled = true;
             stalled + 1
         } else {
-            run.stalled = false;
+            integration.stalled = false;
             0
         };
         if stalled >= MAX_STALLED_SEGMENTS {
-            return Err(TransientError::Solver {
-                t_s: run.t,
-                message: format!(
-                    "no progress: {MAX_STALLED_SEGMENTS} segments in a row advanced less than {MIN_SEGMENT_S:e} s (mode switches the event location cannot separate; try another transient.method or tighter tolerances)"
-                ),
+            return Err(TransientError::Stalled {
+                t_s: integration.t,
+                segments: MAX_STALLED_SEGMENTS,
+                min_s: MIN_SEGMENT_S,
             });
         }
     }
-    Ok(run.stats)
+    Ok(integration.stats)
 }
 
 /// A segment shorter than this \[s\] makes no progress ([`MAX_STALLED_SEGMENTS`] in a row
@@ -133,10 +163,7 @@ pub const MIN_SEGMENT_S: f64 = 1e-13;
 pub const MAX_STALLED_SEGMENTS: usize = 1000;
 
 fn solver_error(t_s: f64, e: diffsol::DiffsolError) -> TransientError {
-    TransientError::Solver {
-        t_s,
-        message: e.to_string(),
-    }
+    TransientError::Solver { t_s, source: e }
 }
 
 enum SegmentEnd<const N: usize> {
@@ -146,7 +173,9 @@ enum SegmentEnd<const N: usize> {
     Stop { t: f64, x: [f64; N] },
 }
 
-pub(super) struct Run<'s, 'o, const N: usize> {
+/// One integration in progress: the system, the state and modes of the current segment, the
+/// sampling grid and the statistics.
+pub(super) struct Integration<'s, 'o, const N: usize> {
     pub(super) sys: &'s dyn Hybrid<N>,
     pub(super) settings: &'s Settings,
     pub(super) observer: &'o mut dyn Observer<N>,
@@ -223,7 +252,7 @@ impl<const N: usize> Active<N> {
     }
 }
 
-impl<const N: usize> Run<'_, '_, N> {
+impl<const N: usize> Integration<'_, '_, N> {
     fn sample_time(&self, k: u64) -> f64 {
         k as f64 * self.settings.sample_dt_s
     }

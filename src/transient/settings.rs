@@ -56,12 +56,23 @@ pub struct Settings {
 #[derive(Debug, thiserror::Error)]
 pub enum TransientError {
     /// The integrator failed.
-    #[error("integrator failed at t = {t_s} s: {message}")]
+    #[error("integrator failed at t = {t_s} s: {source}")]
     Solver {
         /// Time of failure \[s\].
         t_s: f64,
-        /// diffsol's message.
-        message: String,
+        /// diffsol's error.
+        #[source]
+        source: diffsol::DiffsolError,
+    },
+    /// The segments stopped advancing: mode switches the event location cannot separate.
+    #[error("integrator failed at t = {t_s} s: no progress: {segments} segments in a row advanced less than {min_s:e} s (mode switches the event location cannot separate; try another transient.method or tighter tolerances)")]
+    Stalled {
+        /// Time reached \[s\].
+        t_s: f64,
+        /// Segments in a row without progress.
+        segments: usize,
+        /// The least advance that counts as progress \[s\].
+        min_s: f64,
     },
     /// The state left the model's validity ([`crate::system::Hybrid::invalid`]).
     #[error("the model does not hold at t = {t_s} s: {message}")]
@@ -83,9 +94,10 @@ impl TransientError {
     /// The simulated time at which the run stopped \[s\].
     pub fn t_s(&self) -> f64 {
         match self {
-            Self::Solver { t_s, .. } | Self::Invalid { t_s, .. } | Self::Interrupted { t_s } => {
-                *t_s
-            }
+            Self::Solver { t_s, .. }
+            | Self::Stalled { t_s, .. }
+            | Self::Invalid { t_s, .. }
+            | Self::Interrupted { t_s } => *t_s,
         }
     }
 }

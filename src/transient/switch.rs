@@ -2,12 +2,12 @@
 //! rigid re-contact is an impact (Newton's law with restitution e, plastic below
 //! `zeno_velocity_m_per_s` or within `zeno_flight_s` of the previous impact) followed by the
 //! LCP of size 1, lambda = max(0, -a_free / W), which decides whether contact holds.
-use super::driver::{velocities, Run};
+use super::driver::{velocities, Integration};
 use super::{Event, EventKind, Observer};
 use crate::contact;
 use crate::system::{Law, Mode};
 
-impl<const N: usize> Run<'_, '_, N> {
+impl<const N: usize> Integration<'_, '_, N> {
     /// Applies the event of contact `i` at the current time and state.
     pub(super) fn switch(&mut self, i: usize) {
         let def = self.sys.contacts()[i];

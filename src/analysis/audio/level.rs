@@ -13,6 +13,8 @@
 //! and the sound's third-octave levels at the found level.
 
 use super::drive::linear_reference;
+use crate::analysis::case_error::CaseErrorKind::{Failed, Interrupted, Unsupported};
+use crate::analysis::case_error::{CaseError, FailedIn};
 use crate::analysis::prepare::{prepare, simulate_ear, transient_settings};
 use crate::audio::bands::{mean_squares, third_octaves};
 use crate::audio::P_REF_PA;
@@ -84,84 +86,55 @@ impl Observer<{ crate::system::state::N }> for FirstLiftOff<'_> {
     }
 }
 
-/// Why a case has no lift-off level.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum LevelError {
-    /// The input cannot give one (not an audio case, another drive).
-    #[error("case \"{label}\": {message}")]
-    Unsupported {
-        /// Case label.
-        label: String,
-        /// Why.
-        message: String,
-    },
-    /// Stopped by the user.
-    #[error("case \"{label}\": interrupted")]
-    Interrupted {
-        /// Case label.
-        label: String,
-    },
-    /// Statics, integration or the bisection failed.
-    #[error("case \"{label}\": {message}")]
-    Failed {
-        /// Case label.
-        label: String,
-        /// What failed.
-        message: String,
-    },
-}
-
 /// The lift-off level of `case`'s sound: the linear prediction, the bisection of the level
 /// in trials that stop at the first lift-off, and beside it the sine's limits over the band
 /// and the sound's third-octave levels at the level found.
 pub fn liftoff_level(
     case: &Case,
     interrupt: Option<&AtomicBool>,
-) -> Result<SoundLiftoff, LevelError> {
-    let label = case.label.clone();
-    let failed = |message: String| LevelError::Failed {
-        label: label.clone(),
-        message,
-    };
+) -> Result<SoundLiftoff, CaseError> {
+    let label = case.label.as_str();
+    let error = |kind| CaseError::new(label, kind);
     let x = &case.scenario.excitation;
     let Some(sound) = &case.validated.sound else {
-        return Err(LevelError::Unsupported {
-            label,
-            message: "not an audio excitation".into(),
-        });
+        return Err(error(Unsupported("not an audio excitation".into())));
     };
     if x.drive != AudioDrive::Equivalent {
-        return Err(LevelError::Unsupported {
-            label,
-            message: "the lift-off level in dB SPL needs excitation.drive = \"equivalent\"".into(),
-        });
+        return Err(error(Unsupported(
+            "the lift-off level in dB SPL needs excitation.drive = \"equivalent\"".into(),
+        )));
     }
-    let p = prepare(case).map_err(|e| failed(e.to_string()))?;
+    let p = prepare(case).map_err(|e| error(e.into()))?;
     let drive = p.audio.as_ref().expect("an audio case has its drive");
     let l0 = x.level_db_spl;
     let linear_scale = linear_scale(drive)
-        .ok_or_else(|| failed("the sound does not move the contact force".into()))?;
+        .ok_or_else(|| error(Failed("the sound does not move the contact force".into())))?;
     let search = match search(case, &p, sound, linear_scale, interrupt) {
-        Err(Stopped::Interrupted) => return Err(LevelError::Interrupted { label }),
-        Err(Stopped::Failed(m)) => return Err(failed(m)),
+        Err(Stopped::Interrupted) => {
+            return Err(error(Interrupted {
+                t_s: None,
+                recording: None,
+            }))
+        }
+        Err(Stopped::Failed(m)) => return Err(error(Failed(m))),
         Ok(s) => s,
     };
     let db = |s: f64| l0 + 20.0 * s.log10();
     let (lo, hi) = search.bracket.map_err(|(lo, hi)| {
-        failed(format!(
+        error(Failed(format!(
             "no lift-off level between {:.1} and {:.1} dB SPL",
             db(lo),
             db(hi)
-        ))
+        )))
     })?;
     let level = db(0.5 * (lo + hi));
     let model = &case.validated.model;
     let fp = model.preload_n.expect("implanted");
     let lin_model = crate::linear::LinearModel::implanted(model, &p.eq);
     let (l_eq_max_min_db, l_eq_max_min_hz) =
-        sine_minimum(&lin_model, fp, case.validated.band_hz).map_err(|e| failed(e.to_string()))?;
-    let bands = band_levels(&lin_model, fp, sound, case.validated.band_hz, level)
-        .map_err(|e| failed(e.to_string()))?;
+        sine_minimum(&lin_model, fp, case.validated.band_hz).failed_in(label)?;
+    let bands =
+        band_levels(&lin_model, fp, sound, case.validated.band_hz, level).failed_in(label)?;
     Ok(SoundLiftoff {
         index: case.index,
         label: case.label.clone(),
