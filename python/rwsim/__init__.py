@@ -187,12 +187,18 @@ def liftoff(
     *,
     freqs_hz: Optional[Sequence[float]] = None,
     set: Optional[Mapping[str, Any]] = None,
+    client: Any = None,
 ) -> Dict[str, Any]:
     """``rwsim liftoff --json``: the onset of lift-off per case and frequency (bisection on the
     time-domain engine) beside F_e,ad. ``freqs_hz``: the CLI's default 10 frequencies from
-    200 Hz to 4 kHz when None."""
+    200 Hz to 4 kHz when None. ``client``: a ``dask.distributed.Client`` to run the points on
+    its cluster (:mod:`rwsim.dask`; the same document)."""
     s = _scenario(scenario, set)
     f = None if freqs_hz is None else [float(x) for x in freqs_hz]
+    if client is not None:
+        from . import dask as _dask
+
+        return _arrays(json.loads(_dask.liftoff_json(client, *s._args(), f)))
     return _arrays(json.loads(_rwsim.liftoff(*s._args(), f)))
 
 
@@ -212,11 +218,22 @@ def creep(
 
 
 @_inputs
-def population(scenario: ScenarioLike, *, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+def population(
+    scenario: ScenarioLike,
+    *,
+    set: Optional[Mapping[str, Any]] = None,
+    client: Any = None,
+) -> Dict[str, Any]:
     """``rwsim population --json``: the ear across a population (``[population]``):
     percentiles, the risk below the threshold, Sobol indices, the L_eq,max band and every
-    sample (``sample_rows``; :func:`population_table` makes it a table)."""
+    sample (``sample_rows``; :func:`population_table` makes it a table). ``client``: a
+    ``dask.distributed.Client`` to evaluate the ears on its cluster (:mod:`rwsim.dask`; the
+    same report, byte for byte in its JSON)."""
     s = _scenario(scenario, set)
+    if client is not None:
+        from . import dask as _dask
+
+        return _arrays(json.loads(_dask.population_json(client, *s._args())))
     return _arrays(json.loads(_rwsim.population(*s._args())))
 
 

@@ -197,34 +197,12 @@ fn liftoff(
     freqs_hz: Option<Vec<f64>>,
 ) -> PyResult<String> {
     let set = load_set(file, text, &sets)?;
-    require_implanted(&set, "liftoff")?;
-    let freqs = freqs_hz.unwrap_or_else(|| rwsim::analysis::liftoff::frequencies_for(&set));
-    if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
-        return Err(input(format!("freqs_hz: {f} is not a frequency > 0 Hz")));
-    }
+    let freqs = liftoff_points(&set, freqs_hz)?;
     let results = interruptible(py, |flag| {
         rwsim::analysis::liftoff::run(&set, &freqs, None, Some(flag))
     })?;
-    let mut points = Vec::new();
-    let mut beyond = Vec::new();
-    let mut errors = Vec::new();
-    for r in results {
-        match r {
-            Ok(p) => points.push(p),
-            Err(e) => match e.beyond() {
-                Some(b) => beyond.push(b),
-                None => errors.push(e.to_string()),
-            },
-        }
-    }
-    if !errors.is_empty() {
-        return Err(computation(errors.join("; ")));
-    }
-    let mut doc = serde_json::json!({ "points": points });
-    if !beyond.is_empty() {
-        doc["beyond_validity"] = serde_json::to_value(&beyond).map_err(computation)?;
-    }
-    to_json(&doc)
+    let (points, beyond) = liftoff_document(results)?;
+    liftoff_json(&points, &beyond)
 }
 
 /// `rwsim creep --json`, recorded to `out` (with several cases, each label appended) if given.
@@ -351,6 +329,231 @@ fn read_text_file(path: &str) -> PyResult<String> {
         .map_err(input)
 }
 
+/// A scenario loaded with its sounds from `sounds` (name as the scenario gives it -> the
+/// file's bytes: a cluster's task, which reads nothing from the file system), or from the
+/// scenario's folder where None.
+fn load_set_with(
+    file: &str,
+    text: &str,
+    sets: &[String],
+    sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+) -> PyResult<ScenarioSet> {
+    match sounds {
+        None => load_set(file, text, sets),
+        Some(m) => {
+            let files = rwsim::audio::SoundFiles::Attached(
+                m.into_iter()
+                    .map(|(k, v)| (k, std::sync::Arc::new(v)))
+                    .collect(),
+            );
+            scenario::load_str_with(file, text, sets, &files).map_err(input)
+        }
+    }
+}
+
+/// The sound files a scenario reads (by the name it gives them -> their bytes), so that they
+/// can travel with a cluster's tasks.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets))]
+fn scenario_sounds(
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+) -> PyResult<std::collections::BTreeMap<String, Vec<u8>>> {
+    let set = load_set(file, text, &sets)?;
+    Ok(set
+        .cases
+        .iter()
+        .filter_map(|c| c.validated.sound.as_ref())
+        .map(|s| (s.file.clone(), s.file_bytes.as_ref().clone()))
+        .collect())
+}
+
+/// The ears a population evaluates (N, or N (d + 2) with sensitivities); `InputError` where
+/// the scenario allows no population.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, sounds=None))]
+fn population_size(
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+) -> PyResult<usize> {
+    let set = load_set_with(file, text, &sets, sounds)?;
+    Ok(rwsim::population::plan(&set).map_err(input)?.len())
+}
+
+/// `rwsim population --shard K/N`: the JSON line of shard `k` of `n` (1-based).
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, k, n, sounds=None))]
+fn population_shard(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    k: usize,
+    n: usize,
+    sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+) -> PyResult<String> {
+    use rwsim::population::PopulationError;
+    let set = load_set_with(file, text, &sets, sounds)?;
+    let shard = shard_of(k, n)?;
+    let plan = rwsim::population::plan(&set).map_err(input)?;
+    let ears = interruptible(py, |flag| {
+        rwsim::population::evaluate(&set, &plan, Some(shard), Some(flag))
+    })?;
+    match ears {
+        Ok(ears) => to_json(&rwsim::population::ShardLine::new(&set, &plan, ears)),
+        Err(e @ PopulationError::Invalid { .. }) => Err(input(e)),
+        Err(e) => Err(computation(e)),
+    }
+}
+
+/// `rwsim merge` of population shard lines: the report a single run gives.
+#[pyfunction]
+fn population_merge(lines: Vec<String>) -> PyResult<String> {
+    let report = rwsim::population::merge_shard_lines(
+        lines
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (format!("task {}", i + 1), l.as_str())),
+    )
+    .map_err(input)?;
+    to_json(&report)
+}
+
+/// Shard `k` of `n`, 1-based (`InputError` otherwise).
+fn shard_of(k: usize, n: usize) -> PyResult<rwsim::analysis::shard::Shard> {
+    format!("{k}/{n}")
+        .parse::<rwsim::analysis::shard::Shard>()
+        .map_err(input)
+}
+
+/// The lift-off points of a scenario at `freqs_hz` (the CLI's default where None): their
+/// count, checked as the single-process job checks them.
+fn liftoff_points(set: &ScenarioSet, freqs_hz: Option<Vec<f64>>) -> PyResult<Vec<f64>> {
+    require_implanted(set, "liftoff")?;
+    let freqs = freqs_hz.unwrap_or_else(|| rwsim::analysis::liftoff::frequencies_for(set));
+    if let Some(f) = freqs.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        return Err(input(format!("freqs_hz: {f} is not a frequency > 0 Hz")));
+    }
+    Ok(freqs)
+}
+
+/// The lift-off points a sweep evaluates (cases x frequencies).
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, freqs_hz=None, sounds=None))]
+fn liftoff_size(
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    freqs_hz: Option<Vec<f64>>,
+    sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+) -> PyResult<usize> {
+    let set = load_set_with(file, text, &sets, sounds)?;
+    let freqs = liftoff_points(&set, freqs_hz)?;
+    Ok(rwsim::analysis::liftoff::point_count(&set, &freqs))
+}
+
+/// `rwsim liftoff --shard K/N` as one JSON line: `{"points": [...], "total": T}`, with the
+/// points beyond the model's validity as `"beyond_validity"`; a point that failed otherwise
+/// raises `ComputationError`, as the single-process job does.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets, k, n, freqs_hz=None, sounds=None))]
+#[allow(clippy::too_many_arguments)]
+fn liftoff_shard(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: Vec<String>,
+    k: usize,
+    n: usize,
+    freqs_hz: Option<Vec<f64>>,
+    sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+) -> PyResult<String> {
+    let set = load_set_with(file, text, &sets, sounds)?;
+    let freqs = liftoff_points(&set, freqs_hz)?;
+    let shard = shard_of(k, n)?;
+    let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
+    let results = interruptible(py, |flag| {
+        rwsim::analysis::liftoff::run(&set, &freqs, Some(shard), Some(flag))
+    })?;
+    let (points, beyond) = liftoff_document(results)?;
+    to_json(&serde_json::json!({ "points": points, "beyond_validity": beyond, "total": total }))
+}
+
+/// The points and the points beyond validity of a sweep's results; the other failures raise
+/// `ComputationError` (all of them, joined).
+fn liftoff_document(
+    results: Vec<
+        Result<rwsim::analysis::liftoff::LiftoffPoint, rwsim::analysis::liftoff::LiftoffError>,
+    >,
+) -> PyResult<(
+    Vec<rwsim::analysis::liftoff::LiftoffPoint>,
+    Vec<rwsim::analysis::liftoff::BeyondValidity>,
+)> {
+    let mut points = Vec::new();
+    let mut beyond = Vec::new();
+    let mut errors = Vec::new();
+    for r in results {
+        match r {
+            Ok(p) => points.push(p),
+            Err(e) => match e.beyond() {
+                Some(b) => beyond.push(b),
+                None => errors.push(e.to_string()),
+            },
+        }
+    }
+    if !errors.is_empty() {
+        return Err(computation(errors.join("; ")));
+    }
+    Ok((points, beyond))
+}
+
+/// The `liftoff` document: the points, and the points beyond validity where there are any.
+fn liftoff_json(
+    points: &[rwsim::analysis::liftoff::LiftoffPoint],
+    beyond: &[rwsim::analysis::liftoff::BeyondValidity],
+) -> PyResult<String> {
+    let mut doc = serde_json::json!({ "points": points });
+    if !beyond.is_empty() {
+        doc["beyond_validity"] = serde_json::to_value(beyond).map_err(computation)?;
+    }
+    to_json(&doc)
+}
+
+/// `rwsim merge` of lift-off shard lines ([`liftoff_shard`]): the document a single run gives,
+/// every point there once.
+#[pyfunction]
+fn liftoff_merge(lines: Vec<String>) -> PyResult<String> {
+    // Each task's line as the CLI's shard lines: one for the points, one for those beyond.
+    let mut split = Vec::new();
+    for l in &lines {
+        let v: serde_json::Value = serde_json::from_str(l).map_err(input)?;
+        let total = v["total"].clone();
+        split.push(serde_json::json!({"points": v["points"], "total": total}).to_string());
+        split.push(
+            serde_json::json!({"beyond_validity": v["beyond_validity"], "total": total})
+                .to_string(),
+        );
+    }
+    let merged = rwsim::analysis::shard::merge_lines(
+        split
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (format!("task {}", i / 2 + 1), l.as_str())),
+    )
+    .map_err(input)?;
+    let points: Vec<rwsim::analysis::liftoff::LiftoffPoint> =
+        serde_json::from_value(merged["points"].clone()).map_err(input)?;
+    let beyond: Vec<rwsim::analysis::liftoff::BeyondValidity> = match merged.get("beyond_validity")
+    {
+        Some(b) => serde_json::from_value(b.clone()).map_err(input)?,
+        None => Vec::new(),
+    };
+    liftoff_json(&points, &beyond)
+}
+
 /// The time-domain jobs need the implanted ear (the CLI's message).
 fn require_implanted(set: &ScenarioSet, job: &str) -> PyResult<()> {
     rwsim::analysis::require_implanted(set, job).map_err(input)
@@ -374,5 +577,12 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(read_text_file, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_sounds, m)?)?;
+    m.add_function(wrap_pyfunction!(population_size, m)?)?;
+    m.add_function(wrap_pyfunction!(population_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(population_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(liftoff_size, m)?)?;
+    m.add_function(wrap_pyfunction!(liftoff_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(liftoff_merge, m)?)?;
     Ok(())
 }

@@ -175,25 +175,23 @@ fn sensitivities(
     let get = |m: usize, k: usize| -> Vec<f64> {
         usable.iter().map(|&j| by[m * n + j].results[k]).collect()
     };
-    let mut s = Vec::new();
-    if usable.len() >= 2 {
-        for (k, name) in names.iter().enumerate() {
-            let (fa, fb) = (get(0, k), get(1, k));
-            for (i, key) in plan.keys.iter().enumerate() {
-                let fab = get(2 + i, k);
-                s.push(Sensitivity {
-                    result: name.clone(),
-                    key: key.key.clone(),
-                    indices: sobol::indices(
-                        &fa,
-                        &fb,
-                        &fab,
-                        p.bootstrap as usize,
-                        p.seed ^ ((k as u64) << 8) ^ (i as u64),
-                    ),
-                });
-            }
-        }
+    if usable.len() < 2 {
+        return (Vec::new(), usable.len());
     }
+    // Every (result, key) pair has its own bootstrap seed: computed in parallel, in order.
+    let pairs: Vec<(usize, usize)> = (0..names.len())
+        .flat_map(|k| (0..d).map(move |i| (k, i)))
+        .collect();
+    let s = crate::analysis::parallel::parallel_map(&pairs, |&(k, i)| Sensitivity {
+        result: names[k].clone(),
+        key: plan.keys[i].key.clone(),
+        indices: sobol::indices(
+            &get(0, k),
+            &get(1, k),
+            &get(2 + i, k),
+            p.bootstrap as usize,
+            p.seed ^ ((k as u64) << 8) ^ (i as u64),
+        ),
+    });
     (s, usable.len())
 }

@@ -1,0 +1,313 @@
+"""rwsim studies on a Dask cluster: a population's ears and a lift-off sweep's points cut into
+tasks of about a second, mapped over the cluster's workers, and their lines joined by the Rust
+merge into the report a single-process run gives, byte for byte in its JSON.
+
+Each task is one shard of the job (``--shard K/N`` of the CLI, through the same code) and
+returns its JSON line. The scenario (its file name, text, ``set`` arguments and the sounds it
+reads) travels with the tasks, so workers need no shared file system. Ear i of a population
+depends only on the seed and i, a point only on its own values: a task that Dask reruns after
+a worker died gives the same line.
+
+From Python, ``rwsim.population(scenario, client=client)`` and ``rwsim.liftoff(scenario,
+client=client)``. From the shell::
+
+    python -m rwsim.dask population SCENARIO [--scheduler tcp://HOST:8786] [--json] [--csv FILE]
+    python -m rwsim.dask liftoff SCENARIO [--freqs 500,1000] [--scheduler ...] [--json]
+
+Without ``--scheduler`` a LocalCluster with one single-threaded worker per core is started.
+Dask is optional (``pip install ./python[dask]``) and imported only here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+from . import _rwsim
+
+__all__ = ["population_json", "liftoff_json", "plan_tasks", "main", "TASK_SECONDS", "WORKER_CONFIG"]
+
+#: Dask settings for workers that run rwsim: the statistical profiler, which samples each
+#: worker's threads every 10 ms, off (it cost the 2-worker run of docs/PERFORMANCE.md 8 % of
+#: its time on 2 cores). The LocalCluster of ``python -m rwsim.dask`` uses them; pass them to
+#: your own cluster with ``dask.config.set(WORKER_CONFIG)`` before creating it.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+#: The wall time a task aims at [s]: long against Dask's dispatch (milliseconds), short
+#: enough that a lost worker costs little and the load stays balanced.
+TASK_SECONDS = 1.0
+
+
+def _payload(file: str, text: str, sets: Sequence[str]) -> Dict[str, Any]:
+    """What a task needs: the scenario and the bytes of every sound it reads (the client reads
+    them once; workers read nothing from their file systems). Raises InputError for a bad
+    scenario before any task is sent."""
+    return {
+        "file": file,
+        "text": text,
+        "sets": list(sets),
+        "sounds": dict(_rwsim.scenario_sounds(file, text, list(sets))),
+    }
+
+
+def _one_core() -> None:
+    """On a worker: one Dask thread, one core (the Rust job would otherwise use every core of
+    the node in each task). A user's own RWSIM_THREADS is kept; the client is left alone."""
+    from distributed import get_worker
+
+    try:
+        get_worker()
+    except ValueError:
+        return
+    os.environ.setdefault("RWSIM_THREADS", "1")
+
+
+def _population_task(payload: Dict[str, Any], k: int, n: int) -> str:
+    _one_core()
+    p = payload
+    return _rwsim.population_shard(p["file"], p["text"], p["sets"], k, n, p["sounds"])
+
+
+def _liftoff_task(payload: Dict[str, Any], freqs: Optional[List[float]], k: int, n: int) -> str:
+    _one_core()
+    p = payload
+    return _rwsim.liftoff_shard(p["file"], p["text"], p["sets"], k, n, freqs, p["sounds"])
+
+
+def plan_tasks(items: int, seconds_per_item: float, workers: int) -> int:
+    """How many tasks for ``items`` of a measured cost: about :data:`TASK_SECONDS` each, a
+    multiple of the workers (so that none waits a task's length for the last one to finish),
+    at most one per item."""
+    if items <= 0:
+        return 0
+    workers = max(workers, 1)
+    by_cost = math.ceil(items * max(seconds_per_item, 0.0) / TASK_SECONDS)
+    return max(1, min(items, workers * math.ceil(max(by_cost, 1) / workers)))
+
+
+def _workers(client: Any) -> int:
+    info = client.scheduler_info()
+    threads = sum(w.get("nthreads", 1) for w in info.get("workers", {}).values())
+    return max(1, threads)
+
+
+def _seconds(work: Callable[[], Any]) -> float:
+    """Wall seconds of ``work`` on one core of this machine."""
+    before = os.environ.get("RWSIM_THREADS")
+    os.environ["RWSIM_THREADS"] = "1"
+    try:
+        t0 = time.perf_counter()
+        work()
+        return time.perf_counter() - t0
+    finally:
+        if before is None:
+            del os.environ["RWSIM_THREADS"]
+        else:
+            os.environ["RWSIM_THREADS"] = before
+
+
+def _cost(shard: Callable[[int, int], str], items: int) -> float:
+    """Seconds per item of a job, measured where it runs (a task of its own on a worker: the
+    cluster's speed, not the client's). A shard of one item warms the worker up (its first
+    job pays the process's one-time start, hundreds of ms) and is the answer for costly items
+    (1 s and more); otherwise shards of growing size until one lasts 0.2 s, so that what
+    every task pays once (loading the scenario, the population's plan) and the machine's
+    noise weigh little. It costs about 0.3 s of a worker, or two items of a costly sweep."""
+    first = _seconds(lambda: shard(1, items))
+    if first >= 1.0 or items < 2:
+        return first
+    m = 2
+    while True:
+        step = math.ceil(items / m)
+        got = len(range(0, items, step))
+        t = _seconds(lambda: shard(1, step))
+        if t >= 0.2 or got >= items:
+            return t / got
+        m = min(items, m * (4 if t < 0.05 else 2))
+
+
+def _population_cost(payload: Dict[str, Any], items: int) -> float:
+    return _cost(lambda k, n: _population_task(payload, k, n), items)
+
+
+def _liftoff_cost(payload: Dict[str, Any], freqs: Optional[List[float]], items: int) -> float:
+    return _cost(lambda k, n: _liftoff_task(payload, freqs, k, n), items)
+
+
+def _one_task(client: Any, fn: Callable[..., Any], *args: Any) -> Any:
+    """``fn(*args)`` on the cluster; cancelled on Ctrl-C or an error."""
+    future = client.submit(fn, *args, pure=False)
+    try:
+        return future.result()
+    except BaseException:
+        client.cancel([future], force=True)
+        raise
+
+
+def _gather(
+    client: Any,
+    fn: Callable[..., str],
+    args: List[Tuple[Any, ...]],
+    what: str,
+    progress: Optional[Callable[[str], None]],
+) -> List[str]:
+    """Maps ``fn`` over ``args`` on the cluster and returns the lines in task order. A line per
+    finished task goes to ``progress``. On Ctrl-C (or any error) the outstanding futures are
+    cancelled before the exception propagates."""
+    from distributed import as_completed
+
+    futures = [client.submit(fn, *a, pure=False) for a in args]
+    lines: Dict[Any, str] = {}
+    try:
+        for done, (future, line) in enumerate(as_completed(futures, with_results=True), 1):
+            lines[future.key] = line
+            if progress is not None:
+                progress(f"{what}: task {done}/{len(futures)} done ({_summary(line)})")
+    except BaseException:
+        client.cancel(futures, force=True)
+        raise
+    return [lines[f.key] for f in futures]
+
+
+def _summary(line: str) -> str:
+    v = json.loads(line)
+    if "ears" in v:
+        failed = sum(1 for e in v["ears"] if "error" in e)
+        return f"{len(v['ears'])} ears, {failed} failed"
+    beyond = len(v.get("beyond_validity") or [])
+    return f"{len(v['points'])} points, {beyond} beyond validity"
+
+
+def population_json(
+    client: Any,
+    file: str,
+    text: str,
+    sets: Sequence[str],
+    *,
+    progress: Optional[Callable[[str], None]] = None,
+) -> str:
+    """``rwsim population --json`` on the cluster of ``client``: the report's JSON text, the
+    same as a single-process run's."""
+    payload = _payload(file, text, sets)
+    total = _rwsim.population_size(file, text, list(sets), payload["sounds"])
+    per_item = _one_task(client, _population_cost, payload, total)
+    n = plan_tasks(total, per_item, _workers(client))
+    args = [(payload, k, n) for k in range(1, n + 1)]
+    lines = _gather(client, _population_task, args, "population", progress)
+    return _rwsim.population_merge(lines)
+
+
+def liftoff_json(
+    client: Any,
+    file: str,
+    text: str,
+    sets: Sequence[str],
+    freqs_hz: Optional[Sequence[float]] = None,
+    *,
+    progress: Optional[Callable[[str], None]] = None,
+) -> str:
+    """``rwsim liftoff --json`` on the cluster of ``client``: the document's JSON text, the same
+    as a single-process run's."""
+    payload = _payload(file, text, sets)
+    freqs = None if freqs_hz is None else [float(f) for f in freqs_hz]
+    total = _rwsim.liftoff_size(file, text, list(sets), freqs, payload["sounds"])
+    per_item = _one_task(client, _liftoff_cost, payload, freqs, total)
+    n = plan_tasks(total, per_item, _workers(client))
+    args = [(payload, freqs, k, n) for k in range(1, n + 1)]
+    lines = _gather(client, _liftoff_task, args, "liftoff", progress)
+    return _rwsim.liftoff_merge(lines)
+
+
+def _client(scheduler: Optional[str]) -> Tuple[Any, Any]:
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    with dask.config.set(WORKER_CONFIG):
+        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True)
+    return Client(cluster), cluster
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``python -m rwsim.dask``: exit 0, 2 for bad input, 1 for a failed computation, 130 on
+    Ctrl-C."""
+    ap = argparse.ArgumentParser(prog="python -m rwsim.dask", description=__doc__.split("\n\n")[0])
+    ap.add_argument("job", choices=["population", "liftoff"])
+    ap.add_argument("scenario", help="scenario file (TOML)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--scheduler", help="address of a Dask scheduler (tcp://HOST:8786); default: a LocalCluster")
+    ap.add_argument("--freqs", help="liftoff: frequencies [Hz], comma-separated")
+    ap.add_argument("--json", action="store_true", help="print the report as JSON (the default)")
+    ap.add_argument("--csv", metavar="FILE", help="population: one row per sample to this CSV file")
+    a = ap.parse_args(argv)
+    from . import RwsimError, InputError, _path
+
+    try:
+        file = _path(a.scenario, "scenario")
+        text = _rwsim.read_text_file(file)
+        freqs = None
+        if a.freqs:
+            try:
+                freqs = [float(f) for f in a.freqs.split(",")]
+            except ValueError:
+                raise InputError(f"--freqs {a.freqs!r}: a comma-separated list of frequencies in Hz")
+        if a.csv and a.job != "population":
+            raise InputError("--csv: only for population")
+        _payload(file, text, a.set)  # bad input is refused before any cluster starts
+        client, cluster = _client(a.scheduler)
+        try:
+            say = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
+            if a.job == "population":
+                out = population_json(client, file, text, a.set, progress=say)
+                if a.csv:
+                    from . import population_table
+
+                    _write_csv(a.csv, population_table(json.loads(out)))
+            else:
+                out = liftoff_json(client, file, text, a.set, freqs, progress=say)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        print(out)
+        return 0
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except RwsimError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted: the outstanding tasks were cancelled", file=sys.stderr)
+        return 130
+
+
+def _write_csv(path: str, table: Any) -> None:
+    """The population table as CSV, written beside and renamed (never half a file)."""
+    cols = table if isinstance(table, dict) else {c: table[c].to_numpy() for c in table.columns}
+    names = list(cols)
+    rows = len(next(iter(cols.values()))) if names else 0
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(",".join(names) + "\n")
+        for i in range(rows):
+            f.write(",".join(_cell(cols[n][i]) for n in names) + "\n")
+    os.replace(tmp, path)
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, str):
+        return '"' + v.replace('"', '""') + '"' if ("," in v or '"' in v) else v
+    if isinstance(v, float) and math.isnan(v):
+        return ""
+    return repr(float(v)) if isinstance(v, float) else str(v)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
