@@ -75,6 +75,7 @@ pub mod analysis;
 pub mod audio;
 pub mod calibrate;
 pub mod contact;
+pub mod design;
 pub mod excitation;
 pub mod files;
 pub mod linear;

@@ -42,6 +42,7 @@ enum Command {
     Keys(cli::keys::Args),
     Population(cli::population::Args),
     Calibrate(cli::calibrate::Args),
+    Design(cli::design::Args),
     Verify(cli::verify::VerifyArgs),
     Diff(cli::diff::Args),
 }
@@ -62,6 +63,7 @@ fn main() -> ExitCode {
             | Command::Liftoff(_)
             | Command::Creep(_)
             | Command::Population(_)
+            | Command::Design(_)
             | Command::Verify(_)
     );
     if !watches_signals {
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Keys(a) => cli::keys::run(a),
         Command::Population(a) => cli::population::run(a),
         Command::Calibrate(a) => cli::calibrate::run(a),
+        Command::Design(a) => cli::design::run(a),
         Command::Verify(a) => cli::verify::verify(a),
         Command::Diff(a) => cli::diff::run(a),
     };

@@ -13,7 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["scenario", "record"],
     &["analysis"],
     &["population"],
-    &["calibrate"],
+    &["calibrate", "design"],
     &["report"],
 ];
 

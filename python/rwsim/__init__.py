@@ -45,6 +45,7 @@ __all__ = [
     "population",
     "population_table",
     "calibrate",
+    "design",
     "read_recording",
     "RwsimError",
     "InputError",
@@ -270,6 +271,19 @@ def calibrate(
     path = _path(data, "data")
     text = _rwsim.read_text_file(path)
     return _arrays(json.loads(_rwsim.calibrate(*s._args(), path, text)))
+
+
+@_inputs
+def design(scenario: ScenarioLike, *, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """``rwsim design --json``: per suspension stiffness of ``[design]``, the window of initial
+    preloads (``window_n``) in which the lift-off limit L_eq,max stays above ``target_db`` for
+    ``coverage`` of the ears (with ``[population]``) after the membrane's creep, and the output
+    loss at ``low_freq_hz`` within its bound; the ``recommended_preload_n`` (the window's
+    geometric middle) with its ``margin_db``; every grid point (``points``: medians over the
+    ears, ``risk`` the share below the target); and ``warnings`` (where no window exists and
+    why)."""
+    s = _scenario(scenario, set)
+    return _arrays(json.loads(_rwsim.design(*s._args())))
 
 
 @dataclass

@@ -252,6 +252,28 @@ fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyRe
     }
 }
 
+/// `rwsim design --json`.
+#[pyfunction]
+#[pyo3(signature = (file, text, sets))]
+fn design(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
+    use rwsim::design::{DesignError, Progress};
+    let set = load_set(file, text, &sets)?;
+    let r = interruptible(py, |flag| {
+        rwsim::design::run(
+            &set,
+            Progress {
+                interrupt: Some(flag),
+                done: None,
+            },
+        )
+    })?;
+    match r {
+        Ok(r) => to_json(&r),
+        Err(e @ DesignError::Invalid { .. }) => Err(input(e)),
+        Err(e) => Err(computation(e)),
+    }
+}
+
 /// `rwsim calibrate --json` with the data's CSV text.
 #[pyfunction]
 #[pyo3(signature = (file, text, sets, data_file, data_text))]
@@ -575,6 +597,7 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(creep, m)?)?;
     m.add_function(wrap_pyfunction!(population, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(read_text_file, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_sounds, m)?)?;

@@ -265,6 +265,20 @@ def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt(tmp_path):
     assert "rwsim.InterruptedSummary" == rwsim.read_recording(out, frames=False)["topics"]["/summary"]["schema"]
 
 
+def test_design_equals_the_cli_json():
+    path = REPO / "scenarios" / "design.toml"
+    small = {"population.samples": 8, "design.points": 6}
+    got = rwsim.design(path, set=small)
+    want = cli_json("design", path, *[a for k, v in small.items() for a in ("--set", f"{k}={v}")])
+    assert plain(got) == want
+    soft = got["designs"][0]
+    lo, hi = soft["window_n"]
+    assert lo < soft["recommended_preload_n"] < hi
+    assert len(soft["points"]) == 6
+    with pytest.raises(rwsim.InputError, match="design.coverage"):
+        rwsim.design(path, set={"design.coverage": 2})
+
+
 def test_population_and_calibrate_equal_the_cli_json():
     path = REPO / "scenarios" / "population.toml"
     got = rwsim.population(path, set={"population.samples": 16})

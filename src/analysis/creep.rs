@@ -206,7 +206,7 @@ pub fn run_case(
     );
     let states = probes.states_at(&times, duration);
     let burst_amp = burst_amplitude_n(case, tm, exc);
-    let ysn = super::freq::normal_stapes_amplitude_m(&case.scenario.creep.frequencies_hz);
+    let ysn = super::freq::yardstick_m(&case.validated, &case.scenario.creep.frequencies_hz);
     let out_probes = states
         .iter()
         .map(|s| probe(case, tm, s, &ysn, burst_amp))

@@ -3,7 +3,8 @@
 
 use crate::linear::{level, peaks, LinearModel};
 use crate::model::{Configuration, Model};
-use crate::scenario::{Case, ScenarioError, ScenarioSet};
+use crate::scenario::types::LEqReference;
+use crate::scenario::{Case, ScenarioError, ScenarioSet, Validated};
 use crate::statics::{self, Equilibrium};
 use serde::Serialize;
 
@@ -76,10 +77,16 @@ pub struct FreqCase {
 
 /// The normal ear's stapes amplitude y_s,n \[m\] at 60 dB SPL (Eq. 14) on `freqs_hz`: the
 /// forward model with the reference calibration (Table 2) and its calibrated A_tm. It is the
-/// fixed yardstick of every equivalent level, whatever a case changes.
+/// fixed yardstick of every equivalent level, whatever a case changes, unless the case asks for
+/// its own ear's ([`yardstick_m`]).
 pub fn normal_stapes_amplitude_m(freqs_hz: &[f64]) -> Vec<f64> {
+    amplitudes_at_60_db(&normal_stapes_per_pa(freqs_hz))
+}
+
+/// |y_s,n / p| p(60 dB SPL) \[m\] (NaN where the forward model is singular).
+fn amplitudes_at_60_db(per_pa: &[Option<nalgebra::Complex<f64>>]) -> Vec<f64> {
     let p = level::peak_pressure_pa(crate::reference::table2::NORMAL_LEVEL_DB);
-    normal_stapes_per_pa(freqs_hz)
+    per_pa
         .iter()
         .map(|y| y.map_or(f64::NAN, |y| y.norm() * p))
         .collect()
@@ -91,15 +98,40 @@ pub fn normal_stapes_amplitude_m(freqs_hz: &[f64]) -> Vec<f64> {
 pub fn normal_stapes_per_pa(freqs_hz: &[f64]) -> Vec<Option<nalgebra::Complex<f64>>> {
     let reference = crate::scenario::validate(&crate::scenario::Scenario::default())
         .expect("the reference calibration is valid");
-    let lin = LinearModel::forward(&reference.model.ear);
+    stapes_per_pa(
+        &reference.model,
+        crate::reference::table2::A_TM_M2,
+        freqs_hz,
+    )
+}
+
+/// A_tm Y_fwd of `model`'s ear \[m/Pa\] with the area `a_tm_m2` \[m^2\].
+fn stapes_per_pa(
+    model: &Model,
+    a_tm_m2: f64,
+    freqs_hz: &[f64],
+) -> Vec<Option<nalgebra::Complex<f64>>> {
+    let lin = LinearModel::forward(&model.ear);
     freqs_hz
         .iter()
-        .map(|&f| {
-            lin.respond(f)
-                .and_then(|r| r.y_s)
-                .map(|y| y * crate::reference::table2::A_TM_M2)
-        })
+        .map(|&f| lin.respond(f).and_then(|r| r.y_s).map(|y| y * a_tm_m2))
         .collect()
+}
+
+/// The yardstick y_s,n / p of a case \[m/Pa\] (`analysis.l_eq_reference`): the reference
+/// ear's ([`normal_stapes_per_pa`]), or with `"same_ear"` the case's own ear, its forward model
+/// with its own `forward.tm_area_m2`, as a temporal-bone study measures each bone against its
+/// own acoustic response (ASTM F2504).
+pub fn yardstick_per_pa(v: &Validated, freqs_hz: &[f64]) -> Vec<Option<nalgebra::Complex<f64>>> {
+    match v.l_eq_reference {
+        LEqReference::ReferenceEar => normal_stapes_per_pa(freqs_hz),
+        LEqReference::SameEar => stapes_per_pa(&v.model, v.model.tm_area_m2, freqs_hz),
+    }
+}
+
+/// The yardstick y_s,n of a case \[m\] at 60 dB SPL on `freqs_hz` ([`yardstick_per_pa`]).
+pub fn yardstick_m(v: &Validated, freqs_hz: &[f64]) -> Vec<f64> {
+    amplitudes_at_60_db(&yardstick_per_pa(v, freqs_hz))
 }
 
 /// Runs the frequency-domain analysis of every case.
@@ -122,6 +154,9 @@ pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
     for case in &set.cases {
         let f = &case.validated.frequencies_hz;
         let ysn = match &normal_cache {
+            _ if case.validated.l_eq_reference == LEqReference::SameEar => {
+                yardstick_m(&case.validated, f)
+            }
             Some((grid, ysn)) if grid == f => ysn.clone(),
             _ => {
                 let ysn = normal_stapes_amplitude_m(f);
@@ -186,16 +221,17 @@ pub enum LimitsError {
 }
 
 /// F_e,ad = F_p / |G_F| \[N\] and L_eq,max \[dB SPL\] (Eq. 24, 26) of the implanted `lin` with
-/// preload `fp` \[N\] at `freqs`, exactly there (not interpolated from a grid).
+/// preload `fp` \[N\] at `freqs`, exactly there (not interpolated from a grid), against the
+/// yardstick `ysn` \[m\] at the same frequencies ([`yardstick_m`]).
 pub fn limits_at(
     lin: &LinearModel,
     fp: f64,
     freqs: &[f64],
+    ysn: &[f64],
 ) -> Result<(Vec<f64>, Vec<f64>), LimitsError> {
-    let ysn = normal_stapes_amplitude_m(freqs);
     let mut fe = Vec::with_capacity(freqs.len());
     let mut lmax = Vec::with_capacity(freqs.len());
-    for (&f, yn) in freqs.iter().zip(ysn) {
+    for (&f, &yn) in freqs.iter().zip(ysn) {
         let r = lin.respond(f).ok_or(LimitsError::Singular(f))?;
         let (g_f, ys) = match (r.f_dyn, r.y_s) {
             (Some(g), Some(y)) => (g.norm(), y.norm()),

@@ -244,8 +244,8 @@ pub fn onset_with(
     }
     let fp = model.preload_n.expect("implanted has a preload");
     let eq = statics::equilibrium(model, fp).map_err(|e| err(e.to_string()))?;
-    let lin =
-        SmallSignal::at(model, &eq, freq_hz).ok_or_else(|| err("singular dynamics".into()))?;
+    let lin = SmallSignal::at(&case.validated, &eq, freq_hz)
+        .ok_or_else(|| err("singular dynamics".into()))?;
     let fe_ad = level::admissible_force_n(fp, lin.g_f);
     let tm = TimeModel::new(model, &eq);
     let a = &case.scenario.analysis;
@@ -294,25 +294,25 @@ pub fn onset_with(
     })
 }
 
-/// The implanted ear's small-signal response at one frequency.
+/// The implanted ear's small-signal response at one frequency, with its case's yardstick.
 struct SmallSignal {
     /// |G_F| = |F_dyn / F_e| \[-\].
     g_f: f64,
     /// |y_s / F_e| \[m/N\].
     y_s_per_n: f64,
-    /// The normal ear's stapes amplitude at 60 dB SPL there, y_s,n \[m\].
+    /// The yardstick's stapes amplitude at 60 dB SPL there, y_s,n \[m\].
     ysn: f64,
 }
 
 impl SmallSignal {
     /// The response of `model` linearized about `eq` at `freq_hz` (None where the dynamic
     /// stiffness is singular).
-    fn at(model: &crate::model::Model, eq: &statics::Equilibrium, freq_hz: f64) -> Option<Self> {
-        let r = LinearModel::implanted(model, eq).respond(freq_hz)?;
+    fn at(v: &crate::scenario::Validated, eq: &statics::Equilibrium, freq_hz: f64) -> Option<Self> {
+        let r = LinearModel::implanted(&v.model, eq).respond(freq_hz)?;
         Some(Self {
             g_f: r.f_dyn.expect("implanted").norm(),
             y_s_per_n: r.y_s.expect("implanted").norm(),
-            ysn: super::freq::normal_stapes_amplitude_m(&[freq_hz])[0],
+            ysn: super::freq::yardstick_m(v, &[freq_hz])[0],
         })
     }
 }

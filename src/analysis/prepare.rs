@@ -61,7 +61,8 @@ pub fn prepare(case: &Case) -> Result<Prepared, PrepareError> {
     let fp = model.preload_n.expect("implanted has a preload");
     let eq = statics::equilibrium(model, fp)?;
     let x = &case.scenario.excitation;
-    let (amplitude_n, fe_ad_n) = amplitude_of(model, &eq, x).map_err(PrepareError::Amplitude)?;
+    let (amplitude_n, fe_ad_n) =
+        amplitude_of(&case.validated, &eq, x).map_err(PrepareError::Amplitude)?;
     let tm = TimeModel::with_setup(model, &eq, case.scenario.transient.preload_setup)
         .map_err(|e| PrepareError::Setup(e.to_string()))?;
     let audio = match &case.validated.sound {
@@ -86,10 +87,11 @@ pub fn prepare(case: &Case) -> Result<Prepared, PrepareError> {
 /// fraction of F_e,ad at `frequency_hz`; 0 for kind "none" and "audio", whose force comes from
 /// its sound), and F_e,ad = F_p / |G_F| there.
 pub(crate) fn amplitude_of(
-    model: &crate::model::Model,
+    v: &crate::scenario::Validated,
     eq: &statics::Equilibrium,
     x: &ExcitationSpec,
 ) -> Result<(f64, f64), String> {
+    let model = &v.model;
     let f = x.frequency_hz;
     let r = LinearModel::implanted(model, eq)
         .respond(f)
@@ -102,7 +104,7 @@ pub(crate) fn amplitude_of(
     } else if let Some(v) = x.amplitude_v {
         v * model.actuator.k_uf_n_per_v
     } else if let Some(l) = x.amplitude_l_eq_db {
-        let ysn = crate::analysis::freq::normal_stapes_amplitude_m(&[f])[0];
+        let ysn = crate::analysis::freq::yardstick_m(v, &[f])[0];
         level::force_for_level_n(l, r.y_s.expect("implanted").norm(), ysn)
     } else {
         x.amplitude_fraction_of_fe_ad.unwrap_or(1.1) * fe_ad

@@ -5,6 +5,7 @@ pub mod calibrate;
 pub mod check;
 pub mod creep;
 pub mod defaults;
+pub mod design;
 pub mod diff;
 pub mod figures;
 pub mod fit_kelvin;
@@ -275,6 +276,61 @@ pub fn write_file(
         write(std::io::BufWriter::new(f))
     })?;
     Ok(())
+}
+
+/// Runs `work` with a progress bar of `total` items on stderr (an indicatif `template`); `work`
+/// counts the items done in the counter it is given.
+pub fn with_progress<T>(
+    template: &str,
+    total: usize,
+    work: impl FnOnce(&std::sync::atomic::AtomicUsize) -> T,
+) -> T {
+    use std::sync::atomic::AtomicUsize;
+    let done = AtomicUsize::new(0);
+    let finished = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            let bar = indicatif::ProgressBar::new(total as u64).with_style(
+                indicatif::ProgressStyle::with_template(template).expect("a valid template"),
+            );
+            while !finished.load(Ordering::Relaxed) {
+                bar.set_position(done.load(Ordering::Relaxed) as u64);
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+            bar.finish_and_clear();
+        });
+        let r = work(&done);
+        finished.store(true, Ordering::Relaxed);
+        r
+    })
+}
+
+/// Draws a plot into the SVG `path` and renders the PNG beside it.
+pub fn plot_with_png(
+    path: &std::path::Path,
+    draw: impl FnOnce(&std::path::Path) -> Result<(), rwsim::report::plot::PlotError>,
+) -> Outcome {
+    draw(path).map_err(anyhow::Error::from)?;
+    rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
+    Ok(())
+}
+
+/// The end of a study: its warnings on stderr, then the report as JSON or as the `table`.
+pub fn print_report<T: serde::Serialize>(
+    report: &T,
+    warnings: &[String],
+    json: bool,
+    table: impl FnOnce() -> String,
+) -> Outcome {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    if json {
+        print_json(report)
+    } else {
+        print!("{}", table());
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -53,7 +53,11 @@ pub fn run(a: Args) -> Outcome {
         e @ PopulationError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
     };
     let plan = rwsim::population::plan(&set).map_err(fail)?;
-    let ears = with_progress(&plan, a.shard, |done| {
+    let total = (0..plan.len())
+        .filter(|i| a.shard.is_none_or(|s| s.takes(*i)))
+        .count();
+    let template = "population [{bar:30}] {pos}/{len} ears, {eta} left";
+    let ears = super::with_progress(template, total, |done| {
         rwsim::population::evaluate_counted(&set, &plan, a.shard, Some(&INTERRUPT), Some(done))
     })
     .map_err(fail)?;
@@ -74,18 +78,9 @@ pub fn run(a: Args) -> Outcome {
         })?;
     }
     if let Some(path) = &a.plot {
-        rwsim::report::population::write_svg(&r, path).map_err(anyhow::Error::from)?;
-        rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
+        super::plot_with_png(path, |p| rwsim::report::population::write_svg(&r, p))?;
     }
-    for w in &r.warnings {
-        eprintln!("warning: {w}");
-    }
-    if a.json {
-        print_json(&r)
-    } else {
-        print!("{}", table(&r));
-        Ok(())
-    }
+    super::print_report(&r, &r.warnings, a.json, || table(&r))
 }
 
 /// The per-sample CSV: index, the drawn values, the results (empty for a failed sample), and
@@ -178,36 +173,4 @@ fn table(r: &PopulationReport) -> String {
         }
     }
     s
-}
-
-/// Runs `work` with a progress bar of the ears done on stderr (shown only on a terminal).
-fn with_progress<T>(
-    plan: &rwsim::population::Plan,
-    shard: Option<rwsim::analysis::shard::Shard>,
-    work: impl FnOnce(&std::sync::atomic::AtomicUsize) -> T,
-) -> T {
-    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-    let total = (0..plan.len())
-        .filter(|i| shard.is_none_or(|s| s.takes(*i)))
-        .count();
-    let done = AtomicUsize::new(0);
-    let finished = AtomicBool::new(false);
-    std::thread::scope(|s| {
-        s.spawn(|| {
-            let bar = indicatif::ProgressBar::new(total as u64).with_style(
-                indicatif::ProgressStyle::with_template(
-                    "population [{bar:30}] {pos}/{len} ears, {eta} left",
-                )
-                .expect("a valid template"),
-            );
-            while !finished.load(Ordering::Relaxed) {
-                bar.set_position(done.load(Ordering::Relaxed) as u64);
-                std::thread::sleep(std::time::Duration::from_millis(100));
-            }
-            bar.finish_and_clear();
-        });
-        let r = work(&done);
-        finished.store(true, Ordering::Relaxed);
-        r
-    })
 }

@@ -2,11 +2,11 @@
 //! validated as any scenario, analysed in the frequency domain (and optionally by the
 //! time-domain lift-off onset). Ears run in parallel; an ear that fails is kept with its reason.
 
-use super::plan::{Plan, Varied};
+use super::plan::Plan;
 use super::PopulationError;
-use crate::analysis::freq::{normal_stapes_amplitude_m, run_case};
+use crate::analysis::freq::{normal_stapes_amplitude_m, run_case, yardstick_m};
 use crate::analysis::shard::Shard;
-use crate::scenario::types::PopulationSpec;
+use crate::scenario::types::{LEqReference, PopulationSpec};
 use crate::scenario::ScenarioSet;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -54,6 +54,7 @@ pub fn evaluate_counted(
 ) -> Result<Vec<Ear>, PopulationError> {
     let case = &set.cases[0];
     let p = &case.scenario.population;
+    // The reference ear's yardstick once; each ear's own where the scenario asks for it.
     let ysn = normal_stapes_amplitude_m(&case.validated.frequencies_hz);
     let chosen: Vec<usize> = (0..plan.len())
         .filter(|i| shard.is_none_or(|s| s.takes(*i)))
@@ -64,7 +65,7 @@ pub fn evaluate_counted(
             stop.store(true, Ordering::Relaxed);
             return None;
         }
-        let ear = analyse(set, &plan.keys, &plan.values[i], p, &ysn);
+        let ear = analyse(set, &plan.overrides(i), p, &ysn);
         if let Some(d) = done {
             d.fetch_add(1, Ordering::Relaxed);
         }
@@ -94,23 +95,26 @@ pub fn evaluate_counted(
     Ok(out.into_iter().map(|o| o.expect("all done")).collect())
 }
 
-/// Analyses the scenario with the drawn `values` of `keys`; the error is the ear's reason, as
-/// the report lists it.
+/// Analyses the scenario with an ear's drawn values (`ear_sets`, as `--set`); the error is
+/// the ear's reason, as the report lists it.
 fn analyse(
     set: &ScenarioSet,
-    keys: &[Varied],
-    values: &[f64],
+    ear_sets: &[String],
     p: &PopulationSpec,
     ysn: &[f64],
 ) -> Result<Analysed, String> {
     let mut sets = set.overrides.clone();
-    sets.extend(
-        keys.iter()
-            .zip(values)
-            .map(|(k, v)| format!("{}={v:e}", k.key)),
-    );
+    sets.extend_from_slice(ear_sets);
     let one = crate::scenario::load_str(&set.file, &set.text, &sets).map_err(|e| e.to_string())?;
     let case = &one.cases[0];
+    let own;
+    let (ysn, ysn_at) = match case.validated.l_eq_reference {
+        LEqReference::ReferenceEar => (ysn, normal_stapes_amplitude_m(&p.frequencies_hz)),
+        LEqReference::SameEar => {
+            own = yardstick_m(&case.validated, &case.validated.frequencies_hz);
+            (&own[..], yardstick_m(&case.validated, &p.frequencies_hz))
+        }
+    };
     let fc = run_case(&one, case, ysn).map_err(|e| e.to_string())?;
     let f1 = fc
         .resonances_hz
@@ -121,8 +125,9 @@ fn analyse(
     let eq = fc.equilibrium.as_ref().expect("implanted");
     // The requested frequencies exactly, about the same equilibrium.
     let lin = crate::linear::LinearModel::implanted(&case.validated.model, eq);
-    let (fe, lmax) = crate::analysis::freq::limits_at(&lin, eq.preload_n, &p.frequencies_hz)
-        .map_err(|e| e.to_string())?;
+    let (fe, lmax) =
+        crate::analysis::freq::limits_at(&lin, eq.preload_n, &p.frequencies_hz, &ysn_at)
+            .map_err(|e| e.to_string())?;
     let mut r = vec![f1, m.value, m.freq_hz, eq.rwm_share];
     for i in 0..p.frequencies_hz.len() {
         r.push(lmax[i]);

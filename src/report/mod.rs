@@ -2,6 +2,7 @@
 //! paper's figures. Reports format results; they compute no physics (the figures run the
 //! analyses they show).
 pub mod csv;
+pub mod design;
 pub mod figures;
 pub mod plot;
 pub mod population;

@@ -1,11 +1,13 @@
-//! The rules of the study tables, `[population]` and `[calibrate]`, that tie their keys
+//! The rules of the study tables, `[population]`, `[calibrate]` and `[design]`, that tie their keys
 //! together (each number's range is the key registry's): a varied or fitted key takes one real
 //! number and appears once; a distribution has the parameters its kind needs, with
 //! low <= mode <= high; a correlation joins two different varied keys; bounds are ordered and
 //! hold the start; the Sobol sampler's limits (2^16 points, 256 dimensions).
 
 use super::keys::require_real_scalar;
-use super::types::{CalibrateSpec, DistributionKind, PopulationSpec, SamplerKind, VarySpec};
+use super::types::{
+    CalibrateSpec, DesignSpec, DistributionKind, PopulationSpec, SamplerKind, VarySpec,
+};
 use super::validate::Checker;
 
 /// The points the Sobol sampler gives at the most (its direction numbers' length).
@@ -139,4 +141,22 @@ pub(super) fn check_calibrate(c: &mut Checker, spec: &CalibrateSpec) {
             );
         }
     }
+}
+
+/// The `[design]` table's rules: an ordered preload range and increasing suspensions.
+pub(super) fn check_design(c: &mut Checker, d: &DesignSpec) {
+    let [lo, hi] = d.preload_n;
+    if hi <= lo {
+        c.push(
+            "design.preload_n",
+            format!("[{lo}, {hi}]"),
+            "[low, high] with 0 < low < high (N)",
+        );
+    }
+    c.increasing(
+        "design.suspension_stiffness_n_per_m",
+        &d.suspension_stiffness_n_per_m,
+        "N/m",
+        false,
+    );
 }

@@ -59,6 +59,8 @@ pub struct Validated {
     pub band_hz: [f64; 2],
     /// The sound of an audio excitation (read when the scenario is loaded).
     pub sound: Option<std::sync::Arc<crate::audio::Sound>>,
+    /// The yardstick y_s,n of the equivalent levels (`analysis.l_eq_reference`).
+    pub l_eq_reference: super::types::LEqReference,
 }
 
 /// Violations found so far.
@@ -75,7 +77,7 @@ impl Checker {
     }
     /// A list that must be non-empty and strictly increasing (from 0 if `from_zero`); the
     /// range of each value is the registry's.
-    fn increasing(&mut self, key: &str, xs: &[f64], unit: &str, from_zero: bool) {
+    pub(super) fn increasing(&mut self, key: &str, xs: &[f64], unit: &str, from_zero: bool) {
         let ok =
             !xs.is_empty() && (!from_zero || xs[0] == 0.0) && xs.windows(2).all(|w| w[1] > w[0]);
         if !ok {
@@ -174,6 +176,7 @@ pub fn validate(s: &Scenario) -> Result<Validated, Vec<RuleViolation>> {
         frequencies_hz: grid_hz(s),
         band_hz: s.analysis.band_hz,
         sound: None,
+        l_eq_reference: s.analysis.l_eq_reference,
     })
 }
 
@@ -248,6 +251,7 @@ fn check_rules(c: &mut Checker, s: &Scenario) {
     check_grid(c, s);
     super::study_rules::check_population(c, &s.population);
     super::study_rules::check_calibrate(c, &s.calibrate);
+    super::study_rules::check_design(c, &s.design);
 }
 
 /// The tabulated ligament law: as many stiffnesses as displacements, from 0, increasing.

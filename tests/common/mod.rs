@@ -23,6 +23,11 @@ pub fn freq_of(name: &str, sets: &[&str]) -> FreqReport {
     freq::run(&load(name, sets)).expect("freq runs")
 }
 
+/// Runs `freq` on a scenario's text.
+pub fn freq_of_text(text: &str) -> FreqReport {
+    freq::run(&scenario::load_str("text.toml", text, &[]).unwrap()).expect("freq runs")
+}
+
 /// The case with this label.
 pub fn case<'a>(r: &'a FreqReport, label: &str) -> &'a FreqCase {
     r.cases

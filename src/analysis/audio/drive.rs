@@ -73,7 +73,7 @@ pub(crate) fn drive(case: &Case, sound: &Sound, tm: &TimeModel) -> Result<Drive,
         AudioDrive::Equivalent => {
             let ss = &linear.0;
             let target = |freqs: &[f64]| {
-                let normal = crate::analysis::freq::normal_stapes_per_pa(freqs);
+                let normal = crate::analysis::freq::yardstick_per_pa(&case.validated, freqs);
                 freqs
                     .iter()
                     .zip(normal)

@@ -132,9 +132,16 @@ pub fn liftoff_level(
     let fp = model.preload_n.expect("implanted");
     let lin_model = crate::linear::LinearModel::implanted(model, &p.eq);
     let (l_eq_max_min_db, l_eq_max_min_hz) =
-        sine_minimum(&lin_model, fp, case.validated.band_hz).failed_in(label)?;
-    let bands =
-        band_levels(&lin_model, fp, sound, case.validated.band_hz, level).failed_in(label)?;
+        sine_minimum(&lin_model, &case.validated, fp, case.validated.band_hz).failed_in(label)?;
+    let bands = band_levels(
+        &lin_model,
+        &case.validated,
+        fp,
+        sound,
+        case.validated.band_hz,
+        level,
+    )
+    .failed_in(label)?;
     Ok(SoundLiftoff {
         index: case.index,
         label: case.label.clone(),
@@ -241,13 +248,15 @@ fn search(
 /// \[Hz\].
 fn sine_minimum(
     lin: &crate::linear::LinearModel,
+    v: &crate::scenario::Validated,
     fp: f64,
     band: [f64; 2],
 ) -> Result<(f64, f64), crate::analysis::freq::LimitsError> {
     let grid: Vec<f64> = (0..200)
         .map(|i| band[0] * (band[1] / band[0]).powf(i as f64 / 199.0))
         .collect();
-    let (_, lmax) = crate::analysis::freq::limits_at(lin, fp, &grid)?;
+    let ysn = crate::analysis::freq::yardstick_m(v, &grid);
+    let (_, lmax) = crate::analysis::freq::limits_at(lin, fp, &grid, &ysn)?;
     let (imin, lmin) =
         lmax.iter().enumerate().fold(
             (0, f64::INFINITY),
@@ -260,6 +269,7 @@ fn sine_minimum(
 /// centre; a band more than 60 dB below the strongest has no level.
 fn band_levels(
     lin: &crate::linear::LinearModel,
+    v: &crate::scenario::Validated,
     fp: f64,
     sound: &crate::audio::Sound,
     band: [f64; 2],
@@ -275,7 +285,8 @@ fn band_levels(
         .collect();
     let strongest = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let centres: Vec<f64> = bands.iter().map(|b| b.centre_hz).collect();
-    let (_, lmax_c) = crate::analysis::freq::limits_at(lin, fp, &centres)?;
+    let ysn = crate::analysis::freq::yardstick_m(v, &centres);
+    let (_, lmax_c) = crate::analysis::freq::limits_at(lin, fp, &centres, &ysn)?;
     Ok(bands
         .iter()
         .zip(levels)

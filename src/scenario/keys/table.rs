@@ -173,6 +173,14 @@ pub static KEYS: &[Key] = &[
         ATOL,
         "`rwsim liftoff`: displacement tolerance of the bisection trials",
     ),
+    Key::new(
+        "analysis.l_eq_reference",
+        Kind::Choice(&["reference_ear", "same_ear"]),
+        "",
+        NO_RANGE,
+        "yardstick y_s,n of L_eq and L_eq,max: the reference ear of Table 2 (fixed), or each ear's own forward response at 60 dB SPL (ASTM F2504)",
+    )
+    .paper("Eq. 14: y_s,n of the normal ear"),
     // [ear]
     Key::new("ear.m_mi_kg", REAL, "kg", MASS, "malleus-incus mass m_mi").paper("Table 2"),
     Key::new("ear.m_s_kg", REAL, "kg", MASS, "stapes mass m_s").paper("Table 2"),
@@ -776,4 +784,57 @@ pub static KEYS: &[Key] = &[
     Key::new("calibrate.keys[].low", REAL, "key's", Range::FINITE, "lower bound"),
     Key::new("calibrate.keys[].high", REAL, "key's", Range::FINITE, "upper bound (> low)"),
     Key::new("calibrate.keys[].start", REAL, "key's", Range::FINITE, "start value (default: geometric mean of positive bounds, else the midpoint)"),
+    // [design]
+    Key::new(
+        "design.preload_n",
+        Kind::Pair,
+        "N",
+        Range::closed(1e-9, 1.0),
+        "initial preloads searched by `rwsim design`, log-spaced (low < high)",
+    ),
+    Key::new("design.points", Kind::Count, "-", Range::closed(2.0, 1000.0), "grid points of the preload search"),
+    Key::new(
+        "design.suspension_stiffness_n_per_m",
+        LIST,
+        "N/m",
+        STIFFNESS,
+        "the suspension stiffnesses compared, one design each, strictly increasing",
+    )
+    .paper("Section 6.3: 10 N/m implanted, 1000 N/m stiff"),
+    Key::new(
+        "design.target_db",
+        REAL,
+        "dB SPL",
+        Range::closed(0.0, 200.0),
+        "L_eq,max must stay at or above this over analysis.band_hz",
+    ),
+    Key::new(
+        "design.coverage",
+        REAL,
+        "-",
+        Range::left_open(0.0, 1.0),
+        "share of the ears (with [population]) that must meet target_db",
+    ),
+    Key::new(
+        "design.long_term",
+        Kind::Bool,
+        "-",
+        NO_RANGE,
+        "judge the coverage after the RWM's creep (the relaxed equilibrium under the held infeed), not only at implantation",
+    ),
+    Key::new("design.low_freq_hz", REAL, "Hz", FREQ, "frequency of the output-loss requirement"),
+    Key::new(
+        "design.max_output_loss_db",
+        REAL,
+        "dB",
+        Range::closed(0.0, 200.0),
+        "largest loss of |y_s/F_e| at low_freq_hz, at implantation, against the lowest preload searched with the most compliant suspension",
+    ),
+    Key::new(
+        "design.implantation",
+        Kind::Choice(&["quick", "relaxed"]),
+        "",
+        NO_RANGE,
+        "the preload put on quickly against the RWM's relaxation (then the infeed is held and it creeps), or relaxed",
+    ),
 ];

@@ -17,8 +17,8 @@ pub use jobs::{
     PreloadSetup, RecordingSpec, TransientSpec,
 };
 pub use study::{
-    CalibrateKey, CalibrateSpec, CorrelationSpec, DistributionKind, PopulationSpec, Quantity,
-    SamplerKind, VarySpec,
+    CalibrateKey, CalibrateSpec, CorrelationSpec, DesignSpec, DistributionKind, PopulationSpec,
+    Quantity, SamplerKind, VarySpec,
 };
 
 use crate::model::Configuration;
@@ -70,6 +70,8 @@ pub struct Scenario {
     pub population: PopulationSpec,
     /// A calibration to measured data (`rwsim calibrate`).
     pub calibrate: CalibrateSpec,
+    /// The preload and suspension design study (`rwsim design`).
+    pub design: DesignSpec,
 }
 
 impl Default for Scenario {
@@ -96,6 +98,7 @@ impl Default for Scenario {
             recording: RecordingSpec::default(),
             population: PopulationSpec::default(),
             calibrate: CalibrateSpec::default(),
+            design: DesignSpec::default(),
         }
     }
 }
@@ -165,6 +168,32 @@ pub struct Analysis {
     /// `rwsim liftoff`: displacement tolerance of the bisection trials \[m\] (1e-13 m leaves an
     /// error of the contact force of about 1e-10 N).
     pub liftoff_atol_m: f64,
+    /// The yardstick y_s,n of the equivalent levels L_eq and L_eq,max (Eq. 14, 26).
+    pub l_eq_reference: LEqReference,
+}
+
+/// The normal stapes motion an equivalent level is measured against (Eq. 14: y_s,n at
+/// 60 dB SPL).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LEqReference {
+    /// The reference ear of Table 2 with its calibrated A_tm, whatever a case changes (the
+    /// paper's fixed yardstick).
+    #[default]
+    ReferenceEar,
+    /// Each ear's own forward response with its own `forward.tm_area_m2`, as temporal-bone
+    /// studies measure each bone against its own acoustic response (ASTM F2504).
+    SameEar,
+}
+
+impl LEqReference {
+    /// Its name in a scenario.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::ReferenceEar => "reference_ear",
+            Self::SameEar => "same_ear",
+        }
+    }
 }
 
 impl Default for Analysis {
@@ -175,6 +204,7 @@ impl Default for Analysis {
             liftoff_tolerance: 1e-3,
             liftoff_rtol: 1e-6,
             liftoff_atol_m: 1e-13,
+            l_eq_reference: LEqReference::ReferenceEar,
         }
     }
 }

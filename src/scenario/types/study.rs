@@ -1,5 +1,5 @@
-//! The studies over many ears: `[population]` (`rwsim population`) and `[calibrate]`
-//! (`rwsim calibrate`).
+//! The studies over many ears: `[population]` (`rwsim population`), `[calibrate]`
+//! (`rwsim calibrate`) and `[design]` (`rwsim design`).
 
 use serde::{Deserialize, Serialize};
 
@@ -209,4 +209,47 @@ pub struct CalibrateKey {
     /// Start value (default: the geometric mean of positive bounds, else the midpoint).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
+}
+
+/// The design study (`rwsim design`): initial preloads searched per suspension stiffness,
+/// against a required lift-off level and a bound on the low-frequency output loss.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignSpec {
+    /// The initial preloads searched, \[low, high\] \[N\] (log-spaced, `points` of them).
+    pub preload_n: [f64; 2],
+    /// Grid points of the preload search \[-\] (>= 2).
+    pub points: usize,
+    /// The suspension stiffnesses compared, one design each, increasing \[N/m\].
+    pub suspension_stiffness_n_per_m: Vec<f64>,
+    /// L_eq,max must stay at or above this over `analysis.band_hz` \[dB SPL\].
+    pub target_db: f64,
+    /// Share of the ears that must meet the target (with `[population]`) \[-\], in (0, 1].
+    pub coverage: f64,
+    /// Also after the RWM's creep under the suspension's held infeed (the relaxed equilibrium).
+    pub long_term: bool,
+    /// Frequency of the output-loss requirement \[Hz\].
+    pub low_freq_hz: f64,
+    /// The largest loss of |y_s/F_e| at `low_freq_hz` against the lowest preload searched with
+    /// the most compliant suspension compared \[dB\].
+    pub max_output_loss_db: f64,
+    /// How the surgeon puts the preload on: quickly against the RWM's relaxation (then the
+    /// infeed is held and the preload creeps), or relaxed.
+    pub implantation: crate::system::PreloadSetup,
+}
+
+impl Default for DesignSpec {
+    fn default() -> Self {
+        Self {
+            preload_n: [1e-3, 20e-3],
+            points: 40,
+            suspension_stiffness_n_per_m: vec![10.0, 1000.0],
+            target_db: 115.0,
+            coverage: 0.95,
+            long_term: true,
+            low_freq_hz: 500.0,
+            max_output_loss_db: 6.0,
+            implantation: crate::system::PreloadSetup::Quick,
+        }
+    }
 }

@@ -1,0 +1,177 @@
+//! One ear of a design with one suspension, evaluated at one initial preload F_p:
+//! - at implantation, the ear linearized about the relaxed equilibrium under F_p (as `rwsim
+//!   freq` does): the minimum of L_eq,max = 20 log10(F_p |y_s/F_e| / (|G_F| y_s,n)) + 60 dB
+//!   over `analysis.band_hz` (Eq. 24, 26) on the scenario's grid, and |y_s/F_e| at
+//!   `design.low_freq_hz`, whose loss is taken against the same ear at the lowest preload
+//!   searched with the most compliant suspension compared (so that designs compare);
+//! - in the long term, the preload lambda_inf once the membrane has relaxed under the held
+//!   infeed ([`super::relaxed`]), and the same minimum with the ear linearized about the
+//!   relaxed equilibrium under lambda_inf.
+
+use super::relaxed::relaxed_equilibrium;
+use crate::analysis::freq::yardstick_m;
+use crate::linear::{level, LinearModel};
+use crate::scenario::types::DesignSpec;
+use crate::scenario::{ScenarioSet, Validated};
+use crate::system::TimeModel;
+
+/// An ear with one suspension, ready to evaluate at any preload.
+pub struct EarModel {
+    /// The validated case (its `preload_n` is not used: the design sets F_p).
+    v: Validated,
+    /// The grid frequencies within the band \[Hz\].
+    band_hz: Vec<f64>,
+    /// The yardstick y_s,n there \[m\].
+    ysn: Vec<f64>,
+    /// |y_s/F_e| at low_freq_hz at the lowest preload searched, with the most compliant
+    /// suspension compared \[m/N\]: the output every design's loss is measured against.
+    output_reference: f64,
+}
+
+/// What one ear gives at one preload.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EarPoint {
+    /// The long-term preload lambda_inf \[N\] (0: lifted off; F_p without `long_term`).
+    pub long_term_preload_n: f64,
+    /// Minimum of L_eq,max over the band at implantation \[dB SPL\].
+    pub l_eq_min_db: f64,
+    /// The same in the long term \[dB SPL\] (-inf where the housing lifts off for good).
+    pub l_eq_min_long_term_db: f64,
+    /// Loss of |y_s/F_e| at low_freq_hz at implantation against the same ear at the lowest
+    /// preload with the most compliant suspension \[dB\].
+    pub output_loss_db: f64,
+}
+
+impl EarPoint {
+    /// The L_eq,max minimum the coverage is judged on: long-term or at implantation \[dB SPL\].
+    pub fn judged_db(&self, long_term: bool) -> f64 {
+        if long_term {
+            self.l_eq_min_long_term_db
+        } else {
+            self.l_eq_min_db
+        }
+    }
+}
+
+impl EarModel {
+    /// The scenario of `set` with `sets` (an ear's drawn values) and the suspension stiffness
+    /// `c_su` \[N/m\]; the error is the ear's reason.
+    pub fn new(set: &ScenarioSet, sets: &[String], c_su: f64) -> Result<Self, String> {
+        let v = Self::validated(set, sets, c_su)?;
+        let [lo, hi] = v.band_hz;
+        let band_hz: Vec<f64> = v
+            .frequencies_hz
+            .iter()
+            .copied()
+            .filter(|f| (lo..=hi).contains(f))
+            .collect();
+        if band_hz.is_empty() {
+            return Err(format!(
+                "no grid frequency within analysis.band_hz = [{lo}, {hi}] Hz"
+            ));
+        }
+        let ysn = yardstick_m(&v, &band_hz);
+        let mut ear = Self {
+            v,
+            band_hz,
+            ysn,
+            output_reference: 1.0,
+        };
+        let d = &set.cases[0].scenario.design;
+        let softest = d.suspension_stiffness_n_per_m[0];
+        ear.output_reference = if c_su == softest {
+            ear.output(d.preload_n[0], d.low_freq_hz)?
+        } else {
+            let reference = Self {
+                v: Self::validated(set, sets, softest)?,
+                band_hz: Vec::new(),
+                ysn: Vec::new(),
+                output_reference: 1.0,
+            };
+            reference.output(d.preload_n[0], d.low_freq_hz)?
+        };
+        Ok(ear)
+    }
+
+    /// The case of `set` with `sets` and the suspension `c_su` \[N/m\], validated.
+    fn validated(set: &ScenarioSet, sets: &[String], c_su: f64) -> Result<Validated, String> {
+        let mut all = set.overrides.clone();
+        all.extend_from_slice(sets);
+        all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));
+        let one =
+            crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
+        Ok(one.cases[0].validated.clone())
+    }
+
+    /// The linearized ear about the relaxed equilibrium under `fp` \[N\].
+    fn linear(&self, fp: f64) -> Result<(LinearModel, crate::statics::Equilibrium), String> {
+        let eq = crate::statics::equilibrium(&self.v.model, fp).map_err(|e| e.to_string())?;
+        Ok((LinearModel::implanted(&self.v.model, &eq), eq))
+    }
+
+    /// |y_s/F_e| at `f` \[Hz\] under `fp` \[N\] \[m/N\].
+    fn output(&self, fp: f64, f: f64) -> Result<f64, String> {
+        let (lin, _) = self.linear(fp)?;
+        lin.respond(f)
+            .and_then(|r| r.y_s)
+            .map(|y| y.norm())
+            .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))
+    }
+
+    /// The minimum of L_eq,max over the band of `lin`, linearized under `fp` \[N\] \[dB SPL\].
+    fn l_eq_min_db(&self, lin: &LinearModel, fp: f64) -> Result<f64, String> {
+        let mut min = f64::INFINITY;
+        for (&f, &yn) in self.band_hz.iter().zip(&self.ysn) {
+            let r = lin
+                .respond(f)
+                .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))?;
+            let (g_f, ys) = (r.f_dyn.expect("implanted"), r.y_s.expect("implanted"));
+            min = min.min(level::lift_off_limit_db(fp, ys.norm(), g_f.norm(), yn));
+        }
+        Ok(min)
+    }
+
+    /// The ear at initial preload `fp` \[N\].
+    pub fn at(&self, d: &DesignSpec, fp: f64) -> Result<EarPoint, String> {
+        let (lin, eq) = self.linear(fp)?;
+        let out = lin
+            .respond(d.low_freq_hz)
+            .and_then(|r| r.y_s)
+            .map(|y| y.norm())
+            .ok_or_else(|| format!("singular dynamic stiffness at {} Hz", d.low_freq_hz))?;
+        let l_eq_min_db = self.l_eq_min_db(&lin, fp)?;
+        let (long_term_preload_n, l_eq_min_long_term_db) = if d.long_term {
+            let tm = TimeModel::with_setup(&self.v.model, &eq, d.implantation)
+                .map_err(|e| format!("no implantation state: {e}"))?;
+            let lt = relaxed_equilibrium(&tm).map_err(|e| e.to_string())?;
+            if lt.contact_force_n > 0.0 {
+                let (lin_lt, _) = self.linear(lt.contact_force_n)?;
+                (
+                    lt.contact_force_n,
+                    self.l_eq_min_db(&lin_lt, lt.contact_force_n)?,
+                )
+            } else {
+                (0.0, f64::NEG_INFINITY)
+            }
+        } else {
+            (fp, l_eq_min_db)
+        };
+        let p = EarPoint {
+            long_term_preload_n,
+            l_eq_min_db,
+            l_eq_min_long_term_db,
+            output_loss_db: 20.0 * (self.output_reference / out).log10(),
+        };
+        let finite = [p.long_term_preload_n, p.l_eq_min_db, p.output_loss_db]
+            .iter()
+            .all(|x| x.is_finite())
+            && p.l_eq_min_long_term_db < f64::INFINITY
+            && !p.l_eq_min_long_term_db.is_nan();
+        if !finite {
+            return Err(format!(
+                "the model does not hold at a preload of {fp:e} N: a result is not finite"
+            ));
+        }
+        Ok(p)
+    }
+}
