@@ -149,23 +149,21 @@ pub fn yardstick_m(v: &Validated, freqs_hz: &[f64]) -> Vec<f64> {
 /// ```
 pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
     let first = &set.cases[0];
-    let mut normal_cache: Option<(Vec<f64>, Vec<f64>)> = None;
-    let mut cases = Vec::with_capacity(set.cases.len());
-    for case in &set.cases {
+    // The reference ear's yardstick once on the first case's grid; the cases in parallel, in
+    // order (the first error is the first case's that fails).
+    let grid = &first.validated.frequencies_hz;
+    let reference = normal_stapes_amplitude_m(grid);
+    let cases = super::parallel::parallel_map(&set.cases, |case| {
         let f = &case.validated.frequencies_hz;
-        let ysn = match &normal_cache {
-            _ if case.validated.l_eq_reference == LEqReference::SameEar => {
-                yardstick_m(&case.validated, f)
-            }
-            Some((grid, ysn)) if grid == f => ysn.clone(),
-            _ => {
-                let ysn = normal_stapes_amplitude_m(f);
-                normal_cache = Some((f.clone(), ysn.clone()));
-                ysn
-            }
+        let ysn = match case.validated.l_eq_reference {
+            LEqReference::SameEar => yardstick_m(&case.validated, f),
+            LEqReference::ReferenceEar if f == grid => reference.clone(),
+            LEqReference::ReferenceEar => normal_stapes_amplitude_m(f),
         };
-        cases.push(run_case(set, case, &ysn)?);
-    }
+        run_case(set, case, &ysn)
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>, _>>()?;
     Ok(FreqReport {
         configuration: first.validated.model.configuration.as_str(),
         frequencies_hz: first.validated.frequencies_hz.clone(),

@@ -1,12 +1,13 @@
 //! Lift-off onset (`rwsim liftoff`): per case and frequency, the frequency-domain limit
 //! F_e,ad = F_p / |G_F| (Eq. 24) and L_eq,max (Eq. 26) beside the onset amplitude found in the
-//! time domain by bisection with the engine's own lift-off detection.
+//! time domain.
 //!
 //! A trial drives the relaxed equilibrium with the scenario's sine (its ramp, then
-//! `analysis.liftoff_periods` periods) at amplitude A and stops at the first lift-off from the
-//! RWM. The bracket starts at \[0.97, 1.03\] F_e,ad and widens until it holds a lift-off-free
-//! and a lifting amplitude; bisection then halves it until its width is below
-//! `analysis.liftoff_tolerance` times its upper end; the onset is its midpoint. Trials integrate
+//! `analysis.liftoff_periods` periods) at amplitude A with the RWM contact held, and gives the
+//! smallest contact force g(A); the housing lifts off within the trial exactly where g < 0
+//! ([`super::onset`]). A safeguarded secant iteration from F_e,ad brackets the root of g until
+//! the bracket's width is below `analysis.liftoff_tolerance` times its upper end; the onset is
+//! its midpoint. Trials integrate
 //! with `analysis.liftoff_rtol` and `analysis.liftoff_atol_m` (1e-6, 1e-13 m: the contact force
 //! to about 1e-10 N, far below 0.1 % of any preload). The distortion
 //! just below and just above are the THD of y_s of the bracket's two ends, run long enough for
@@ -23,7 +24,7 @@ use crate::scenario::types::{ExcitationKind, ExcitationSpec};
 use crate::scenario::{Case, ScenarioSet};
 use crate::statics;
 use crate::system::{state, TimeModel};
-use crate::transient::{Event, EventKind, Observer, Sample, Settings, TransientError};
+use crate::transient::{Event, Observer, Sample, TransientError};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -54,7 +55,7 @@ pub struct LiftoffPoint {
     /// THD of y_s just above the onset \[%\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_above_percent: Option<f64>,
-    /// Time-domain trials the bisection ran.
+    /// Time-domain runs: the onset search's trials and the two distortion runs.
     pub trials: usize,
 }
 
@@ -104,11 +105,9 @@ impl LiftoffError {
     }
 }
 
-/// Watches a trial: lift-off from the RWM, and the y_s samples of the distortion window.
+/// Watches a distortion run: the y_s samples of the distortion window.
 struct Watch<'a> {
     interrupt: Option<&'a AtomicBool>,
-    stop_at_lift_off: bool,
-    lifted: bool,
     window: Option<Window>,
     t: Vec<f64>,
     ys: Vec<f64>,
@@ -124,22 +123,18 @@ impl Observer<{ state::N }> for Watch<'_> {
             }
         }
     }
-    fn event(&mut self, e: &Event) {
-        if e.kind == EventKind::LiftOff && e.contact == "rwm" {
-            self.lifted = true;
-        }
-    }
+    fn event(&mut self, _e: &Event) {}
     fn keep_going(&mut self) -> bool {
-        !(interrupted(self.interrupt) || self.stop_at_lift_off && self.lifted)
+        !interrupted(self.interrupt)
     }
 }
 
-fn interrupted(flag: Option<&AtomicBool>) -> bool {
+pub(super) fn interrupted(flag: Option<&AtomicBool>) -> bool {
     flag.is_some_and(|f| f.load(Ordering::Relaxed))
 }
 
 /// Why a trial gave no answer.
-enum TrialStop {
+pub(super) enum TrialStop {
     /// The user stopped it (Ctrl-C, SIGTERM).
     Interrupted,
     /// Its state left the model's validity (a body beyond the niche).
@@ -148,63 +143,51 @@ enum TrialStop {
     Failed(String),
 }
 
-/// Outcome of one trial.
-struct Trial {
-    lift_off: bool,
-    thd_percent: Option<f64>,
+impl TrialStop {
+    /// What a trial's integration ended with, as a stop (none for a run that ended or was
+    /// stopped by its observer, unless `interrupt` is set).
+    pub(super) fn of(
+        r: Result<crate::transient::Stats, TransientError>,
+        interrupt: Option<&AtomicBool>,
+    ) -> Result<(), Self> {
+        match r {
+            Ok(_) | Err(TransientError::Interrupted { .. }) => {}
+            Err(e @ TransientError::Invalid { .. }) => {
+                return Err(Self::BeyondValidity(e.to_string()))
+            }
+            Err(e) => return Err(Self::Failed(e.to_string())),
+        }
+        if interrupted(interrupt) {
+            return Err(Self::Interrupted);
+        }
+        Ok(())
+    }
 }
 
-fn trial(
+/// The THD of y_s \[%\] of a run at `amplitude_n` long enough for the distortion window (the
+/// transient tolerances; lift-offs as they come).
+fn distortion_run(
     case: &Case,
     tm: &TimeModel,
     x: &ExcitationSpec,
     amplitude_n: f64,
-    with_distortion: bool,
     interrupt: Option<&AtomicBool>,
-) -> Result<Trial, TrialStop> {
+) -> Result<Option<f64>, TrialStop> {
     let t = &case.scenario.transient;
-    let base = transient_settings(t, x);
-    let base = if with_distortion {
-        base
-    } else {
-        Settings {
-            rtol: case.scenario.analysis.liftoff_rtol,
-            atol_m: case.scenario.analysis.liftoff_atol_m,
-            ..base
-        }
-    };
-    let (m, window) = if with_distortion {
-        distortion_plan(t, x)
-    } else {
-        (1, None)
-    };
-    let settings = densely_in(base, m, window);
+    let (m, window) = distortion_plan(t, x);
+    let settings = densely_in(transient_settings(t, x), m, window);
     let mut w = Watch {
         interrupt,
-        stop_at_lift_off: !with_distortion,
-        lifted: false,
         window,
         t: Vec::new(),
         ys: Vec::new(),
         i_h: tm.model.ear.i_h,
     };
-    match simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w) {
-        Ok(_) | Err(TransientError::Interrupted { .. }) => {}
-        Err(e @ TransientError::Invalid { .. }) => {
-            return Err(TrialStop::BeyondValidity(e.to_string()))
-        }
-        Err(e) => return Err(TrialStop::Failed(e.to_string())),
-    }
-    if interrupted(interrupt) {
-        return Err(TrialStop::Interrupted);
-    }
-    let thd_percent = window
+    let r = simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w);
+    TrialStop::of(r, interrupt)?;
+    Ok(window
         .filter(|win| w.t.len() as u64 == win.k_end - win.k_start)
-        .and_then(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd());
-    Ok(Trial {
-        lift_off: w.lifted,
-        thd_percent,
-    })
+        .and_then(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd()))
 }
 
 /// The onset at one frequency of one case.
@@ -257,17 +240,16 @@ pub fn onset_with(
         ..case.scenario.excitation.clone()
     };
     let mut trials = 0;
-    let mut lifts = |amp: f64| -> Result<bool, LiftoffError> {
+    let margin = |amp: f64| -> Result<f64, LiftoffError> {
         trials += 1;
-        Ok(trial(case, &tm, &x, amp, false, interrupt)
-            .map_err(stopped)?
-            .lift_off)
+        super::onset::min_contact_force_n(case, &tm, &x, amp, interrupt).map_err(stopped)
     };
-    let (lo, hi) = bracket_onset(fe_ad, a.liftoff_tolerance, &mut lifts)?.map_err(|(lo, hi)| {
-        err(format!(
-            "no bracket of the onset between {lo:e} N and {hi:e} N"
-        ))
-    })?;
+    let (lo, hi) =
+        super::onset::solve(fp, fe_ad, a.liftoff_tolerance, margin)?.map_err(|(lo, hi)| {
+            err(format!(
+                "no bracket of the onset between {lo:e} N and {hi:e} N"
+            ))
+        })?;
     let onset_n = 0.5 * (lo + hi);
     // Distortion of the settled response at both ends of the bracket.
     let x_long = ExcitationSpec {
@@ -275,8 +257,8 @@ pub fn onset_with(
             .max(a.liftoff_periods),
         ..x.clone()
     };
-    let below = trial(case, &tm, &x_long, lo, true, interrupt).map_err(stopped)?;
-    let above = trial(case, &tm, &x_long, hi, true, interrupt).map_err(stopped)?;
+    let below = distortion_run(case, &tm, &x_long, lo, interrupt).map_err(stopped)?;
+    let above = distortion_run(case, &tm, &x_long, hi, interrupt).map_err(stopped)?;
     trials += 2;
     Ok(LiftoffPoint {
         index,
@@ -288,8 +270,8 @@ pub fn onset_with(
         ratio: onset_n / fe_ad,
         l_eq_max_db: level::lift_off_limit_db(fp, lin.y_s_per_n, lin.g_f, lin.ysn),
         l_eq_onset_db: level::equivalent_level_db(onset_n * lin.y_s_per_n, lin.ysn),
-        thd_below_percent: below.thd_percent,
-        thd_above_percent: above.thd_percent,
+        thd_below_percent: below,
+        thd_above_percent: above,
         trials,
     })
 }

@@ -158,14 +158,14 @@ impl Default for FrequencyGrid {
 pub struct Analysis {
     /// Band \[Hz\] over which the minimum of L_eq,max is reported (Section 6.2: 100 Hz - 4 kHz).
     pub band_hz: [f64; 2],
-    /// `rwsim liftoff`: periods simulated after the ramp in each bisection trial.
+    /// `rwsim liftoff`: periods simulated after the ramp in each onset trial.
     pub liftoff_periods: f64,
-    /// `rwsim liftoff`: relative width at which the onset bisection stops.
+    /// `rwsim liftoff`: relative width at which the onset search stops.
     pub liftoff_tolerance: f64,
-    /// `rwsim liftoff`: relative tolerance of the bisection trials (the distortion runs use
+    /// `rwsim liftoff`: relative tolerance of the onset trials (the distortion runs use
     /// `transient.rtol`); 1e-6 resolves the contact force far below the 0.1 % of the onset.
     pub liftoff_rtol: f64,
-    /// `rwsim liftoff`: displacement tolerance of the bisection trials \[m\] (1e-13 m leaves an
+    /// `rwsim liftoff`: displacement tolerance of the onset trials \[m\] (1e-13 m leaves an
     /// error of the contact force of about 1e-10 N).
     pub liftoff_atol_m: f64,
     /// The yardstick y_s,n of the equivalent levels L_eq and L_eq,max (Eq. 14, 26).

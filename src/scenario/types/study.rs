@@ -29,7 +29,7 @@ pub struct PopulationSpec {
     pub frequencies_hz: Vec<f64>,
     /// Level below which L_eq,max counts as a risk of lift-off \[dB SPL\].
     pub threshold_db: f64,
-    /// Also the nonlinear onset ratio at `frequencies_hz` (time-domain bisection; slow).
+    /// Also the nonlinear onset ratio at `frequencies_hz` (the time-domain onset search; slow).
     pub time_domain: bool,
     /// First-order and total Sobol indices of every varied key (Saltelli design).
     pub sensitivities: bool,
