@@ -43,7 +43,7 @@ pub fn run(a: Args) -> Outcome {
         e @ DesignError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
         e @ DesignError::Failed { .. } => Failure::Other(anyhow::Error::from(e)),
     };
-    let (ears, _) = rwsim::design::ear_sets(&set).map_err(fail)?;
+    let ears = rwsim::design::ear_sets(&set).map_err(fail)?;
     let total = rwsim::design::size(&set, ears.len());
     let r = super::with_progress(
         "design [{bar:30}] {pos}/{len} ears x suspensions, {eta} left",

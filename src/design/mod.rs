@@ -157,16 +157,16 @@ pub struct Progress<'a> {
     pub done: Option<&'a AtomicUsize>,
 }
 
-/// The ears of a design: each one's `--set` arguments (one empty set without a population).
-pub fn ear_sets(set: &ScenarioSet) -> Result<(Vec<Vec<String>>, Vec<String>), DesignError> {
+/// The ears of a design: each one's `--set` arguments (one empty set without a population;
+/// the population's first `samples` ears, without the rows of its Sobol indices).
+pub fn ear_sets(set: &ScenarioSet) -> Result<Vec<Vec<String>>, DesignError> {
     check(set)?;
     let p = &set.cases[0].scenario.population;
     if p.vary.is_empty() {
-        return Ok((vec![Vec::new()], Vec::new()));
+        return Ok(vec![Vec::new()]);
     }
     let plan = crate::population::plan(set).map_err(|e| invalid(set, e.to_string()))?;
-    let sets = (0..plan.samples()).map(|i| plan.overrides(i)).collect();
-    Ok((sets, plan.warnings().to_vec()))
+    Ok((0..plan.samples()).map(|i| plan.overrides(i)).collect())
 }
 
 /// Ear evaluations a design of `set` takes (ears x suspensions), for a progress bar.
@@ -193,7 +193,8 @@ pub fn size(set: &ScenarioSet, ears: usize) -> usize {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, DesignError> {
-    let (sets, mut warnings) = ear_sets(set)?;
+    let sets = ear_sets(set)?;
+    let mut warnings = Vec::new();
     let case = &set.cases[0];
     let d = &case.scenario.design;
     let total = size(set, sets.len());

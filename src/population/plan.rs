@@ -52,11 +52,6 @@ impl Plan {
         self.n
     }
 
-    /// The varied keys' names, in the order of an ear's values.
-    pub fn key_names(&self) -> Vec<&str> {
-        self.keys.iter().map(|k| k.key.as_str()).collect()
-    }
-
     /// The `--set key=value` arguments that make ear `i`.
     pub fn overrides(&self, i: usize) -> Vec<String> {
         self.keys
@@ -64,11 +59,6 @@ impl Plan {
             .zip(&self.values[i])
             .map(|(k, v)| format!("{}={v:e}", k.key))
             .collect()
-    }
-
-    /// What the reader should know before any ear runs.
-    pub fn warnings(&self) -> &[String] {
-        &self.warnings
     }
 
     /// Varied keys (d).
