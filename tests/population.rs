@@ -29,16 +29,30 @@ fn json(args: &[&str]) -> Value {
 
 #[test]
 fn with_zero_spreads_every_sample_is_the_base_scenarios_freq() {
+    zero_spreads_give_freq("zero", BASE, 300.0);
+}
+
+#[test]
+fn with_the_same_ear_yardstick_every_sample_is_freq_with_it() {
+    // A stiffer TM, each ear against its own forward response: the population's L_eq,max
+    // equals freq's with the same yardstick.
+    let base = format!("analysis.l_eq_reference = \"same_ear\"\near.c_tm_n_per_m = 900\n{BASE}");
+    zero_spreads_give_freq("same-ear", &base, 900.0);
+}
+
+/// A population of `base` whose spreads are zero (the preload 2 mN, the TM at `c_tm`) gives
+/// every sample the results of `rwsim freq` of `base`.
+fn zero_spreads_give_freq(name: &str, base_text: &str, c_tm: f64) {
     let pop = write(
-        "zero.toml",
+        &format!("{name}.toml"),
         &format!(
-            "{BASE}[population]\nsamples = 8\nfrequencies_hz = [700, 3000]\n\
+            "{base_text}[population]\nsamples = 8\nfrequencies_hz = [700, 3000]\n\
              [[population.vary]]\nkey = \"preload_n\"\ndistribution = \"normal\"\nmean = 2e-3\nsd = 0\n\
-             [[population.vary]]\nkey = \"ear.c_tm_n_per_m\"\ndistribution = \"uniform\"\nlow = 300\nhigh = 300\n"
+             [[population.vary]]\nkey = \"ear.c_tm_n_per_m\"\ndistribution = \"uniform\"\nlow = {c_tm}\nhigh = {c_tm}\n"
         ),
     );
     let r = json(&["population", &pop, "--json"]);
-    let base = write("base.toml", BASE);
+    let base = write(&format!("{name}-base.toml"), base_text);
     let f = json(&["freq", &base, "--json"]);
     let at = json(&[
         "freq",
