@@ -1,8 +1,12 @@
-//! The segment loop: one diffsol problem per combination of contact modes, stepped until an
+//! The segment loop: one integrator per combination of contact modes, stepped until an
 //! event ([`super::locate`]) or a breakpoint (an input's corner, a probe), samples
 //! interpolated at fixed times on the way, then the switch ([`super::switch`]) and the next
-//! segment. Only the states the system uses ([`Hybrid::active_states`]) are integrated.
+//! segment. Only the states the system uses ([`Hybrid::active_states`]) are integrated. The
+//! explicit segments run on the stack ([`super::rk`], Tsitouras 5(4) on `SVector<f64, N>`),
+//! the implicit ones on diffsol's BDF, ESDIRK 3(4) or TR-BDF2 (and `tsit45_diffsol`, diffsol's
+//! own Tsitouras 5(4), for comparison); both go through [`Stepper`].
 use super::locate::Arming;
+use super::rk::Tsit5;
 use super::stiffness;
 use super::ContactSample;
 use super::{Event, EventKind, Method, Observer, Sample, Settings, Stats, TransientError};
@@ -11,7 +15,7 @@ use diffsol::{
     NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
     OdeSolverStopReason,
 };
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 
 pub(super) fn sample_of<const N: usize>(
     sys: &dyn Hybrid<N>,
@@ -272,6 +276,18 @@ impl<const N: usize> Integration<'_, '_, N> {
             template: self.x,
         };
         let (t0, modes) = (self.t, self.modes);
+        self.method = self.method_of_segment(stop, idx);
+        if self.method == Method::Tsit45 {
+            let f = move |t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>| {
+                sys.rhs(&modes, t, y.as_slice(), dy.as_mut_slice())
+            };
+            let mut atol_full = SVector::<f64, N>::repeat(1.0);
+            for (&i, &a) in idx.iter().zip(atol) {
+                atol_full[i] = a;
+            }
+            let rk = Tsit5::new(&f, t0, SVector::from(self.x), settings.rtol, atol_full, idx);
+            return self.segment(&mut OnStack { rk, f }, stop);
+        }
         let x0 = self.active.compact(&self.x);
         let (act_f, act_j) = (self.active.clone(), self.active.clone());
         let jac = JacobianCache::default();
@@ -309,14 +325,22 @@ impl<const N: usize> Integration<'_, '_, N> {
             .build()
             .map_err(|e| solver_error(t0, e))?;
         problem.ode_options.max_number_timesteps = usize::MAX;
-        self.method = self.method_of_segment(stop, idx);
+        let active = self.active.clone();
+        let bdf = self.method == Method::Bdf;
+        macro_rules! on {
+            ($solver:expr) => {{
+                let solver = $solver.map_err(|e| solver_error(t0, e))?;
+                let mut s = Diffsol::new(solver, active, bdf, stop, t0)?;
+                self.segment(&mut s, stop)
+            }};
+        }
         match self.method {
-            Method::Bdf => self.segment(problem.bdf::<NalgebraLU<f64>>(), stop),
-            Method::Esdirk34 => self.segment(problem.esdirk34::<NalgebraLU<f64>>(), stop),
-            Method::TrBdf2 => self.segment(problem.tr_bdf2::<NalgebraLU<f64>>(), stop),
-            Method::Tsit45 => self.segment(problem.tsit45(), stop),
-            Method::AutoBdf | Method::AutoEsdirk34 => {
-                unreachable!("method_of_segment resolves the per-segment choice")
+            Method::Bdf => on!(problem.bdf::<NalgebraLU<f64>>()),
+            Method::Esdirk34 => on!(problem.esdirk34::<NalgebraLU<f64>>()),
+            Method::TrBdf2 => on!(problem.tr_bdf2::<NalgebraLU<f64>>()),
+            Method::DiffsolTsit45 => on!(problem.tsit45()),
+            Method::Tsit45 | Method::AutoBdf | Method::AutoEsdirk34 => {
+                unreachable!("the explicit core and the per-segment choice are resolved above")
             }
         }
     }
@@ -375,55 +399,33 @@ impl<const N: usize> Integration<'_, '_, N> {
         }
     }
 
-    /// Limits the solver's next step to `settings.max_step_s` (one-step methods only).
-    fn cap_step<'a, Eqn, S>(&self, solver: &mut S)
-    where
-        Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        if let Some(h_max) = self.settings.max_step_s {
-            if self.method != Method::Bdf && solver.state().h > h_max {
-                *solver.state_mut().h = h_max;
-            }
-        }
-    }
-
     /// Steps one segment until a genuine event or `stop`, handing out the samples on the way.
-    fn segment<'a, Eqn, S>(
+    fn segment(
         &mut self,
-        solver: Result<S, diffsol::DiffsolError>,
+        stepper: &mut impl Stepper<N>,
         stop: f64,
-    ) -> Result<SegmentEnd<N>, TransientError>
-    where
-        Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
+    ) -> Result<SegmentEnd<N>, TransientError> {
         let (sys, modes, seg_start) = (self.sys, self.modes, self.t);
-        let mut solver = solver.map_err(|e| solver_error(seg_start, e))?;
-        solver
-            .set_stop_time(stop)
-            .map_err(|e| solver_error(seg_start, e))?;
-        self.cap_step(&mut solver);
+        if let Some(h_max) = self.settings.max_step_s {
+            stepper.cap(h_max);
+        }
         let mut t_prev = seg_start;
         let mut arming = Arming::new(sys, &modes, seg_start, &self.x, self.settings.atol_m);
         arming.stalled = self.stalled;
         loop {
-            let reason = solver
-                .step()
-                .map_err(|e| solver_error(solver.state().t, e))?;
+            let reached = stepper.step(stop)?;
             self.stats.steps += 1;
-            let t_step = solver.state().t;
+            let t_step = stepper.t();
             self.stats.max_step_s = self.stats.max_step_s.max(t_step - t_prev);
-            let end: [f64; N] = self.active.of(solver.state().y);
+            let end: [f64; N] = stepper.state();
             if let Some(message) = sys.invalid(t_step, &end) {
                 return Err(TransientError::Invalid {
                     t_s: t_step,
                     message,
                 });
             }
-            let active = &self.active;
             let root = arming.event_in_step(sys, &modes, (t_prev, t_step), &end, |t| {
-                solver.interpolate(t).ok().map(|x| active.of(&x))
+                stepper.interpolate(t).ok()
             });
             let t_out = root.map_or(t_step, |(_, tr)| tr);
             // The last grid time, k dt, can land a rounding error past t_end (0.12 / 1.25e-5
@@ -437,8 +439,8 @@ impl<const N: usize> Integration<'_, '_, N> {
             while self.sample_time(self.k_sample) <= limit {
                 let ts = self.sample_time(self.k_sample).min(t_end);
                 if !self.settings.sparse.skips(self.k_sample, ts) {
-                    let xs = solver.interpolate(ts).map_err(|e| solver_error(ts, e))?;
-                    let s = sample_of(sys, &modes, ts, &self.active.of(&xs), Some(self.k_sample));
+                    let xs = stepper.interpolate(ts)?;
+                    let s = sample_of(sys, &modes, ts, &xs, Some(self.k_sample));
                     self.observer.sample(&s);
                 }
                 self.k_sample += 1;
@@ -447,25 +449,134 @@ impl<const N: usize> Integration<'_, '_, N> {
                 return Err(TransientError::Interrupted { t_s: t_out });
             }
             if let Some((i, tr)) = root {
-                let xr = solver.interpolate(tr).map_err(|e| solver_error(tr, e))?;
                 return Ok(SegmentEnd::Root {
                     i,
                     t: tr,
-                    x: self.active.of(&xr),
+                    x: stepper.interpolate(tr)?,
                 });
             }
-            if matches!(reason, OdeSolverStopReason::TstopReached) || t_step >= stop {
+            if reached || t_step >= stop {
                 return Ok(SegmentEnd::Stop {
                     t: stop,
-                    x: self.active.of(&solver
-                        .interpolate(stop)
-                        .map_err(|e| solver_error(stop, e))?),
+                    x: stepper.interpolate(stop)?,
                 });
             }
             // The cap on the next step (after this step's interpolation: diffsol's
             // interpolant is gone once the state is touched).
-            self.cap_step(&mut solver);
+            if let Some(h_max) = self.settings.max_step_s {
+                stepper.cap(h_max);
+            }
             t_prev = t_step;
+        }
+    }
+}
+
+/// What the segment loop needs of an integrator: a step towards `stop`, the time and the full
+/// state after it, the dense output within it, and a cap on the next step.
+trait Stepper<const N: usize> {
+    /// One accepted step; whether it reached `stop`.
+    fn step(&mut self, stop: f64) -> Result<bool, TransientError>;
+    /// Time after the last step \[s\].
+    fn t(&self) -> f64;
+    /// The full state after the last step.
+    fn state(&self) -> [f64; N];
+    /// The full state at `t` within the last step.
+    fn interpolate(&self, t: f64) -> Result<[f64; N], TransientError>;
+    /// Limits the next step to `h_max` \[s\] (one-step methods; BDF keeps its own).
+    fn cap(&mut self, h_max: f64);
+}
+
+/// The explicit core on the stack and the right-hand side it steps.
+struct OnStack<F, const N: usize> {
+    rk: Tsit5<N>,
+    f: F,
+}
+
+impl<F, const N: usize> Stepper<N> for OnStack<F, N>
+where
+    F: Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
+{
+    fn step(&mut self, stop: f64) -> Result<bool, TransientError> {
+        self.rk
+            .step(&self.f, stop)
+            .map_err(|e| TransientError::Explicit {
+                t_s: self.rk.t,
+                source: e,
+            })?;
+        Ok(self.rk.t >= stop)
+    }
+    fn t(&self) -> f64 {
+        self.rk.t
+    }
+    fn state(&self) -> [f64; N] {
+        self.rk.y.into()
+    }
+    fn interpolate(&self, t: f64) -> Result<[f64; N], TransientError> {
+        Ok(self.rk.interpolate(t).into())
+    }
+    fn cap(&mut self, h_max: f64) {
+        self.rk.h = self.rk.h.min(h_max);
+    }
+}
+
+/// A diffsol solver of the active states.
+struct Diffsol<'a, Eqn, S, const N: usize> {
+    solver: S,
+    active: Active<N>,
+    /// BDF keeps its own step (a cap would restart its order).
+    bdf: bool,
+    _eqn: std::marker::PhantomData<&'a Eqn>,
+}
+
+impl<'a, Eqn, S, const N: usize> Diffsol<'a, Eqn, S, N>
+where
+    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    fn new(
+        mut solver: S,
+        active: Active<N>,
+        bdf: bool,
+        stop: f64,
+        t0: f64,
+    ) -> Result<Self, TransientError> {
+        solver
+            .set_stop_time(stop)
+            .map_err(|e| solver_error(t0, e))?;
+        Ok(Self {
+            solver,
+            active,
+            bdf,
+            _eqn: std::marker::PhantomData,
+        })
+    }
+}
+
+impl<'a, Eqn, S, const N: usize> Stepper<N> for Diffsol<'a, Eqn, S, N>
+where
+    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    fn step(&mut self, _stop: f64) -> Result<bool, TransientError> {
+        let reason = self
+            .solver
+            .step()
+            .map_err(|e| solver_error(self.solver.state().t, e))?;
+        Ok(matches!(reason, OdeSolverStopReason::TstopReached))
+    }
+    fn t(&self) -> f64 {
+        self.solver.state().t
+    }
+    fn state(&self) -> [f64; N] {
+        self.active.of(self.solver.state().y)
+    }
+    fn interpolate(&self, t: f64) -> Result<[f64; N], TransientError> {
+        let x = self.solver.interpolate(t).map_err(|e| solver_error(t, e))?;
+        Ok(self.active.of(&x))
+    }
+    fn cap(&mut self, h_max: f64) {
+        if !self.bdf && self.solver.state().h > h_max {
+            *self.solver.state_mut().h = h_max;
         }
     }
 }

@@ -12,9 +12,13 @@ pub enum Method {
     Esdirk34,
     /// TR-BDF2 (diffsol `tr_bdf2`), second order.
     TrBdf2,
-    /// Tsitouras 5(4) (diffsol `tsit45`): explicit, with dense output; for non-stiff runs
-    /// (the ear is stable with it up to steps of about 190 us, |lambda|max = 1.6e4 1/s).
+    /// Tsitouras 5(4) on the stack ([`super::rk`]): explicit, with dense output; for
+    /// non-stiff runs (the ear is stable with it up to steps of about 190 us,
+    /// |lambda|max = 1.6e4 1/s).
     Tsit45,
+    /// diffsol's own `tsit45`, the same pair on diffsol's dynamic-size machinery (for
+    /// comparison with the core on the stack).
+    DiffsolTsit45,
     /// Per segment: tsit45 where the segment is not stiff ([`super::stiffness`]), BDF where it
     /// is (oscillating inputs).
     AutoBdf,
@@ -31,6 +35,7 @@ impl Method {
             Self::Esdirk34 => "esdirk34",
             Self::TrBdf2 => "tr_bdf2",
             Self::Tsit45 => "tsit45",
+            Self::DiffsolTsit45 => "tsit45_diffsol",
             Self::AutoBdf => "auto_bdf",
             Self::AutoEsdirk34 => "auto_esdirk34",
         }

@@ -1,6 +1,7 @@
-//! The time-domain driver: integrates a [`Hybrid`] system with a diffsol method (BDF, ESDIRK
-//! 3(4), TR-BDF2, the explicit tsit45, or per segment tsit45 where the segment is not stiff and
-//! an implicit one where it is, [`stiffness`]), one integration segment per combination of
+//! The time-domain driver: integrates a [`Hybrid`] system with an implicit diffsol method (BDF,
+//! ESDIRK 3(4), TR-BDF2), the explicit Tsitouras 5(4) on the stack ([`rk`]), or per segment
+//! the explicit one where the segment is not stiff and an implicit one where it is
+//! ([`stiffness`]), one integration segment per combination of
 //! contact modes, and switches modes at located events.
 //!
 //! Per contact i the root function is lambda_i(t) while closed (a lift-off is lambda_i falling
@@ -24,6 +25,7 @@ mod driver;
 pub mod locate;
 mod method;
 mod observer;
+pub mod rk;
 mod settings;
 pub mod stiffness;
 mod switch;

@@ -64,6 +64,15 @@ pub enum TransientError {
         #[source]
         source: diffsol::DiffsolError,
     },
+    /// The explicit core failed ([`super::rk`]).
+    #[error("integrator failed at t = {t_s} s: {source}")]
+    Explicit {
+        /// Time of failure \[s\].
+        t_s: f64,
+        /// Why.
+        #[source]
+        source: super::rk::RkError,
+    },
     /// The segments stopped advancing: mode switches the event location cannot separate.
     #[error("integrator failed at t = {t_s} s: no progress: {segments} segments in a row advanced less than {min_s:e} s (mode switches the event location cannot separate; try another transient.method or tighter tolerances)")]
     Stalled {
@@ -95,6 +104,7 @@ impl TransientError {
     pub fn t_s(&self) -> f64 {
         match self {
             Self::Solver { t_s, .. }
+            | Self::Explicit { t_s, .. }
             | Self::Stalled { t_s, .. }
             | Self::Invalid { t_s, .. }
             | Self::Interrupted { t_s } => *t_s,

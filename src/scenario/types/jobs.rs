@@ -163,8 +163,10 @@ pub enum MethodSpec {
     Esdirk34,
     /// TR-BDF2.
     TrBdf2,
-    /// Tsitouras 5(4), explicit (non-stiff runs only).
+    /// Tsitouras 5(4), explicit (non-stiff runs only), on the stack.
     Tsit45,
+    /// diffsol's own Tsitouras 5(4) (for comparison).
+    Tsit45Diffsol,
 }
 
 /// Integrator and contact settings of a time-domain run.
