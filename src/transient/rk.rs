@@ -15,6 +15,12 @@
 //! growth. The first step follows Hairer, Norsett & Wanner (Solving ODEs I, II.4).
 //! The dense output on the last step is y(t + theta h) = y + h sum_i b_i(theta) k_i with the
 //! quartic polynomials b_i(theta) of the pair (order 4).
+//!
+//! Written here rather than taken from a crate: `ode_solvers`' `Dopri5` and
+//! `differential_equations` integrate a whole interval (dense output at fixed increments or
+//! through callbacks), while the driver takes one step at a time and queries the interpolant at
+//! any time inside it (graze sampling, event location, stops at breakpoints); and with
+//! diffsol's tableau the core can be compared with diffsol's own `tsit45`.
 
 use nalgebra::SVector;
 
