@@ -251,7 +251,15 @@ impl<const N: usize> Tsit5<N> {
         loop {
             let last = self.t + self.h >= t_stop;
             let h = if last { t_stop - self.t } else { self.h };
-            if h.is_nan() || h <= 1e-14 * self.t.abs().max(1e-300) {
+            if last && h <= 0.0 {
+                // Already at the stop (a segment shorter than the time's resolution).
+                (self.t_prev, self.y_prev, self.t) = (self.t, self.y, t_stop.max(self.t));
+                self.k[6] = self.k[0];
+                return Ok(());
+            }
+            // Only the controller's own step can become too small: a last step shortened to
+            // reach the stop may be as short as it needs to be.
+            if h.is_nan() || (!last && h <= 1e-14 * self.t.abs().max(1e-300)) {
                 return Err(RkError::StepTooSmall { t: self.t, h });
             }
             let mut y_new = self.y;
@@ -286,8 +294,10 @@ impl<const N: usize> Tsit5<N> {
                 self.y_prev = self.y;
                 self.t = if last { t_stop } else { self.t + h };
                 self.y = y_new;
-                // After a rejection the step does not grow.
-                self.h = if rejected_now { grown.min(h) } else { grown };
+                // After a rejection the step does not grow; a last step shortened to reach
+                // the stop keeps the controller's step for what follows.
+                let proposal = if rejected_now { grown.min(h) } else { grown };
+                self.h = if last { proposal.max(self.h) } else { proposal };
                 self.accepted += 1;
                 return Ok(());
             }
@@ -413,6 +423,31 @@ mod tests {
         assert!(rk.rejected >= 1, "{} rejected", rk.rejected);
         assert!(worst < 1e-7, "{worst}");
         assert_eq!(rk.t, 3.0);
+    }
+
+    #[test]
+    fn a_stop_closer_than_the_times_resolution_is_reached() {
+        // Segments between an event and a breakpoint can be a few ulps long.
+        let f = |_t: f64, y: &SVector<f64, 1>, dy: &mut SVector<f64, 1>| dy[0] = -y[0];
+        for gap in [0.0, 3e-17, 1e-15] {
+            let t0 = 0.1;
+            let mut rk = Tsit5::new(
+                &f,
+                t0,
+                SVector::from([2.0]),
+                1e-8,
+                SVector::from([1e-12]),
+                &[0],
+            );
+            let stop = t0 + gap;
+            rk.step(&f, stop).unwrap();
+            assert_eq!(rk.t, stop.max(t0));
+            assert!((rk.y[0] - 2.0 * (-(stop - t0)).exp()).abs() < 1e-15);
+            assert_eq!(rk.interpolate(stop)[0], rk.y[0]);
+            // And the next step goes on from there.
+            rk.step(&f, 1.0).unwrap();
+            assert!(rk.t > stop);
+        }
     }
 
     #[test]
