@@ -53,11 +53,53 @@ impl EarPoint {
     }
 }
 
+/// The case of `set` with `sets` and the suspension `c_su` \[N/m\], validated.
+fn validated(set: &ScenarioSet, sets: &[String], c_su: f64) -> Result<Validated, String> {
+    let mut all = set.overrides.clone();
+    all.extend_from_slice(sets);
+    all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));
+    let one = crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
+    Ok(one.cases[0].validated.clone())
+}
+
+/// The ear `model` linearized about the relaxed equilibrium under `fp` \[N\].
+fn linear(
+    model: &crate::model::Model,
+    fp: f64,
+) -> Result<(LinearModel, crate::statics::Equilibrium), String> {
+    let eq = crate::statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+    Ok((LinearModel::implanted(model, &eq), eq))
+}
+
+/// |y_s/F_e| of `lin` at `f` \[Hz\] \[m/N\].
+fn output_of(lin: &LinearModel, f: f64) -> Result<f64, String> {
+    lin.respond(f)
+        .and_then(|r| r.y_s)
+        .map(|y| y.norm())
+        .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))
+}
+
+/// The output every design's loss is measured against \[m/N\]: |y_s/F_e| at `low_freq_hz` of
+/// the ear of `sets` at the lowest preload searched with the most compliant suspension (the
+/// first: they increase).
+pub fn reference_output(set: &ScenarioSet, sets: &[String]) -> Result<f64, String> {
+    let d = &set.cases[0].scenario.design;
+    let v = validated(set, sets, d.suspension_stiffness_n_per_m[0])?;
+    let (lin, _) = linear(&v.model, d.preload_n[0])?;
+    output_of(&lin, d.low_freq_hz)
+}
+
 impl EarModel {
     /// The scenario of `set` with `sets` (an ear's drawn values) and the suspension stiffness
-    /// `c_su` \[N/m\]; the error is the ear's reason.
-    pub fn new(set: &ScenarioSet, sets: &[String], c_su: f64) -> Result<Self, String> {
-        let v = Self::validated(set, sets, c_su)?;
+    /// `c_su` \[N/m\], its losses taken against `output_reference` \[m/N\]
+    /// ([`reference_output`]); the error is the ear's reason.
+    pub fn new(
+        set: &ScenarioSet,
+        sets: &[String],
+        c_su: f64,
+        output_reference: f64,
+    ) -> Result<Self, String> {
+        let v = validated(set, sets, c_su)?;
         let [lo, hi] = v.band_hz;
         let band_hz: Vec<f64> = v
             .frequencies_hz
@@ -71,51 +113,12 @@ impl EarModel {
             ));
         }
         let ysn = yardstick_m(&v, &band_hz);
-        let mut ear = Self {
+        Ok(Self {
             v,
             band_hz,
             ysn,
-            output_reference: 1.0,
-        };
-        let d = &set.cases[0].scenario.design;
-        let softest = d.suspension_stiffness_n_per_m[0];
-        ear.output_reference = if c_su == softest {
-            ear.output(d.preload_n[0], d.low_freq_hz)?
-        } else {
-            let reference = Self {
-                v: Self::validated(set, sets, softest)?,
-                band_hz: Vec::new(),
-                ysn: Vec::new(),
-                output_reference: 1.0,
-            };
-            reference.output(d.preload_n[0], d.low_freq_hz)?
-        };
-        Ok(ear)
-    }
-
-    /// The case of `set` with `sets` and the suspension `c_su` \[N/m\], validated.
-    fn validated(set: &ScenarioSet, sets: &[String], c_su: f64) -> Result<Validated, String> {
-        let mut all = set.overrides.clone();
-        all.extend_from_slice(sets);
-        all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));
-        let one =
-            crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
-        Ok(one.cases[0].validated.clone())
-    }
-
-    /// The linearized ear about the relaxed equilibrium under `fp` \[N\].
-    fn linear(&self, fp: f64) -> Result<(LinearModel, crate::statics::Equilibrium), String> {
-        let eq = crate::statics::equilibrium(&self.v.model, fp).map_err(|e| e.to_string())?;
-        Ok((LinearModel::implanted(&self.v.model, &eq), eq))
-    }
-
-    /// |y_s/F_e| at `f` \[Hz\] under `fp` \[N\] \[m/N\].
-    fn output(&self, fp: f64, f: f64) -> Result<f64, String> {
-        let (lin, _) = self.linear(fp)?;
-        lin.respond(f)
-            .and_then(|r| r.y_s)
-            .map(|y| y.norm())
-            .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))
+            output_reference,
+        })
     }
 
     /// The minimum of L_eq,max over the band of `lin`, linearized under `fp` \[N\] \[dB SPL\].
@@ -133,19 +136,15 @@ impl EarModel {
 
     /// The ear at initial preload `fp` \[N\].
     pub fn at(&self, d: &DesignSpec, fp: f64) -> Result<EarPoint, String> {
-        let (lin, eq) = self.linear(fp)?;
-        let out = lin
-            .respond(d.low_freq_hz)
-            .and_then(|r| r.y_s)
-            .map(|y| y.norm())
-            .ok_or_else(|| format!("singular dynamic stiffness at {} Hz", d.low_freq_hz))?;
+        let (lin, eq) = linear(&self.v.model, fp)?;
+        let out = output_of(&lin, d.low_freq_hz)?;
         let l_eq_min_db = self.l_eq_min_db(&lin, fp)?;
         let (long_term_preload_n, l_eq_min_long_term_db) = if d.long_term {
             let tm = TimeModel::with_setup(&self.v.model, &eq, d.implantation)
                 .map_err(|e| format!("no implantation state: {e}"))?;
             let lt = relaxed_equilibrium(&tm).map_err(|e| e.to_string())?;
             if lt.contact_force_n > 0.0 {
-                let (lin_lt, _) = self.linear(lt.contact_force_n)?;
+                let (lin_lt, _) = linear(&self.v.model, lt.contact_force_n)?;
                 (
                     lt.contact_force_n,
                     self.l_eq_min_db(&lin_lt, lt.contact_force_n)?,

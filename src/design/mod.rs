@@ -21,7 +21,6 @@ pub mod relaxed;
 pub mod window;
 
 use crate::analysis::parallel::parallel_map;
-use crate::model::Configuration;
 use crate::scenario::types::DesignSpec;
 use crate::scenario::ScenarioSet;
 use ears::{EarModel, EarPoint};
@@ -157,6 +156,21 @@ pub struct Progress<'a> {
     pub done: Option<&'a AtomicUsize>,
 }
 
+impl Progress<'_> {
+    /// Whether the run is to stop.
+    fn stopped(&self) -> bool {
+        self.interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+}
+
+/// The ears of a design: each one's `--set` arguments and its output reference \[m/N\] (or
+/// why it has none).
+#[derive(Clone, Copy)]
+struct Ears<'a> {
+    sets: &'a [Vec<String>],
+    references: &'a [Result<f64, String>],
+}
+
 /// The ears of a design: each one's `--set` arguments (one empty set without a population;
 /// the population's first `samples` ears, without the rows of its Sobol indices).
 pub fn ear_sets(set: &ScenarioSet) -> Result<Vec<Vec<String>>, DesignError> {
@@ -198,9 +212,20 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
     let case = &set.cases[0];
     let d = &case.scenario.design;
     let total = size(set, sets.len());
+    // Each ear's output reference once, for all designs.
+    let references = parallel_map(&sets, |s| {
+        (!progress.stopped()).then(|| ears::reference_output(set, s))
+    })
+    .into_iter()
+    .collect::<Option<Vec<_>>>()
+    .ok_or(DesignError::Interrupted { done: 0, total })?;
+    let ears = Ears {
+        sets: &sets,
+        references: &references,
+    };
     let mut designs = Vec::new();
     for &c_su in &d.suspension_stiffness_n_per_m {
-        designs.push(design(set, d, &sets, c_su, progress, total, &mut warnings)?);
+        designs.push(design(set, d, ears, c_su, progress, total, &mut warnings)?);
     }
     Ok(DesignReport {
         scenario: set.file.clone(),
@@ -231,25 +256,15 @@ fn invalid(set: &ScenarioSet, message: String) -> DesignError {
 /// What a design needs of its scenario: one implanted case without a niche wall, and a
 /// population that leaves the design's own keys alone.
 fn check(set: &ScenarioSet) -> Result<(), DesignError> {
-    if set.cases.len() != 1 {
-        return Err(invalid(
-            set,
-            format!(
-                "a design searches one ear's preload: the scenario has {} cases (leave out [[cases]]; the suspensions are design.suspension_stiffness_n_per_m)",
-                set.cases.len()
-            ),
-        ));
-    }
+    crate::population::plan::one_implanted_ear(
+        set,
+        "a design",
+        "searches one ear's preload",
+        "; the suspensions are design.suspension_stiffness_n_per_m",
+    )
+    .map_err(|m| invalid(set, m))?;
     let case = &set.cases[0];
-    let m = &case.validated.model;
-    if m.configuration != Configuration::Implanted {
-        return Err(invalid(
-            set,
-            "a design needs configuration = \"implanted\" (its results are the lift-off limits)"
-                .into(),
-        ));
-    }
-    if m.niche_wall.is_some() {
+    if case.validated.model.niche_wall.is_some() {
         return Err(invalid(set, "niche_wall.clearance_m: a design's long-term preload leaves out the niche wall (remove [niche_wall])".into()));
     }
     let vary = &case.scenario.population.vary;
@@ -283,14 +298,16 @@ pub fn preload_grid(d: &DesignSpec) -> Vec<f64> {
 fn design(
     set: &ScenarioSet,
     d: &DesignSpec,
-    sets: &[Vec<String>],
+    ears: Ears<'_>,
     c_su: f64,
     progress: Progress<'_>,
     total: usize,
     warnings: &mut Vec<String>,
 ) -> Result<Design, DesignError> {
     let grid = preload_grid(d);
-    let (ears, reasons) = evaluate(set, d, sets, c_su, &grid, progress, total)?;
+    let (evaluated, reasons) = evaluate(set, d, ears, c_su, &grid, progress, total)?;
+    let sets = ears.sets;
+    let ears = evaluated;
     if ears.is_empty() {
         return Err(DesignError::Failed {
             c_su_n_per_m: c_su,
@@ -333,39 +350,38 @@ fn design(
 /// An ear with its values on the grid.
 type Evaluated = (EarModel, Vec<EarPoint>);
 
-/// The ears of `sets` with suspension `c_su` on `grid`, in parallel: those evaluated, and the
+/// The `ears` with suspension `c_su` on `grid`, in parallel: those evaluated, and the
 /// reasons of those that failed.
 fn evaluate(
     set: &ScenarioSet,
     d: &DesignSpec,
-    sets: &[Vec<String>],
+    ears: Ears<'_>,
     c_su: f64,
     grid: &[f64],
     progress: Progress<'_>,
     total: usize,
 ) -> Result<(Vec<Evaluated>, Vec<String>), DesignError> {
-    let stopped = || {
-        progress
-            .interrupt
-            .is_some_and(|f| f.load(Ordering::Relaxed))
-    };
-    let evaluated: Vec<Option<Result<Evaluated, String>>> = parallel_map(sets, |s| {
-        if stopped() {
+    let each: Vec<(&Vec<String>, &Result<f64, String>)> =
+        ears.sets.iter().zip(ears.references).collect();
+    let evaluated: Vec<Option<Result<Evaluated, String>>> = parallel_map(&each, |(s, r)| {
+        if progress.stopped() {
             return None;
         }
-        let r = EarModel::new(set, s, c_su).and_then(|ear| {
-            let pts = grid
-                .iter()
-                .map(|&fp| ear.at(d, fp))
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok((ear, pts))
-        });
+        let r = Result::clone(r)
+            .and_then(|reference| EarModel::new(set, s, c_su, reference))
+            .and_then(|ear| {
+                let pts = grid
+                    .iter()
+                    .map(|&fp| ear.at(d, fp))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok((ear, pts))
+            });
         if let Some(n) = progress.done {
             n.fetch_add(1, Ordering::Relaxed);
         }
         Some(r)
     });
-    if stopped() || evaluated.iter().any(Option::is_none) {
+    if progress.stopped() || evaluated.iter().any(Option::is_none) {
         let done = progress.done.map_or(0, |n| n.load(Ordering::Relaxed));
         return Err(DesignError::Interrupted { done, total });
     }

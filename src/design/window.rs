@@ -38,25 +38,19 @@ impl Aggregate {
     /// The ears' `points` (one per ear, at least one) against the requirements.
     pub fn of(points: &[EarPoint], d: &crate::scenario::types::DesignSpec) -> Self {
         let n = points.len();
-        let col = |get: fn(&EarPoint) -> f64| -> Vec<f64> {
+        let sorted = |get: &dyn Fn(&EarPoint) -> f64| -> Vec<f64> {
             let mut v: Vec<f64> = points.iter().map(get).collect();
             v.sort_by(f64::total_cmp);
             v
         };
-        let judged: Vec<f64> = {
-            let mut v: Vec<f64> = points.iter().map(|p| p.judged_db(d.long_term)).collect();
-            v.sort_by(f64::total_cmp);
-            v
-        };
+        let judged = sorted(&|p| p.judged_db(d.long_term));
         let m = ((1.0 - d.coverage) * n as f64 + 1e-9).floor() as usize;
         let below = judged.iter().filter(|&&l| l < d.target_db).count();
-        let loss = col(|p| p.output_loss_db);
-        let median_of = |v: Vec<f64>| median(&v);
         let median = EarPoint {
-            long_term_preload_n: median_of(col(|p| p.long_term_preload_n)),
-            l_eq_min_db: median_of(col(|p| p.l_eq_min_db)),
-            l_eq_min_long_term_db: median_of(col(|p| p.l_eq_min_long_term_db)),
-            output_loss_db: median(&loss),
+            long_term_preload_n: median(&sorted(&|p| p.long_term_preload_n)),
+            l_eq_min_db: median(&sorted(&|p| p.l_eq_min_db)),
+            l_eq_min_long_term_db: median(&sorted(&|p| p.l_eq_min_long_term_db)),
+            output_loss_db: median(&sorted(&|p| p.output_loss_db)),
         };
         Self {
             median,

@@ -54,8 +54,12 @@ pub fn evaluate_counted(
 ) -> Result<Vec<Ear>, PopulationError> {
     let case = &set.cases[0];
     let p = &case.scenario.population;
-    // The reference ear's yardstick once; each ear's own where the scenario asks for it.
-    let ysn = normal_stapes_amplitude_m(&case.validated.frequencies_hz);
+    // The reference ear's yardstick once, on the grid and at the reported frequencies (each
+    // ear's own, with `same_ear`, is taken with the ear).
+    let reference = Yardstick {
+        grid: normal_stapes_amplitude_m(&case.validated.frequencies_hz),
+        at: normal_stapes_amplitude_m(&p.frequencies_hz),
+    };
     let chosen: Vec<usize> = (0..plan.len())
         .filter(|i| shard.is_none_or(|s| s.takes(*i)))
         .collect();
@@ -65,7 +69,7 @@ pub fn evaluate_counted(
             stop.store(true, Ordering::Relaxed);
             return None;
         }
-        let ear = analyse(set, &plan.overrides(i), p, &ysn);
+        let ear = analyse(set, &plan.overrides(i), p, &reference);
         if let Some(d) = done {
             d.fetch_add(1, Ordering::Relaxed);
         }
@@ -95,27 +99,37 @@ pub fn evaluate_counted(
     Ok(out.into_iter().map(|o| o.expect("all done")).collect())
 }
 
-/// Analyses the scenario with an ear's drawn values (`ear_sets`, as `--set`); the error is
-/// the ear's reason, as the report lists it.
+/// The yardstick y_s,n \[m\] on the scenario's grid and at `population.frequencies_hz`.
+struct Yardstick {
+    grid: Vec<f64>,
+    at: Vec<f64>,
+}
+
+/// Analyses the scenario with an ear's drawn values (`ear_sets`, as `--set`) against the
+/// `reference` ear's yardstick, or its own; the error is the ear's reason, as the report lists
+/// it.
 fn analyse(
     set: &ScenarioSet,
     ear_sets: &[String],
     p: &PopulationSpec,
-    ysn: &[f64],
+    reference: &Yardstick,
 ) -> Result<Analysed, String> {
     let mut sets = set.overrides.clone();
     sets.extend_from_slice(ear_sets);
     let one = crate::scenario::load_str(&set.file, &set.text, &sets).map_err(|e| e.to_string())?;
     let case = &one.cases[0];
     let own;
-    let (ysn, ysn_at) = match case.validated.l_eq_reference {
-        LEqReference::ReferenceEar => (ysn, normal_stapes_amplitude_m(&p.frequencies_hz)),
+    let ysn = match case.validated.l_eq_reference {
+        LEqReference::ReferenceEar => reference,
         LEqReference::SameEar => {
-            own = yardstick_m(&case.validated, &case.validated.frequencies_hz);
-            (&own[..], yardstick_m(&case.validated, &p.frequencies_hz))
+            own = Yardstick {
+                grid: yardstick_m(&case.validated, &case.validated.frequencies_hz),
+                at: yardstick_m(&case.validated, &p.frequencies_hz),
+            };
+            &own
         }
     };
-    let fc = run_case(&one, case, ysn).map_err(|e| e.to_string())?;
+    let fc = run_case(&one, case, &ysn.grid).map_err(|e| e.to_string())?;
     let f1 = fc
         .resonances_hz
         .first()
@@ -126,7 +140,7 @@ fn analyse(
     // The requested frequencies exactly, about the same equilibrium.
     let lin = crate::linear::LinearModel::implanted(&case.validated.model, eq);
     let (fe, lmax) =
-        crate::analysis::freq::limits_at(&lin, eq.preload_n, &p.frequencies_hz, &ysn_at)
+        crate::analysis::freq::limits_at(&lin, eq.preload_n, &p.frequencies_hz, &ysn.at)
             .map_err(|e| e.to_string())?;
     let mut r = vec![f1, m.value, m.freq_hz, eq.rwm_share];
     for i in 0..p.frequencies_hz.len() {

@@ -97,19 +97,8 @@ pub fn plan(set: &ScenarioSet) -> Result<Plan, PopulationError> {
 /// What a population needs beyond its table's rules (checked with the scenario): one implanted
 /// case, keys to vary, and a band that fits in memory.
 fn check_study(set: &ScenarioSet) -> Result<(), PopulationError> {
-    if set.cases.len() != 1 {
-        return Err(invalid(
-            set,
-            format!(
-                "a population varies one ear: the scenario has {} cases (leave out [[cases]])",
-                set.cases.len()
-            ),
-        ));
-    }
+    one_implanted_ear(set, "a population", "varies one ear", "").map_err(|m| invalid(set, m))?;
     let case = &set.cases[0];
-    if case.validated.model.configuration != Configuration::Implanted {
-        return Err(invalid(set, "a population needs configuration = \"implanted\" (its results are the lift-off limits)".into()));
-    }
     let p = &case.scenario.population;
     if p.vary.is_empty() {
         return Err(invalid(set, "population.vary: no keys to vary (give at least one table, e.g. [[population.vary]] key = \"preload_n\" ...)".into()));
@@ -118,6 +107,29 @@ fn check_study(set: &ScenarioSet) -> Result<(), PopulationError> {
     let (n, grid) = (p.samples as f64, case.validated.frequencies_hz.len() as f64);
     if n * grid > MAX_BAND_VALUES {
         return Err(invalid(set, format!("population.samples = {n} with {grid} frequencies would keep {:.1e} values for the L_eq,max band (at most 1e8, 0.8 GB): lower population.samples or frequencies.points", n * grid)));
+    }
+    Ok(())
+}
+
+/// That a study over one ear has it: one case, implanted (its results are the lift-off
+/// limits). `study` names it ("a population"), `why` says why one case ("varies one ear"),
+/// `hint` adds to the advice to leave out `[[cases]]`.
+pub fn one_implanted_ear(
+    set: &ScenarioSet,
+    study: &str,
+    why: &str,
+    hint: &str,
+) -> Result<(), String> {
+    if set.cases.len() != 1 {
+        return Err(format!(
+            "{study} {why}: the scenario has {} cases (leave out [[cases]]{hint})",
+            set.cases.len()
+        ));
+    }
+    if set.cases[0].validated.model.configuration != Configuration::Implanted {
+        return Err(format!(
+            "{study} needs configuration = \"implanted\" (its results are the lift-off limits)"
+        ));
     }
     Ok(())
 }

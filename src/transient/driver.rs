@@ -128,8 +128,7 @@ pub fn simulate<const N: usize>(
         .collect();
     breaks.sort_by(f64::total_cmp);
     let idx = sys.active_states();
-    let atol_full = sys.atol(settings.atol_m);
-    let atol: Vec<f64> = idx.iter().map(|&i| atol_full[i]).collect();
+    let atol = sys.atol(settings.atol_m);
     let mut stalled = 0usize;
     while integration.t < settings.t_end_s {
         let stop = breaks
@@ -267,7 +266,7 @@ impl<const N: usize> Integration<'_, '_, N> {
         &mut self,
         stop: f64,
         idx: &[usize],
-        atol: &[f64],
+        atol: &[f64; N],
     ) -> Result<SegmentEnd<N>, TransientError> {
         let (sys, settings) = (self.sys, self.settings);
         self.stats.segments += 1;
@@ -281,11 +280,14 @@ impl<const N: usize> Integration<'_, '_, N> {
             let f = move |t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>| {
                 sys.rhs(&modes, t, y.as_slice(), dy.as_mut_slice())
             };
-            let mut atol_full = SVector::<f64, N>::repeat(1.0);
-            for (&i, &a) in idx.iter().zip(atol) {
-                atol_full[i] = a;
-            }
-            let rk = Tsit5::new(&f, t0, SVector::from(self.x), settings.rtol, atol_full, idx);
+            let rk = Tsit5::new(
+                &f,
+                t0,
+                SVector::from(self.x),
+                settings.rtol,
+                SVector::from(*atol),
+                idx,
+            );
             return self.segment(&mut OnStack { rk, f }, stop);
         }
         let x0 = self.active.compact(&self.x);
@@ -295,7 +297,7 @@ impl<const N: usize> Integration<'_, '_, N> {
         let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
             .t0(t0)
             .rtol(settings.rtol)
-            .atol(atol.to_vec())
+            .atol(self.active.compact(atol))
             .rhs_implicit(
                 move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
                     let full = act_f.expand(x);

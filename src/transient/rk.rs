@@ -147,9 +147,7 @@ pub struct Tsit5<const N: usize> {
     atol: SVector<f64, N>,
     rtol: f64,
     err_prev: f64,
-    /// Accepted and rejected steps.
-    pub accepted: usize,
-    /// Rejected steps.
+    /// Rejected step trials so far (the driver counts the accepted steps).
     pub rejected: usize,
 }
 
@@ -179,7 +177,6 @@ impl<const N: usize> Tsit5<N> {
             atol,
             rtol,
             err_prev: 1e-4,
-            accepted: 0,
             rejected: 0,
         };
         s.eval(f, t0, &y0, 6);
@@ -298,7 +295,6 @@ impl<const N: usize> Tsit5<N> {
                 // the stop keeps the controller's step for what follows.
                 let proposal = if rejected_now { grown.min(h) } else { grown };
                 self.h = if last { proposal.max(self.h) } else { proposal };
-                self.accepted += 1;
                 return Ok(());
             }
             self.rejected += 1;
