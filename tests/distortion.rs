@@ -52,7 +52,7 @@ fn reported_thd_matches_a_least_squares_fit_of_the_recording() {
             if m.channel.topic != "/state" {
                 continue;
             }
-            let s: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            let s = common::decoded(&m);
             let ts = s["t_s"].as_f64().unwrap();
             // Grid samples only: t a whole multiple of 1/64 ms.
             let k = ts * 64e3;

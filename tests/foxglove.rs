@@ -16,8 +16,32 @@ fn dir() -> std::path::PathBuf {
     d
 }
 
-/// Per topic: schema name, schema, messages (log_time, JSON).
-type Topics = BTreeMap<String, (String, Value, Vec<(u64, Value)>)>;
+/// Per topic: schema name, schema (its encoding and data), messages (log_time, decoded).
+type Topics = BTreeMap<String, (String, (String, Vec<u8>), Vec<(u64, Value)>)>;
+
+/// The top-level fields a channel's schema declares: a JSON schema's properties, or the
+/// fields of the protobuf message its descriptor set names.
+fn declared(name: &str, (encoding, data): &(String, Vec<u8>)) -> BTreeSet<String> {
+    match encoding.as_str() {
+        "jsonschema" => {
+            let v: Value = serde_json::from_slice(data).unwrap();
+            v["properties"]
+                .as_object()
+                .unwrap()
+                .keys()
+                .cloned()
+                .collect()
+        }
+        "protobuf" => prost_reflect::DescriptorPool::decode(data.as_slice())
+            .unwrap()
+            .get_message_by_name(name)
+            .unwrap()
+            .fields()
+            .map(|f| f.name().to_string())
+            .collect(),
+        other => panic!("schema encoding {other}"),
+    }
+}
 
 fn read(path: &Path) -> Topics {
     let bytes = std::fs::read(path).unwrap();
@@ -32,11 +56,11 @@ fn read(path: &Path) -> Topics {
         let e = out.entry(m.channel.topic.clone()).or_insert_with(|| {
             (
                 s.name.clone(),
-                serde_json::from_slice(&s.data).unwrap(),
+                (s.encoding.clone(), s.data.to_vec()),
                 Vec::new(),
             )
         });
-        e.2.push((m.log_time, serde_json::from_slice(&m.data).unwrap()));
+        e.2.push((m.log_time, common::decoded(&m)));
     }
     out
 }
@@ -86,11 +110,11 @@ fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
     assert_eq!(laid_out, configured, "every panel laid out is configured");
     let field_of = |path: &str| {
         let (topic, field) = path.split_once('.').expect("/topic.field");
-        let (_, schema, messages) = topics
+        let (name, schema, messages) = topics
             .get(topic)
             .unwrap_or_else(|| panic!("{path}: no topic {topic}"));
         assert!(
-            schema["properties"].get(field).is_some(),
+            declared(name, schema).contains(field),
             "{path}: {field} not in the schema of {topic}"
         );
         assert!(
@@ -140,16 +164,38 @@ fn the_scene_draws_the_chain_from_the_state_with_the_official_schema() {
             "recording.scene_rate_hz=5000",
         ],
     );
-    let official: Value = serde_json::from_slice(
-        &std::fs::read(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("src/record/foxglove/SceneUpdate.json"),
+    let vendored = |file: &str| {
+        std::fs::read(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("src/record/foxglove")
+                .join(file),
         )
-        .unwrap(),
-    )
-    .unwrap();
+        .unwrap()
+    };
     let (name, schema, frames) = &topics["/scene"];
     assert_eq!(name, "foxglove.SceneUpdate");
-    assert_eq!(schema, &official);
+    assert_eq!(
+        schema,
+        &("protobuf".to_string(), vendored("SceneUpdate.fds")),
+        "the official descriptor set, as vendored"
+    );
+    // The JSON encoding: Foxglove's official JSON schema, and the same frames.
+    let (_, json) = record(
+        "scene-json.mcap",
+        &[
+            "recording.scene=true",
+            "recording.scene_exaggeration=2000",
+            "recording.scene_rate_hz=5000",
+            "recording.encoding=json",
+        ],
+    );
+    let (json_name, json_schema, json_frames) = &json["/scene"];
+    assert_eq!(json_name, "foxglove.SceneUpdate");
+    assert_eq!(
+        json_schema,
+        &("jsonschema".to_string(), vendored("SceneUpdate.json"))
+    );
+    assert_eq!(json_frames, frames, "both encodings carry the same frames");
     // 5 kHz over 0.12 s: 601 frames on the grid (every 200 us from 0), plus one at each
     // event time.
     let grid = frames.iter().filter(|(t, _)| t % 200_000 == 0).count();

@@ -60,7 +60,11 @@ fn the_python_mcap_reader_sees_what_the_summary_says() {
 fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
     let Some(python) = python_with(
         "every_message_validates_against_its_schema_and_log_is_foxglove_log",
-        &[("mcap", "mcap"), ("jsonschema", "jsonschema")],
+        &[
+            ("mcap", "mcap"),
+            ("jsonschema", "jsonschema"),
+            ("mcap-protobuf-support", "mcap_protobuf"),
+        ],
     ) else {
         return;
     };
@@ -136,8 +140,12 @@ fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
             continue;
         }
         assert_eq!(topics["/log"]["schema"], "foxglove.Log");
+        for t in ["/state", "/contact", "/excitation"] {
+            assert_eq!(topics[t]["encoding"], "protobuf", "{name} {t}");
+        }
         if name == "scene" {
             assert_eq!(topics["/scene"]["schema"], "foxglove.SceneUpdate");
+            assert_eq!(topics["/scene"]["encoding"], "protobuf");
             assert!(topics["/scene"]["messages"].as_u64().unwrap() > 100, "{v}");
         }
         assert_eq!(
@@ -165,4 +173,43 @@ fn every_message_validates_against_its_schema_and_log_is_foxglove_log() {
         .and_then(|m| m.channel.schema.clone())
         .unwrap();
     assert_eq!(log_schema.data.as_ref(), official.as_slice());
+}
+
+/// The protobuf recording of a run, decoded by the PyPI `mcap-protobuf-support` and Google's
+/// `protobuf`, holds every number of the same run's JSON recording exactly, on every dense
+/// channel: both contacts and the scene (issue 23, part 3).
+#[test]
+fn python_decodes_the_protobuf_recording_as_the_json_one() {
+    let Some(python) = python_with(
+        "python_decodes_the_protobuf_recording_as_the_json_one",
+        &[("mcap", "mcap"), ("mcap-protobuf-support", "mcap_protobuf")],
+    ) else {
+        return;
+    };
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python_reader");
+    std::fs::create_dir_all(&dir).unwrap();
+    let files = ["protobuf", "json"].map(|e| {
+        let out = dir.join(format!("hammering-{e}.mcap"));
+        let (_, err, code) = rwsim(&[
+            "run",
+            "scenarios/hammering.toml",
+            "--set",
+            "recording.scene=true",
+            "--set",
+            &format!("recording.encoding={e}"),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(0), "{err}");
+        out
+    });
+    let v = common::python_json_of(&python, "compare_encodings.py", &[&files[0], &files[1]]);
+    assert!(v["mismatches"].as_array().unwrap().is_empty(), "{v}");
+    for t in ["/state", "/contact", "/excitation", "/scene"] {
+        assert!(v["compared"][t].as_u64().unwrap() > 100, "{t}: {v}");
+        assert_eq!(
+            v["encodings"][t],
+            serde_json::json!([["protobuf"], ["jsonschema"]])
+        );
+    }
 }

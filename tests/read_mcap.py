@@ -13,8 +13,10 @@ with open(sys.argv[1], "rb") as f:
     summary = None
     for schema, channel, message in reader.iter_messages():
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
-        if schema.encoding != "jsonschema":
+        if schema.encoding not in ("jsonschema", "protobuf"):
             raise SystemExit(f"{channel.topic}: schema encoding {schema.encoding}")
+        if schema.encoding == "protobuf":
+            continue
         data = json.loads(message.data)
         if channel.topic == "/events":
             events.append({"t_s": data["t_s"], "kind": data["kind"], "log_time": message.log_time})

@@ -310,12 +310,17 @@ fn read_recording(py: Python<'_>, path: &str) -> PyResult<String> {
         let complete = bytes.ends_with(b"\x89MCAP0\r\n");
         let (contents, stopped) = rwsim::record::read::contents(&bytes, !complete, |_| true);
         let mut topics = serde_json::Map::new();
-        for (_, m) in &contents.messages {
+        let decoder = rwsim::record::decode::Decoder::new(&contents);
+        for (channel, m) in &contents.messages {
             let t = topics.entry(m.topic.clone()).or_insert_with(
                 || serde_json::json!({"schema": m.schema, "log_time_ns": [], "messages": []}),
             );
-            let data: serde_json::Value = serde_json::from_slice(&m.data)
-                .map_err(|e| input(format!("{path}: a message on {} is not JSON: {e}", m.topic)))?;
+            let data = decoder.json(*channel, &m.data).map_err(|e| {
+                input(format!(
+                    "{path}: a message on {} cannot be read: {e}",
+                    m.topic
+                ))
+            })?;
             t["log_time_ns"]
                 .as_array_mut()
                 .expect("a list")

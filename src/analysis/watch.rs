@@ -73,6 +73,12 @@ pub fn record_options(case: &Case, settings: &Settings, record_every: u64) -> Re
     RecordOptions {
         start_ns: r.start_time_unix_s.saturating_mul(1_000_000_000),
         scene,
+        encoding: match r.encoding {
+            crate::scenario::types::RecordingEncoding::Protobuf => {
+                crate::record::Encoding::Protobuf
+            }
+            crate::scenario::types::RecordingEncoding::Json => crate::record::Encoding::Json,
+        },
     }
 }
 

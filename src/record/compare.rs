@@ -384,9 +384,10 @@ type Sampled = BTreeMap<String, BTreeMap<u64, serde_json::Map<String, serde_json
 
 fn sampled(bytes: &[u8], topics: &[&str]) -> Sampled {
     let mut out: Sampled = BTreeMap::new();
-    let (messages, _) = super::read::messages(bytes, true, |t| topics.contains(&t));
-    for m in messages {
-        if let Ok(serde_json::Value::Object(o)) = serde_json::from_slice(&m.data) {
+    let (contents, _) = super::read::contents(bytes, true, |t| topics.contains(&t));
+    let decoder = super::decode::Decoder::new(&contents);
+    for (channel, m) in contents.messages {
+        if let Ok(serde_json::Value::Object(o)) = decoder.json(channel, &m.data) {
             out.entry(m.topic).or_default().insert(m.log_time, o);
         }
     }

@@ -19,6 +19,8 @@ pub struct ChannelInfo {
     pub topic: String,
     /// Schema name.
     pub schema: String,
+    /// Message encoding: `protobuf` or `json`.
+    pub encoding: String,
     /// Messages read.
     pub message_count: u64,
     /// First log time \[s\].
@@ -261,7 +263,7 @@ impl MessagesRead {
             count: 0,
             range: None,
         };
-        for (_, m) in &contents.messages {
+        for (channel, m) in &contents.messages {
             let t = m.log_time.saturating_sub(start_ns) as f64 / 1e9;
             r.count += 1;
             r.range = Some(r.range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
@@ -271,6 +273,10 @@ impl MessagesRead {
                 .or_insert_with(|| ChannelInfo {
                     topic: m.topic.clone(),
                     schema: m.schema.clone(),
+                    encoding: contents
+                        .channels
+                        .get(channel)
+                        .map_or(String::new(), |c| c.message_encoding.clone()),
                     message_count: 0,
                     first_t_s: t,
                     last_t_s: t,
@@ -311,8 +317,8 @@ pub fn report(i: &Inspection) -> String {
     s += &format!("  messages     {}\n", i.message_count);
     for c in &i.channels {
         s += &format!(
-            "  {:<12} {:>8} messages  {:.9} .. {:.9} s  ({})\n",
-            c.topic, c.message_count, c.first_t_s, c.last_t_s, c.schema
+            "  {:<12} {:>8} messages  {:.9} .. {:.9} s  ({}, {})\n",
+            c.topic, c.message_count, c.first_t_s, c.last_t_s, c.schema, c.encoding
         );
     }
     let mut kinds: BTreeMap<String, usize> = BTreeMap::new();

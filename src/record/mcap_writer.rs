@@ -1,6 +1,10 @@
 //! The MCAP recorder, an [`Observer`] of the transient driver.
 
-use super::schema::{channels, Channels, ABSOLUTE_NAMES};
+use super::proto::{wire, Encoding};
+use super::schema::{
+    absolute_number, channels, contact_number, state_number, ChannelDef, Channels, ABSOLUTE_NAMES,
+    FE_NUMBER, T_NUMBER,
+};
 use super::summary::Summary;
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
@@ -114,18 +118,41 @@ pub(super) fn attach<W: std::io::Write + std::io::Seek>(
     })
 }
 
-/// Adds each channel (topic, schema name, JSON schema) with its schema; their ids by topic.
+/// Adds each channel with its schema, a flat channel's in `encoding`, the others' as JSON;
+/// their ids by topic.
 fn register(
     w: &mut mcap::Writer<Committed<File>>,
-    defs: impl Iterator<Item = (&'static str, &'static str, Vec<u8>)>,
+    defs: &[ChannelDef],
+    encoding: Encoding,
 ) -> Result<BTreeMap<&'static str, u16>, mcap::McapError> {
     let mut channels = BTreeMap::new();
-    for (topic, name, data) in defs {
-        let sid = w.add_schema(name, "jsonschema", &data)?;
-        let cid = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
-        channels.insert(topic, cid);
+    for d in defs {
+        let cid = match (&d.flat, encoding) {
+            (Some(f), Encoding::Protobuf) => {
+                let sid = w.add_schema(d.schema_name, "protobuf", &f.descriptor_set())?;
+                w.add_channel(sid, d.topic, "protobuf", &BTreeMap::new())?
+            }
+            _ => {
+                let sid = w.add_schema(d.schema_name, "jsonschema", &d.json_schema)?;
+                w.add_channel(sid, d.topic, "json", &BTreeMap::new())?
+            }
+        };
+        channels.insert(d.topic, cid);
     }
     Ok(channels)
+}
+
+/// Adds `/scene` (`foxglove.SceneUpdate`, Foxglove's official schema in `encoding`); its id.
+fn register_scene(
+    w: &mut mcap::Writer<Committed<File>>,
+    encoding: Encoding,
+) -> Result<u16, mcap::McapError> {
+    let (schema_encoding, schema, message_encoding) = match encoding {
+        Encoding::Protobuf => ("protobuf", super::proto::SCENE_UPDATE, "protobuf"),
+        Encoding::Json => ("jsonschema", super::scene::SCHEMA, "json"),
+    };
+    let sid = w.add_schema("foxglove.SceneUpdate", schema_encoding, schema)?;
+    w.add_channel(sid, "/scene", message_encoding, &BTreeMap::new())
 }
 
 /// The file of a recording being written: what was written since the last flush is held in
@@ -228,6 +255,8 @@ struct Encoder {
     /// Indices of the states on `/state`.
     recorded: Vec<usize>,
     options: RecordOptions,
+    /// `foxglove.SceneUpdate`, when `/scene` is protobuf.
+    scene_update: Option<prost_reflect::MessageDescriptor>,
 }
 
 /// What a recording holds beyond the trajectory, and its time axis.
@@ -237,6 +266,8 @@ pub struct RecordOptions {
     pub start_ns: u64,
     /// The `/scene` channel, if wanted.
     pub scene: Option<SceneOptions>,
+    /// The encoding of `/state`, `/contact`, `/excitation` and `/scene`.
+    pub encoding: Encoding,
 }
 
 /// How `/scene` is drawn.
@@ -293,14 +324,11 @@ impl Encoder {
             contact_keys,
             recorded,
         } = channels(tm);
-        let scene = options.scene.map(|_| {
-            (
-                "/scene",
-                "foxglove.SceneUpdate",
-                super::scene::SCHEMA.to_vec(),
-            )
-        });
-        let channels = register(&mut w, defs.into_iter().chain(scene)).map_err(|x| e(&x))?;
+        let mut channels = register(&mut w, &defs, options.encoding).map_err(|x| e(&x))?;
+        if options.scene.is_some() {
+            let id = register_scene(&mut w, options.encoding).map_err(|x| e(&x))?;
+            channels.insert("/scene", id);
+        }
         attach(
             &mut w,
             "scenario.toml",
@@ -331,6 +359,8 @@ impl Encoder {
             contact_keys,
             recorded,
             options,
+            scene_update: (options.scene.is_some() && options.encoding == Encoding::Protobuf)
+                .then(super::proto::scene_update),
         })
     }
 
@@ -339,7 +369,17 @@ impl Encoder {
         self.options.start_ns + (t_s * 1e9).round().max(0.0) as u64
     }
 
+    /// Writes `value` on `topic` as JSON.
     fn write(&mut self, topic: &str, t_s: f64, value: &impl serde::Serialize) {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        serde_json::to_writer(&mut buf, value).expect("message encodes");
+        self.put(topic, t_s, buf);
+    }
+
+    /// Writes the encoded message `buf` on `topic` (and keeps it as the next message buffer).
+    fn put(&mut self, topic: &str, t_s: f64, buf: Vec<u8>) {
+        self.buf = buf;
         if self.error.is_some() {
             return;
         }
@@ -357,8 +397,6 @@ impl Encoder {
             log_time,
             publish_time: log_time,
         };
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, value).expect("message encodes");
         if let Err(x) = w.write_to_known_channel(&header, &self.buf) {
             self.error = Some(x.to_string());
             return;
@@ -429,6 +467,65 @@ impl Encoder {
     fn sample(&mut self, s: &Sample<{ state::N }>) {
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
         let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
+        match self.options.encoding {
+            Encoding::Json => self.sample_json(s, absolute),
+            Encoding::Protobuf => self.sample_protobuf(s, absolute),
+        }
+        if let Some(sc) = self.options.scene {
+            if s.grid_index.is_none_or(|k| k.is_multiple_of(sc.every)) {
+                let modes: Vec<crate::system::Mode> = s.contacts().iter().map(|c| c.mode).collect();
+                let f = super::scene::frame(
+                    &self.tm,
+                    s.t_s,
+                    self.log_time_ns(s.t_s),
+                    &s.x,
+                    &modes,
+                    sc.exaggeration,
+                );
+                match &self.scene_update {
+                    None => self.write("/scene", s.t_s, &f),
+                    Some(d) => match super::proto::dynamic::from_json(d, &f) {
+                        Ok(b) => self.put("/scene", s.t_s, b),
+                        Err(x) => self.error = Some(format!("a /scene frame: {x}")),
+                    },
+                }
+            }
+        }
+    }
+
+    /// `/state`, `/contact` and `/excitation` of `s` as protobuf: each field in the order of
+    /// its schema, every field written (also a 0).
+    fn sample_protobuf(&mut self, s: &Sample<{ state::N }>, absolute: [f64; 5]) {
+        let mut b = std::mem::take(&mut self.buf);
+        b.clear();
+        wire::double(&mut b, T_NUMBER, s.t_s);
+        for &i in &self.recorded {
+            wire::double(&mut b, state_number(i), s.x[i]);
+        }
+        for (j, v) in absolute.into_iter().enumerate() {
+            wire::double(&mut b, absolute_number(j), v);
+        }
+        self.put("/state", s.t_s, b);
+        let mut b = std::mem::take(&mut self.buf);
+        b.clear();
+        wire::double(&mut b, T_NUMBER, s.t_s);
+        for (i, c) in s.contacts().iter().enumerate() {
+            let closed = f64::from(c.mode == crate::system::Mode::Contact);
+            wire::string(&mut b, contact_number(i, 0), c.mode.as_str());
+            wire::double(&mut b, contact_number(i, 1), c.lambda_n);
+            wire::double(&mut b, contact_number(i, 2), c.gap_m);
+            wire::double(&mut b, contact_number(i, 3), closed);
+        }
+        self.put("/contact", s.t_s, b);
+        let mut b = std::mem::take(&mut self.buf);
+        b.clear();
+        wire::double(&mut b, T_NUMBER, s.t_s);
+        wire::double(&mut b, FE_NUMBER, s.input_n);
+        self.put("/excitation", s.t_s, b);
+    }
+
+    /// `/state`, `/contact` and `/excitation` of `s` as JSON objects.
+    fn sample_json(&mut self, s: &Sample<{ state::N }>, absolute: [f64; 5]) {
         let mut fields = [("", 0.0); state::N + 5];
         let n = self.recorded.len();
         for (f, &i) in fields.iter_mut().zip(&self.recorded) {
@@ -478,20 +575,6 @@ impl Encoder {
                 fe_n: s.input_n,
             },
         );
-        if let Some(sc) = self.options.scene {
-            if s.grid_index.is_none_or(|k| k.is_multiple_of(sc.every)) {
-                let modes: Vec<crate::system::Mode> = s.contacts().iter().map(|c| c.mode).collect();
-                let f = super::scene::frame(
-                    &self.tm,
-                    s.t_s,
-                    self.log_time_ns(s.t_s),
-                    &s.x,
-                    &modes,
-                    sc.exaggeration,
-                );
-                self.write("/scene", s.t_s, &f);
-            }
-        }
     }
 
     fn event(&mut self, e: &Event) {

@@ -1,7 +1,10 @@
 //! The channels of a recording and their JSON schemas: `/state` (the integrated states as
 //! deviations, and the absolute positions), `/contact` (per contact: mode, lambda, gap),
 //! `/excitation` (F_e), `/events`, `/summary`, and `/log` (the events in words for
-//! Foxglove's Log panel, Foxglove's own schema).
+//! Foxglove's Log panel, Foxglove's own schema). The dense channels (`/state`, `/contact`,
+//! `/excitation`) are declared once as flat messages ([`FlatSchema`]), from which both their
+//! protobuf descriptor and their JSON schema come; their field numbers are fixed per quantity.
+use super::proto::flat::{Field, FlatSchema, Kind};
 use crate::system::{state, TimeModel};
 use serde_json::json;
 
@@ -43,7 +46,7 @@ fn number(description: &str) -> serde_json::Value {
 }
 
 fn time() -> serde_json::Value {
-    number("simulated time from the start of the run [s] (log_time is this plus the recording's start time)")
+    number(TIME)
 }
 
 /// An object schema whose properties are all required but those in `optional`.
@@ -88,14 +91,91 @@ fn velocity_pair(when: &str) -> serde_json::Value {
     })
 }
 
+/// One channel of a recording.
+pub struct ChannelDef {
+    /// Topic.
+    pub topic: &'static str,
+    /// Schema name (also the protobuf message's full name).
+    pub schema_name: &'static str,
+    /// The JSON schema (the `json` encoding).
+    pub json_schema: Vec<u8>,
+    /// The protobuf message (the `protobuf` encoding of a dense channel); None: JSON in both.
+    pub flat: Option<FlatSchema>,
+}
+
 /// The channels of a recording of `tm`.
 pub struct Channels {
-    /// (topic, schema name, JSON schema) per channel.
-    pub defs: Vec<(&'static str, &'static str, Vec<u8>)>,
+    /// The channels.
+    pub defs: Vec<ChannelDef>,
     /// `/contact` field names per contact: (mode, lambda, gap, in_contact).
     pub contact_keys: Vec<[String; 4]>,
-    /// Indices of the states on `/state` (only those the model integrates).
+    /// Indices of the states on `/state`.
     pub recorded: Vec<usize>,
+}
+
+/// Field number of `t_s` in every flat message.
+pub const T_NUMBER: u32 = 1;
+
+/// Field number of state `i` (of [`state::NAMES`]) on `/state`: 2 + i.
+pub fn state_number(i: usize) -> u32 {
+    2 + i as u32
+}
+
+/// Field number of absolute position `j` (of [`ABSOLUTE_NAMES`]) on `/state`: 20 + j.
+pub fn absolute_number(j: usize) -> u32 {
+    20 + j as u32
+}
+
+/// Field number of the `k`-th field (mode, lambda, gap, in_contact) of contact `c` on
+/// `/contact`: 2 + 4 c + k.
+pub fn contact_number(c: usize, k: usize) -> u32 {
+    2 + 4 * c as u32 + k as u32
+}
+
+/// Field number of `fe_n` on `/excitation`.
+pub const FE_NUMBER: u32 = 2;
+
+/// The values of a contact's mode field.
+const MODES: [&str; 2] = ["contact", "separated"];
+
+fn double(name: &str, number: u32, description: String) -> Field {
+    Field {
+        name: name.to_string(),
+        number,
+        kind: Kind::Double,
+        description,
+    }
+}
+
+const TIME: &str = "simulated time from the start of the run [s] (log_time is this plus the recording's start time)";
+
+/// The JSON schema of a flat message: every field required, a number or (a contact's mode)
+/// one of [`MODES`].
+fn json_schema(s: &FlatSchema) -> Vec<u8> {
+    let props: Vec<(&str, serde_json::Value)> = s
+        .fields
+        .iter()
+        .map(|f| {
+            let v = match f.kind {
+                Kind::Double => number(&f.description),
+                Kind::String => {
+                    json!({"type": "string", "enum": MODES, "description": f.description})
+                }
+            };
+            (f.name.as_str(), v)
+        })
+        .collect();
+    schema(&s.description, &props)
+}
+
+/// The flat channel `topic` of `s`.
+fn flat(topic: &'static str, schema_name: &'static str, s: FlatSchema) -> ChannelDef {
+    ChannelDef {
+        topic,
+        schema_name,
+        json_schema: json_schema(&s),
+        flat: Some(s),
+    }
 }
 
 /// The channels of a recording of `tm`.
@@ -107,30 +187,34 @@ pub fn channels(tm: &TimeModel) -> Channels {
         .iter()
         .map(|c| ["mode", "lambda_n", "gap_m", "in_contact"].map(|k| format!("{}_{k}", c.name)))
         .collect();
+    let excitation = FlatSchema {
+        name: "Excitation",
+        description: "the actuator force".into(),
+        fields: vec![
+            double("t_s", T_NUMBER, TIME.into()),
+            double("fe_n", FE_NUMBER, "actuator force F_e [N]".into()),
+        ],
+    };
     let defs = vec![
-        (
-            "/state",
-            "rwsim.State",
-            schema("the integrated state (deviations from the preloaded equilibrium) and the absolute positions", &state_properties(&recorded)),
-        ),
-        (
+        flat("/state", "rwsim.State", state_schema(&recorded)),
+        flat(
             "/contact",
             "rwsim.Contact",
-            schema(
-                "per contact: mode, force and gap",
-                &contact_properties(tm, &contact_keys),
-            ),
+            contact_schema(tm, &contact_keys),
         ),
-        (
-            "/excitation",
-            "rwsim.Excitation",
-            schema(
-                "the actuator force",
-                &[("t_s", time()), ("fe_n", number("actuator force F_e [N]"))],
-            ),
-        ),
-        ("/events", "rwsim.Event", event_schema()),
-        ("/log", "foxglove.Log", super::log::SCHEMA.to_vec()),
+        flat("/excitation", "rwsim.Excitation", excitation),
+        ChannelDef {
+            topic: "/events",
+            schema_name: "rwsim.Event",
+            json_schema: event_schema(),
+            flat: None,
+        },
+        ChannelDef {
+            topic: "/log",
+            schema_name: "foxglove.Log",
+            json_schema: super::log::SCHEMA.to_vec(),
+            flat: None,
+        },
     ];
     Channels {
         defs,
@@ -139,54 +223,66 @@ pub fn channels(tm: &TimeModel) -> Channels {
     }
 }
 
-/// The fields of `/state`: time, the `recorded` states, the absolute positions.
-fn state_properties(recorded: &[usize]) -> Vec<(&'static str, serde_json::Value)> {
-    let mut props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
-    props.extend(
-        recorded
-            .iter()
-            .map(|&i| (state::NAMES[i], number(STATE_DESCRIPTIONS[i]))),
-    );
-    props.extend(
+/// `/state`: time, the `recorded` states, the absolute positions.
+fn state_schema(recorded: &[usize]) -> FlatSchema {
+    let mut fields = vec![double("t_s", T_NUMBER, TIME.into())];
+    fields.extend(recorded.iter().map(|&i| {
+        double(
+            state::NAMES[i],
+            state_number(i),
+            STATE_DESCRIPTIONS[i].into(),
+        )
+    }));
+    fields.extend(
         ABSOLUTE_NAMES
             .iter()
             .zip(ABSOLUTE_DESCRIPTIONS)
-            .map(|(n, d)| (*n, number(d))),
+            .enumerate()
+            .map(|(j, (n, d))| double(n, absolute_number(j), d.into())),
     );
-    props
+    FlatSchema {
+        name: "State",
+        description:
+            "the integrated state (deviations from the preloaded equilibrium) and the absolute positions"
+                .into(),
+        fields,
+    }
 }
 
-/// The fields of `/contact`: time, and per contact its mode, force, gap and closed flag
-/// (named by `keys`).
-fn contact_properties<'a>(
-    tm: &TimeModel,
-    keys: &'a [[String; 4]],
-) -> Vec<(&'a str, serde_json::Value)> {
-    let mut props: Vec<(&str, serde_json::Value)> = vec![("t_s", time())];
-    for ([mode, lambda, gap, closed], c) in keys.iter().zip(tm.contact_defs()) {
-        let n = c.name;
-        props.push((
-            mode,
-            json!({"type": "string", "enum": ["contact", "separated"], "description": format!("mode of the {n} contact: contact (closed) or separated (open)")}),
-        ));
-        props.push((
+/// `/contact`: time, and per contact its mode, force, gap and closed flag (named by `keys`).
+fn contact_schema(tm: &TimeModel, keys: &[[String; 4]]) -> FlatSchema {
+    let mut fields = vec![double("t_s", T_NUMBER, TIME.into())];
+    for (c, ([mode, lambda, gap, closed], def)) in keys.iter().zip(tm.contact_defs()).enumerate() {
+        let n = def.name;
+        fields.push(Field {
+            name: mode.clone(),
+            number: contact_number(c, 0),
+            kind: Kind::String,
+            description: format!("mode of the {n} contact: contact (closed) or separated (open)"),
+        });
+        fields.push(double(
             lambda,
-            number(&format!("{n} contact force lambda [N] (0 while separated)")),
+            contact_number(c, 1),
+            format!("{n} contact force lambda [N] (0 while separated)"),
         ));
-        props.push((
+        fields.push(double(
             gap,
-            number(&format!(
-                "{n} gap [m]: how far apart the surfaces are (0 while in contact)"
-            )),
+            contact_number(c, 2),
+            format!("{n} gap [m]: how far apart the surfaces are (0 while in contact)"),
         ));
-        props.push((
+        fields.push(double(
             closed,
-            number(&format!(
+            contact_number(c, 3),
+            format!(
                 "1 while the {n} contact is closed, 0 while open (for plots and state transitions)"
-            )),
+            ),
         ));
     }
-    props
+    FlatSchema {
+        name: "Contact",
+        description: "per contact: mode, force and gap".into(),
+        fields,
+    }
 }
 
 /// The schema of `/events`.

@@ -36,6 +36,36 @@ pub fn case<'a>(r: &'a FreqReport, label: &str) -> &'a FreqCase {
         .unwrap_or_else(|| panic!("no case {label}"))
 }
 
+/// A message the mcap crate read, as the JSON object it stands for in either encoding (the
+/// protobuf ones decoded through their channel's descriptor set, parsed once per schema).
+pub fn decoded(m: &mcap::Message) -> serde_json::Value {
+    use std::cell::RefCell;
+    use std::collections::HashMap;
+    thread_local! {
+        static SCHEMAS: RefCell<HashMap<(String, Vec<u8>), rwsim::record::decode::Decoder>> =
+            RefCell::new(HashMap::new());
+    }
+    let s = m
+        .channel
+        .schema
+        .as_ref()
+        .expect("every channel has a schema");
+    let key = (m.channel.message_encoding.clone(), s.data.to_vec());
+    SCHEMAS.with(|c| {
+        let mut c = c.borrow_mut();
+        let d = c.entry(key).or_insert_with(|| {
+            rwsim::record::decode::Decoder::of_schema(
+                &s.name,
+                &s.encoding,
+                &s.data,
+                &m.channel.message_encoding,
+            )
+        });
+        d.json(0, &m.data)
+            .unwrap_or_else(|e| panic!("{}: {e}", m.channel.topic))
+    })
+}
+
 /// Relative deviation |a/b - 1|.
 pub fn rel(a: f64, b: f64) -> f64 {
     (a / b - 1.0).abs()
@@ -142,7 +172,7 @@ pub fn rewrite_recording(
             )
             .unwrap()
         });
-        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let v = decoded(&m);
         if keep(&m.channel.topic, &v) {
             let header = mcap::records::MessageHeader {
                 channel_id: id,
@@ -211,13 +241,22 @@ pub fn python_json(
     script: &str,
     recording: &std::path::Path,
 ) -> serde_json::Value {
+    python_json_of(python, script, &[recording])
+}
+
+/// [`python_json`] with several recordings as the script's arguments.
+pub fn python_json_of(
+    python: &std::path::Path,
+    script: &str,
+    recordings: &[&std::path::Path],
+) -> serde_json::Value {
     let py = std::process::Command::new(python)
         .arg(
             PathBuf::from(env!("CARGO_MANIFEST_DIR"))
                 .join("tests")
                 .join(script),
         )
-        .arg(recording)
+        .args(recordings)
         .output()
         .expect("the Python interpreter runs");
     assert!(

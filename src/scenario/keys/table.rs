@@ -654,6 +654,13 @@ pub static KEYS: &[Key] = &[
         Range::closed(1.0, 1e9),
         "magnification of the displacements in /scene (bodies in mm, motions in nm to um)",
     ),
+    Key::new(
+        "recording.encoding",
+        Kind::Choice(&["protobuf", "json"]),
+        "",
+        NO_RANGE,
+        "encoding of /state, /contact, /excitation and /scene: protobuf (a FileDescriptorSet per channel) or JSON (a JSON schema per channel)",
+    ),
     // [population]
     Key::new(
         "population.samples",

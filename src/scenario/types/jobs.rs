@@ -285,6 +285,20 @@ pub struct RecordingSpec {
     /// Magnification of the displacements in `/scene` \[-\] (the bodies are drawn in
     /// millimetres, they move by nanometres to micrometres).
     pub scene_exaggeration: f64,
+    /// The encoding of the dense channels (`/state`, `/contact`, `/excitation`, `/scene`):
+    /// protobuf (the default) or JSON.
+    pub encoding: RecordingEncoding,
+}
+
+/// How a recording's dense channels are encoded (`recording.encoding`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecordingEncoding {
+    /// Protobuf, each channel with its FileDescriptorSet.
+    #[default]
+    Protobuf,
+    /// JSON, each channel with its JSON schema.
+    Json,
 }
 
 impl Default for RecordingSpec {
@@ -294,6 +308,7 @@ impl Default for RecordingSpec {
             scene: false,
             scene_rate_hz: None,
             scene_exaggeration: 1000.0,
+            encoding: RecordingEncoding::Protobuf,
         }
     }
 }

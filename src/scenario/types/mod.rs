@@ -14,7 +14,7 @@ pub use ear::{
 };
 pub use jobs::{
     AudioDrive, CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec,
-    PreloadSetup, RecordingSpec, TransientSpec,
+    PreloadSetup, RecordingEncoding, RecordingSpec, TransientSpec,
 };
 pub use study::{
     CalibrateKey, CalibrateSpec, CorrelationSpec, DesignSpec, DistributionKind, PopulationSpec,
