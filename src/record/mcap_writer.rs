@@ -15,7 +15,8 @@ use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
 
 /// Chunk size \[bytes of uncompressed messages\]: each chunk is finished and flushed to the
-/// file when it reaches this size, so a killed run loses at most the chunk being written.
+/// file when it reaches this size, so a killed run loses at most the chunk being written (and
+/// the samples queued for the writer, `IN_FLIGHT`).
 pub const CHUNK_BYTES: usize = 64 * 1024;
 
 /// Why a recording failed.
@@ -587,6 +588,13 @@ impl Encoder {
 /// Samples per message batch handed to the writer thread (about half a chunk of JSON).
 const BATCH: usize = 32;
 
+/// Batches queued for the writer thread at most, beside the one it encodes: the integration
+/// runs ahead while the writer compresses a finished chunk (one batch in flight made the two
+/// threads wait for each other: the default run 25-29 ms against 22-24 ms, the x10 run 180
+/// against 145 ms), and a killed run loses at most these, about 300 samples, besides the chunk
+/// being written.
+const IN_FLIGHT: usize = 8;
+
 /// What the observer hands to the writer thread.
 enum Msg {
     Sample(Sample<{ state::N }>),
@@ -624,8 +632,7 @@ impl McapRecorder {
     ) -> Result<Self, RecordError> {
         let mut enc = Encoder::create(path, tm, scenario, metadata, options)?;
         let file = enc.file.clone();
-        // Two batches in flight at most: a killed run loses little more than a chunk.
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Msg>>(1);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Msg>>(IN_FLIGHT);
         let handle = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || {
