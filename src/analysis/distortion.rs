@@ -78,24 +78,32 @@ fn db(ratio: f64) -> f64 {
     20.0 * ratio.max(1e-300).log10()
 }
 
-/// Amplitudes A(m f / 6) for m = 0..=60 in one pass: per sample one phasor z = exp(-j w t / 6)
-/// and its powers (f/3, f/2 and the harmonics up to 10 f are all multiples of f/6).
+/// Amplitudes A(m f / 6) in one pass for the m that the analysis reads (2 and 3: f/3 and f/2;
+/// 6 k for k = 1..=10: the harmonics; the other entries stay 0): per sample the phasor
+/// z = exp(j w t / 6) and z^2, z^3, z^6 from it, then the harmonics by repeated products with
+/// z^6 (12 complex products a sample instead of 60).
 fn sixth_spectrum(t: &[f64], v: &[f64], f_hz: f64) -> [f64; 61] {
     let mean = v.iter().sum::<f64>() / v.len() as f64;
     let w = 2.0 * PI * f_hz / 6.0;
+    let mul = |(a, b): (f64, f64), (c, d): (f64, f64)| (a * c - b * d, b * c + a * d);
     let mut re = [0.0; 61];
     let mut im = [0.0; 61];
     for (ti, vi) in t.iter().zip(v) {
         let (s1, c1) = (w * ti).sin_cos();
         let d = vi - mean;
-        let (mut c, mut s) = (1.0, 0.0);
-        for m in 1..=60 {
-            // (c + j s) *= (c1 + j s1)
-            let (c2, s2) = (c * c1 - s * s1, s * c1 + c * s1);
-            c = c2;
-            s = s2;
-            re[m] += d * c;
-            im[m] += d * s;
+        let z1 = (c1, s1);
+        let z2 = mul(z1, z1);
+        let z3 = mul(z2, z1);
+        let z6 = mul(z3, z3);
+        for (m, z) in [(2, z2), (3, z3)] {
+            re[m] += d * z.0;
+            im[m] += d * z.1;
+        }
+        let mut z = z6;
+        for k in 1..=10 {
+            re[6 * k] += d * z.0;
+            im[6 * k] += d * z.1;
+            z = mul(z, z6);
         }
     }
     let n = v.len() as f64;
@@ -237,12 +245,27 @@ mod tests {
         let t = grid(f, 36, per);
         let v: Vec<f64> = t
             .iter()
-            .map(|&t| (2.0 * PI * f * t).sin().powi(3) + 0.3 * (2.0 * PI * f * t / 3.0).cos())
+            .map(|&t| {
+                let w = 2.0 * PI * f * t;
+                w.sin().powi(3)
+                    + 0.3 * (w / 3.0).cos()
+                    + 0.2 * (w / 2.0 + 0.4).sin()
+                    + 0.01 * (7.0 * w).cos()
+            })
             .collect();
         let spec = sixth_spectrum(&t, &v, f);
-        for (m, got) in spec.iter().enumerate().skip(1) {
+        let bins = [2, 3].into_iter().chain((1..=10).map(|k| 6 * k));
+        for m in bins {
             let direct = amplitude(&t, &v, m as f64 * f / 6.0);
-            assert!((got - direct).abs() < 1e-12, "bin {m}: {got} vs {direct}");
+            assert!(
+                (spec[m] - direct).abs() < 1e-12,
+                "bin {m}: {} vs {direct}",
+                spec[m]
+            );
+        }
+        // The signal's own lines: f/3, f/2, f (3/4 of sin^3), 3 f (1/4), 7 f.
+        for (m, a) in [(2, 0.3), (3, 0.2), (6, 0.75), (18, 0.25), (42, 0.01)] {
+            assert!((spec[m] - a).abs() < 1e-12, "bin {m}: {} vs {a}", spec[m]);
         }
     }
 
