@@ -10,9 +10,10 @@
 //! The error norm is the RMS over the active states of e_i / (atol_i + rtol max(|y_i|,
 //! |y_new,i|)); a step with norm <= 1 is accepted. The step size follows the PI controller of
 //! Hairer & Wanner (Solving ODEs II, IV.2, Eq. 2.43c, as in DOPRI5):
-//! h_new = h / clamp(err^(alpha) / err_prev^(beta) / 0.9, 1/10, 5), alpha = 0.2 - 0.75 beta,
-//! beta = 0.04, err_prev >= 1e-4; after a rejection h_new = h / max(1, err^(1/5) / 0.9) without
-//! growth. The first step follows Hairer, Norsett & Wanner (Solving ODEs I, II.4).
+//! h_new = h / clamp(err^(alpha) / err_prev^(beta) / 0.9, 1/5, 10) (at most 5 times larger, at
+//! least 10 times smaller), alpha = 0.2 - 0.75 beta, beta = 0.04, err_prev >= 1e-4; after a
+//! rejection h_new = h / clamp(err^(alpha) / 0.9, 1, 5), without growth. The first step
+//! follows Hairer, Norsett & Wanner (Solving ODEs I, II.4).
 //! The dense output on the last step is y(t + theta h) = y + h sum_i b_i(theta) k_i with the
 //! quartic polynomials b_i(theta) of the pair (order 4).
 //!
@@ -116,6 +117,10 @@ const P: [[f64; 4]; 7] = [
 
 /// The PI controller's beta and its safety factor.
 const BETA: f64 = 0.04;
+/// The PI controller's alpha = 0.2 - 0.75 beta.
+const ALPHA: f64 = 0.2 - 0.75 * BETA;
+/// ln of the floor 1e-4 of err_prev.
+const LN_ERR_FLOOR: f64 = -9.210_340_371_976_182;
 const SAFETY: f64 = 0.9;
 
 /// Why a step could not be taken.
@@ -146,7 +151,8 @@ pub struct Tsit5<const N: usize> {
     weight: SVector<f64, N>,
     atol: SVector<f64, N>,
     rtol: f64,
-    err_prev: f64,
+    /// ln err_prev, err_prev >= 1e-4.
+    ln_err_prev: f64,
     /// Rejected step trials so far (the driver counts the accepted steps).
     pub rejected: usize,
 }
@@ -176,7 +182,7 @@ impl<const N: usize> Tsit5<N> {
             weight,
             atol,
             rtol,
-            err_prev: 1e-4,
+            ln_err_prev: LN_ERR_FLOOR,
             rejected: 0,
         };
         s.eval(f, t0, &y0, 6);
@@ -282,11 +288,14 @@ impl<const N: usize> Tsit5<N> {
                 rejected_now = true;
                 continue;
             }
-            let fac11 = err.powf(0.2 - 0.75 * BETA);
+            // err^alpha / err_prev^beta as one exp of logarithms (one ln and one exp a step
+            // instead of two pow).
+            let ln_err = err.ln();
             if err <= 1.0 {
-                let fac = (fac11 / self.err_prev.powf(BETA) / SAFETY).clamp(0.2, 10.0);
+                let fac =
+                    ((ALPHA * ln_err - BETA * self.ln_err_prev).exp() / SAFETY).clamp(0.2, 10.0);
                 let grown = h / fac;
-                self.err_prev = err.max(1e-4);
+                self.ln_err_prev = ln_err.max(LN_ERR_FLOOR);
                 self.t_prev = self.t;
                 self.y_prev = self.y;
                 self.t = if last { t_stop } else { self.t + h };
@@ -299,7 +308,7 @@ impl<const N: usize> Tsit5<N> {
             }
             self.rejected += 1;
             rejected_now = true;
-            self.h = h / (fac11 / SAFETY).clamp(1.0, 5.0);
+            self.h = h / ((ALPHA * ln_err).exp() / SAFETY).clamp(1.0, 5.0);
         }
     }
 
