@@ -1,6 +1,7 @@
 //! Actuator excitation F_e(t) (docs/MODEL.md, "The time domain"): a ramped sinusoid, a linear chirp, a force step,
 //! a sampled waveform (audio) or nothing.
 
+use crate::math::phasor::Phasor;
 use crate::math::spline::UniformSpline;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -31,6 +32,20 @@ impl RampedSine {
     /// F_e(t) \[N\].
     pub fn force_n(&self, t_s: f64) -> f64 {
         self.amplitude_n * ramp(t_s, self.ramp_end_s()) * (2.0 * PI * self.frequency_hz * t_s).sin()
+    }
+
+    /// [`Self::force_n`] with both sines from `p`'s phasors (one `sin_cos` per step instead of
+    /// up to two `sin` per stage, [`crate::math::phasor`]).
+    pub fn force_n_with(&self, t_s: f64, p: &Phasors) -> f64 {
+        let ramp_s = self.ramp_end_s();
+        let w = if t_s <= 0.0 {
+            0.0
+        } else if t_s < ramp_s {
+            p.ramp.sin(PI / (2.0 * ramp_s), t_s).powi(2)
+        } else {
+            1.0
+        };
+        self.amplitude_n * w * p.sine.sin(2.0 * PI * self.frequency_hz, t_s)
     }
 
     /// End of the ramp \[s\].
@@ -130,7 +145,23 @@ pub enum Excitation {
     Sampled(Sampled),
 }
 
+/// The phasors of one integration's ramped sine: its sine and its ramp's.
+#[derive(Debug, Clone, Default)]
+pub struct Phasors {
+    sine: Phasor,
+    ramp: Phasor,
+}
+
 impl Excitation {
+    /// F_e(t) \[N\] during an integration that owns `p`: a ramped sine from its phasors (the
+    /// same force within the rounding of its angle), the others as [`Self::force_n`].
+    pub fn force_n_with(&self, t_s: f64, p: &Phasors) -> f64 {
+        match self {
+            Self::Sine(s) => s.force_n_with(t_s, p),
+            _ => self.force_n(t_s),
+        }
+    }
+
     /// F_e(t) \[N\].
     pub fn force_n(&self, t_s: f64) -> f64 {
         match self {

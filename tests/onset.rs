@@ -32,11 +32,7 @@ fn lifts(text: &str, freq_hz: f64, amplitude_n: f64) -> bool {
         &case.scenario.transient,
         &case.scenario.excitation,
     );
-    let sys = Driven {
-        tm: &p.tm,
-        excitation: &p.excitation,
-        stops_s: &[],
-    };
+    let sys = Driven::new(&p.tm, &p.excitation, &[]);
     let tm: &TimeModel = &p.tm;
     let mut o = Lifts(false);
     // The observer stops the run at the lift-off (the driver reports it as interrupted).

@@ -155,11 +155,7 @@ fn burst_lifts_off(
         }
     }
     let exc = Excitation::Sine(exc);
-    let sys = Driven {
-        tm,
-        excitation: &exc,
-        stops_s: &[],
-    };
+    let sys = Driven::new(tm, &exc, &[]);
     let t = &case.scenario.transient;
     let f = match exc {
         Excitation::Sine(s) => s.frequency_hz,
@@ -251,11 +247,7 @@ fn hold(
     options: RunOptions<'_>,
 ) -> Result<(Probes, super::watch::Watched), CaseError> {
     // The probe times are breakpoints: the integration stops exactly there.
-    let sys = Driven {
-        tm: &prepared.tm,
-        excitation: &prepared.excitation,
-        stops_s: times,
-    };
+    let sys = Driven::new(&prepared.tm, &prepared.excitation, times);
     let mut probes = Probes {
         at: Vec::new(),
         last: None,

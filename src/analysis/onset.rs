@@ -145,11 +145,7 @@ pub(super) fn min_contact_force_n(
         ..base
     };
     let exc: Excitation = super::prepare::excitation_of(x, amplitude_n);
-    let sys = Held(Driven {
-        tm,
-        excitation: &exc,
-        stops_s: &[],
-    });
+    let sys = Held(Driven::new(tm, &exc, &[]));
     let start = (0.0, tm.eq.preload_n);
     let mut obs = MinForce {
         tm,

@@ -178,11 +178,7 @@ pub fn simulate_ear(
     settings: &Settings,
     observer: &mut dyn Observer<N>,
 ) -> Result<Stats, TransientError> {
-    let sys = Driven {
-        tm,
-        excitation: exc,
-        stops_s: &[],
-    };
+    let sys = Driven::new(tm, exc, &[]);
     simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
 }
 

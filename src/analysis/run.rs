@@ -382,11 +382,7 @@ fn integrate(
     options: RunOptions<'_>,
 ) -> Result<super::watch::Watched, CaseError> {
     let label = &case.label;
-    let sys = Driven {
-        tm: &prepared.tm,
-        excitation: &prepared.excitation,
-        stops_s: &[],
-    };
+    let sys = Driven::new(&prepared.tm, &prepared.excitation, &[]);
     let mut tee;
     let observer: &mut dyn Observer<N> = match audio {
         Some(a) => {

@@ -129,11 +129,7 @@ mod tests {
             x[H] = y_h - tm.eq.y_h_m;
             x[SM] = x[H];
             x[D_RW] = y_h - r.y_cf_m;
-            let sys = Driven {
-                tm: &tm,
-                excitation: &Excitation::None,
-                stops_s: &[],
-            };
+            let sys = Driven::new(&tm, &Excitation::None, &[]);
             let modes = [Mode::Contact, Mode::Separated];
             let t = 1e6; // long after any shift
             let mut dx = [0.0; N];

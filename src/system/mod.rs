@@ -213,7 +213,7 @@ impl TimeModel {
 }
 
 /// The ear driven by an excitation: what the driver integrates.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Driven<'a> {
     /// The time model.
     pub tm: &'a TimeModel,
@@ -221,6 +221,25 @@ pub struct Driven<'a> {
     pub excitation: &'a Excitation,
     /// Extra times at which the integration stops exactly (probes) \[s\].
     pub stops_s: &'a [f64],
+    /// The excitation's phasors, this integration's own.
+    phasors: crate::excitation::Phasors,
+}
+
+impl<'a> Driven<'a> {
+    /// `tm` driven by `excitation`, stopping exactly at `stops_s`.
+    pub fn new(tm: &'a TimeModel, excitation: &'a Excitation, stops_s: &'a [f64]) -> Self {
+        Self {
+            tm,
+            excitation,
+            stops_s,
+            phasors: Default::default(),
+        }
+    }
+
+    /// F_e(t) \[N\].
+    fn fe_n(&self, t: f64) -> f64 {
+        self.excitation.force_n_with(t, &self.phasors)
+    }
 }
 
 impl Hybrid<N> for Driven<'_> {
@@ -228,14 +247,13 @@ impl Hybrid<N> for Driven<'_> {
         &self.tm.contacts
     }
     fn rhs(&self, modes: &Modes, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.tm.rhs(modes, t, x, self.excitation.force_n(t), dx)
+        self.tm.rhs(modes, t, x, self.fe_n(t), dx)
     }
     fn jacobian(&self, modes: &Modes, t: f64, x: &[f64]) -> SMatrix<f64, N, N> {
         self.tm.jacobian(modes, t, x)
     }
     fn contact_force_n(&self, i: usize, modes: &Modes, t: f64, x: &[f64]) -> f64 {
-        self.tm
-            .contact_force_n(i, modes, t, x, self.excitation.force_n(t))
+        self.tm.contact_force_n(i, modes, t, x, self.fe_n(t))
     }
     fn gap_m(&self, i: usize, x: &[f64]) -> f64 {
         self.tm.gap_m(i, x)
@@ -251,7 +269,7 @@ impl Hybrid<N> for Driven<'_> {
         self.tm.atol(atol_m)
     }
     fn input_n(&self, t: f64) -> f64 {
-        self.excitation.force_n(t)
+        self.fe_n(t)
     }
     fn input_period_s(&self) -> Option<f64> {
         self.excitation.period_s()

@@ -124,11 +124,7 @@ fn compliant_gaps_close_where_compression_meets_penetration() {
     assert!((tm.gap_m(WALL, &x) - 2e-7).abs() < 1e-18);
     // The housing 3e-7 back: the wall penetrated by 1e-7; closing sets delta_w to it.
     x[H] = -3e-7;
-    let d = Driven {
-        tm: &tm,
-        excitation: &Excitation::None,
-        stops_s: &[],
-    };
+    let d = Driven::new(&tm, &Excitation::None, &[]);
     d.close(WALL, &mut x);
     assert!((x[D_W] - 1e-7).abs() < 1e-20 && tm.gap_m(WALL, &x).abs() < 1e-20);
     let f = tm.contact_force_n(WALL, &[Mode::Separated, Mode::Contact], 0.0, &x, 0.0);

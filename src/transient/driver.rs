@@ -78,7 +78,7 @@ pub(super) fn velocities(def: &ContactDef, x: &[f64]) -> [f64; 2] {
 /// let p = rwsim::analysis::prepare::prepare(case).expect("an equilibrium");
 /// let settings =
 ///     rwsim::analysis::prepare::transient_settings(&case.scenario.transient, &case.scenario.excitation);
-/// let sys = Driven { tm: &p.tm, excitation: &p.excitation, stops_s: &[] };
+/// let sys = Driven::new(&p.tm, &p.excitation, &[]);
 /// let mut count = LiftOffs::default();
 /// let stats = simulate(&sys, p.tm.initial, p.tm.initial_modes(), &settings, &mut count)
 ///     .expect("integrated");
