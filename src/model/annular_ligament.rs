@@ -45,6 +45,16 @@ pub enum LigamentLaw {
     },
 }
 
+/// r^n without the general pow for a whole exponent up to 20 (the range the key allows;
+/// the hot path of the ligament's law): repeated products, within a few ulps of powf.
+fn pow(r: f64, n: f64) -> f64 {
+    if n.fract() == 0.0 && (1.0..=20.0).contains(&n) {
+        r.powi(n as i32)
+    } else {
+        r.powf(n)
+    }
+}
+
 impl LigamentLaw {
     /// The reference calibration (docs/MODEL.md, "The annular ligament"): quadratic with c_ar and y0.
     pub fn quadratic(c_n_per_m: f64, y0_m: f64) -> Self {
@@ -69,16 +79,7 @@ impl LigamentLaw {
                 c_n_per_m,
                 y0_m,
                 exponent,
-            } => {
-                let r = a / y0_m;
-                // The reference calibration's exponent 2 without the general pow (hot path).
-                let rn = if *exponent == 2.0 {
-                    r * r
-                } else {
-                    r.powf(*exponent)
-                };
-                c_n_per_m * (1.0 + rn)
-            }
+            } => c_n_per_m * (1.0 + pow(a / y0_m, *exponent)),
             Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * (a / y0_m).exp(),
             Self::Tabulated { y_m, k_n_per_m } => interp::linear_clamped(y_m, k_n_per_m, a),
         }
@@ -94,13 +95,8 @@ impl LigamentLaw {
                 y0_m,
                 exponent,
             } => {
-                if *exponent == 2.0 {
-                    let r = a / y0_m;
-                    c_n_per_m * a * (1.0 + r * r / 3.0)
-                } else {
-                    c_n_per_m
-                        * (a + a.powf(exponent + 1.0) / ((exponent + 1.0) * y0_m.powf(*exponent)))
-                }
+                // c (a + a^(n+1) / ((n+1) y0^n)) = c a (1 + (a/y0)^n / (n+1)).
+                c_n_per_m * a * (1.0 + pow(a / y0_m, *exponent) / (exponent + 1.0))
             }
             Self::Exponential { c_n_per_m, y0_m } => c_n_per_m * y0_m * (a / y0_m).exp_m1(),
             Self::Tabulated {
@@ -158,6 +154,33 @@ mod tests {
         let expected = 1000.0 * (y + y.powi(3) / (3.0 * 3.686e-6_f64.powi(2)));
         assert!((l.force_n(y) - expected).abs() < 1e-12 * expected);
         assert_eq!(l.small_signal_n_per_m(), 1000.0);
+    }
+
+    /// A whole exponent (products) and a fractional one (powf) against the closed forms
+    /// c (1 + (a/y0)^n) and c (a + a^(n+1) / ((n+1) y0^n)).
+    #[test]
+    fn power_laws_have_their_closed_forms_for_whole_and_fractional_exponents() {
+        for n in [1.0, 3.0, 7.0, 2.5, 0.7] {
+            let (c, y0) = (800.0, 4e-6);
+            let l = LigamentLaw::Power {
+                c_n_per_m: c,
+                y0_m: y0,
+                exponent: n,
+            };
+            for y in [-9e-6_f64, 2e-6, 11e-6] {
+                let a = y.abs();
+                let k = c * (1.0 + (a / y0).powf(n));
+                let f = c * (a + a.powf(n + 1.0) / ((n + 1.0) * y0.powf(n))) * y.signum();
+                assert!(
+                    (l.tangent_n_per_m(y) - k).abs() < 1e-13 * k,
+                    "n = {n}, y = {y}"
+                );
+                assert!(
+                    (l.force_n(y) - f).abs() < 1e-13 * f.abs(),
+                    "n = {n}, y = {y}"
+                );
+            }
+        }
     }
 
     #[test]
