@@ -2,7 +2,8 @@
 //! contact, 1 kHz at 1.1 F_e,ad, 30 ramp + 90 periods, lift-off and re-contact in every period
 //! after onset). Target (issue 3): 20 ms or less.
 //! - `simulate`: the integration alone, observed by an in-memory capture;
-//! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included.
+//! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included (protobuf, the
+//!   default, and JSON).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rwsim::analysis::prepare::{simulate_ear, transient_settings};
@@ -69,6 +70,17 @@ fn default_run(c: &mut Criterion) {
     let out = std::env::temp_dir().join("rwsim-bench-default.mcap");
     group.bench_function("run_case with MCAP", |b| {
         b.iter(|| std::hint::black_box(run_case(&set, case, &out).unwrap()))
+    });
+    // The same job recorded in the JSON encoding (recording.encoding = "json").
+    let json = rwsim::scenario::load_str(
+        "liftoff.toml",
+        rwsim::DEFAULT_RUN_SCENARIO,
+        &["recording.encoding=json".to_string()],
+    )
+    .unwrap();
+    let out_json = std::env::temp_dir().join("rwsim-bench-default-json.mcap");
+    group.bench_function("run_case with MCAP, JSON encoding", |b| {
+        b.iter(|| std::hint::black_box(run_case(&json, &json.cases[0], &out_json).unwrap()))
     });
     group.finish();
 }
