@@ -395,7 +395,8 @@ def _trajectory(rec: Dict[str, Any]) -> Any:
 
 @_inputs
 def read_recording(path: Union[str, "os.PathLike[str]"], *, frames: bool = True) -> Dict[str, Any]:
-    """Reads any rwsim recording (MCAP), also a truncated one.
+    """Reads any rwsim recording (MCAP), also a truncated one, in either encoding (protobuf,
+    the default, or JSON): the same fields under the same names.
 
     Returns ``{"topics": {topic: table}, "metadata": {...}, "scenario": text, "complete":
     bool, "stopped": reason or None}``; each table has a column per field plus

@@ -30,7 +30,7 @@ pub struct Message {
 pub struct SchemaRecord {
     /// Name.
     pub name: String,
-    /// Encoding ("jsonschema").
+    /// Encoding ("jsonschema", or "protobuf": a serialized FileDescriptorSet).
     pub encoding: String,
     /// The schema.
     pub data: Vec<u8>,
@@ -43,7 +43,7 @@ pub struct ChannelRecord {
     pub topic: String,
     /// Its schema's id.
     pub schema_id: u16,
-    /// Message encoding ("json").
+    /// Message encoding ("json" or "protobuf").
     pub message_encoding: String,
 }
 
