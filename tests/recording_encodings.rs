@@ -151,6 +151,33 @@ fn the_descriptors_declare_the_fields_of_the_json_schemas() {
     assert_eq!(code, Some(0), "{err}");
     let bytes = std::fs::read(&file).unwrap();
     let (c, _) = contents(&bytes, false, |_| true);
+    // The JSON encoding's schemas of the same run, by name: their properties.
+    let json_file = dir().join("declared-json.mcap");
+    let (_, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "recording.encoding=json",
+        "--out",
+        json_file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let json_bytes = std::fs::read(&json_file).unwrap();
+    let (jc, _) = contents(&json_bytes, false, |_| true);
+    let properties: BTreeMap<String, Vec<String>> = jc
+        .schemas
+        .values()
+        .map(|s| {
+            let v: Value = serde_json::from_slice(&s.data).unwrap();
+            let mut keys: Vec<String> = v["properties"]
+                .as_object()
+                .unwrap()
+                .keys()
+                .cloned()
+                .collect();
+            keys.sort();
+            (s.name.clone(), keys)
+        })
+        .collect();
     let mut seen = 0;
     for s in c.schemas.values().filter(|s| s.encoding == "protobuf") {
         let set =
@@ -163,6 +190,13 @@ fn the_descriptors_declare_the_fields_of_the_json_schemas() {
             .map(|l| l.leading_comments())
             .collect();
         assert_eq!(comments.len(), message.field.len());
+        let mut names: Vec<String> = message.field.iter().map(|f| f.name().to_string()).collect();
+        names.sort();
+        assert_eq!(
+            names, properties[&s.name],
+            "{}: the JSON schema's fields",
+            s.name
+        );
         for (f, comment) in message.field.iter().zip(comments) {
             // Every number has its unit in brackets; a mode names its values.
             assert!(

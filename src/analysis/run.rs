@@ -347,7 +347,7 @@ fn recording<'a>(
     out: &'a Path,
     every: u64,
 ) -> Recording<'a> {
-    let preload_setup = format!("{:?}", case.scenario.transient.preload_setup).to_lowercase();
+    let preload_setup = case.scenario.transient.preload_setup.as_str().to_string();
     Recording {
         path: out,
         scenario_text: &set.text,

@@ -67,32 +67,31 @@ fn write_plot(c: &Calibration, path: &std::path::Path) -> Outcome {
     };
     let title = format!("Calibration of {} to {}", c.quantity, c.data);
     let y_label = c.quantity_label;
-    write_panels_svg(
-        path,
-        &[
-            Panel {
-                title: &title,
-                x_label: "frequency [Hz]",
-                y_label,
-                log_x: true,
-                log_y: true,
-                lines: vec![("fitted model".into(), pts(|r| r.model))],
-                markers: vec![("measured".into(), pts(|r| r.measured))],
-            },
-            Panel {
-                title: "Residual 20 log10(model / measured)",
-                x_label: "frequency [Hz]",
-                y_label: "residual [dB]",
-                log_x: true,
-                log_y: false,
-                lines: vec![("residual".into(), pts(|r| r.residual_db))],
-                markers: vec![],
-            },
-        ],
-    )
-    .map_err(anyhow::Error::from)?;
-    rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
-    Ok(())
+    super::plot_with_png(path, |path| {
+        write_panels_svg(
+            path,
+            &[
+                Panel {
+                    title: &title,
+                    x_label: "frequency [Hz]",
+                    y_label,
+                    log_x: true,
+                    log_y: true,
+                    lines: vec![("fitted model".into(), pts(|r| r.model))],
+                    markers: vec![("measured".into(), pts(|r| r.measured))],
+                },
+                Panel {
+                    title: "Residual 20 log10(model / measured)",
+                    x_label: "frequency [Hz]",
+                    y_label: "residual [dB]",
+                    log_x: true,
+                    log_y: false,
+                    lines: vec![("residual".into(), pts(|r| r.residual_db))],
+                    markers: vec![],
+                },
+            ],
+        )
+    })
 }
 
 fn table(c: &Calibration) -> String {

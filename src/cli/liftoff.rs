@@ -159,9 +159,9 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
     }
     if let Some(path) = &a.plot {
         let report = rwsim::analysis::freq::run(set)?;
-        rwsim::report::plot::write_sound_liftoff_svg(&report, &sounds, path)
-            .map_err(anyhow::Error::from)?;
-        rwsim::report::figures::svg_to_png(path).map_err(anyhow::Error::from)?;
+        super::plot_with_png(path, |p| {
+            rwsim::report::plot::write_sound_liftoff_svg(&report, &sounds, p)
+        })?;
     }
     let printed = print_results(
         "sounds",

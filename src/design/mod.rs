@@ -232,10 +232,7 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
         target_db: d.target_db,
         coverage: d.coverage,
         long_term: d.long_term,
-        implantation: match d.implantation {
-            crate::system::PreloadSetup::Quick => "quick",
-            crate::system::PreloadSetup::Relaxed => "relaxed",
-        },
+        implantation: d.implantation.as_str(),
         l_eq_reference: case.validated.l_eq_reference.as_str(),
         low_freq_hz: d.low_freq_hz,
         max_output_loss_db: d.max_output_loss_db,

@@ -75,9 +75,7 @@ impl Decoder {
             None => Err(format!("a message on unknown channel {channel_id}")),
         }
     }
-}
 
-impl Decoder {
     /// The decoder of one channel (read as channel 0) from its schema's name, encoding and
     /// data and its message encoding: for readers that hand a schema with each message, such
     /// as the mcap crate's.

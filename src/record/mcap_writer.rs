@@ -372,9 +372,16 @@ impl Encoder {
 
     /// Writes `value` on `topic` as JSON.
     fn write(&mut self, topic: &str, t_s: f64, value: &impl serde::Serialize) {
+        self.encode(topic, t_s, |_, buf| {
+            serde_json::to_writer(buf, value).expect("message encodes")
+        });
+    }
+
+    /// Writes on `topic` the message that `fill` encodes into the (emptied) message buffer.
+    fn encode(&mut self, topic: &str, t_s: f64, fill: impl FnOnce(&Self, &mut Vec<u8>)) {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        serde_json::to_writer(&mut buf, value).expect("message encodes");
+        fill(self, &mut buf);
         self.put(topic, t_s, buf);
     }
 
@@ -497,32 +504,29 @@ impl Encoder {
     /// `/state`, `/contact` and `/excitation` of `s` as protobuf: each field in the order of
     /// its schema, every field written (also a 0).
     fn sample_protobuf(&mut self, s: &Sample<{ state::N }>, absolute: [f64; 5]) {
-        let mut b = std::mem::take(&mut self.buf);
-        b.clear();
-        wire::double(&mut b, T_NUMBER, s.t_s);
-        for &i in &self.recorded {
-            wire::double(&mut b, state_number(i), s.x[i]);
-        }
-        for (j, v) in absolute.into_iter().enumerate() {
-            wire::double(&mut b, absolute_number(j), v);
-        }
-        self.put("/state", s.t_s, b);
-        let mut b = std::mem::take(&mut self.buf);
-        b.clear();
-        wire::double(&mut b, T_NUMBER, s.t_s);
-        for (i, c) in s.contacts().iter().enumerate() {
-            let closed = f64::from(c.mode == crate::system::Mode::Contact);
-            wire::string(&mut b, contact_number(i, 0), c.mode.as_str());
-            wire::double(&mut b, contact_number(i, 1), c.lambda_n);
-            wire::double(&mut b, contact_number(i, 2), c.gap_m);
-            wire::double(&mut b, contact_number(i, 3), closed);
-        }
-        self.put("/contact", s.t_s, b);
-        let mut b = std::mem::take(&mut self.buf);
-        b.clear();
-        wire::double(&mut b, T_NUMBER, s.t_s);
-        wire::double(&mut b, FE_NUMBER, s.input_n);
-        self.put("/excitation", s.t_s, b);
+        self.encode("/state", s.t_s, |e, b| {
+            wire::double(b, T_NUMBER, s.t_s);
+            for &i in &e.recorded {
+                wire::double(b, state_number(i), s.x[i]);
+            }
+            for (j, v) in absolute.into_iter().enumerate() {
+                wire::double(b, absolute_number(j), v);
+            }
+        });
+        self.encode("/contact", s.t_s, |_, b| {
+            wire::double(b, T_NUMBER, s.t_s);
+            for (i, c) in s.contacts().iter().enumerate() {
+                let closed = f64::from(c.mode == crate::system::Mode::Contact);
+                wire::string(b, contact_number(i, 0), c.mode.as_str());
+                wire::double(b, contact_number(i, 1), c.lambda_n);
+                wire::double(b, contact_number(i, 2), c.gap_m);
+                wire::double(b, contact_number(i, 3), closed);
+            }
+        });
+        self.encode("/excitation", s.t_s, |_, b| {
+            wire::double(b, T_NUMBER, s.t_s);
+            wire::double(b, FE_NUMBER, s.input_n);
+        });
     }
 
     /// `/state`, `/contact` and `/excitation` of `s` as JSON objects.

@@ -65,20 +65,11 @@ pub struct Contents {
     pub crc_failures: Vec<String>,
 }
 
-/// The messages of `bytes` in file order, for which `wanted(topic)` holds, and the error that
-/// stopped the reading early, if any. `ignore_end_magic` reads a truncated file.
-pub fn messages(
-    bytes: &[u8],
-    ignore_end_magic: bool,
-    wanted: impl Fn(&str) -> bool,
-) -> (Vec<Message>, Option<String>) {
-    let (c, stopped) = contents(bytes, ignore_end_magic, wanted);
-    (c.messages.into_iter().map(|(_, m)| m).collect(), stopped)
-}
-
-/// [`messages`] with the schemas, channels, metadata and attachments they came with, in one
-/// pass over the file. Chunks and attachments whose CRC fails are skipped ([`checked`]); the
-/// returned [`Contents::crc_failures`] says which.
+/// The messages of `bytes` in file order, for which `wanted(topic)` holds, with the schemas,
+/// channels, metadata and attachments they came with, in one pass over the file, and the error
+/// that stopped the reading early, if any (`ignore_end_magic` reads a truncated file). Chunks
+/// and attachments whose CRC fails are skipped ([`checked`]); the returned
+/// [`Contents::crc_failures`] says which.
 ///
 /// An intact file is read once: the attachment, data-section and summary CRCs are checked
 /// first (no decompression), and the reader checks each chunk's CRC as it decompresses it.

@@ -54,6 +54,16 @@ pub enum PreloadSetup {
     Quick,
 }
 
+impl PreloadSetup {
+    /// Its name in scenarios and reports ("relaxed", "quick").
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Relaxed => "relaxed",
+            Self::Quick => "quick",
+        }
+    }
+}
+
 /// The time-domain model: parameters, the equilibrium the state deviates from, the contacts.
 #[derive(Debug, Clone)]
 pub struct TimeModel {

@@ -63,7 +63,7 @@ fn value_json(v: &Value) -> Json {
 }
 
 /// The protobuf encoding of the JSON object `v` as a `desc`: every key must be a field of
-/// `desc` and every value of the field's type (`path` names where in an error).
+/// `desc` and every value of the field's type (an error names the key's path).
 pub fn from_json(desc: &MessageDescriptor, v: &Json) -> Result<Vec<u8>, String> {
     Ok(message(desc, v, desc.name())?.encode_to_vec())
 }

@@ -45,6 +45,23 @@ pub struct FlatSchema {
     pub fields: Vec<Field>,
 }
 
+/// The `.proto` text of a flat message and where its declarations are (line indices).
+struct Layout {
+    lines: Vec<String>,
+    message_line: usize,
+    field_lines: Vec<usize>,
+}
+
+impl Kind {
+    /// The type's name in `.proto` text.
+    fn proto_name(self) -> &'static str {
+        match self {
+            Self::Double => "double",
+            Self::String => "string",
+        }
+    }
+}
+
 /// A comment as protoc records it: each line with its leading space and newline.
 fn comment(text: &str) -> String {
     text.lines().map(|l| format!(" {l}\n")).collect()
@@ -58,44 +75,52 @@ impl FlatSchema {
 
     /// The file as `.proto` text, one declaration per line, each after its comment.
     pub fn proto_text(&self) -> String {
-        self.lines().into_iter().map(|l| l + "\n").collect()
+        self.layout().lines.into_iter().map(|l| l + "\n").collect()
     }
 
-    /// The lines of [`Self::proto_text`].
-    fn lines(&self) -> Vec<String> {
-        let mut l = vec![
+    /// The lines of [`Self::proto_text`], with where the message and each field are declared.
+    fn layout(&self) -> Layout {
+        let mut lines = vec![
             "syntax = \"proto3\";".to_string(),
             "package rwsim;".to_string(),
         ];
-        l.extend(self.description.lines().map(|d| format!("// {d}")));
-        l.push(format!("message {} {{", self.name));
+        lines.extend(self.description.lines().map(|d| format!("// {d}")));
+        let message_line = lines.len();
+        lines.push(format!("message {} {{", self.name));
+        let mut field_lines = Vec::new();
         for f in &self.fields {
-            l.extend(f.description.lines().map(|d| format!("  // {d}")));
-            let t = match f.kind {
-                Kind::Double => "double",
-                Kind::String => "string",
-            };
-            l.push(format!("  {t} {} = {};", f.name, f.number));
+            lines.extend(f.description.lines().map(|d| format!("  // {d}")));
+            field_lines.push(lines.len());
+            lines.push(format!(
+                "  {} {} = {};",
+                f.kind.proto_name(),
+                f.name,
+                f.number
+            ));
         }
-        l.push("}".to_string());
-        l
+        lines.push("}".to_string());
+        Layout {
+            lines,
+            message_line,
+            field_lines,
+        }
     }
 
     /// The serialized `FileDescriptorSet`: the channel's schema data.
     pub fn descriptor_set(&self) -> Vec<u8> {
-        let lines = self.lines();
-        // Where each declaration is in the text: the message's line, then each field's.
-        let line_of = |text: &str| lines.iter().position(|l| l == text).expect("declared") as i32;
-        let message_line = line_of(&format!("message {} {{", self.name));
+        let Layout {
+            lines,
+            message_line,
+            field_lines,
+        } = self.layout();
         let mut location = vec![Location {
             path: vec![4, 0],
-            span: vec![message_line, 0, lines.len() as i32 - 1, 1],
+            span: vec![message_line as i32, 0, lines.len() as i32 - 1, 1],
             leading_comments: Some(comment(&self.description)),
             ..Default::default()
         }];
         let mut fields = Vec::new();
-        let mut from = message_line as usize;
-        for (i, f) in self.fields.iter().enumerate() {
+        for (i, (f, &at)) in self.fields.iter().zip(&field_lines).enumerate() {
             let t = match f.kind {
                 Kind::Double => Type::Double,
                 Kind::String => Type::String,
@@ -108,12 +133,6 @@ impl FlatSchema {
                 json_name: Some(f.name.clone()),
                 ..Default::default()
             });
-            let at = from
-                + lines[from..]
-                    .iter()
-                    .position(|l| l.ends_with(&format!(" {} = {};", f.name, f.number)))
-                    .expect("declared");
-            from = at + 1;
             location.push(Location {
                 path: vec![4, 0, 2, i as i32],
                 span: vec![at as i32, 2, lines[at].len() as i32],
