@@ -33,14 +33,24 @@ pub struct FileError {
 }
 
 impl FileError {
-    fn refused(path: &Path, message: impl Into<String>) -> Self {
+    /// The path `path` refused (bad input, exit 2).
+    pub(crate) fn refused(path: &Path, message: impl Into<String>) -> Self {
         Self {
             file: path.display().to_string(),
             message: message.into(),
             refused: true,
         }
     }
-    fn io(path: &Path, what: &str, e: &std::io::Error) -> Self {
+    /// A failure to write `path` (exit 1).
+    pub(crate) fn failed(path: &Path, message: impl Into<String>) -> Self {
+        Self {
+            file: path.display().to_string(),
+            message: message.into(),
+            refused: false,
+        }
+    }
+    /// The OS error `e` of `what` was done to `path` (exit 1).
+    pub(crate) fn io(path: &Path, what: &str, e: &std::io::Error) -> Self {
         Self {
             file: path.display().to_string(),
             message: format!("{what}: {e}"),
@@ -364,6 +374,23 @@ pub fn write_atomic<E: std::fmt::Display>(
         let _ = File::open(dir).and_then(|d| d.sync_all());
     }
     Ok(())
+}
+
+/// [`write_atomic`] through a buffered writer: `write` fills it, then the buffer is flushed
+/// and checked, so an error of the last bytes (a full disk, a file-size limit) fails the write
+/// too and the old `target` stays. (A `BufWriter` dropped unflushed drops its error: the
+/// rename would then put a truncated file in place of the old one.)
+pub fn write_atomic_buffered(
+    target: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), FileError> {
+    write_atomic(target, |tmp| {
+        let mut w = std::io::BufWriter::new(File::create(tmp)?);
+        write(&mut w)?;
+        w.into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?;
+        Ok::<(), std::io::Error>(())
+    })
 }
 
 /// [`write_atomic`] of bytes made in memory.

@@ -1,6 +1,9 @@
 //! The `rwsim` command line: a thin shell over the library. Each subcommand lives in its own
 //! module of [`cli`] (its arguments, one library call, its printing); this file dispatches and
 //! maps failures to exit codes, in one place.
+// Reports reach stdout through `cli::stdout` only (`outln!`, `out!`): `println!` panics on a
+// write error.
+#![deny(clippy::print_stdout)]
 mod cli;
 
 use clap::{Parser, Subcommand};
@@ -48,13 +51,12 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // Rust ignores SIGPIPE, so printing to a closed pipe (`rwsim freq --json | head`) would
-    // panic; with the default action the process ends quietly, as Unix tools do.
-    // SAFETY: called first, before any thread exists; SIG_DFL is a valid disposition.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
-    let command = Cli::parse().command;
+    // SIGPIPE keeps Rust's disposition (ignored): a closed stdout is an EPIPE that
+    // `cli::stdout` handles, ending the report quietly while the command finishes its files.
+    let command = match Cli::try_parse() {
+        Ok(c) => c.command,
+        Err(e) => return clap_exit(&e),
+    };
     // The jobs that watch for Ctrl-C themselves (and finish their recordings or print what is
     // done) install their handlers when they start; the others end at once with 130 or 143.
     let watches_signals = matches!(
@@ -89,6 +91,13 @@ fn main() -> ExitCode {
         Command::Verify(a) => cli::verify::verify(a),
         Command::Diff(a) => cli::diff::run(a),
     };
+    // A job that succeeded but could not write its report to stdout failed (exit 1).
+    let outcome = match (outcome, cli::stdout::error()) {
+        (Ok(()), Some(e)) => Err(Failure::Other(anyhow::anyhow!(
+            "cannot write to standard output: {e}"
+        ))),
+        (outcome, _) => outcome,
+    };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
@@ -107,5 +116,19 @@ fn main() -> ExitCode {
             eprintln!("interrupted: {}", cli::escaped(&m));
             ExitCode::from(cli::interrupted_exit_code())
         }
+    }
+}
+
+/// Prints clap's help, version or usage error and exits with its code (0 for help and
+/// version, 2 for a usage error); help that cannot be written (other than to a closed pipe)
+/// is exit 1, as any report that cannot be written.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    let code = e.exit_code().clamp(0, 255) as u8;
+    match e.print() {
+        Err(w) if code == 0 && !cli::stdout::is_closed_pipe(&w) => {
+            eprintln!("error: cannot write to standard output: {w}");
+            ExitCode::from(1)
+        }
+        _ => ExitCode::from(code),
     }
 }

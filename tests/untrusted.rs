@@ -817,3 +817,489 @@ fn calibrate_check_and_verify_exit_130_and_143_on_signals() {
     // verify's private folder is gone after its interruption.
     assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0);
 }
+
+/// Runs the real binary in the crate root with `stdout` as its standard output and, where
+/// given, a file-size limit of `fsize` bytes (RLIMIT_FSIZE with SIGXFSZ ignored: a write past
+/// it fails with EFBIG, as one on a full disk fails with ENOSPC): (stderr, exit code).
+fn rwsim_to(args: &[String], stdout: Stdio, fsize: Option<u64>) -> (String, Option<i32>) {
+    use std::os::unix::process::CommandExt;
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rwsim"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .stdout(stdout)
+        .stderr(Stdio::piped());
+    if let Some(limit) = fsize {
+        // SAFETY: between fork and exec only async-signal-safe calls (signal, setrlimit).
+        unsafe {
+            c.pre_exec(move || {
+                libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+                let l = libc::rlimit {
+                    rlim_cur: limit,
+                    rlim_max: limit,
+                };
+                if libc::setrlimit(libc::RLIMIT_FSIZE, &l) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            })
+        };
+    }
+    let out = c.output().expect("rwsim runs");
+    (
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code(),
+    )
+}
+
+fn strings(a: &[&str]) -> Vec<String> {
+    a.iter().map(|x| x.to_string()).collect()
+}
+
+/// Quick arguments for every subcommand, each of which succeeds and prints a report; `d`
+/// receives what they need and write (a recording, shard lines, figures).
+fn every_subcommand(d: &Path) -> Vec<Vec<String>> {
+    let x = d.join("x.mcap");
+    let (_, err, code) = rwsim(&["run", "--set", "excitation.periods=5", "--out", s(&x)]);
+    assert_eq!(code, Some(0), "{err}");
+    let (lines, err, code) = rwsim(&[
+        "liftoff",
+        "scenarios/liftoff.toml",
+        "--freqs",
+        "1000",
+        "--shard",
+        "1/1",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let shard = d.join("shard.jsonl");
+    std::fs::write(&shard, lines).unwrap();
+    let w = s(d);
+    [
+        vec!["freq", "scenarios/preload.toml"],
+        vec![
+            "run",
+            "--set",
+            "excitation.periods=5",
+            "--out",
+            &format!("{w}/y.mcap"),
+        ],
+        vec!["liftoff", "scenarios/liftoff.toml", "--freqs", "1000"],
+        vec!["creep", "scenarios/creep.toml"],
+        vec!["check", "scenarios/preload.toml"],
+        vec!["merge", s(&shard)],
+        vec!["fit-kelvin", "samples/indentation.csv"],
+        vec![
+            "reconstruct",
+            "--geometry",
+            "samples/points.csv",
+            "samples/motion.csv",
+        ],
+        vec!["figures", "--out", &format!("{w}/figures")],
+        vec!["inspect", s(&x)],
+        vec!["recover", s(&x), &format!("{w}/recovered.mcap")],
+        vec!["defaults"],
+        vec!["keys"],
+        vec![
+            "population",
+            "scenarios/population.toml",
+            "--set",
+            "population.samples=2",
+            "--set",
+            "population.sensitivities=false",
+        ],
+        vec![
+            "calibrate",
+            "scenarios/calibrate.toml",
+            "--data",
+            "samples/g_act_measured.csv",
+            "--set",
+            "calibrate.starts=1",
+        ],
+        vec![
+            "design",
+            "scenarios/design.toml",
+            "--set",
+            "population.samples=2",
+            "--set",
+            "design.points=4",
+        ],
+        vec!["verify", "recordings/ref_liftoff.mcap"],
+        vec!["diff", s(&x), s(&x)],
+        vec!["--help"],
+        vec!["--version"],
+    ]
+    .iter()
+    .map(|a| strings(a))
+    .collect()
+}
+
+#[test]
+fn a_report_that_cannot_reach_stdout_is_exit_1_and_a_closed_pipe_ends_quietly() {
+    let d = dir("stdout");
+    for args in every_subcommand(&d) {
+        // A full device: exit 1, one line naming standard output, never a panic.
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let (err, code) = rwsim_to(&args, Stdio::from(full), None);
+        assert_eq!(code, Some(1), "{args:?} > /dev/full: {err}");
+        assert!(
+            err.contains("cannot write to standard output: No space left on device"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        // A pipe whose reader is gone before anything is written: the command ends as it
+        // would have (exit 0), quietly, whatever it printed and whenever.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let (err, code) = rwsim_to(&args, Stdio::from(writer), None);
+        assert_eq!(code, Some(0), "{args:?} | (closed): {err}");
+        for says in ["panicked", "standard output", "Broken pipe"] {
+            assert!(!err.contains(says), "{args:?} | (closed): {err}");
+        }
+    }
+}
+
+/// Whether `d` holds a temporary file left by an atomic write.
+fn leftovers(d: &Path) -> Vec<String> {
+    std::fs::read_dir(d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".rwsim-") && n.ends_with(".tmp"))
+        .collect()
+}
+
+#[test]
+fn a_write_error_on_any_output_is_exit_1_naming_the_file_and_the_old_file_stays() {
+    let d = dir("write-errors");
+    let x = d.join("x.mcap");
+    let (_, err, code) = rwsim(&["run", "--set", "excitation.periods=5", "--out", s(&x)]);
+    assert_eq!(code, Some(0), "{err}");
+    let bad = d.join("bad.mcap");
+    std::fs::write(&bad, "not a recording").unwrap();
+    let w = s(&d).to_string();
+    let csv = format!("{w}/o.csv");
+    let svg = format!("{w}/o.svg");
+    let population = [
+        "population",
+        "scenarios/population.toml",
+        "--set",
+        "population.samples=2",
+        "--set",
+        "population.sensitivities=false",
+    ];
+    let design = [
+        "design",
+        "scenarios/design.toml",
+        "--set",
+        "population.samples=2",
+        "--set",
+        "design.points=4",
+    ];
+    let calibrate = [
+        "calibrate",
+        "scenarios/calibrate.toml",
+        "--data",
+        "samples/g_act_measured.csv",
+        "--set",
+        "calibrate.starts=1",
+    ];
+    let with = |a: &[&str], b: &[&str]| -> Vec<String> {
+        strings(a).into_iter().chain(strings(b)).collect()
+    };
+    // (arguments, the output that fails, its old content): every file output of every
+    // subcommand, each old file of the kind that the output may replace.
+    let old_svg: &[u8] = b"<svg>old</svg>";
+    let old_csv: &[u8] = b"f_hz,old\n1,2\n";
+    let cases: Vec<(Vec<String>, String, &[u8])> = vec![
+        (
+            with(&["freq", "scenarios/preload.toml", "--csv"], &[&csv]),
+            csv.clone(),
+            old_csv,
+        ),
+        (
+            with(&["freq", "scenarios/preload.toml", "--plot"], &[&svg]),
+            svg.clone(),
+            old_svg,
+        ),
+        (
+            with(
+                &[
+                    "liftoff",
+                    "scenarios/liftoff.toml",
+                    "--freqs",
+                    "1000",
+                    "--csv",
+                ],
+                &[&csv],
+            ),
+            csv.clone(),
+            old_csv,
+        ),
+        (
+            with(
+                &[
+                    "liftoff",
+                    "scenarios/liftoff.toml",
+                    "--freqs",
+                    "1000",
+                    "--plot",
+                ],
+                &[&svg],
+            ),
+            svg.clone(),
+            old_svg,
+        ),
+        (with(&population, &["--csv", &csv]), csv.clone(), old_csv),
+        (
+            with(&population, &["--jsonl", &format!("{w}/o.jsonl")]),
+            format!("{w}/o.jsonl"),
+            b"{\"old\": 1}\n",
+        ),
+        (with(&population, &["--plot", &svg]), svg.clone(), old_svg),
+        (with(&design, &["--csv", &csv]), csv.clone(), old_csv),
+        (with(&design, &["--plot", &svg]), svg.clone(), old_svg),
+        (with(&calibrate, &["--plot", &svg]), svg.clone(), old_svg),
+        (
+            strings(&["fit-kelvin", "samples/indentation.csv", "--plot", &svg]),
+            svg.clone(),
+            old_svg,
+        ),
+        // A reference that cannot be used: the JUnit report is the only file written.
+        (
+            strings(&["verify", s(&bad), "--junit", &format!("{w}/j.xml")]),
+            format!("{w}/j.xml"),
+            b"<?xml old?>",
+        ),
+        (
+            strings(&["recover", s(&x), &format!("{w}/r.mcap")]),
+            format!("{w}/r.mcap"),
+            b"\x89MCAP0\r\nold",
+        ),
+        (
+            strings(&["figures", "--out", &format!("{w}/figures")]),
+            format!("{w}/figures/fig5b.svg"),
+            old_svg,
+        ),
+    ];
+    std::fs::create_dir_all(d.join("figures")).unwrap();
+    for (args, output, old) in &cases {
+        std::fs::write(output, old).unwrap();
+        let (err, code) = rwsim_to(args, Stdio::null(), Some(64));
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        assert!(err.contains("File too large"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        let named = Path::new(output).file_name().unwrap().to_str().unwrap();
+        assert!(
+            err.contains(named),
+            "{args:?}: the error does not name {named}: {err}"
+        );
+        assert_eq!(
+            &std::fs::read(output).unwrap(),
+            old,
+            "{args:?}: {output} was changed"
+        );
+        let folder = Path::new(output).parent().unwrap();
+        assert!(
+            leftovers(folder).is_empty(),
+            "{args:?}: {:?}",
+            leftovers(folder)
+        );
+    }
+    // A recording is written in place as the run goes (so that an interrupted run keeps what
+    // it simulated): a write error is exit 1 naming it.
+    for args in [
+        strings(&[
+            "run",
+            "--set",
+            "excitation.periods=5",
+            "--out",
+            &format!("{w}/y.mcap"),
+        ]),
+        strings(&[
+            "creep",
+            "scenarios/creep.toml",
+            "--out",
+            &format!("{w}/y.mcap"),
+        ]),
+    ] {
+        let (err, code) = rwsim_to(&args, Stdio::null(), Some(64));
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        // (creep's two cases each get their label appended: y-<label>.mcap.)
+        assert!(
+            err.contains("/y") && err.contains(".mcap: ") && err.contains("File too large"),
+            "{args:?}: {err}"
+        );
+    }
+    // --wav-out: the limit lets the recording through and stops the larger WAV.
+    // A 2 s tone (16-bit, attached to the recording), written back as a float WAV.
+    std::fs::create_dir_all(d.join("sounds")).unwrap();
+    let tone: Vec<f64> = (0..32_000)
+        .map(|k| 0.5 * (2.0 * std::f64::consts::PI * 1000.0 * k as f64 / 16_000.0).sin())
+        .collect();
+    rwsim::audio::wav::write_pcm16(&d.join("sounds/tone.wav"), 16_000, &tone, "tone", "test")
+        .unwrap();
+    let scenario = d.join("audio.toml");
+    std::fs::write(&scenario, AUDIO).unwrap();
+    let (rec, wav) = (format!("{w}/a.mcap"), format!("{w}/a.wav"));
+    // Recorded at 100 Hz, so that the recording is smaller than the WAV at the sound's rate.
+    let args = strings(&[
+        "run",
+        s(&scenario),
+        "--set",
+        "transient.sample_rate_hz=100",
+        "--out",
+        &rec,
+        "--wav-out",
+        &wav,
+    ]);
+    let (err, code) = rwsim_to(&args, Stdio::null(), None);
+    assert_eq!(code, Some(0), "{err}");
+    let (rec_len, wav_len) = (
+        std::fs::metadata(&rec).unwrap().len(),
+        std::fs::metadata(&wav).unwrap().len(),
+    );
+    assert!(
+        wav_len > rec_len,
+        "the test needs a WAV larger than the recording"
+    );
+    let old_wav = std::fs::read(&wav).unwrap();
+    let (err, code) = rwsim_to(&args, Stdio::null(), Some(rec_len));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("a.wav") && err.contains("File too large"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&wav).unwrap(), old_wav);
+    assert!(leftovers(&d).is_empty(), "{:?}", leftovers(&d));
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_is_exit_1_for_every_output() {
+    for args in [
+        vec![
+            "run",
+            "--set",
+            "excitation.periods=5",
+            "--out",
+            "/proc/self/x.mcap",
+        ],
+        vec![
+            "creep",
+            "scenarios/creep.toml",
+            "--out",
+            "/proc/self/x.mcap",
+        ],
+        vec![
+            "freq",
+            "scenarios/preload.toml",
+            "--csv",
+            "/proc/self/x.csv",
+        ],
+        vec!["figures", "--out", "/proc/self/figures"],
+    ] {
+        let (_, err, code) = rwsim(&args);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        assert!(err.contains("/proc/self/"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn verify_keep_never_writes_a_rerun_over_a_reference() {
+    let d = dir("keep");
+    let reference = std::fs::read(common::scenario_path("../recordings/ref_liftoff.mcap")).unwrap();
+    // verify k/a.mcap k/0-a.mcap --keep k: the rerun of a.mcap would be k/0-a.mcap.
+    let k = d.join("k");
+    std::fs::create_dir_all(&k).unwrap();
+    for n in ["a.mcap", "0-a.mcap"] {
+        std::fs::write(k.join(n), &reference).unwrap();
+    }
+    let (out, err, code) = rwsim(&[
+        "verify",
+        s(&k.join("a.mcap")),
+        s(&k.join("0-a.mcap")),
+        "--keep",
+        s(&k),
+    ]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(err.contains("--keep") && err.contains("0-a.mcap"), "{err}");
+    // verify refs/ --keep refs/ with 1-b.mcap beside b.mcap: b's rerun would be 1-b.mcap.
+    let refs = d.join("refs");
+    std::fs::create_dir_all(&refs).unwrap();
+    for n in ["1-b.mcap", "b.mcap"] {
+        std::fs::write(refs.join(n), &reference).unwrap();
+    }
+    let (out, err, code) = rwsim(&["verify", s(&refs), "--keep", s(&refs)]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(err.contains("1-b.mcap"), "{err}");
+    for f in [
+        k.join("a.mcap"),
+        k.join("0-a.mcap"),
+        refs.join("1-b.mcap"),
+        refs.join("b.mcap"),
+    ] {
+        assert_eq!(
+            std::fs::read(&f).unwrap(),
+            reference,
+            "{} was changed",
+            f.display()
+        );
+    }
+    // A folder of its own keeps the reruns.
+    let kept = d.join("kept");
+    let (out, err, code) = rwsim(&["verify", s(&refs), "--keep", s(&kept)]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(kept.join("0-1-b.mcap").is_file() && kept.join("1-b.mcap").is_file());
+}
+
+#[test]
+fn figures_go_through_the_output_guard() {
+    let d = dir("figures");
+    let csv = d.join("fig11.png");
+    std::fs::write(&csv, "f_hz,mine\n1,2\n").unwrap();
+    let toml = d.join("creep.svg");
+    std::fs::write(&toml, "preload_n = 1e-3\n").unwrap();
+    let (out, err, code) = rwsim(&["figures", "--out", s(&d)]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("fig11.png") && err.contains("not a PNG image"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), "f_hz,mine\n1,2\n");
+    assert_eq!(
+        std::fs::read_to_string(&toml).unwrap(),
+        "preload_n = 1e-3\n"
+    );
+    assert!(
+        !d.join("fig5b.svg").exists(),
+        "nothing is written before the check"
+    );
+    std::fs::remove_file(&csv).unwrap();
+    let (_, err, code) = rwsim(&["figures", "--out", s(&d)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("creep.svg") && err.contains("not an SVG"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&toml).unwrap(),
+        "preload_n = 1e-3\n"
+    );
+}
+
+#[test]
+fn a_design_whose_scenario_conflicts_with_its_suspensions_is_bad_input() {
+    let (out, err, code) = rwsim(&[
+        "design",
+        "scenarios/design.toml",
+        "--set",
+        "suspension.cable_length_m=0.01",
+    ]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("suspension.cable_length_m") && err.contains("must be absent"),
+        "{err}"
+    );
+}

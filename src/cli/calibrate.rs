@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Outcome {
     if a.json {
         print_json(&c)
     } else {
-        print!("{}", table(&c));
+        out!("{}", table(&c));
         Ok(())
     }
 }

@@ -37,7 +37,7 @@ pub fn run(a: Args) -> Outcome {
     if a.json {
         print_json(&serde_json::json!({ "checks": rows }))?;
     } else {
-        print!("{}", rwsim::report::table::check_table(&rows));
+        out!("{}", rwsim::report::table::check_table(&rows));
     }
     if rows.is_empty() {
         // Nothing to disagree with: said, not failed (a forward or actuator scenario).

@@ -57,7 +57,7 @@ pub fn run(a: Args) -> Outcome {
             .filter(|r| !r.as_ref().is_err_and(|e| e.is_interrupted())),
     );
     let printed = print_results("cases", (&cases, total), &errors, &a.output, || {
-        print!("{}", rwsim::report::table::creep_table(&cases))
+        out!("{}", rwsim::report::table::creep_table(&cases))
     });
     if !interrupted.is_empty() {
         return Err(Failure::Interrupted(interrupted.join("; ")));

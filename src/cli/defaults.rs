@@ -13,6 +13,6 @@ pub struct DefaultsArgs {
 /// Runs `defaults`.
 pub fn defaults(a: DefaultsArgs) -> Outcome {
     let set = scenario::load_str("<defaults>", "", &a.set.set)?;
-    print!("{}", keys::defaults_toml(&set.cases[0].scenario));
+    out!("{}", keys::defaults_toml(&set.cases[0].scenario));
     Ok(())
 }

@@ -40,7 +40,7 @@ pub fn run(a: Args) -> Outcome {
     if a.json {
         print_json(&v)?;
     } else {
-        print!("{}", escaped(&verdict_text(&v, a.verbose)));
+        out!("{}", escaped(&verdict_text(&v, a.verbose)));
     }
     if v.comparison.matches {
         Ok(())

@@ -13,9 +13,12 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
+    let outputs = rwsim::report::figures::outputs(&a.out);
+    let outputs: Vec<_> = outputs.iter().map(|(p, k)| (p.as_path(), *k)).collect();
+    super::check_outputs(&outputs, &[])?;
     let files = rwsim::report::figures::write_all(&a.out).map_err(anyhow::Error::from)?;
     for f in files {
-        println!("{}", f.display());
+        outln!("{}", f.display());
     }
     Ok(())
 }

@@ -33,8 +33,8 @@ pub fn run(a: Args) -> Outcome {
     if a.json {
         print_json(&fit)
     } else {
-        print!("{}", kelvin_fit::table(&fit));
-        print!("\n{}", kelvin_fit::scenario_fragment(&fit));
+        out!("{}", kelvin_fit::table(&fit));
+        out!("\n{}", kelvin_fit::scenario_fragment(&fit));
         Ok(())
     }
 }

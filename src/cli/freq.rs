@@ -39,7 +39,7 @@ pub fn run(a: Args) -> Outcome {
     if a.json {
         print_json(&report)
     } else {
-        print!("{}", rwsim::report::table::freq_table(&report));
+        out!("{}", rwsim::report::table::freq_table(&report));
         Ok(())
     }
 }

@@ -23,7 +23,7 @@ pub fn run(a: Args) -> Outcome {
     if a.json {
         print_json(&i)
     } else {
-        print!("{}", super::escaped(&rwsim::record::inspect::report(&i)));
+        out!("{}", super::escaped(&rwsim::record::inspect::report(&i)));
         Ok(())
     }
 }

@@ -14,9 +14,9 @@ pub struct Args {
 /// Runs `keys`.
 pub fn run(a: Args) -> Outcome {
     if a.markdown {
-        print!("{}", keys::keys_markdown());
+        out!("{}", keys::keys_markdown());
     } else {
-        print!("{}", keys::keys_table());
+        out!("{}", keys::keys_table());
     }
     Ok(())
 }

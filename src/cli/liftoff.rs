@@ -115,8 +115,8 @@ fn print_points(
         };
     }
     let p = print_results("points", (points, total), errors, output, || {
-        print!("{}", rwsim::report::table::liftoff_table(points));
-        print!("{}", rwsim::report::table::beyond_validity_lines(beyond));
+        out!("{}", rwsim::report::table::liftoff_table(points));
+        out!("{}", rwsim::report::table::beyond_validity_lines(beyond));
     });
     if output.shard.is_some() {
         for b in beyond {
@@ -168,7 +168,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
         (&sounds, set.cases.len()),
         &errors,
         &a.output,
-        || print!("{}", rwsim::report::table::sound_liftoff_table(&sounds)),
+        || out!("{}", rwsim::report::table::sound_liftoff_table(&sounds)),
     );
     if interrupted > 0 {
         return Err(Failure::Interrupted(format!(

@@ -1,6 +1,9 @@
 //! The subcommands of `rwsim`, one module each: its clap arguments, the library call, the
 //! printing. What they share is here: the error type that `main` maps to exit codes, the
 //! output options of jobs over many cases or points, and the Ctrl-C flag.
+// First, so that its `outln!` and `out!` are in scope in every subcommand's module.
+#[macro_use]
+pub mod stdout;
 pub mod calibrate;
 pub mod check;
 pub mod creep;
@@ -148,7 +151,7 @@ pub struct JobOutput {
 /// a rounding means nothing to a reader, and some parsers keep the sign).
 pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Outcome {
     let text = serde_json::to_string(value).context("cannot encode JSON")?;
-    println!("{}", without_negative_zero(&text));
+    outln!("{}", without_negative_zero(&text));
     Ok(())
 }
 
@@ -265,16 +268,14 @@ pub fn read_input_text(path: &std::path::Path) -> Result<String, Failure> {
     )?)
 }
 
-/// Writes `path` atomically with `write` ([`rwsim::files::write_atomic`]; errors name the
-/// file).
+/// Writes `path` atomically through a buffered writer, every write and the final flush
+/// checked ([`rwsim::files::write_atomic_buffered`]): a write error is exit 1 naming the file,
+/// and the old file stays.
 pub fn write_file(
     path: &std::path::Path,
-    write: impl FnOnce(std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Outcome {
-    rwsim::files::write_atomic(path, |tmp| {
-        let f = std::fs::File::create(tmp)?;
-        write(std::io::BufWriter::new(f))
-    })?;
+    rwsim::files::write_atomic_buffered(path, write)?;
     Ok(())
 }
 
@@ -328,7 +329,7 @@ pub fn print_report<T: serde::Serialize>(
     if json {
         print_json(report)
     } else {
-        print!("{}", table());
+        out!("{}", table());
         Ok(())
     }
 }

@@ -69,9 +69,9 @@ pub fn run(a: Args) -> Outcome {
         write_file(path, |w| write_csv(&r, w))?;
     }
     if let Some(path) = &a.jsonl {
-        write_file(path, |mut w| {
+        write_file(path, |w| {
             for s in &r.sample_rows {
-                serde_json::to_writer(&mut w, s)?;
+                serde_json::to_writer(&mut *w, s)?;
                 writeln!(w)?;
             }
             Ok(())

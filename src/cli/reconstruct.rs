@@ -42,18 +42,25 @@ pub fn run(a: Args) -> Outcome {
         };
         return write(&mut w).map_err(|e| Failure::Other(anyhow::anyhow!("cannot print: {e}")));
     }
-    println!(
+    outln!(
         "{:>14} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13} {:>12}",
-        "t/s | f/Hz", "x_h/m", "y_h/m", "z_h/m", "alpha/rad", "beta/rad", "gamma/rad", "residual/m"
+        "t/s | f/Hz",
+        "x_h/m",
+        "y_h/m",
+        "z_h/m",
+        "alpha/rad",
+        "beta/rad",
+        "gamma/rad",
+        "residual/m"
     );
     for s in &samples {
         let x = s.t_s.or(s.freq_hz).unwrap_or(f64::NAN);
         let u = s.u.or(s.u_re).unwrap_or([f64::NAN; 6]);
-        print!("{x:>14.6e}");
+        out!("{x:>14.6e}");
         for v in u {
-            print!(" {v:>13.5e}");
+            out!(" {v:>13.5e}");
         }
-        println!(
+        outln!(
             " {:>12.3e}{}",
             s.residual_m,
             if s.u_re.is_some() {

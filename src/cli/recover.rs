@@ -32,14 +32,14 @@ pub fn run(a: Args) -> Outcome {
         return print_json(&r);
     }
     for d in &r.dropped {
-        println!("dropped (CRC failed): {}", super::escaped(d));
+        outln!("dropped (CRC failed): {}", super::escaped(d));
     }
     match &r.cut {
-        None => println!(
+        None => outln!(
             "{}: complete already; its {} messages copied to {}",
             r.input, r.messages, r.output
         ),
-        Some(cut) => print!(
+        Some(cut) => out!(
             "{}",
             super::escaped(&format!(
                 "{}: {cut}\nrecovered {} messages up to t = {:.9} s into {} (complete and indexed; its last event, \"recovered\", says where the original was cut)\n",

@@ -209,7 +209,7 @@ fn print_partial(label: &str, recording: &std::path::Path) {
         return;
     };
     let t_end = i.t_range_s.map_or(0.0, |[_, b]| b);
-    println!(
+    outln!(
         "case \"{}\": INTERRUPTED at {:.3} ms simulated; recording {} (finished, {} messages)",
         super::escaped(label),
         t_end * 1e3,
@@ -224,19 +224,19 @@ fn print_partial(label: &str, recording: &std::path::Path) {
         .filter_map(|e| e["t_s"].as_f64())
         .collect();
     match lift_offs.first() {
-        Some(t) => println!(
+        Some(t) => outln!(
             "  lift-off              yes so far: first at {:.6} ms, {} times",
             t * 1e3,
             lift_offs.len()
         ),
-        None => println!("  lift-off              none so far"),
+        None => outln!("  lift-off              none so far"),
     }
     let mut kinds: std::collections::BTreeMap<String, usize> = Default::default();
     for e in &i.events {
         *kinds.entry(kind(e)).or_default() += 1;
     }
     let counts: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
-    println!(
+    outln!(
         "  events                {}",
         super::escaped(&counts.join(", "))
     );
@@ -244,7 +244,7 @@ fn print_partial(label: &str, recording: &std::path::Path) {
 
 /// The text report of one case.
 fn print_case(r: &RunCase) {
-    println!(
+    outln!(
         "case \"{}\": {:.1} ms simulated, {} steps, recording {}",
         r.label,
         r.t_end_s * 1e3,
@@ -252,9 +252,9 @@ fn print_case(r: &RunCase) {
         r.recording
     );
     match r.excitation {
-        "none" => println!("  excitation            none (a hold)"),
+        "none" => outln!("  excitation            none (a hold)"),
         "audio" => {}
-        kind => println!(
+        kind => outln!(
             "  excitation            {kind}, {:.4} mN at {} Hz ({:.3} F_e,ad; F_e,ad = {:.4} mN)",
             r.amplitude_n * 1e3,
             r.frequency_hz,
@@ -264,7 +264,7 @@ fn print_case(r: &RunCase) {
     }
     if let Some(a) = &r.audio {
         print_audio(a);
-        println!(
+        outln!(
             "  contact force         smallest {:.4} mN; {:.4} mN at the start, {:.4} mN at the end",
             r.min_contact_force_n * 1e3,
             r.contact_force_start_n * 1e3,
@@ -273,18 +273,18 @@ fn print_case(r: &RunCase) {
         return;
     }
     match r.first_lift_off_s {
-        Some(t) => println!(
+        Some(t) => outln!(
             "  lift-off              yes: first at {:.6} ms, {} times",
             t * 1e3,
             r.lift_off_count
         ),
-        None => println!("  lift-off              no"),
+        None => outln!("  lift-off              no"),
     }
-    println!(
+    outln!(
         "  smallest contact force {:.4} mN",
         r.min_contact_force_n * 1e3
     );
-    println!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
+    outln!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
     if let (Some(thd), Some(p), Some([a, b])) =
         (r.thd_percent, &r.periodicity, r.distortion_window_s)
     {
@@ -292,23 +292,23 @@ fn print_case(r: &RunCase) {
             Some(f) => format!("{f:.3} % of the contact force"),
             None => "none of the contact force (it has no fundamental: off the membrane)".into(),
         };
-        println!(
+        outln!(
             "  distortion            THD {thd:.3} % of y_s, {force} ({:.1}-{:.1} ms)",
             a * 1e3,
             b * 1e3
         );
         match p.as_str() {
-            "T" => println!("  response              periodic in the excitation period"),
-            "none" => println!(
+            "T" => outln!("  response              periodic in the excitation period"),
+            "none" => outln!(
                 "  response              NOT periodic (no repetition within 3 excitation periods)"
             ),
-            m => println!("  response              periodic in {m}, not in T (subharmonics)"),
+            m => outln!("  response              periodic in {m}, not in T (subharmonics)"),
         }
     }
     if r.wall_contacts > 0 {
-        println!("  niche wall            hit {} times", r.wall_contacts);
+        outln!("  niche wall            hit {} times", r.wall_contacts);
     }
-    println!(
+    outln!(
         "  contact force         {:.4} mN at the start, {:.4} mN at the end",
         r.contact_force_start_n * 1e3,
         r.contact_force_end_n * 1e3
@@ -320,18 +320,23 @@ fn print_audio(a: &rwsim::analysis::audio::AudioReport) {
     let level = a
         .level_db_spl
         .map_or(String::new(), |l| format!(" at {l:.1} dB SPL"));
-    println!(
+    outln!(
         "  sound                 {} (channel {}, {} Hz), {:.3} s from {:.3} s, fades {:.3} s",
-        a.file, a.channel, a.sample_rate_hz, a.duration_s, a.start_s, a.ramp_s
+        a.file,
+        a.channel,
+        a.sample_rate_hz,
+        a.duration_s,
+        a.start_s,
+        a.ramp_s
     );
-    println!(
+    outln!(
         "  drive                 {}{level}: peak force {:.4} mN, RMS {:.4} mN",
         a.drive,
         a.peak_force_n * 1e3,
         a.rms_force_n * 1e3
     );
     if let Some(f) = &a.filter {
-        println!(
+        outln!(
             "  equivalent filter     {} taps (latency {:.1} ms, left out), {:.0}-{:.0} Hz: within {:.3} dB and {:.2} deg of the model (worst at {:.0} Hz)",
             f.taps,
             f.latency_s * 1e3,
@@ -344,22 +349,22 @@ fn print_audio(a: &rwsim::analysis::audio::AudioReport) {
     }
     match (a.first_lift_off_s, a.worst_lift_off_s) {
         (Some(first), Some(worst)) => {
-            println!(
+            outln!(
                 "  lift-off              yes: {} times, first at {:.3} ms, worst (largest gap) at {:.3} ms",
                 a.lift_off_count,
                 first * 1e3,
                 worst * 1e3
             );
-            println!(
+            outln!(
                 "  flight                {:.4} ms in all, {:.3} % of the span; largest gap {:.3} nm",
                 a.flight_time_s * 1e3,
                 100.0 * a.flight_fraction,
                 a.max_gap_m * 1e9
             );
         }
-        _ => println!("  lift-off              no"),
+        _ => outln!("  lift-off              no"),
     }
-    println!(
+    outln!(
         "  linear model          smallest contact force {:.4} mN{}",
         a.linear_min_contact_force_n * 1e3,
         if a.linear_min_contact_force_n < 0.0 {
@@ -369,7 +374,7 @@ fn print_audio(a: &rwsim::analysis::audio::AudioReport) {
         }
     );
     let d = &a.distortion;
-    println!(
+    outln!(
         "  distortion            {:.1} dB re the linear response over the band ({:.1} % of it during flight)",
         d.dsr_db,
         100.0 * d.share_in_flight
@@ -379,14 +384,14 @@ fn print_audio(a: &rwsim::analysis::audio::AudioReport) {
         .iter()
         .filter_map(|b| b.dsr_db.map(|x| format!("{}: {x:.1}", b.centre_hz)))
         .collect();
-    println!("  per third octave [dB] {}", bands.join(", "));
-    println!(
+    outln!("  per third octave [dB] {}", bands.join(", "));
+    outln!(
         "  integration           longest step {:.2} us (sample interval {:.2} us); recorded at {:.1} Hz",
         a.longest_step_s * 1e6,
         1e6 / a.sample_rate_hz,
         a.recording_rate_hz
     );
     if let Some(w) = &a.wav_out {
-        println!("  stapes velocity WAV   {w} (scale in {w}.json)");
+        outln!("  stapes velocity WAV   {w} (scale in {w}.json)");
     }
 }

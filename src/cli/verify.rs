@@ -83,6 +83,14 @@ pub fn verify(a: VerifyArgs) -> Outcome {
             scratch.path().to_path_buf()
         }
     };
+    let reruns: Vec<PathBuf> = refs
+        .iter()
+        .enumerate()
+        .map(|(k, r)| dir.join(rerun_name(k, r)))
+        .collect();
+    if let Some(keep) = &a.keep {
+        check_keep(keep, &reruns, &inputs)?;
+    }
     super::handle_signals();
     let mut results = Vec::new();
     let mut seconds = Vec::new();
@@ -91,7 +99,7 @@ pub fn verify(a: VerifyArgs) -> Outcome {
             break;
         }
         let start = std::time::Instant::now();
-        results.push(verify_one(&a, &options, r, &dir.join(rerun_name(k, r)))?);
+        results.push(verify_one(&a, &options, r, &reruns[k])?);
         seconds.push(start.elapsed().as_secs_f64());
     }
     if interrupted() {
@@ -125,6 +133,20 @@ fn options(a: &VerifyArgs) -> Result<VerifyOptions, Failure> {
     })
 }
 
+/// Refuses a `--keep` folder where a rerun would be written over a reference (`verify
+/// k/a.mcap k/0-a.mcap --keep k`, or `verify refs/ --keep refs/` with `1-b.mcap` beside
+/// `b.mcap`), over another file, or over another rerun (exit 2, before any rerun).
+fn check_keep(keep: &std::path::Path, reruns: &[PathBuf], refs: &[&std::path::Path]) -> Outcome {
+    let outputs: Vec<(&std::path::Path, Kind)> =
+        reruns.iter().map(|p| (p.as_path(), Kind::Mcap)).collect();
+    rwsim::files::check_outputs(&outputs, refs).map_err(|e| {
+        Failure::Usage(format!(
+            "--keep {}: {e} (the reruns are named K-NAME.mcap there; keep them in a folder that holds no reference)",
+            keep.display()
+        ))
+    })
+}
+
 /// The file name of the k-th reference's rerun.
 fn rerun_name(k: usize, r: &std::path::Path) -> String {
     let name = r
@@ -147,7 +169,7 @@ fn verify_one(
     let v = verify_file(r, out, options);
     if !a.json {
         match &v {
-            Ok(v) => print!("{}", escaped(&verdict_text(v, a.verbose))),
+            Ok(v) => out!("{}", escaped(&verdict_text(v, a.verbose))),
             Err(e) => eprintln!("{}", escaped(&e.to_string())),
         }
     }
@@ -157,7 +179,7 @@ fn verify_one(
                 true => Failure::Usage(format!("cannot bless: {e}")),
                 false => Failure::Other(anyhow::anyhow!("cannot bless: {e}")),
             })?;
-            println!(
+            outln!(
                 "  blessed: {} now holds the new recording",
                 escaped(&r.display().to_string())
             );
@@ -179,8 +201,8 @@ fn write_reports(a: &VerifyArgs, results: &[Verdicted], seconds: &[f64]) -> Outc
                 Err(VerifyError::Interrupted { file }) => JunitCase::Error(file, "interrupted"),
             })
             .collect();
-        super::write_file(path, |mut w| {
-            std::io::Write::write_all(&mut w, junit(&outcomes, seconds).as_bytes())
+        super::write_file(path, |w| {
+            std::io::Write::write_all(w, junit(&outcomes, seconds).as_bytes())
         })?;
     }
     if a.json {

@@ -54,7 +54,11 @@ impl EarPoint {
 }
 
 /// The case of `set` with `sets` and the suspension `c_su` \[N/m\], validated.
-fn validated(set: &ScenarioSet, sets: &[String], c_su: f64) -> Result<Validated, String> {
+pub(super) fn validated(
+    set: &ScenarioSet,
+    sets: &[String],
+    c_su: f64,
+) -> Result<Validated, String> {
     let mut all = set.overrides.clone();
     all.extend_from_slice(sets);
     all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));

@@ -264,6 +264,16 @@ fn check(set: &ScenarioSet) -> Result<(), DesignError> {
     if case.validated.model.niche_wall.is_some() {
         return Err(invalid(set, "niche_wall.clearance_m: a design's long-term preload leaves out the niche wall (remove [niche_wall])".into()));
     }
+    // The design's suspension in the scenario: a key that conflicts with it (a cable length)
+    // is the user's input, refused once here rather than as every ear's failure.
+    if let Some(&c_su) = case.scenario.design.suspension_stiffness_n_per_m.first() {
+        ears::validated(set, &[], c_su).map_err(|m| DesignError::Invalid {
+            file: set.file.clone(),
+            message: format!(
+                "with the design's suspension (design.suspension_stiffness_n_per_m): {m}"
+            ),
+        })?;
+    }
     let vary = &case.scenario.population.vary;
     if let Some((i, v)) = vary
         .iter()

@@ -6,6 +6,7 @@ use super::schema::{
     FE_NUMBER, T_NUMBER,
 };
 use super::summary::Summary;
+use crate::files::FileError;
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
 use mcap::records::MessageHeader;
@@ -19,80 +20,63 @@ use std::io::{Seek, SeekFrom, Write};
 /// the samples queued for the writer, `IN_FLIGHT`).
 pub const CHUNK_BYTES: usize = 64 * 1024;
 
-/// Why a recording failed.
-#[derive(Debug, thiserror::Error)]
-#[error("recording {file}: {message}")]
-pub struct RecordError {
-    /// File.
-    pub file: String,
-    /// Reason.
-    pub message: String,
-    /// The path was refused before anything was written (bad input, exit 2): it is not a
-    /// recording, a link, or another process is writing it.
-    pub refused: bool,
-}
-
-/// Opens `path` for a recording: refused when it is a symbolic link, when it exists and is
-/// not an MCAP recording (a scenario, a CSV: never overwritten), or when another process is
-/// writing it (an exclusive lock on the open file, released by the kernel when the writer
-/// ends, also when it is killed). The file is emptied only once the lock is held.
-fn open_for_recording(path: &std::path::Path) -> Result<File, String> {
-    if let Ok(meta) = std::fs::symlink_metadata(path) {
-        if meta.file_type().is_symlink() {
-            return Err("is a symbolic link; recordings are written only to regular files".into());
-        }
-        if !meta.is_file() {
-            return Err("exists and is not a regular file".into());
-        }
-        let mut head = [0u8; 8];
-        let n = std::io::Read::read(
-            &mut File::open(path).map_err(|x| format!("cannot read: {x}"))?,
-            &mut head,
-        )
-        .unwrap_or(0);
-        if meta.len() > 0 && (n < 8 || &head != b"\x89MCAP0\r\n") {
-            return Err(
-                "exists and is not an MCAP recording; refusing to overwrite it (choose another --out)"
-                    .into(),
-            );
-        }
-    }
+/// Opens `path` for a recording, through the output guard of every output
+/// ([`crate::files::check_output`]: never a symbolic link, never a file that is not an MCAP
+/// recording), and refused when another process is writing it (an exclusive lock on the open
+/// file, released by the kernel when the writer ends, also when it is killed). The file is
+/// emptied only once the lock is held. A refusal is bad input (exit 2); a folder or file that
+/// cannot be created is an output that could not be written (exit 1), as for every output.
+fn open_for_recording(path: &std::path::Path) -> Result<File, FileError> {
+    crate::files::check_output(path, crate::files::Kind::Mcap, &[])?;
     let f = std::fs::OpenOptions::new()
         .write(true)
         .create(true)
         .truncate(false)
         .open(path)
-        .map_err(|x| format!("cannot create: {x}"))?;
+        .map_err(|x| FileError::io(path, "cannot create", &x))?;
     match f.try_lock() {
         Ok(()) => {}
         Err(std::fs::TryLockError::WouldBlock) => {
-            return Err("another process is writing this recording; choose another --out".into())
+            return Err(FileError::refused(
+                path,
+                "another process is writing this recording; choose another --out",
+            ))
         }
-        Err(std::fs::TryLockError::Error(x)) => return Err(format!("cannot lock: {x}")),
+        Err(std::fs::TryLockError::Error(x)) => return Err(FileError::io(path, "cannot lock", &x)),
     }
-    f.set_len(0).map_err(|x| format!("cannot truncate: {x}"))?;
+    f.set_len(0)
+        .map_err(|x| FileError::io(path, "cannot truncate", &x))?;
     Ok(f)
+}
+
+/// An error's message followed by those of its sources (`a: b: c`): the mcap crate's I/O error
+/// says only "I/O error from writing", its source which OS error it was (a full disk, a file
+/// too large).
+fn with_sources(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let more = s.to_string();
+        if !text.ends_with(&more) {
+            text.push_str(": ");
+            text.push_str(&more);
+        }
+        source = s.source();
+    }
+    text
 }
 
 /// The MCAP writer of a new recording at `path` (its folder made where missing): zstd at its
 /// fastest level, single-threaded (on the writer thread; zstd's own threads made the default
 /// run slower: 31.9 ms against 24.4 ms), since compression is most of the recording's cost;
 /// chunks closed by `Encoder::write` every CHUNK_BYTES, which also flushes them.
-fn open_writer(path: &std::path::Path) -> Result<mcap::Writer<Committed<File>>, RecordError> {
-    let file = path.display().to_string();
-    let e = |m: &dyn std::fmt::Display| RecordError {
-        file: file.clone(),
-        message: m.to_string(),
-        refused: false,
-    };
+fn open_writer(path: &std::path::Path) -> Result<mcap::Writer<Committed<File>>, FileError> {
+    let e = |m: &dyn std::fmt::Display| FileError::failed(path, m.to_string());
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|x| e(&x))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|x| FileError::io(path, "cannot create its folder", &x))?;
     }
-    let f = open_for_recording(path).map_err(|message| RecordError {
-        file: file.clone(),
-        message,
-        refused: true,
-    })?;
+    let f = open_for_recording(path)?;
     mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .compression_level(1)
@@ -100,7 +84,7 @@ fn open_writer(path: &std::path::Path) -> Result<mcap::Writer<Committed<File>>, 
         .chunk_size(None)
         .profile("")
         .create(Committed::new(f))
-        .map_err(|x| e(&x))
+        .map_err(|x| e(&with_sources(&x)))
 }
 
 /// Attaches `data` as `name` (logged at time 0).
@@ -312,9 +296,9 @@ impl Encoder {
         (scenario_text, attachments): (&str, &[Attachment]),
         metadata: BTreeMap<String, String>,
         options: RecordOptions,
-    ) -> Result<Self, RecordError> {
+    ) -> Result<Self, FileError> {
         let file = path.display().to_string();
-        let e = |m: &dyn std::fmt::Display| RecordError {
+        let e = |m: &dyn std::fmt::Display| FileError {
             file: file.clone(),
             message: m.to_string(),
             refused: false,
@@ -325,9 +309,10 @@ impl Encoder {
             contact_keys,
             recorded,
         } = channels(tm);
-        let mut channels = register(&mut w, &defs, options.encoding).map_err(|x| e(&x))?;
+        let mut channels =
+            register(&mut w, &defs, options.encoding).map_err(|x| e(&with_sources(&x)))?;
         if options.scene.is_some() {
-            let id = register_scene(&mut w, options.encoding).map_err(|x| e(&x))?;
+            let id = register_scene(&mut w, options.encoding).map_err(|x| e(&with_sources(&x)))?;
             channels.insert("/scene", id);
         }
         attach(
@@ -336,17 +321,17 @@ impl Encoder {
             "application/toml",
             scenario_text.as_bytes(),
         )
-        .map_err(|x| e(&x))?;
+        .map_err(|x| e(&with_sources(&x)))?;
         for a in attachments {
-            attach(&mut w, &a.name, &a.media_type, &a.data).map_err(|x| e(&x))?;
+            attach(&mut w, &a.name, &a.media_type, &a.data).map_err(|x| e(&with_sources(&x)))?;
         }
         w.write_metadata(&mcap::records::Metadata {
             name: "rwsim".into(),
             metadata,
         })
-        .map_err(|x| e(&x))?;
+        .map_err(|x| e(&with_sources(&x)))?;
         // The header, schemas, attachments and metadata reach the file before any sample.
-        w.flush().map_err(|x| e(&x))?;
+        w.flush().map_err(|x| e(&with_sources(&x)))?;
         Ok(Self {
             file,
             last_t_s: 0.0,
@@ -406,14 +391,14 @@ impl Encoder {
             publish_time: log_time,
         };
         if let Err(x) = w.write_to_known_channel(&header, &self.buf) {
-            self.error = Some(x.to_string());
+            self.error = Some(with_sources(&x));
             return;
         }
         self.unflushed += self.buf.len();
         if self.unflushed >= CHUNK_BYTES {
             self.unflushed = 0;
             if let Err(x) = w.flush() {
-                self.error = Some(x.to_string());
+                self.error = Some(with_sources(&x));
             }
         }
     }
@@ -436,9 +421,9 @@ impl Encoder {
     }
 
     /// Writes the summary message (if any) and closes the file properly.
-    fn finish(mut self, t_end_s: f64, summary: Option<&Summary>) -> Result<(), RecordError> {
+    fn finish(mut self, t_end_s: f64, summary: Option<&Summary>) -> Result<(), FileError> {
         let file = self.file.clone();
-        let e = |m: String| RecordError {
+        let e = |m: String| FileError {
             file: file.clone(),
             message: m,
             refused: false,
@@ -447,10 +432,10 @@ impl Encoder {
             // The summary's channel is made here: its schema depends on how the run ended.
             let sid = w
                 .add_schema(s.schema_name, "jsonschema", &s.schema)
-                .map_err(|x| e(x.to_string()))?;
+                .map_err(|x| e(with_sources(&x)))?;
             let cid = w
                 .add_channel(sid, "/summary", "json", &BTreeMap::new())
-                .map_err(|x| e(x.to_string()))?;
+                .map_err(|x| e(with_sources(&x)))?;
             self.channels.insert("/summary", cid);
             self.write("/summary", t_end_s, &s.value);
         }
@@ -458,7 +443,7 @@ impl Encoder {
             return Err(e(m));
         }
         if let Some(mut w) = self.writer.take() {
-            w.finish().map_err(|x| e(x.to_string()))?;
+            w.finish().map_err(|x| e(with_sources(&x)))?;
         }
         Ok(())
     }
@@ -618,7 +603,7 @@ pub struct McapRecorder {
     record_every: u64,
     tx: Option<std::sync::mpsc::SyncSender<Vec<Msg>>>,
     batch: Vec<Msg>,
-    handle: Option<std::thread::JoinHandle<Result<(), RecordError>>>,
+    handle: Option<std::thread::JoinHandle<Result<(), FileError>>>,
 }
 
 impl McapRecorder {
@@ -633,7 +618,7 @@ impl McapRecorder {
         metadata: BTreeMap<String, String>,
         record_every: u64,
         options: RecordOptions,
-    ) -> Result<Self, RecordError> {
+    ) -> Result<Self, FileError> {
         let mut enc = Encoder::create(path, tm, scenario, metadata, options)?;
         let file = enc.file.clone();
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Msg>>(IN_FLIGHT);
@@ -660,7 +645,7 @@ impl McapRecorder {
                     }
                 }
             })
-            .map_err(|x| RecordError {
+            .map_err(|x| FileError {
                 file: file.clone(),
                 message: format!("cannot start the writer thread: {x}"),
                 refused: false,
@@ -699,12 +684,12 @@ impl McapRecorder {
         self.push(Msg::Interrupted(t_s));
     }
 
-    fn close(&mut self) -> Result<(), RecordError> {
+    fn close(&mut self) -> Result<(), FileError> {
         self.send();
         self.tx = None;
         match self.handle.take().map(|h| h.join()) {
             Some(Ok(r)) => r,
-            Some(Err(_)) => Err(RecordError {
+            Some(Err(_)) => Err(FileError {
                 file: self.file.clone(),
                 message: "the writer thread panicked".into(),
                 refused: false,
@@ -714,7 +699,7 @@ impl McapRecorder {
     }
 
     /// Writes the summary message, waits for the writer and closes the file properly.
-    pub fn finish(mut self, t_end_s: f64, summary: Summary) -> Result<(), RecordError> {
+    pub fn finish(mut self, t_end_s: f64, summary: Summary) -> Result<(), FileError> {
         self.batch.push(Msg::Finish(t_end_s, Box::new(summary)));
         self.close()
     }

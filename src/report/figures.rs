@@ -246,20 +246,57 @@ fn creep(path: &Path) -> Result<(), PlotError> {
     )
 }
 
-/// Writes every figure into `dir` as SVG and PNG; returns the files written.
+/// The frequency-domain figures: (figure, scenario).
+const FREQ_FIGURES: [(&str, &str); 5] = [
+    ("fig5b", "forward.toml"),
+    ("fig9b", "actuator.toml"),
+    ("fig11", "preload.toml"),
+    ("fig12a", "suspension.toml"),
+    ("fig13", "layer.toml"),
+];
+
+/// A figure drawn into its SVG file.
+type Draw = fn(&Path) -> Result<(), PlotError>;
+
+/// The other figures: (figure, how it is drawn).
+const DRAWN: [(&str, Draw); 3] = [
+    ("fig4", fig4),
+    ("liftoff_trajectory", liftoff_trajectory),
+    ("creep", creep),
+];
+
+/// The figures' names, in the order they are written.
+fn names() -> impl Iterator<Item = &'static str> {
+    FREQ_FIGURES
+        .iter()
+        .map(|(n, _)| *n)
+        .chain(DRAWN.iter().map(|(n, _)| *n))
+}
+
+/// Every file that [`write_all`] writes into `dir`, with its kind: each figure's SVG and the
+/// PNG beside it. The caller checks them as outputs before writing
+/// ([`crate::files::check_outputs`]), as for every other output.
+pub fn outputs(dir: &Path) -> Vec<(PathBuf, crate::files::Kind)> {
+    names()
+        .flat_map(|n| {
+            let svg = dir.join(format!("{n}.svg"));
+            let png = png_beside(&svg);
+            [
+                (svg, crate::files::Kind::Svg),
+                (png, crate::files::Kind::Png),
+            ]
+        })
+        .collect()
+}
+
+/// Writes every figure into `dir` as SVG and PNG ([`outputs`]); returns the files written.
 pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError {
         file: dir.display().to_string(),
         message: e.to_string(),
     })?;
     let mut svgs = Vec::new();
-    for (name, scenario) in [
-        ("fig5b", "forward.toml"),
-        ("fig9b", "actuator.toml"),
-        ("fig11", "preload.toml"),
-        ("fig12a", "suspension.toml"),
-        ("fig13", "layer.toml"),
-    ] {
+    for (name, scenario) in FREQ_FIGURES {
         let set = load(scenario)?;
         let report = crate::analysis::freq::run(&set).map_err(|e| PlotError {
             file: scenario.into(),
@@ -269,15 +306,11 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
         write_freq_svg(&report, &p)?;
         svgs.push(p);
     }
-    let p = dir.join("fig4.svg");
-    fig4(&p)?;
-    svgs.push(p);
-    let p = dir.join("liftoff_trajectory.svg");
-    liftoff_trajectory(&p)?;
-    svgs.push(p);
-    let p = dir.join("creep.svg");
-    creep(&p)?;
-    svgs.push(p);
+    for (name, draw) in DRAWN {
+        let p = dir.join(format!("{name}.svg"));
+        draw(&p)?;
+        svgs.push(p);
+    }
     let mut out = Vec::new();
     for s in svgs {
         let png = svg_to_png(&s)?;
