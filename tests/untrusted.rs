@@ -677,12 +677,19 @@ fn merge_refuses_damaged_shard_lines_naming_the_file_and_line() {
         assert!(!err.contains("panicked"), "{name}: {err}");
     }
     // A lift-off shard claiming 1e18 points ends at once, naming the first missing ones.
+    let (lifted, err, code) = rwsim(&[
+        "liftoff",
+        "scenarios/liftoff.toml",
+        "--freqs",
+        "1000",
+        "--shard",
+        "1/1",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let mut l: serde_json::Value = serde_json::from_str(lifted.trim()).unwrap();
+    l["total"] = serde_json::json!(1_000_000_000_000_000_000u64);
     let p = d.join("total.jsonl");
-    std::fs::write(
-        &p,
-        "{\"points\": [{\"index\": 0}], \"total\": 1000000000000000000}\n",
-    )
-    .unwrap();
+    std::fs::write(&p, l.to_string() + "\n").unwrap();
     let (_, err, code) = rwsim_in(&d, &[], &["merge", s(&p)], Duration::from_secs(20));
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("are missing (indices 1, 2, 3"), "{err}");
@@ -1302,4 +1309,105 @@ fn a_design_whose_scenario_conflicts_with_its_suspensions_is_bad_input() {
         err.contains("suspension.cable_length_m") && err.contains("must be absent"),
         "{err}"
     );
+}
+
+/// The shard lines of `rwsim liftoff scenarios/liftoff.toml` with `args`.
+fn liftoff_lines(args: &[&str]) -> Vec<serde_json::Value> {
+    let (out, err, code) = rwsim(&[&["liftoff", "scenarios/liftoff.toml"][..], args].concat());
+    assert_eq!(code, Some(0), "{err}");
+    out.lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn merge_holds_lift_off_run_and_creep_shards_to_one_job_with_typed_entries() {
+    let d = dir("merge-jobs");
+    let sweep = |freqs: &str, shard: &str| liftoff_lines(&["--freqs", freqs, "--shard", shard]);
+    let write = |name: &str, lines: &[serde_json::Value]| -> PathBuf {
+        let p = d.join(name);
+        let text: String = lines.iter().map(|l| l.to_string() + "\n").collect();
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let merge = |files: &[&Path]| -> (String, String, Option<i32>) {
+        let args: Vec<&str> = std::iter::once("merge")
+            .chain(files.iter().map(|p| s(p)))
+            .collect();
+        rwsim(&args)
+    };
+    let first = write("a1.jsonl", &sweep("500,1000", "1/2"));
+    let second = write("a2.jsonl", &sweep("500,1000", "2/2"));
+    let (out, err, code) = merge(&[&first, &second]);
+    assert_eq!(code, Some(0), "{err}");
+    let whole = liftoff_lines(&["--freqs", "500,1000", "--json"]);
+    assert_eq!(
+        serde_json::from_str::<serde_json::Value>(&out).unwrap(),
+        whole[0]
+    );
+    // The same shard given twice merges; a shard of another sweep, other --set arguments or
+    // another subcommand is refused, naming its line.
+    let (_, err, code) = merge(&[&first, &second, &first]);
+    assert_eq!(code, Some(0), "{err}");
+    let other_sweep = write("b.jsonl", &sweep("500,2000", "2/2"));
+    let other_set = write(
+        "c.jsonl",
+        &liftoff_lines(&[
+            "--freqs",
+            "500,1000",
+            "--shard",
+            "2/2",
+            "--set",
+            "preload_n=2e-3",
+        ]),
+    );
+    let (creep, err, code) = rwsim(&["creep", "scenarios/creep.toml", "--shard", "2/2"]);
+    assert_eq!(code, Some(0), "{err}");
+    let creep_file = d.join("creep.jsonl");
+    std::fs::write(&creep_file, creep).unwrap();
+    for other in [&other_sweep, &other_set, &creep_file] {
+        let (out, err, code) = merge(&[&first, other]);
+        assert_eq!(code, Some(2), "{}: {out}{err}", other.display());
+        assert!(
+            err.contains(&format!("{}:1: a shard of another job", s(other))),
+            "{err}"
+        );
+    }
+    // Two different copies of one shard, a field of the wrong type, a missing field, an index
+    // far beyond the total: refused naming file:line and the field.
+    let line = sweep("500,1000", "2/2").remove(0);
+    let mut edits: Vec<(&str, serde_json::Value, &str)> = Vec::new();
+    let mut moved = line.clone();
+    let x = moved["points"][0]["l_eq_max_db"].as_f64().unwrap();
+    moved["points"][0]["l_eq_max_db"] = serde_json::json!(x + 1e-9);
+    edits.push(("moved", moved, "entry 1 differs from the one in"));
+    let mut text = line.clone();
+    text["points"][0]["l_eq_max_db"] = serde_json::json!("x");
+    edits.push((
+        "text",
+        text,
+        "points[0]: l_eq_max_db: invalid type: string \"x\"",
+    ));
+    let mut missing = line.clone();
+    missing["points"][0]
+        .as_object_mut()
+        .unwrap()
+        .remove("fe_ad_n");
+    edits.push(("missing", missing, "missing field `fe_ad_n`"));
+    let mut far = line.clone();
+    far["points"][0]["index"] = serde_json::json!(1_000_000_000_000_000_000u64);
+    edits.push((
+        "far",
+        far,
+        "index 1000000000000000000 in a job of 2 entries",
+    ));
+    for (name, l, says) in edits {
+        let p = write(&format!("{name}.jsonl"), &[l]);
+        let (out, err, code) = merge(&[&second, &p]);
+        assert_eq!(code, Some(2), "{name}: {out}{err}");
+        assert!(
+            err.contains(&format!("{}:1: ", s(&p))) && err.contains(says),
+            "{name}: {err}"
+        );
+    }
 }

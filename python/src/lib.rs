@@ -482,9 +482,9 @@ fn liftoff_size(
     Ok(rwsim::analysis::liftoff::point_count(&set, &freqs))
 }
 
-/// `rwsim liftoff --shard K/N` as one JSON line: `{"points": [...], "total": T}`, with the
-/// points beyond the model's validity as `"beyond_validity"`; a point that failed otherwise
-/// raises `ComputationError`, as the single-process job does.
+/// `rwsim liftoff --shard K/N` as one JSON line: `{"points": [...], "total": T, "job": J}`,
+/// with the points beyond the model's validity as `"beyond_validity"`; a point that failed
+/// otherwise raises `ComputationError`, as the single-process job does.
 #[pyfunction]
 #[pyo3(signature = (file, text, sets, k, n, freqs_hz=None, sounds=None))]
 #[allow(clippy::too_many_arguments)]
@@ -502,11 +502,15 @@ fn liftoff_shard(
     let freqs = liftoff_points(&set, freqs_hz)?;
     let shard = shard_of(k, n)?;
     let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
+    let job =
+        rwsim::analysis::shard::JobId::of(rwsim::analysis::shard::JobKind::Liftoff, &set, &freqs);
     let results = interruptible(py, |flag| {
         rwsim::analysis::liftoff::run(&set, &freqs, Some(shard), Some(flag))
     })?;
     let (points, beyond) = liftoff_document(results)?;
-    to_json(&serde_json::json!({ "points": points, "beyond_validity": beyond, "total": total }))
+    to_json(&serde_json::json!({
+        "points": points, "beyond_validity": beyond, "total": total, "job": job
+    }))
 }
 
 /// The points and the points beyond validity of a sweep's results; the other failures raise
@@ -557,14 +561,16 @@ fn liftoff_merge(lines: Vec<String>) -> PyResult<String> {
     let mut split = Vec::new();
     for l in &lines {
         let v: serde_json::Value = serde_json::from_str(l).map_err(input)?;
-        let total = v["total"].clone();
-        split.push(serde_json::json!({"points": v["points"], "total": total}).to_string());
+        let (total, job) = (v["total"].clone(), v["job"].clone());
         split.push(
-            serde_json::json!({"beyond_validity": v["beyond_validity"], "total": total})
+            serde_json::json!({"points": v["points"], "total": total, "job": job}).to_string(),
+        );
+        split.push(
+            serde_json::json!({"beyond_validity": v["beyond_validity"], "total": total, "job": job})
                 .to_string(),
         );
     }
-    let merged = rwsim::analysis::shard::merge_lines(
+    let merged = rwsim::analysis::merge::merge_lines(
         split
             .iter()
             .enumerate()

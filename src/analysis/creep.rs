@@ -26,7 +26,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One probe (the `--json` contract).
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Probe {
     /// Time \[s\].
     pub t_s: f64,
@@ -47,7 +47,7 @@ pub struct Probe {
 }
 
 /// One case (the `--json` contract).
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct CreepCase {
     /// Position of the case in the scenario (for merging shards).
     pub index: usize,
@@ -73,7 +73,7 @@ pub struct CreepCase {
     /// Accepted integrator steps (the hold, without bursts).
     pub steps: usize,
     /// Integration method.
-    pub method: &'static str,
+    pub method: String,
     /// Recording path, if one was written.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recording: Option<String>,
@@ -222,7 +222,7 @@ pub fn run_case(
         drop_percent: 100.0 * (1.0 - end / start),
         t_end_s: duration,
         steps: watched.stats.steps,
-        method: settings.method.as_str(),
+        method: settings.method.as_str().to_string(),
         recording: out.map(|p| p.display().to_string()),
     };
     if let Some(r) = watched.recorder {

@@ -53,7 +53,7 @@ impl Distortion {
 }
 
 /// Subharmonic content.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct Subharmonics {
     /// At f/2 \[dB re A_1\].
     pub half: f64,

@@ -18,18 +18,18 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// One event in the JSON summary.
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct EventSummary {
     /// Time \[s\].
     pub t_s: f64,
     /// lift_off, contact or impact.
     pub kind: EventKind,
     /// Contact name.
-    pub contact: &'static str,
+    pub contact: String,
 }
 
 /// Result of one case (the `--json` contract).
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct RunCase {
     /// Position of the case in the scenario (for merging shards).
     pub index: usize,
@@ -49,7 +49,7 @@ pub struct RunCase {
     /// Events of the run.
     pub event_count: usize,
     /// Events left out of `events` (the recording has them), absent when none.
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub events_omitted: usize,
     /// Smallest contact force while in contact \[N\].
     pub min_contact_force_n: f64,
@@ -68,13 +68,13 @@ pub struct RunCase {
     pub explicit_segments: usize,
     /// Integration method: bdf, esdirk34, tr_bdf2, tsit45, or auto_bdf / auto_esdirk34 (tsit45
     /// where a segment is not stiff, else BDF / ESDIRK 3(4)).
-    pub method: &'static str,
+    pub method: String,
     /// Closures of the niche-wall stop (hammering).
     pub wall_contacts: usize,
     /// Recording path.
     pub recording: String,
     /// Excitation waveform: sine, chirp, step, none or audio.
-    pub excitation: &'static str,
+    pub excitation: String,
     /// Excitation frequency \[Hz\] (chirp: start; audio: the scenario's frequency_hz, where
     /// fe_ad_n is taken).
     pub frequency_hz: f64,
@@ -471,7 +471,7 @@ fn summarize(
             .map(|e| EventSummary {
                 t_s: e.t_s,
                 kind: e.kind,
-                contact: e.contact,
+                contact: e.contact.to_string(),
             })
             .collect(),
         event_count: summary.event_count,
@@ -483,7 +483,7 @@ fn summarize(
         wall_contacts: summary.wall_contacts,
         segments: stats.segments,
         explicit_segments: stats.explicit_segments,
-        method: settings.method.as_str(),
+        method: settings.method.as_str().to_string(),
         steps: stats.steps,
         recording: out.display().to_string(),
         excitation: match x.kind {
@@ -492,7 +492,8 @@ fn summarize(
             ExcitationKind::Step => "step",
             ExcitationKind::None => "none",
             ExcitationKind::Audio => "audio",
-        },
+        }
+        .to_string(),
         frequency_hz: x.frequency_hz,
         amplitude_n: prepared.amplitude_n,
         fe_ad_n: prepared.fe_ad_n,

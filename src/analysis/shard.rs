@@ -1,6 +1,59 @@
 //! Sweeps beyond one machine: `--shard K/N` selects a deterministic subset of a job's points,
 //! each printed as one JSON line (`{"points": [..]}` or `{"cases": [..]}`), and
-//! [`merge_lines`] joins the shards' lines into the job's `--json` result, ordered by index.
+//! [`crate::analysis::merge::merge_lines`] joins the shards' lines into the job's `--json` result, ordered by index.
+
+/// The job a shard line comes from: all lines of one merge must name the same one.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct JobId {
+    /// The job.
+    pub kind: JobKind,
+    /// SHA-256 (hex) of what the results depend on ([`JobId::of`]).
+    pub sha256: String,
+}
+
+/// The jobs whose `--shard` lines `rwsim merge` joins (besides the population's, which carry
+/// their scenario whole).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JobKind {
+    /// `rwsim liftoff`: lift-off points (`points`, `beyond_validity`).
+    Liftoff,
+    /// `rwsim liftoff` of an audio scenario: each sound's lift-off level (`sounds`).
+    Sounds,
+    /// `rwsim run`: cases (`cases`).
+    Run,
+    /// `rwsim creep`: cases (`cases`).
+    Creep,
+}
+
+impl JobId {
+    /// The job `kind` of `set` over `sweep` (lift-off's frequencies \[Hz\], else empty): the
+    /// SHA-256 of the JSON of every case's index, label and merged scenario (the `--set`
+    /// arguments applied, the file's name left out), each case's sound's SHA-256, and the
+    /// sweep's numbers.
+    pub fn of(kind: JobKind, set: &crate::scenario::ScenarioSet, sweep: &[f64]) -> Self {
+        use sha2::Digest;
+        let cases: Vec<serde_json::Value> = set
+            .cases
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "index": c.index,
+                    "label": c.label,
+                    "scenario": c.scenario,
+                    "sound_sha256": c.validated.sound.as_ref().map(|s| s.sha256.clone()),
+                })
+            })
+            .collect();
+        let what = serde_json::json!({ "kind": kind, "cases": cases, "sweep": sweep });
+        let bytes = serde_json::to_vec(&what).expect("a scenario encodes as JSON");
+        let digest = sha2::Sha256::digest(&bytes);
+        Self {
+            kind,
+            sha256: digest.iter().map(|b| format!("{b:02x}")).collect(),
+        }
+    }
+}
 
 /// A deterministic subset of a job's points (or cases) for cluster job arrays: shard K of N
 /// (1-based) takes those whose index i has i mod N = K - 1.
@@ -111,105 +164,6 @@ pub fn check_complete(
     Ok(())
 }
 
-/// The entries of the untyped shard lines, by list.
-#[derive(Default)]
-struct Entries {
-    /// The list's key, "points" or "cases", once a line named it.
-    key: Option<String>,
-    /// Its entries.
-    items: Vec<serde_json::Value>,
-    /// Lift-off points beyond the model's validity (lines of their own).
-    beyond: Vec<serde_json::Value>,
-    /// The count the lines agree on.
-    total: Total,
-}
-
-impl Entries {
-    /// Takes one line.
-    fn take(&mut self, origin: &str, line: &str) -> Result<(), ShardError> {
-        let v: serde_json::Value = serde_json::from_str(line)
-            .map_err(|e| format!("{origin}: not a JSON line of a --shard run: {e}"))?;
-        let obj = v
-            .as_object()
-            .filter(|o| o.keys().filter(|k| *k != "total").count() == 1)
-            .ok_or_else(|| {
-                format!("{origin}: expected {{\"points\": [...]}} or {{\"cases\": [...]}}")
-            })?;
-        if let Some(t) = obj.get("total") {
-            let t = t
-                .as_u64()
-                .ok_or_else(|| format!("{origin}: \"total\" is not a count"))?;
-            self.total.agree(origin, t, "entries")?;
-        }
-        let (k, arr) = obj
-            .iter()
-            .find(|(k, _)| *k != "total")
-            .expect("one list key");
-        let arr = arr
-            .as_array()
-            .ok_or_else(|| format!("{origin}: \"{k}\" is not a list"))?;
-        let into = if k == "beyond_validity" {
-            &mut self.beyond
-        } else {
-            match &self.key {
-                Some(prev) if prev != k => {
-                    return Err(ShardError(format!(
-                        "{origin}: \"{k}\" lines mixed with \"{prev}\" lines"
-                    )))
-                }
-                _ => self.key = Some(k.clone()),
-            }
-            &mut self.items
-        };
-        for it in arr {
-            if it["index"].as_u64().is_none() {
-                return Err(ShardError(format!("{origin}: an entry without an index")));
-            }
-            into.push(it.clone());
-        }
-        Ok(())
-    }
-}
-
-/// Joins JSON lines of shards (each `{"points": [...], "total": T}` or `{"cases": [...],
-/// "total": T}`) into one object with the entries ordered by their `index` and duplicates
-/// dropped. Every index from 0 to T - 1 must be there: a missing shard is an error that names
-/// the missing indices (lines without `total` are checked for gaps below their largest index).
-/// Each line comes with its origin (file:line), which errors name.
-pub fn merge_lines<'a>(
-    lines: impl Iterator<Item = (String, &'a str)>,
-) -> Result<serde_json::Value, ShardError> {
-    let mut e = Entries::default();
-    for (origin, line) in content(lines) {
-        e.take(&origin, line)?;
-    }
-    let key = match e.key {
-        Some(k) => k,
-        None if !e.beyond.is_empty() => "points".to_string(),
-        None => return Err(ShardError("no JSON lines to merge".into())),
-    };
-    let (mut items, mut beyond) = (e.items, e.beyond);
-    for list in [&mut items, &mut beyond] {
-        list.sort_by_key(|v| v["index"].as_u64());
-        list.dedup_by_key(|v| v["index"].as_u64());
-    }
-    let have: std::collections::BTreeSet<u64> = items
-        .iter()
-        .chain(&beyond)
-        .filter_map(|v| v["index"].as_u64())
-        .collect();
-    let expected = e
-        .total
-        .get()
-        .unwrap_or_else(|| have.last().map_or(0, |m| m + 1));
-    check_complete(&have, expected, &key)?;
-    let mut out = serde_json::json!({ key: items });
-    if !beyond.is_empty() {
-        out["beyond_validity"] = serde_json::Value::Array(beyond);
-    }
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -223,47 +177,5 @@ mod tests {
         assert!("0/3".parse::<Shard>().is_err());
         assert!("4/3".parse::<Shard>().is_err());
         assert!("x".parse::<Shard>().is_err());
-    }
-
-    #[test]
-    fn merging_orders_by_index_and_refuses_mixtures() {
-        let lines = [
-            r#"{"points": [{"index": 2, "x": 1}]}"#,
-            r#"{"points": [{"index": 0}, {"index": 1}]}"#,
-            r#"{"points": [{"index": 2, "x": 1}]}"#,
-        ];
-        let v = merge_lines(lines.iter().enumerate().map(|(i, l)| (format!("l{i}"), *l))).unwrap();
-        let idx: Vec<u64> = v["points"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| p["index"].as_u64().unwrap())
-            .collect();
-        assert_eq!(idx, vec![0, 1, 2]);
-        let mixed = [
-            r#"{"points": [{"index": 0}]}"#,
-            r#"{"cases": [{"index": 1}]}"#,
-        ];
-        assert!(merge_lines(mixed.iter().map(|l| ("f".to_string(), *l))).is_err());
-        assert!(merge_lines(["nope"].iter().map(|l| ("f".to_string(), *l))).is_err());
-    }
-
-    #[test]
-    fn a_missing_shard_is_refused_with_its_indices() {
-        let lines = [
-            r#"{"points": [{"index": 0}], "total": 4}"#,
-            r#"{"points": [{"index": 2}], "total": 4}"#,
-        ];
-        let e = merge_lines(lines.iter().map(|l| ("f".to_string(), *l))).unwrap_err();
-        assert!(
-            e.0.contains("2 of 4 points are missing (indices 1, 3)"),
-            "{e}"
-        );
-        let gap = [
-            r#"{"cases": [{"index": 0}]}"#,
-            r#"{"cases": [{"index": 2}]}"#,
-        ];
-        let e = merge_lines(gap.iter().map(|l| ("f".to_string(), *l))).unwrap_err();
-        assert!(e.0.contains("indices 1)"), "{e}");
     }
 }

@@ -67,7 +67,7 @@ pub fn mean_squares(x: &[f64], fs: f64, ranges: &[[f64; 2]]) -> Vec<f64> {
 }
 
 /// The distortion in one band.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct BandDistortion {
     /// Nominal centre \[Hz\].
     pub centre_hz: f64,
@@ -80,7 +80,7 @@ pub struct BandDistortion {
 }
 
 /// The distortion of a response.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Distortion {
     /// Distortion-to-signal ratio over band_hz \[dB\].
     pub dsr_db: f64,

@@ -33,7 +33,7 @@ pub struct Fir {
 }
 
 /// How well the filter realizes H_eq (in the run's report).
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct FilterReport {
     /// Number of taps L.
     pub taps: usize,

@@ -1,5 +1,6 @@
 //! `rwsim liftoff`: the lift-off onset per case and frequency.
 use super::{print_results, write_file, Failure, JobOutput, Outcome, INTERRUPT};
+use rwsim::analysis::shard::{JobId, JobKind};
 use rwsim::files::Kind;
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -60,6 +61,7 @@ pub fn run(a: Args) -> Outcome {
     }
     super::handle_signals();
     let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
+    let job = JobId::of(JobKind::Liftoff, &set, &freqs);
     let results = rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard, Some(&INTERRUPT));
     let interrupted = results
         .iter()
@@ -83,7 +85,7 @@ pub fn run(a: Args) -> Outcome {
         rwsim::report::plot::write_liftoff_svg(&report, &points, &beyond, path)
             .map_err(anyhow::Error::from)?;
     }
-    let printed = print_points(&points, &beyond, &errors, total, &a.output);
+    let printed = print_points(&points, &beyond, &errors, (total, &job), &a.output);
     if interrupted > 0 {
         return Err(Failure::Interrupted(format!(
             "{interrupted} of {} points not finished; the finished ones are printed",
@@ -99,7 +101,7 @@ fn print_points(
     points: &[rwsim::analysis::liftoff::LiftoffPoint],
     beyond: &[rwsim::analysis::liftoff::BeyondValidity],
     errors: &[String],
-    total: usize,
+    (total, job): (usize, &JobId),
     output: &JobOutput,
 ) -> Outcome {
     if output.shard.is_none() && output.json {
@@ -114,13 +116,15 @@ fn print_points(
             Err(super::failed(errors))
         };
     }
-    let p = print_results("points", (points, total), errors, output, || {
+    let p = print_results(("points", job), (points, total), errors, output, || {
         out!("{}", rwsim::report::table::liftoff_table(points));
         out!("{}", rwsim::report::table::beyond_validity_lines(beyond));
     });
     if output.shard.is_some() {
         for b in beyond {
-            super::print_json(&serde_json::json!({"beyond_validity": [b], "total": total}))?;
+            super::print_json(
+                &serde_json::json!({"beyond_validity": [b], "total": total, "job": job}),
+            )?;
         }
     }
     p
@@ -131,6 +135,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
     use rwsim::analysis::audio::level::liftoff_level;
     use rwsim::analysis::case_error::CaseErrorKind;
     super::handle_signals();
+    let job = JobId::of(JobKind::Sounds, set, &[]);
     let mut cases: Vec<&scenario::Case> = set.cases.iter().collect();
     if let Some(sh) = a.output.shard {
         cases.retain(|c| sh.takes(c.index));
@@ -164,7 +169,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
         })?;
     }
     let printed = print_results(
-        "sounds",
+        ("sounds", &job),
         (&sounds, set.cases.len()),
         &errors,
         &a.output,

@@ -32,6 +32,6 @@ pub fn run(a: Args) -> Outcome {
         return print_json(&report);
     }
     let merged =
-        rwsim::analysis::shard::merge_lines(lines).map_err(|e| Failure::Usage(e.to_string()))?;
+        rwsim::analysis::merge::merge_lines(lines).map_err(|e| Failure::Usage(e.to_string()))?;
     print_json(&merged)
 }

@@ -189,12 +189,12 @@ fn without_negative_zero(json: &str) -> std::borrow::Cow<'_, str> {
     std::borrow::Cow::Owned(out)
 }
 
-/// Prints a job's results: one JSON line per item for a shard (`{key: [item], "total":
-/// total}`, for `rwsim merge`, which checks that all `total` items arrived), `{key: [items]}`
-/// for --json, else the text report; then fails (exit 1) with the `errors` of the items that
-/// failed, if any.
+/// Prints a job's results: one JSON line per item for a shard (`{key: [item], "total": total,
+/// "job": job}`, for `rwsim merge`, which checks that all lines come from one job and all
+/// `total` items arrived), `{key: [items]}` for --json, else the text report; then fails
+/// (exit 1) with the `errors` of the items that failed, if any.
 pub fn print_results<T: serde::Serialize>(
-    key: &str,
+    (key, job): (&str, &rwsim::analysis::shard::JobId),
     (items, total): (&[T], usize),
     errors: &[String],
     output: &JobOutput,
@@ -202,7 +202,7 @@ pub fn print_results<T: serde::Serialize>(
 ) -> Outcome {
     if output.shard.is_some() {
         for it in items {
-            print_json(&serde_json::json!({ key: [it], "total": total }))?;
+            print_json(&serde_json::json!({ key: [it], "total": total, "job": job }))?;
         }
     } else if output.json {
         print_json(&serde_json::json!({ key: items }))?;

@@ -2,6 +2,7 @@
 use super::{failed, print_results, Failure, JobOutput, Outcome, INTERRUPT};
 use rwsim::analysis::case_error::{CaseError, CaseErrorKind};
 use rwsim::analysis::run::{run_cases, RunCase};
+use rwsim::analysis::shard::{JobId, JobKind};
 use rwsim::analysis::watch::{case_file, CaseFile, RunOptions};
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -35,6 +36,7 @@ pub fn run(a: Args) -> Outcome {
         check_wav_out(&set, w)?;
     }
     let (single, total) = (set.cases.len() == 1, set.cases.len());
+    let job = JobId::of(JobKind::Run, &set, &[]);
     if let Some(sh) = a.output.shard {
         set.cases.retain(|c| sh.takes(c.index));
     }
@@ -68,7 +70,7 @@ pub fn run(a: Args) -> Outcome {
     if !refused.is_empty() {
         return Err(Failure::Usage(refused.join("; ")));
     }
-    print_results("cases", (&results, total), &[], &a.output, || {
+    print_results(("cases", &job), (&results, total), &[], &a.output, || {
         results.iter().for_each(print_case)
     })?;
     if !interrupted.is_empty() {
@@ -251,7 +253,7 @@ fn print_case(r: &RunCase) {
         r.steps,
         r.recording
     );
-    match r.excitation {
+    match r.excitation.as_str() {
         "none" => outln!("  excitation            none (a hold)"),
         "audio" => {}
         kind => outln!(

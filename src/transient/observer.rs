@@ -40,7 +40,9 @@ impl<const N: usize> Sample<N> {
 }
 
 /// Kinds of contact events.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
     /// lambda fell through 0: the contact opens.

@@ -26,7 +26,7 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A third-octave band level of the sound.
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct BandLevel {
     /// Nominal centre \[Hz\].
     pub centre_hz: f64,
@@ -39,7 +39,7 @@ pub struct BandLevel {
 }
 
 /// The lift-off level of one case's sound.
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct SoundLiftoff {
     /// Position of the case in the scenario.
     pub index: usize,

@@ -81,7 +81,7 @@ impl Observer<N> for AudioWatch {
 }
 
 /// The audio part of a run's result.
-#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct AudioReport {
     /// The sound file as the scenario names it.
     pub file: String,
@@ -96,7 +96,7 @@ pub struct AudioReport {
     /// Fade-in and fade-out \[s\].
     pub ramp_s: f64,
     /// "equivalent", "force" or "voltage".
-    pub drive: &'static str,
+    pub drive: String,
     /// The sound's level at the ear, RMS of the span \[dB SPL\] (drive "equivalent").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub level_db_spl: Option<f64>,
@@ -182,7 +182,8 @@ pub fn report(
             AudioDrive::Equivalent => "equivalent",
             AudioDrive::Force => "force",
             AudioDrive::Voltage => "voltage",
-        },
+        }
+        .to_string(),
         level_db_spl: drive.level_db_spl,
         peak_force_n: force.scale * force.peak,
         rms_force_n,
