@@ -88,6 +88,7 @@ fn settings(method: Method, t_end_s: f64, restitution: f64) -> Settings {
         zeno_flight_s: 1e-9,
         max_step_s: None,
         sparse: rwsim::transient::Sparse::NONE,
+        work: rwsim::transient::WorkLimits::NONE,
     }
 }
 

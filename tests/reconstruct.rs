@@ -51,14 +51,18 @@ fn files(
     rows: &[(f64, [f64; 3], [f64; 3])],
     noise: f64,
 ) -> (PathBuf, PathBuf) {
+    // A fresh pair of names per call: the tests run in parallel, and two of them writing one
+    // file would truncate it under the other's reader.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     let d = dir();
-    let g = d.join(format!("points-{}-{noise}.csv", points.len()));
+    let g = d.join(format!("points-{}-{noise}-{call}.csv", points.len()));
     let mut gt = String::from("point,x_m,y_m,z_m\n");
     for (n, r) in points {
         let _ = writeln!(gt, "{n},{:e},{:e},{:e}", r[0], r[1], r[2]);
     }
     std::fs::write(&g, gt).unwrap();
-    let m = d.join(format!("motion-{}-{noise}.csv", points.len()));
+    let m = d.join(format!("motion-{}-{noise}-{call}.csv", points.len()));
     let mut header = vec!["t_s".to_string()];
     for (n, _) in points {
         for c in ["x", "y", "z"] {

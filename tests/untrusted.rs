@@ -1411,3 +1411,92 @@ fn merge_holds_lift_off_run_and_creep_shards_to_one_job_with_typed_entries() {
         );
     }
 }
+
+#[test]
+fn the_limits_bound_the_real_work_not_only_the_estimate() {
+    let d = dir("real-limits");
+    // A recording whose attached ear is stiff (c_tm = c_is = 1e10 N/m): its estimate passes
+    // the limits, and the rerun takes about 600 times the estimated steps.
+    let rec = record(&d, "short", SHORT);
+    let forged = d.join("stiff.mcap");
+    forge(
+        &rec,
+        &forged,
+        |a| {
+            edit_scenario(a, |t| {
+                t + "[ear]\nc_tm_n_per_m = 1e10\nc_is_n_per_m = 1e10\n"
+            })
+        },
+        |_| {},
+    );
+    let t0 = Instant::now();
+    let (out, err, code) = rwsim_in(
+        &d,
+        &[],
+        &["verify", s(&forged), "--max-steps", "200000"],
+        Duration::from_secs(60),
+    );
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("reached key `limits.max_steps` = 200000"),
+        "{err}"
+    );
+    assert!(t0.elapsed() < Duration::from_secs(20), "{:?}", t0.elapsed());
+    // A run stops at the step that passes its limit, its recording finished up to there
+    // with an error event that names the key.
+    let stiff = d.join("run-stiff.mcap");
+    let (out, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "ear.c_tm_n_per_m=1e10",
+        "--set",
+        "ear.c_is_n_per_m=1e10",
+        "--set",
+        "limits.max_steps=100000",
+        "--out",
+        s(&stiff),
+    ]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("limits.max_steps") && err.contains("run-stiff.mcap"),
+        "{err}"
+    );
+    assert!(whole_recording(&stiff).is_some(), "a complete recording");
+    let (inspected, _, code) = rwsim(&["inspect", s(&stiff)]);
+    assert_eq!(code, Some(0));
+    assert!(
+        inspected.contains("error                    1"),
+        "{inspected}"
+    );
+    // Recorded samples: a run whose estimate is within max_samples but whose events (each
+    // recorded) are not stops too; and /scene frames are refused by their count.
+    let (out, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "ear.c_tm_n_per_m=1e10",
+        "--set",
+        "ear.c_is_n_per_m=1e10",
+        "--set",
+        "limits.max_samples=3000",
+        "--out",
+        s(&d.join("samples.mcap")),
+    ]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("reached key `limits.max_samples` = 3000"),
+        "{err}"
+    );
+    let (out, err, code) = rwsim(&[
+        "run",
+        "--set",
+        "recording.scene=true",
+        "--set",
+        "recording.scene_rate_hz=1e7",
+        "--set",
+        "transient.sample_rate_hz=1e7",
+        "--out",
+        s(&d.join("scene.mcap")),
+    ]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(err.contains("limits.max_scene_frames` = 100000"), "{err}");
+}

@@ -287,6 +287,7 @@ fn hold_settings(case: &Case) -> Settings {
         } else {
             base.sample_dt_s.max(base.t_end_s / 2000.0)
         },
+        work: super::prepare::work_limits(case, 1),
         ..base
     }
 }

@@ -151,6 +151,19 @@ pub fn transient_settings(t: &TransientSpec, x: &ExcitationSpec) -> Settings {
         zeno_flight_s: t.zeno_flight_s,
         sparse: crate::transient::Sparse::NONE,
         max_step_s: None,
+        work: crate::transient::WorkLimits::NONE,
+    }
+}
+
+/// The case's `[limits]` as bounds on the real work of its integration, which samples `every`
+/// times per recorded sample: the run stops at the step or sample that passes one
+/// ([`crate::transient::TransientError::Limit`]).
+pub fn work_limits(case: &Case, every: u64) -> crate::transient::WorkLimits {
+    let l = &case.scenario.limits;
+    crate::transient::WorkLimits {
+        max_steps: l.max_steps,
+        max_samples: l.max_samples,
+        every: every.max(1),
     }
 }
 
@@ -183,8 +196,10 @@ pub fn simulate_ear(
 }
 
 /// Refuses a run whose estimated work exceeds the case's `[limits]`: `samples` recorded
-/// samples, and for an oscillating excitation about [`STEPS_PER_PERIOD`] steps per period.
-/// The message names the file, the key to raise and the estimate.
+/// samples, its `/scene` frames (duration x frame rate, at most one per recorded sample), and
+/// for an oscillating excitation about [`STEPS_PER_PERIOD`] steps per period. The message
+/// names the file, the key to raise and the estimate. (The integration itself stops at the
+/// step or sample that passes its limit: [`work_limits`].)
 pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), String> {
     let (x, l) = (&case.scenario.excitation, &case.scenario.limits);
     let (duration, highest) = match &case.validated.sound {
@@ -204,6 +219,20 @@ pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), St
             l.max_samples,
             duration,
             samples * BYTES_PER_SAMPLE / 1e6
+        ));
+    }
+    let r = &case.scenario.recording;
+    let frames = if r.scene {
+        (duration * r.scene_rate_for_hz(x)).min(samples)
+    } else {
+        0.0
+    };
+    if frames > l.max_scene_frames as f64 {
+        return Err(format!(
+            "{file}: key `limits.max_scene_frames` = {}: the run would write about {frames:.3e} /scene frames ({duration:.3e} s at {:.3e} frames/s; about {:.0} MB): lower recording.scene_rate_hz, shorten the run, or raise limits.max_scene_frames",
+            l.max_scene_frames,
+            r.scene_rate_for_hz(x),
+            frames * 300e-6
         ));
     }
     if steps > l.max_steps as f64 {

@@ -229,7 +229,10 @@ pub fn run_case_with(
     check_work(&set.file, case, sampling.recorded_samples())
         .map_err(|e| CaseError::new(label, Refused(e)))?;
     let prepared = prepare(case).map_err(|e| CaseError::new(label, e.into()))?;
-    let settings = sampling.settings();
+    let settings = Settings {
+        work: super::prepare::work_limits(case, sampling.every),
+        ..sampling.settings()
+    };
     let sound = case.validated.sound.as_deref();
     let mut tally = RunTally::new(case, sampling.window);
     let mut audio_watch =

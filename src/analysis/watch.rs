@@ -261,6 +261,21 @@ pub fn simulate_watched(
             }
             Err(WatchError::Interrupted { t_s })
         }
+        // A limit of the case's `[limits]`: the user's bound, refused as bad input (exit 2)
+        // like the estimate before the start; the recording holds the run up to there.
+        Err(e @ TransientError::Limit { .. }) => {
+            let (msg, t_s) = (e.to_string(), e.t_s());
+            match (recorder, path) {
+                (Some(mut r), Some(path)) => {
+                    r.error(t_s, &msg);
+                    let _ = r.finish(t_s, Summary::failed(t_s, &msg));
+                    Err(WatchError::Refused(format!(
+                        "{msg} (recording of everything up to there kept in {path})"
+                    )))
+                }
+                _ => Err(WatchError::Refused(msg)),
+            }
+        }
         Err(e) => {
             let msg = e.to_string();
             let t_fail = e.t_s();

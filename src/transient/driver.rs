@@ -100,6 +100,7 @@ pub fn simulate<const N: usize>(
         t: 0.0,
         modes: modes0,
         k_sample: 0,
+        samples: 0,
         stats: Stats::default(),
         last_impact_s: [f64::NEG_INFINITY; MAX_CONTACTS],
         active: Active {
@@ -187,6 +188,8 @@ pub(super) struct Integration<'s, 'o, const N: usize> {
     pub(super) modes: Modes,
     /// Sample k sits at k * sample_dt (no accumulated rounding).
     pub(super) k_sample: u64,
+    /// Samples handed to the observer (grid and events), against `settings.work`.
+    samples: u64,
     pub(super) stats: Stats,
     /// Time of the last impact per contact \[s\].
     pub(super) last_impact_s: [f64; MAX_CONTACTS],
@@ -389,6 +392,7 @@ impl<const N: usize> Integration<'_, '_, N> {
                 self.switch(i);
                 let s = sample_of(self.sys, &self.modes, self.t, &self.x, None);
                 self.observer.sample(&s);
+                self.samples += 1;
             }
             SegmentEnd::Stop { t, x } => {
                 self.t = t;
@@ -418,6 +422,15 @@ impl<const N: usize> Integration<'_, '_, N> {
             let reached = stepper.step(stop)?;
             self.stats.steps += 1;
             let t_step = stepper.t();
+            let work = self.settings.work;
+            if self.stats.steps as u64 > work.max_steps {
+                return Err(TransientError::Limit {
+                    t_s: t_step,
+                    key: "limits.max_steps",
+                    limit: work.max_steps,
+                    what: "integrator steps taken",
+                });
+            }
             self.stats.max_step_s = self.stats.max_step_s.max(t_step - t_prev);
             let end: [f64; N] = stepper.state();
             if let Some(message) = sys.invalid(t_step, &end) {
@@ -444,8 +457,17 @@ impl<const N: usize> Integration<'_, '_, N> {
                     let xs = stepper.interpolate(ts)?;
                     let s = sample_of(sys, &modes, ts, &xs, Some(self.k_sample));
                     self.observer.sample(&s);
+                    self.samples += 1;
                 }
                 self.k_sample += 1;
+            }
+            if self.samples > work.max_samples.saturating_mul(work.every) {
+                return Err(TransientError::Limit {
+                    t_s: t_out.min(t_end),
+                    key: "limits.max_samples",
+                    limit: work.max_samples,
+                    what: "recorded samples",
+                });
             }
             if !self.observer.keep_going() {
                 return Err(TransientError::Interrupted { t_s: t_out });

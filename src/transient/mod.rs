@@ -34,4 +34,4 @@ pub use driver::simulate;
 pub use locate::EVENT_TIME_TOL_S;
 pub use method::Method;
 pub use observer::{Capture, ContactSample, Event, EventKind, Observer, Sample, Tee};
-pub use settings::{Settings, Sparse, Stats, TransientError};
+pub use settings::{Settings, Sparse, Stats, TransientError, WorkLimits};

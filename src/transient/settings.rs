@@ -50,6 +50,32 @@ pub struct Settings {
     /// input's interval, so that no step passes over a sample; BDF is not limited (changing
     /// its step from outside would restart it at order 1).
     pub max_step_s: Option<f64>,
+    /// Bounds on the work the run may take ([`WorkLimits::NONE`]: none).
+    pub work: WorkLimits,
+}
+
+/// Bounds on the real work of one integration, checked as it goes: it stops with
+/// [`TransientError::Limit`] at the step or sample that reaches one (the jobs under
+/// `[limits]` set them; their estimate before the start is only an early refusal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WorkLimits {
+    /// Accepted steps (`limits.max_steps`).
+    pub max_steps: u64,
+    /// Recorded samples (`limits.max_samples`): the samples handed to the observer, at the
+    /// grid and at events, are bounded by `max_samples * every`.
+    pub max_samples: u64,
+    /// Samples handed out per recorded sample (an analysis may sample more densely than the
+    /// recording).
+    pub every: u64,
+}
+
+impl WorkLimits {
+    /// No bound.
+    pub const NONE: Self = Self {
+        max_steps: u64::MAX,
+        max_samples: u64::MAX,
+        every: 1,
+    };
 }
 
 /// What went wrong in a run.
@@ -91,6 +117,18 @@ pub enum TransientError {
         /// Why.
         message: String,
     },
+    /// The integration reached one of its [`WorkLimits`].
+    #[error("stopped at t = {t_s} s: the run reached key `{key}` = {limit} ({what}); shorten the run or raise the limit deliberately")]
+    Limit {
+        /// Time reached \[s\].
+        t_s: f64,
+        /// The scenario key of the limit.
+        key: &'static str,
+        /// Its value.
+        limit: u64,
+        /// What it counts.
+        what: &'static str,
+    },
     /// An observer asked to stop (e.g. Ctrl-C).
     #[error("interrupted at t = {t_s} s")]
     Interrupted {
@@ -107,6 +145,7 @@ impl TransientError {
             | Self::Explicit { t_s, .. }
             | Self::Stalled { t_s, .. }
             | Self::Invalid { t_s, .. }
+            | Self::Limit { t_s, .. }
             | Self::Interrupted { t_s } => *t_s,
         }
     }

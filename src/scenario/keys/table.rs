@@ -614,14 +614,21 @@ pub static KEYS: &[Key] = &[
         Kind::Count,
         "-",
         Range::closed(1.0, 1e12),
-        "refuse a run that would record more samples (duration x recording rate; about 250 bytes each)",
+        "recorded samples of one run (about 250 bytes each): a run estimated at more (duration x recording rate) is refused, and one that reaches it stops there (exit 2)",
     ),
     Key::new(
         "limits.max_steps",
         Kind::Count,
         "-",
         Range::closed(1.0, 1e13),
-        "refuse an oscillating run estimated at more integrator steps (250 per excitation period)",
+        "integrator steps of one run: an oscillating run estimated at more (250 per excitation period) is refused, and any run that reaches it stops there (exit 2)",
+    ),
+    Key::new(
+        "limits.max_scene_frames",
+        Kind::Count,
+        "-",
+        Range::closed(1.0, 1e12),
+        "/scene frames of one run (about 300 bytes and 0.7 ms each): a run with recording.scene that would write more (duration x frame rate) is refused",
     ),
     // [recording]
     Key::new(

@@ -254,8 +254,11 @@ pub struct LimitsSpec {
     /// recording.
     pub max_samples: u64,
     /// Integrator steps of one oscillating run, estimated at 250 per excitation period (the
-    /// engine takes 110-250).
+    /// engine takes 110-250); any run stops at the step that passes it.
     pub max_steps: u64,
+    /// `/scene` frames of one run (duration x frame rate, the frames taken from the recorded
+    /// samples); about 300 bytes and 0.7 ms of the writer's time each.
+    pub max_scene_frames: u64,
 }
 
 impl Default for LimitsSpec {
@@ -263,6 +266,7 @@ impl Default for LimitsSpec {
         Self {
             max_samples: 10_000_000,
             max_steps: 200_000_000,
+            max_scene_frames: 100_000,
         }
     }
 }
