@@ -1500,3 +1500,186 @@ fn the_limits_bound_the_real_work_not_only_the_estimate() {
     assert_eq!(code, Some(2), "{out}{err}");
     assert!(err.contains("limits.max_scene_frames` = 100000"), "{err}");
 }
+
+/// Copies the recording `src` to `dst` with the schema of `topic` replaced by the descriptor
+/// set `fds` (its name kept), every message as it was.
+fn with_schema(src: &Path, dst: &Path, topic: &str, fds: &[u8]) {
+    let bytes = std::fs::read(src).unwrap();
+    let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
+    assert!(stopped.is_none());
+    let mut w = mcap::WriteOptions::new()
+        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
+        .unwrap();
+    let mut ids = BTreeMap::new();
+    for (id, ch) in &c.channels {
+        let sc = &c.schemas[&ch.schema_id];
+        let data: &[u8] = if ch.topic == topic { fds } else { &sc.data };
+        let sid = w.add_schema(&sc.name, &sc.encoding, data).unwrap();
+        let cid = w
+            .add_channel(sid, &ch.topic, &ch.message_encoding, &BTreeMap::new())
+            .unwrap();
+        ids.insert(*id, cid);
+    }
+    for (n, (id, m)) in c.messages.iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: ids[id],
+            sequence: n as u32,
+            log_time: m.log_time,
+            publish_time: m.log_time,
+        };
+        w.write_to_known_channel(&header, &m.data).unwrap();
+    }
+    for (name, (_, data)) in &c.attachments {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.clone(),
+            media_type: "application/octet-stream".into(),
+            data: std::borrow::Cow::Borrowed(data),
+        })
+        .unwrap();
+    }
+    w.write_metadata(&mcap::records::Metadata {
+        name: "rwsim".into(),
+        metadata: c.metadata["rwsim"].clone(),
+    })
+    .unwrap();
+    w.finish().unwrap();
+}
+
+/// A descriptor set of package `rwsim` with `messages`: (name, [(field, number, message
+/// type or None for a double)]).
+fn descriptor_set(messages: &[(String, Vec<(String, i32, Option<String>)>)]) -> Vec<u8> {
+    use prost::Message;
+    use prost_types::field_descriptor_proto::{Label, Type};
+    let message_type = messages
+        .iter()
+        .map(|(name, fields)| prost_types::DescriptorProto {
+            name: Some(name.clone()),
+            field: fields
+                .iter()
+                .map(|(f, n, ty)| prost_types::FieldDescriptorProto {
+                    name: Some(f.clone()),
+                    number: Some(*n),
+                    label: Some(Label::Optional as i32),
+                    r#type: Some(if ty.is_some() {
+                        Type::Message
+                    } else {
+                        Type::Double
+                    } as i32),
+                    type_name: ty.as_ref().map(|t| format!(".rwsim.{t}")),
+                    ..Default::default()
+                })
+                .collect(),
+            ..Default::default()
+        })
+        .collect();
+    prost_types::FileDescriptorSet {
+        file: vec![prost_types::FileDescriptorProto {
+            name: Some("hostile.proto".into()),
+            package: Some("rwsim".into()),
+            syntax: Some("proto3".into()),
+            message_type,
+            ..Default::default()
+        }],
+    }
+    .encode_to_vec()
+}
+
+/// `depth` levels of two-field messages, each field the next level, under `State`.
+fn nested(depth: usize) -> Vec<(String, Vec<(String, i32, Option<String>)>)> {
+    (0..=depth)
+        .map(|k| {
+            let name = if k == 0 {
+                "State".to_string()
+            } else {
+                format!("L{k}")
+            };
+            let fields = if k == depth {
+                vec![("t_s".to_string(), 1, None)]
+            } else {
+                let next = format!("L{}", k + 1);
+                vec![
+                    ("a".into(), 1, Some(next.clone())),
+                    ("b".into(), 2, Some(next)),
+                ]
+            };
+            (name, fields)
+        })
+        .collect()
+}
+
+#[test]
+fn hostile_protobuf_schemas_are_refused_naming_the_channel_and_the_bound() {
+    let d = dir("schemas");
+    let rec = record(&d, "short", SHORT);
+    let field = |f: &str, n: i32, t: Option<&str>| (f.to_string(), n, t.map(String::from));
+    let own = vec![(
+        "State".to_string(),
+        vec![field("t_s", 1, None), field("me", 2, Some("State"))],
+    )];
+    let mutual = vec![
+        ("State".to_string(), vec![field("other", 1, Some("Other"))]),
+        ("Other".to_string(), vec![field("back", 1, Some("State"))]),
+    ];
+    // About 4 MB of harmless messages (the bound is 1 MiB).
+    let huge: Vec<_> = (0..200_000)
+        .map(|k| (format!("M{k}"), vec![field("x", 1, None)]))
+        .chain([("State".to_string(), vec![field("t_s", 1, None)])])
+        .collect();
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "self",
+            descriptor_set(&own),
+            "contains itself (rwsim.State -> rwsim.State)",
+        ),
+        (
+            "mutual",
+            descriptor_set(&mutual),
+            "contains itself (rwsim.State -> rwsim.Other -> rwsim.State)",
+        ),
+        (
+            "deep14",
+            descriptor_set(&nested(14)),
+            "expands to more than 10000 fields",
+        ),
+        (
+            "deep40",
+            descriptor_set(&nested(40)),
+            "expands to more than 10000 fields",
+        ),
+        ("huge", descriptor_set(&huge), "at most 1048576 are read"),
+    ];
+    let tmp = d.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let env = [("TMPDIR", s(&tmp))];
+    for (name, fds, says) in &cases {
+        let x = d.join(format!("{name}.mcap"));
+        with_schema(&rec, &x, "/state", fds);
+        for args in [
+            vec!["diff", s(&rec), s(&x), "--samples"],
+            vec!["verify", s(&x), "--samples"],
+        ] {
+            let t0 = Instant::now();
+            let (out, err, code) = rwsim_in(&d, &env, &args, Duration::from_secs(60));
+            assert_eq!(code, Some(2), "{name} {args:?}: {out}{err}");
+            assert!(
+                err.contains("channel /state") && err.contains(says),
+                "{name} {args:?}: {err}"
+            );
+            assert!(
+                t0.elapsed() < Duration::from_secs(10),
+                "{name}: {:?}",
+                t0.elapsed()
+            );
+        }
+        // The recording itself is read as before where no sample is decoded.
+        let (_, err, code) = rwsim(&["inspect", s(&x)]);
+        assert_eq!(code, Some(0), "{name}: {err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(&tmp).unwrap().count(),
+        0,
+        "no temporary folder is left"
+    );
+}

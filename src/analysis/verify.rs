@@ -403,14 +403,35 @@ fn compare_recordings(
     (rb, bb): (&Inspection, &[u8]),
     tol: &Tolerances,
     o: &VerifyOptions,
-) -> Comparison {
+) -> Result<Comparison, VerifyError> {
     let mut comparison = compare(ra, rb, tol);
     if o.samples {
-        let s = compare_samples(ba, bb, tol);
+        let s = compare_samples((&ra.file, ba), (&rb.file, bb), tol)
+            .map_err(|(file, why)| unusable(&file, format!("--samples: {why}")))?;
         comparison.matches &= s.iter().all(|d| d.ok);
         comparison.samples = Some(s);
     }
-    comparison
+    Ok(comparison)
+}
+
+/// With `--samples`, the sampled channels' schemas of `r` must be readable: refused before
+/// any rerun or comparison otherwise (bad input).
+fn check_sample_schemas(
+    r: &Inspection,
+    bytes: &[u8],
+    o: &VerifyOptions,
+) -> Result<(), VerifyError> {
+    if !o.samples {
+        return Ok(());
+    }
+    let refused = crate::record::compare::refused_sample_schemas(bytes);
+    if !refused.is_empty() {
+        return Err(unusable(
+            &r.file,
+            format!("--samples: {}", refused.join("; ")),
+        ));
+    }
+    Ok(())
 }
 
 /// The sound a recording carries must be the one it was made with: its SHA-256 against the
@@ -438,6 +459,7 @@ fn check_sounds(i: &Inspection) -> Result<(), VerifyError> {
 /// is absolute, leaves the folder or names a file it does not carry is refused).
 pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
     let (reference, ref_bytes) = read_recording(path)?;
+    check_sample_schemas(&reference, &ref_bytes, o)?;
     let p = provenance(&reference)?;
     let file = reference.file.clone();
     let text = reference
@@ -478,7 +500,7 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
     let (candidate, cand_bytes) = read_recording(out)?;
     let tol = tolerances(p.rtol, o);
     let comparison =
-        compare_recordings((&reference, &ref_bytes), (&candidate, &cand_bytes), &tol, o);
+        compare_recordings((&reference, &ref_bytes), (&candidate, &cand_bytes), &tol, o)?;
     Ok(Verdict {
         reference: file,
         candidate: out.display().to_string(),
@@ -494,13 +516,15 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
 pub fn diff_files(a: &Path, b: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
     let (ra, ba) = read_recording(a)?;
     let (rb, bb) = read_recording(b)?;
+    check_sample_schemas(&ra, &ba, o)?;
+    check_sample_schemas(&rb, &bb, o)?;
     let rtol = ra
         .metadata
         .get("rtol")
         .and_then(|r| r.parse().ok())
         .unwrap_or(1e-8);
     let tol = tolerances(rtol, o);
-    let comparison = compare_recordings((&ra, &ba), (&rb, &bb), &tol, o);
+    let comparison = compare_recordings((&ra, &ba), (&rb, &bb), &tol, o)?;
     Ok(Verdict {
         reference: ra.file.clone(),
         candidate: rb.file.clone(),

@@ -394,11 +394,34 @@ fn sampled(bytes: &[u8], topics: &[&str]) -> Sampled {
     out
 }
 
+/// The channels whose samples `--samples` compares.
+pub const SAMPLED_TOPICS: [&str; 2] = ["/state", "/contact"];
+
+/// The sampled channels of the recording `bytes` whose schema is not read (too large,
+/// recursive, expanding past its bound, not decodable), each "channel TOPIC: why"
+/// ([`super::decode::Decoder::refused`]).
+pub fn refused_sample_schemas(bytes: &[u8]) -> Vec<String> {
+    let (contents, _) = super::read::contents(bytes, true, |_| false);
+    super::decode::Decoder::new(&contents).refused(&SAMPLED_TOPICS)
+}
+
 /// The largest deviation of every numeric field of `/state` and `/contact` between samples
 /// at the same time; a sample present in one recording only counts as a deviation of
-/// infinity in a field `samples_at_other_times`.
-pub fn compare_samples(reference: &[u8], candidate: &[u8], tol: &Tolerances) -> Vec<SampleDiff> {
-    let topics = ["/state", "/contact"];
+/// infinity in a field `samples_at_other_times`. Each recording comes with its file's name;
+/// one whose sampled channels' schemas are not read ([`refused_sample_schemas`]) is an error
+/// (file, why), nothing decoded.
+pub fn compare_samples(
+    (reference_file, reference): (&str, &[u8]),
+    (candidate_file, candidate): (&str, &[u8]),
+    tol: &Tolerances,
+) -> Result<Vec<SampleDiff>, (String, String)> {
+    for (file, bytes) in [(reference_file, reference), (candidate_file, candidate)] {
+        let refused = refused_sample_schemas(bytes);
+        if !refused.is_empty() {
+            return Err((file.to_string(), refused.join("; ")));
+        }
+    }
+    let topics = SAMPLED_TOPICS;
     let (a, b) = (sampled(reference, &topics), sampled(candidate, &topics));
     let mut out = Vec::new();
     for topic in topics {
@@ -443,5 +466,5 @@ pub fn compare_samples(reference: &[u8], candidate: &[u8], tol: &Tolerances) -> 
             });
         }
     }
-    out
+    Ok(out)
 }

@@ -17,11 +17,94 @@ enum Codec {
     Broken(String),
 }
 
+/// The largest descriptor set read \[bytes\]: 1 MiB (rwsim's largest, Foxglove's
+/// `SceneUpdate`, is 5.5 kB; a 24 MB one took 20 s and 590 MB to load).
+pub const MAX_DESCRIPTOR_SET_BYTES: usize = 1 << 20;
+
+/// The most fields a message of a schema may expand to with every nested message present
+/// ([`expanded_fields`]): a decoded message holds every field, also one not sent, so a schema
+/// of two-field messages nested 40 deep would make 2^40 of them.
+pub const MAX_EXPANDED_FIELDS: usize = 10_000;
+
+/// Why the schema `m` is not read: it contains itself (directly or through other messages), or
+/// its messages expand to more than [`MAX_EXPANDED_FIELDS`] fields.
+fn shape_problem(m: &MessageDescriptor) -> Option<String> {
+    let mut sizes = BTreeMap::new();
+    match expanded_fields(m, &mut Vec::new(), &mut sizes) {
+        Err(Shape::Recursive(path)) => Some(format!(
+            "its message {} contains itself ({}): recursive schemas are not read",
+            m.full_name(),
+            path.join(" -> ")
+        )),
+        Err(Shape::TooLarge) => Some(format!(
+            "its message {} expands to more than {MAX_EXPANDED_FIELDS} fields (nested messages): such schemas are not read",
+            m.full_name()
+        )),
+        Ok(_) => None,
+    }
+}
+
+/// What [`expanded_fields`] refused.
+enum Shape {
+    /// A cycle, as the messages on it.
+    Recursive(Vec<String>),
+    /// Past [`MAX_EXPANDED_FIELDS`].
+    TooLarge,
+}
+
+/// The fields of `m` with every message-typed field expanded, N(m) = sum over its fields f of
+/// (1 + N(type of f)) for a singular message field, else 1 (a list is empty when not sent, and
+/// its elements are bounded by the message's bytes); each message type counted once
+/// (`sizes`), a cycle on `path` refused.
+fn expanded_fields(
+    m: &MessageDescriptor,
+    path: &mut Vec<String>,
+    sizes: &mut BTreeMap<String, usize>,
+) -> Result<usize, Shape> {
+    let name = m.full_name().to_string();
+    if let Some(n) = sizes.get(&name) {
+        return Ok(*n);
+    }
+    if let Some(at) = path.iter().position(|p| *p == name) {
+        let mut cycle = path[at..].to_vec();
+        cycle.push(name);
+        return Err(Shape::Recursive(cycle));
+    }
+    path.push(name.clone());
+    let mut n = 0usize;
+    for f in m.fields() {
+        n += 1;
+        if let prost_reflect::Kind::Message(inner) = f.kind() {
+            // A list of messages is checked for cycles too: its elements can nest as deep as
+            // the bytes allow.
+            let inner_n = expanded_fields(&inner, path, sizes)?;
+            if !f.is_list() && !f.is_map() {
+                n += inner_n;
+            }
+        }
+        if n > MAX_EXPANDED_FIELDS {
+            return Err(Shape::TooLarge);
+        }
+    }
+    path.pop();
+    sizes.insert(name, n);
+    Ok(n)
+}
+
 fn codec(schema: &SchemaRecord, message_encoding: &str) -> Codec {
     match (schema.encoding.as_str(), message_encoding) {
+        ("protobuf", "protobuf") if schema.data.len() > MAX_DESCRIPTOR_SET_BYTES => {
+            Codec::Broken(format!(
+                "its descriptor set is {} bytes; at most {MAX_DESCRIPTOR_SET_BYTES} are read",
+                schema.data.len()
+            ))
+        }
         ("protobuf", "protobuf") => match DescriptorPool::decode(schema.data.as_slice()) {
             Ok(pool) => match pool.get_message_by_name(&schema.name) {
-                Some(d) => Codec::Protobuf(d),
+                Some(d) => match shape_problem(&d) {
+                    Some(why) => Codec::Broken(why),
+                    None => Codec::Protobuf(d),
+                },
                 None => Codec::Broken(format!(
                     "its descriptor set does not declare {}",
                     schema.name
@@ -48,6 +131,8 @@ fn decode(codec: &Codec, data: &[u8]) -> Result<Value, String> {
 #[derive(Debug, Clone, Default)]
 pub struct Decoder {
     channels: BTreeMap<u16, Codec>,
+    /// Each channel's topic, for [`Decoder::refused`].
+    topics: BTreeMap<u16, String>,
 }
 
 impl Decoder {
@@ -65,7 +150,26 @@ impl Decoder {
                 (*id, codec)
             })
             .collect();
-        Self { channels }
+        let topics = contents
+            .channels
+            .iter()
+            .map(|(id, c)| (*id, c.topic.clone()))
+            .collect();
+        Self { channels, topics }
+    }
+
+    /// The channels among `topics` whose schema is not read (too large, recursive, not
+    /// decodable: bad input), each as "channel TOPIC: why".
+    pub fn refused(&self, topics: &[&str]) -> Vec<String> {
+        self.channels
+            .iter()
+            .filter_map(|(id, c)| match (c, self.topics.get(id)) {
+                (Codec::Broken(why), Some(t)) if topics.contains(&t.as_str()) => {
+                    Some(format!("channel {t}: {why}"))
+                }
+                _ => None,
+            })
+            .collect()
     }
 
     /// The message `data` of channel `channel_id` as a JSON value.
@@ -87,6 +191,7 @@ impl Decoder {
         };
         Self {
             channels: BTreeMap::from([(0, codec(&s, message_encoding))]),
+            topics: BTreeMap::new(),
         }
     }
 }
