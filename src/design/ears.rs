@@ -53,17 +53,48 @@ impl EarPoint {
     }
 }
 
-/// The case of `set` with `sets` and the suspension `c_su` \[N/m\], validated.
-pub(super) fn validated(
-    set: &ScenarioSet,
-    sets: &[String],
-    c_su: f64,
-) -> Result<Validated, String> {
+/// The case of `set` with the suspension `c_su` \[N/m\], validated through the scenario's
+/// text (errors located by line and `--set`): the design's check of its scenario
+/// ([`EarScenario`] serves the ears).
+pub(super) fn validated(set: &ScenarioSet, c_su: f64) -> Result<Validated, String> {
     let mut all = set.overrides.clone();
-    all.extend_from_slice(sets);
     all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));
     let one = crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
     Ok(one.cases[0].validated.clone())
+}
+
+/// One ear's scenario: the design's case with the ear's drawn values (its `--set` arguments)
+/// applied, read from the text once; each suspension is then set on the typed scenario and
+/// validated ([`EarScenario::with_suspension`]). (Reading the text per suspension parsed the
+/// design's whole list of suspensions each time: quadratic in their number.)
+#[derive(Debug, Clone)]
+pub struct EarScenario(crate::scenario::types::Scenario);
+
+impl EarScenario {
+    /// The ear of `set` with `sets`; the error is the ear's reason.
+    pub fn load(set: &ScenarioSet, sets: &[String]) -> Result<Self, String> {
+        let mut all = set.overrides.clone();
+        all.extend_from_slice(sets);
+        let one =
+            crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
+        let mut s = one.cases[0].scenario.clone();
+        // The design's own list is not the ear's: one entry keeps each ear small.
+        s.design.suspension_stiffness_n_per_m.truncate(1);
+        Ok(Self(s))
+    }
+
+    /// The ear with the suspension `c_su` \[N/m\] (`suspension.stiffness_n_per_m`), validated
+    /// as the scenario's loader validates it.
+    pub fn with_suspension(&self, c_su: f64) -> Result<Validated, String> {
+        let mut s = self.0.clone();
+        s.suspension.stiffness_n_per_m = Some(c_su);
+        crate::scenario::validate(&s).map_err(|vs| {
+            vs.iter()
+                .map(|v| format!("key `{}` = {}: must be {}", v.key, v.value, v.allowed))
+                .collect::<Vec<_>>()
+                .join("; ")
+        })
+    }
 }
 
 /// The ear `model` linearized about the relaxed equilibrium under `fp` \[N\].
@@ -84,26 +115,20 @@ fn output_of(lin: &LinearModel, f: f64) -> Result<f64, String> {
 }
 
 /// The output every design's loss is measured against \[m/N\]: |y_s/F_e| at `low_freq_hz` of
-/// the ear of `sets` at the lowest preload searched with the most compliant suspension (the
-/// first: they increase).
-pub fn reference_output(set: &ScenarioSet, sets: &[String]) -> Result<f64, String> {
+/// the ear at the lowest preload searched with the most compliant suspension (the first: they
+/// increase).
+pub fn reference_output(set: &ScenarioSet, ear: &EarScenario) -> Result<f64, String> {
     let d = &set.cases[0].scenario.design;
-    let v = validated(set, sets, d.suspension_stiffness_n_per_m[0])?;
+    let v = ear.with_suspension(d.suspension_stiffness_n_per_m[0])?;
     let (lin, _) = linear(&v.model, d.preload_n[0])?;
     output_of(&lin, d.low_freq_hz)
 }
 
 impl EarModel {
-    /// The scenario of `set` with `sets` (an ear's drawn values) and the suspension stiffness
-    /// `c_su` \[N/m\], its losses taken against `output_reference` \[m/N\]
-    /// ([`reference_output`]); the error is the ear's reason.
-    pub fn new(
-        set: &ScenarioSet,
-        sets: &[String],
-        c_su: f64,
-        output_reference: f64,
-    ) -> Result<Self, String> {
-        let v = validated(set, sets, c_su)?;
+    /// The ear `ear` with the suspension stiffness `c_su` \[N/m\], its losses taken against
+    /// `output_reference` \[m/N\] ([`reference_output`]); the error is the ear's reason.
+    pub fn new(ear: &EarScenario, c_su: f64, output_reference: f64) -> Result<Self, String> {
+        let v = ear.with_suspension(c_su)?;
         let [lo, hi] = v.band_hz;
         let band_hz: Vec<f64> = v
             .frequencies_hz

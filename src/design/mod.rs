@@ -23,7 +23,7 @@ pub mod window;
 use crate::analysis::parallel::parallel_map;
 use crate::scenario::types::DesignSpec;
 use crate::scenario::ScenarioSet;
-use ears::{EarModel, EarPoint};
+use ears::{EarModel, EarPoint, EarScenario};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use window::{edge, widest_run, Aggregate};
@@ -167,7 +167,8 @@ impl Progress<'_> {
 /// why it has none).
 #[derive(Clone, Copy)]
 struct Ears<'a> {
-    sets: &'a [Vec<String>],
+    /// Each ear's scenario, read once (or why it cannot be).
+    scenarios: &'a [Result<EarScenario, String>],
     references: &'a [Result<f64, String>],
 }
 
@@ -212,20 +213,30 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
     let case = &set.cases[0];
     let d = &case.scenario.design;
     let total = size(set, sets.len());
-    // Each ear's output reference once, for all designs.
-    let references = parallel_map(&sets, |s| {
-        (!progress.stopped()).then(|| ears::reference_output(set, s))
+    // Each ear's scenario and output reference once, for all designs.
+    let scenarios = parallel_map(&sets, |s| {
+        (!progress.stopped()).then(|| EarScenario::load(set, s))
+    })
+    .into_iter()
+    .collect::<Option<Vec<_>>>()
+    .ok_or(DesignError::Interrupted { done: 0, total })?;
+    let references = parallel_map(&scenarios, |e| {
+        (!progress.stopped()).then(|| {
+            e.as_ref()
+                .map_err(String::clone)
+                .and_then(|e| ears::reference_output(set, e))
+        })
     })
     .into_iter()
     .collect::<Option<Vec<_>>>()
     .ok_or(DesignError::Interrupted { done: 0, total })?;
     let ears = Ears {
-        sets: &sets,
+        scenarios: &scenarios,
         references: &references,
     };
     let mut designs = Vec::new();
     for &c_su in &d.suspension_stiffness_n_per_m {
-        designs.push(design(set, d, ears, c_su, progress, total, &mut warnings)?);
+        designs.push(design(d, ears, c_su, progress, total, &mut warnings)?);
     }
     Ok(DesignReport {
         scenario: set.file.clone(),
@@ -267,7 +278,7 @@ fn check(set: &ScenarioSet) -> Result<(), DesignError> {
     // The design's suspension in the scenario: a key that conflicts with it (a cable length)
     // is the user's input, refused once here rather than as every ear's failure.
     if let Some(&c_su) = case.scenario.design.suspension_stiffness_n_per_m.first() {
-        ears::validated(set, &[], c_su).map_err(|m| DesignError::Invalid {
+        ears::validated(set, c_su).map_err(|m| DesignError::Invalid {
             file: set.file.clone(),
             message: format!(
                 "with the design's suspension (design.suspension_stiffness_n_per_m): {m}"
@@ -303,7 +314,6 @@ pub fn preload_grid(d: &DesignSpec) -> Vec<f64> {
 /// One suspension's design: the ears built and evaluated on the grid (in parallel), the
 /// window found on the aggregate.
 fn design(
-    set: &ScenarioSet,
     d: &DesignSpec,
     ears: Ears<'_>,
     c_su: f64,
@@ -312,8 +322,8 @@ fn design(
     warnings: &mut Vec<String>,
 ) -> Result<Design, DesignError> {
     let grid = preload_grid(d);
-    let (evaluated, reasons) = evaluate(set, d, ears, c_su, &grid, progress, total)?;
-    let sets = ears.sets;
+    let (evaluated, reasons) = evaluate(d, ears, c_su, &grid, progress, total)?;
+    let all = ears.scenarios.len();
     let ears = evaluated;
     if ears.is_empty() {
         return Err(DesignError::Failed {
@@ -325,7 +335,7 @@ fn design(
         warnings.push(format!(
             "c_su = {c_su} N/m: {} of {} ears failed and are left out of the risk (the first: {})",
             reasons.len(),
-            sets.len(),
+            all,
             reasons[0]
         ));
     }
@@ -360,7 +370,6 @@ type Evaluated = (EarModel, Vec<EarPoint>);
 /// The `ears` with suspension `c_su` on `grid`, in parallel: those evaluated, and the
 /// reasons of those that failed.
 fn evaluate(
-    set: &ScenarioSet,
     d: &DesignSpec,
     ears: Ears<'_>,
     c_su: f64,
@@ -368,14 +377,17 @@ fn evaluate(
     progress: Progress<'_>,
     total: usize,
 ) -> Result<(Vec<Evaluated>, Vec<String>), DesignError> {
-    let each: Vec<(&Vec<String>, &Result<f64, String>)> =
-        ears.sets.iter().zip(ears.references).collect();
+    let each: Vec<(&Result<EarScenario, String>, &Result<f64, String>)> =
+        ears.scenarios.iter().zip(ears.references).collect();
     let evaluated: Vec<Option<Result<Evaluated, String>>> = parallel_map(&each, |(s, r)| {
         if progress.stopped() {
             return None;
         }
         let r = Result::clone(r)
-            .and_then(|reference| EarModel::new(set, s, c_su, reference))
+            .and_then(|reference| {
+                let ear = s.as_ref().map_err(String::clone)?;
+                EarModel::new(ear, c_su, reference)
+            })
             .and_then(|ear| {
                 let pts = grid
                     .iter()
