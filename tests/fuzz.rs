@@ -347,3 +347,108 @@ fn mutate_bytes(original: &[u8], kind: &str, rng: &mut Rng) -> Vec<u8> {
     }
     b
 }
+
+/// Protobuf messages and descriptor sets from someone else: a short recording rewritten
+/// through the mcap crate (valid CRCs and indices, so that the damage reaches the decoders)
+/// with one `/state` or `/contact` message mutated, or the `/state` descriptor set mutated
+/// (bits flipped, a run overwritten, a cut, a length made huge, a byte inserted), then read by
+/// `diff --samples`, `verify --samples`, `inspect` and `recover`. Each case ends within its
+/// bound, exit 0, 1 (the samples or the rerun differ, said on stderr) or 2 (refused naming the
+/// file), with finite output; never a panic or an abort. `RWSIM_FUZZ_CASES` cases per surface
+/// (default 40), `RWSIM_FUZZ_SEED` another seed; the seed is printed.
+#[test]
+fn mutated_protobuf_messages_and_descriptor_sets_are_decoded_or_refused_never_a_panic() {
+    let cases: usize = std::env::var("RWSIM_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
+    let seed: u64 = std::env::var("RWSIM_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0x00f0_0d5e_ed00_0003);
+    eprintln!("protobuf fuzz: {cases} cases per surface, RWSIM_FUZZ_SEED={seed}");
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-protobuf");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("short.toml");
+    std::fs::write(
+        &scenario,
+        "preload_n = 1e-3\n[excitation]\nfrequency_hz = 1000.0\namplitude_n = 0.0013\n\
+         ramp_periods = 5\nperiods = 5\n[transient]\nsamples_per_period = 10\n",
+    )
+    .unwrap();
+    let rec = dir.join("short.mcap");
+    let (_, err, code) = run_bounded(
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            rec.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let mut rng = common::Rng(seed);
+    let mut tally = [0usize; 3];
+    for k in 0..2 * cases {
+        let surface = if k % 2 == 0 { "message" } else { "descriptor" };
+        let x = dir.join(format!("case{k}.mcap"));
+        let (topic, pick) = (["/state", "/contact"][rng.below(2)], rng.below(100));
+        let mut seen = 0usize;
+        let mut msg_rng = common::Rng(rng.below(usize::MAX) as u64);
+        let mut fds_rng = common::Rng(rng.below(usize::MAX) as u64);
+        common::rewrite_bytes(
+            &rec,
+            &x,
+            |t, data| {
+                if surface == "descriptor" && t == "/state" {
+                    mutate_bytes(data, "descriptor", &mut fds_rng)
+                } else {
+                    data.to_vec()
+                }
+            },
+            |t, data| {
+                let hit = surface == "message" && t == topic && {
+                    seen += 1;
+                    seen == 1 + pick
+                };
+                if hit {
+                    mutate_bytes(data, "message", &mut msg_rng)
+                } else {
+                    data.to_vec()
+                }
+            },
+        );
+        let (xs, rs) = (x.to_str().unwrap(), rec.to_str().unwrap());
+        let out = dir.join(format!("case{k}-out.mcap"));
+        let args: Vec<&str> = match rng.below(4) {
+            0 => vec!["diff", rs, xs, "--samples"],
+            1 => vec!["verify", xs, "--samples"],
+            2 => vec!["inspect", xs],
+            _ => vec!["recover", xs, out.to_str().unwrap()],
+        };
+        let (stdout, stderr, code) = run_bounded(&args, Duration::from_secs(60));
+        let what = format!("case {k} ({surface}, seed {seed}): {args:?}\n--- stderr\n{stderr}");
+        assert!(!stderr.contains("panicked"), "a panic: {what}");
+        assert!(!non_finite(&stdout), "non-finite output: {what}\n{stdout}");
+        match code {
+            Some(0) => tally[0] += 1,
+            Some(1) if matches!(args[0], "diff" | "verify") => {
+                assert!(
+                    stderr.contains("differ") || stderr.contains("error"),
+                    "{what}"
+                );
+                tally[1] += 1;
+            }
+            Some(2) => {
+                assert!(
+                    stderr.contains(&format!("case{k}.mcap")),
+                    "the file is not named: {what}"
+                );
+                tally[2] += 1;
+            }
+            other => panic!("exit {other:?}: {what}"),
+        }
+    }
+    eprintln!("protobuf fuzz: {tally:?} ended with exit 0, 1 and 2");
+}

@@ -1504,47 +1504,18 @@ fn the_limits_bound_the_real_work_not_only_the_estimate() {
 /// Copies the recording `src` to `dst` with the schema of `topic` replaced by the descriptor
 /// set `fds` (its name kept), every message as it was.
 fn with_schema(src: &Path, dst: &Path, topic: &str, fds: &[u8]) {
-    let bytes = std::fs::read(src).unwrap();
-    let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
-    assert!(stopped.is_none());
-    let mut w = mcap::WriteOptions::new()
-        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
-        .unwrap();
-    let mut ids = BTreeMap::new();
-    for (id, ch) in &c.channels {
-        let sc = &c.schemas[&ch.schema_id];
-        let data: &[u8] = if ch.topic == topic { fds } else { &sc.data };
-        let sid = w.add_schema(&sc.name, &sc.encoding, data).unwrap();
-        let cid = w
-            .add_channel(sid, &ch.topic, &ch.message_encoding, &BTreeMap::new())
-            .unwrap();
-        ids.insert(*id, cid);
-    }
-    for (n, (id, m)) in c.messages.iter().enumerate() {
-        let header = mcap::records::MessageHeader {
-            channel_id: ids[id],
-            sequence: n as u32,
-            log_time: m.log_time,
-            publish_time: m.log_time,
-        };
-        w.write_to_known_channel(&header, &m.data).unwrap();
-    }
-    for (name, (_, data)) in &c.attachments {
-        w.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: name.clone(),
-            media_type: "application/octet-stream".into(),
-            data: std::borrow::Cow::Borrowed(data),
-        })
-        .unwrap();
-    }
-    w.write_metadata(&mcap::records::Metadata {
-        name: "rwsim".into(),
-        metadata: c.metadata["rwsim"].clone(),
-    })
-    .unwrap();
-    w.finish().unwrap();
+    common::rewrite_bytes(
+        src,
+        dst,
+        |t, data| {
+            if t == topic {
+                fds.to_vec()
+            } else {
+                data.to_vec()
+            }
+        },
+        |_, data| data.to_vec(),
+    );
 }
 
 /// A descriptor set of package `rwsim` with `messages`: (name, [(field, number, message
@@ -1682,4 +1653,33 @@ fn hostile_protobuf_schemas_are_refused_naming_the_channel_and_the_bound() {
         0,
         "no temporary folder is left"
     );
+}
+
+#[test]
+fn a_sample_that_is_not_a_finite_number_is_a_deviation_never_skipped() {
+    let d = dir("not-finite");
+    let rec = record(&d, "short", SHORT);
+    let x = d.join("hostile.mcap");
+    let mut n = 0;
+    common::rewrite_bytes(
+        &rec,
+        &x,
+        |_, data| data.to_vec(),
+        |topic, data| {
+            let mut b = data.to_vec();
+            if topic == "/state" {
+                n += 1;
+                // The second field (tag 0x11: field 2, fixed64) of the 50th sample: +inf.
+                if n == 50 {
+                    let at = b.iter().position(|&t| t == 0x11).expect("field 2");
+                    b[at + 1..at + 9].copy_from_slice(&f64::INFINITY.to_le_bytes());
+                }
+            }
+            b
+        },
+    );
+    let (out, err, code) = rwsim(&["diff", s(&rec), s(&x), "--samples"]);
+    assert_eq!(code, Some(1), "{out}{err}");
+    assert!(out.contains("1 samples not a finite number"), "{out}");
+    assert!(!out.contains("inf") && !out.contains("NaN"), "{out}");
 }

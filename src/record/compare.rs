@@ -431,6 +431,9 @@ pub fn compare_samples(
             b.get(topic).unwrap_or(&empty),
         );
         let mut fields: BTreeMap<String, (f64, f64)> = BTreeMap::new();
+        // Values that are a number in one recording and not in the other (a non-finite
+        // double decodes as null): counted, never skipped.
+        let mut not_finite: BTreeMap<String, usize> = BTreeMap::new();
         let mut unpaired = 0usize;
         for (t, r) in ra {
             let Some(c) = cb.get(t) else {
@@ -438,7 +441,11 @@ pub fn compare_samples(
                 continue;
             };
             for (k, v) in r {
-                let (Some(x), Some(y)) = (v.as_f64(), c.get(k).and_then(|w| w.as_f64())) else {
+                let (x, y) = (v.as_f64(), c.get(k).and_then(|w| w.as_f64()));
+                let (Some(x), Some(y)) = (x, y) else {
+                    if x.is_some() != y.is_some() {
+                        *not_finite.entry(k.clone()).or_default() += 1;
+                    }
                     continue;
                 };
                 let e = fields.entry(k.clone()).or_default();
@@ -447,6 +454,15 @@ pub fn compare_samples(
             }
         }
         unpaired += cb.keys().filter(|t| !ra.contains_key(t)).count();
+        for (field, n) in not_finite {
+            out.push(SampleDiff {
+                topic: topic.to_string(),
+                field: format!("{field}: {n} samples not a finite number in one of the recordings"),
+                max_deviation: n as f64,
+                max_abs_reference: 0.0,
+                ok: false,
+            });
+        }
         for (field, (dev, scale)) in fields {
             out.push(SampleDiff {
                 topic: topic.to_string(),

@@ -203,6 +203,12 @@ fn tolerances_text(s: &mut String, c: &crate::record::compare::Comparison) {
             t.samples_rel
         ));
         for d in samples.iter().filter(|d| !d.ok).take(LIST_AT_MOST) {
+            // A count of samples (at times the other lacks, not a finite number in one) is
+            // said by its field's text alone.
+            if d.max_abs_reference == 0.0 && d.field.contains(" samples ") {
+                s.push_str(&format!("    {} {}\n", d.topic, d.field));
+                continue;
+            }
             let unit = crate::analysis::verify::unit_of(&d.field);
             s.push_str(&format!(
                 "    {} {}: largest deviation {} (largest value {})\n",

@@ -319,3 +319,58 @@ pub fn fresh_dir(suite: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Copies the recording `src` to `dst` through the mcap crate (valid CRCs and indices), each
+/// channel's schema data replaced by `schema(topic, data)` and each message's by
+/// `message(topic, data)`; attachments and the `rwsim` metadata as they were.
+pub fn rewrite_bytes(
+    src: &std::path::Path,
+    dst: &std::path::Path,
+    mut schema: impl FnMut(&str, &[u8]) -> Vec<u8>,
+    mut message: impl FnMut(&str, &[u8]) -> Vec<u8>,
+) {
+    use std::collections::BTreeMap;
+    let bytes = std::fs::read(src).unwrap();
+    let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
+    assert!(stopped.is_none());
+    let mut w = mcap::WriteOptions::new()
+        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
+        .unwrap();
+    let mut ids = BTreeMap::new();
+    for (id, ch) in &c.channels {
+        let sc = &c.schemas[&ch.schema_id];
+        let data = schema(&ch.topic, &sc.data);
+        let sid = w.add_schema(&sc.name, &sc.encoding, &data).unwrap();
+        let cid = w
+            .add_channel(sid, &ch.topic, &ch.message_encoding, &BTreeMap::new())
+            .unwrap();
+        ids.insert(*id, (cid, ch.topic.clone()));
+    }
+    for (n, (id, m)) in c.messages.iter().enumerate() {
+        let (cid, topic) = &ids[id];
+        let header = mcap::records::MessageHeader {
+            channel_id: *cid,
+            sequence: n as u32,
+            log_time: m.log_time,
+            publish_time: m.log_time,
+        };
+        w.write_to_known_channel(&header, &message(topic, &m.data))
+            .unwrap();
+    }
+    for (name, (_, data)) in &c.attachments {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.clone(),
+            media_type: "application/octet-stream".into(),
+            data: std::borrow::Cow::Borrowed(data),
+        })
+        .unwrap();
+    }
+    w.write_metadata(&mcap::records::Metadata {
+        name: "rwsim".into(),
+        metadata: c.metadata["rwsim"].clone(),
+    })
+    .unwrap();
+    w.finish().unwrap();
+}
