@@ -364,6 +364,9 @@ fn design(
     Ok(out)
 }
 
+/// An ear's scenario and output reference, or why it has none.
+type EarInputs<'a> = (&'a Result<EarScenario, String>, &'a Result<f64, String>);
+
 /// An ear with its values on the grid.
 type Evaluated = (EarModel, Vec<EarPoint>);
 
@@ -377,8 +380,7 @@ fn evaluate(
     progress: Progress<'_>,
     total: usize,
 ) -> Result<(Vec<Evaluated>, Vec<String>), DesignError> {
-    let each: Vec<(&Result<EarScenario, String>, &Result<f64, String>)> =
-        ears.scenarios.iter().zip(ears.references).collect();
+    let each: Vec<EarInputs<'_>> = ears.scenarios.iter().zip(ears.references).collect();
     let evaluated: Vec<Option<Result<Evaluated, String>>> = parallel_map(&each, |(s, r)| {
         if progress.stopped() {
             return None;
