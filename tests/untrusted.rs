@@ -1518,9 +1518,14 @@ fn with_schema(src: &Path, dst: &Path, topic: &str, fds: &[u8]) {
     );
 }
 
-/// A descriptor set of package `rwsim` with `messages`: (name, [(field, number, message
-/// type or None for a double)]).
-fn descriptor_set(messages: &[(String, Vec<(String, i32, Option<String>)>)]) -> Vec<u8> {
+/// A field of a test message: (name, number, message type or None for a double).
+type TestField = (String, i32, Option<String>);
+
+/// A test message: (name, fields).
+type TestMessage = (String, Vec<TestField>);
+
+/// A descriptor set of package `rwsim` with `messages`.
+fn descriptor_set(messages: &[TestMessage]) -> Vec<u8> {
     use prost::Message;
     use prost_types::field_descriptor_proto::{Label, Type};
     let message_type = messages
@@ -1558,7 +1563,7 @@ fn descriptor_set(messages: &[(String, Vec<(String, i32, Option<String>)>)]) -> 
 }
 
 /// `depth` levels of two-field messages, each field the next level, under `State`.
-fn nested(depth: usize) -> Vec<(String, Vec<(String, i32, Option<String>)>)> {
+fn nested(depth: usize) -> Vec<TestMessage> {
     (0..=depth)
         .map(|k| {
             let name = if k == 0 {
