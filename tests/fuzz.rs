@@ -71,6 +71,27 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
     out.join("\n")
 }
 
+/// A short sine run (5 periods at 1 kHz, 10 samples a period) recorded in `dir`.
+fn short_recording(dir: &Path) -> PathBuf {
+    let scenario = dir.join("short.toml");
+    std::fs::write(
+        &scenario,
+        "preload_n = 1e-3\n[excitation]\nfrequency_hz = 1000.0\namplitude_n = 0.0013\n\
+         ramp_periods = 5\nperiods = 5\n[transient]\nsamples_per_period = 10\n",
+    )
+    .unwrap();
+    let rec = dir.join("short.mcap");
+    let args = [
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        rec.to_str().unwrap(),
+    ];
+    let (_, err, code) = run_bounded(&args, Duration::from_secs(60));
+    assert_eq!(code, Some(0), "{err}");
+    rec
+}
+
 /// rwsim run from the package's folder with a time limit: (stdout, stderr, exit code).
 fn run_bounded(args: &[&str], limit: Duration) -> (String, String, Option<i32>) {
     common::rwsim_in(Path::new(env!("CARGO_MANIFEST_DIR")), &[], args, limit)
@@ -192,24 +213,7 @@ fn mutated_recordings_wavs_and_csvs_are_read_or_refused_never_a_panic() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("sounds")).unwrap();
     // The originals: a short recording, a tone, the shipped CSV samples.
-    let scenario = dir.join("short.toml");
-    std::fs::write(
-        &scenario,
-        "preload_n = 1e-3\n[excitation]\nfrequency_hz = 1000.0\namplitude_n = 0.0013\n\
-         ramp_periods = 5\nperiods = 5\n[transient]\nsamples_per_period = 10\n",
-    )
-    .unwrap();
-    let rec = dir.join("short.mcap");
-    let (_, err, code) = run_bounded(
-        &[
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            rec.to_str().unwrap(),
-        ],
-        Duration::from_secs(60),
-    );
-    assert_eq!(code, Some(0), "{err}");
+    let rec = short_recording(&dir);
     let recording = std::fs::read(&rec).unwrap();
     let tone: Vec<f64> = (0..3200)
         .map(|k| 0.5 * (2.0 * std::f64::consts::PI * 1000.0 * k as f64 / 16000.0).sin())
@@ -370,24 +374,7 @@ fn mutated_protobuf_messages_and_descriptor_sets_are_decoded_or_refused_never_a_
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-protobuf");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let scenario = dir.join("short.toml");
-    std::fs::write(
-        &scenario,
-        "preload_n = 1e-3\n[excitation]\nfrequency_hz = 1000.0\namplitude_n = 0.0013\n\
-         ramp_periods = 5\nperiods = 5\n[transient]\nsamples_per_period = 10\n",
-    )
-    .unwrap();
-    let rec = dir.join("short.mcap");
-    let (_, err, code) = run_bounded(
-        &[
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            rec.to_str().unwrap(),
-        ],
-        Duration::from_secs(60),
-    );
-    assert_eq!(code, Some(0), "{err}");
+    let rec = short_recording(&dir);
     let mut rng = common::Rng(seed);
     let mut tally = [0usize; 3];
     for k in 0..2 * cases {
@@ -397,7 +384,7 @@ fn mutated_protobuf_messages_and_descriptor_sets_are_decoded_or_refused_never_a_
         let mut seen = 0usize;
         let mut msg_rng = common::Rng(rng.below(usize::MAX) as u64);
         let mut fds_rng = common::Rng(rng.below(usize::MAX) as u64);
-        common::rewrite_bytes(
+        common::rewrite_data(
             &rec,
             &x,
             |t, data| {

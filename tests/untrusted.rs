@@ -58,54 +58,21 @@ fn forge(
     attachments: impl FnOnce(&mut BTreeMap<String, Vec<u8>>),
     meta: impl FnOnce(&mut BTreeMap<String, String>),
 ) {
-    let bytes = std::fs::read(src).unwrap();
-    let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
-    assert!(stopped.is_none());
-    let mut w = mcap::WriteOptions::new()
-        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
-        .unwrap();
-    let mut ids = BTreeMap::new();
-    for (id, ch) in &c.channels {
-        let sc = &c.schemas[&ch.schema_id];
-        let sid = w.add_schema(&sc.name, &sc.encoding, &sc.data).unwrap();
-        let cid = w
-            .add_channel(sid, &ch.topic, &ch.message_encoding, &BTreeMap::new())
-            .unwrap();
-        ids.insert(*id, cid);
-    }
-    for (n, (id, m)) in c.messages.iter().enumerate() {
-        let header = mcap::records::MessageHeader {
-            channel_id: ids[id],
-            sequence: n as u32,
-            log_time: m.log_time,
-            publish_time: m.log_time,
-        };
-        w.write_to_known_channel(&header, &m.data).unwrap();
-    }
-    let mut att: BTreeMap<String, Vec<u8>> = c
-        .attachments
-        .iter()
-        .map(|(k, (_, d))| (k.clone(), d.clone()))
-        .collect();
-    attachments(&mut att);
-    for (name, data) in &att {
-        w.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: name.clone(),
-            media_type: "application/octet-stream".into(),
-            data: std::borrow::Cow::Borrowed(data),
-        })
-        .unwrap();
-    }
-    let mut m = c.metadata["rwsim"].clone();
-    meta(&mut m);
-    w.write_metadata(&mcap::records::Metadata {
-        name: "rwsim".into(),
-        metadata: m,
-    })
-    .unwrap();
-    w.finish().unwrap();
+    let edits = common::Edits {
+        schema: common::same,
+        message: common::same,
+        attachments,
+        metadata: meta,
+    };
+    common::rewrite_bytes(src, dst, edits);
+}
+
+/// A recording of [`SHORT`] in `d`, copied to `name` with its attached scenario edited.
+fn forged_scenario(d: &Path, name: &str, edit: impl FnOnce(String) -> String) -> PathBuf {
+    let rec = record(d, "short", SHORT);
+    let forged = d.join(name);
+    forge(&rec, &forged, |a| edit_scenario(a, edit), |_| {});
+    forged
 }
 
 fn edit_scenario(att: &mut BTreeMap<String, Vec<u8>>, edit: impl FnOnce(String) -> String) {
@@ -223,19 +190,10 @@ fn a_recording_that_names_a_file_outside_it_is_refused_without_opening_it() {
 #[test]
 fn a_recording_cannot_raise_the_limits_of_its_rerun() {
     let d = dir("limits");
-    let rec = record(&d, "short", SHORT);
-    let forged = d.join("huge.mcap");
-    forge(
-        &rec,
-        &forged,
-        |a| {
-            edit_scenario(a, |t| {
-                t.replace("\nperiods = 10\n", "\nperiods = 1000000\n")
-                    + "[limits]\nmax_steps = 1000000000000\nmax_samples = 1000000000000\n"
-            })
-        },
-        |_| {},
-    );
+    let forged = forged_scenario(&d, "huge.mcap", |t| {
+        t.replace("\nperiods = 10\n", "\nperiods = 1000000\n")
+            + "[limits]\nmax_steps = 1000000000000\nmax_samples = 1000000000000\n"
+    });
     let t0 = Instant::now();
     let (out, err, code) = rwsim_in(&d, &[], &["verify", s(&forged)], Duration::from_secs(60));
     assert_eq!(code, Some(2), "{out}{err}");
@@ -1417,18 +1375,9 @@ fn the_limits_bound_the_real_work_not_only_the_estimate() {
     let d = dir("real-limits");
     // A recording whose attached ear is stiff (c_tm = c_is = 1e10 N/m): its estimate passes
     // the limits, and the rerun takes about 600 times the estimated steps.
-    let rec = record(&d, "short", SHORT);
-    let forged = d.join("stiff.mcap");
-    forge(
-        &rec,
-        &forged,
-        |a| {
-            edit_scenario(a, |t| {
-                t + "[ear]\nc_tm_n_per_m = 1e10\nc_is_n_per_m = 1e10\n"
-            })
-        },
-        |_| {},
-    );
+    let forged = forged_scenario(&d, "stiff.mcap", |t| {
+        t + "[ear]\nc_tm_n_per_m = 1e10\nc_is_n_per_m = 1e10\n"
+    });
     let t0 = Instant::now();
     let (out, err, code) = rwsim_in(
         &d,
@@ -1504,7 +1453,7 @@ fn the_limits_bound_the_real_work_not_only_the_estimate() {
 /// Copies the recording `src` to `dst` with the schema of `topic` replaced by the descriptor
 /// set `fds` (its name kept), every message as it was.
 fn with_schema(src: &Path, dst: &Path, topic: &str, fds: &[u8]) {
-    common::rewrite_bytes(
+    common::rewrite_data(
         src,
         dst,
         |t, data| {
@@ -1666,7 +1615,7 @@ fn a_sample_that_is_not_a_finite_number_is_a_deviation_never_skipped() {
     let rec = record(&d, "short", SHORT);
     let x = d.join("hostile.mcap");
     let mut n = 0;
-    common::rewrite_bytes(
+    common::rewrite_data(
         &rec,
         &x,
         |_, data| data.to_vec(),

@@ -188,6 +188,26 @@ pub enum WatchError {
     Failed(String),
 }
 
+/// The message of a run stopped by `e`, its recording (if any) finished with an error event
+/// and a failed summary at the time reached, and the message saying where the recording of
+/// everything `upto` was kept.
+fn stopped(
+    recorder: Option<McapRecorder>,
+    path: Option<&str>,
+    e: &TransientError,
+    upto: &str,
+) -> String {
+    let (msg, t_s) = (e.to_string(), e.t_s());
+    match (recorder, path) {
+        (Some(mut r), Some(path)) => {
+            r.error(t_s, &msg);
+            let _ = r.finish(t_s, Summary::failed(t_s, &msg));
+            format!("{msg} (recording of everything {upto} kept in {path})")
+        }
+        _ => msg,
+    }
+}
+
 /// A run that completed: its statistics and the recorder, open for the job's summary.
 pub struct Watched {
     /// Steps and segments.
@@ -263,32 +283,17 @@ pub fn simulate_watched(
         }
         // A limit of the case's `[limits]`: the user's bound, refused as bad input (exit 2)
         // like the estimate before the start; the recording holds the run up to there.
-        Err(e @ TransientError::Limit { .. }) => {
-            let (msg, t_s) = (e.to_string(), e.t_s());
-            match (recorder, path) {
-                (Some(mut r), Some(path)) => {
-                    r.error(t_s, &msg);
-                    let _ = r.finish(t_s, Summary::failed(t_s, &msg));
-                    Err(WatchError::Refused(format!(
-                        "{msg} (recording of everything up to there kept in {path})"
-                    )))
-                }
-                _ => Err(WatchError::Refused(msg)),
-            }
-        }
-        Err(e) => {
-            let msg = e.to_string();
-            let t_fail = e.t_s();
-            match (recorder, path) {
-                (Some(mut r), Some(path)) => {
-                    r.error(t_fail, &msg);
-                    let _ = r.finish(t_fail, Summary::failed(t_fail, &msg));
-                    Err(WatchError::Failed(format!(
-                        "{msg} (recording of everything up to the failure kept in {path})"
-                    )))
-                }
-                _ => Err(WatchError::Failed(msg)),
-            }
-        }
+        Err(e @ TransientError::Limit { .. }) => Err(WatchError::Refused(stopped(
+            recorder,
+            path.as_deref(),
+            &e,
+            "up to there",
+        ))),
+        Err(e) => Err(WatchError::Failed(stopped(
+            recorder,
+            path.as_deref(),
+            &e,
+            "up to the failure",
+        ))),
     }
 }

@@ -320,15 +320,39 @@ pub fn fresh_dir(suite: &str, name: &str) -> PathBuf {
     d
 }
 
-/// Copies the recording `src` to `dst` through the mcap crate (valid CRCs and indices), each
-/// channel's schema data replaced by `schema(topic, data)` and each message's by
-/// `message(topic, data)`; attachments and the `rwsim` metadata as they were.
-pub fn rewrite_bytes(
+/// What [`rewrite_bytes`] changes: each channel's schema data by `schema(topic, data)`, each
+/// message's by `message(topic, data)`, the attachments (name -> bytes) and the `rwsim`
+/// metadata.
+pub struct Edits<S, M, A, D> {
+    /// The schema data of a channel.
+    pub schema: S,
+    /// A message's data.
+    pub message: M,
+    /// The attachments.
+    pub attachments: A,
+    /// The metadata.
+    pub metadata: D,
+}
+
+/// Copies the recording `src` to `dst` through the mcap crate (valid CRCs and indices) with
+/// `edits`: a complete recording that says something else than its run wrote, as someone
+/// could send it.
+pub fn rewrite_bytes<S, M, A, D>(
     src: &std::path::Path,
     dst: &std::path::Path,
-    mut schema: impl FnMut(&str, &[u8]) -> Vec<u8>,
-    mut message: impl FnMut(&str, &[u8]) -> Vec<u8>,
-) {
+    edits: Edits<S, M, A, D>,
+) where
+    S: FnMut(&str, &[u8]) -> Vec<u8>,
+    M: FnMut(&str, &[u8]) -> Vec<u8>,
+    A: FnOnce(&mut std::collections::BTreeMap<String, Vec<u8>>),
+    D: FnOnce(&mut std::collections::BTreeMap<String, String>),
+{
+    let Edits {
+        mut schema,
+        mut message,
+        attachments,
+        metadata,
+    } = edits;
     use std::collections::BTreeMap;
     let bytes = std::fs::read(src).unwrap();
     let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
@@ -357,7 +381,13 @@ pub fn rewrite_bytes(
         w.write_to_known_channel(&header, &message(topic, &m.data))
             .unwrap();
     }
-    for (name, (_, data)) in &c.attachments {
+    let mut att: BTreeMap<String, Vec<u8>> = c
+        .attachments
+        .iter()
+        .map(|(k, (_, d))| (k.clone(), d.clone()))
+        .collect();
+    attachments(&mut att);
+    for (name, data) in &att {
         w.attach(&mcap::Attachment {
             log_time: 0,
             create_time: 0,
@@ -367,10 +397,33 @@ pub fn rewrite_bytes(
         })
         .unwrap();
     }
+    let mut m = c.metadata["rwsim"].clone();
+    metadata(&mut m);
     w.write_metadata(&mcap::records::Metadata {
         name: "rwsim".into(),
-        metadata: c.metadata["rwsim"].clone(),
+        metadata: m,
     })
     .unwrap();
     w.finish().unwrap();
+}
+
+/// [`rewrite_bytes`] of the schemas' and messages' data only.
+pub fn rewrite_data(
+    src: &std::path::Path,
+    dst: &std::path::Path,
+    schema: impl FnMut(&str, &[u8]) -> Vec<u8>,
+    message: impl FnMut(&str, &[u8]) -> Vec<u8>,
+) {
+    let edits = Edits {
+        schema,
+        message,
+        attachments: |_: &mut std::collections::BTreeMap<String, Vec<u8>>| {},
+        metadata: |_: &mut std::collections::BTreeMap<String, String>| {},
+    };
+    rewrite_bytes(src, dst, edits);
+}
+
+/// Data kept as it was, for [`Edits`].
+pub fn same(_: &str, data: &[u8]) -> Vec<u8> {
+    data.to_vec()
 }
