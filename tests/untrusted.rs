@@ -1637,3 +1637,86 @@ fn a_sample_that_is_not_a_finite_number_is_a_deviation_never_skipped() {
     assert!(out.contains("1 samples not a finite number"), "{out}");
     assert!(!out.contains("inf") && !out.contains("NaN"), "{out}");
 }
+
+#[test]
+fn an_interrupted_recording_is_refused_as_a_reference_saying_where_it_stopped() {
+    let d = dir("interrupted-reference");
+    let rec = d.join("long.mcap");
+    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "run",
+            "--set",
+            "excitation.periods=200000",
+            "--out",
+            s(&rec),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the recording has its first chunks, Ctrl-C.
+    let t0 = Instant::now();
+    while std::fs::metadata(&rec).map_or(0, |m| m.len()) < 200_000 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "the run does not record"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: the child's pid, a valid signal.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let t0 = Instant::now();
+    let (stdout, err, code) = rwsim(&["verify", s(&rec)]);
+    assert_eq!(code, Some(2), "{stdout}{err}");
+    assert!(
+        err.contains("long.mcap")
+            && err.contains("its run was interrupted")
+            && err.contains("at t = "),
+        "{err}"
+    );
+    assert!(stdout.is_empty(), "no verdict: {stdout}");
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "refused without a rerun"
+    );
+}
+
+#[test]
+fn a_sound_is_attached_under_sound_with_no_parent_folder_and_older_names_still_verify() {
+    let d = dir("attachment-names");
+    let rec = d.join("speech.mcap");
+    let (_, err, code) = rwsim(&["run", "scenarios/audio-speech.toml", "--out", s(&rec)]);
+    assert_eq!(code, Some(0), "{err}");
+    let bytes = std::fs::read(&rec).unwrap();
+    let (c, _) = rwsim::record::read::contents(&bytes, false, |_| false);
+    let sounds: Vec<&String> = c
+        .attachments
+        .keys()
+        .filter(|n| *n != "scenario.toml")
+        .collect();
+    // The scenario names "../samples/sounds/speech-shaped.wav".
+    assert_eq!(sounds, ["sound/%2E%2E/samples/sounds/speech-shaped.wav"]);
+    for n in c.attachments.keys() {
+        assert!(!n.split('/').any(|p| p == ".." || p.is_empty()), "{n}");
+    }
+    let (out, err, code) = rwsim(&["verify", s(&rec)]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    // A recording made before the encoding carries the plain name: it verifies the same.
+    let old = d.join("old-name.mcap");
+    forge(
+        &rec,
+        &old,
+        |a| {
+            let data = a
+                .remove("sound/%2E%2E/samples/sounds/speech-shaped.wav")
+                .unwrap();
+            a.insert("sound/../samples/sounds/speech-shaped.wav".into(), data);
+        },
+        |_| {},
+    );
+    let (out, err, code) = rwsim(&["verify", s(&old)]);
+    assert_eq!(code, Some(0), "{out}{err}");
+}

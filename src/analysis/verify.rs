@@ -414,6 +414,25 @@ fn compare_recordings(
     Ok(comparison)
 }
 
+/// A reference must be a finished run: one stopped by a signal (its summary `interrupted`)
+/// holds an arbitrary part of a run, which no rerun reproduces.
+fn check_finished(r: &Inspection) -> Result<(), VerifyError> {
+    let interrupted = r
+        .summary
+        .as_ref()
+        .filter(|s| s.get("interrupted") == Some(&serde_json::Value::Bool(true)));
+    match interrupted {
+        Some(s) => Err(unusable(
+            &r.file,
+            format!(
+                "its run was interrupted (Ctrl-C or SIGTERM) at t = {} s, so it holds only the part done by then, which no rerun reproduces; a reference must be a finished run: make it again to its end",
+                s.get("t_s").and_then(serde_json::Value::as_f64).map_or("?".into(), |t| format!("{t:.6}"))
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// With `--samples`, the sampled channels' schemas of `r` must be readable: refused before
 /// any rerun or comparison otherwise (bad input).
 fn check_sample_schemas(
@@ -441,10 +460,10 @@ fn check_sounds(i: &Inspection) -> Result<(), VerifyError> {
     else {
         return Ok(());
     };
-    match i.sounds.get(file) {
+    match crate::audio::attached(&i.sounds, file) {
         None => Err(unusable(
             &i.file,
-            format!("its sound \"{file}\" is not attached (attachment sound/{file})"),
+            format!("its sound \"{file}\" is not attached (attachment {})", crate::audio::attachment_name(file)),
         )),
         Some(bytes) if crate::audio::sha256_hex(bytes) != *hash => Err(unusable(
             &i.file,
@@ -459,6 +478,7 @@ fn check_sounds(i: &Inspection) -> Result<(), VerifyError> {
 /// is absolute, leaves the folder or names a file it does not carry is refused).
 pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
     let (reference, ref_bytes) = read_recording(path)?;
+    check_finished(&reference)?;
     check_sample_schemas(&reference, &ref_bytes, o)?;
     let p = provenance(&reference)?;
     let file = reference.file.clone();

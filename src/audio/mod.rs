@@ -63,9 +63,41 @@ pub struct Sound {
     pub rms: f64,
 }
 
-/// The name of the attachment that carries the sound file `file` in a recording.
+/// The name of the attachment that carries the sound file `file` in a recording:
+/// `sound/` and the file's path with every component that would leave `sound/` encoded, so
+/// that no reader that unpacks attachments as files writes outside a folder: `..` as `%2E%2E`,
+/// a root as `%2F`, and `%` itself as `%25` (`../samples/a.wav` is
+/// `sound/%2E%2E/samples/a.wav`).
 pub fn attachment_name(file: &str) -> String {
-    format!("sound/{file}")
+    format!("sound/{}", attachment_key(file))
+}
+
+/// [`attachment_name`] without its `sound/`: the key of the sound among a recording's sounds
+/// ([`attached`]).
+fn attachment_key(file: &str) -> String {
+    use std::path::Component;
+    let parts: Vec<String> = std::path::Path::new(file)
+        .components()
+        .map(|c| match c {
+            Component::ParentDir => "%2E%2E".to_string(),
+            Component::RootDir | Component::Prefix(_) => "%2F".to_string(),
+            Component::CurDir => ".".to_string(),
+            Component::Normal(s) => s.to_string_lossy().replace('%', "%25"),
+        })
+        .collect();
+    parts.join("/")
+}
+
+/// The sound `file` (as a scenario names it) among a recording's sounds, keyed by their
+/// attachment names without `sound/`: under its encoded name ([`attachment_name`]), or under
+/// the plain name that recordings made before the encoding carry.
+pub fn attached<'a>(
+    sounds: &'a std::collections::BTreeMap<String, std::sync::Arc<Vec<u8>>>,
+    file: &str,
+) -> Option<&'a std::sync::Arc<Vec<u8>>> {
+    sounds
+        .get(&attachment_key(file))
+        .or_else(|| sounds.get(file))
 }
 
 /// SHA-256 of `bytes`, lowercase hex.
@@ -99,7 +131,7 @@ impl Sound {
             // reach outside the recording. One that is not attached is refused, and one that is
             // absolute or leaves the folder says so.
             SoundFiles::Attached(attached) => {
-                let bytes = match attached.get(file) {
+                let bytes = match self::attached(attached, file) {
                     Some(b) => b.clone(),
                     None => {
                         crate::files::inside_folder(file).map_err(WavError::Outside)?;
