@@ -203,6 +203,36 @@ fn ctrl_c_during_run_prints_what_the_recording_holds() {
         stdout.contains("lift_off") && stdout.contains("interrupted"),
         "{stdout}"
     );
+    // The time reached is said once, in the report; the closing line says why it ended.
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("stopped by the signal (the report above says where)"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("at t = "), "{stderr}");
+}
+
+#[test]
+fn an_empty_scenario_is_refused_and_a_misspelt_key_gets_the_nearest_one() {
+    let d = dir("stumbles");
+    for (name, text) in [("empty.toml", ""), ("comments.toml", "# my notes\n\n")] {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        for job in ["run", "freq"] {
+            let (out, err, code) = rwsim(&[job, s(&p)]);
+            assert_eq!(code, Some(2), "{job} {name}: {out}{err}");
+            assert!(out.is_empty(), "{job} {name} ran: {out}");
+            assert!(err.contains(name) && err.contains("holds no key"), "{err}");
+        }
+    }
+    let typo = d.join("typo.toml");
+    std::fs::write(&typo, "[excitation]\nfrequncy_hz = 1000\n").unwrap();
+    let (_, err, code) = rwsim(&["run", s(&typo)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("typo.toml:2:1") && err.contains("did you mean `frequency_hz`?"),
+        "{err}"
+    );
 }
 
 #[test]

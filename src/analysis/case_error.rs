@@ -66,9 +66,9 @@ impl CaseError {
 fn interrupted_text(t_s: Option<f64>, recording: Option<&str>) -> String {
     match (t_s, recording) {
         (None, _) => "interrupted".into(),
-        (Some(t), None) => format!("interrupted at t = {t} s"),
+        (Some(t), None) => format!("interrupted at t = {t:.6} s"),
         (Some(t), Some(r)) => {
-            format!("interrupted at t = {t} s (recording of everything up to there kept in {r})")
+            format!("interrupted at t = {t:.6} s (recording of everything up to there kept in {r})")
         }
     }
 }
@@ -101,7 +101,7 @@ mod tests {
         );
         assert_eq!(
             e.to_string(),
-            "case \"a\": interrupted at t = 0.5 s (recording of everything up to there kept in r.mcap)"
+            "case \"a\": interrupted at t = 0.500000 s (recording of everything up to there kept in r.mcap)"
         );
         assert!(e.is_interrupted() && !e.is_input());
         let f: Result<(), _> = Err("no equilibrium").failed_in("b");

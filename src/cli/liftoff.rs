@@ -6,7 +6,8 @@ use rwsim::scenario;
 use std::path::PathBuf;
 
 /// Lift-off onset per case and frequency: F_e,ad and L_eq,max from the frequency domain, the
-/// onset amplitude by bisection in the time domain, their ratio, THD below and above.
+/// onset amplitude in the time domain (the root of the smallest contact force of a trial held
+/// in contact, by a safeguarded secant search from F_e,ad), their ratio, THD below and above.
 #[derive(clap::Args)]
 pub struct Args {
     /// Scenario file (TOML), implanted.

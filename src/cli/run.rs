@@ -132,7 +132,14 @@ fn sorted(outcomes: Vec<Result<RunCase, CaseError>>, text: bool) -> Sorted {
                     },
                 ) = (text, &e.kind)
                 {
+                    // The report says where it stopped and what the recording holds: the
+                    // closing line only says why it ended.
                     print_partial(&e.label, std::path::Path::new(recording));
+                    s.interrupted.push(format!(
+                        "case \"{}\": stopped by the signal (the report above says where)",
+                        e.label
+                    ));
+                    continue;
                 }
                 s.interrupted.push(e.to_string());
             }

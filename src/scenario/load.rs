@@ -101,6 +101,22 @@ pub fn load_file(path: &std::path::Path, sets: &[String]) -> Result<ScenarioSet,
             message: e.message,
         }
     })?;
+    // An empty file ran the default case silently, as if it were meant.
+    if text
+        .lines()
+        .all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'))
+    {
+        return Err(ScenarioError::Parse {
+            origin: Box::new(super::Origin {
+                file,
+                line_col: None,
+                case: None,
+                set_arg: None,
+            }),
+            key: None,
+            message: "holds no key (it is empty or only comments): a scenario states at least one key; for the built-in default case run `rwsim run` without a file, and `rwsim defaults` prints every key".into(),
+        });
+    }
     load_str(&file, &text, sets)
 }
 
@@ -339,7 +355,7 @@ fn resolve_case(
     let scenario: Scenario =
         serde_path_to_error::deserialize(Value::Table(merged)).map_err(|e| {
             let path = e.path().to_string();
-            let message = e.inner().message().trim().to_string();
+            let message = super::suggest::with_suggestion(e.inner().message().trim());
             let key = full_key(&path, &message);
             // An unknown table named by a --set key (`no.such.key`): the whole key, from the
             // argument that gave it.

@@ -8,6 +8,7 @@ pub mod load;
 pub mod locate;
 mod sound;
 pub mod study_rules;
+mod suggest;
 pub mod types;
 pub mod validate;
 

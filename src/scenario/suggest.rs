@@ -1,0 +1,65 @@
+//! The nearest valid key for a misspelt one, in serde's "unknown field" message.
+
+/// serde's "unknown field `x`, expected one of `a`, `b`, ..." (or "expected `a` or `b`") with
+/// the nearest field suggested where one is close: at most a third of its letters (at least
+/// one) inserted, removed or replaced ("did you mean `frequency_hz`?").
+pub(super) fn with_suggestion(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message.to_string();
+    };
+    let Some((name, expected)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let nearest = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|c| (edit_distance(name, c), c))
+        .min_by_key(|(d, _)| *d);
+    match nearest {
+        Some((d, c)) if d <= (c.chars().count() / 3).max(1) => {
+            format!("{message}; did you mean `{c}`?")
+        }
+        _ => message.to_string(),
+    }
+}
+
+/// The Levenshtein distance between `a` and `b` (insertions, deletions and substitutions of
+/// characters).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1)
+                .min(row[j] + 1)
+                .min(prev + usize::from(ca != *cb));
+            prev = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_misspelt_key_gets_the_nearest_field_and_a_foreign_one_none() {
+        let m = "unknown field `frequncy_hz`, expected one of `kind`, `frequency_hz`, `periods`";
+        assert!(with_suggestion(m).ends_with("; did you mean `frequency_hz`?"));
+        let far = "unknown field `colour`, expected one of `kind`, `frequency_hz`, `periods`";
+        assert_eq!(with_suggestion(far), far);
+        let two = "unknown field `kindd`, expected `kind` or `file`";
+        assert!(with_suggestion(two).ends_with("did you mean `kind`?"));
+        assert_eq!(
+            with_suggestion("invalid type: string"),
+            "invalid type: string"
+        );
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+    }
+}
