@@ -337,3 +337,26 @@ fn tables_print_numbers_with_units_and_a_legend() {
         "a negative zero"
     );
 }
+
+#[test]
+fn a_recording_names_the_solvers_that_ran() {
+    let d = dir("solver");
+    let out = d.join("default.mcap");
+    let (_, err, code) = rwsim(&["run", "--out", s(&out)]);
+    assert_eq!(code, Some(0), "{err}");
+    let (json, err, code) = rwsim(&["inspect", s(&out), "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let solver = v["metadata"]["solver"].as_str().unwrap();
+    // The default run's auto_bdf: rwsim's explicit core where it is not stiff (the summary
+    // counts those segments), diffsol's BDF elsewhere.
+    assert!(
+        solver.starts_with("auto_bdf: rwsim tsit45") && solver.contains("diffsol bdf"),
+        "{solver}"
+    );
+    assert!(
+        v["summary"]["explicit_segments"].as_u64().unwrap() > 0,
+        "{}",
+        v["summary"]
+    );
+}

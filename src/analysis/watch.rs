@@ -104,7 +104,7 @@ pub fn metadata(
             "set_args",
             serde_json::to_string(&set.overrides).expect("strings encode"),
         ),
-        ("solver", format!("diffsol {}", method.as_str())),
+        ("solver", method.solver_text().to_string()),
         ("rtol", t.rtol.to_string()),
         ("atol_m", t.atol_m.to_string()),
         ("case", case.label.clone()),

@@ -28,7 +28,26 @@ pub enum Method {
 }
 
 impl Method {
-    /// The name used in scenarios and metadata.
+    /// Which code integrates with this method, as a recording's metadata says it (`solver`):
+    /// rwsim's own explicit core ([`super::rk`]) or a diffsol solver, and for an `auto` method
+    /// which serves where (the run's summary counts its explicit segments).
+    pub fn solver_text(self) -> &'static str {
+        match self {
+            Self::Bdf => "diffsol bdf",
+            Self::Esdirk34 => "diffsol esdirk34",
+            Self::TrBdf2 => "diffsol tr_bdf2",
+            Self::Tsit45 => "rwsim tsit45 (Tsitouras 5(4), its own explicit core)",
+            Self::DiffsolTsit45 => "diffsol tsit45",
+            Self::AutoBdf => {
+                "auto_bdf: rwsim tsit45 (Tsitouras 5(4)) on the segments that are not stiff, diffsol bdf on the others"
+            }
+            Self::AutoEsdirk34 => {
+                "auto_esdirk34: rwsim tsit45 (Tsitouras 5(4)) on the segments that are not stiff, diffsol esdirk34 on the others"
+            }
+        }
+    }
+
+    /// The name used in scenarios and results.
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Bdf => "bdf",

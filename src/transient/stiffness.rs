@@ -14,9 +14,9 @@
 //! with T_input the shortest period of the input ([`crate::system::Hybrid::input_period_s`]),
 //! h_max the step cap ([`super::Settings::max_step_s`]) and span the time to the segment's stop.
 //! Where explicit, the explicit step is accuracy-limited and about 3 times longer than the
-//! implicit one (the default run: 8 531 tsit45 steps against 26 126 BDF steps), while a step
-//! costs 1.2-1.6 times a BDF step (0.8 against 0.67 us on one day, 4.3 against
-//! 2.7 us on a slower day), so it pays wherever the stability bound does not shorten it.
+//! implicit one, while a step costs little more than a BDF step, so it pays wherever the
+//! stability bound does not shorten it (the measured steps and costs: docs/TIME_DOMAIN.md and
+//! docs/PERFORMANCE.md).
 //!
 //! The choice only moves cost, not accuracy: an explicit method whose estimate was low (the
 //! Jacobian is taken at the first segment of each mode combination) stays stable through its

@@ -153,9 +153,8 @@ pub enum MethodSpec {
     /// ESDIRK's time) and ESDIRK 3(4) for step, none and audio (a quasi-static hold takes about
     /// 200 times fewer steps: L-stable, no order limit from lightly damped modes). The ear is
     /// not stiff in contact or flight (|lambda|max = 1.6e4 1/s), so sine and audio runs go
-    /// explicit: the default run takes 8 531 steps instead of BDF's 26 126, its 289 events
-    /// within 0.4 ns of BDF's; 4 s of speech-shaped noise took 671 000 BDF steps and 2.7 s,
-    /// 157 000 tsit45 steps and 0.8 s, the same distortion to 0.1 dB. Long holds stay implicit.
+    /// explicit, and long holds stay implicit (the steps, times and agreement it gives:
+    /// docs/TIME_DOMAIN.md).
     Auto,
     /// BDF.
     Bdf,
