@@ -360,3 +360,59 @@ fn a_recording_names_the_solvers_that_ran() {
         v["summary"]
     );
 }
+
+#[test]
+fn a_run_says_why_it_has_no_distortion_and_what_its_smallest_force_means() {
+    let (out, err, code) = rwsim(&[
+        "run",
+        "scenarios/hammering.toml",
+        "--out",
+        s(&dir("hammering").join("h.mcap")),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    // 30 ramp + 30 periods: the window's 36 periods after the ramp and 10 of settling do not
+    // fit (docs/ANALYSES.md).
+    assert!(
+        out.contains("distortion            not measured: the run has 60 whole periods")
+            && out.contains("raise excitation.periods to at least 46"),
+        "{out}"
+    );
+    assert!(
+        out.contains("(the least while in contact; 0 in flight)"),
+        "{out}"
+    );
+    let (out, _, _) = rwsim(&["run", "--out", s(&dir("default-run").join("d.mcap"))]);
+    assert!(out.contains("distortion            THD"), "{out}");
+    assert!(!out.contains("not measured"), "{out}");
+    // calibrate's columns carry the unit of each key.
+    let (out, err, code) = rwsim(&[
+        "calibrate",
+        "scenarios/calibrate.toml",
+        "--data",
+        "samples/g_act_measured.csv",
+        "--set",
+        "calibrate.starts=1",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let row = out
+        .lines()
+        .find(|l| {
+            l.trim_start()
+                .starts_with("annular_ligament.stiffness_n_per_m")
+        })
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(out.contains(" unit ") && row.contains(" N/m "), "{out}");
+    // liftoff --plot draws the PNG beside its SVG, as every other plot does.
+    let svg = dir("liftoff-plot").join("l.svg");
+    let (_, err, code) = rwsim(&[
+        "liftoff",
+        "scenarios/liftoff.toml",
+        "--freqs",
+        "1000",
+        "--plot",
+        s(&svg),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let png = std::fs::read(svg.with_extension("png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
+}

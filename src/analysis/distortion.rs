@@ -190,6 +190,31 @@ pub fn distortion_plan(t: &TransientSpec, x: &ExcitationSpec) -> (u64, Option<Wi
     )
 }
 
+/// Why a sine run of `t` and `x` has no distortion window ([`distortion_plan`]), in words a
+/// report can print; None where it has one, or where the run is not a sine (distortion is a
+/// sine's measure; an audio run has its own against the linearized ear).
+pub fn no_window_reason(t: &TransientSpec, x: &ExcitationSpec) -> Option<String> {
+    if x.kind != ExcitationKind::Sine || distortion_plan(t, x).1.is_some() {
+        return None;
+    }
+    let spp = t.samples_per_period;
+    Some(if t.sample_rate_hz.is_some() {
+        "not measured: transient.sample_rate_hz is set (the window is sampled per period: give transient.samples_per_period instead)".into()
+    } else if spp.fract() != 0.0 || spp < 1.0 {
+        format!(
+            "not measured: transient.samples_per_period = {spp} is not a whole number of samples"
+        )
+    } else {
+        // excitation.periods counts the periods after the ramp.
+        let after_ramp = SETTLE_PERIODS + DISTORTION_PERIODS as f64;
+        format!(
+            "not measured: the run has {:.0} whole periods, and the window takes the last {DISTORTION_PERIODS} after the {} ramp periods and {SETTLE_PERIODS} of settling (raise excitation.periods to at least {after_ramp})",
+            (x.duration_s() * x.frequency_hz).floor(),
+            x.ramp_periods
+        )
+    })
+}
+
 /// `base` sampled `oversample` times as densely inside the distortion window and as before
 /// outside it (the driver skips the extra samples there).
 pub fn densely_in(base: Settings, oversample: u64, window: Option<Window>) -> Settings {

@@ -107,14 +107,20 @@ fn table(c: &Calibration) -> String {
         c.starts_at_best,
         c.starts
     );
+    // The value, its standard error and the bounds are in the key's unit.
     s += &format!(
-        "  {:<36} {:>14} {:>14} {:>30}\n",
-        "key", "value", "std error", "bounds"
+        "  {:<36} {:<8} {:>14} {:>14} {:>30}\n",
+        "key", "unit", "value", "std error", "bounds"
     );
     for p in &c.parameters {
+        let unit = rwsim::scenario::keys::KEYS
+            .iter()
+            .find(|k| k.path == p.key)
+            .map_or("-", |k| k.unit);
         s += &format!(
-            "  {:<36} {:>14.6e} {:>14} {:>30}{}\n",
+            "  {:<36} {:<8} {:>14.6e} {:>14} {:>30}{}\n",
             p.key,
+            unit,
             p.value,
             p.std_error.map_or("-".into(), |e| format!("{e:.3e}")),
             format!("[{:e}, {:e}]", p.bounds[0], p.bounds[1]),

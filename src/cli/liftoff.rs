@@ -83,8 +83,9 @@ pub fn run(a: Args) -> Outcome {
     }
     if let Some(path) = &a.plot {
         let report = rwsim::analysis::freq::run(&set)?;
-        rwsim::report::plot::write_liftoff_svg(&report, &points, &beyond, path)
-            .map_err(anyhow::Error::from)?;
+        super::plot_with_png(path, |p| {
+            rwsim::report::plot::write_liftoff_svg(&report, &points, &beyond, p)
+        })?;
     }
     let printed = print_points(&points, &beyond, &errors, (total, &job), &a.output);
     if interrupted > 0 {

@@ -71,7 +71,15 @@ pub fn run(a: Args) -> Outcome {
         return Err(Failure::Usage(refused.join("; ")));
     }
     print_results(("cases", &job), (&results, total), &[], &a.output, || {
-        results.iter().for_each(print_case)
+        for r in &results {
+            print_case(r);
+            if let Some(c) = set.cases.iter().find(|c| c.index == r.index) {
+                let (t, x) = (&c.scenario.transient, &c.scenario.excitation);
+                if let Some(why) = rwsim::analysis::distortion::no_window_reason(t, x) {
+                    outln!("  distortion            {why}");
+                }
+            }
+        }
     })?;
     if !interrupted.is_empty() {
         errors.iter().for_each(|m| eprintln!("error: {m}"));
@@ -290,7 +298,7 @@ fn print_case(r: &RunCase) {
         None => outln!("  lift-off              no"),
     }
     outln!(
-        "  smallest contact force {:.4} mN",
+        "  smallest contact force {:.4} mN (the least while in contact; 0 in flight)",
         r.min_contact_force_n * 1e3
     );
     outln!("  largest gap           {:.3} nm", r.max_gap_m * 1e9);
