@@ -416,3 +416,32 @@ fn a_run_says_why_it_has_no_distortion_and_what_its_smallest_force_means() {
     let png = std::fs::read(svg.with_extension("png")).unwrap();
     assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
 }
+
+#[test]
+fn diff_gives_a_level_change_in_db_and_names_each_harmonic() {
+    let d = dir("diff-db");
+    let (a, b) = (d.join("a.mcap"), d.join("b.mcap"));
+    for (out, preload) in [(&a, "1e-3"), (&b, "1.2e-3")] {
+        let p = format!("preload_n={preload}");
+        let (_, err, code) = rwsim(&["run", "--set", &p, "--out", s(out)]);
+        assert_eq!(code, Some(0), "{err}");
+    }
+    let (out, _, code) = rwsim(&["diff", "--verbose", s(&a), s(&b)]);
+    assert_eq!(code, Some(1), "{out}");
+    let line = |field: &str| {
+        out.lines()
+            .find(|l| l.trim_start().starts_with(field))
+            .unwrap_or_else(|| panic!("no {field}: {out}"))
+            .to_string()
+    };
+    // A level's change is its difference in dB, a percentage's in points, never a ratio.
+    let h2 = line("harmonics_db[0] (harmonic 2)");
+    assert!(h2.ends_with(" dB)"), "{h2}");
+    assert!(
+        line("thd_percent").ends_with(" percentage points)"),
+        "{out}"
+    );
+    for l in out.lines().filter(|l| l.contains("_db")) {
+        assert!(!l.ends_with(" %)"), "{l}");
+    }
+}

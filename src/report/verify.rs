@@ -86,11 +86,11 @@ fn changes_text(s: &mut String, v: &Verdict, verbose: bool) {
         ));
         for ch in v.changes.iter().take(shown) {
             s.push_str(&format!(
-                "    {:<32} {} -> {} ({:+.2} %)\n",
-                ch.field,
+                "    {:<32} {} -> {} ({})\n",
+                field_label(&ch.field),
                 si(ch.reference, &ch.unit),
                 si(ch.candidate, &ch.unit),
-                relative_percent(ch.reference, ch.candidate)
+                change_text(ch.reference, ch.candidate, &ch.unit)
             ));
         }
         if v.changes.len() > shown {
@@ -228,6 +228,30 @@ fn relative(a: f64, b: f64) -> f64 {
         0.0
     } else {
         (b - a).abs() / m
+    }
+}
+
+/// A summary field as the report names it: an element of `harmonics_db` with the harmonic it
+/// is (the list holds harmonics 2 to 10).
+fn field_label(field: &str) -> String {
+    let harmonic = field
+        .strip_prefix("harmonics_db[")
+        .and_then(|r| r.strip_suffix(']'))
+        .and_then(|i| i.parse::<usize>().ok());
+    match harmonic {
+        Some(i) => format!("{field} (harmonic {})", i + 2),
+        None => field.to_string(),
+    }
+}
+
+/// How much a number changed, in the way that means something for its unit: a level in dB
+/// by its difference in dB (a ratio of logarithms means nothing), a percentage by its
+/// difference in percentage points, anything else relative to the reference.
+fn change_text(a: f64, b: f64, unit: &str) -> String {
+    match unit {
+        "dB" | "dB SPL" => format!("{:+.3} dB", b - a),
+        "%" => format!("{:+.3} percentage points", b - a),
+        _ => format!("{:+.2} %", relative_percent(a, b)),
     }
 }
 

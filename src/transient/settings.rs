@@ -118,7 +118,7 @@ pub enum TransientError {
         message: String,
     },
     /// The integration reached one of its [`WorkLimits`].
-    #[error("stopped at t = {t_s} s: the run reached key `{key}` = {limit} ({what}); shorten the run or raise the limit deliberately")]
+    #[error("stopped at t = {t_s:.6} s: the run reached key `{key}` = {limit} ({what}); shorten the run or raise the limit deliberately")]
     Limit {
         /// Time reached \[s\].
         t_s: f64,
