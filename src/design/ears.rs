@@ -56,12 +56,19 @@ impl EarPoint {
 /// The case of `set` with the suspension `c_su` \[N/m\], validated through the scenario's
 /// text (errors located by line and `--set`): the design's check of its scenario
 /// ([`EarScenario`] serves the ears).
-pub(super) fn validated(set: &ScenarioSet, c_su: f64) -> Result<Validated, String> {
+pub(super) fn validated(set: &ScenarioSet, c_su: f64) -> Result<Validated, EarError> {
     let mut all = set.overrides.clone();
     all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));
-    let one = crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
+    let one = crate::scenario::load_str(&set.file, &set.text, &all)
+        .map_err(|e| EarError(e.to_string()))?;
     Ok(one.cases[0].validated.clone())
 }
+
+/// Why an ear's scenario does not load or validate with its drawn values and a suspension: the
+/// loader's message (the ear's reason in the design's report).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct EarError(pub String);
 
 /// One ear's scenario: the design's case with the ear's drawn values (its `--set` arguments)
 /// applied, read from the text once; each suspension is then set on the typed scenario and
@@ -72,11 +79,11 @@ pub struct EarScenario(crate::scenario::types::Scenario);
 
 impl EarScenario {
     /// The ear of `set` with `sets`; the error is the ear's reason.
-    pub fn load(set: &ScenarioSet, sets: &[String]) -> Result<Self, String> {
+    pub fn load(set: &ScenarioSet, sets: &[String]) -> Result<Self, EarError> {
         let mut all = set.overrides.clone();
         all.extend_from_slice(sets);
-        let one =
-            crate::scenario::load_str(&set.file, &set.text, &all).map_err(|e| e.to_string())?;
+        let one = crate::scenario::load_str(&set.file, &set.text, &all)
+            .map_err(|e| EarError(e.to_string()))?;
         let mut s = one.cases[0].scenario.clone();
         // The design's own list is not the ear's: one entry keeps each ear small.
         s.design.suspension_stiffness_n_per_m.truncate(1);
@@ -85,14 +92,16 @@ impl EarScenario {
 
     /// The ear with the suspension `c_su` \[N/m\] (`suspension.stiffness_n_per_m`), validated
     /// as the scenario's loader validates it.
-    pub fn with_suspension(&self, c_su: f64) -> Result<Validated, String> {
+    pub fn with_suspension(&self, c_su: f64) -> Result<Validated, EarError> {
         let mut s = self.0.clone();
         s.suspension.stiffness_n_per_m = Some(c_su);
         crate::scenario::validate(&s).map_err(|vs| {
-            vs.iter()
-                .map(|v| format!("key `{}` = {}: must be {}", v.key, v.value, v.allowed))
-                .collect::<Vec<_>>()
-                .join("; ")
+            EarError(
+                vs.iter()
+                    .map(|v| format!("key `{}` = {}: must be {}", v.key, v.value, v.allowed))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            )
         })
     }
 }
@@ -119,7 +128,9 @@ fn output_of(lin: &LinearModel, f: f64) -> Result<f64, String> {
 /// increase).
 pub fn reference_output(set: &ScenarioSet, ear: &EarScenario) -> Result<f64, String> {
     let d = &set.cases[0].scenario.design;
-    let v = ear.with_suspension(d.suspension_stiffness_n_per_m[0])?;
+    let v = ear
+        .with_suspension(d.suspension_stiffness_n_per_m[0])
+        .map_err(|e| e.0)?;
     let (lin, _) = linear(&v.model, d.preload_n[0])?;
     output_of(&lin, d.low_freq_hz)
 }
@@ -128,7 +139,7 @@ impl EarModel {
     /// The ear `ear` with the suspension stiffness `c_su` \[N/m\], its losses taken against
     /// `output_reference` \[m/N\] ([`reference_output`]); the error is the ear's reason.
     pub fn new(ear: &EarScenario, c_su: f64, output_reference: f64) -> Result<Self, String> {
-        let v = ear.with_suspension(c_su)?;
+        let v = ear.with_suspension(c_su).map_err(|e| e.0)?;
         let [lo, hi] = v.band_hz;
         let band_hz: Vec<f64> = v
             .frequencies_hz

@@ -16,6 +16,7 @@
 //! loss within its bound, its edges found by root finding ([`window`]), and the recommended
 //! preload its geometric middle. docs/STUDIES.md ("Design") gives the method and its limits.
 
+mod check;
 pub mod ears;
 pub mod relaxed;
 pub mod window;
@@ -23,17 +24,11 @@ pub mod window;
 use crate::analysis::parallel::parallel_map;
 use crate::scenario::types::DesignSpec;
 use crate::scenario::ScenarioSet;
-use ears::{EarModel, EarPoint, EarScenario};
+use check::{check, invalid};
+use ears::{EarError, EarModel, EarPoint, EarScenario};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use window::{edge, widest_run, Aggregate};
-
-/// The keys a design sets itself, which a population must not vary.
-const DESIGN_KEYS: [&str; 3] = [
-    "preload_n",
-    "suspension.stiffness_n_per_m",
-    "suspension.cable_length_m",
-];
 
 /// Why a design cannot be given.
 #[derive(Debug, thiserror::Error)]
@@ -168,7 +163,7 @@ impl Progress<'_> {
 #[derive(Clone, Copy)]
 struct Ears<'a> {
     /// Each ear's scenario, read once (or why it cannot be).
-    scenarios: &'a [Result<EarScenario, String>],
+    scenarios: &'a [Result<EarScenario, EarError>],
     references: &'a [Result<f64, String>],
 }
 
@@ -223,7 +218,7 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
     let references = parallel_map(&scenarios, |e| {
         (!progress.stopped()).then(|| {
             e.as_ref()
-                .map_err(String::clone)
+                .map_err(|e| e.0.clone())
                 .and_then(|e| ears::reference_output(set, e))
         })
     })
@@ -252,54 +247,6 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
         designs,
         warnings,
     })
-}
-
-fn invalid(set: &ScenarioSet, message: String) -> DesignError {
-    DesignError::Invalid {
-        file: set.file.clone(),
-        message,
-    }
-}
-
-/// What a design needs of its scenario: one implanted case without a niche wall, and a
-/// population that leaves the design's own keys alone.
-fn check(set: &ScenarioSet) -> Result<(), DesignError> {
-    crate::population::plan::one_implanted_ear(
-        set,
-        "a design",
-        "searches one ear's preload",
-        "; the suspensions are design.suspension_stiffness_n_per_m",
-    )
-    .map_err(|m| invalid(set, m))?;
-    let case = &set.cases[0];
-    if case.validated.model.niche_wall.is_some() {
-        return Err(invalid(set, "niche_wall.clearance_m: a design's long-term preload leaves out the niche wall (remove [niche_wall])".into()));
-    }
-    // The design's suspension in the scenario: a key that conflicts with it (a cable length)
-    // is the user's input, refused once here rather than as every ear's failure.
-    if let Some(&c_su) = case.scenario.design.suspension_stiffness_n_per_m.first() {
-        ears::validated(set, c_su).map_err(|m| DesignError::Invalid {
-            file: set.file.clone(),
-            message: format!(
-                "with the design's suspension (design.suspension_stiffness_n_per_m): {m}"
-            ),
-        })?;
-    }
-    let vary = &case.scenario.population.vary;
-    if let Some((i, v)) = vary
-        .iter()
-        .enumerate()
-        .find(|(_, v)| DESIGN_KEYS.contains(&v.key.as_str()))
-    {
-        return Err(invalid(
-            set,
-            format!(
-                "population.vary[{i}].key = \"{}\": a design sets the preload and the suspension itself (vary other keys: design.preload_n and design.suspension_stiffness_n_per_m are searched)",
-                v.key
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// The log-spaced initial preloads \[N\].
@@ -365,7 +312,7 @@ fn design(
 }
 
 /// An ear's scenario and output reference, or why it has none.
-type EarInputs<'a> = (&'a Result<EarScenario, String>, &'a Result<f64, String>);
+type EarInputs<'a> = (&'a Result<EarScenario, EarError>, &'a Result<f64, String>);
 
 /// An ear with its values on the grid.
 type Evaluated = (EarModel, Vec<EarPoint>);
@@ -387,7 +334,7 @@ fn evaluate(
         }
         let r = Result::clone(r)
             .and_then(|reference| {
-                let ear = s.as_ref().map_err(String::clone)?;
+                let ear = s.as_ref().map_err(|e| e.0.clone())?;
                 EarModel::new(ear, c_su, reference)
             })
             .and_then(|ear| {

@@ -405,6 +405,25 @@ impl<const N: usize> Integration<'_, '_, N> {
         }
     }
 
+    /// The limit of `settings.work` that the steps or the samples so far have passed, as the
+    /// error that stops the run at `t_s` \[s\].
+    fn past_limit(&self, t_s: f64) -> Option<TransientError> {
+        let w = self.settings.work;
+        let (key, limit, what) = if self.stats.steps as u64 > w.max_steps {
+            ("limits.max_steps", w.max_steps, "integrator steps taken")
+        } else if self.samples > w.max_samples.saturating_mul(w.every) {
+            ("limits.max_samples", w.max_samples, "recorded samples")
+        } else {
+            return None;
+        };
+        Some(TransientError::Limit {
+            t_s,
+            key,
+            limit,
+            what,
+        })
+    }
+
     /// Steps one segment until a genuine event or `stop`, handing out the samples on the way.
     fn segment(
         &mut self,
@@ -422,15 +441,6 @@ impl<const N: usize> Integration<'_, '_, N> {
             let reached = stepper.step(stop)?;
             self.stats.steps += 1;
             let t_step = stepper.t();
-            let work = self.settings.work;
-            if self.stats.steps as u64 > work.max_steps {
-                return Err(TransientError::Limit {
-                    t_s: t_step,
-                    key: "limits.max_steps",
-                    limit: work.max_steps,
-                    what: "integrator steps taken",
-                });
-            }
             self.stats.max_step_s = self.stats.max_step_s.max(t_step - t_prev);
             let end: [f64; N] = stepper.state();
             if let Some(message) = sys.invalid(t_step, &end) {
@@ -461,13 +471,8 @@ impl<const N: usize> Integration<'_, '_, N> {
                 }
                 self.k_sample += 1;
             }
-            if self.samples > work.max_samples.saturating_mul(work.every) {
-                return Err(TransientError::Limit {
-                    t_s: t_out.min(t_end),
-                    key: "limits.max_samples",
-                    limit: work.max_samples,
-                    what: "recorded samples",
-                });
+            if let Some(e) = self.past_limit(t_out.min(t_end)) {
+                return Err(e);
             }
             if !self.observer.keep_going() {
                 return Err(TransientError::Interrupted { t_s: t_out });
