@@ -5,8 +5,7 @@
 mod common;
 use common::rwsim;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_inspect");
@@ -31,31 +30,6 @@ fn messages(bytes: &[u8], upto: usize) -> Vec<(String, u64, Vec<u8>)> {
         }
     }
     v
-}
-
-/// Starts a long default run (200 s simulated) writing to `out`; waits until the file holds
-/// `bytes` bytes.
-fn start_long_run(out: &Path, bytes: u64) -> std::process::Child {
-    let _ = std::fs::remove_file(out);
-    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "run",
-            "--set",
-            "excitation.periods=200000",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while std::fs::metadata(out).map_or(0, |m| m.len()) < bytes {
-        assert!(start.elapsed() < Duration::from_secs(60), "no progress");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child
 }
 
 #[test]
@@ -95,7 +69,7 @@ fn inspect_reports_what_the_run_summary_says() {
 #[test]
 fn a_killed_run_leaves_all_but_the_last_chunk() {
     let killed = tmp("killed.mcap");
-    let mut child = start_long_run(&killed, 1_500_000);
+    let mut child = common::long_run_until(&killed, 1_500_000);
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let bytes = std::fs::read(&killed).unwrap();
@@ -144,7 +118,7 @@ fn a_killed_run_leaves_all_but_the_last_chunk() {
 #[test]
 fn ctrl_c_finishes_the_recording_and_exits_130() {
     let out = tmp("interrupted.mcap");
-    let child = start_long_run(&out, 200_000);
+    let child = common::long_run_until(&out, 200_000);
     let pid = child.id().to_string();
     let status = Command::new("kill").args(["-INT", &pid]).status().unwrap();
     assert!(status.success());
@@ -165,7 +139,7 @@ fn ctrl_c_finishes_the_recording_and_exits_130() {
 #[test]
 fn recover_writes_a_complete_recording_of_a_killed_run() {
     let killed = tmp("killed_for_recover.mcap");
-    let mut child = start_long_run(&killed, 1_000_000);
+    let mut child = common::long_run_until(&killed, 1_000_000);
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let damaged = inspect_json(&killed);

@@ -6,8 +6,6 @@
 mod common;
 use common::rwsim;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 fn dir(name: &str) -> PathBuf {
     common::fresh_dir("new_user", name)
@@ -162,29 +160,11 @@ fn diff_says_first_what_changed_in_the_input_then_the_results_with_units() {
     assert!((start["candidate"].as_f64().unwrap() - 3.3e-3).abs() < 1e-9);
 }
 
-/// Starts a long default run recording to `out` (stdout and stderr piped) and returns once its
-/// recording holds `bytes`.
-fn long_run_until(out: &Path, bytes: u64) -> std::process::Child {
-    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "--set", "excitation.periods=100000", "--out", s(out)])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while std::fs::metadata(out).map_or(0, |m| m.len()) < bytes {
-        assert!(t0.elapsed() < Duration::from_secs(60), "no progress");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child
-}
-
 #[test]
 fn ctrl_c_during_run_prints_what_the_recording_holds() {
     let d = dir("ctrlc");
     let out = d.join("long.mcap");
-    let mut child = long_run_until(&out, 400_000);
+    let mut child = common::long_run_until(&out, 400_000);
     // SAFETY: our own child's pid and a valid signal.
     unsafe {
         libc::kill(child.id() as i32, libc::SIGINT);
@@ -264,7 +244,7 @@ fn each_channel_counts_its_own_messages_and_a_killed_file_holds_only_true_length
     // written reached the file with the writer's placeholder, u64::MAX); only a kill during
     // the write of a finished chunk can cut it, and then it is the last record.
     let killed = d.join("killed.mcap");
-    let mut child = long_run_until(&killed, 300_000);
+    let mut child = common::long_run_until(&killed, 300_000);
     child.kill().unwrap();
     child.wait().unwrap();
     let b = std::fs::read(&killed).unwrap();

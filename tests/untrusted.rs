@@ -1394,17 +1394,16 @@ fn the_limits_bound_the_real_work_not_only_the_estimate() {
     // A run stops at the step that passes its limit, its recording finished up to there
     // with an error event that names the key.
     let stiff = d.join("run-stiff.mcap");
-    let (out, err, code) = rwsim(&[
-        "run",
-        "--set",
-        "ear.c_tm_n_per_m=1e10",
-        "--set",
-        "ear.c_is_n_per_m=1e10",
-        "--set",
-        "limits.max_steps=100000",
-        "--out",
-        s(&stiff),
-    ]);
+    let stiff_run = |limit: &str, out: &Path| {
+        let args = [
+            "--set",
+            "ear.c_tm_n_per_m=1e10",
+            "--set",
+            "ear.c_is_n_per_m=1e10",
+        ];
+        rwsim(&[&["run"][..], &args, &["--set", limit, "--out", s(out)]].concat())
+    };
+    let (out, err, code) = stiff_run("limits.max_steps=100000", &stiff);
     assert_eq!(code, Some(2), "{out}{err}");
     assert!(
         err.contains("limits.max_steps") && err.contains("run-stiff.mcap"),
@@ -1419,17 +1418,7 @@ fn the_limits_bound_the_real_work_not_only_the_estimate() {
     );
     // Recorded samples: a run whose estimate is within max_samples but whose events (each
     // recorded) are not stops too; and /scene frames are refused by their count.
-    let (out, err, code) = rwsim(&[
-        "run",
-        "--set",
-        "ear.c_tm_n_per_m=1e10",
-        "--set",
-        "ear.c_is_n_per_m=1e10",
-        "--set",
-        "limits.max_samples=3000",
-        "--out",
-        s(&d.join("samples.mcap")),
-    ]);
+    let (out, err, code) = stiff_run("limits.max_samples=3000", &d.join("samples.mcap"));
     assert_eq!(code, Some(2), "{out}{err}");
     assert!(
         err.contains("reached key `limits.max_samples` = 3000"),
@@ -1642,28 +1631,8 @@ fn a_sample_that_is_not_a_finite_number_is_a_deviation_never_skipped() {
 fn an_interrupted_recording_is_refused_as_a_reference_saying_where_it_stopped() {
     let d = dir("interrupted-reference");
     let rec = d.join("long.mcap");
-    let child = Command::new(env!("CARGO_BIN_EXE_rwsim"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "run",
-            "--set",
-            "excitation.periods=200000",
-            "--out",
-            s(&rec),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     // Once the recording has its first chunks, Ctrl-C.
-    let t0 = Instant::now();
-    while std::fs::metadata(&rec).map_or(0, |m| m.len()) < 200_000 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(30),
-            "the run does not record"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child = common::long_run_until(&rec, 200_000);
     // SAFETY: the child's pid, a valid signal.
     assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
     let out = child.wait_with_output().unwrap();

@@ -427,3 +427,28 @@ pub fn rewrite_data(
 pub fn same(_: &str, data: &[u8]) -> Vec<u8> {
     data.to_vec()
 }
+
+/// Starts a long default run (200 000 periods: 200 s simulated) recording to `out`, its stdout
+/// and stderr piped, and waits until the file holds `bytes` bytes (for tests that interrupt or
+/// kill a run that is writing).
+pub fn long_run_until(out: &std::path::Path, bytes: u64) -> std::process::Child {
+    use std::time::{Duration, Instant};
+    let _ = std::fs::remove_file(out);
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_rwsim"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "--set", "excitation.periods=200000", "--out"])
+        .arg(out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("rwsim starts");
+    let t0 = Instant::now();
+    while std::fs::metadata(out).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run does not record"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child
+}
