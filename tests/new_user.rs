@@ -231,7 +231,7 @@ fn each_channel_counts_its_own_messages_and_a_killed_file_holds_only_true_length
     }
     assert!(next.len() >= 5);
     // The event schema names every kind that is recorded, `recovered` too.
-    let (c, _) = rwsim::record::read::contents(&bytes, false, |_| true);
+    let (c, _) = rwsim::record::read::contents(&bytes, |_| true);
     let schema = c
         .schemas
         .values()
@@ -260,8 +260,7 @@ fn each_channel_counts_its_own_messages_and_a_killed_file_holds_only_true_length
     assert_eq!(code, Some(0), "{err}");
     let i = rwsim::record::inspect::inspect("fixed", &std::fs::read(&fixed).unwrap()).unwrap();
     assert_eq!(i.events.last().unwrap()["kind"], "recovered");
-    let (c, _) =
-        rwsim::record::read::contents(&std::fs::read(&fixed).unwrap(), false, |t| t == "/log");
+    let (c, _) = rwsim::record::read::contents(&std::fs::read(&fixed).unwrap(), |t| t == "/log");
     let last: serde_json::Value =
         serde_json::from_slice(&c.messages.last().unwrap().1.data).unwrap();
     assert!(

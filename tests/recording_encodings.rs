@@ -25,9 +25,9 @@ type Read = BTreeMap<String, ((String, String, String), Vec<(u64, Value)>)>;
 
 fn read(path: &Path) -> Read {
     let bytes = std::fs::read(path).unwrap();
-    let (c, stopped) = contents(&bytes, false, |_| true);
+    let (c, stopped) = contents(&bytes, |_| true);
     assert!(stopped.is_none(), "{stopped:?}");
-    let d = Decoder::new(&c);
+    let d = Decoder::new(&c.schemas, &c.channels);
     let mut out = Read::new();
     for (id, m) in &c.messages {
         let ch = &c.channels[id];
@@ -150,7 +150,7 @@ fn the_descriptors_declare_the_fields_of_the_json_schemas() {
     let (_, err, code) = rwsim(&["run", "--out", file.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{err}");
     let bytes = std::fs::read(&file).unwrap();
-    let (c, _) = contents(&bytes, false, |_| true);
+    let (c, _) = contents(&bytes, |_| true);
     // The JSON encoding's schemas of the same run, by name: their properties.
     let json_file = dir().join("declared-json.mcap");
     let (_, err, code) = rwsim(&[
@@ -162,7 +162,7 @@ fn the_descriptors_declare_the_fields_of_the_json_schemas() {
     ]);
     assert_eq!(code, Some(0), "{err}");
     let json_bytes = std::fs::read(&json_file).unwrap();
-    let (jc, _) = contents(&json_bytes, false, |_| true);
+    let (jc, _) = contents(&json_bytes, |_| true);
     let properties: BTreeMap<String, Vec<String>> = jc
         .schemas
         .values()

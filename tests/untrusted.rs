@@ -535,16 +535,25 @@ fn a_wav_that_claims_a_gigabyte_is_refused_under_a_small_address_space() {
     std::fs::write(&path, &b).unwrap();
     let scenario = d.join("audio.toml");
     std::fs::write(&scenario, AUDIO).unwrap();
+    let (_, err, code) = rwsim_within(3 << 30, &["freq", s(&scenario)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("excitation.file") && err.contains("claims"),
+        "{err}"
+    );
+}
+
+/// rwsim run with `args` under an address-space limit of `bytes` (RLIMIT_AS): an allocation
+/// past it fails, and an unhandled one aborts the process (exit 134).
+fn rwsim_within(bytes: u64, args: &[&str]) -> (String, String, Option<i32>) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_rwsim"));
-    cmd.args(["freq", s(&scenario)])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
+    cmd.args(args).stdout(Stdio::piped()).stderr(Stdio::piped());
     // SAFETY: setrlimit is async-signal-safe; the closure touches nothing else.
     unsafe {
-        std::os::unix::process::CommandExt::pre_exec(&mut cmd, || {
+        std::os::unix::process::CommandExt::pre_exec(&mut cmd, move || {
             let lim = libc::rlimit {
-                rlim_cur: 3 << 30,
-                rlim_max: 3 << 30,
+                rlim_cur: bytes,
+                rlim_max: bytes,
             };
             if libc::setrlimit(libc::RLIMIT_AS, &lim) != 0 {
                 return Err(std::io::Error::last_os_error());
@@ -553,12 +562,61 @@ fn a_wav_that_claims_a_gigabyte_is_refused_under_a_small_address_space() {
         });
     }
     let out = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("excitation.file") && err.contains("claims"),
-        "{err}"
-    );
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code(),
+    )
+}
+
+/// The readers stream: inspect, diff --samples, verify --samples and recover of 35 MB
+/// recordings (8 000 periods of the default run) run within a 224 MiB address space, where
+/// reading the files whole (6-8 times their size for inspect, 40 for --samples) aborted.
+#[test]
+fn the_readers_of_large_recordings_hold_a_chunk_not_the_file() {
+    let d = dir("large");
+    let (a, b) = (d.join("a.mcap"), d.join("b.mcap"));
+    for (out, rtol) in [(&a, "1e-8"), (&b, "1e-9")] {
+        let rtol = format!("transient.rtol={rtol}");
+        let args = [
+            "run",
+            "--set",
+            "excitation.periods=8000",
+            "--set",
+            &rtol,
+            "--out",
+            s(out),
+        ];
+        let (_, err, code) = rwsim(&args);
+        assert_eq!(code, Some(0), "{err}");
+    }
+    let size = std::fs::metadata(&a).unwrap().len();
+    assert!(size > 30_000_000, "a large recording: {size} bytes");
+    let limit = 224 << 20;
+    let (out, err, code) = rwsim_within(limit, &["inspect", "--json", s(&a)]);
+    assert_eq!(code, Some(0), "{err}");
+    let i: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(i["complete"], true);
+    assert!(i["events"].as_array().unwrap().len() > 20_000);
+    let (out, err, code) = rwsim_within(limit, &["diff", "--samples", "--json", s(&a), s(&b)]);
+    // The tolerances differ: the samples may differ past --samples' bound (exit 1), never
+    // an abort.
+    assert!(matches!(code, Some(0 | 1)), "{code:?} {err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let samples = v["comparison"]["samples"].as_array().unwrap();
+    // The two runs sample the same grid (and each its own event times): the grid's samples
+    // pair, and agree to --samples' bound.
+    let agrees = |f: &serde_json::Value| f["field"] == "y_s_m" && f["ok"] == true;
+    assert!(samples.iter().any(agrees), "{samples:?}");
+    let kept = d.join("kept");
+    let (_, err, code) = rwsim_within(limit, &["verify", "--samples", "--keep", s(&kept), s(&a)]);
+    assert_eq!(code, Some(0), "{err}");
+    let r = d.join("r.mcap");
+    let (_, err, code) = rwsim_within(limit, &["recover", s(&a), s(&r)]);
+    assert_eq!(code, Some(0), "{err}");
+    let (out, _, _) = rwsim(&["inspect", "--json", s(&r)]);
+    let ri: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(ri["message_count"], i["message_count"]);
 }
 
 /// A population shard line of `scenarios/population.toml` at 4 samples, without sensitivities.
@@ -1660,7 +1718,7 @@ fn a_sound_is_attached_under_sound_with_no_parent_folder_and_older_names_still_v
     let (_, err, code) = rwsim(&["run", "scenarios/audio-speech.toml", "--out", s(&rec)]);
     assert_eq!(code, Some(0), "{err}");
     let bytes = std::fs::read(&rec).unwrap();
-    let (c, _) = rwsim::record::read::contents(&bytes, false, |_| false);
+    let (c, _) = rwsim::record::read::contents(&bytes, |_| false);
     let sounds: Vec<&String> = c
         .attachments
         .keys()

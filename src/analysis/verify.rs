@@ -9,7 +9,8 @@ use super::case_error::CaseErrorKind;
 use super::run::run_case_with;
 use crate::audio::SoundFiles;
 use crate::record::compare::{compare, compare_samples, Comparison, Tolerances};
-use crate::record::inspect::{inspect, Inspection};
+use crate::record::inspect::{Inspection, Walked};
+use crate::record::walk::{Head, Walker};
 use crate::scenario::load_str_with;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -299,11 +300,15 @@ fn unusable(file: &str, message: impl Into<String>) -> VerifyError {
 }
 
 /// Reads a recording that must be a complete rwsim recording.
-pub fn read_recording(path: &Path) -> Result<(Inspection, Vec<u8>), VerifyError> {
+/// It is streamed ([`crate::record::walk`]): what it reports (its events, its attachments) is
+/// held, not the file; its schemas and channels come with it.
+pub fn read_recording(path: &Path) -> Result<(Inspection, Head), VerifyError> {
     let file = path.display().to_string();
-    let bytes = crate::files::read_input(path, crate::files::MAX_BINARY_BYTES)
-        .map_err(|e| unusable(&file, e.message))?;
-    let i = inspect(&file, &bytes).map_err(|e| unusable(&file, e.message))?;
+    let walk = Walker::open(path).map_err(|e| unusable(&file, e.message))?;
+    let Walked {
+        inspection: i,
+        head,
+    } = crate::record::inspect::inspect_walk(&file, walk, |_, _| {});
     if !i.complete {
         return Err(unusable(
             &file,
@@ -319,7 +324,7 @@ pub fn read_recording(path: &Path) -> Result<(Inspection, Vec<u8>), VerifyError>
             "not an rwsim recording (no rwsim metadata)",
         ));
     }
-    Ok((i, bytes))
+    Ok((i, head))
 }
 
 /// The reference's provenance, or why a rerun cannot use it.
@@ -399,14 +404,14 @@ fn tolerances(p_rtol: f64, o: &VerifyOptions) -> Tolerances {
 
 /// Events and summary of two read recordings compared, and with `--samples` their samples.
 fn compare_recordings(
-    (ra, ba): (&Inspection, &[u8]),
-    (rb, bb): (&Inspection, &[u8]),
+    (ra, pa): (&Inspection, &Path),
+    (rb, pb): (&Inspection, &Path),
     tol: &Tolerances,
     o: &VerifyOptions,
 ) -> Result<Comparison, VerifyError> {
     let mut comparison = compare(ra, rb, tol);
     if o.samples {
-        let s = compare_samples((&ra.file, ba), (&rb.file, bb), tol)
+        let s = compare_samples((&ra.file, pa), (&rb.file, pb), tol)
             .map_err(|(file, why)| unusable(&file, format!("--samples: {why}")))?;
         comparison.matches &= s.iter().all(|d| d.ok);
         comparison.samples = Some(s);
@@ -435,15 +440,11 @@ fn check_finished(r: &Inspection) -> Result<(), VerifyError> {
 
 /// With `--samples`, the sampled channels' schemas of `r` must be readable: refused before
 /// any rerun or comparison otherwise (bad input).
-fn check_sample_schemas(
-    r: &Inspection,
-    bytes: &[u8],
-    o: &VerifyOptions,
-) -> Result<(), VerifyError> {
+fn check_sample_schemas(r: &Inspection, head: &Head, o: &VerifyOptions) -> Result<(), VerifyError> {
     if !o.samples {
         return Ok(());
     }
-    let refused = crate::record::compare::refused_sample_schemas(bytes);
+    let refused = crate::record::compare::refused_sample_schemas(head);
     if !refused.is_empty() {
         return Err(unusable(
             &r.file,
@@ -477,9 +478,9 @@ fn check_sounds(i: &Inspection) -> Result<(), VerifyError> {
 /// recording: its scenario and sound come from its attachments (a path in the scenario that
 /// is absolute, leaves the folder or names a file it does not carry is refused).
 pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
-    let (reference, ref_bytes) = read_recording(path)?;
+    let (reference, ref_head) = read_recording(path)?;
     check_finished(&reference)?;
-    check_sample_schemas(&reference, &ref_bytes, o)?;
+    check_sample_schemas(&reference, &ref_head, o)?;
     let p = provenance(&reference)?;
     let file = reference.file.clone();
     let text = reference
@@ -517,10 +518,9 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
             message: super::case_error::CaseError { kind, ..e }.to_string(),
         },
     })?;
-    let (candidate, cand_bytes) = read_recording(out)?;
+    let (candidate, _) = read_recording(out)?;
     let tol = tolerances(p.rtol, o);
-    let comparison =
-        compare_recordings((&reference, &ref_bytes), (&candidate, &cand_bytes), &tol, o)?;
+    let comparison = compare_recordings((&reference, path), (&candidate, out), &tol, o)?;
     Ok(Verdict {
         reference: file,
         candidate: out.display().to_string(),
@@ -534,17 +534,17 @@ pub fn verify_file(path: &Path, out: &Path, o: &VerifyOptions) -> Result<Verdict
 
 /// Compares two recordings as they are (`rwsim diff`).
 pub fn diff_files(a: &Path, b: &Path, o: &VerifyOptions) -> Result<Verdict, VerifyError> {
-    let (ra, ba) = read_recording(a)?;
-    let (rb, bb) = read_recording(b)?;
-    check_sample_schemas(&ra, &ba, o)?;
-    check_sample_schemas(&rb, &bb, o)?;
+    let (ra, ha) = read_recording(a)?;
+    let (rb, hb) = read_recording(b)?;
+    check_sample_schemas(&ra, &ha, o)?;
+    check_sample_schemas(&rb, &hb, o)?;
     let rtol = ra
         .metadata
         .get("rtol")
         .and_then(|r| r.parse().ok())
         .unwrap_or(1e-8);
     let tol = tolerances(rtol, o);
-    let comparison = compare_recordings((&ra, &ba), (&rb, &bb), &tol, o)?;
+    let comparison = compare_recordings((&ra, a), (&rb, b), &tol, o)?;
     Ok(Verdict {
         reference: ra.file.clone(),
         candidate: rb.file.clone(),

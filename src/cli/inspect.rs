@@ -15,11 +15,9 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Outcome {
-    let bytes = super::read_input(&a.file)?;
-    let name = a.file.display().to_string();
     // A file that is no recording at all is bad input (exit 2), as a missing one is.
-    let i = rwsim::record::inspect::inspect(&name, &bytes)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let i =
+        rwsim::record::inspect::inspect_file(&a.file).map_err(|e| Failure::Usage(e.to_string()))?;
     if a.json {
         print_json(&i)
     } else {

@@ -251,15 +251,6 @@ pub fn outputs<'a>(
         .collect()
 }
 
-/// Reads an input file given on the command line: a regular file, bounded (exit 2 naming it
-/// otherwise: missing, a FIFO, too large).
-pub fn read_input(path: &std::path::Path) -> Result<Vec<u8>, Failure> {
-    Ok(rwsim::files::read_input(
-        path,
-        rwsim::files::MAX_BINARY_BYTES,
-    )?)
-}
-
 /// [`read_input`] of UTF-8 text.
 pub fn read_input_text(path: &std::path::Path) -> Result<String, Failure> {
     Ok(rwsim::files::read_input_text(

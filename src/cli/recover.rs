@@ -19,9 +19,8 @@ pub struct Args {
 /// Runs `recover`.
 pub fn run(a: Args) -> Outcome {
     super::check_outputs(&[(&a.output, rwsim::files::Kind::Mcap)], &[&a.input])?;
-    let bytes = super::read_input(&a.input)?;
     let name = a.input.display().to_string();
-    let r = rwsim::record::recover::recover(&name, &bytes, &a.output).map_err(|e| {
+    let r = rwsim::record::recover::recover(&a.input, &a.output).map_err(|e| {
         if e.file == name {
             Failure::Usage(e.to_string())
         } else {

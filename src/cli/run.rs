@@ -218,11 +218,8 @@ fn check_run_outputs(
 /// What an interrupted case did up to its interruption, as its recording has it: the time
 /// reached and its events by kind (lift-offs with the first one's time).
 fn print_partial(label: &str, recording: &std::path::Path) {
-    let Ok(bytes) = rwsim::files::read_input(recording, rwsim::files::MAX_BINARY_BYTES) else {
-        return;
-    };
     let name = recording.display().to_string();
-    let Ok(i) = rwsim::record::inspect::inspect(&name, &bytes) else {
+    let Ok(i) = rwsim::record::inspect::inspect_file(recording) else {
         return;
     };
     let t_end = i.t_range_s.map_or(0.0, |[_, b]| b);

@@ -3,7 +3,7 @@
 //! ([`super::proto::dynamic`]), its fields under their proto names. Both encodings of one run
 //! read back as the same objects.
 
-use super::read::{Contents, SchemaRecord};
+use super::read::{ChannelRecord, SchemaRecord};
 use prost_reflect::{DescriptorPool, MessageDescriptor};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -136,26 +136,43 @@ pub struct Decoder {
 }
 
 impl Decoder {
-    /// The decoders of `contents`' channels.
-    pub fn new(contents: &Contents) -> Self {
-        let channels = contents
-            .channels
-            .iter()
-            .map(|(id, c)| {
-                let codec = match contents.schemas.get(&c.schema_id) {
-                    Some(s) => codec(s, &c.message_encoding),
-                    None if c.message_encoding == "json" => Codec::Json,
-                    None => Codec::Broken(format!("channel {} has no schema", c.topic)),
-                };
-                (*id, codec)
-            })
-            .collect();
-        let topics = contents
-            .channels
-            .iter()
-            .map(|(id, c)| (*id, c.topic.clone()))
-            .collect();
-        Self { channels, topics }
+    /// The decoders of the `channels` of a file with its `schemas`.
+    pub fn new(
+        schemas: &BTreeMap<u16, SchemaRecord>,
+        channels: &BTreeMap<u16, ChannelRecord>,
+    ) -> Self {
+        let mut d = Self::default();
+        for (id, c) in channels {
+            d.add(*id, c, schemas.get(&c.schema_id));
+        }
+        d
+    }
+
+    /// The decoder of channel `id`, `c`, with its schema (if it has one).
+    fn add(&mut self, id: u16, c: &ChannelRecord, schema: Option<&SchemaRecord>) {
+        let codec = match schema {
+            Some(s) => codec(s, &c.message_encoding),
+            None if c.message_encoding == "json" => Codec::Json,
+            None => Codec::Broken(format!("channel {} has no schema", c.topic)),
+        };
+        self.channels.insert(id, codec);
+        self.topics.insert(id, c.topic.clone());
+    }
+
+    /// [`Decoder::json`] during a walk: a channel's decoder is made from `head` when its first
+    /// message comes.
+    pub fn json_streamed(
+        &mut self,
+        head: &super::walk::Head,
+        channel_id: u16,
+        data: &[u8],
+    ) -> Result<Value, String> {
+        if !self.channels.contains_key(&channel_id) {
+            if let Some(c) = head.channels.get(&channel_id) {
+                self.add(channel_id, c, head.schemas.get(&c.schema_id));
+            }
+        }
+        self.json(channel_id, data)
     }
 
     /// The channels among `topics` whose schema is not read (too large, recursive, not

@@ -1,16 +1,12 @@
 //! Reading a recording back (`rwsim inspect`): channels, message counts, time ranges, events
 //! and the summary, also from a truncated file (a killed run).
 //!
-//! An MCAP file is the magic `\x89MCAP0\r\n`, then records `[opcode: u8][length: u64 LE][body]`,
-//! then the magic again. A killed writer leaves a file that stops inside a record. The record
-//! framing is walked first to find the end of the last whole record; messages are then read
-//! from that prefix, so everything in finished chunks is recovered and at most the chunk being
-//! written is lost.
+//! The file is streamed through the one record walker ([`super::walk`]), which holds a chunk
+//! at a time. A killed writer leaves a file that stops inside a record: everything in finished
+//! chunks is read, and at most the chunk being written is lost.
 
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 /// One channel of a recording.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -82,137 +78,107 @@ pub struct InspectError {
     pub message: String,
 }
 
-/// Opcode of a chunk record.
-const OP_CHUNK: u8 = 0x06;
-
-/// The largest uncompressed size a chunk of `compressed` bytes may claim: rwsim's chunks hold
-/// 64 KiB of messages, and zstd or lz4 do not expand 1 byte into more than about 1000 here;
-/// a larger claim is a damaged length field (which readers would try to allocate).
-fn max_uncompressed_bytes(compressed: u64) -> u64 {
-    compressed
-        .saturating_mul(1024)
-        .saturating_add(1 << 20)
-        .min(1 << 30)
-}
-
-/// Why the chunk record `body` cannot be trusted, if it cannot: its header's lengths must fit
-/// in the record and its uncompressed size must be plausible.
-fn damaged_chunk(body: &[u8]) -> Option<String> {
-    let u64_at = |i: usize| {
-        body.get(i..i + 8)
-            .map(|b| u64::from_le_bytes(b.try_into().expect("8")))
-    };
-    let u32_at = |i: usize| {
-        body.get(i..i + 4)
-            .map(|b| u32::from_le_bytes(b.try_into().expect("4")))
-    };
-    // start time, end time, uncompressed size, uncompressed CRC, compression, records.
-    let uncompressed = u64_at(16)?;
-    let name_len = u32_at(28)? as usize;
-    let records_at = 32usize.checked_add(name_len)?;
-    let Some(records_len) = u64_at(records_at) else {
-        return Some("a chunk header longer than its record".into());
-    };
-    let room = (body.len() as u64).saturating_sub(records_at as u64 + 8);
-    if records_len > room {
-        return Some(format!(
-            "a chunk claims {records_len} bytes of records in {room} bytes"
-        ));
-    }
-    let compressed = &body[32..records_at];
-    if compressed.is_empty() && uncompressed != records_len {
-        return Some(format!(
-            "an uncompressed chunk claims {uncompressed} bytes for {records_len}"
-        ));
-    }
-    if uncompressed > max_uncompressed_bytes(records_len) {
-        return Some(format!(
-            "a chunk claims {uncompressed} bytes uncompressed from {records_len}"
-        ));
-    }
-    None
-}
-
-/// End of the last whole, plausible record in `bytes` (after the leading magic), whether the
-/// file ends with the closing magic right after a whole record, and, where a record's lengths
-/// are damaged, what is wrong (reading stops before it).
-fn whole_records_end(bytes: &[u8]) -> (usize, bool, Option<String>) {
-    let mut pos = MAGIC.len();
-    loop {
-        if bytes.len() - pos == MAGIC.len() && &bytes[pos..] == MAGIC {
-            return (bytes.len(), true, None);
-        }
-        if bytes.len() - pos < 9 {
-            return (pos, false, None);
-        }
-        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().expect("8 bytes"));
-        let end = (pos as u64 + 9).saturating_add(len);
-        if end > bytes.len() as u64 {
-            return (pos, false, None);
-        }
-        if bytes[pos] == OP_CHUNK {
-            if let Some(why) = damaged_chunk(&bytes[pos + 9..end as usize]) {
-                return (pos, false, Some(format!("damaged at byte {pos}: {why}")));
-            }
-        }
-        pos = end as usize;
-    }
-}
-
 /// Inspects the recording `bytes` read from `file`.
 pub fn inspect(file: &str, bytes: &[u8]) -> Result<Inspection, InspectError> {
-    inspect_contents(file, bytes).map(|(i, _)| i)
+    let w = super::walk::Walker::new(bytes, bytes.len() as u64).map_err(|e| InspectError {
+        file: file.to_string(),
+        message: e.to_string(),
+    })?;
+    Ok(inspect_walk(file, w, |_, _| {}).inspection)
 }
 
-/// [`inspect`], with everything that was read (for [`super::recover`]).
-pub fn inspect_contents(
+/// Inspects the recording at `path`, streaming it (it holds one chunk at a time, not the
+/// file); a path that is no regular file, or a file that is no MCAP file, is an error.
+pub fn inspect_file(path: &std::path::Path) -> Result<Inspection, InspectError> {
+    let w = super::walk::Walker::open(path).map_err(|e| InspectError {
+        file: e.file,
+        message: e.message,
+    })?;
+    Ok(inspect_walk(&path.display().to_string(), w, |_, _| {}).inspection)
+}
+
+/// A finished inspection, with everything but the messages that the walk read.
+#[derive(Debug)]
+pub struct Walked {
+    /// What the file holds.
+    pub inspection: Inspection,
+    /// Its schemas, channels, metadata and attachments.
+    pub head: super::walk::Head,
+}
+
+/// Inspects what the walk `w` over `file` reads, handing each message to `each` as it passes
+/// (for [`super::recover`], which copies them).
+pub fn inspect_walk<R: std::io::Read>(
     file: &str,
-    bytes: &[u8],
-) -> Result<(Inspection, super::read::Contents), InspectError> {
-    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-        return Err(InspectError {
-            file: file.to_string(),
-            message: "not an MCAP file (no MCAP magic at the start)".into(),
-        });
+    mut w: super::walk::Walker<R>,
+    mut each: impl FnMut(super::walk::Message<'_>, &super::walk::Head),
+) -> Walked {
+    let mut read = MessagesRead::default();
+    while let Some((m, head)) = w.next() {
+        read.add(&m, head);
+        each(m, head);
     }
-    let (end, ends_with_magic, damage) = whole_records_end(bytes);
-    let complete = ends_with_magic && matches!(mcap::Summary::read(bytes), Ok(Some(_)));
-    let mut truncation = (!complete).then(|| cut_note(bytes.len(), end, damage.as_deref()));
-    let (contents, stopped) = super::read::contents(&bytes[..end], !complete, |_| true);
-    // A truncated file has no data-end record: the reading stops at the cut. In a file that
-    // ends properly, a stop is damage inside it: what came before is still reported. A chunk
-    // or attachment whose CRC fails was skipped: the rest is reported, the file is damaged.
-    let complete = complete && stopped.is_none() && contents.crc_failures.is_empty();
-    if let Some(e) = stopped {
-        truncation.get_or_insert_with(|| format!("damaged: the reading stopped: {e}"));
+    let (head, end) = w.finish();
+    Walked {
+        inspection: inspection(file, &head, end, read),
+        head,
     }
-    if !contents.crc_failures.is_empty() {
+}
+
+/// The inspection of a finished walk.
+fn inspection(
+    file: &str,
+    head: &super::walk::Head,
+    end: super::walk::End,
+    read: MessagesRead,
+) -> Inspection {
+    // A chunk or attachment whose CRC fails was skipped: the rest is reported, the file is
+    // damaged.
+    let mut truncation = end.cut.clone();
+    if !head.crc_failures.is_empty() {
         let crc = format!(
             "damaged: {} CRC failure(s), skipped: {}",
-            contents.crc_failures.len(),
-            contents.crc_failures.join("; ")
+            head.crc_failures.len(),
+            head.crc_failures.join("; ")
         );
         truncation = Some(truncation.map_or(crc.clone(), |t| format!("{crc}; {t}")));
     }
-    let read = MessagesRead::of(&contents);
-    let inspection = Inspection {
+    let metadata = head.metadata.get("rwsim").cloned().unwrap_or_default();
+    let start_ns: u64 = metadata
+        .get("start_time_unix_s")
+        .and_then(|s| s.parse::<u64>().ok())
+        .map_or(0, |s| s.saturating_mul(1_000_000_000));
+    let t = |ns: u64| ns.saturating_sub(start_ns) as f64 / 1e9;
+    let channels = read
+        .channels
+        .into_iter()
+        .map(|(topic, c)| ChannelInfo {
+            topic,
+            schema: c.schema,
+            encoding: c.encoding,
+            message_count: c.count,
+            first_t_s: t(c.first_ns),
+            last_t_s: t(c.last_ns),
+        })
+        .collect();
+    Inspection {
         file: file.to_string(),
-        file_bytes: bytes.len() as u64,
-        complete,
-        recovered_bytes: end as u64,
+        file_bytes: end.file_bytes,
+        complete: end.complete && head.crc_failures.is_empty(),
+        recovered_bytes: end.whole_bytes,
         truncation,
-        crc_failures: contents.crc_failures.clone(),
-        channels: read.channels.into_values().collect(),
+        crc_failures: head.crc_failures.clone(),
+        channels,
         message_count: read.count,
-        t_range_s: read.range,
+        t_range_s: read.range_ns.map(|[a, b]| [t(a), t(b)]),
         events: read.events,
         summary: read.summary,
-        metadata: contents.metadata.get("rwsim").cloned().unwrap_or_default(),
-        scenario: contents
+        metadata,
+        scenario: head
             .attachments
             .get("scenario.toml")
             .and_then(|(_, d)| String::from_utf8(d.clone()).ok()),
-        sounds: contents
+        sounds: head
             .attachments
             .iter()
             .filter_map(|(name, (_, data))| {
@@ -220,79 +186,63 @@ pub fn inspect_contents(
                 Some((file.to_string(), std::sync::Arc::new(data.clone())))
             })
             .collect(),
-    };
-    Ok((inspection, contents))
-}
-
-/// Where and why a file that does not end properly stops.
-fn cut_note(len: usize, end: usize, damage: Option<&str>) -> String {
-    match damage {
-        Some(d) => format!("{d}; {} bytes after it unread", len - end),
-        None if end == len => format!(
-            "the file ends after its last whole record, at byte {end}, without its summary section (the writer was stopped)"
-        ),
-        None => format!(
-            "the file stops inside a record at byte {end} of {len} ({} bytes unreadable)",
-            len - end
-        ),
     }
 }
 
-/// What the messages of a recording say: per channel, the events, the summary, the count and
-/// the time range (simulated time: log_time less the recording's start time).
+/// What one channel's messages say so far (log times in ns).
+struct ChannelRead {
+    schema: String,
+    encoding: String,
+    count: u64,
+    first_ns: u64,
+    last_ns: u64,
+}
+
+/// What the messages of a recording say, gathered as they pass: per channel, the events, the
+/// summary, the count and the time range (log times; simulated time is log_time less the
+/// recording's start time, known from its metadata at the end).
+#[derive(Default)]
 struct MessagesRead {
-    channels: BTreeMap<String, ChannelInfo>,
+    channels: BTreeMap<String, ChannelRead>,
     events: Vec<serde_json::Value>,
     summary: Option<serde_json::Value>,
     count: u64,
-    range: Option<[f64; 2]>,
+    range_ns: Option<[u64; 2]>,
 }
 
 impl MessagesRead {
-    fn of(contents: &super::read::Contents) -> Self {
-        let start_ns: u64 = contents
-            .metadata
-            .get("rwsim")
-            .and_then(|m| m.get("start_time_unix_s"))
-            .and_then(|s| s.parse::<u64>().ok())
-            .map_or(0, |s| s.saturating_mul(1_000_000_000));
-        let mut r = Self {
-            channels: BTreeMap::new(),
-            events: Vec::new(),
-            summary: None,
-            count: 0,
-            range: None,
-        };
-        for (channel, m) in &contents.messages {
-            let t = m.log_time.saturating_sub(start_ns) as f64 / 1e9;
-            r.count += 1;
-            r.range = Some(r.range.map_or([t, t], |[a, b]| [a.min(t), b.max(t)]));
-            let c = r
-                .channels
-                .entry(m.topic.clone())
-                .or_insert_with(|| ChannelInfo {
-                    topic: m.topic.clone(),
-                    schema: m.schema.clone(),
-                    encoding: contents
-                        .channels
-                        .get(channel)
-                        .map_or(String::new(), |c| c.message_encoding.clone()),
-                    message_count: 0,
-                    first_t_s: t,
-                    last_t_s: t,
-                });
-            c.message_count += 1;
-            c.first_t_s = c.first_t_s.min(t);
-            c.last_t_s = c.last_t_s.max(t);
-            match m.topic.as_str() {
-                "/events" => r
-                    .events
-                    .push(serde_json::from_slice(&m.data).unwrap_or_default()),
-                "/summary" => r.summary = serde_json::from_slice(&m.data).ok(),
-                _ => {}
-            }
+    fn add(&mut self, m: &super::walk::Message<'_>, head: &super::walk::Head) {
+        let ns = m.log_time;
+        self.count += 1;
+        self.range_ns = Some(
+            self.range_ns
+                .map_or([ns, ns], |[a, b]| [a.min(ns), b.max(ns)]),
+        );
+        let topic = head.topic(m.channel);
+        if !self.channels.contains_key(topic) {
+            let c = ChannelRead {
+                schema: head.schema_name(m.channel).to_string(),
+                encoding: head
+                    .channels
+                    .get(&m.channel)
+                    .map_or(String::new(), |c| c.message_encoding.clone()),
+                count: 0,
+                first_ns: ns,
+                last_ns: ns,
+            };
+            self.channels.insert(topic.to_string(), c);
         }
-        r
+        let c = self.channels.get_mut(topic).expect("just inserted");
+        c.count += 1;
+        c.first_ns = c.first_ns.min(ns);
+        c.last_ns = c.last_ns.max(ns);
+        match topic {
+            "/events" => self
+                .events
+                .push(serde_json::from_slice(m.data).unwrap_or_default()),
+            "/summary" => self.summary = serde_json::from_slice(m.data).ok(),
+            _ => {}
+        }
     }
 }
 

@@ -52,7 +52,7 @@ fn open_for_recording(path: &std::path::Path) -> Result<File, FileError> {
 /// An error's message followed by those of its sources (`a: b: c`): the mcap crate's I/O error
 /// says only "I/O error from writing", its source which OS error it was (a full disk, a file
 /// too large).
-fn with_sources(e: &(dyn std::error::Error + 'static)) -> String {
+pub(super) fn with_sources(e: &(dyn std::error::Error + 'static)) -> String {
     let mut text = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {

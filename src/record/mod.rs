@@ -11,6 +11,7 @@
 //! `/contact` fields are prefixed by the contact's name (`rwm_lambda_n`, `niche_wall_gap_m`).
 //! zstd chunks of `CHUNK_BYTES` of messages, each flushed to the file when finished, so a killed
 //! process loses at most the chunk being written; [`inspect`] reads such a file back.
+pub mod columns;
 pub mod compare;
 pub mod decode;
 pub mod inspect;
@@ -23,5 +24,6 @@ pub mod recover;
 pub mod scene;
 pub mod schema;
 pub mod summary;
+pub mod walk;
 pub use mcap_writer::{Attachment, McapRecorder, RecordOptions, SceneOptions};
 pub use proto::Encoding;

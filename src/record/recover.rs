@@ -5,8 +5,7 @@
 //! `recovered_from`), and an event `recovered` at the last time read says where the original
 //! was cut.
 
-use super::inspect::{inspect_contents, Inspection};
-use super::read::Contents;
+use super::walk::Head;
 use mcap::records::MessageHeader;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -42,36 +41,112 @@ pub struct RecoverError {
     pub message: String,
 }
 
-/// The MCAP writer of a recovery, in memory until it is written atomically.
-type Out = mcap::Writer<std::io::Cursor<Vec<u8>>>;
+/// The MCAP writer of a recovery, into the fresh file beside the output.
+type Out = mcap::Writer<std::io::BufWriter<std::fs::File>>;
 
-/// The recovered recording's bytes: the channels, every readable message (each channel's
-/// sequence counted anew), the `recovered` mark where the input was cut, the attachments and
-/// the metadata with `recovered_from`; with the last message's log time \[ns\].
-fn rebuilt(input: &str, i: &Inspection, c: &Contents) -> mcap::McapResult<(Vec<u8>, u64)> {
+/// Recovers the recording at `input` into the file `output`, streaming (one chunk at a time):
+/// the schemas, channels and messages that can be read, a `recovered` event (and its `/log`
+/// line) where the input was cut, every attachment (the scenario, a sound), and the metadata
+/// with `recovered_from`. The output is written beside its place and renamed over it when
+/// whole: a failure or a kill leaves no half-written output and the old file in place.
+pub fn recover(
+    input: &std::path::Path,
+    output: &std::path::Path,
+) -> Result<Recovery, RecoverError> {
+    let name = input.display().to_string();
+    let open = || {
+        super::walk::Walker::open(input).map_err(|e| RecoverError {
+            file: e.file,
+            message: e.message,
+        })
+    };
+    // A first pass for the schemas and channels, which a recording declares at its start
+    // and its end (the summary's): all are written first, in id order, as they were.
+    let (declared, _) = open()?.finish();
+    let walk = open()?;
+    let out_name = output.display().to_string();
+    let mut done = None;
+    crate::files::write_atomic(output, |tmp| {
+        let file = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+        let (w, recovery) = rebuilt(&name, (&declared, walk), file)?;
+        w.into_inner()
+            .into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?;
+        done = Some(recovery);
+        Ok::<(), RebuildError>(())
+    })
+    .map_err(|e| RecoverError {
+        file: out_name.clone(),
+        message: e.message,
+    })?;
+    let mut r = done.expect("a written recovery has its account");
+    r.output = out_name;
+    Ok(r)
+}
+
+/// Why the recovered file could not be written.
+#[derive(Debug, thiserror::Error)]
+enum RebuildError {
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    #[error("{0}")]
+    Mcap(String),
+}
+
+impl From<mcap::McapError> for RebuildError {
+    fn from(e: mcap::McapError) -> Self {
+        Self::Mcap(super::mcap_writer::with_sources(&e))
+    }
+}
+
+/// The recovered recording written to `file`: the channels, every readable message (each
+/// channel's sequence counted anew), the `recovered` mark where the input was cut, the
+/// attachments and the metadata with `recovered_from`; with the writer, finished, and the
+/// account of what was done (its `output` left for the caller).
+fn rebuilt<R: std::io::Read>(
+    input: &str,
+    (declared, walk): (&Head, super::walk::Walker<R>),
+    file: std::io::BufWriter<std::fs::File>,
+) -> Result<(Out, Recovery), RebuildError> {
     let mut w = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .profile("")
-        .create(std::io::Cursor::new(Vec::new()))?;
+        .create(file)?;
     let mut copy = Copy {
-        ids: channels(&mut w, c)?,
+        ids: BTreeMap::new(),
+        schema_ids: BTreeMap::new(),
         sequences: BTreeMap::new(),
     };
+    copy.all_channels(&mut w, declared)?;
     let mut last_ns = 0u64;
-    for (channel, m) in &c.messages {
+    let mut messages = 0usize;
+    let mut failed: Option<mcap::McapError> = None;
+    let i = super::inspect::inspect_walk(input, walk, |m, head| {
+        if failed.is_some() {
+            return;
+        }
         last_ns = last_ns.max(m.log_time);
-        copy.write(&mut w, *channel, m.log_time, &m.data)?;
+        messages += 1;
+        let written = copy
+            .channel(&mut w, head, m.channel)
+            .and_then(|_| copy.write(&mut w, m.channel, m.log_time, m.data));
+        failed = written.err();
+    });
+    if let Some(e) = failed {
+        return Err(e.into());
     }
-    let cut = i.truncation.as_deref().unwrap_or("incomplete");
-    if !i.complete {
+    let head = &i.head;
+    copy.all_channels(&mut w, head)?;
+    let cut = i.inspection.truncation.as_deref().unwrap_or("incomplete");
+    if !i.inspection.complete {
         let text = format!("recovered by rwsim recover from {input}: {cut}");
-        mark_recovered(&mut w, &mut copy, c, last_ns, &text)?;
+        mark_recovered(&mut w, &mut copy, head, last_ns, &text)?;
     }
-    for (name, (media_type, data)) in &c.attachments {
+    for (name, (media_type, data)) in &head.attachments {
         super::mcap_writer::attach(&mut w, name, media_type, data)?;
     }
-    let mut metadata = i.metadata.clone();
-    if !i.complete {
+    let mut metadata = i.inspection.metadata.clone();
+    if !i.inspection.complete {
         metadata.insert("recovered_from".into(), format!("{input}: {cut}"));
     }
     w.write_metadata(&mcap::records::Metadata {
@@ -79,62 +154,73 @@ fn rebuilt(input: &str, i: &Inspection, c: &Contents) -> mcap::McapResult<(Vec<u
         metadata,
     })?;
     w.finish()?;
-    Ok((w.into_inner().into_inner(), last_ns))
-}
-
-/// Recovers `bytes` (read from `input`) into the file `output`: the schemas, channels and
-/// messages that can be read, a `recovered` event (and its `/log` line) where the input was
-/// cut, every attachment (the scenario, a sound), and the metadata with `recovered_from`.
-pub fn recover(
-    input: &str,
-    bytes: &[u8],
-    output: &std::path::Path,
-) -> Result<Recovery, RecoverError> {
-    let (i, c) = inspect_contents(input, bytes).map_err(|e| RecoverError {
-        file: input.to_string(),
-        message: e.message,
-    })?;
-    let out_name = output.display().to_string();
-    let oe = |m: String| RecoverError {
-        file: out_name.clone(),
-        message: m,
-    };
-    let (bytes, last_ns) = rebuilt(input, &i, &c).map_err(|e| oe(e.to_string()))?;
-    // Written in memory, then to the file atomically: a kill leaves no half-written output.
-    crate::files::write_atomic_bytes(output, &bytes).map_err(|e| oe(e.message))?;
-    Ok(Recovery {
+    let recovery = Recovery {
         input: input.to_string(),
-        output: out_name,
-        input_complete: i.complete,
-        cut: i.truncation.clone(),
-        messages: c.messages.len(),
+        output: String::new(),
+        input_complete: i.inspection.complete,
+        cut: i.inspection.truncation.clone(),
+        messages,
         last_t_s: last_ns as f64 / 1e9,
-        dropped: c.crc_failures.clone(),
-    })
+        dropped: i.inspection.crc_failures.clone(),
+    };
+    Ok((w, recovery))
 }
 
-/// The input's schemas and channels added to `w`: the new id of each input channel id.
-fn channels(w: &mut Out, c: &Contents) -> mcap::McapResult<BTreeMap<u16, u16>> {
-    let mut schema_ids = BTreeMap::new();
-    for (id, s) in &c.schemas {
-        schema_ids.insert(*id, w.add_schema(&s.name, &s.encoding, &s.data)?);
-    }
-    let mut ids = BTreeMap::new();
-    for (id, ch) in &c.channels {
-        let schema = schema_ids.get(&ch.schema_id).copied().unwrap_or(0);
-        let new = w.add_channel(schema, &ch.topic, &ch.message_encoding, &BTreeMap::new())?;
-        ids.insert(*id, new);
-    }
-    Ok(ids)
-}
-
-/// Messages written to the copy: channel ids mapped, each channel counting its own sequence.
+/// Messages written to the copy: channel ids mapped (the input's schemas and channels added
+/// before its messages, and any other as its first message needs it), each channel counting
+/// its own sequence.
 struct Copy {
     ids: BTreeMap<u16, u16>,
+    schema_ids: BTreeMap<u16, u16>,
     sequences: BTreeMap<u16, u32>,
 }
 
 impl Copy {
+    /// Channel `id` of the input (and its schema) added to `w`, if it is not yet.
+    fn channel(&mut self, w: &mut Out, head: &Head, id: u16) -> mcap::McapResult<()> {
+        if self.ids.contains_key(&id) {
+            return Ok(());
+        }
+        self.add(w, head, id)
+    }
+
+    /// Every schema and channel of `head` not added yet, in id order (schemas first).
+    fn all_channels(&mut self, w: &mut Out, head: &Head) -> mcap::McapResult<()> {
+        for (id, s) in &head.schemas {
+            if !self.schema_ids.contains_key(id) {
+                let new = w.add_schema(&s.name, &s.encoding, &s.data)?;
+                self.schema_ids.insert(*id, new);
+            }
+        }
+        for id in head.channels.keys() {
+            if !self.ids.contains_key(id) {
+                self.add(w, head, *id)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Channel `id` of `head` added to `w`, with its schema if that is not added yet (0 for
+    /// none).
+    fn add(&mut self, w: &mut Out, head: &Head, id: u16) -> mcap::McapResult<()> {
+        let ch = &head.channels[&id];
+        let schema = match (
+            self.schema_ids.get(&ch.schema_id),
+            head.schemas.get(&ch.schema_id),
+        ) {
+            (Some(s), _) => *s,
+            (None, Some(s)) => {
+                let new = w.add_schema(&s.name, &s.encoding, &s.data)?;
+                self.schema_ids.insert(ch.schema_id, new);
+                new
+            }
+            (None, None) => 0,
+        };
+        let new = w.add_channel(schema, &ch.topic, &ch.message_encoding, &BTreeMap::new())?;
+        self.ids.insert(id, new);
+        Ok(())
+    }
+
     fn write(
         &mut self,
         w: &mut Out,
@@ -159,7 +245,7 @@ impl Copy {
 fn mark_recovered(
     w: &mut Out,
     copy: &mut Copy,
-    c: &Contents,
+    c: &Head,
     last_ns: u64,
     text: &str,
 ) -> mcap::McapResult<()> {

@@ -355,7 +355,7 @@ pub fn rewrite_bytes<S, M, A, D>(
     } = edits;
     use std::collections::BTreeMap;
     let bytes = std::fs::read(src).unwrap();
-    let (c, stopped) = rwsim::record::read::contents(&bytes, false, |_| true);
+    let (c, stopped) = rwsim::record::read::contents(&bytes, |_| true);
     assert!(stopped.is_none());
     let mut w = mcap::WriteOptions::new()
         .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))

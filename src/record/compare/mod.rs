@@ -6,6 +6,10 @@
 //! contact they are the same event, moved; otherwise the reference's is missing and the
 //! candidate's added.
 
+mod samples;
+
+pub use samples::{compare_samples, refused_sample_schemas, SAMPLED_TOPICS};
+
 use super::inspect::Inspection;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -377,110 +381,4 @@ fn first_difference(
     all.into_iter()
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, s)| s)
-}
-
-/// The numeric fields of the messages on `topics`, by topic and log time.
-type Sampled = BTreeMap<String, BTreeMap<u64, serde_json::Map<String, serde_json::Value>>>;
-
-fn sampled(bytes: &[u8], topics: &[&str]) -> Sampled {
-    let mut out: Sampled = BTreeMap::new();
-    let (contents, _) = super::read::contents(bytes, true, |t| topics.contains(&t));
-    let decoder = super::decode::Decoder::new(&contents);
-    for (channel, m) in contents.messages {
-        if let Ok(serde_json::Value::Object(o)) = decoder.json(channel, &m.data) {
-            out.entry(m.topic).or_default().insert(m.log_time, o);
-        }
-    }
-    out
-}
-
-/// The channels whose samples `--samples` compares.
-pub const SAMPLED_TOPICS: [&str; 2] = ["/state", "/contact"];
-
-/// The sampled channels of the recording `bytes` whose schema is not read (too large,
-/// recursive, expanding past its bound, not decodable), each "channel TOPIC: why"
-/// ([`super::decode::Decoder::refused`]).
-pub fn refused_sample_schemas(bytes: &[u8]) -> Vec<String> {
-    let (contents, _) = super::read::contents(bytes, true, |_| false);
-    super::decode::Decoder::new(&contents).refused(&SAMPLED_TOPICS)
-}
-
-/// The largest deviation of every numeric field of `/state` and `/contact` between samples
-/// at the same time; a sample present in one recording only counts as a deviation of
-/// infinity in a field `samples_at_other_times`. Each recording comes with its file's name;
-/// one whose sampled channels' schemas are not read ([`refused_sample_schemas`]) is an error
-/// (file, why), nothing decoded.
-pub fn compare_samples(
-    (reference_file, reference): (&str, &[u8]),
-    (candidate_file, candidate): (&str, &[u8]),
-    tol: &Tolerances,
-) -> Result<Vec<SampleDiff>, (String, String)> {
-    for (file, bytes) in [(reference_file, reference), (candidate_file, candidate)] {
-        let refused = refused_sample_schemas(bytes);
-        if !refused.is_empty() {
-            return Err((file.to_string(), refused.join("; ")));
-        }
-    }
-    let topics = SAMPLED_TOPICS;
-    let (a, b) = (sampled(reference, &topics), sampled(candidate, &topics));
-    let mut out = Vec::new();
-    for topic in topics {
-        let empty = BTreeMap::new();
-        let (ra, cb) = (
-            a.get(topic).unwrap_or(&empty),
-            b.get(topic).unwrap_or(&empty),
-        );
-        let mut fields: BTreeMap<String, (f64, f64)> = BTreeMap::new();
-        // Values that are a number in one recording and not in the other (a non-finite
-        // double decodes as null): counted, never skipped.
-        let mut not_finite: BTreeMap<String, usize> = BTreeMap::new();
-        let mut unpaired = 0usize;
-        for (t, r) in ra {
-            let Some(c) = cb.get(t) else {
-                unpaired += 1;
-                continue;
-            };
-            for (k, v) in r {
-                let (x, y) = (v.as_f64(), c.get(k).and_then(|w| w.as_f64()));
-                let (Some(x), Some(y)) = (x, y) else {
-                    if x.is_some() != y.is_some() {
-                        *not_finite.entry(k.clone()).or_default() += 1;
-                    }
-                    continue;
-                };
-                let e = fields.entry(k.clone()).or_default();
-                e.0 = e.0.max((x - y).abs());
-                e.1 = e.1.max(x.abs());
-            }
-        }
-        unpaired += cb.keys().filter(|t| !ra.contains_key(t)).count();
-        for (field, n) in not_finite {
-            out.push(SampleDiff {
-                topic: topic.to_string(),
-                field: format!("{field}: {n} samples not a finite number in one of the recordings"),
-                max_deviation: n as f64,
-                max_abs_reference: 0.0,
-                ok: false,
-            });
-        }
-        for (field, (dev, scale)) in fields {
-            out.push(SampleDiff {
-                topic: topic.to_string(),
-                ok: dev <= tol.samples_rel * scale,
-                field,
-                max_deviation: dev,
-                max_abs_reference: scale,
-            });
-        }
-        if unpaired > 0 {
-            out.push(SampleDiff {
-                topic: topic.to_string(),
-                field: format!("{unpaired} samples at times the other recording lacks"),
-                max_deviation: unpaired as f64,
-                max_abs_reference: 0.0,
-                ok: false,
-            });
-        }
-    }
-    Ok(out)
 }
