@@ -25,7 +25,7 @@ import os
 import shutil
 import tempfile
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -329,15 +329,15 @@ def run(
     doc = json.loads(_rwsim.run(*s._args(), paths))
     results = []
     for case, path in zip(doc["cases"], paths):
-        rec = read_recording(path, frames=False)
+        events = json.loads(_rwsim.read_recording(path, ["/events"]))["topics"]
         if tmp is not None:
             case["recording"] = None  # read back and removed: no file to name
         results.append(
             RunResult(
                 label=case["label"],
                 summary=_arrays(case),
-                events=rec["topics"].get("/events", {}).get("messages", []),
-                trajectory=_trajectory(rec),
+                events=events.get("/events", {}).get("messages", []),
+                trajectory=_trajectory(path),
                 recording=None if tmp is not None else path,
             )
         )
@@ -346,66 +346,98 @@ def run(
     return results[0] if len(results) == 1 else results
 
 
-def _columns(messages: List[Dict[str, Any]], log_time_ns: Optional[List[int]] = None) -> Dict[str, Any]:
-    """Columns of a channel: one per field, numbers as float arrays, the rest as object
-    arrays (strings, lists, nested messages)."""
-    keys: List[str] = []
-    seen = {}
-    for m in messages:
-        for k in m:
-            if k not in seen:
-                seen[k] = True
-                keys.append(k)
-    # Time first, the rest in the recording's (alphabetical) order.
-    keys.sort(key=lambda k: k != "t_s")
-    cols: Dict[str, Any] = {}
-    if log_time_ns is not None:
-        cols["log_time_ns"] = np.asarray(log_time_ns, dtype=np.int64)
-    for k in keys:
-        vals = [m.get(k) for m in messages]
-        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
-            cols[k] = np.asarray(vals, dtype=float)
-        elif all(isinstance(v, str) for v in vals):
-            cols[k] = np.asarray(vals, dtype=object)
-        else:
-            arr = np.empty(len(vals), dtype=object)
-            arr[:] = vals
-            cols[k] = arr
-    return cols
-
-
 def _frame(cols: Dict[str, Any]) -> Any:
     return _pd.DataFrame(cols) if _pd is not None else cols
 
 
-def _trajectory(rec: Dict[str, Any]) -> Any:
+def _objects(vals: List[Any]) -> Any:
+    """An object array of `vals` (strings as they are; lists and nested messages as elements)."""
+    if all(isinstance(v, str) for v in vals):
+        return np.asarray(vals, dtype=object)
+    arr = np.empty(len(vals), dtype=object)
+    arr[:] = vals
+    return arr
+
+
+def _tables(
+    path: str,
+    topics: Optional[List[str]] = None,
+    time_range_s: Optional[Tuple[float, float]] = None,
+    max_bytes: Optional[int] = None,
+) -> Tuple[Dict[str, Any], Dict[str, Dict[str, Any]]]:
+    """The recording's tables, streamed by rwsim (``_rwsim.read_tables``): its information,
+    and per topic its schema and columns (``log_time_ns`` first), numbers as float arrays made
+    straight from rwsim's bytes, the rest as object arrays."""
+    info, tables = _rwsim.read_tables(path, topics, time_range_s, max_bytes)
+    out: Dict[str, Dict[str, Any]] = {}
+    for topic, schema, times, columns in tables:
+        cols: Dict[str, Any] = {"log_time_ns": np.frombuffer(times, dtype="<i8").copy()}
+        for name, kind, data in columns:
+            if kind == "f8":
+                cols[name] = np.frombuffer(data, dtype="<f8").copy()
+            else:
+                cols[name] = _objects(json.loads(data))
+        out[topic] = {"schema": schema, "columns": cols}
+    return json.loads(info), out
+
+
+def _trajectory(path: str) -> Any:
     """/state, /contact and /excitation side by side (each sample writes all three)."""
-    t = rec["topics"]
-    parts = [_columns(t[k]["messages"]) for k in ("/state", "/contact", "/excitation") if k in t]
+    _, t = _tables(path, ["/state", "/contact", "/excitation"])
     cols: Dict[str, Any] = {}
-    for p in parts:
-        for k, v in p.items():
-            if k == "t_s" and "t_s" in cols:
+    for k in ("/state", "/contact", "/excitation"):
+        if k not in t:
+            continue
+        for name, v in t[k]["columns"].items():
+            if name == "log_time_ns":
+                continue
+            if name == "t_s" and "t_s" in cols:
                 if not np.array_equal(cols["t_s"], v):
                     raise ComputationError("the recording's channels are not sampled together")
                 continue
-            cols[k] = v
+            cols[name] = v
     return _frame(cols)
 
 
 @_inputs
-def read_recording(path: Union[str, "os.PathLike[str]"], *, frames: bool = True) -> Dict[str, Any]:
+def read_recording(
+    path: Union[str, "os.PathLike[str]"],
+    *,
+    frames: bool = True,
+    topics: Optional[List[str]] = None,
+    time_range_s: Optional[Tuple[float, float]] = None,
+    max_bytes: Optional[int] = None,
+) -> Dict[str, Any]:
     """Reads any rwsim recording (MCAP), also a truncated one, in either encoding (protobuf,
     the default, or JSON): the same fields under the same names.
 
     Returns ``{"topics": {topic: table}, "metadata": {...}, "scenario": text, "complete":
-    bool, "stopped": reason or None}``; each table has a column per field plus
-    ``log_time_ns`` (a DataFrame with pandas, else a dict of numpy arrays). With
-    ``frames=False`` the topics hold the raw ``{"schema", "log_time_ns", "messages"}``.
+    bool, "stopped": reason or None, "crc_failures": [...]}``; each table has a column per
+    field plus ``log_time_ns`` (a DataFrame with pandas, else a dict of numpy arrays). The
+    file is streamed, a chunk at a time: what is held is about the size of the arrays
+    returned, and reading more than ``max_bytes`` of them (default: a quarter of the memory
+    available) raises InputError with the estimate. ``topics`` reads only those channels,
+    ``time_range_s=(start, end)`` only the messages in that range of simulated time [s], for a
+    file larger than memory. With ``frames=False`` the topics hold the raw ``{"schema",
+    "log_time_ns", "messages"}`` (``topics`` applies; no time range).
     """
-    raw = json.loads(_rwsim.read_recording(_path(path, "path")))
-    if frames:
-        raw["topics"] = {
-            k: _frame(_columns(v["messages"], v["log_time_ns"])) for k, v in raw["topics"].items()
-        }
-    return raw
+    p = _path(path, "path")
+    if topics is not None:
+        if isinstance(topics, str) or not all(isinstance(t, str) for t in topics):
+            raise InputError(f"topics = {topics!r}: must be a list of topic names, such as ['/state']")
+        topics = list(topics)
+    if time_range_s is not None:
+        try:
+            a, b = (float(x) for x in time_range_s)
+        except (TypeError, ValueError):
+            raise InputError(f"time_range_s = {time_range_s!r}: must be (start, end) in seconds") from None
+        time_range_s = (a, b)
+    if max_bytes is not None and (isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1):
+        raise InputError(f"max_bytes = {max_bytes!r}: must be a positive whole number of bytes")
+    if not frames:
+        if time_range_s is not None:
+            raise InputError("time_range_s: applies to frames=True only")
+        return json.loads(_rwsim.read_recording(p, topics))
+    info, tables = _tables(p, topics, time_range_s, max_bytes)
+    info["topics"] = {k: _frame(v["columns"]) for k, v in tables.items()}
+    return info

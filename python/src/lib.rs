@@ -298,53 +298,139 @@ fn calibrate(
     to_json(&c)
 }
 
-/// Reads any rwsim recording, also a truncated one: JSON `{"topics": {topic: {"schema",
-/// "log_time_ns": [...], "messages": [...]}}, "metadata", "scenario", "complete",
-/// "stopped"}` (`stopped`: why the reading stopped early, if it did).
+/// The messages of any rwsim recording, also a truncated one, streamed: JSON `{"topics":
+/// {topic: {"schema", "log_time_ns": [...], "messages": [...]}}, "metadata", "scenario",
+/// "complete", "stopped", "crc_failures"}` (`stopped`: where and why the reading stopped
+/// before the file's end, if it did). With `topics`, only those.
 #[pyfunction]
-fn read_recording(py: Python<'_>, path: &str) -> PyResult<String> {
-    let bytes =
-        rwsim::files::read_input(std::path::Path::new(path), rwsim::files::MAX_BINARY_BYTES)
-            .map_err(input)?;
-    py.detach(|| {
-        let complete = bytes.ends_with(b"\x89MCAP0\r\n");
-        let (contents, stopped) = rwsim::record::read::contents(&bytes, !complete, |_| true);
-        let mut topics = serde_json::Map::new();
-        let decoder = rwsim::record::decode::Decoder::new(&contents);
-        for (channel, m) in &contents.messages {
-            let t = topics.entry(m.topic.clone()).or_insert_with(
-                || serde_json::json!({"schema": m.schema, "log_time_ns": [], "messages": []}),
-            );
-            let data = decoder.json(*channel, &m.data).map_err(|e| {
-                input(format!(
-                    "{path}: a message on {} cannot be read: {e}",
-                    m.topic
-                ))
-            })?;
+#[pyo3(signature = (path, topics=None))]
+fn read_recording(py: Python<'_>, path: &str, topics: Option<Vec<String>>) -> PyResult<String> {
+    let mut walk = rwsim::record::walk::Walker::open(std::path::Path::new(path)).map_err(input)?;
+    let out = interruptible(py, |flag| {
+        let mut out = serde_json::Map::new();
+        let mut decoder = rwsim::record::decode::Decoder::default();
+        while let Some((m, head)) = walk.next() {
+            if flag.load(Ordering::Relaxed) {
+                return Err(computation("interrupted"));
+            }
+            let topic = head.topic(m.channel);
+            if topics
+                .as_ref()
+                .is_some_and(|t| !t.iter().any(|w| w == topic))
+            {
+                continue;
+            }
+            if !out.contains_key(topic) {
+                let schema = head.schema_name(m.channel);
+                let t = serde_json::json!({"schema": schema, "log_time_ns": [], "messages": []});
+                out.insert(topic.to_string(), t);
+            }
+            let data = decoder
+                .json_streamed(head, m.channel, m.data)
+                .map_err(|e| input(format!("{path}: a message on {topic} cannot be read: {e}")))?;
+            let t = &mut out[topic];
             t["log_time_ns"]
                 .as_array_mut()
                 .expect("a list")
                 .push(m.log_time.into());
             t["messages"].as_array_mut().expect("a list").push(data);
         }
-        if topics.is_empty() {
-            if let Some(e) = &stopped {
-                return Err(input(format!("{path}: not a readable MCAP recording: {e}")));
-            }
-        }
-        let scenario = contents
-            .attachments
-            .get("scenario.toml")
-            .and_then(|(_, d)| String::from_utf8(d.clone()).ok());
+        let (head, end) = walk.finish();
         to_json(&serde_json::json!({
-            "topics": topics,
-            "metadata": contents.metadata.get("rwsim").cloned().unwrap_or_default(),
-            "scenario": scenario,
-            "complete": complete && stopped.is_none() && contents.crc_failures.is_empty(),
-            "stopped": stopped,
-            "crc_failures": contents.crc_failures,
+            "topics": out,
+            "metadata": head.metadata.get("rwsim").cloned().unwrap_or_default(),
+            "scenario": scenario_text(&head),
+            "complete": end.complete && head.crc_failures.is_empty(),
+            "stopped": end.cut,
+            "crc_failures": head.crc_failures,
         }))
-    })
+    })?;
+    out
+}
+
+/// The attached scenario of a recording, if any.
+fn scenario_text(head: &rwsim::record::walk::Head) -> Option<String> {
+    head.attachments
+        .get("scenario.toml")
+        .and_then(|(_, d)| String::from_utf8(d.clone()).ok())
+}
+
+/// One column for Python: its name, its kind (`f8`: little-endian doubles; `json`: a JSON
+/// list) and its bytes.
+type PyColumn = (String, &'static str, Py<pyo3::types::PyBytes>);
+
+/// The tables of a recording, streamed ([`rwsim::record::columns`]): the JSON text of
+/// `{"metadata", "scenario", "complete", "stopped", "crc_failures"}`, and per topic its
+/// schema, its log times (little-endian int64 bytes) and its columns. `max_bytes`: the most
+/// the tables may hold (default: a quarter of the memory available, as Python's arrays
+/// and frames copy them).
+#[pyfunction]
+#[pyo3(signature = (path, topics=None, time_range_s=None, max_bytes=None))]
+#[allow(clippy::type_complexity)]
+fn read_tables(
+    py: Python<'_>,
+    path: &str,
+    topics: Option<Vec<String>>,
+    time_range_s: Option<(f64, f64)>,
+    max_bytes: Option<u64>,
+) -> PyResult<(
+    String,
+    Vec<(String, String, Py<pyo3::types::PyBytes>, Vec<PyColumn>)>,
+)> {
+    use rwsim::record::columns::{Column, ColumnsError, Selection};
+    if let Some((a, b)) = time_range_s {
+        if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b) {
+            return Err(input(format!(
+                "time_range_s = ({a}, {b}): must be two finite times in seconds, 0 <= start <= end"
+            )));
+        }
+    }
+    let selection = Selection {
+        topics,
+        time_range_s,
+        max_bytes: max_bytes
+            .unwrap_or_else(|| rwsim::record::columns::available_memory_bytes() / 4),
+    };
+    let read = interruptible(py, |flag| {
+        rwsim::record::columns::read(std::path::Path::new(path), &selection, flag)
+    })?;
+    let t = read.map_err(|e| match e {
+        ColumnsError::Interrupted => computation("interrupted"),
+        other => input(other),
+    })?;
+    let info = to_json(&serde_json::json!({
+        "metadata": t.head.metadata.get("rwsim").cloned().unwrap_or_default(),
+        "scenario": scenario_text(&t.head),
+        "complete": t.end.complete && t.head.crc_failures.is_empty(),
+        "stopped": t.end.cut,
+        "crc_failures": t.head.crc_failures,
+    }))?;
+    let bytes = |b: &[u8]| pyo3::types::PyBytes::new(py, b).unbind();
+    let mut tables = Vec::new();
+    for (topic, table) in t.tables {
+        let times: Vec<u8> = table
+            .log_time_ns
+            .iter()
+            .flat_map(|t| (*t as i64).to_le_bytes())
+            .collect();
+        let mut columns = Vec::new();
+        for (name, c) in table.columns {
+            let column = match c {
+                Column::Numbers(v) => {
+                    let b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+                    (name, "f8", bytes(&b))
+                }
+                Column::Values(v) => (
+                    name,
+                    "json",
+                    bytes(&serde_json::to_vec(&v).map_err(computation)?),
+                ),
+            };
+            columns.push(column);
+        }
+        tables.push((topic, table.schema, bytes(&times), columns));
+    }
+    Ok((info, tables))
 }
 
 /// The text of a file the user names (a scenario, a data CSV): a regular file (a FIFO is
@@ -610,6 +696,7 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(read_tables, m)?)?;
     m.add_function(wrap_pyfunction!(read_text_file, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_sounds, m)?)?;
     m.add_function(wrap_pyfunction!(population_size, m)?)?;
