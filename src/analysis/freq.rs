@@ -7,6 +7,7 @@ use crate::scenario::types::LEqReference;
 use crate::scenario::{Case, ScenarioError, ScenarioSet, Validated};
 use crate::statics::{self, Equilibrium};
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Result of `freq` for a scenario (the `--json` contract).
 #[derive(Debug, Clone, Serialize)]
@@ -148,19 +149,31 @@ pub fn yardstick_m(v: &Validated, freqs_hz: &[f64]) -> Vec<f64> {
 /// # Ok::<(), rwsim::scenario::ScenarioError>(())
 /// ```
 pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
+    run_interruptible(set, None)
+}
+
+/// [`run`], stopped by `interrupt` when it is raised: it is checked between cases and every
+/// [`CHECK_EVERY`] frequencies, and the result is then [`ScenarioError::Interrupted`].
+pub fn run_interruptible(
+    set: &ScenarioSet,
+    interrupt: Option<&AtomicBool>,
+) -> Result<FreqReport, ScenarioError> {
     let first = &set.cases[0];
     // The reference ear's yardstick once on the first case's grid; the cases in parallel, in
     // order (the first error is the first case's that fails).
     let grid = &first.validated.frequencies_hz;
     let reference = normal_stapes_amplitude_m(grid);
     let cases = super::parallel::parallel_map(&set.cases, |case| {
+        if stopped(interrupt) {
+            return Err(ScenarioError::Interrupted);
+        }
         let f = &case.validated.frequencies_hz;
         let ysn = match case.validated.l_eq_reference {
             LEqReference::SameEar => yardstick_m(&case.validated, f),
             LEqReference::ReferenceEar if f == grid => reference.clone(),
             LEqReference::ReferenceEar => normal_stapes_amplitude_m(f),
         };
-        run_case(set, case, &ysn)
+        run_case_interruptible(set, case, &ysn, interrupt)
     })
     .into_iter()
     .collect::<Result<Vec<_>, _>>()?;
@@ -243,6 +256,22 @@ pub fn limits_at(
 
 /// One case; `ysn` is y_s,n on the case's grid.
 pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase, ScenarioError> {
+    run_case_interruptible(set, case, ysn, None)
+}
+
+/// How many frequencies are computed between two checks of the interruption flag.
+pub const CHECK_EVERY: usize = 4096;
+
+fn stopped(interrupt: Option<&AtomicBool>) -> bool {
+    interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
+}
+
+fn run_case_interruptible(
+    set: &ScenarioSet,
+    case: &Case,
+    ysn: &[f64],
+    interrupt: Option<&AtomicBool>,
+) -> Result<FreqCase, ScenarioError> {
     let model: &Model = &case.validated.model;
     let freqs = &case.validated.frequencies_hz;
     let band = case.validated.band_hz;
@@ -268,7 +297,11 @@ pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase,
     out.undamped_frequencies_hz = lin.system.undamped_frequencies_hz();
     let responses: Vec<_> = freqs
         .iter()
-        .map(|&f| {
+        .enumerate()
+        .map(|(i, &f)| {
+            if i % CHECK_EVERY == 0 && stopped(interrupt) {
+                return Err(ScenarioError::Interrupted);
+            }
             lin.respond(f).ok_or_else(|| {
                 model_error(set, case, format!("singular dynamic stiffness at {f} Hz"))
             })

@@ -7,6 +7,7 @@ use super::problem::Problem;
 use super::CalibrateError;
 use crate::population::sampler::{points, Sampler};
 use nalgebra::DVector;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The best fit.
 pub(super) struct Fit {
@@ -37,8 +38,12 @@ fn starts(problem: &Problem) -> Vec<Vec<f64>> {
     starts
 }
 
-/// Minimizes from every start and keeps the best.
-pub(super) fn fit(problem: &Problem) -> Result<Fit, CalibrateError> {
+/// Minimizes from every start and keeps the best; `interrupt`, when raised, stops it before
+/// the next start.
+pub(super) fn fit(
+    problem: &Problem,
+    interrupt: Option<&AtomicBool>,
+) -> Result<Fit, CalibrateError> {
     let coords = &problem.coords;
     let value = |t: &DVector<f64>| -> Vec<f64> {
         coords
@@ -50,7 +55,13 @@ pub(super) fn fit(problem: &Problem) -> Result<Fit, CalibrateError> {
     let starts = starts(problem);
     let mut best: Option<Minimum> = None;
     let mut finals = Vec::new();
-    for s in &starts {
+    for (done, s) in starts.iter().enumerate() {
+        if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            return Err(CalibrateError::Interrupted {
+                done,
+                total: starts.len(),
+            });
+        }
         let t0 = DVector::from_iterator(s.len(), coords.iter().zip(s).map(|(c, &p)| c.free(p)));
         let mut r = |t: &DVector<f64>| problem.residuals_at(&value(t));
         if let Some(mn) = levmar::minimize(&mut r, t0, 200) {

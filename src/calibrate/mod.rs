@@ -40,13 +40,31 @@ pub enum CalibrateError {
     /// No start led to a fit.
     #[error("{0}")]
     Failed(String),
+    /// Stopped by its interruption flag (Ctrl-C in the Python bindings) before it ended.
+    #[error("interrupted after {done} of {total} starts")]
+    Interrupted {
+        /// Starts finished.
+        done: usize,
+        /// Starts asked for.
+        total: usize,
+    },
 }
 
 /// Calibrates the scenario's `[calibrate]` keys to `data`: the problem (keys, band, residuals),
 /// the fit from several starts, and its summary (standard errors, warnings, residuals).
 pub fn run(set: &ScenarioSet, data: &Data) -> Result<Calibration, CalibrateError> {
+    run_interruptible(set, data, None)
+}
+
+/// [`run`], stopped by `interrupt` when it is raised (checked before each start):
+/// [`CalibrateError::Interrupted`] then.
+pub fn run_interruptible(
+    set: &ScenarioSet,
+    data: &Data,
+    interrupt: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<Calibration, CalibrateError> {
     let problem = problem::Problem::new(set, data)?;
-    let fit = fit::fit(&problem)?;
+    let fit = fit::fit(&problem, interrupt)?;
     summary::summarize(&problem, &fit)
 }
 

@@ -40,6 +40,7 @@ pub fn run(a: Args) -> Outcome {
     let usage = |e: CalibrateError| match e {
         e @ CalibrateError::Invalid { .. } => Failure::Usage(e.to_string()),
         e @ CalibrateError::Failed(_) => Failure::Other(anyhow::anyhow!(e)),
+        e @ CalibrateError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
     };
     let data = Data::parse(&file, &text).map_err(usage)?;
     let c = rwsim::calibrate::run(&set, &data).map_err(usage)?;

@@ -74,6 +74,15 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
+    /// A typed setting (`set=` of the Python bindings) whose key is not a key or whose value is
+    /// not of the key's kind.
+    #[error("set `{}`: {message}", key.escape_debug())]
+    SetValue {
+        /// The key as given.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
     /// Values that parse but are not physical.
     #[error("{}", format_violations(.0))]
     Invalid(Vec<Violation>),
@@ -85,6 +94,9 @@ pub enum ScenarioError {
         /// What failed.
         message: String,
     },
+    /// Stopped by its interruption flag (Ctrl-C in the Python bindings) before it ended.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 fn format_violations(v: &[Violation]) -> String {

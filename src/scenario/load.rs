@@ -50,8 +50,9 @@ pub struct Override {
     pub value: Value,
 }
 
-/// Parses `key=value`; the value is read as TOML (`1e-3`, `true`, `[1, 2]`, `"text"`), and a
-/// bare word that is not TOML is taken as a string (`contact=layer`).
+/// Parses `key=value`; the value is read as one TOML value (`1e-3`, `true`, `[1, 2]`,
+/// `"text"`; a comment or a second line is refused), and a bare word that is not TOML is taken
+/// as a string (`contact=layer`).
 pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
     let err = |m: &str| ScenarioError::SetArgument {
         arg: arg.to_string(),
@@ -73,10 +74,17 @@ pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
         ));
     }
     let v = v.trim();
-    let value = match toml::from_str::<Table>(&format!("v = {v}")) {
-        Ok(mut t) => t.remove("v").expect("parsed key"),
-        Err(_) if !v.is_empty() && !v.contains(['"', '\'', '[', ']', '{', '}', '=']) => {
+    // Exactly one TOML value: a comment or a second line would be read as more than the value
+    // (`preload_n=2e-3 # ...`, `preload_n=5e-3\nx=1`).
+    let value = match v.parse::<Value>() {
+        Ok(value) => value,
+        Err(_) if !v.is_empty() && !v.contains(['"', '\'', '[', ']', '{', '}', '=', '#', '\n', '\r']) => {
             Value::String(v.to_string())
+        }
+        Err(_) if toml::from_str::<Table>(&format!("v = {v}")).is_ok() => {
+            return Err(err(
+                "the value holds more than one TOML value (a comment or a second line); give one value, e.g. preload_n=0.005",
+            ))
         }
         Err(e) => {
             return Err(err(&format!(
@@ -136,6 +144,12 @@ pub fn load_file(path: &std::path::Path, sets: &[String]) -> Result<ScenarioSet,
 /// # Ok::<(), rwsim::scenario::ScenarioError>(())
 /// ```
 pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, ScenarioError> {
+    load_str_with(file, text, sets, &files_beside(file))
+}
+
+/// Where the sound files of the scenario `file` are read: its folder (the working folder for
+/// a built-in scenario, `<...>`).
+pub fn files_beside(file: &str) -> SoundFiles {
     let folder = if file.starts_with('<') {
         std::path::PathBuf::from(".")
     } else {
@@ -144,7 +158,7 @@ pub fn load_str(file: &str, text: &str, sets: &[String]) -> Result<ScenarioSet, 
             std::path::Path::to_path_buf,
         )
     };
-    load_str_with(file, text, sets, &SoundFiles::Folder(folder))
+    SoundFiles::Folder(folder)
 }
 
 /// [`load_str`] with the sound files taken from `sounds` (for a recording's rerun: only its
@@ -154,6 +168,18 @@ pub fn load_str_with(
     text: &str,
     sets: &[String],
     sounds: &SoundFiles,
+) -> Result<ScenarioSet, ScenarioError> {
+    load_str_interruptible(file, text, sets, sounds, None)
+}
+
+/// [`load_str_with`], stopped by `interrupt` when it is raised (checked before each case):
+/// [`ScenarioError::Interrupted`] then.
+pub fn load_str_interruptible(
+    file: &str,
+    text: &str,
+    sets: &[String],
+    sounds: &SoundFiles,
+    interrupt: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<ScenarioSet, ScenarioError> {
     let overrides = sets
         .iter()
@@ -192,6 +218,9 @@ pub fn load_str_with(
     };
     let mut cases = Vec::with_capacity(raw_cases.len());
     for (i, (label, case_table)) in raw_cases.into_iter().enumerate() {
+        if interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(ScenarioError::Interrupted);
+        }
         let case_index = has_cases.then_some(i);
         let (scenario, validated) =
             resolve_case(&src, &base, &case_table, &label, case_index, &overrides)?;
@@ -286,8 +315,13 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
         ));
     };
     let mut out: Vec<(String, Table)> = Vec::new();
+    // Each case's header line, and the labels and file names taken so far, found once (a file
+    // of 16 000 cases took 16 s when each case searched the text and the labels before it).
+    let headers = case_lines(src.text);
+    let mut labels = std::collections::HashSet::new();
+    let mut slugs = std::collections::HashMap::new();
     for (i, item) in items.into_iter().enumerate() {
-        let at = case_line(src.text, i);
+        let at = headers.get(i).copied();
         let Value::Table(mut t) = item else {
             return Err(src.error(
                 at,
@@ -305,7 +339,7 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
                 ))
             }
         };
-        if out.iter().any(|(l, _)| *l == label) {
+        if labels.contains(&label) {
             return Err(src.error(
                 at,
                 &format!("cases[{i}].label"),
@@ -313,7 +347,7 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
             ));
         }
         let slug = label_slug(&label);
-        if let Some((other, _)) = out.iter().find(|(l, _)| label_slug(l) == slug) {
+        if let Some(other) = slugs.get(&slug) {
             return Err(src.error(
                 at,
                 &format!("cases[{i}].label"),
@@ -327,6 +361,8 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
                 "cases cannot be nested".into(),
             ));
         }
+        labels.insert(label.clone());
+        slugs.insert(slug, label.clone());
         out.push((label, t));
     }
     if out.is_empty() {
@@ -485,10 +521,18 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 
 /// Line of the i-th `[[cases]]` header.
 fn case_line(text: &str, i: usize) -> Option<(usize, usize)> {
+    case_headers(text).nth(i)
+}
+
+/// Every `[[cases]]` header's (line, column), 1-based, in order.
+fn case_lines(text: &str) -> Vec<(usize, usize)> {
+    case_headers(text).collect()
+}
+
+fn case_headers(text: &str) -> impl Iterator<Item = (usize, usize)> + '_ {
     text.lines()
         .enumerate()
         .filter(|(_, l)| l.trim_start().starts_with("[[cases]]"))
-        .nth(i)
         .map(|(n, l)| (n + 1, l.len() - l.trim_start().len() + 1))
 }
 
@@ -538,6 +582,34 @@ mod tests {
         assert_eq!(
             length(chirp, &["excitation.periods=3"]).unwrap(),
             (3.0, Some(0.05))
+        );
+    }
+
+    #[test]
+    fn a_set_value_is_one_value_never_a_comment_or_a_second_line() {
+        for arg in [
+            "preload_n=2e-3#=1",
+            "preload_n=2e-3 # note",
+            "preload_n = 5e-3\nx=1",
+        ] {
+            let e = parse_override(arg).unwrap_err().to_string();
+            assert!(e.contains("more than one TOML value"), "{arg}: {e}");
+        }
+        assert_eq!(
+            parse_override("preload_n=2e-3").unwrap().value,
+            Value::Float(2e-3)
+        );
+        assert_eq!(
+            parse_override("contact=layer").unwrap().value,
+            Value::String("layer".into())
+        );
+        assert_eq!(
+            parse_override("description=\"a # b\"").unwrap().value,
+            Value::String("a # b".into())
+        );
+        assert_eq!(
+            parse_override("description=my left ear").unwrap().value,
+            Value::String("my left ear".into())
         );
     }
 }

@@ -6,6 +6,7 @@ pub mod keys;
 mod layers;
 pub mod load;
 pub mod locate;
+mod set_value;
 mod sound;
 pub mod study_rules;
 mod suggest;
@@ -13,6 +14,9 @@ pub mod types;
 pub mod validate;
 
 pub use error::{Origin, ScenarioError, Violation};
-pub use load::{load_file, load_str, load_str_with, parse_override, Case, ScenarioSet};
+pub use load::{
+    load_file, load_str, load_str_interruptible, load_str_with, parse_override, Case, ScenarioSet,
+};
+pub use set_value::set_argument;
 pub use types::Scenario;
 pub use validate::{validate, Validated};

@@ -10,18 +10,23 @@ pub(super) fn with_suggestion(message: &str) -> String {
     let Some((name, expected)) = rest.split_once('`') else {
         return message.to_string();
     };
-    let nearest = expected
-        .split('`')
-        .skip(1)
-        .step_by(2)
-        .map(|c| (edit_distance(name, c), c))
-        .min_by_key(|(d, _)| *d);
-    match nearest {
-        Some((d, c)) if d <= (c.chars().count() / 3).max(1) => {
-            format!("{message}; did you mean `{c}`?")
-        }
-        _ => message.to_string(),
+    match nearest(name, expected.split('`').skip(1).step_by(2)) {
+        Some(c) => format!("{message}; did you mean `{c}`?"),
+        None => message.to_string(),
     }
+}
+
+/// The candidate nearest to `name`, if it is close: at most a third of its letters (at least
+/// one) inserted, removed or replaced.
+pub(super) fn nearest<'a>(
+    name: &str,
+    candidates: impl Iterator<Item = &'a str>,
+) -> Option<&'a str> {
+    candidates
+        .map(|c| (edit_distance(name, c), c))
+        .min_by_key(|(d, _)| *d)
+        .filter(|(d, c)| *d <= (c.chars().count() / 3).max(1))
+        .map(|(_, c)| c)
 }
 
 /// The Levenshtein distance between `a` and `b` (insertions, deletions and substitutions of
