@@ -18,12 +18,14 @@ the GIL and stop on Ctrl-C (KeyboardInterrupt), recordings finished first.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
 import os
 import shutil
 import tempfile
+import threading
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -84,21 +86,84 @@ def _inputs(fn):
     return wrapper
 
 
-def _toml_value(key: str, v: Any) -> str:
-    """A Python value as the TOML text of ``--set key=value``."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
+def _plain(key: str, v: Any, depth: int = 0) -> Any:
+    """A ``set=`` value as plain JSON types (bool, int, float, str, list, dict), which rwsim
+    then checks against the key's kind (``_rwsim.set_arguments``); anything else, a
+    non-finite number or a value nested deeper than a list of tables, raises InputError."""
+    if depth > 2:
+        raise InputError(
+            f"set: key `{key}`: the value nests too deeply (a key takes a number, text, true or "
+            "false, a list of numbers or a list of tables)"
+        )
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
     if isinstance(v, (int, np.integer)):
-        return str(int(v))
+        return int(v)
     if isinstance(v, (float, np.floating)):
         if not math.isfinite(v):
             raise InputError(f"set: key `{key}` = {v}: must be a finite number")
-        return repr(float(v))
+        return float(v)
     if isinstance(v, str):
-        return json.dumps(v)  # a TOML basic string
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(_toml_value(key, x) for x in v) + "]"
+        return v
+    if isinstance(v, np.ndarray):
+        if v.ndim != 1:
+            raise InputError(f"set: key `{key}`: a {v.ndim}-D array is not a scenario value (a 1-D list is)")
+        v = v.tolist()
+    if isinstance(v, (list, tuple)):
+        return [_plain(key, x, depth + 1) for x in v]
+    if isinstance(v, Mapping):
+        if not all(isinstance(k, str) for k in v):
+            raise InputError(f"set: key `{key}`: a table's field names must be text")
+        return {k: _plain(key, x, depth + 1) for k, x in v.items()}
     raise InputError(f"set: key `{key}`: a {type(v).__name__} is not a scenario value")
+
+
+def _set_arguments(set: Optional[Mapping[str, Any]]) -> List[str]:
+    """``set=`` as ``--set key=value`` arguments: every key checked against rwsim's key
+    registry and every value against its key's kind before any text is formed."""
+    if set is None:
+        return []
+    if not isinstance(set, Mapping):
+        raise InputError(f"set: expected a mapping of scenario keys to values, got {type(set).__name__}")
+    if any(not isinstance(k, str) for k in set):
+        raise InputError("set: every key must be a scenario key as text, e.g. \"preload_n\"")
+    pairs = [(k, json.dumps(_plain(k, v), ensure_ascii=False, allow_nan=False)) for k, v in set.items()]
+    return list(_rwsim.set_arguments(pairs))
+
+
+def _frequencies(v: Any) -> List[float]:
+    """``freqs_hz``: a number or a 1-D sequence of finite numbers [Hz] (not text, whose
+    characters would be read as numbers); InputError otherwise."""
+    what = f"freqs_hz = {v!r}: must be a list of frequencies in Hz, e.g. [500, 1000]"
+    if isinstance(v, (bool, np.bool_)) or isinstance(v, (str, bytes, Mapping)):
+        raise InputError(what)
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        v = [v]
+    if isinstance(v, np.ndarray):
+        if v.ndim != 1:
+            raise InputError(what)
+        v = v.tolist()
+    if not isinstance(v, (list, tuple)) or not v:
+        raise InputError(what)
+    out = []
+    for x in v:
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+            raise InputError(what)
+        if not math.isfinite(x):
+            raise InputError(f"freqs_hz: {x} is not a finite frequency in Hz")
+        out.append(float(x))
+    return out
+
+
+def _check_client(client: Any) -> None:
+    """A ``client=`` must be a ``distributed.Client`` (an address is not one)."""
+    if isinstance(client, (str, bytes, os.PathLike)):
+        raise InputError(
+            f"client = {client!r}: pass a distributed.Client, e.g. "
+            f"client=distributed.Client({client!r}), not an address"
+        )
+    if not all(callable(getattr(client, m, None)) for m in ("submit", "scheduler_info", "cancel")):
+        raise InputError(f"client: expected a distributed.Client, got {type(client).__name__}")
 
 
 @dataclass(frozen=True)
@@ -130,11 +195,7 @@ def load_scenario(
     ``set``: overrides, ``{"preload_n": 5e-3, "excitation.periods": 20}``, as ``--set``.
     Raises :class:`InputError` with the CLI's message on bad input.
     """
-    if set is not None and not isinstance(set, Mapping):
-        raise InputError(f"set: expected a mapping of scenario keys to values, got {type(set).__name__}")
-    if any(not isinstance(k, str) for k in (set or {})):
-        raise InputError("set: every key must be a scenario key as text, e.g. \"preload_n\"")
-    extra = [f"{k}={_toml_value(k, v)}" for k, v in (set or {}).items()]
+    extra = _set_arguments(set)
     if isinstance(path_or_toml, Scenario):
         file, text, sets = path_or_toml.file, path_or_toml.text, list(path_or_toml.set) + extra
     elif path_or_toml is None:
@@ -157,6 +218,21 @@ def _scenario(s: ScenarioLike, set: Optional[Mapping[str, Any]]) -> Scenario:
     return load_scenario(s, set)
 
 
+def _doc(result: Any) -> Any:
+    """A job's document from rwsim: JSON text, with its long lists of numbers as bytes
+    (``{"__f8__": k}`` for the k-th), as dicts with numpy arrays (:func:`_arrays`)."""
+    if isinstance(result, str):
+        return _arrays(json.loads(result))
+    text, blobs = result
+
+    def hook(d: Dict[str, Any]) -> Any:
+        if len(d) == 1 and "__f8__" in d:
+            return np.frombuffer(blobs[d["__f8__"]], dtype="<f8").copy()
+        return d
+
+    return _arrays(json.loads(text, object_hook=hook))
+
+
 def _arrays(v: Any) -> Any:
     """JSON with every list of numbers as a numpy array (lists of lists of numbers become 2-D
     arrays); dicts, strings and lists of tables stay as they are."""
@@ -165,7 +241,7 @@ def _arrays(v: Any) -> Any:
     if isinstance(v, list):
         if v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
             return np.asarray(v, dtype=float)
-        if v and all(isinstance(x, list) for x in v):
+        if v and all(isinstance(x, (list, np.ndarray)) for x in v):
             inner = [_arrays(x) for x in v]
             if all(isinstance(x, np.ndarray) and x.shape == inner[0].shape for x in inner):
                 return np.stack(inner)
@@ -179,7 +255,7 @@ def freq(scenario: ScenarioLike = None, *, set: Optional[Mapping[str, Any]] = No
     """``rwsim freq --json``: per case the equilibrium, G_act, G_F, G_io,rev, the resonances and
     L_eq,max over ``frequencies_hz``. Lists of numbers are numpy arrays."""
     s = _scenario(scenario, set)
-    return _arrays(json.loads(_rwsim.freq(*s._args())))
+    return _doc(_rwsim.freq(*s._args()))
 
 
 @_inputs
@@ -195,12 +271,13 @@ def liftoff(
     200 Hz to 4 kHz when None. ``client``: a ``dask.distributed.Client`` to run the points on
     its cluster (:mod:`rwsim.dask`; the same document)."""
     s = _scenario(scenario, set)
-    f = None if freqs_hz is None else [float(x) for x in freqs_hz]
+    f = None if freqs_hz is None else _frequencies(freqs_hz)
     if client is not None:
+        _check_client(client)
         from . import dask as _dask
 
         return _arrays(json.loads(_dask.liftoff_json(client, *s._args(), f)))
-    return _arrays(json.loads(_rwsim.liftoff(*s._args(), f)))
+    return _doc(_rwsim.liftoff(*s._args(), f))
 
 
 @_inputs
@@ -214,8 +291,8 @@ def creep(
     resonance, F_e,ad and L_eq,max. ``out``: record the hold (several cases: the label is
     appended to the file name, as in the CLI)."""
     s = _scenario(scenario, set)
-    o = None if out is None else os.fspath(out)
-    return _arrays(json.loads(_rwsim.creep(*s._args(), o)))
+    o = None if out is None else _out(out)
+    return _doc(_rwsim.creep(*s._args(), o))
 
 
 @_inputs
@@ -232,16 +309,23 @@ def population(
     same report, byte for byte in its JSON)."""
     s = _scenario(scenario, set)
     if client is not None:
+        _check_client(client)
         from . import dask as _dask
 
         return _arrays(json.loads(_dask.population_json(client, *s._args())))
-    return _arrays(json.loads(_rwsim.population(*s._args())))
+    return _doc(_rwsim.population(*s._args()))
 
 
+@_inputs
 def population_table(report: Dict[str, Any]) -> Any:
     """The samples of a :func:`population` report as one row per sample: ``index``, the
     drawn values, the results (NaN for a failed sample) and ``error`` (a DataFrame with
     pandas, else a dict of numpy arrays)."""
+    if not isinstance(report, Mapping) or not all(k in report for k in ("keys", "results", "sample_rows")):
+        raise InputError(
+            "population_table: expected the report of rwsim.population(...) (a dict with keys, "
+            f"results and sample_rows), got {type(report).__name__}"
+        )
     keys, names = list(report["keys"]), list(report["results"])
     rows = report["sample_rows"]
     cols: Dict[str, Any] = {"index": np.asarray([r["index"] for r in rows], dtype=np.int64)}
@@ -270,7 +354,7 @@ def calibrate(
     s = _scenario(scenario, set)
     path = _path(data, "data")
     text = _rwsim.read_text_file(path)
-    return _arrays(json.loads(_rwsim.calibrate(*s._args(), path, text)))
+    return _doc(_rwsim.calibrate(*s._args(), path, text))
 
 
 @_inputs
@@ -283,7 +367,7 @@ def design(scenario: ScenarioLike, *, set: Optional[Mapping[str, Any]] = None) -
     ears, ``risk`` the share below the target); and ``warnings`` (where no window exists and
     why)."""
     s = _scenario(scenario, set)
-    return _arrays(json.loads(_rwsim.design(*s._args())))
+    return _doc(_rwsim.design(*s._args()))
 
 
 @dataclass
@@ -314,23 +398,45 @@ def run(
     """``rwsim run``: the nonlinear ear in the time domain with unilateral contact.
 
     ``scenario``: as :func:`load_scenario` (None: the built-in lift-off case). ``out``: keep
-    the recording there (several cases: the label is appended); without it the recording is
-    read back and removed (after a failure it is kept where the error message says). Returns a :class:`RunResult`, or a list of them when the scenario
-    has several cases.
+    the recording there (several cases: the label is appended; after a failure or Ctrl-C it
+    holds what was simulated). Without it the recording goes to a temporary folder that is
+    removed on every way out, Ctrl-C included, but a failed computation: its message names
+    the recording of what was simulated, kept there. Threads of one process that record to one
+    path take turns, each reading back its own recording. Returns a :class:`RunResult`, or a
+    list of them when the scenario has several cases.
     """
     s = _scenario(scenario, set)
-    # Without `out`, the recordings go to a temporary folder, removed once read back; after a
-    # failure it is kept, since the error names the recording of what was simulated.
-    tmp = tempfile.mkdtemp(prefix="rwsim-") if out is None else None
-    if tmp is not None:
-        paths = [os.path.join(tmp, f"case{i}.mcap") for i in range(len(s.cases))]
-    else:
-        paths = _rwsim.recording_paths(_path(out, "out"), list(s.cases))
-    doc = json.loads(_rwsim.run(*s._args(), paths))
+    if out is None:
+        # The recordings go to a temporary folder, read back and removed on every way out
+        # (bad input, Ctrl-C, any exception), except a failed computation whose message names
+        # the recording of what was simulated: that one is kept where it says.
+        tmp = tempfile.mkdtemp(prefix="rwsim-")
+        keep = False
+        try:
+            paths = [os.path.join(tmp, f"case{i}.mcap") for i in range(len(s.cases))]
+            try:
+                return _run_into(s, paths, keep=False)
+            except ComputationError as e:
+                keep = tmp in str(e)
+                raise
+        finally:
+            if not keep:
+                shutil.rmtree(tmp, ignore_errors=True)
+    paths = _rwsim.recording_paths(_out(out), list(s.cases))
+    # Another thread recording to the same path would replace the file between this call's
+    # write and its read-back: the recording and its read-back hold the path's lock.
+    with _path_locks(paths):
+        return _run_into(s, paths, keep=True)
+
+
+def _run_into(s: Scenario, paths: List[str], keep: bool) -> Union[RunResult, List[RunResult]]:
+    """Runs `s` recorded to `paths` and reads each recording back (`keep`: name it in the
+    result)."""
+    doc = _doc(_rwsim.run(*s._args(), paths))
     results = []
     for case, path in zip(doc["cases"], paths):
         events = json.loads(_rwsim.read_recording(path, ["/events"]))["topics"]
-        if tmp is not None:
+        if not keep:
             case["recording"] = None  # read back and removed: no file to name
         results.append(
             RunResult(
@@ -338,12 +444,44 @@ def run(
                 summary=_arrays(case),
                 events=events.get("/events", {}).get("messages", []),
                 trajectory=_trajectory(path),
-                recording=None if tmp is not None else path,
+                recording=path if keep else None,
             )
         )
-    if tmp is not None:
-        shutil.rmtree(tmp, ignore_errors=True)
     return results[0] if len(results) == 1 else results
+
+
+_locks_guard = threading.Lock()
+_locks: Dict[str, threading.Lock] = {}
+
+
+@contextlib.contextmanager
+def _path_locks(paths: Sequence[str]):
+    """Holds one lock per output path (by its resolved name; taken in sorted order, so that
+    two calls cannot wait for each other), for the threads of this process."""
+    names = sorted({os.path.realpath(p) for p in paths})
+    with _locks_guard:
+        locks = [_locks.setdefault(n, threading.Lock()) for n in names]
+    for lock in locks:
+        lock.acquire()
+    try:
+        yield
+    finally:
+        for lock in reversed(locks):
+            lock.release()
+
+
+def _out(v: Any) -> str:
+    """An ``out=`` argument: a path to a recording file (its folder need not be this one), not
+    empty, not an existing folder or device; InputError otherwise."""
+    p = _path(v, "out")
+    if p == "" or p.endswith(os.sep):
+        raise InputError(f"out = {p!r}: must name a recording file, e.g. 'run.mcap'")
+    if os.path.exists(p) and not os.path.isfile(p):
+        raise InputError(
+            f"out = {p!r}: exists and is not a regular file (a folder or a device); "
+            "choose a path for the recording, e.g. 'run.mcap'"
+        )
+    return p
 
 
 def _frame(cols: Dict[str, Any]) -> Any:

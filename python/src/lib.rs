@@ -2,13 +2,15 @@
 //!
 //! A thin shell over the rwsim crate, like the CLI: every job takes the scenario as its file
 //! name, its TOML text and the `--set` arguments, and returns the same JSON document that the
-//! CLI prints with `--json` (the Python package turns it into dicts and numpy arrays). Errors
-//! raise `InputError` (what the CLI refuses with exit 2: the message names the file, the key
-//! and the allowed range) or `ComputationError` (exit 1), with the CLI's messages.
+//! CLI prints with `--json`, its long lists of numbers as bytes ([`py_doc`]; the Python
+//! package turns it into dicts and numpy arrays). Errors raise `InputError` (what the CLI
+//! refuses with exit 2: the message names the file, the key and the allowed range) or
+//! `ComputationError` (exit 1), with the CLI's messages.
 //!
-//! Long computations run on a worker thread with the GIL released; the calling thread waits
-//! for it and checks for signals meanwhile, so Ctrl-C (KeyboardInterrupt) stops the job at
-//! its next step, as in the CLI.
+//! Long computations, the loading of a scenario included, run on a worker thread with the GIL
+//! released; the calling thread waits for it and checks for signals every 50 ms, so Ctrl-C
+//! (KeyboardInterrupt) stops the job at its next step (a time step, a case, a start of a fit,
+//! 4096 frequencies), as in the CLI.
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -50,9 +52,72 @@ fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(computation)
 }
 
-/// Loads and validates a scenario (as the CLI does with a file and `--set`).
-fn load_set(file: &str, text: &str, sets: &[String]) -> PyResult<ScenarioSet> {
-    scenario::load_str(file, text, sets).map_err(input)
+/// Lists of at least this many numbers travel to Python as bytes ([`py_doc`]).
+const BYTES_FROM: usize = 256;
+
+/// A job's document for Python: its JSON text, with every list of at least [`BYTES_FROM`]
+/// numbers taken out as little-endian f64 bytes and replaced by `{"__f8__": k}` (k: the
+/// index in the list of bytes), which the package turns into numpy arrays. Made without the
+/// GIL. (Parsing the JSON of 10^7 numbers took Python 17 s, in one call that Ctrl-C cannot
+/// stop.)
+fn py_doc<T: serde::Serialize + Sync>(
+    py: Python<'_>,
+    v: &T,
+) -> PyResult<(String, Vec<Py<pyo3::types::PyBytes>>)> {
+    fn take(v: &mut serde_json::Value, blobs: &mut Vec<Vec<u8>>) {
+        match v {
+            serde_json::Value::Array(a)
+                if a.len() >= BYTES_FROM && a.iter().all(serde_json::Value::is_number) =>
+            {
+                let b = a
+                    .iter()
+                    .flat_map(|x| x.as_f64().unwrap_or(f64::NAN).to_le_bytes())
+                    .collect();
+                blobs.push(b);
+                *v = serde_json::json!({ "__f8__": blobs.len() - 1 });
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| take(x, blobs)),
+            serde_json::Value::Object(o) => o.values_mut().for_each(|x| take(x, blobs)),
+            _ => {}
+        }
+    }
+    let (json, blobs) = py
+        .detach(|| {
+            let mut value = serde_json::to_value(v)?;
+            let mut blobs = Vec::new();
+            take(&mut value, &mut blobs);
+            serde_json::to_string(&value).map(|j| (j, blobs))
+        })
+        .map_err(computation)?;
+    let blobs = blobs
+        .iter()
+        .map(|b| pyo3::types::PyBytes::new(py, b).unbind())
+        .collect();
+    Ok((json, blobs))
+}
+
+/// A job's result for Python ([`py_doc`]).
+type PyDoc = (String, Vec<Py<pyo3::types::PyBytes>>);
+
+/// Loads and validates a scenario (as the CLI does with a file and `--set`), with the GIL
+/// released and Ctrl-C checked ([`interruptible`]): a file of 16 000 cases takes about a
+/// second.
+fn load_set(py: Python<'_>, file: &str, text: &str, sets: &[String]) -> PyResult<ScenarioSet> {
+    load_set_from(py, file, text, sets, &scenario::load::files_beside(file))
+}
+
+/// [`load_set`] with the sound files taken from `sounds`.
+fn load_set_from(
+    py: Python<'_>,
+    file: &str,
+    text: &str,
+    sets: &[String],
+    sounds: &rwsim::audio::SoundFiles,
+) -> PyResult<ScenarioSet> {
+    interruptible(py, |flag| {
+        scenario::load_str_interruptible(file, text, sets, sounds, Some(flag))
+    })?
+    .map_err(input)
 }
 
 /// Runs `work` on a worker thread with the GIL released, handing it an interruption flag; the
@@ -120,8 +185,8 @@ fn default_run_scenario() -> &'static str {
 /// Validates a scenario; returns JSON `{"file", "description", "cases": [labels]}`.
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
-fn load(file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
-    let set = load_set(file, text, &sets)?;
+fn load(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
+    let set = load_set(py, file, text, &sets)?;
     let labels: Vec<&str> = set.cases.iter().map(|c| c.label.as_str()).collect();
     let description = set
         .cases
@@ -137,12 +202,13 @@ fn load(file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
 /// `rwsim freq --json`.
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
-fn freq(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
-    let set = load_set(file, text, &sets)?;
-    let report = py
-        .detach(|| rwsim::analysis::freq::run(&set))
-        .map_err(input)?;
-    to_json(&report)
+fn freq(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<PyDoc> {
+    let set = load_set(py, file, text, &sets)?;
+    let report = interruptible(py, |flag| {
+        rwsim::analysis::freq::run_interruptible(&set, Some(flag))
+    })?
+    .map_err(input)?;
+    py_doc(py, &report)
 }
 
 /// `rwsim run --json`, each case recorded to its path of `outs` (one per case, in order).
@@ -154,10 +220,10 @@ fn run(
     text: &str,
     sets: Vec<String>,
     outs: Vec<String>,
-) -> PyResult<String> {
+) -> PyResult<PyDoc> {
     use rwsim::analysis::case_error::CaseErrorKind;
     use rwsim::analysis::run::run_cases;
-    let set = load_set(file, text, &sets)?;
+    let set = load_set(py, file, text, &sets)?;
     require_implanted(&set, "run")?;
     if outs.len() != set.cases.len() {
         return Err(input(format!(
@@ -183,7 +249,7 @@ fn run(
             Err(e) => return Err(computation(e)),
         }
     }
-    to_json(&serde_json::json!({ "cases": cases }))
+    py_doc(py, &serde_json::json!({ "cases": cases }))
 }
 
 /// `rwsim liftoff --json` at `freqs_hz` (the CLI's default frequencies when None).
@@ -196,7 +262,7 @@ fn liftoff(
     sets: Vec<String>,
     freqs_hz: Option<Vec<f64>>,
 ) -> PyResult<String> {
-    let set = load_set(file, text, &sets)?;
+    let set = load_set(py, file, text, &sets)?;
     let freqs = liftoff_points(&set, freqs_hz)?;
     let results = interruptible(py, |flag| {
         rwsim::analysis::liftoff::run(&set, &freqs, None, Some(flag))
@@ -214,8 +280,8 @@ fn creep(
     text: &str,
     sets: Vec<String>,
     out: Option<String>,
-) -> PyResult<String> {
-    let set = load_set(file, text, &sets)?;
+) -> PyResult<PyDoc> {
+    let set = load_set(py, file, text, &sets)?;
     require_implanted(&set, "creep")?;
     let several = set.cases.len() > 1;
     let out = out.map(PathBuf::from);
@@ -235,15 +301,16 @@ fn creep(
             Err(e) => return Err(computation(e)),
         }
     }
-    to_json(&serde_json::json!({ "cases": cases }))
+    py_doc(py, &serde_json::json!({ "cases": cases }))
 }
 
-/// `rwsim population --json`.
+/// `rwsim population --json`, as its JSON text (the Dask path compares it byte for byte; its
+/// lists are short, one per sample).
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
 fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
     use rwsim::population::PopulationError;
-    let set = load_set(file, text, &sets)?;
+    let set = load_set(py, file, text, &sets)?;
     let r = interruptible(py, |flag| rwsim::population::run(&set, Some(flag)))?;
     match r {
         Ok(r) => to_json(&r),
@@ -255,9 +322,9 @@ fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyRe
 /// `rwsim design --json`.
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
-fn design(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
+fn design(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<PyDoc> {
     use rwsim::design::{DesignError, Progress};
-    let set = load_set(file, text, &sets)?;
+    let set = load_set(py, file, text, &sets)?;
     let r = interruptible(py, |flag| {
         rwsim::design::run(
             &set,
@@ -268,7 +335,7 @@ fn design(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult
         )
     })?;
     match r {
-        Ok(r) => to_json(&r),
+        Ok(r) => py_doc(py, &r),
         Err(e @ DesignError::Invalid { .. }) => Err(input(e)),
         Err(e) => Err(computation(e)),
     }
@@ -284,18 +351,19 @@ fn calibrate(
     sets: Vec<String>,
     data_file: &str,
     data_text: &str,
-) -> PyResult<String> {
+) -> PyResult<PyDoc> {
     use rwsim::calibrate::CalibrateError;
-    let set = load_set(file, text, &sets)?;
+    let set = load_set(py, file, text, &sets)?;
     let err = |e: CalibrateError| match e {
         e @ CalibrateError::Invalid { .. } => input(e),
         e => computation(e),
     };
     let data = rwsim::calibrate::Data::parse(data_file, data_text).map_err(err)?;
-    let c = py
-        .detach(|| rwsim::calibrate::run(&set, &data))
-        .map_err(err)?;
-    to_json(&c)
+    let c = interruptible(py, |flag| {
+        rwsim::calibrate::run_interruptible(&set, &data, Some(flag))
+    })?
+    .map_err(err)?;
+    py_doc(py, &c)
 }
 
 /// The messages of any rwsim recording, also a truncated one, streamed: JSON `{"topics":
@@ -433,6 +501,44 @@ fn read_tables(
     Ok((info, tables))
 }
 
+/// `set=` as `--set` arguments: each (key, value as JSON) checked by
+/// [`rwsim::scenario::set_argument`] (the key against the registry, the value against the
+/// key's kind) before any text is formed; `InputError` naming the key otherwise.
+#[pyfunction]
+fn set_arguments(pairs: Vec<(String, String)>) -> PyResult<Vec<String>> {
+    pairs
+        .iter()
+        .map(|(key, json)| {
+            let v: serde_json::Value = serde_json::from_str(json)
+                .map_err(|e| input(format!("set `{}`: {e}", key.escape_debug())))?;
+            let v =
+                toml_value(&v).map_err(|m| input(format!("set `{}`: {m}", key.escape_debug())))?;
+            scenario::set_argument(key, &v).map_err(input)
+        })
+        .collect()
+}
+
+/// A JSON value as TOML (JSON has no value TOML lacks but null).
+fn toml_value(v: &serde_json::Value) -> Result<toml::Value, String> {
+    use serde_json::Value as J;
+    Ok(match v {
+        J::Null => return Err("None is not a scenario value".into()),
+        J::Bool(b) => toml::Value::Boolean(*b),
+        J::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => toml::Value::Integer(i),
+            (None, Some(f)) if n.is_f64() => toml::Value::Float(f),
+            _ => return Err(format!("the whole number {n} is beyond the range of a key")),
+        },
+        J::String(s) => toml::Value::String(s.clone()),
+        J::Array(a) => toml::Value::Array(a.iter().map(toml_value).collect::<Result<_, _>>()?),
+        J::Object(o) => toml::Value::Table(
+            o.iter()
+                .map(|(k, x)| Ok((k.clone(), toml_value(x)?)))
+                .collect::<Result<_, String>>()?,
+        ),
+    })
+}
+
 /// The text of a file the user names (a scenario, a data CSV): a regular file (a FIFO is
 /// refused, not waited on), UTF-8, as the CLI reads it; `InputError` naming the file
 /// otherwise.
@@ -446,20 +552,21 @@ fn read_text_file(path: &str) -> PyResult<String> {
 /// file's bytes: a cluster's task, which reads nothing from the file system), or from the
 /// scenario's folder where None.
 fn load_set_with(
+    py: Python<'_>,
     file: &str,
     text: &str,
     sets: &[String],
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
 ) -> PyResult<ScenarioSet> {
     match sounds {
-        None => load_set(file, text, sets),
+        None => load_set(py, file, text, sets),
         Some(m) => {
             let files = rwsim::audio::SoundFiles::Attached(
                 m.into_iter()
                     .map(|(k, v)| (k, std::sync::Arc::new(v)))
                     .collect(),
             );
-            scenario::load_str_with(file, text, sets, &files).map_err(input)
+            load_set_from(py, file, text, sets, &files)
         }
     }
 }
@@ -469,11 +576,12 @@ fn load_set_with(
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
 fn scenario_sounds(
+    py: Python<'_>,
     file: &str,
     text: &str,
     sets: Vec<String>,
 ) -> PyResult<std::collections::BTreeMap<String, Vec<u8>>> {
-    let set = load_set(file, text, &sets)?;
+    let set = load_set(py, file, text, &sets)?;
     Ok(set
         .cases
         .iter()
@@ -487,12 +595,13 @@ fn scenario_sounds(
 #[pyfunction]
 #[pyo3(signature = (file, text, sets, sounds=None))]
 fn population_size(
+    py: Python<'_>,
     file: &str,
     text: &str,
     sets: Vec<String>,
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
 ) -> PyResult<usize> {
-    let set = load_set_with(file, text, &sets, sounds)?;
+    let set = load_set_with(py, file, text, &sets, sounds)?;
     Ok(rwsim::population::plan(&set).map_err(input)?.len())
 }
 
@@ -509,7 +618,7 @@ fn population_shard(
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
 ) -> PyResult<String> {
     use rwsim::population::PopulationError;
-    let set = load_set_with(file, text, &sets, sounds)?;
+    let set = load_set_with(py, file, text, &sets, sounds)?;
     let shard = shard_of(k, n)?;
     let plan = rwsim::population::plan(&set).map_err(input)?;
     let ears = interruptible(py, |flag| {
@@ -557,13 +666,14 @@ fn liftoff_points(set: &ScenarioSet, freqs_hz: Option<Vec<f64>>) -> PyResult<Vec
 #[pyfunction]
 #[pyo3(signature = (file, text, sets, freqs_hz=None, sounds=None))]
 fn liftoff_size(
+    py: Python<'_>,
     file: &str,
     text: &str,
     sets: Vec<String>,
     freqs_hz: Option<Vec<f64>>,
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
 ) -> PyResult<usize> {
-    let set = load_set_with(file, text, &sets, sounds)?;
+    let set = load_set_with(py, file, text, &sets, sounds)?;
     let freqs = liftoff_points(&set, freqs_hz)?;
     Ok(rwsim::analysis::liftoff::point_count(&set, &freqs))
 }
@@ -584,7 +694,7 @@ fn liftoff_shard(
     freqs_hz: Option<Vec<f64>>,
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
 ) -> PyResult<String> {
-    let set = load_set_with(file, text, &sets, sounds)?;
+    let set = load_set_with(py, file, text, &sets, sounds)?;
     let freqs = liftoff_points(&set, freqs_hz)?;
     let shard = shard_of(k, n)?;
     let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
@@ -698,6 +808,7 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(read_tables, m)?)?;
     m.add_function(wrap_pyfunction!(read_text_file, m)?)?;
+    m.add_function(wrap_pyfunction!(set_arguments, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_sounds, m)?)?;
     m.add_function(wrap_pyfunction!(population_size, m)?)?;
     m.add_function(wrap_pyfunction!(population_shard, m)?)?;
