@@ -485,7 +485,9 @@ def _out(v: Any) -> str:
 
 
 def _frame(cols: Dict[str, Any]) -> Any:
-    return _pd.DataFrame(cols) if _pd is not None else cols
+    """A DataFrame of the columns, which it takes as they are (not copied), with pandas; else
+    the dict."""
+    return _pd.DataFrame(cols, copy=False) if _pd is not None else cols
 
 
 def _objects(vals: List[Any]) -> Any:
@@ -508,13 +510,21 @@ def _tables(
     straight from rwsim's bytes, the rest as object arrays."""
     info, tables = _rwsim.read_tables(path, topics, time_range_s, max_bytes)
     out: Dict[str, Dict[str, Any]] = {}
-    for topic, schema, times, columns in tables:
+    # Each column's bytes are let go once its array is made, so that the bytes and the arrays
+    # are not all held at once.
+    tables.reverse()
+    while tables:
+        topic, schema, times, columns = tables.pop()
         cols: Dict[str, Any] = {"log_time_ns": np.frombuffer(times, dtype="<i8").copy()}
-        for name, kind, data in columns:
+        del times
+        columns.reverse()
+        while columns:
+            name, kind, data = columns.pop()
             if kind == "f8":
                 cols[name] = np.frombuffer(data, dtype="<f8").copy()
             else:
                 cols[name] = _objects(json.loads(data))
+            del data
         out[topic] = {"schema": schema, "columns": cols}
     return json.loads(info), out
 
