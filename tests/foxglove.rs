@@ -1,6 +1,7 @@
 //! What Foxglove is shown: the shipped layout (`recordings/foxglove-layout.json`) names only
 //! panels that it lays out and message paths that exist in a recording with `/scene`; `/scene`
-//! carries Foxglove's official schema and draws the chain where the state says; the start-time
+//! carries Foxglove's official schema and draws the chain where the state says, in a frame that
+//! `/tf` declares; the start-time
 //! key moves log_time and every stamp with it, and `inspect` still reports simulated time.
 
 mod common;
@@ -140,7 +141,7 @@ fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
                 for t in c["topics"].as_object().unwrap().keys() {
                     assert_eq!(topics[t].0, "foxglove.SceneUpdate");
                 }
-                assert_eq!(c["followTf"], "rwsim");
+                three_d_frames(c, &topics);
             }
             "RawMessages" => {
                 assert!(topics.contains_key(c["topicPath"].as_str().unwrap()));
@@ -151,6 +152,46 @@ fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
     // What the issue asks for: plots, the mode's transitions, the Log panel and the 3D panel.
     for k in ["Plot", "StateTransitions", "RosOut", "3D"] {
         assert!(kinds.contains(k), "the layout has no {k} panel");
+    }
+}
+
+/// The 3D panel's frames: every `/scene` frame's entities are drawn in a frame that a
+/// `foxglove.FrameTransform` on `/tf` declares at the same log time (a viewer that seeks finds
+/// it there; without one Lichtblick reported "No coordinate frames found" and "Frame rwsim not
+/// found"); a frame the panel follows is one of them; and the axes of every declared frame are
+/// hidden (drawn at their default size they filled 90 % of the panel around the millimetre
+/// chain).
+fn three_d_frames(c: &Value, topics: &Topics) {
+    let (name, _, transforms) = &topics["/tf"];
+    assert_eq!(name, "foxglove.FrameTransform");
+    let mut declared: BTreeMap<u64, BTreeSet<String>> = BTreeMap::new();
+    let mut frames = BTreeSet::new();
+    for (t, m) in transforms {
+        let child = m["child_frame_id"].as_str().unwrap().to_string();
+        frames.insert(child.clone());
+        frames.insert(m["parent_frame_id"].as_str().unwrap().to_string());
+        declared.entry(*t).or_default().insert(child);
+    }
+    let (_, _, scenes) = &topics["/scene"];
+    assert!(!scenes.is_empty());
+    for (t, m) in scenes {
+        for e in m["entities"].as_array().unwrap() {
+            let f = e["frame_id"].as_str().unwrap();
+            assert!(
+                declared.get(t).is_some_and(|d| d.contains(f)),
+                "/scene at {t} ns draws in `{f}`, which no /tf message at that time declares"
+            );
+        }
+    }
+    if let Some(f) = c.get("followTf").and_then(Value::as_str) {
+        assert!(frames.contains(f), "followTf `{f}` is not a declared frame");
+    }
+    for f in &frames {
+        assert_eq!(
+            c["transforms"][format!("frame:{f}")]["visible"],
+            false,
+            "the axes of frame `{f}` are drawn"
+        );
     }
 }
 

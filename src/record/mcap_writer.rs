@@ -127,17 +127,21 @@ fn register(
     Ok(channels)
 }
 
-/// Adds `/scene` (`foxglove.SceneUpdate`, Foxglove's official schema in `encoding`); its id.
+/// Adds `/scene` (`foxglove.SceneUpdate`, Foxglove's official schema in `encoding`) and its
+/// `/tf` (`foxglove.FrameTransform`, JSON, one message with each frame); their ids.
 fn register_scene(
     w: &mut mcap::Writer<Committed<File>>,
     encoding: Encoding,
-) -> Result<u16, mcap::McapError> {
+) -> Result<(u16, u16), mcap::McapError> {
     let (schema_encoding, schema, message_encoding) = match encoding {
         Encoding::Protobuf => ("protobuf", super::proto::SCENE_UPDATE, "protobuf"),
         Encoding::Json => ("jsonschema", super::scene::SCHEMA, "json"),
     };
     let sid = w.add_schema("foxglove.SceneUpdate", schema_encoding, schema)?;
-    w.add_channel(sid, "/scene", message_encoding, &BTreeMap::new())
+    let scene = w.add_channel(sid, "/scene", message_encoding, &BTreeMap::new())?;
+    let sid = w.add_schema("foxglove.FrameTransform", "jsonschema", super::tf::SCHEMA)?;
+    let tf = w.add_channel(sid, "/tf", "json", &BTreeMap::new())?;
+    Ok((scene, tf))
 }
 
 /// The file of a recording being written: what was written since the last flush is held in
@@ -312,8 +316,10 @@ impl Encoder {
         let mut channels =
             register(&mut w, &defs, options.encoding).map_err(|x| e(&with_sources(&x)))?;
         if options.scene.is_some() {
-            let id = register_scene(&mut w, options.encoding).map_err(|x| e(&with_sources(&x)))?;
-            channels.insert("/scene", id);
+            let (scene, tf) =
+                register_scene(&mut w, options.encoding).map_err(|x| e(&with_sources(&x)))?;
+            channels.insert("/scene", scene);
+            channels.insert("/tf", tf);
         }
         attach(
             &mut w,
@@ -475,6 +481,10 @@ impl Encoder {
                     &modes,
                     sc.exaggeration,
                 );
+                // The frame is static, but a viewer that seeks looks for a transform near the
+                // time it seeks to (one at t = 0 is not found at the end): one with each frame.
+                let tf = super::tf::transform(self.log_time_ns(s.t_s));
+                self.write("/tf", s.t_s, &tf);
                 match &self.scene_update {
                     None => self.write("/scene", s.t_s, &f),
                     Some(d) => match super::proto::dynamic::from_json(d, &f) {

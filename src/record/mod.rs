@@ -24,6 +24,7 @@ pub mod recover;
 pub mod scene;
 pub mod schema;
 pub mod summary;
+pub mod tf;
 pub mod walk;
 pub use mcap_writer::{Attachment, McapRecorder, RecordOptions, SceneOptions};
 pub use proto::Encoding;
