@@ -2,6 +2,7 @@
 (a second method), a subset (topics, a time range) is the same rows as the whole, and
 reading more than max_bytes is refused with the estimate."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -107,3 +108,35 @@ def test_a_file_that_is_no_recording_is_refused(tmp_path):
         for frames in (True, False):
             with pytest.raises(rwsim.InputError, match="not an MCAP file"):
                 rwsim.read_recording(p, frames=frames)
+
+
+def test_the_documented_pypi_reader_snippet_decodes_every_message(tmp_path, json_recording):
+    """The snippet of docs/TIME_DOMAIN.md ("Reading a recording with the PyPI `mcap` reader"),
+    run as it stands on a protobuf recording with its scene and on a JSON one: every message of
+    every channel is decoded (the counts are rwsim inspect's), where the protobuf decoder alone
+    raised DecoderNotFoundError."""
+    import subprocess
+    import sys
+
+    doc = (REPO / "docs" / "TIME_DOMAIN.md").read_text()
+    after = doc.split("Reading a recording with the PyPI `mcap` reader", 1)[1]
+    snippet = after.split("```python\n", 1)[1].split("```", 1)[0]
+    assert 'open("recordings/default.mcap", "rb")' in snippet
+    (tmp_path / "recordings").mkdir()
+    scene = tmp_path / "recordings" / "default.mcap"
+    cli("run", "--set", "recording.scene=true", "--out", scene)
+    for rec in (scene, json_recording):
+        if rec != scene:
+            scene.write_bytes(rec.read_bytes())
+        p = subprocess.run([sys.executable, "-c", snippet], cwd=tmp_path, capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr[-2000:]
+        # One line "topic log_time message" per message (a protobuf message prints on
+        # several lines, its fields after the first).
+        seen = {}
+        for line in p.stdout.splitlines():
+            m = re.match(r"(/\S+) (\d+) ", line)
+            if m:
+                seen[m[1]] = seen.get(m[1], 0) + 1
+        inspected = json.loads(cli("inspect", scene, "--json")[0])
+        want = {c["topic"]: c["message_count"] for c in inspected["channels"]}
+        assert seen == want

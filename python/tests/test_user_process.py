@@ -63,6 +63,17 @@ s = rwsim.load_scenario('scenarios/calibrate.toml', set={'calibrate.starts': 100
 def call():
     rwsim.calibrate(s, 'samples/g_act_measured.csv')
 """,
+    "read_recording": """
+import os, tempfile
+path = os.path.join(tempfile.mkdtemp(prefix="rwsim-test-"), "long.mcap")
+rwsim.run(set={'excitation.periods': 20000}, out=path)
+def call():
+    try:
+        rwsim.read_recording(path)
+    finally:
+        os.remove(path)
+        os.rmdir(os.path.dirname(path))
+""",
     "run": """
 def call():
     rwsim.run(set={'excitation.periods': 200000, 'limits.max_samples': 100000000})
