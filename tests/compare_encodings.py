@@ -6,7 +6,7 @@ number exactly. A protobuf message is turned into the JSON objects' form by walk
 descriptor: every declared field, repeated fields as lists, enums as numbers, and
 google.protobuf.Timestamp/Duration as {"sec", "nsec"} (the form of Foxglove's JSON schemas).
 Prints JSON: the messages compared per topic and the first mismatches. Used by
-tests/python_reader.rs."""
+tests/it/python_reader.rs."""
 import json
 import sys
 

@@ -1,6 +1,6 @@
 """Reads an rwsim recording with the PyPI `mcap` package (an independent reader) and prints
 JSON: message counts per topic, event times and kinds, the summary, and the scenario
-attachment's name. Used by tests/python_reader.rs; CI installs the package (see .ci/run)."""
+attachment's name. Used by tests/it/python_reader.rs; CI installs the package (see .ci/run)."""
 import json
 import sys
 

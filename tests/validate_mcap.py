@@ -5,7 +5,7 @@ descriptor set with `mcap-protobuf-support` and Google's `protobuf`, with nothin
 (no unknown fields). Prints JSON: per topic the schema name, its encoding and the number of
 messages validated, the foxglove.Log levels seen, and the first errors; a field that the schema
 does not declare is an error too (Foxglove lists only declared fields). Used by
-tests/python_reader.rs."""
+tests/it/python_reader.rs."""
 import json
 import sys
 

@@ -2,7 +2,7 @@
 //! the points exactly (Rodrigues' formula, not the linearized Eq. 16), are reconstructed; noise
 //! enters at the size least squares predicts; too few or collinear points are refused.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 //! the input, Ctrl-C during a run, numbers that read as numbers, and recordings whose channels
 //! count their own messages and whose killed files hold no placeholder length.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! tick labels and legend as text a reader can read: at least 12 px as displayed, inside the
 //! canvas (no clipped tick), and the legends beside the plots, never over the curves.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! does to the length fields (the mcap crate's own message stream allocates whatever a damaged
 //! length claims; `record::read` bounds every length).
 
-mod common;
+use crate::common;
 use common::Rng;
 use rwsim::record::inspect::inspect;
 

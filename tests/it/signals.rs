@@ -1,6 +1,6 @@
 //! Every long command stops on SIGINT (Ctrl-C) and SIGTERM like `run` does: recordings are
 //! finished with an `interrupted` event, what is done is printed, and the exit code says which
-//! signal it was (130, 143). (`run` itself: tests/cli_inspect.rs.)
+//! signal it was (130, 143). (`run` itself: tests/it/cli_inspect.rs.)
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

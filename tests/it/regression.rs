@@ -5,7 +5,7 @@
 //! `recordings/regenerate.sh` (or `rwsim verify --bless recordings/`) remakes them after a
 //! deliberate change of the engine's results.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! forward model through an FFT, not the engine), the sine's lift-off limits, and refusals of
 //! bad files.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use rwsim::analysis::distortion::analyse;
 use rwsim::analysis::prepare::{prepare, simulate_ear, transient_settings};

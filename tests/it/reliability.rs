@@ -3,7 +3,7 @@
 //! stdout; a run that leaves the model's validity stops with an error event (exit 1); outputs
 //! never overwrite inputs or write through links; one recording has one writer.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

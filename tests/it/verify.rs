@@ -2,7 +2,7 @@
 //! The references of these tests are made here, then edited into valid files that say
 //! something else than their run produced; verify must notice and say what.
 
-mod common;
+use crate::common;
 use common::{rewrite_recording, rwsim};
 use std::path::{Path, PathBuf};
 

@@ -3,7 +3,7 @@
 //! `same_ear` yardstick against the ear's own forward run, the report's contract, and bad
 //! tables refused with the key named.
 
-mod common;
+use crate::common;
 use common::{fresh_dir, rwsim, rwsim_in, scenario_path};
 use rwsim::scenario::load_str;
 use serde_json::Value;

@@ -4,7 +4,7 @@
 //! sequence; the protobuf channels carry descriptor sets that declare what their messages
 //! hold; and a damaged protobuf message is reported, never read as numbers.
 
-mod common;
+use crate::common;
 
 use common::rwsim;
 use rwsim::record::decode::Decoder;

@@ -2,7 +2,7 @@
 //! with exit code 1 and a FAIL row; a scenario without applicable checks says so; every
 //! shipped scenario passes its own check, with the nonlinear onsets as documented departures.
 
-mod common;
+use crate::common;
 use common::rwsim;
 
 #[test]

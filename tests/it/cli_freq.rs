@@ -1,6 +1,6 @@
 //! `rwsim freq` and `rwsim defaults` driven through the real binary.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! explicit tsit45 where a segment is not stiff, the implicit method where it is, with the
 //! events of a fixed implicit method (a second method) within the 1 ns of `rwsim verify`.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use serde_json::Value;
 

@@ -4,7 +4,7 @@
 //! in the metadata, a WAV that claims 1 GiB, cut and huge shard lines; and every output path a
 //! user can get wrong (an input, a link, a file of another kind, two outputs on one path).
 
-mod common;
+use crate::common;
 use common::{rwsim, rwsim_in};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

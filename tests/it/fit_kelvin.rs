@@ -2,7 +2,7 @@
 //! about 50 um/s, held 30 s, sampled at 100 Hz, with measurement noise): the fit must give the
 //! table back within 3 %. Bad records get clear errors.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use rwsim::reference::table1;
 use std::fmt::Write as _;

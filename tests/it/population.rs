@@ -2,7 +2,7 @@
 //! the same seed gives the same report; a sample the model cannot carry is counted and listed
 //! with its values; bad tables are refused with the key named.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use serde_json::Value;
 use std::path::Path;

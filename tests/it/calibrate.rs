@@ -4,7 +4,7 @@
 //! keys that enter only as a product are flagged, and bad data is refused with the file, line
 //! and column.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use serde_json::Value;
 use std::path::Path;

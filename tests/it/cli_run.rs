@@ -1,7 +1,7 @@
 //! `rwsim run` through the real binary: the JSON summary, the recording read back with the mcap
 //! crate, and determinism.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::{Path, PathBuf};
 

@@ -3,7 +3,7 @@
 //! package into its virtual environment; without it the check is skipped and says so
 //! ([`common::python_with`]), and under `./test --strict` (CI) that is a failure.
 
-mod common;
+use crate::common;
 use common::{python_with, rwsim};
 use std::path::Path;
 

@@ -4,7 +4,7 @@
 //! `/tf` declares; the start-time
 //! key moves log_time and every stamp with it, and `inspect` still reports simulated time.
 
-mod common;
+use crate::common;
 
 use common::rwsim;
 use serde_json::Value;

@@ -1,6 +1,6 @@
 //! Internal consistency of the linearization, each against a second, independent route.
 
-mod common;
+use crate::common;
 use common::*;
 use rwsim::linear::LinearModel;
 use rwsim::statics;

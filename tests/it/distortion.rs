@@ -2,7 +2,7 @@
 //! least squares ([1, cos k w t, sin k w t], k = 1..10) to the recorded y_s over the reported
 //! window, read back from the recording.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;

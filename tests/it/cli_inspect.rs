@@ -2,7 +2,7 @@
 //! and a run killed with SIGKILL (issue 3, 8h), whose file must give back everything but the
 //! chunk being written.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::{Path, PathBuf};
 use std::process::Command;

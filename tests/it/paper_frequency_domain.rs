@@ -1,7 +1,7 @@
 //! The paper's frequency-domain numbers (SPEC section 6), each with the tolerance SPEC gives.
 //! Reference values are the paper's (Heckeler & Eiber 2017), not rwsim output.
 
-mod common;
+use crate::common;
 use common::*;
 
 #[test]

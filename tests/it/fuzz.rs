@@ -5,10 +5,10 @@
 //! (exit 2) naming the file, or (a run only) stop where the model does not hold (exit 1 with
 //! an error event); it must never panic.
 //!
-//! `RWSIM_FUZZ_CASES=5000 cargo test --release --test fuzz` runs more cases (default 240);
+//! `RWSIM_FUZZ_CASES=5000 cargo test --release --test it fuzz::` runs more cases (default 240);
 //! `RWSIM_FUZZ_SEED` picks another seed.
 
-mod common;
+use crate::common;
 use common::Rng;
 use std::path::{Path, PathBuf};
 use std::time::Duration;

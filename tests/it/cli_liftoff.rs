@@ -2,7 +2,7 @@
 //! against the frequency-domain limit F_e,ad = F_p / |G_F| (Eq. 24), and shards that merge into
 //! the unsharded result.
 
-mod common;
+use crate::common;
 use common::rwsim;
 use std::path::Path;
 

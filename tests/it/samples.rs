@@ -3,7 +3,7 @@
 //! truth they were made from: Table 1 of the paper for `fit-kelvin`, the prescribed rigid-body
 //! motion for `reconstruct`.
 
-mod common;
+use crate::common;
 
 use common::rwsim;
 use rwsim::reference::table1;

@@ -2,7 +2,7 @@
 //! loses much of the preload, the compliant one almost none), and a burst that lifts off only
 //! once the preload has crept away.
 
-mod common;
+use crate::common;
 use common::rwsim;
 
 #[test]
