@@ -266,6 +266,33 @@ fn stopped(interrupt: Option<&AtomicBool>) -> bool {
     interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
 }
 
+/// Why [`responses`] stopped.
+enum NoResponse {
+    /// The interruption flag was raised.
+    Interrupted,
+    /// The dynamic stiffness is singular at this frequency \[Hz\].
+    Singular(f64),
+}
+
+/// The linear model's responses at `freqs`, the interruption flag checked every
+/// [`CHECK_EVERY`] of them.
+fn responses(
+    lin: &LinearModel,
+    freqs: &[f64],
+    interrupt: Option<&AtomicBool>,
+) -> Result<Vec<crate::linear::Response>, NoResponse> {
+    freqs
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| {
+            if i % CHECK_EVERY == 0 && stopped(interrupt) {
+                return Err(NoResponse::Interrupted);
+            }
+            lin.respond(f).ok_or(NoResponse::Singular(f))
+        })
+        .collect()
+}
+
 fn run_case_interruptible(
     set: &ScenarioSet,
     case: &Case,
@@ -295,18 +322,12 @@ fn run_case_interruptible(
     };
     let (lin, eq) = linear_model(model).map_err(|m| model_error(set, case, m.to_string()))?;
     out.undamped_frequencies_hz = lin.system.undamped_frequencies_hz();
-    let responses: Vec<_> = freqs
-        .iter()
-        .enumerate()
-        .map(|(i, &f)| {
-            if i % CHECK_EVERY == 0 && stopped(interrupt) {
-                return Err(ScenarioError::Interrupted);
-            }
-            lin.respond(f).ok_or_else(|| {
-                model_error(set, case, format!("singular dynamic stiffness at {f} Hz"))
-            })
-        })
-        .collect::<Result<_, _>>()?;
+    let responses = responses(&lin, freqs, interrupt).map_err(|e| match e {
+        NoResponse::Interrupted => ScenarioError::Interrupted,
+        NoResponse::Singular(f) => {
+            model_error(set, case, format!("singular dynamic stiffness at {f} Hz"))
+        }
+    })?;
     let abs =
         |get: fn(&crate::linear::Response) -> Option<nalgebra::Complex<f64>>| -> Option<Vec<f64>> {
             responses.iter().map(|r| get(r).map(|c| c.norm())).collect()

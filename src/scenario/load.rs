@@ -7,6 +7,7 @@
 
 use super::error::{Origin, ScenarioError};
 use super::locate::locate_key;
+use super::set_value::{parse_override, Override};
 use super::types::Scenario;
 use super::validate::{validate, RuleViolation, Validated};
 use crate::audio::SoundFiles;
@@ -37,67 +38,6 @@ pub struct ScenarioSet {
     /// The `--set key=value` arguments applied to every case, as given (recordings store
     /// them, so that `rwsim verify` can rerun a recording as it was made).
     pub overrides: Vec<String>,
-}
-
-/// A parsed `--set key=value`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Override {
-    /// The argument as given.
-    pub arg: String,
-    /// Dotted key.
-    pub key: Vec<String>,
-    /// Value (TOML; bare words are strings).
-    pub value: Value,
-}
-
-/// Parses `key=value`; the value is read as one TOML value (`1e-3`, `true`, `[1, 2]`,
-/// `"text"`; a comment or a second line is refused), and a bare word that is not TOML is taken
-/// as a string (`contact=layer`).
-pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
-    let err = |m: &str| ScenarioError::SetArgument {
-        arg: arg.to_string(),
-        message: m.to_string(),
-    };
-    let (k, v) = arg
-        .split_once('=')
-        .ok_or_else(|| err("expected key=value, e.g. preload_n=0.005"))?;
-    let key: Vec<String> = k.trim().split('.').map(|p| p.trim().to_string()).collect();
-    if key
-        .iter()
-        .any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
-    {
-        return Err(err("the key must be dotted words of letters, digits and _, e.g. suspension.stiffness_n_per_m"));
-    }
-    if key[0] == "cases" || key[0] == "label" {
-        return Err(err(
-            "`cases` and `label` cannot be set; --set applies to every case",
-        ));
-    }
-    let v = v.trim();
-    // Exactly one TOML value: a comment or a second line would be read as more than the value
-    // (`preload_n=2e-3 # ...`, `preload_n=5e-3\nx=1`).
-    let value = match v.parse::<Value>() {
-        Ok(value) => value,
-        Err(_) if !v.is_empty() && !v.contains(['"', '\'', '[', ']', '{', '}', '=', '#', '\n', '\r']) => {
-            Value::String(v.to_string())
-        }
-        Err(_) if toml::from_str::<Table>(&format!("v = {v}")).is_ok() => {
-            return Err(err(
-                "the value holds more than one TOML value (a comment or a second line); give one value, e.g. preload_n=0.005",
-            ))
-        }
-        Err(e) => {
-            return Err(err(&format!(
-                "the value is not valid TOML: {}",
-                e.message()
-            )))
-        }
-    };
-    Ok(Override {
-        arg: arg.to_string(),
-        key,
-        value,
-    })
 }
 
 /// Reads and validates a scenario file.
@@ -582,34 +522,6 @@ mod tests {
         assert_eq!(
             length(chirp, &["excitation.periods=3"]).unwrap(),
             (3.0, Some(0.05))
-        );
-    }
-
-    #[test]
-    fn a_set_value_is_one_value_never_a_comment_or_a_second_line() {
-        for arg in [
-            "preload_n=2e-3#=1",
-            "preload_n=2e-3 # note",
-            "preload_n = 5e-3\nx=1",
-        ] {
-            let e = parse_override(arg).unwrap_err().to_string();
-            assert!(e.contains("more than one TOML value"), "{arg}: {e}");
-        }
-        assert_eq!(
-            parse_override("preload_n=2e-3").unwrap().value,
-            Value::Float(2e-3)
-        );
-        assert_eq!(
-            parse_override("contact=layer").unwrap().value,
-            Value::String("layer".into())
-        );
-        assert_eq!(
-            parse_override("description=\"a # b\"").unwrap().value,
-            Value::String("a # b".into())
-        );
-        assert_eq!(
-            parse_override("description=my left ear").unwrap().value,
-            Value::String("my left ear".into())
         );
     }
 }

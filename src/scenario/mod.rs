@@ -6,7 +6,7 @@ pub mod keys;
 mod layers;
 pub mod load;
 pub mod locate;
-mod set_value;
+pub mod set_value;
 mod sound;
 pub mod study_rules;
 mod suggest;
@@ -14,9 +14,7 @@ pub mod types;
 pub mod validate;
 
 pub use error::{Origin, ScenarioError, Violation};
-pub use load::{
-    load_file, load_str, load_str_interruptible, load_str_with, parse_override, Case, ScenarioSet,
-};
-pub use set_value::set_argument;
+pub use load::{load_file, load_str, load_str_interruptible, load_str_with, Case, ScenarioSet};
+pub use set_value::{parse_override, set_argument, Override};
 pub use types::Scenario;
 pub use validate::{validate, Validated};

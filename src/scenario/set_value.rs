@@ -1,14 +1,77 @@
-//! A `--set` argument from a typed value (the Python bindings' `set=`): the key is looked up
-//! in the registry ([`super::keys`]) before any text is formed, the value is checked against
-//! the key's kind, and the argument is written as `key=<TOML value>`, which
-//! [`super::parse_override`] reads back to the same key and value.
+//! `--set key=value` arguments: read from the command line's text ([`parse_override`]: the key
+//! dotted words, the value one TOML value), or formed from a typed value (the Python
+//! bindings' `set=`, [`set_argument`]): the key is looked up in the registry
+//! ([`super::keys`]) before any text is formed, the value is checked against the key's kind,
+//! and the argument is written as `key=<TOML value>`, which [`parse_override`] reads back to
+//! the same key and value.
 //!
 //! So a key is a key: `"preload_n=2e-3#"` or `"preload_n = 5e-3\nx"` is refused by name,
 //! never joined into text that parses as something else.
 
 use super::error::ScenarioError;
 use super::keys::{self, Kind};
-use toml::Value;
+use toml::{Table, Value};
+
+/// A parsed `--set key=value`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// The argument as given.
+    pub arg: String,
+    /// Dotted key.
+    pub key: Vec<String>,
+    /// Value (TOML; bare words are strings).
+    pub value: Value,
+}
+
+/// Parses `key=value`; the value is read as one TOML value (`1e-3`, `true`, `[1, 2]`,
+/// `"text"`; a comment or a second line is refused), and a bare word that is not TOML is taken
+/// as a string (`contact=layer`).
+pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
+    let err = |m: &str| ScenarioError::SetArgument {
+        arg: arg.to_string(),
+        message: m.to_string(),
+    };
+    let (k, v) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected key=value, e.g. preload_n=0.005"))?;
+    let key: Vec<String> = k.trim().split('.').map(|p| p.trim().to_string()).collect();
+    if key
+        .iter()
+        .any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+    {
+        return Err(err("the key must be dotted words of letters, digits and _, e.g. suspension.stiffness_n_per_m"));
+    }
+    if key[0] == "cases" || key[0] == "label" {
+        return Err(err(
+            "`cases` and `label` cannot be set; --set applies to every case",
+        ));
+    }
+    let v = v.trim();
+    // Exactly one TOML value: a comment or a second line would be read as more than the value
+    // (`preload_n=2e-3 # ...`, `preload_n=5e-3\nx=1`).
+    let value = match v.parse::<Value>() {
+        Ok(value) => value,
+        Err(_) if !v.is_empty() && !v.contains(['"', '\'', '[', ']', '{', '}', '=', '#', '\n', '\r']) => {
+            Value::String(v.to_string())
+        }
+        Err(_) if toml::from_str::<Table>(&format!("v = {v}")).is_ok() => {
+            return Err(err(
+                "the value holds more than one TOML value (a comment or a second line); give one value, e.g. preload_n=0.005",
+            ))
+        }
+        Err(e) => {
+            return Err(err(&format!(
+                "the value is not valid TOML: {}",
+                e.message()
+            )))
+        }
+    };
+    Ok(Override {
+        arg: arg.to_string(),
+        key,
+        value,
+    })
+}
 
 /// How deep a value may nest: a list of tables of scalars (`rwsim.long_term_branches`).
 const MAX_DEPTH: usize = 2;
@@ -41,7 +104,7 @@ pub fn set_argument(key: &str, value: &Value) -> Result<String, ScenarioError> {
     let value = typed(k.kind, value, 0).map_err(err)?;
     let arg = format!("{key}={value}");
     // What is written must read back as itself: the key and the value, nothing more.
-    match super::parse_override(&arg) {
+    match parse_override(&arg) {
         Ok(o) if o.key.join(".") == key && o.value == value => Ok(arg),
         _ => Err(err(format!(
             "the value {value} does not read back as itself from `--set` text"
@@ -217,7 +280,7 @@ mod tests {
             "description",
             Value::String("an ear \u{1F600} # not a comment".into()),
         );
-        let back = super::super::parse_override(&emoji).unwrap();
+        let back = parse_override(&emoji).unwrap();
         assert_eq!(
             back.value.as_str(),
             Some("an ear \u{1F600} # not a comment")
@@ -237,5 +300,33 @@ mod tests {
         );
         let nested = Value::Array(vec![Value::Array(vec![Value::Float(1.0)])]);
         assert!(bad("frequencies.list_hz", nested).contains("list of numbers"));
+    }
+
+    #[test]
+    fn a_set_value_is_one_value_never_a_comment_or_a_second_line() {
+        for arg in [
+            "preload_n=2e-3#=1",
+            "preload_n=2e-3 # note",
+            "preload_n = 5e-3\nx=1",
+        ] {
+            let e = parse_override(arg).unwrap_err().to_string();
+            assert!(e.contains("more than one TOML value"), "{arg}: {e}");
+        }
+        assert_eq!(
+            parse_override("preload_n=2e-3").unwrap().value,
+            Value::Float(2e-3)
+        );
+        assert_eq!(
+            parse_override("contact=layer").unwrap().value,
+            Value::String("layer".into())
+        );
+        assert_eq!(
+            parse_override("description=\"a # b\"").unwrap().value,
+            Value::String("a # b".into())
+        );
+        assert_eq!(
+            parse_override("description=my left ear").unwrap().value,
+            Value::String("my left ear".into())
+        );
     }
 }

@@ -26,11 +26,27 @@ pub(super) fn implausible_chunk(h: &mcap::records::ChunkHeader, compressed: u64)
         .then(|| format!("a chunk claims {size} bytes uncompressed from {compressed}"))
 }
 
+/// Why a chunk or an attachment is skipped, in words ("CRC 1a2b3c4d where it stores ...").
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Damage(String);
+
+impl std::fmt::Display for Damage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl From<String> for Damage {
+    fn from(s: String) -> Self {
+        Self(s)
+    }
+}
+
 /// A chunk's records, uncompressed, checked against its size and CRC.
 pub(super) fn uncompressed(
     h: &mcap::records::ChunkHeader,
     records: &[u8],
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, Damage> {
     let size = h.uncompressed_size;
     let data = match h.compression.as_str() {
         "" => records.to_vec(),
@@ -44,27 +60,27 @@ pub(super) fn uncompressed(
                 .map_err(|e| format!("its lz4 data does not decompress: {e}"))?;
             out
         }
-        other => return Err(format!("unknown compression \"{other}\"")),
+        other => return Err(Damage(format!("unknown compression \"{other}\""))),
     };
     if data.len() as u64 != size {
-        return Err(format!(
+        return Err(Damage(format!(
             "it holds {} bytes uncompressed where it claims {size}",
             data.len()
-        ));
+        )));
     }
     let saved = h.uncompressed_crc;
     let actual = crc32fast::hash(&data);
     if saved != 0 && actual != saved {
-        return Err(format!(
+        return Err(Damage(format!(
             "CRC {actual:08x} where it stores {saved:08x}; its messages are skipped"
-        ));
+        )));
     }
     Ok(data)
 }
 
 /// An attachment's CRC: the CRC-32 of the record's fields before it; also that its fields fit
 /// the record (which [`mcap::parse_record`] assumes of the CRC's 4 bytes).
-pub(super) fn attachment_crc(body: &[u8]) -> Result<(), String> {
+pub(super) fn attachment_crc(body: &[u8]) -> Result<(), Damage> {
     let mut f = Fields(body, 0);
     f.take(16)?;
     f.bytes(4)?;
@@ -74,9 +90,9 @@ pub(super) fn attachment_crc(body: &[u8]) -> Result<(), String> {
     let saved = f.uint(4)? as u32;
     let actual = crc32fast::hash(&body[..covered]);
     if saved != 0 && saved != actual {
-        return Err(format!(
+        return Err(Damage(format!(
             "CRC {actual:08x} where it stores {saved:08x}; it is skipped"
-        ));
+        )));
     }
     Ok(())
 }
