@@ -506,8 +506,8 @@ def _tables(
     max_bytes: Optional[int] = None,
 ) -> Tuple[Dict[str, Any], Dict[str, Dict[str, Any]]]:
     """The recording's tables, streamed by rwsim (``_rwsim.read_tables``): its information,
-    and per topic its schema and columns (``log_time_ns`` first), numbers as float arrays made
-    straight from rwsim's bytes, the rest as object arrays."""
+    and per topic its schema and columns (``log_time_ns`` first), numbers as float arrays over
+    rwsim's bytes, the rest as object arrays."""
     info, tables = _rwsim.read_tables(path, topics, time_range_s, max_bytes)
     out: Dict[str, Dict[str, Any]] = {}
     # Each column's bytes are let go once its array is made, so that the bytes and the arrays
@@ -515,13 +515,15 @@ def _tables(
     tables.reverse()
     while tables:
         topic, schema, times, columns = tables.pop()
-        cols: Dict[str, Any] = {"log_time_ns": np.frombuffer(times, dtype="<i8").copy()}
+        # rwsim hands numbers over as bytearrays in native byte order: the arrays wrap them
+        # (writable, no copy).
+        cols: Dict[str, Any] = {"log_time_ns": np.frombuffer(times, dtype=np.int64)}
         del times
         columns.reverse()
         while columns:
             name, kind, data = columns.pop()
             if kind == "f8":
-                cols[name] = np.frombuffer(data, dtype="<f8").copy()
+                cols[name] = np.frombuffer(data, dtype=np.float64)
             else:
                 cols[name] = _objects(json.loads(data))
             del data

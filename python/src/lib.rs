@@ -423,15 +423,15 @@ fn scenario_text(head: &rwsim::record::walk::Head) -> Option<String> {
         .and_then(|(_, d)| String::from_utf8(d.clone()).ok())
 }
 
-/// One column for Python: its name, its kind (`f8`: little-endian doubles; `json`: a JSON
-/// list) and its bytes.
-type PyColumn = (String, &'static str, Py<pyo3::types::PyBytes>);
+/// One column for Python: its name, its kind (`f8`: doubles in native byte order; `json`: a
+/// JSON list) and its bytes (a `bytearray`).
+type PyColumn = (String, &'static str, Py<PyAny>);
 
 /// The tables of a recording, streamed ([`rwsim::record::columns`]): the JSON text of
 /// `{"metadata", "scenario", "complete", "stopped", "crc_failures"}`, and per topic its
-/// schema, its log times (little-endian int64 bytes) and its columns. `max_bytes`: the most
-/// the tables may hold (default: a quarter of the memory available, as Python's arrays
-/// and frames copy them).
+/// schema, its log times (int64 in native byte order) and its columns, each a `bytearray`
+/// that numpy wraps without a copy. `max_bytes`: the most the tables may hold (default: a
+/// quarter of the memory available).
 #[pyfunction]
 #[pyo3(signature = (path, topics=None, time_range_s=None, max_bytes=None))]
 #[allow(clippy::type_complexity)]
@@ -441,10 +441,7 @@ fn read_tables(
     topics: Option<Vec<String>>,
     time_range_s: Option<(f64, f64)>,
     max_bytes: Option<u64>,
-) -> PyResult<(
-    String,
-    Vec<(String, String, Py<pyo3::types::PyBytes>, Vec<PyColumn>)>,
-)> {
+) -> PyResult<(String, Vec<(String, String, Py<PyAny>, Vec<PyColumn>)>)> {
     use rwsim::record::columns::{Column, ColumnsError, Selection};
     if let Some((a, b)) = time_range_s {
         if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b) {
@@ -473,21 +470,20 @@ fn read_tables(
         "stopped": t.end.cut,
         "crc_failures": t.head.crc_failures,
     }))?;
-    let bytes = |b: &[u8]| pyo3::types::PyBytes::new(py, b).unbind();
+    // Numbers as a bytearray in native byte order, which numpy wraps without a copy (a
+    // writable array); each column's vector is freed once it is copied.
+    let bytes = |b: &[u8]| pyo3::types::PyByteArray::new(py, b).into_any().unbind();
     let mut tables = Vec::new();
     for (topic, table) in t.tables {
         let times: Vec<u8> = table
             .log_time_ns
             .iter()
-            .flat_map(|t| (*t as i64).to_le_bytes())
+            .flat_map(|t| (*t as i64).to_ne_bytes())
             .collect();
         let mut columns = Vec::new();
         for (name, c) in table.columns {
             let column = match c {
-                Column::Numbers(v) => {
-                    let b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
-                    (name, "f8", bytes(&b))
-                }
+                Column::Numbers(v) => (name, "f8", bytes(bytemuck::cast_slice(&v))),
                 Column::Values(v) => (
                     name,
                     "json",

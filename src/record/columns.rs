@@ -40,6 +40,7 @@ impl Column {
     fn push(&mut self, v: Value) -> usize {
         match (&mut *self, v.as_f64()) {
             (Self::Numbers(n), Some(x)) if !v.is_boolean() => {
+                grow(n);
                 n.push(x);
                 8
             }
@@ -52,10 +53,21 @@ impl Column {
             }
             (Self::Values(values), _) => {
                 let added = value_bytes(&v);
+                grow(values);
                 values.push(v);
                 added
             }
         }
+    }
+}
+
+/// Room for the next value of a full column: a quarter more (at least 1024 values), not
+/// Vec's doubling, so that the columns hold at most about 1.25 times their values (with
+/// doubling, a read held up to twice the arrays it returns; glibc grows a large block in
+/// place, by remapping).
+fn grow<T>(v: &mut Vec<T>) {
+    if v.len() == v.capacity() {
+        v.reserve_exact((v.len() / 4).max(1024));
     }
 }
 
@@ -96,6 +108,7 @@ impl Table {
     /// it adds.
     fn push(&mut self, log_time: u64, message: Value) -> usize {
         let rows = self.log_time_ns.len();
+        grow(&mut self.log_time_ns);
         self.log_time_ns.push(log_time);
         let fields = match message {
             Value::Object(o) => o,
