@@ -73,7 +73,7 @@ pub fn parse_override(arg: &str) -> Result<Override, ScenarioError> {
     })
 }
 
-/// How deep a value may nest: a list of tables of scalars (`rwsim.long_term_branches`).
+/// How deep a value may nest: a list of tables of scalars (`rwm.long_term_branches`).
 const MAX_DEPTH: usize = 2;
 
 /// `key=value` for `key` set to `value`, or why not (the error names the key and what it
