@@ -67,9 +67,10 @@ pub(super) fn with_sources(e: &(dyn std::error::Error + 'static)) -> String {
 }
 
 /// The MCAP writer of a new recording at `path` (its folder made where missing): zstd at its
-/// fastest level, single-threaded (on the writer thread; zstd's own threads made the default
-/// run slower: 31.9 ms against 24.4 ms), since compression is most of the recording's cost;
-/// chunks closed by `Encoder::write` every CHUNK_BYTES, which also flushes them.
+/// fastest level, single-threaded on the writer thread (compression is most of the
+/// recording's cost; the level, the chunk size and the threads are measured in
+/// docs/PERFORMANCE.md); chunks closed by `Encoder::write` every CHUNK_BYTES, which also
+/// flushes them.
 fn open_writer(path: &std::path::Path) -> Result<mcap::Writer<Committed<File>>, FileError> {
     let e = |m: &dyn std::fmt::Display| FileError::failed(path, m.to_string());
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -588,10 +589,9 @@ impl Encoder {
 const BATCH: usize = 32;
 
 /// Batches queued for the writer thread at most, beside the one it encodes: the integration
-/// runs ahead while the writer compresses a finished chunk (one batch in flight made the two
-/// threads wait for each other: the default run 25-29 ms against 22-24 ms, the x10 run 180
-/// against 145 ms), and a killed run loses at most these, about 300 samples, besides the chunk
-/// being written.
+/// runs ahead while the writer compresses a finished chunk (with one batch in flight the two
+/// threads waited for each other: docs/PERFORMANCE.md, "The queue to the writer"), and a
+/// killed run loses at most these, about 300 samples, besides the chunk being written.
 const IN_FLIGHT: usize = 8;
 
 /// What the observer hands to the writer thread.
