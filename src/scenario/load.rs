@@ -255,10 +255,9 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
         ));
     };
     let mut out: Vec<(String, Table)> = Vec::new();
-    // Each case's header line, and the labels and file names taken so far, found once (a file
-    // of 16 000 cases took 16 s when each case searched the text and the labels before it).
+    // Each case's header line, and the file names taken so far, found once (a file of 16 000
+    // cases took 16 s when each case searched the text and the labels before it).
     let headers = case_lines(src.text);
-    let mut labels = std::collections::HashSet::new();
     let mut slugs = std::collections::HashMap::new();
     for (i, item) in items.into_iter().enumerate() {
         let at = headers.get(i).copied();
@@ -279,20 +278,15 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
                 ))
             }
         };
-        if labels.contains(&label) {
-            return Err(src.error(
-                at,
-                &format!("cases[{i}].label"),
-                format!("the label \"{label}\" is used twice; labels name recordings and columns, so they must differ"),
-            ));
-        }
+        // Equal labels have equal file names: one map of the names taken finds both.
         let slug = label_slug(&label);
         if let Some(other) = slugs.get(&slug) {
-            return Err(src.error(
-                at,
-                &format!("cases[{i}].label"),
-                format!("the labels \"{other}\" and \"{label}\" give the same file name (\"{slug}\"): recordings are named by label, so labels must differ in more than case and punctuation"),
-            ));
+            let message = if *other == label {
+                format!("the label \"{label}\" is used twice; labels name recordings and columns, so they must differ")
+            } else {
+                format!("the labels \"{other}\" and \"{label}\" give the same file name (\"{slug}\"): recordings are named by label, so labels must differ in more than case and punctuation")
+            };
+            return Err(src.error(at, &format!("cases[{i}].label"), message));
         }
         if t.contains_key("cases") {
             return Err(src.error(
@@ -301,7 +295,6 @@ fn case_list(src: &Source, v: Value) -> Result<Vec<(String, Table)>, ScenarioErr
                 "cases cannot be nested".into(),
             ));
         }
-        labels.insert(label.clone());
         slugs.insert(slug, label.clone());
         out.push((label, t));
     }
