@@ -244,6 +244,8 @@ struct Encoder {
     contact_keys: Vec<[String; 4]>,
     /// Indices of the states on `/state`.
     recorded: Vec<usize>,
+    /// `/display`'s fields after `t_s` (name, protobuf number), when it is recorded.
+    display_fields: Vec<(String, u32)>,
     options: RecordOptions,
     /// `foxglove.SceneUpdate`, when `/scene` is protobuf.
     scene_update: Option<prost_reflect::MessageDescriptor>,
@@ -316,11 +318,23 @@ impl Encoder {
         } = channels(tm);
         let mut channels =
             register(&mut w, &defs, options.encoding).map_err(|x| e(&with_sources(&x)))?;
+        let mut display_fields = Vec::new();
         if options.scene.is_some() {
             let (scene, tf) =
                 register_scene(&mut w, options.encoding).map_err(|x| e(&with_sources(&x)))?;
             channels.insert("/scene", scene);
             channels.insert("/tf", tf);
+            let names: Vec<&str> = tm.contact_defs().iter().map(|c| c.name).collect();
+            let display = super::display::channel(&names, super::schema::TIME);
+            display_fields = display
+                .flat
+                .iter()
+                .flat_map(|f| &f.fields[1..])
+                .map(|f| (f.name.clone(), f.number))
+                .collect();
+            channels.extend(
+                register(&mut w, &[display], options.encoding).map_err(|x| e(&with_sources(&x)))?,
+            );
         }
         attach(
             &mut w,
@@ -351,6 +365,7 @@ impl Encoder {
             unflushed: 0,
             contact_keys,
             recorded,
+            display_fields,
             options,
             scene_update: (options.scene.is_some() && options.encoding == Encoding::Protobuf)
                 .then(super::proto::scene_update),
@@ -471,6 +486,9 @@ impl Encoder {
             Encoding::Json => self.sample_json(s, absolute),
             Encoding::Protobuf => self.sample_protobuf(s, absolute),
         }
+        if self.options.scene.is_some() {
+            self.display(s, &absolute);
+        }
         if let Some(sc) = self.options.scene {
             if s.grid_index.is_none_or(|k| k.is_multiple_of(sc.every)) {
                 let modes: Vec<crate::system::Mode> = s.contacts().iter().map(|c| c.mode).collect();
@@ -495,6 +513,39 @@ impl Encoder {
                 }
             }
         }
+    }
+
+    /// `/display` of `s` ([`super::display`]) in the recording's encoding, its fields named
+    /// and numbered as its schema declares them.
+    fn display(&mut self, s: &Sample<{ state::N }>, absolute: &[f64; 5]) {
+        let mut contacts = [(0.0, 0.0); crate::system::MAX_CONTACTS];
+        for (d, c) in contacts.iter_mut().zip(s.contacts()) {
+            *d = (c.lambda_n, c.gap_m);
+        }
+        let k = s.contacts().len();
+        let (v, n) = super::display::values(&contacts[..k], s.input_n, absolute);
+        let fields = std::mem::take(&mut self.display_fields);
+        match self.options.encoding {
+            Encoding::Protobuf => self.encode("/display", s.t_s, |_, b| {
+                wire::double(b, T_NUMBER, s.t_s);
+                for ((_, number), &x) in fields.iter().zip(&v[..n]) {
+                    wire::double(b, *number, x);
+                }
+            }),
+            Encoding::Json => {
+                let mut named = [("", 0.0); 8];
+                for (f, ((name, _), &x)) in named.iter_mut().zip(fields.iter().zip(&v[..n])) {
+                    *f = (name.as_str(), x);
+                }
+                let flat = Flat {
+                    t_s: s.t_s,
+                    strings: &[],
+                    fields: &named[..n],
+                };
+                self.write("/display", s.t_s, &flat);
+            }
+        }
+        self.display_fields = fields;
     }
 
     /// `/state`, `/contact` and `/excitation` of `s` as protobuf: each field in the order of

@@ -147,7 +147,7 @@ fn double(name: &str, number: u32, description: String) -> Field {
     }
 }
 
-const TIME: &str = "simulated time from the start of the run [s] (log_time is this plus the recording's start time)";
+pub(super) const TIME: &str = "simulated time from the start of the run [s] (log_time is this plus the recording's start time)";
 
 /// The JSON schema of a flat message: every field required, a number or (a contact's mode)
 /// one of [`MODES`].
@@ -169,7 +169,11 @@ fn json_schema(s: &FlatSchema) -> Vec<u8> {
 }
 
 /// The flat channel `topic` of `s`.
-fn flat(topic: &'static str, schema_name: &'static str, s: FlatSchema) -> ChannelDef {
+pub(super) fn flat_channel(
+    topic: &'static str,
+    schema_name: &'static str,
+    s: FlatSchema,
+) -> ChannelDef {
     ChannelDef {
         topic,
         schema_name,
@@ -196,13 +200,13 @@ pub fn channels(tm: &TimeModel) -> Channels {
         ],
     };
     let defs = vec![
-        flat("/state", "rwsim.State", state_schema(&recorded)),
-        flat(
+        flat_channel("/state", "rwsim.State", state_schema(&recorded)),
+        flat_channel(
             "/contact",
             "rwsim.Contact",
             contact_schema(tm, &contact_keys),
         ),
-        flat("/excitation", "rwsim.Excitation", excitation),
+        flat_channel("/excitation", "rwsim.Excitation", excitation),
         ChannelDef {
             topic: "/events",
             schema_name: "rwsim.Event",

@@ -1,5 +1,6 @@
-//! What Foxglove is shown: the shipped layout (`recordings/foxglove-layout.json`) names only
-//! panels that it lays out and message paths that exist in a recording with `/scene`; `/scene`
+//! What Foxglove is shown: each shipped layout (`recordings/foxglove-layout*.json`) names only
+//! panels that it lays out and message paths that exist in a recording of its job with
+//! `/scene`; `/display` is the SI channels scaled to the units the plots label; `/scene`
 //! carries Foxglove's official schema and draws the chain where the state says, in a frame that
 //! `/tf` declares; the start-time
 //! key moves log_time and every stamp with it, and `inspect` still reports simulated time.
@@ -68,8 +69,14 @@ fn read(path: &Path) -> Topics {
 
 /// Runs the default case with `sets` (each a `--set` argument) into `name` and reads it back.
 fn record(name: &str, sets: &[&str]) -> (std::path::PathBuf, Topics) {
-    let out = dir().join(name);
-    let mut args = vec!["run".to_string()];
+    record_job(&["run"], name, sets)
+}
+
+/// Runs `job` (a subcommand and its scenario) with `sets` into `name` and reads it back (the
+/// last case's file when the job writes one per case).
+fn record_job(job: &[&str], name: &str, sets: &[&str]) -> (std::path::PathBuf, Topics) {
+    let mut out = dir().join(name);
+    let mut args: Vec<String> = job.iter().map(|s| s.to_string()).collect();
     for s in sets {
         args.extend(["--set".to_string(), s.to_string()]);
     }
@@ -77,6 +84,24 @@ fn record(name: &str, sets: &[&str]) -> (std::path::PathBuf, Topics) {
     let a: Vec<&str> = args.iter().map(String::as_str).collect();
     let (_, err, code) = rwsim(&a);
     assert_eq!(code, Some(0), "{err}");
+    if !out.exists() {
+        // One file per case: `<stem>-<label>.mcap`; the last of them.
+        let stem = name.trim_end_matches(".mcap");
+        let mut cases: Vec<_> = std::fs::read_dir(dir())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .starts_with(&format!("{stem}-"))
+            })
+            .collect();
+        cases.sort();
+        out = cases
+            .pop()
+            .unwrap_or_else(|| panic!("{job:?} wrote no {name}"));
+    }
     let topics = read(&out);
     (out, topics)
 }
@@ -94,16 +119,42 @@ fn leaves(v: &Value, out: &mut BTreeSet<String>) {
     }
 }
 
+/// The shipped layouts and the job each is for (docs/TIME_DOMAIN.md).
+const LAYOUTS: [(&str, &[&str]); 3] = [
+    ("foxglove-layout.json", &["run"]),
+    (
+        "foxglove-layout-sound.json",
+        &["run", "scenarios/audio-speech.toml"],
+    ),
+    (
+        "foxglove-layout-creep.json",
+        &["creep", "scenarios/creep.toml"],
+    ),
+];
+
 #[test]
-fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
-    let layout: Value = serde_json::from_str(
-        &std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/foxglove-layout.json"),
+fn the_shipped_layouts_show_only_what_a_recording_of_their_job_has() {
+    for (file, job) in LAYOUTS {
+        let layout: Value = serde_json::from_str(
+            &std::fs::read_to_string(
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("recordings")
+                    .join(file),
+            )
+            .unwrap(),
         )
-        .unwrap(),
-    )
-    .unwrap();
-    let (_, topics) = record("layout.mcap", &["recording.scene=true"]);
+        .unwrap();
+        let (_, topics) = record_job(
+            job,
+            &format!("layout-{file}.mcap"),
+            &["recording.scene=true"],
+        );
+        layout_shows(&layout, &topics);
+    }
+}
+
+/// Every panel of `layout` is laid out and configured, and names what `topics` have.
+fn layout_shows(layout: &Value, topics: &Topics) {
     let config = layout["configById"].as_object().unwrap();
     let mut laid_out = BTreeSet::new();
     leaves(&layout["layout"], &mut laid_out);
@@ -141,7 +192,7 @@ fn the_shipped_layout_shows_only_what_a_recording_with_a_scene_has() {
                 for t in c["topics"].as_object().unwrap().keys() {
                     assert_eq!(topics[t].0, "foxglove.SceneUpdate");
                 }
-                three_d_frames(c, &topics);
+                three_d_frames(c, topics);
             }
             "RawMessages" => {
                 assert!(topics.contains_key(c["topicPath"].as_str().unwrap()));
@@ -193,6 +244,51 @@ fn three_d_frames(c: &Value, topics: &Topics) {
             "the axes of frame `{f}` are drawn"
         );
     }
+}
+
+/// `/display` is `/contact`, `/excitation` and `/state` at the same log time, in µN and nm.
+#[test]
+fn the_display_channel_is_the_si_channels_in_micronewtons_and_nanometres() {
+    let (_, topics) = record("display.mcap", &["recording.scene=true"]);
+    let by_time = |topic: &str| -> BTreeMap<u64, &Value> {
+        topics[topic].2.iter().map(|(t, v)| (*t, v)).collect()
+    };
+    let (contact, excitation, state) = (
+        by_time("/contact"),
+        by_time("/excitation"),
+        by_time("/state"),
+    );
+    let display = &topics["/display"].2;
+    assert_eq!(
+        display.len(),
+        topics["/state"].2.len(),
+        "one with every sample"
+    );
+    let pairs = [
+        ("rwm_lambda_un", &contact, "rwm_lambda_n", 1e6),
+        ("rwm_gap_nm", &contact, "rwm_gap_m", 1e9),
+        ("fe_un", &excitation, "fe_n", 1e6),
+        ("y_s_nm", &state, "y_s_m", 1e9),
+        ("y_cf_nm", &state, "y_cf_m", 1e9),
+        ("y_h_nm", &state, "y_h_m", 1e9),
+    ];
+    let mut moved = BTreeSet::new();
+    for (t, d) in display {
+        for (field, source, si, factor) in pairs {
+            // protobuf leaves a 0 out; the decoded message has it as absent.
+            let got = d.get(field).and_then(Value::as_f64).unwrap_or(0.0);
+            let want = source[t].get(si).and_then(Value::as_f64).unwrap_or(0.0) * factor;
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "{field} at {t} ns: {got} vs {si} x {factor} = {want}"
+            );
+            if got.abs() > 1.0 {
+                moved.insert(field);
+            }
+        }
+    }
+    // Every plotted value is more than one unit somewhere: none draws flat on a 0..0.001 axis.
+    assert_eq!(moved.len(), pairs.len(), "{moved:?}");
 }
 
 #[test]

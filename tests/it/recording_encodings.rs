@@ -87,7 +87,8 @@ fn agree(p: &Read, j: &Read) {
             (jschema_enc.as_str(), jmsg_enc.as_str()),
             ("jsonschema", "json")
         );
-        let dense = ["/state", "/contact", "/excitation", "/scene"].contains(&topic.as_str());
+        let dense =
+            ["/state", "/contact", "/excitation", "/display", "/scene"].contains(&topic.as_str());
         let expected = if dense {
             ("protobuf", "protobuf")
         } else {
