@@ -44,3 +44,4 @@ mod signals;
 mod transient;
 mod untrusted;
 mod verify;
+mod viewer;
