@@ -3,7 +3,8 @@
 //! after onset). Target (issue 3): 20 ms or less.
 //! - `simulate`: the integration alone, observed by an in-memory capture;
 //! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included (protobuf, the
-//!   default, and JSON).
+//!   default, and JSON; and with `recording.scene = true`, the viewer's `/scene`, `/tf` and
+//!   `/display`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rwsim::analysis::prepare::{simulate_ear, transient_settings};
@@ -71,17 +72,23 @@ fn default_run(c: &mut Criterion) {
     group.bench_function("run_case with MCAP", |b| {
         b.iter(|| std::hint::black_box(run_case(&set, case, &out).unwrap()))
     });
-    // The same job recorded in the JSON encoding (recording.encoding = "json").
-    let json = rwsim::scenario::load_str(
-        "liftoff.toml",
-        rwsim::DEFAULT_RUN_SCENARIO,
-        &["recording.encoding=json".to_string()],
-    )
-    .unwrap();
-    let out_json = std::env::temp_dir().join("rwsim-bench-default-json.mcap");
-    group.bench_function("run_case with MCAP, JSON encoding", |b| {
-        b.iter(|| std::hint::black_box(run_case(&json, &json.cases[0], &out_json).unwrap()))
-    });
+    // The same job recorded in the JSON encoding (recording.encoding = "json"), and with the
+    // viewer's channels (a /scene frame at each of the 2593 samples).
+    for (name, set) in [
+        (
+            "run_case with MCAP, JSON encoding",
+            "recording.encoding=json",
+        ),
+        ("run_case with MCAP and scene", "recording.scene=true"),
+    ] {
+        let variant =
+            rwsim::scenario::load_str("liftoff.toml", rwsim::DEFAULT_RUN_SCENARIO, &[set.into()])
+                .unwrap();
+        let out = std::env::temp_dir().join(format!("rwsim-bench-{}.mcap", set.replace('=', "-")));
+        group.bench_function(name, |b| {
+            b.iter(|| std::hint::black_box(run_case(&variant, &variant.cases[0], &out).unwrap()))
+        });
+    }
     group.finish();
 }
 

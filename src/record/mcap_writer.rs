@@ -128,14 +128,19 @@ fn register(
     Ok(channels)
 }
 
-/// Adds `/scene` (`foxglove.SceneUpdate`, Foxglove's official schema in `encoding`) and its
-/// `/tf` (`foxglove.FrameTransform`, JSON, one message with each frame); their ids.
+/// Adds `/scene` (`foxglove.SceneUpdate`, Foxglove's official schema in `encoding`: the
+/// Foxglove SDK's descriptor set, or the vendored JSON schema) and its `/tf`
+/// (`foxglove.FrameTransform`, JSON, one message with each frame); their ids.
 fn register_scene(
     w: &mut mcap::Writer<Committed<File>>,
     encoding: Encoding,
 ) -> Result<(u16, u16), mcap::McapError> {
+    use foxglove::Encode;
+    let descriptors = foxglove::messages::SceneUpdate::get_schema()
+        .expect("the SDK names the schema of its messages")
+        .data;
     let (schema_encoding, schema, message_encoding) = match encoding {
-        Encoding::Protobuf => ("protobuf", super::proto::SCENE_UPDATE, "protobuf"),
+        Encoding::Protobuf => ("protobuf", descriptors.as_ref(), "protobuf"),
         Encoding::Json => ("jsonschema", super::scene::SCHEMA, "json"),
     };
     let sid = w.add_schema("foxglove.SceneUpdate", schema_encoding, schema)?;
@@ -247,8 +252,6 @@ struct Encoder {
     /// `/display`'s fields after `t_s` (name, protobuf number), when it is recorded.
     display_fields: Vec<(String, u32)>,
     options: RecordOptions,
-    /// `foxglove.SceneUpdate`, when `/scene` is protobuf.
-    scene_update: Option<prost_reflect::MessageDescriptor>,
 }
 
 /// What a recording holds beyond the trajectory, and its time axis.
@@ -367,8 +370,6 @@ impl Encoder {
             recorded,
             display_fields,
             options,
-            scene_update: (options.scene.is_some() && options.encoding == Encoding::Protobuf)
-                .then(super::proto::scene_update),
         })
     }
 
@@ -504,12 +505,13 @@ impl Encoder {
                 // time it seeks to (one at t = 0 is not found at the end): one with each frame.
                 let tf = super::tf::transform(self.log_time_ns(s.t_s));
                 self.write("/tf", s.t_s, &tf);
-                match &self.scene_update {
-                    None => self.write("/scene", s.t_s, &f),
-                    Some(d) => match super::proto::dynamic::from_json(d, &f) {
-                        Ok(b) => self.put("/scene", s.t_s, b),
-                        Err(x) => self.error = Some(format!("a /scene frame: {x}")),
-                    },
+                match self.options.encoding {
+                    Encoding::Json => self.write("/scene", s.t_s, &super::scene::json(&f)),
+                    // The SDK's message is a prost message: its wire form, which a growing
+                    // Vec always takes (`encode` would only add a capacity check).
+                    Encoding::Protobuf => {
+                        self.encode("/scene", s.t_s, |_, b| prost::Message::encode_raw(&f, b))
+                    }
                 }
             }
         }

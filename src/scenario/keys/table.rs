@@ -628,15 +628,16 @@ pub static KEYS: &[Key] = &[
         Kind::Count,
         "-",
         Range::closed(1.0, 1e12),
-        "/scene frames of one run (about 300 bytes and 0.7 ms each): a run with recording.scene that would write more (duration x frame rate) is refused",
+        "/scene frames of one run (about 300 bytes each): a run with recording.scene that would write more (duration x frame rate) is refused",
     ),
     // [recording]
     Key::new(
         "recording.start_time_unix_s",
         Kind::Count,
         "s",
-        // Up to 2286-11-20, so that log_time in ns fits its 64 bits.
-        Range::closed(0.0, 1e10),
+        // Up to 2105-12-11, so that a stamp's seconds, plus a run of up to 1e5 s, fit the
+        // uint32 of Foxglove's time (the SDK's `Timestamp` on /scene and /tf).
+        Range::closed(0.0, 4.29e9),
         "wall-clock time of t = 0 in seconds since 1970-01-01 UTC: log_time = this + simulated time (0: viewers show 1970 for t = 0)",
     ),
     Key::new(

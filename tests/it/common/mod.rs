@@ -105,7 +105,6 @@ pub fn rwsim(args: &[&str]) -> (String, String, Option<i32>) {
 /// test harness's capture) and to `$RWSIM_SKIP_LOG`, which `./test` lists at the end. With
 /// `RWSIM_REQUIRE_PYTHON` set (`./test --strict`, CI) a missing package fails the test.
 pub fn python_with(check: &str, packages: &[(&str, &str)]) -> Option<PathBuf> {
-    use std::io::Write;
     let python = std::env::var_os("RWSIM_PYTHON")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("python3"));
@@ -122,13 +121,24 @@ pub fn python_with(check: &str, packages: &[(&str, &str)]) -> Option<PathBuf> {
     if missing.is_empty() {
         return Some(python);
     }
-    let line = format!(
-        "SKIPPED {check}: needs the PyPI package(s) {} in {}; `./test` installs them and runs it",
-        missing.join(", "),
-        python.display()
+    skipped(
+        &format!(
+            "SKIPPED {check}: needs the PyPI package(s) {} in {}; `./test` installs them and runs it",
+            missing.join(", "),
+            python.display()
+        ),
+        "RWSIM_REQUIRE_PYTHON",
     );
-    if std::env::var_os("RWSIM_REQUIRE_PYTHON").is_some() {
-        panic!("{line} (RWSIM_REQUIRE_PYTHON is set, so a skip is a failure)");
+    None
+}
+
+/// Says that a check is skipped, never silently passed: `line` goes to the terminal (past the
+/// test harness's capture) and to `$RWSIM_SKIP_LOG`, which `./test` lists at the end. With the
+/// environment variable `require` set (`./test --strict`, CI) the skip is a failure instead.
+pub fn skipped(line: &str, require: &str) {
+    use std::io::Write;
+    if std::env::var_os(require).is_some() {
+        panic!("{line} ({require} is set, so a skip is a failure)");
     }
     // Written to the stream itself: the harness captures only the print macros.
     let _ = writeln!(std::io::stderr(), "{line}");
@@ -141,7 +151,6 @@ pub fn python_with(check: &str, packages: &[(&str, &str)]) -> Option<PathBuf> {
             let _ = writeln!(f, "{line}");
         }
     }
-    None
 }
 
 /// Copies the recording `src` to `dst` through the mcap crate, keeping the messages for which

@@ -100,20 +100,10 @@ fn tools() -> Option<Tools> {
             node_modules,
         });
     }
-    let line = format!("SKIPPED viewer: needs {}", missing.join(", "));
-    if std::env::var_os("RWSIM_REQUIRE_VIEWER").is_some() {
-        panic!("{line} (RWSIM_REQUIRE_VIEWER is set, so a skip is a failure)");
-    }
-    let _ = writeln!(std::io::stderr(), "{line}");
-    if let Some(log) = std::env::var_os("RWSIM_SKIP_LOG") {
-        if let Ok(mut f) = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(log)
-        {
-            let _ = writeln!(f, "{line}");
-        }
-    }
+    crate::common::skipped(
+        &format!("SKIPPED viewer: needs {}", missing.join(", ")),
+        "RWSIM_REQUIRE_VIEWER",
+    );
     None
 }
 
