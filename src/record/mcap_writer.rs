@@ -1,10 +1,8 @@
 //! The MCAP recorder, an [`Observer`] of the transient driver.
 
-use super::proto::{wire, Encoding};
-use super::schema::{
-    absolute_number, channels, contact_number, state_number, ChannelDef, Channels, ABSOLUTE_NAMES,
-    FE_NUMBER, T_NUMBER,
-};
+use super::dense::{Cell, Dense, MAX_CELLS};
+use super::proto::Encoding;
+use super::schema::{channels, ChannelDef, Channels};
 use super::summary::Summary;
 use crate::files::FileError;
 use crate::system::{state, TimeModel};
@@ -245,12 +243,10 @@ struct Encoder {
     buf: Vec<u8>,
     /// Message bytes written since the last chunk was flushed.
     unflushed: usize,
-    /// `/contact` field names per contact: (mode, lambda, gap, in_contact).
-    contact_keys: Vec<[String; 4]>,
     /// Indices of the states on `/state`.
     recorded: Vec<usize>,
-    /// `/display`'s fields after `t_s` (name, protobuf number), when it is recorded.
-    display_fields: Vec<(String, u32)>,
+    /// The writers of the dense channels (`/display` only with the scene).
+    dense: Vec<(Quantities, &'static str, Dense)>,
     options: RecordOptions,
 }
 
@@ -274,29 +270,6 @@ pub struct SceneOptions {
     pub exaggeration: f64,
 }
 
-/// A flat JSON object: `t_s`, then string fields, then number fields, serialized without
-/// building a map.
-struct Flat<'a> {
-    t_s: f64,
-    strings: &'a [(&'a str, &'a str)],
-    fields: &'a [(&'a str, f64)],
-}
-
-impl serde::Serialize for Flat<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let mut m = s.serialize_map(Some(self.fields.len() + self.strings.len() + 1))?;
-        m.serialize_entry("t_s", &self.t_s)?;
-        for (k, v) in self.strings {
-            m.serialize_entry(k, v)?;
-        }
-        for (k, v) in self.fields {
-            m.serialize_entry(k, v)?;
-        }
-        m.end()
-    }
-}
-
 impl Encoder {
     /// Creates the file, its schemas and channels, the scenario attachment, the other
     /// `attachments` and the metadata.
@@ -314,14 +287,9 @@ impl Encoder {
             refused: false,
         };
         let mut w = open_writer(path)?;
-        let Channels {
-            defs,
-            contact_keys,
-            recorded,
-        } = channels(tm);
+        let Channels { mut defs, recorded } = channels(tm);
         let mut channels =
             register(&mut w, &defs, options.encoding).map_err(|x| e(&with_sources(&x)))?;
-        let mut display_fields = Vec::new();
         if options.scene.is_some() {
             let (scene, tf) =
                 register_scene(&mut w, options.encoding).map_err(|x| e(&with_sources(&x)))?;
@@ -329,16 +297,22 @@ impl Encoder {
             channels.insert("/tf", tf);
             let names: Vec<&str> = tm.contact_defs().iter().map(|c| c.name).collect();
             let display = super::display::channel(&names, super::schema::TIME);
-            display_fields = display
-                .flat
-                .iter()
-                .flat_map(|f| &f.fields[1..])
-                .map(|f| (f.name.clone(), f.number))
-                .collect();
             channels.extend(
-                register(&mut w, &[display], options.encoding).map_err(|x| e(&with_sources(&x)))?,
+                register(&mut w, std::slice::from_ref(&display), options.encoding)
+                    .map_err(|x| e(&with_sources(&x)))?,
             );
+            defs.push(display);
         }
+        let dense = defs
+            .iter()
+            .filter_map(|d| {
+                Some((
+                    Quantities::of(d.topic)?,
+                    d.topic,
+                    Dense::of(d.flat.as_ref()?),
+                ))
+            })
+            .collect();
         attach(
             &mut w,
             "scenario.toml",
@@ -366,9 +340,8 @@ impl Encoder {
             tm: tm.clone(),
             buf: Vec::with_capacity(1024),
             unflushed: 0,
-            contact_keys,
             recorded,
-            display_fields,
+            dense,
             options,
         })
     }
@@ -472,24 +445,47 @@ impl Encoder {
     }
 }
 
-/// An `/excitation` message.
-#[derive(serde::Serialize)]
-struct ExcitationMsg {
-    t_s: f64,
-    fe_n: f64,
+/// What a dense channel carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Quantities {
+    /// `/state`: the recorded states, then the absolute positions.
+    State,
+    /// `/contact`: per contact its mode, force, gap and closed flag.
+    Contact,
+    /// `/excitation`: F_e.
+    Excitation,
+    /// `/display`: the plotted quantities in µN and nm.
+    Display,
+}
+
+impl Quantities {
+    /// The quantities of the dense channel `topic`; None for another channel.
+    fn of(topic: &str) -> Option<Self> {
+        Some(match topic {
+            "/state" => Self::State,
+            "/contact" => Self::Contact,
+            "/excitation" => Self::Excitation,
+            "/display" => Self::Display,
+            _ => return None,
+        })
+    }
 }
 
 impl Encoder {
     fn sample(&mut self, s: &Sample<{ state::N }>) {
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
         let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
-        match self.options.encoding {
-            Encoding::Json => self.sample_json(s, absolute),
-            Encoding::Protobuf => self.sample_protobuf(s, absolute),
+        let dense = std::mem::take(&mut self.dense);
+        let mut cells = [Cell::Num(0.0); MAX_CELLS];
+        for (what, topic, d) in &dense {
+            let n = self.cells(*what, s, &absolute, &mut cells);
+            debug_assert_eq!(n, d.len(), "{topic}");
+            let encoding = self.options.encoding;
+            self.encode(topic, s.t_s, |_, b| {
+                d.encode(encoding, s.t_s, &cells[..n], b)
+            });
         }
-        if self.options.scene.is_some() {
-            self.display(s, &absolute);
-        }
+        self.dense = dense;
         if let Some(sc) = self.options.scene {
             if s.grid_index.is_none_or(|k| k.is_multiple_of(sc.every)) {
                 let modes: Vec<crate::system::Mode> = s.contacts().iter().map(|c| c.mode).collect();
@@ -517,118 +513,46 @@ impl Encoder {
         }
     }
 
-    /// `/display` of `s` ([`super::display`]) in the recording's encoding, its fields named
-    /// and numbered as its schema declares them.
-    fn display(&mut self, s: &Sample<{ state::N }>, absolute: &[f64; 5]) {
-        let mut contacts = [(0.0, 0.0); crate::system::MAX_CONTACTS];
-        for (d, c) in contacts.iter_mut().zip(s.contacts()) {
-            *d = (c.lambda_n, c.gap_m);
-        }
-        let k = s.contacts().len();
-        let (v, n) = super::display::values(&contacts[..k], s.input_n, absolute);
-        let fields = std::mem::take(&mut self.display_fields);
-        match self.options.encoding {
-            Encoding::Protobuf => self.encode("/display", s.t_s, |_, b| {
-                wire::double(b, T_NUMBER, s.t_s);
-                for ((_, number), &x) in fields.iter().zip(&v[..n]) {
-                    wire::double(b, *number, x);
+    /// The cells of a dense channel for sample `s` (the absolute positions `absolute` of
+    /// `/state`), in its schema's order ([`super::schema`], [`super::display`]); how many.
+    fn cells(
+        &self,
+        what: Quantities,
+        s: &Sample<{ state::N }>,
+        absolute: &[f64; 5],
+        cells: &mut [Cell; MAX_CELLS],
+    ) -> usize {
+        let mut n = 0;
+        let mut push = |c: Cell| {
+            cells[n] = c;
+            n += 1;
+        };
+        match what {
+            Quantities::State => {
+                self.recorded.iter().for_each(|&i| push(Cell::Num(s.x[i])));
+                absolute.iter().for_each(|&v| push(Cell::Num(v)));
+            }
+            Quantities::Contact => {
+                for c in s.contacts() {
+                    let closed = f64::from(c.mode == crate::system::Mode::Contact);
+                    push(Cell::Text(c.mode.as_str()));
+                    push(Cell::Num(c.lambda_n));
+                    push(Cell::Num(c.gap_m));
+                    push(Cell::Num(closed));
                 }
-            }),
-            Encoding::Json => {
-                let mut named = [("", 0.0); 8];
-                for (f, ((name, _), &x)) in named.iter_mut().zip(fields.iter().zip(&v[..n])) {
-                    *f = (name.as_str(), x);
+            }
+            Quantities::Excitation => push(Cell::Num(s.input_n)),
+            Quantities::Display => {
+                let mut contacts = [(0.0, 0.0); crate::system::MAX_CONTACTS];
+                for (d, c) in contacts.iter_mut().zip(s.contacts()) {
+                    *d = (c.lambda_n, c.gap_m);
                 }
-                let flat = Flat {
-                    t_s: s.t_s,
-                    strings: &[],
-                    fields: &named[..n],
-                };
-                self.write("/display", s.t_s, &flat);
+                let k = s.contacts().len();
+                let (v, m) = super::display::values(&contacts[..k], s.input_n, absolute);
+                v[..m].iter().for_each(|&x| push(Cell::Num(x)));
             }
         }
-        self.display_fields = fields;
-    }
-
-    /// `/state`, `/contact` and `/excitation` of `s` as protobuf: each field in the order of
-    /// its schema, every field written (also a 0).
-    fn sample_protobuf(&mut self, s: &Sample<{ state::N }>, absolute: [f64; 5]) {
-        self.encode("/state", s.t_s, |e, b| {
-            wire::double(b, T_NUMBER, s.t_s);
-            for &i in &e.recorded {
-                wire::double(b, state_number(i), s.x[i]);
-            }
-            for (j, v) in absolute.into_iter().enumerate() {
-                wire::double(b, absolute_number(j), v);
-            }
-        });
-        self.encode("/contact", s.t_s, |_, b| {
-            wire::double(b, T_NUMBER, s.t_s);
-            for (i, c) in s.contacts().iter().enumerate() {
-                let closed = f64::from(c.mode == crate::system::Mode::Contact);
-                wire::string(b, contact_number(i, 0), c.mode.as_str());
-                wire::double(b, contact_number(i, 1), c.lambda_n);
-                wire::double(b, contact_number(i, 2), c.gap_m);
-                wire::double(b, contact_number(i, 3), closed);
-            }
-        });
-        self.encode("/excitation", s.t_s, |_, b| {
-            wire::double(b, T_NUMBER, s.t_s);
-            wire::double(b, FE_NUMBER, s.input_n);
-        });
-    }
-
-    /// `/state`, `/contact` and `/excitation` of `s` as JSON objects.
-    fn sample_json(&mut self, s: &Sample<{ state::N }>, absolute: [f64; 5]) {
-        let mut fields = [("", 0.0); state::N + 5];
-        let n = self.recorded.len();
-        for (f, &i) in fields.iter_mut().zip(&self.recorded) {
-            *f = (state::NAMES[i], s.x[i]);
-        }
-        for (f, (name, v)) in fields[n..]
-            .iter_mut()
-            .zip(ABSOLUTE_NAMES.iter().zip(absolute))
-        {
-            *f = (name, v);
-        }
-        let fields = &fields[..n + ABSOLUTE_NAMES.len()];
-        self.write(
-            "/state",
-            s.t_s,
-            &Flat {
-                t_s: s.t_s,
-                strings: &[],
-                fields,
-            },
-        );
-        let keys = std::mem::take(&mut self.contact_keys);
-        let mut strings = [("", ""); crate::system::MAX_CONTACTS];
-        let mut numbers = [("", 0.0); 3 * crate::system::MAX_CONTACTS];
-        for (i, (c, [mode, lambda, gap, closed])) in s.contacts().iter().zip(&keys).enumerate() {
-            strings[i] = (mode, c.mode.as_str());
-            numbers[3 * i] = (lambda, c.lambda_n);
-            numbers[3 * i + 1] = (gap, c.gap_m);
-            numbers[3 * i + 2] = (closed, f64::from(c.mode == crate::system::Mode::Contact));
-        }
-        let n = keys.len();
-        self.write(
-            "/contact",
-            s.t_s,
-            &Flat {
-                t_s: s.t_s,
-                strings: &strings[..n],
-                fields: &numbers[..3 * n],
-            },
-        );
-        self.contact_keys = keys;
-        self.write(
-            "/excitation",
-            s.t_s,
-            &ExcitationMsg {
-                t_s: s.t_s,
-                fe_n: s.input_n,
-            },
-        );
+        n
     }
 
     fn event(&mut self, e: &Event) {

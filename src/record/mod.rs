@@ -14,6 +14,7 @@
 pub mod columns;
 pub mod compare;
 pub mod decode;
+pub mod dense;
 pub mod display;
 pub mod inspect;
 pub mod log;

@@ -107,8 +107,6 @@ pub struct ChannelDef {
 pub struct Channels {
     /// The channels.
     pub defs: Vec<ChannelDef>,
-    /// `/contact` field names per contact: (mode, lambda, gap, in_contact).
-    pub contact_keys: Vec<[String; 4]>,
     /// Indices of the states on `/state`.
     pub recorded: Vec<usize>,
 }
@@ -220,11 +218,7 @@ pub fn channels(tm: &TimeModel) -> Channels {
             flat: None,
         },
     ];
-    Channels {
-        defs,
-        contact_keys,
-        recorded,
-    }
+    Channels { defs, recorded }
 }
 
 /// `/state`: time, the `recorded` states, the absolute positions.

@@ -161,10 +161,13 @@ fn recover_writes_a_complete_recording_of_a_killed_run() {
     assert_eq!(i["message_count"].as_u64().unwrap(), n + 2);
     let last = i["events"].as_array().unwrap().last().unwrap().clone();
     assert_eq!(last["kind"], "recovered");
-    assert!(last["message"]
-        .as_str()
-        .unwrap()
-        .contains("without its summary section"));
+    // A kill lands between two chunks (the file ends after a whole record) or, less often,
+    // during a chunk's write (it stops inside one): the event says which.
+    let why = last["message"].as_str().unwrap();
+    assert!(
+        why.contains("without its summary section") || why.contains("stops inside a record"),
+        "{why}"
+    );
     assert!(i["metadata"]["recovered_from"].as_str().is_some());
     // Input errors: the input as output, a file that is no recording.
     let (_, err, code) = rwsim(&["recover", out.to_str().unwrap(), out.to_str().unwrap()]);
