@@ -12,10 +12,12 @@
 //! zstd chunks of `CHUNK_BYTES` of messages, each flushed to the file when finished, so a killed
 //! process loses at most the chunk being written; [`inspect`] reads such a file back.
 pub mod columns;
+mod committed;
 pub mod compare;
 pub mod decode;
 pub mod dense;
 pub mod display;
+mod encoder;
 pub mod inspect;
 pub mod log;
 pub mod mcap_writer;

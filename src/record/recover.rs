@@ -95,7 +95,7 @@ enum RebuildError {
 
 impl From<mcap::McapError> for RebuildError {
     fn from(e: mcap::McapError) -> Self {
-        Self::Mcap(super::mcap_writer::with_sources(&e))
+        Self::Mcap(super::committed::with_sources(&e))
     }
 }
 
@@ -143,7 +143,7 @@ fn rebuilt<R: std::io::Read>(
         mark_recovered(&mut w, &mut copy, head, last_ns, &text)?;
     }
     for (name, (media_type, data)) in &head.attachments {
-        super::mcap_writer::attach(&mut w, name, media_type, data)?;
+        super::committed::attach(&mut w, name, media_type, data)?;
     }
     let mut metadata = i.inspection.metadata.clone();
     if !i.inspection.complete {
