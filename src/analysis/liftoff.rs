@@ -18,15 +18,16 @@ use super::distortion::{densely_in, distortion_plan, Window};
 use super::parallel::parallel_map;
 use super::prepare::{excitation_of, simulate_ear, transient_settings};
 use super::shard::Shard;
+use super::trial::{interrupted, TrialStop};
 use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
 use crate::scenario::types::{ExcitationKind, ExcitationSpec};
 use crate::scenario::{Case, ScenarioSet};
 use crate::statics;
 use crate::system::{state, TimeModel};
-use crate::transient::{Event, Observer, Sample, TransientError};
+use crate::transient::{Event, Observer, Sample};
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 /// One point (the `--json` contract, plus its index for merging shards).
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
@@ -126,41 +127,6 @@ impl Observer<{ state::N }> for Watch<'_> {
     fn event(&mut self, _e: &Event) {}
     fn keep_going(&mut self) -> bool {
         !interrupted(self.interrupt)
-    }
-}
-
-pub(super) fn interrupted(flag: Option<&AtomicBool>) -> bool {
-    flag.is_some_and(|f| f.load(Ordering::Relaxed))
-}
-
-/// Why a trial gave no answer.
-pub(super) enum TrialStop {
-    /// The user stopped it (Ctrl-C, SIGTERM).
-    Interrupted,
-    /// Its state left the model's validity (a body beyond the niche).
-    BeyondValidity(String),
-    /// The integrator failed.
-    Failed(String),
-}
-
-impl TrialStop {
-    /// What a trial's integration ended with, as a stop (none for a run that ended or was
-    /// stopped by its observer, unless `interrupt` is set).
-    pub(super) fn of(
-        r: Result<crate::transient::Stats, TransientError>,
-        interrupt: Option<&AtomicBool>,
-    ) -> Result<(), Self> {
-        match r {
-            Ok(_) | Err(TransientError::Interrupted { .. }) => {}
-            Err(e @ TransientError::Invalid { .. }) => {
-                return Err(Self::BeyondValidity(e.to_string()))
-            }
-            Err(e) => return Err(Self::Failed(e.to_string())),
-        }
-        if interrupted(interrupt) {
-            return Err(Self::Interrupted);
-        }
-        Ok(())
     }
 }
 

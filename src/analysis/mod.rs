@@ -15,6 +15,7 @@ pub mod parallel;
 pub mod prepare;
 pub mod run;
 pub mod shard;
+mod trial;
 pub mod verify;
 pub mod watch;
 

@@ -14,8 +14,8 @@
 //! parabola through the smallest sample and its neighbours (for a sinusoidal lambda of
 //! amplitude a the vertex is off by about a (2 pi / 64)^4 / 24 = 4e-6 a).
 
-use super::liftoff::TrialStop;
 use super::prepare::transient_settings;
+use super::trial::TrialStop;
 use crate::excitation::Excitation;
 use crate::scenario::types::ExcitationSpec;
 use crate::scenario::Case;
@@ -101,7 +101,7 @@ impl Observer<N> for MinForce<'_> {
     }
     fn event(&mut self, _e: &Event) {}
     fn keep_going(&mut self) -> bool {
-        !super::liftoff::interrupted(self.interrupt)
+        !super::trial::interrupted(self.interrupt)
     }
 }
 

@@ -2,9 +2,9 @@
 //! `--set` arguments over both; a later layer's length or amplitude key replaces its partners,
 //! and keys that contradict each other in one layer are found.
 
-use super::load::Source;
+use super::rule::RuleViolation;
 use super::set_value::Override;
-use super::validate::RuleViolation;
+use super::source::Source;
 use super::ScenarioError;
 use toml::{Table, Value};
 

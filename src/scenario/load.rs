@@ -8,6 +8,7 @@
 use super::error::{Origin, ScenarioError};
 use super::locate::locate_key;
 use super::set_value::{parse_override, Override};
+use super::source::Source;
 use super::types::Scenario;
 use super::validate::{validate, RuleViolation, Validated};
 use crate::audio::SoundFiles;
@@ -177,34 +178,6 @@ pub fn load_str_interruptible(
         cases,
         overrides: sets.to_vec(),
     })
-}
-
-/// The scenario file being read, for errors.
-pub(super) struct Source<'a> {
-    /// The file's name as given.
-    pub(super) file: &'a str,
-    /// Its text.
-    pub(super) text: &'a str,
-    /// Where its sound files come from.
-    sounds: &'a SoundFiles,
-}
-
-impl Source<'_> {
-    fn origin(&self, line_col: Option<(usize, usize)>) -> Origin {
-        Origin {
-            file: self.file.to_string(),
-            line_col,
-            case: None,
-            set_arg: None,
-        }
-    }
-    fn error(&self, at: Option<(usize, usize)>, key: &str, message: String) -> ScenarioError {
-        ScenarioError::Parse {
-            origin: Box::new(self.origin(at)),
-            key: Some(key.to_string()),
-            message,
-        }
-    }
 }
 
 /// The first key (dotted; a list's element as `key[i]`) whose text holds a control character

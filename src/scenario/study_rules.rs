@@ -5,10 +5,10 @@
 //! hold the start; the Sobol sampler's limits (2^16 points, 256 dimensions).
 
 use super::keys::require_real_scalar;
+use super::rule::Checker;
 use super::types::{
     CalibrateSpec, DesignSpec, DistributionKind, PopulationSpec, SamplerKind, VarySpec,
 };
-use super::validate::Checker;
 
 /// The points the Sobol sampler gives at the most (its direction numbers' length).
 pub const MAX_SOBOL_POINTS: u64 = 1 << 16;

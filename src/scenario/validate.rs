@@ -3,6 +3,8 @@
 //! (a list's length to another's, one of two keys, a value required by another), then the
 //! model is built.
 
+use super::rule::Checker;
+pub use super::rule::RuleViolation;
 use super::types::{AudioDrive, ContactKind, ExcitationKind, LigamentKind, Scenario, Spacing};
 use crate::model::rwm_creep::{LongTermBranch, RestShift, MAX_LONG_TERM};
 use crate::model::{
@@ -10,43 +12,6 @@ use crate::model::{
     RwmLaw, Suspension,
 };
 use crate::reference::table3;
-
-/// A rule broken by a value, before it is located in the file ([`super::Violation`] adds
-/// where it came from).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RuleViolation {
-    /// Dotted key, a list's element as `key[i]` (e.g. `population.vary[0].sd`).
-    pub key: String,
-    /// The offending value as text (`(missing)`, `(set)` where there is none to show).
-    pub value: String,
-    /// What is allowed.
-    pub allowed: String,
-}
-
-impl RuleViolation {
-    /// The violation of `key` by `value`.
-    pub fn new(
-        key: impl Into<String>,
-        value: impl std::fmt::Display,
-        allowed: impl Into<String>,
-    ) -> Self {
-        Self {
-            key: key.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
-    }
-
-    /// The violation with where its value came from.
-    pub fn located(self, origin: super::Origin) -> super::Violation {
-        super::Violation {
-            origin,
-            key: self.key,
-            value: self.value,
-            allowed: self.allowed,
-        }
-    }
-}
 
 /// A case ready to analyse.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,34 +26,6 @@ pub struct Validated {
     pub sound: Option<std::sync::Arc<crate::audio::Sound>>,
     /// The yardstick y_s,n of the equivalent levels (`analysis.l_eq_reference`).
     pub l_eq_reference: super::types::LEqReference,
-}
-
-/// Violations found so far.
-pub(super) struct Checker(pub(super) Vec<RuleViolation>);
-
-impl Checker {
-    pub(super) fn push(
-        &mut self,
-        key: &str,
-        value: impl std::fmt::Display,
-        allowed: impl Into<String>,
-    ) {
-        self.0.push(RuleViolation::new(key, value, allowed));
-    }
-    /// A list that must be non-empty and strictly increasing (from 0 if `from_zero`); the
-    /// range of each value is the registry's.
-    pub(super) fn increasing(&mut self, key: &str, xs: &[f64], unit: &str, from_zero: bool) {
-        let ok =
-            !xs.is_empty() && (!from_zero || xs[0] == 0.0) && xs.windows(2).all(|w| w[1] > w[0]);
-        if !ok {
-            let start = if from_zero { " starting at 0" } else { "" };
-            self.push(
-                key,
-                format!("{xs:?}"),
-                format!("a non-empty, strictly increasing list{start} ({unit})"),
-            );
-        }
-    }
 }
 
 /// The rules of an audio excitation that need no file: a file named, the amplitude its drive
