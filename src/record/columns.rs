@@ -192,7 +192,8 @@ pub enum ColumnsError {
         /// Its channel.
         topic: String,
         /// Why.
-        why: String,
+        #[source]
+        why: super::decode::DecodeError,
     },
     /// The flag was raised.
     #[error("interrupted")]

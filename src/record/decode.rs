@@ -8,6 +8,29 @@ use prost_reflect::{DescriptorPool, MessageDescriptor};
 use serde_json::Value;
 use std::collections::BTreeMap;
 
+/// Why a message does not read as JSON.
+#[derive(Debug, thiserror::Error)]
+pub enum DecodeError {
+    /// A `json` message that is not JSON.
+    #[error("not JSON: {0}")]
+    NotJson(#[source] serde_json::Error),
+    /// A `protobuf` message that is not one of its schema's message.
+    #[error("not a valid {message} message: {source}")]
+    NotProtobuf {
+        /// The message's full name.
+        message: String,
+        /// What the protobuf decoder found.
+        #[source]
+        source: prost::DecodeError,
+    },
+    /// Its channel's schema is not read (why).
+    #[error("{0}")]
+    Schema(String),
+    /// No channel has its id.
+    #[error("a message on unknown channel {0}")]
+    UnknownChannel(u16),
+}
+
 /// How one schema's messages are read.
 #[derive(Debug, Clone)]
 enum Codec {
@@ -119,11 +142,16 @@ fn codec(schema: &SchemaRecord, message_encoding: &str) -> Codec {
     }
 }
 
-fn decode(codec: &Codec, data: &[u8]) -> Result<Value, String> {
+fn decode(codec: &Codec, data: &[u8]) -> Result<Value, DecodeError> {
     match codec {
-        Codec::Json => serde_json::from_slice(data).map_err(|e| format!("not JSON: {e}")),
-        Codec::Protobuf(d) => super::proto::dynamic::to_json(d, data),
-        Codec::Broken(why) => Err(why.clone()),
+        Codec::Json => serde_json::from_slice(data).map_err(DecodeError::NotJson),
+        Codec::Protobuf(d) => {
+            super::proto::dynamic::to_json(d, data).map_err(|source| DecodeError::NotProtobuf {
+                message: d.full_name().to_string(),
+                source,
+            })
+        }
+        Codec::Broken(why) => Err(DecodeError::Schema(why.clone())),
     }
 }
 
@@ -166,7 +194,7 @@ impl Decoder {
         head: &super::walk::Head,
         channel_id: u16,
         data: &[u8],
-    ) -> Result<Value, String> {
+    ) -> Result<Value, DecodeError> {
         if !self.channels.contains_key(&channel_id) {
             if let Some(c) = head.channels.get(&channel_id) {
                 self.add(channel_id, c, head.schemas.get(&c.schema_id));
@@ -190,10 +218,10 @@ impl Decoder {
     }
 
     /// The message `data` of channel `channel_id` as a JSON value.
-    pub fn json(&self, channel_id: u16, data: &[u8]) -> Result<Value, String> {
+    pub fn json(&self, channel_id: u16, data: &[u8]) -> Result<Value, DecodeError> {
         match self.channels.get(&channel_id) {
             Some(c) => decode(c, data),
-            None => Err(format!("a message on unknown channel {channel_id}")),
+            None => Err(DecodeError::UnknownChannel(channel_id)),
         }
     }
 

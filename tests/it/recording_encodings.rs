@@ -236,7 +236,7 @@ fn a_damaged_protobuf_message_is_an_error() {
     let mut b = Vec::new();
     rwsim::record::proto::wire::double(&mut b, 1, 0.25);
     assert_eq!(d.json(0, &b).unwrap(), serde_json::json!({"t_s": 0.25}));
-    let e = d.json(0, &b[..5]).unwrap_err();
+    let e = d.json(0, &b[..5]).unwrap_err().to_string();
     assert!(e.contains("rwsim.Excitation"), "{e}");
     let e = Decoder::of_schema(
         "rwsim.Other",
@@ -245,6 +245,7 @@ fn a_damaged_protobuf_message_is_an_error() {
         "protobuf",
     )
     .json(0, &b)
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("does not declare rwsim.Other"), "{e}");
 }

@@ -20,10 +20,8 @@ fn is_time(m: &MessageDescriptor) -> bool {
 }
 
 /// The JSON object of the protobuf message `data` of type `desc`.
-pub fn to_json(desc: &MessageDescriptor, data: &[u8]) -> Result<Json, String> {
-    let m = DynamicMessage::decode(desc.clone(), data)
-        .map_err(|e| format!("not a valid {} message: {e}", desc.full_name()))?;
-    Ok(message_json(&m))
+pub fn to_json(desc: &MessageDescriptor, data: &[u8]) -> Result<Json, prost::DecodeError> {
+    Ok(message_json(&DynamicMessage::decode(desc.clone(), data)?))
 }
 
 fn message_json(m: &DynamicMessage) -> Json {
