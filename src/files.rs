@@ -441,20 +441,31 @@ impl Drop for ScratchDir {
     }
 }
 
-/// A relative path that stays inside its folder: no root, no `..`, no empty name. `what`
-/// names the key in the error.
-pub(crate) fn inside_folder(path: &str) -> Result<&Path, String> {
+/// Why a path does not stay inside its folder.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum OutsideFolder {
+    /// No name at all.
+    #[error("an empty path")]
+    Empty,
+    /// A `..` component.
+    #[error("\"{0}\" leaves its folder (..)")]
+    Parent(String),
+    /// A root or a prefix.
+    #[error("\"{0}\" is absolute")]
+    Absolute(String),
+}
+
+/// A relative path that stays inside its folder: no root, no `..`, no empty name.
+pub(crate) fn inside_folder(path: &str) -> Result<&Path, OutsideFolder> {
     let p = Path::new(path);
     if path.is_empty() {
-        return Err("an empty path".into());
+        return Err(OutsideFolder::Empty);
     }
     for c in p.components() {
         match c {
             std::path::Component::Normal(_) | std::path::Component::CurDir => {}
-            std::path::Component::ParentDir => {
-                return Err(format!("\"{path}\" leaves its folder (..)"))
-            }
-            _ => return Err(format!("\"{path}\" is absolute")),
+            std::path::Component::ParentDir => return Err(OutsideFolder::Parent(path.into())),
+            _ => return Err(OutsideFolder::Absolute(path.into())),
         }
     }
     Ok(p)
@@ -567,8 +578,12 @@ mod tests {
         assert!(inside_folder("sounds/speech.wav").is_ok());
         assert!(inside_folder("/etc/passwd")
             .unwrap_err()
+            .to_string()
             .contains("absolute"));
-        assert!(inside_folder("../x.wav").unwrap_err().contains(".."));
+        assert!(inside_folder("../x.wav")
+            .unwrap_err()
+            .to_string()
+            .contains(".."));
         assert!(inside_folder("a/../../x.wav").is_err());
         assert!(inside_folder("").is_err());
     }

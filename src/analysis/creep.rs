@@ -190,7 +190,7 @@ pub fn run_case(
     let label = case.label.as_str();
     let settings = hold_settings(case);
     check_work(&set.file, case, settings.t_end_s / settings.sample_dt_s)
-        .map_err(|m| CaseError::new(label, CaseErrorKind::Refused(m)))?;
+        .map_err(|m| CaseError::new(label, CaseErrorKind::Refused(m.to_string())))?;
     let prepared = prepare(case).map_err(|e| CaseError::new(label, e.into()))?;
     let (tm, exc) = (&prepared.tm, &prepared.excitation);
     let duration = settings.t_end_s;

@@ -195,12 +195,26 @@ pub fn simulate_ear(
     simulate(&sys, tm.initial, tm.initial_modes(), settings, observer)
 }
 
+/// A run's estimated work over one of the case's `[limits]` (bad input).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: key `limits.{key}` = {limit}: {estimate}")]
+pub(crate) struct WorkLimit {
+    /// The scenario file.
+    pub file: String,
+    /// The key of `[limits]` (`max_samples`, `max_scene_frames`, `max_steps`).
+    pub key: &'static str,
+    /// Its value.
+    pub limit: u64,
+    /// The estimate and what to do.
+    pub estimate: String,
+}
+
 /// Refuses a run whose estimated work exceeds the case's `[limits]`: `samples` recorded
 /// samples, its `/scene` frames (duration x frame rate, at most one per recorded sample), and
 /// for an oscillating excitation about [`STEPS_PER_PERIOD`] steps per period. The message
 /// names the file, the key to raise and the estimate. (The integration itself stops at the
 /// step or sample that passes its limit: [`work_limits`].)
-pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), String> {
+pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), WorkLimit> {
     let (x, l) = (&case.scenario.excitation, &case.scenario.limits);
     let (duration, highest) = match &case.validated.sound {
         Some(sound) => (sound.t_end_s(), case.validated.band_hz[1]),
@@ -213,13 +227,17 @@ pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), St
         }
         ExcitationKind::Step | ExcitationKind::None => 0.0,
     };
+    let over = |key, limit, estimate| WorkLimit {
+        file: file.to_string(),
+        key,
+        limit,
+        estimate,
+    };
     if samples > l.max_samples as f64 {
-        return Err(format!(
-            "{file}: key `limits.max_samples` = {}: the run would record about {samples:.3e} samples ({:.3e} s; about {:.0} MB): shorten the run, lower the recording rate (transient.samples_per_period or sample_rate_hz), or raise limits.max_samples",
-            l.max_samples,
-            duration,
+        return Err(over("max_samples", l.max_samples, format!(
+            "the run would record about {samples:.3e} samples ({duration:.3e} s; about {:.0} MB): shorten the run, lower the recording rate (transient.samples_per_period or sample_rate_hz), or raise limits.max_samples",
             samples * BYTES_PER_SAMPLE / 1e6
-        ));
+        )));
     }
     let r = &case.scenario.recording;
     let frames = if r.scene {
@@ -228,18 +246,16 @@ pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), St
         0.0
     };
     if frames > l.max_scene_frames as f64 {
-        return Err(format!(
-            "{file}: key `limits.max_scene_frames` = {}: the run would write about {frames:.3e} /scene frames ({duration:.3e} s at {:.3e} frames/s; about {:.0} MB): lower recording.scene_rate_hz, shorten the run, or raise limits.max_scene_frames",
-            l.max_scene_frames,
+        return Err(over("max_scene_frames", l.max_scene_frames, format!(
+            "the run would write about {frames:.3e} /scene frames ({duration:.3e} s at {:.3e} frames/s; about {:.0} MB): lower recording.scene_rate_hz, shorten the run, or raise limits.max_scene_frames",
             r.scene_rate_for_hz(x),
             frames * 300e-6
-        ));
+        )));
     }
     if steps > l.max_steps as f64 {
-        return Err(format!(
-            "{file}: key `limits.max_steps` = {}: the run would take about {steps:.3e} integrator steps ({periods:.3e} excitation periods): shorten the run (excitation.duration_s or periods), or raise limits.max_steps",
-            l.max_steps
-        ));
+        return Err(over("max_steps", l.max_steps, format!(
+            "the run would take about {steps:.3e} integrator steps ({periods:.3e} excitation periods): shorten the run (excitation.duration_s or periods), or raise limits.max_steps"
+        )));
     }
     Ok(())
 }

@@ -227,7 +227,7 @@ pub fn run_case_with(
     }
     let sampling = Sampling::of(case);
     check_work(&set.file, case, sampling.recorded_samples())
-        .map_err(|e| CaseError::new(label, Refused(e)))?;
+        .map_err(|e| CaseError::new(label, Refused(e.to_string())))?;
     let prepared = prepare(case).map_err(|e| CaseError::new(label, e.into()))?;
     let settings = Settings {
         work: super::prepare::work_limits(case, sampling.every),

@@ -16,7 +16,7 @@ pub enum WavError {
     Missing,
     /// A recording's rerun names a path outside the recording's folder.
     #[error("{0} and is not attached: a rerun reads only the sounds its recording carries, never a file outside it")]
-    Outside(String),
+    Outside(#[source] crate::files::OutsideFolder),
     /// A recording's rerun names a sound the recording does not carry.
     #[error("the recording does not carry this sound (recordings made before sounds were attached cannot be rerun)")]
     NotAttached,

@@ -28,7 +28,7 @@ pub(super) fn check(set: &ScenarioSet) -> Result<(), DesignError> {
         "searches one ear's preload",
         "; the suspensions are design.suspension_stiffness_n_per_m",
     )
-    .map_err(|m| invalid(set, m))?;
+    .map_err(|m| invalid(set, m.to_string()))?;
     let case = &set.cases[0];
     if case.validated.model.niche_wall.is_some() {
         return Err(invalid(set, "niche_wall.clearance_m: a design's long-term preload leaves out the niche wall (remove [niche_wall])".into()));

@@ -110,27 +110,25 @@ impl EarScenario {
 fn linear(
     model: &crate::model::Model,
     fp: f64,
-) -> Result<(LinearModel, crate::statics::Equilibrium), String> {
-    let eq = crate::statics::equilibrium(model, fp).map_err(|e| e.to_string())?;
+) -> Result<(LinearModel, crate::statics::Equilibrium), EarError> {
+    let eq = crate::statics::equilibrium(model, fp).map_err(|e| EarError(e.to_string()))?;
     Ok((LinearModel::implanted(model, &eq), eq))
 }
 
 /// |y_s/F_e| of `lin` at `f` \[Hz\] \[m/N\].
-fn output_of(lin: &LinearModel, f: f64) -> Result<f64, String> {
+fn output_of(lin: &LinearModel, f: f64) -> Result<f64, EarError> {
     lin.respond(f)
         .and_then(|r| r.y_s)
         .map(|y| y.norm())
-        .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))
+        .ok_or_else(|| EarError(format!("singular dynamic stiffness at {f} Hz")))
 }
 
 /// The output every design's loss is measured against \[m/N\]: |y_s/F_e| at `low_freq_hz` of
 /// the ear at the lowest preload searched with the most compliant suspension (the first: they
 /// increase).
-pub fn reference_output(set: &ScenarioSet, ear: &EarScenario) -> Result<f64, String> {
+pub fn reference_output(set: &ScenarioSet, ear: &EarScenario) -> Result<f64, EarError> {
     let d = &set.cases[0].scenario.design;
-    let v = ear
-        .with_suspension(d.suspension_stiffness_n_per_m[0])
-        .map_err(|e| e.0)?;
+    let v = ear.with_suspension(d.suspension_stiffness_n_per_m[0])?;
     let (lin, _) = linear(&v.model, d.preload_n[0])?;
     output_of(&lin, d.low_freq_hz)
 }
@@ -138,8 +136,8 @@ pub fn reference_output(set: &ScenarioSet, ear: &EarScenario) -> Result<f64, Str
 impl EarModel {
     /// The ear `ear` with the suspension stiffness `c_su` \[N/m\], its losses taken against
     /// `output_reference` \[m/N\] ([`reference_output`]); the error is the ear's reason.
-    pub fn new(ear: &EarScenario, c_su: f64, output_reference: f64) -> Result<Self, String> {
-        let v = ear.with_suspension(c_su).map_err(|e| e.0)?;
+    pub fn new(ear: &EarScenario, c_su: f64, output_reference: f64) -> Result<Self, EarError> {
+        let v = ear.with_suspension(c_su)?;
         let [lo, hi] = v.band_hz;
         let band_hz: Vec<f64> = v
             .frequencies_hz
@@ -148,9 +146,9 @@ impl EarModel {
             .filter(|f| (lo..=hi).contains(f))
             .collect();
         if band_hz.is_empty() {
-            return Err(format!(
+            return Err(EarError(format!(
                 "no grid frequency within analysis.band_hz = [{lo}, {hi}] Hz"
-            ));
+            )));
         }
         let ysn = yardstick_m(&v, &band_hz);
         Ok(Self {
@@ -162,12 +160,12 @@ impl EarModel {
     }
 
     /// The minimum of L_eq,max over the band of `lin`, linearized under `fp` \[N\] \[dB SPL\].
-    fn l_eq_min_db(&self, lin: &LinearModel, fp: f64) -> Result<f64, String> {
+    fn l_eq_min_db(&self, lin: &LinearModel, fp: f64) -> Result<f64, EarError> {
         let mut min = f64::INFINITY;
         for (&f, &yn) in self.band_hz.iter().zip(&self.ysn) {
             let r = lin
                 .respond(f)
-                .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))?;
+                .ok_or_else(|| EarError(format!("singular dynamic stiffness at {f} Hz")))?;
             let (g_f, ys) = (r.f_dyn.expect("implanted"), r.y_s.expect("implanted"));
             min = min.min(level::lift_off_limit_db(fp, ys.norm(), g_f.norm(), yn));
         }
@@ -175,14 +173,14 @@ impl EarModel {
     }
 
     /// The ear at initial preload `fp` \[N\].
-    pub fn at(&self, d: &DesignSpec, fp: f64) -> Result<EarPoint, String> {
+    pub fn at(&self, d: &DesignSpec, fp: f64) -> Result<EarPoint, EarError> {
         let (lin, eq) = linear(&self.v.model, fp)?;
         let out = output_of(&lin, d.low_freq_hz)?;
         let l_eq_min_db = self.l_eq_min_db(&lin, fp)?;
         let (long_term_preload_n, l_eq_min_long_term_db) = if d.long_term {
             let tm = TimeModel::with_setup(&self.v.model, &eq, d.implantation)
-                .map_err(|e| format!("no implantation state: {e}"))?;
-            let lt = relaxed_equilibrium(&tm).map_err(|e| e.to_string())?;
+                .map_err(|e| EarError(format!("no implantation state: {e}")))?;
+            let lt = relaxed_equilibrium(&tm).map_err(|e| EarError(e.to_string()))?;
             if lt.contact_force_n > 0.0 {
                 let (lin_lt, _) = linear(&self.v.model, lt.contact_force_n)?;
                 (
@@ -207,9 +205,9 @@ impl EarModel {
             && p.l_eq_min_long_term_db < f64::INFINITY
             && !p.l_eq_min_long_term_db.is_nan();
         if !finite {
-            return Err(format!(
+            return Err(EarError(format!(
                 "the model does not hold at a preload of {fp:e} N: a result is not finite"
-            ));
+            )));
         }
         Ok(p)
     }

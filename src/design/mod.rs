@@ -164,7 +164,7 @@ impl Progress<'_> {
 struct Ears<'a> {
     /// Each ear's scenario, read once (or why it cannot be).
     scenarios: &'a [Result<EarScenario, EarError>],
-    references: &'a [Result<f64, String>],
+    references: &'a [Result<f64, EarError>],
 }
 
 /// The ears of a design: each one's `--set` arguments (one empty set without a population;
@@ -218,7 +218,7 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
     let references = parallel_map(&scenarios, |e| {
         (!progress.stopped()).then(|| {
             e.as_ref()
-                .map_err(|e| e.0.clone())
+                .map_err(Clone::clone)
                 .and_then(|e| ears::reference_output(set, e))
         })
     })
@@ -312,7 +312,7 @@ fn design(
 }
 
 /// An ear's scenario and output reference, or why it has none.
-type EarInputs<'a> = (&'a Result<EarScenario, EarError>, &'a Result<f64, String>);
+type EarInputs<'a> = (&'a Result<EarScenario, EarError>, &'a Result<f64, EarError>);
 
 /// An ear with its values on the grid.
 type Evaluated = (EarModel, Vec<EarPoint>);
@@ -328,13 +328,13 @@ fn evaluate(
     total: usize,
 ) -> Result<(Vec<Evaluated>, Vec<String>), DesignError> {
     let each: Vec<EarInputs<'_>> = ears.scenarios.iter().zip(ears.references).collect();
-    let evaluated: Vec<Option<Result<Evaluated, String>>> = parallel_map(&each, |(s, r)| {
+    let evaluated: Vec<Option<Result<Evaluated, EarError>>> = parallel_map(&each, |(s, r)| {
         if progress.stopped() {
             return None;
         }
         let r = Result::clone(r)
             .and_then(|reference| {
-                let ear = s.as_ref().map_err(|e| e.0.clone())?;
+                let ear = s.as_ref().map_err(Clone::clone)?;
                 EarModel::new(ear, c_su, reference)
             })
             .and_then(|ear| {
@@ -357,7 +357,7 @@ fn evaluate(
     for r in evaluated.into_iter().flatten() {
         match r {
             Ok(e) => ears.push(e),
-            Err(reason) => reasons.push(reason),
+            Err(reason) => reasons.push(reason.0),
         }
     }
     Ok((ears, reasons))

@@ -97,7 +97,8 @@ pub fn plan(set: &ScenarioSet) -> Result<Plan, PopulationError> {
 /// What a population needs beyond its table's rules (checked with the scenario): one implanted
 /// case, keys to vary, and a band that fits in memory.
 fn check_study(set: &ScenarioSet) -> Result<(), PopulationError> {
-    one_implanted_ear(set, "a population", "varies one ear", "").map_err(|m| invalid(set, m))?;
+    one_implanted_ear(set, "a population", "varies one ear", "")
+        .map_err(|m| invalid(set, m.to_string()))?;
     let case = &set.cases[0];
     let p = &case.scenario.population;
     if p.vary.is_empty() {
@@ -111,6 +112,29 @@ fn check_study(set: &ScenarioSet) -> Result<(), PopulationError> {
     Ok(())
 }
 
+/// Why a study over one ear cannot run on a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OneEarError {
+    /// More or fewer cases than one.
+    #[error("{study} {why}: the scenario has {cases} cases (leave out [[cases]]{hint})")]
+    Cases {
+        /// The study ("a population").
+        study: String,
+        /// Why one case ("varies one ear").
+        why: String,
+        /// The scenario's cases.
+        cases: usize,
+        /// What the advice adds.
+        hint: String,
+    },
+    /// The case is not implanted.
+    #[error("{study} needs configuration = \"implanted\" (its results are the lift-off limits)")]
+    NotImplanted {
+        /// The study.
+        study: String,
+    },
+}
+
 /// That a study over one ear has it: one case, implanted (its results are the lift-off
 /// limits). `study` names it ("a population"), `why` says why one case ("varies one ear"),
 /// `hint` adds to the advice to leave out `[[cases]]`.
@@ -119,17 +143,19 @@ pub fn one_implanted_ear(
     study: &str,
     why: &str,
     hint: &str,
-) -> Result<(), String> {
+) -> Result<(), OneEarError> {
     if set.cases.len() != 1 {
-        return Err(format!(
-            "{study} {why}: the scenario has {} cases (leave out [[cases]]{hint})",
-            set.cases.len()
-        ));
+        return Err(OneEarError::Cases {
+            study: study.into(),
+            why: why.into(),
+            cases: set.cases.len(),
+            hint: hint.into(),
+        });
     }
     if set.cases[0].validated.model.configuration != Configuration::Implanted {
-        return Err(format!(
-            "{study} needs configuration = \"implanted\" (its results are the lift-off limits)"
-        ));
+        return Err(OneEarError::NotImplanted {
+            study: study.into(),
+        });
     }
     Ok(())
 }
