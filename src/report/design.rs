@@ -4,7 +4,9 @@
 //! black contour (the preload at which the loss reaches it, interpolated in ln F on each
 //! design's grid), each window as a blue bar with its recommended preload as a white dot.
 
-use super::plot::{font, log_tick_125, px, shown_at, PlotError, LABEL_PX, TICK_PX, TITLE_PX};
+use super::plot::{
+    font, log_tick, log_tick_125, once_each, px, shown_at, PlotError, LABEL_PX, TICK_PX, TITLE_PX,
+};
 use crate::design::{Design, DesignReport};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -115,53 +117,87 @@ fn draw_map(r: &DesignReport, plot: &Area<'_>) -> Result<(), Box<dyn std::error:
         .y_desc("suspension stiffness c_su [N/m]")
         .label_style(font(TICK_PX))
         .axis_desc_style(font(LABEL_PX))
-        .x_label_formatter(&|v: &f64| log_tick_125(*v))
-        .y_label_formatter(&|v: &f64| log_tick_125(*v))
+        .x_label_formatter(&once_each(log_tick_125))
+        // Each row is labelled with its own stiffness below (the log axis ticks only decades).
+        .y_label_formatter(&|_: &f64| String::new())
         .disable_mesh()
         .draw()?;
-    for (j, d) in r.designs.iter().enumerate() {
-        let fe = edges(&d.points.iter().map(|p| p.preload_n).collect::<Vec<_>>());
-        // Each cell a little wider than its edges, so that no hairline gap shows between them.
-        let cell = |k: usize| {
-            [
-                (mn(fe[k]), su_edges[j]),
-                (mn(fe[k + 1]) * 1.01, su_edges[j + 1]),
-            ]
-        };
-        // Over the output-loss bound: greyed.
-        chart.draw_series(d.points.iter().enumerate().map(|(k, p)| {
-            let c = risk_colour(p.risk);
-            let c = if p.output_loss_db > r.max_output_loss_db {
-                veiled(c)
-            } else {
-                c
-            };
-            Rectangle::new(cell(k), c.filled())
-        }))?;
+    let base = plot.get_base_pixel();
+    for d in &r.designs {
         let y = d.suspension_stiffness_n_per_m;
-        if let (Some([lo, hi]), Some(rec)) = (d.window_n, d.recommended_preload_n) {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(mn(lo), y), (mn(hi), y)],
-                RGBColor(31, 80, 180).stroke_width(px(6)),
-            )))?;
-            chart.draw_series(std::iter::once(Circle::new(
-                (mn(rec), y),
-                px(6),
-                WHITE.filled(),
-            )))?;
-            chart.draw_series(std::iter::once(Circle::new(
-                (mn(rec), y),
-                px(6),
-                BLACK.stroke_width(px(1)),
-            )))?;
-        }
+        let (bx, by) = chart.backend_coord(&(x0, y));
+        plot.draw(&Text::new(
+            log_tick(y),
+            (bx - base.0 - px(8) as i32, by - base.1),
+            TextStyle::from(font(TICK_PX)).pos(Pos::new(HPos::Right, VPos::Center)),
+        ))?;
     }
+    for (j, d) in r.designs.iter().enumerate() {
+        draw_row(&mut chart, r, d, [su_edges[j], su_edges[j + 1]])?;
+    }
+    draw_contour(&mut chart, r, &su_edges, [x0, x1])
+}
+
+/// The map's chart: initial preload \[mN\] against the suspension stiffness \[N/m\], both
+/// logarithmic.
+type MapChart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// One suspension's row between `rows` \[N/m\]: a cell per preload coloured by its risk (veiled
+/// over the output-loss bound), its window as a bar and its recommended preload as a dot.
+fn draw_row(
+    chart: &mut MapChart<'_, '_>,
+    r: &DesignReport,
+    d: &Design,
+    rows: [f64; 2],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mn = |v: f64| v * 1e3;
+    let fe = edges(&d.points.iter().map(|p| p.preload_n).collect::<Vec<_>>());
+    // Each cell a little wider than its edges, so that no hairline gap shows between them.
+    let cell = |k: usize| [(mn(fe[k]), rows[0]), (mn(fe[k + 1]) * 1.01, rows[1])];
+    // Over the output-loss bound: greyed.
+    chart.draw_series(d.points.iter().enumerate().map(|(k, p)| {
+        let c = risk_colour(p.risk);
+        let c = if p.output_loss_db > r.max_output_loss_db {
+            veiled(c)
+        } else {
+            c
+        };
+        Rectangle::new(cell(k), c.filled())
+    }))?;
+    let y = d.suspension_stiffness_n_per_m;
+    if let (Some([lo, hi]), Some(rec)) = (d.window_n, d.recommended_preload_n) {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(mn(lo), y), (mn(hi), y)],
+            RGBColor(31, 80, 180).stroke_width(px(6)),
+        )))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            (mn(rec), y),
+            px(6),
+            WHITE.filled(),
+        )))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            (mn(rec), y),
+            px(6),
+            BLACK.stroke_width(px(1)),
+        )))?;
+    }
+    Ok(())
+}
+
+/// The output-loss bound's contour across the rows, and white lines between the rows
+/// (`su_edges` \[N/m\]) over the preload range `x` \[mN\].
+fn draw_contour(
+    chart: &mut MapChart<'_, '_>,
+    r: &DesignReport,
+    su_edges: &[f64],
+    [x0, x1]: [f64; 2],
+) -> Result<(), Box<dyn std::error::Error>> {
     let contour: Vec<(f64, f64)> = r
         .designs
         .iter()
         .filter_map(|d| {
             loss_crossing_n(d, r.max_output_loss_db)
-                .map(|f| (mn(f), d.suspension_stiffness_n_per_m))
+                .map(|f| (f * 1e3, d.suspension_stiffness_n_per_m))
         })
         .collect();
     chart.draw_series(LineSeries::new(contour.clone(), BLACK.stroke_width(px(2))))?;
@@ -218,7 +254,7 @@ fn draw_legend(r: &DesignReport, legend: &Area<'_>) -> Result<(), Box<dyn std::e
         [(x, y - px(8) as i32), (x + px(24) as i32, y + px(8) as i32)],
         veiled(WHITE).filled(),
     ))?;
-    legend.draw(&left(x + px(32) as i32, y, "loss over it".into()))?;
+    legend.draw(&left(x + px(32) as i32, y, "over the loss bound".into()))?;
     y += px(28) as i32;
     legend.draw(&PathElement::new(
         vec![(x, y), (x + px(24) as i32, y)],

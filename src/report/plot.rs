@@ -379,15 +379,28 @@ pub(crate) fn log_tick(v: f64) -> String {
 
 /// A tick label of a logarithmic frequency axis: only at 1, 2 and 5 times a power of ten (a
 /// short range gets a tick at every multiple, whose labels would run into each other).
+/// The decade is taken with a margin: log10 of 1000 is 2.9999999999999996.
 pub(crate) fn log_tick_125(v: f64) -> String {
-    let m = v / 10f64.powf(v.abs().log10().floor());
-    if [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .any(|k| (m - k).abs() < 1e-6 * k)
-    {
+    let m = v / 10f64.powf((v.abs().log10() + 1e-9).floor());
+    if [1.0, 2.0, 5.0].iter().any(|k| (m - k).abs() < 1e-6 * k) {
         log_tick(v)
     } else {
         String::new()
+    }
+}
+
+/// A tick formatter that labels each value once: plotters' logarithmic axis hands some key
+/// points twice (10 on a 1-30 axis), and a label drawn twice over itself reads as bold. The
+/// ticks come in order, so a label equal to the one before is left out.
+pub(crate) fn once_each(label: impl Fn(f64) -> String) -> impl Fn(&f64) -> String {
+    let last = std::cell::RefCell::new(None::<f64>);
+    move |v: &f64| {
+        let mut last = last.borrow_mut();
+        if *last == Some(*v) {
+            return String::new();
+        }
+        *last = Some(*v);
+        label(*v)
     }
 }
 
@@ -537,20 +550,20 @@ fn draw_chart(
                 .y_desc(p.y_label)
                 .label_style(font(TICK_PX))
                 .axis_desc_style(font(LABEL_PX))
-                .x_label_formatter(&|v: &f64| {
+                .x_label_formatter(&once_each(|v| {
                     if p.log_x {
-                        log_tick_125(*v)
+                        log_tick_125(v)
                     } else {
-                        lin_tick(*v, x_step)
+                        lin_tick(v, x_step)
                     }
-                })
-                .y_label_formatter(&|v: &f64| {
+                }))
+                .y_label_formatter(&once_each(|v| {
                     if p.log_y {
-                        log_tick(*v)
+                        log_tick(v)
                     } else {
-                        lin_tick(*v, y_step)
+                        lin_tick(v, y_step)
                     }
-                })
+                }))
                 .bold_line_style(BLACK.mix(0.25))
                 .light_line_style(BLACK.mix(0.07))
                 .draw()?;
@@ -632,4 +645,21 @@ fn draw_legend(
         y += line_h;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decades_and_their_halves_and_fifths_are_labelled_once() {
+        assert_eq!(log_tick_125(1000.0), "1000");
+        assert_eq!(log_tick_125(10.0), "10");
+        assert_eq!(log_tick_125(20.0), "20");
+        assert_eq!(log_tick_125(0.5), "0.5");
+        assert_eq!(log_tick_125(30.0), "");
+        let f = once_each(log_tick_125);
+        let labels: Vec<String> = [5.0, 10.0, 10.0, 20.0].iter().map(&f).collect();
+        assert_eq!(labels, ["5", "10", "", "20"]);
+    }
 }

@@ -236,9 +236,40 @@ fn the_shipped_design_gives_windows_a_map_and_the_json_contract() {
     assert!(windows >= 1, "the compliant suspension has a window");
     let csv = std::fs::read_to_string(dir.join("d.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 5 * 40);
-    assert!(std::fs::read_to_string(dir.join("map.svg"))
-        .unwrap()
-        .starts_with("<svg"));
+    let svg = std::fs::read_to_string(dir.join("map.svg")).unwrap();
+    assert!(svg.starts_with("<svg"));
+    // The map as a reader sees it: each suspension row labelled with its stiffness (from the
+    // scenario's list), no label drawn twice at one place, and the grey key says what it is.
+    let mut texts: Vec<(String, String)> = Vec::new();
+    for part in svg.split("<text ").skip(1) {
+        let (attrs, rest) = part.split_once('>').unwrap();
+        let text = rest.split("</text>").next().unwrap().trim().to_string();
+        let at = |k: &str| {
+            attrs
+                .split(&format!("{k}=\""))
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .to_string()
+        };
+        if !text.is_empty() {
+            texts.push((format!("{},{}", at("x"), at("y")), text));
+        }
+    }
+    for c_su in designs {
+        let label = format!("{}", c_su["suspension_stiffness_n_per_m"].as_f64().unwrap());
+        assert!(
+            texts.iter().any(|(_, t)| *t == label),
+            "row {label} unlabelled: {texts:?}"
+        );
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for t in &texts {
+        assert!(seen.insert(t.clone()), "{t:?} drawn twice");
+    }
+    assert!(texts.iter().any(|(_, t)| t == "over the loss bound"));
     assert!(std::fs::metadata(dir.join("map.png")).unwrap().len() > 1000);
     // The text report names each design.
     let (text, _, code) = rwsim(&["design", s]);
