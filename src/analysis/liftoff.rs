@@ -97,14 +97,23 @@ pub struct BeyondValidity {
 impl LiftoffError {
     /// The point as beyond validity, if that is why it has no onset.
     pub fn beyond(&self) -> Option<BeyondValidity> {
+        // The report lists these points under "beyond the model's validity": the message
+        // says what left it and where, without saying so again.
         self.beyond_validity.then(|| BeyondValidity {
             index: self.index,
             label: self.label.clone(),
             freq_hz: self.freq_hz,
-            message: self.message.clone(),
+            message: self
+                .message
+                .strip_prefix(BEYOND)
+                .unwrap_or(&self.message)
+                .to_string(),
         })
     }
 }
+
+/// How a point's error begins when a trial left the model's validity.
+const BEYOND: &str = "beyond the model's validity: ";
 
 /// Watches a distortion run: the y_s samples of the distortion window.
 struct Watch<'a> {
@@ -183,7 +192,7 @@ pub fn onset_with(
         },
         TrialStop::BeyondValidity(m) => LiftoffError {
             beyond_validity: true,
-            ..err(format!("beyond the model's validity: {m}"))
+            ..err(format!("{BEYOND}{m}"))
         },
         TrialStop::Failed(m) => err(m),
     };

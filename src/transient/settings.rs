@@ -110,7 +110,7 @@ pub enum TransientError {
         min_s: f64,
     },
     /// The state left the model's validity ([`crate::system::Hybrid::invalid`]).
-    #[error("the model does not hold at t = {t_s} s: {message}")]
+    #[error("the model does not hold at t = {t_s:.9} s: {message}")]
     Invalid {
         /// Time \[s\].
         t_s: f64,

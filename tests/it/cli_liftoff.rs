@@ -150,9 +150,10 @@ fn onsets_beyond_the_models_validity_are_findings_and_shards_keep_them() {
             .any(|b| b["label"] == "50 mN" && b["freq_hz"] == 200.0),
         "{whole}"
     );
-    assert!(beyond
-        .iter()
-        .all(|b| b["message"].as_str().unwrap().contains("validity")));
+    assert!(beyond.iter().all(|b| b["message"]
+        .as_str()
+        .unwrap()
+        .starts_with("the model does not hold at t = ")));
     let n = whole["points"].as_array().unwrap().len() + beyond.len();
     assert_eq!(n, 12, "every point is an onset or beyond validity");
     let (text, _, code) = rwsim(&args);

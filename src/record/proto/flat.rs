@@ -1,9 +1,9 @@
-//! The schema of a flat channel (`/state`, `/contact`, `/excitation`) as MCAP's `protobuf`
-//! profile wants it: a `google.protobuf.FileDescriptorSet` holding one file,
-//! `rwsim/<Name>.proto` (proto3, package `rwsim`), with one message `rwsim.<Name>` of `double`
-//! and `string` fields. Each field's description, with its unit, is the field's leading
-//! comment in the descriptor's source info, which points into [`FlatSchema::proto_text`], the
-//! same file as text.
+//! The schema of a flat channel (`/state`, `/contact`, `/excitation`, `/display`) as MCAP's
+//! well-known `protobuf` schema encoding wants it: a `google.protobuf.FileDescriptorSet`
+//! holding one file, `rwsim/<Name>.proto` (proto3, package `rwsim`), with one message
+//! `rwsim.<Name>` of `double` and `string` fields. Each field's description, with its unit,
+//! is the field's leading comment in the descriptor's source info, which points into
+//! [`FlatSchema::proto_text`], the same file as text.
 
 use prost::Message;
 use prost_types::field_descriptor_proto::{Label, Type};

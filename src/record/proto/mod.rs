@@ -1,6 +1,7 @@
-//! The protobuf encoding of the dense channels (MCAP's `protobuf` profile: each channel's
-//! schema is a serialized `FileDescriptorSet`, named by its message's full name; each message
-//! is that message's wire encoding).
+//! The protobuf encoding of the dense channels (MCAP's well-known `protobuf` schema and
+//! message encoding; the file's header names no profile): each channel's schema is a
+//! serialized `FileDescriptorSet`, named by its message's full name; each message is that
+//! message's wire encoding.
 //!
 //! - `/state`, `/contact` and `/excitation` are flat messages of the package `rwsim`, their
 //!   schemas built per recording from the model's fields ([`flat`]), their messages written
