@@ -49,7 +49,7 @@ pub enum PrepareError {
     Setup(String),
     /// An audio excitation's drive cannot be made from its sound.
     #[error("{0}")]
-    Drive(String),
+    Drive(#[source] crate::audio::equivalent::NoValueAt),
 }
 
 /// The equilibrium, time model, excitation and F_e,ad of an implanted case.

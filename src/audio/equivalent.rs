@@ -75,12 +75,21 @@ pub fn taps_for(fs: f64, lo_hz: f64) -> usize {
 /// A transfer function evaluated at frequencies \[Hz\] (None where it does not exist).
 pub type Target<'a> = dyn Fn(&[f64]) -> Vec<Option<Complex<f64>>> + 'a;
 
+/// The target a filter is designed to has no value at a frequency (the ear's response is
+/// singular there).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the equivalent drive has no value at {f_hz} Hz")]
+pub struct NoValueAt {
+    /// The frequency \[Hz\].
+    pub f_hz: f64,
+}
+
 /// Designs the FIR of `target` (H_eq in N/Pa) at `fs` over `band_hz`, and measures its error.
 pub fn design(
     target: &Target<'_>,
     fs: f64,
     band_hz: [f64; 2],
-) -> Result<(Fir, FilterReport), String> {
+) -> Result<(Fir, FilterReport), NoValueAt> {
     let len = taps_for(fs, band_hz[0]);
     let delay = len / 2;
     let bins = len / 2 + 1;
@@ -91,7 +100,7 @@ pub fn design(
     let values = target(&used.iter().map(|&j| freqs[j]).collect::<Vec<_>>());
     let mut spec = vec![Complex::new(0.0, 0.0); bins];
     for (&j, v) in used.iter().zip(&values) {
-        let v = v.ok_or_else(|| format!("the equivalent drive has no value at {} Hz", freqs[j]))?;
+        let v = v.ok_or(NoValueAt { f_hz: freqs[j] })?;
         // exp(-2 pi i j D / L) = (-1)^j for D = L / 2.
         let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
         spec[j] = v * band_weight(freqs[j], band_hz) * sign;
@@ -108,7 +117,7 @@ pub fn design(
     let wanted = target(&check);
     let (mut gain, mut phase, mut worst) = (0.0f64, 0.0f64, check[0]);
     for (&f, w) in check.iter().zip(wanted) {
-        let w = w.ok_or_else(|| format!("the equivalent drive has no value at {f} Hz"))?;
+        let w = w.ok_or(NoValueAt { f_hz: f })?;
         let r = fir.response(f, fs) / w;
         let g = (20.0 * r.norm().log10()).abs();
         if g > gain {

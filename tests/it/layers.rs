@@ -21,18 +21,19 @@ fn layer_of(module: &str) -> Option<usize> {
     LAYERS.iter().position(|l| l.contains(&module))
 }
 
+/// The code of a source text before its `#[cfg(test)]` part, line by line, comments left out.
+fn code_lines(text: &str) -> impl Iterator<Item = &str> {
+    text.lines()
+        .map(str::trim_start)
+        .take_while(|l| !l.starts_with("#[cfg(test)]"))
+        .filter(|l| !l.starts_with("//"))
+        .map(|l| l.split("//").next().unwrap_or(""))
+}
+
 /// The crate modules a source text uses in its code, before its `#[cfg(test)]` part.
 fn imports(text: &str) -> Vec<String> {
     let mut out = Vec::new();
-    for line in text.lines() {
-        let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") {
-            break;
-        }
-        if code.starts_with("//") {
-            continue;
-        }
-        let code = code.split("//").next().unwrap_or("");
+    for code in code_lines(text) {
         let mut rest = code;
         while let Some(i) = rest.find("crate::") {
             let after = &rest[i + "crate::".len()..];
@@ -133,15 +134,7 @@ fn module_path(rel: &Path) -> Vec<String> {
 fn sibling_uses(text: &str, parent: &[String], among: &[String]) -> Vec<String> {
     let prefix = format!("crate::{}::", parent.join("::"));
     let mut out = Vec::new();
-    for line in text.lines() {
-        let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") {
-            break;
-        }
-        if code.starts_with("//") {
-            continue;
-        }
-        let code = code.split("//").next().unwrap_or("");
+    for code in code_lines(text) {
         for pat in ["super::", prefix.as_str()] {
             let mut rest = code;
             while let Some(i) = rest.find(pat) {

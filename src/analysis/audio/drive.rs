@@ -46,7 +46,11 @@ pub fn linearization(tm: &TimeModel) -> (StateSpace, SVector<f64, N>) {
 }
 
 /// The force that `case`'s `[excitation]` makes of its sound.
-pub(crate) fn drive(case: &Case, sound: &Sound, tm: &TimeModel) -> Result<Drive, String> {
+pub(crate) fn drive(
+    case: &Case,
+    sound: &Sound,
+    tm: &TimeModel,
+) -> Result<Drive, equivalent::NoValueAt> {
     let x = &case.scenario.excitation;
     let fs = sound.sample_rate_hz;
     let faded = sound.faded();
