@@ -365,7 +365,8 @@ fn judge(case: &Case, report: &Value, out: &Path, layout: &Value, events: usize)
         }
     }
     // Plots: every series spans its panel and moves.
-    let palette = ["#4e98e2", "#f5774d", "#f5cf36"];
+    // Lichtblick's first line colours (suite-base/src/util/plotColors.ts, toolsColorScheme).
+    let palette = ["#4e98e2", "#f5774d", "#f7df71"];
     for (id, config) in layout["configById"].as_object().unwrap() {
         if !id.starts_with("Plot!") {
             continue;
@@ -375,7 +376,15 @@ fn judge(case: &Case, report: &Value, out: &Path, layout: &Value, events: usize)
             continue;
         };
         for (k, path) in config["paths"].as_array().unwrap().iter().enumerate() {
-            let t = trace(&img, hex(palette[k]));
+            let Some(colour) = palette.get(k) else {
+                problems.push(format!(
+                    "{name}: {id} plots {} series; this test knows the colours of {}",
+                    k + 1,
+                    palette.len()
+                ));
+                break;
+            };
+            let t = trace(&img, hex(colour));
             if t.columns < 0.5 || t.spread_px < 5.0 {
                 problems.push(format!(
                     "{name}: {id} draws {} flat or short: over {:.0} % of the columns, moving {} px",
