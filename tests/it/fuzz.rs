@@ -104,14 +104,8 @@ fn non_finite(text: &str) -> bool {
 
 #[test]
 fn mutated_scenarios_are_run_or_refused_never_a_panic() {
-    let cases: usize = std::env::var("RWSIM_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(240);
-    let seed: u64 = std::env::var("RWSIM_FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x00f0_0d5e_ed00_0001);
+    let cases: usize = env_or("RWSIM_FUZZ_CASES", 240);
+    let seed: u64 = env_or("RWSIM_FUZZ_SEED", 0x00f0_0d5e_ed00_0001);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut sources: Vec<(String, String)> = std::fs::read_dir(root.join("scenarios"))
         .unwrap()
@@ -205,10 +199,7 @@ fn mutated_recordings_wavs_and_csvs_are_read_or_refused_never_a_panic() {
         .ok()
         .and_then(|v| v.parse().ok())
         .map_or(90, |n: usize| n / 2);
-    let seed: u64 = std::env::var("RWSIM_FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x00f0_0d5e_ed00_0002);
+    let seed: u64 = env_or("RWSIM_FUZZ_SEED", 0x00f0_0d5e_ed00_0002);
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-files");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("sounds")).unwrap();
@@ -362,14 +353,8 @@ fn mutate_bytes(original: &[u8], kind: &str, rng: &mut Rng) -> Vec<u8> {
 /// (default 40), `RWSIM_FUZZ_SEED` another seed; the seed is printed.
 #[test]
 fn mutated_protobuf_messages_and_descriptor_sets_are_decoded_or_refused_never_a_panic() {
-    let cases: usize = std::env::var("RWSIM_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(40);
-    let seed: u64 = std::env::var("RWSIM_FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x00f0_0d5e_ed00_0003);
+    let cases: usize = env_or("RWSIM_FUZZ_CASES", 40);
+    let seed: u64 = env_or("RWSIM_FUZZ_SEED", 0x00f0_0d5e_ed00_0003);
     eprintln!("protobuf fuzz: {cases} cases per surface, RWSIM_FUZZ_SEED={seed}");
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-protobuf");
     let _ = std::fs::remove_dir_all(&dir);
@@ -438,4 +423,12 @@ fn mutated_protobuf_messages_and_descriptor_sets_are_decoded_or_refused_never_a_
         }
     }
     eprintln!("protobuf fuzz: {tally:?} ended with exit 0, 1 and 2");
+}
+
+/// The environment variable `name` as a `T`, else `default`.
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }

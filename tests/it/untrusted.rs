@@ -543,24 +543,32 @@ fn a_wav_that_claims_a_gigabyte_is_refused_under_a_small_address_space() {
     );
 }
 
-/// rwsim run with `args` under an address-space limit of `bytes` (RLIMIT_AS): an allocation
-/// past it fails, and an unhandled one aborts the process (exit 134).
-fn rwsim_within(bytes: u64, args: &[&str]) -> (String, String, Option<i32>) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rwsim"));
-    cmd.args(args).stdout(Stdio::piped()).stderr(Stdio::piped());
-    // SAFETY: setrlimit is async-signal-safe; the closure touches nothing else.
+/// Sets the limit `resource` (RLIMIT_AS, RLIMIT_FSIZE) of the process `cmd` starts to `bytes`,
+/// with SIGXFSZ ignored (a write past RLIMIT_FSIZE fails with EFBIG instead of killing it).
+fn limited(cmd: &mut Command, resource: libc::__rlimit_resource_t, bytes: u64) {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: between fork and exec only async-signal-safe calls (signal, setrlimit).
     unsafe {
-        std::os::unix::process::CommandExt::pre_exec(&mut cmd, move || {
-            let lim = libc::rlimit {
+        cmd.pre_exec(move || {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let l = libc::rlimit {
                 rlim_cur: bytes,
                 rlim_max: bytes,
             };
-            if libc::setrlimit(libc::RLIMIT_AS, &lim) != 0 {
+            if libc::setrlimit(resource, &l) != 0 {
                 return Err(std::io::Error::last_os_error());
             }
             Ok(())
         });
     }
+}
+
+/// rwsim run with `args` under an address-space limit of `bytes` (RLIMIT_AS): an allocation
+/// past it fails, and an unhandled one aborts the process (exit 134).
+fn rwsim_within(bytes: u64, args: &[&str]) -> (String, String, Option<i32>) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rwsim"));
+    cmd.args(args).stdout(Stdio::piped()).stderr(Stdio::piped());
+    limited(&mut cmd, libc::RLIMIT_AS, bytes);
     let out = cmd.output().unwrap();
     (
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -845,27 +853,13 @@ fn calibrate_check_and_verify_exit_130_and_143_on_signals() {
 /// given, a file-size limit of `fsize` bytes (RLIMIT_FSIZE with SIGXFSZ ignored: a write past
 /// it fails with EFBIG, as one on a full disk fails with ENOSPC): (stderr, exit code).
 fn rwsim_to(args: &[String], stdout: Stdio, fsize: Option<u64>) -> (String, Option<i32>) {
-    use std::os::unix::process::CommandExt;
     let mut c = Command::new(env!("CARGO_BIN_EXE_rwsim"));
     c.current_dir(env!("CARGO_MANIFEST_DIR"))
         .args(args)
         .stdout(stdout)
         .stderr(Stdio::piped());
     if let Some(limit) = fsize {
-        // SAFETY: between fork and exec only async-signal-safe calls (signal, setrlimit).
-        unsafe {
-            c.pre_exec(move || {
-                libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
-                let l = libc::rlimit {
-                    rlim_cur: limit,
-                    rlim_max: limit,
-                };
-                if libc::setrlimit(libc::RLIMIT_FSIZE, &l) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                Ok(())
-            })
-        };
+        limited(&mut c, libc::RLIMIT_FSIZE, limit);
     }
     let out = c.output().expect("rwsim runs");
     (
