@@ -40,7 +40,6 @@ fn default_run(c: &mut Criterion) {
         Method::Esdirk34,
         Method::TrBdf2,
         Method::Tsit45,
-        Method::DiffsolTsit45,
         Method::AutoBdf,
     ] {
         let settings = rwsim::transient::Settings {

@@ -1,6 +1,7 @@
-//! The integration methods of diffsol that the driver offers: three implicit ones, an
-//! explicit one for non-stiff runs, and two per-segment choices between the explicit one and an
-//! implicit one ([`super::stiffness`]).
+//! The integration methods the driver offers: three implicit ones of diffsol, the explicit
+//! core for non-stiff runs, and two per-segment choices between the explicit one and an
+//! implicit one ([`super::stiffness`]); and the method of one segment ([`Segment`]), the
+//! choice resolved.
 
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -16,9 +17,6 @@ pub enum Method {
     /// non-stiff runs (the ear is stable with it up to steps of about 190 us,
     /// |lambda|max = 1.6e4 1/s).
     Tsit45,
-    /// diffsol's own `tsit45`, the same pair on diffsol's dynamic-size machinery (for
-    /// comparison with the core on the stack).
-    DiffsolTsit45,
     /// Per segment: tsit45 where the segment is not stiff ([`super::stiffness`]), BDF where it
     /// is (oscillating inputs).
     AutoBdf,
@@ -37,7 +35,6 @@ impl Method {
             Self::Esdirk34 => "diffsol esdirk34",
             Self::TrBdf2 => "diffsol tr_bdf2",
             Self::Tsit45 => "rwsim tsit45 (Tsitouras 5(4), its own explicit core)",
-            Self::DiffsolTsit45 => "diffsol tsit45",
             Self::AutoBdf => {
                 "auto_bdf: rwsim tsit45 (Tsitouras 5(4)) on the segments that are not stiff, diffsol bdf on the others"
             }
@@ -54,19 +51,50 @@ impl Method {
             Self::Esdirk34 => "esdirk34",
             Self::TrBdf2 => "tr_bdf2",
             Self::Tsit45 => "tsit45",
-            Self::DiffsolTsit45 => "tsit45_diffsol",
             Self::AutoBdf => "auto_bdf",
             Self::AutoEsdirk34 => "auto_esdirk34",
         }
     }
 
-    /// The implicit method a per-segment choice falls back to where a segment is stiff (None
-    /// for a fixed method).
-    pub fn fallback(self) -> Option<Method> {
+    /// How the method of each segment is chosen: fixed, or per segment with an implicit
+    /// fallback where a segment is stiff.
+    pub fn choice(self) -> Choice {
         match self {
-            Self::AutoBdf => Some(Self::Bdf),
-            Self::AutoEsdirk34 => Some(Self::Esdirk34),
-            _ => None,
+            Self::Bdf => Choice::Fixed(Segment::Implicit(Implicit::Bdf)),
+            Self::Esdirk34 => Choice::Fixed(Segment::Implicit(Implicit::Esdirk34)),
+            Self::TrBdf2 => Choice::Fixed(Segment::Implicit(Implicit::TrBdf2)),
+            Self::Tsit45 => Choice::Fixed(Segment::Explicit),
+            Self::AutoBdf => Choice::PerSegment(Implicit::Bdf),
+            Self::AutoEsdirk34 => Choice::PerSegment(Implicit::Esdirk34),
         }
     }
+}
+
+/// How a [`Method`] chooses the method of each segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Choice {
+    /// The same for every segment.
+    Fixed(Segment),
+    /// The explicit core where a segment is not stiff, else this implicit method.
+    PerSegment(Implicit),
+}
+
+/// The method of one integration segment: the per-segment choice resolved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Segment {
+    /// The explicit core on the stack ([`super::rk`]).
+    Explicit,
+    /// One of diffsol's implicit methods.
+    Implicit(Implicit),
+}
+
+/// diffsol's implicit methods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Implicit {
+    /// Variable-order BDF (`bdf`).
+    Bdf,
+    /// ESDIRK 3(4) (`esdirk34`).
+    Esdirk34,
+    /// TR-BDF2 (`tr_bdf2`).
+    TrBdf2,
 }

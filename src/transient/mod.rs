@@ -18,20 +18,22 @@
 //! of files: it hands samples and events to an [`Observer`], which can also stop the run
 //! ([`Observer::keep_going`]).
 //!
-//! Where things are: the segment loop in [`driver`], event location in [`locate`], what
-//! happens at an event (impact law, LCP) in [`switch`], the observer types in [`observer`], the
-//! per-segment method choice in [`stiffness`].
+//! Where things are: the segment loop in [`driver`], the integrators behind one trait in
+//! [`stepper`], the explicit core in [`rk`], event location in [`locate`], the hybrid state and
+//! what happens to it at an event (impact law, LCP) in [`switch`], the observer types in
+//! [`observer`], the per-segment method choice in [`stiffness`] and [`method`].
 mod driver;
 pub mod locate;
 mod method;
 mod observer;
 pub mod rk;
 mod settings;
+mod stepper;
 pub mod stiffness;
 mod switch;
 
 pub use driver::simulate;
 pub use locate::EVENT_TIME_TOL_S;
-pub use method::Method;
+pub use method::{Choice, Implicit, Method, Segment};
 pub use observer::{Capture, ContactSample, Event, EventKind, Observer, Sample, Tee};
 pub use settings::{Settings, Sparse, Stats, TransientError, WorkLimits};

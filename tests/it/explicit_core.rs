@@ -1,13 +1,12 @@
-//! The explicit core on the stack (`transient.method = "tsit45"`, `src/transient/rk.rs`)
-//! against diffsol's own Tsitouras 5(4) (`"tsit45_diffsol"`), the same pair on diffsol's
-//! dynamic-size machinery with its own step control, in rigid contact with lift-offs, with the
-//! niche wall (impacts) and through the layer:
+//! The explicit core on the stack (`transient.method = "tsit45"`, `src/transient/rk/`)
+//! against a second method, diffsol's implicit ESDIRK 3(4) converged (rtol 1e-12), in rigid
+//! contact with lift-offs, with the niche wall (impacts) and through the layer:
 //! - converged (rtol 1e-10), every event within 1e-10 s and every sample within 1e-9 of its
-//!   field's range of a run at 1e-11, or within twice diffsol's own distance from it where
-//!   impacts make that larger (at the default rtol 1e-8 the two differ by 1e-9 to 1.3e-8 of
-//!   the ranges, the tolerance's own size);
-//! - at the default tolerances, the core's error against a converged run is at most twice
-//!   diffsol's, and the events agree within 1e-10 s.
+//!   field's range, or within twice ESDIRK's own distance between rtol 1e-11 and 1e-12 where
+//!   that is larger;
+//! - at the default tolerances, within ten times the relative tolerance of every field's
+//!   range, the events within 1e-10 s, and at least as accurate as ESDIRK 3(4) at the same
+//!   tolerances.
 
 use rwsim::analysis::prepare::{prepare, simulate_ear, transient_settings};
 use rwsim::scenario::types::Method;
@@ -102,18 +101,24 @@ fn sample_errors(a: &Run, truth: &Run) -> Vec<f64> {
         .collect()
 }
 
+/// The second method's converged run (ESDIRK 3(4) at rtol 1e-12) and its own distance from
+/// it at 1e-11, per state.
+fn truth(file: &str, sets: &[&str]) -> (Run, Vec<f64>) {
+    let truth = run(file, sets, Method::Esdirk34, Some(1e-12));
+    let own = sample_errors(&run(file, sets, Method::Esdirk34, Some(1e-11)), &truth);
+    (truth, own)
+}
+
 #[test]
-fn converged_the_core_on_the_stack_agrees_with_diffsols_tsit45() {
-    // At rtol 1e-10 both, against diffsol at 1e-11: every sample within 1e-9 of its range, or
-    // within twice what diffsol's own 1e-10 run differs from its 1e-11 run where that is more
-    // (with the niche wall's impacts, the event location's 1e-12 s put it at 1.4e-9).
+fn converged_the_core_on_the_stack_agrees_with_esdirk34() {
+    // The core at rtol 1e-10 against ESDIRK 3(4) at 1e-12: every event within 1e-10 s, every
+    // sample within 1e-9 of its range, or within twice ESDIRK's own distance between 1e-11 and
+    // 1e-12 where that is more (the second method's error is then what is measured).
     for (file, sets) in CASES {
         let what = format!("{file} {sets:?}");
         let a = run(file, sets, Method::Tsit45, Some(1e-10));
-        let b = run(file, sets, Method::DiffsolTsit45, Some(1e-10));
-        let truth = run(file, sets, Method::DiffsolTsit45, Some(1e-11));
-        events_agree(&a, &b, 1e-10, &what);
-        let own = sample_errors(&b, &truth);
+        let (truth, own) = truth(file, sets);
+        events_agree(&a, &truth, 1e-10, &what);
         for (i, (e, o)) in sample_errors(&a, &truth).iter().zip(&own).enumerate() {
             let bound = f64::max(1e-9, 2.0 * o);
             assert!(
@@ -125,21 +130,26 @@ fn converged_the_core_on_the_stack_agrees_with_diffsols_tsit45() {
 }
 
 #[test]
-fn at_the_default_tolerances_the_core_is_as_accurate_as_diffsols_tsit45() {
+fn at_the_default_tolerances_the_core_is_within_ten_times_its_tolerance() {
+    // rtol 1e-8: every sample within 10 rtol of its field's range of the converged second
+    // method, the events within 1e-10 s, and at least as accurate as ESDIRK 3(4) at the same
+    // tolerances.
     for (file, sets) in CASES {
         let what = format!("{file} {sets:?}");
-        let truth = run(file, sets, Method::DiffsolTsit45, Some(1e-10));
+        let (truth, _) = truth(file, sets);
         let a = run(file, sets, Method::Tsit45, None);
-        let b = run(file, sets, Method::DiffsolTsit45, None);
-        events_agree(&a, &b, 1e-10, &what);
-        let (ea, eb) = (sample_errors(&a, &truth), sample_errors(&b, &truth));
-        let (wa, wb) = (
-            ea.iter().copied().fold(0.0, f64::max),
-            eb.iter().copied().fold(0.0, f64::max),
+        let b = run(file, sets, Method::Esdirk34, None);
+        let rtol = rwsim::scenario::types::TransientSpec::default().rtol;
+        events_agree(&a, &truth, 1e-10, &what);
+        let worst = |r: &Run| sample_errors(r, &truth).into_iter().fold(0.0, f64::max);
+        let (wa, wb) = (worst(&a), worst(&b));
+        assert!(
+            wa <= 10.0 * rtol,
+            "{what}: the core's error {wa:e} over 10 rtol"
         );
         assert!(
-            wa <= 2.0 * wb,
-            "{what}: the core's error {wa:e}, diffsol's {wb:e}"
+            wa <= wb,
+            "{what}: the core's error {wa:e}, ESDIRK 3(4)'s {wb:e}"
         );
     }
 }

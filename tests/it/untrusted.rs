@@ -784,10 +784,12 @@ fn results_that_would_not_be_finite_are_refused_or_left_out_with_a_reason() {
 #[test]
 fn calibrate_check_and_verify_exit_130_and_143_on_signals() {
     let d = dir("signals");
+    // Long enough that its rerun is still going when the signal comes 300 ms in (3 000
+    // periods once were; on a faster machine the rerun ended first).
     let rec = record(
         &d,
         "long",
-        &SHORT.replace("\nperiods = 10\n", "\nperiods = 3000\n"),
+        &SHORT.replace("\nperiods = 10\n", "\nperiods = 12000\n"),
     );
     let tmp = d.join("tmp");
     std::fs::create_dir_all(&tmp).unwrap();

@@ -501,10 +501,10 @@ pub static KEYS: &[Key] = &[
     // [transient]
     Key::new(
         "transient.method",
-        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45", "tsit45_diffsol"]),
+        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45"]),
         "",
         NO_RANGE,
-        "integration method; auto: per segment tsit45 (explicit, on the stack) where the segment is not stiff, else bdf for sine and chirp, esdirk34 for step, none and audio; tsit45_diffsol: diffsol's own tsit45, for comparison",
+        "integration method; auto: per segment tsit45 (explicit, on the stack) where the segment is not stiff, else bdf for sine and chirp, esdirk34 for step, none and audio",
     ),
     Key::new("transient.rtol", REAL, "-", RTOL, "relative tolerance of the integrator"),
     Key::new(

@@ -164,8 +164,6 @@ pub enum MethodSpec {
     TrBdf2,
     /// Tsitouras 5(4), explicit (non-stiff runs only), on the stack.
     Tsit45,
-    /// diffsol's own Tsitouras 5(4) (for comparison).
-    Tsit45Diffsol,
 }
 
 /// Integrator and contact settings of a time-domain run.
