@@ -56,7 +56,7 @@ pub enum StaticsError {
 /// Contact force needed to hold the fluid at y_cf, and its derivative: (F \[N\], dF/dy \[N/m\]).
 pub fn contact_force_at(model: &Model, y_cf_m: f64) -> (f64, f64) {
     let ear = &model.ear;
-    let ih = ear.i_h;
+    let ih = ear.chain.i_h;
     let ys = y_cf_m / ih;
     let kser = ear.series_stiffness_n_per_m();
     let f = ear.rwm.static_force_n(y_cf_m) + (ear.ligament.force_n(ys) + kser * ys) / ih;
@@ -89,7 +89,7 @@ pub fn equilibrium(model: &Model, preload_n: f64) -> Result<Equilibrium, Statics
 /// `preload_n`, which the caller has made consistent with y_cf).
 fn equilibrium_at(model: &Model, y_cf_m: f64, preload_n: f64) -> Equilibrium {
     let ear = &model.ear;
-    let y_s = y_cf_m / ear.i_h;
+    let y_s = y_cf_m / ear.chain.i_h;
     let y_h = match model.contact {
         Contact::Rigid => y_cf_m,
         Contact::Layer { c_il_n_per_m, .. } => y_cf_m + preload_n / c_il_n_per_m,

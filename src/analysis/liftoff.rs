@@ -156,7 +156,7 @@ fn distortion_run(
         window,
         t: Vec::new(),
         ys: Vec::new(),
-        i_h: tm.model.ear.i_h,
+        i_h: tm.model.ear.chain.i_h,
     };
     let r = simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w);
     TrialStop::of(r, interrupt)?;

@@ -151,7 +151,7 @@ impl RunTally {
         Self {
             min_lambda: f64::INFINITY,
             window,
-            i_h: case.validated.model.ear.i_h,
+            i_h: case.validated.model.ear.chain.i_h,
             ..Default::default()
         }
     }
@@ -236,7 +236,7 @@ pub fn run_case_with(
     let sound = case.validated.sound.as_deref();
     let mut tally = RunTally::new(case, sampling.window);
     let mut audio_watch =
-        sound.map(|s| AudioWatch::new(case.validated.model.ear.i_h, s.samples.len()));
+        sound.map(|s| AudioWatch::new(case.validated.model.ear.chain.i_h, s.samples.len()));
     let watched = integrate(
         set,
         case,

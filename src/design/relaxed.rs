@@ -48,7 +48,11 @@ pub fn relaxed_equilibrium(tm: &TimeModel) -> Result<Relaxed, RelaxedError> {
         return Err(RelaxedError::NicheWall);
     }
     let ear = &m.ear;
-    let (ih, kser, s) = (ear.i_h, ear.series_stiffness_n_per_m(), ear.rwm.load_factor);
+    let (ih, kser, s) = (
+        ear.chain.i_h,
+        ear.series_stiffness_n_per_m(),
+        ear.rwm.load_factor,
+    );
     let kept = m.rwm_creep.kept_fraction();
     let r_inf = m.rwm_creep.shift.map_or(0.0, |sh| sh.shift_m);
     let c_su = m.suspension.c_su_n_per_m;
@@ -118,7 +122,7 @@ mod tests {
             let tm = time_model(text, PreloadSetup::Quick);
             let r = relaxed_equilibrium(&tm).unwrap();
             let ear = &tm.model.ear;
-            let y_s = r.y_cf_m / ear.i_h;
+            let y_s = r.y_cf_m / ear.chain.i_h;
             let y_h = match tm.model.contact {
                 Contact::Rigid => r.y_cf_m,
                 Contact::Layer { c_il_n_per_m, .. } => r.y_cf_m + r.contact_force_n / c_il_n_per_m,
@@ -141,7 +145,11 @@ mod tests {
                 r.contact_force_n
             );
             // Accelerations times the masses: forces below 1e-9 of the preload.
-            let masses = [ear.m_mi_kg, tm.fluid_mass_kg(), tm.model.actuator.m_h_kg];
+            let masses = [
+                ear.chain.m_mi_kg,
+                tm.fluid_mass_kg(),
+                tm.model.actuator.m_h_kg,
+            ];
             for (v, m) in [V_MI, V_CF, V_H].iter().zip(masses) {
                 assert!(
                     (dx[*v] * m).abs() < 1e-9 * r.contact_force_n,

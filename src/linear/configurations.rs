@@ -62,10 +62,12 @@ impl LinearModel {
     /// Forward model (Fig. 5a): the unloaded ear with the linear RWM of Table 2 and the ligament's
     /// small-signal stiffness.
     pub fn forward(ear: &Ear) -> Self {
-        let ih = ear.i_h;
+        let ih = ear.chain.i_h;
         let s = 1;
-        let mut sys =
-            SecondOrderSystem::with_masses(&[ear.m_mi_kg, ear.m_s_kg + ih * ih * ear.m_cf_kg]);
+        let mut sys = SecondOrderSystem::with_masses(&[
+            ear.chain.m_mi_kg,
+            ear.chain.m_s_kg + ih * ih * ear.chain.m_cf_kg,
+        ]);
         add_ossicles(&mut sys, ear, s, 1.0);
         sys.add_element(
             &[(s, 1.0)],
@@ -101,7 +103,7 @@ impl LinearModel {
         Self {
             system: sys,
             kind: Kind::Actuator,
-            i_h: model.ear.i_h,
+            i_h: model.ear.chain.i_h,
         }
     }
 
@@ -110,12 +112,15 @@ impl LinearModel {
         let ear = &model.ear;
         let a = &model.actuator;
         let su = &model.suspension;
-        let ih = ear.i_h;
+        let ih = ear.chain.i_h;
         let m_cf = ear.fluid_coordinate_mass_kg();
         let (mut sys, cf, h, sm, kind) = match model.contact {
             Contact::Rigid => {
-                let sys =
-                    SecondOrderSystem::with_masses(&[ear.m_mi_kg, m_cf + a.m_h_kg, a.m_sm_kg]);
+                let sys = SecondOrderSystem::with_masses(&[
+                    ear.chain.m_mi_kg,
+                    m_cf + a.m_h_kg,
+                    a.m_sm_kg,
+                ]);
                 let kind = Kind::ImplantedRigid {
                     c_su: su.c_su_n_per_m,
                     d_su: su.d_su_ns_per_m,
@@ -130,7 +135,7 @@ impl LinearModel {
                 d_il_ns_per_m,
             } => {
                 let mut sys =
-                    SecondOrderSystem::with_masses(&[ear.m_mi_kg, m_cf, a.m_h_kg, a.m_sm_kg]);
+                    SecondOrderSystem::with_masses(&[ear.chain.m_mi_kg, m_cf, a.m_h_kg, a.m_sm_kg]);
                 sys.add_element(&[(2, 1.0), (1, -1.0)], c_il_n_per_m, d_il_ns_per_m);
                 (
                     sys,
@@ -214,6 +219,14 @@ impl LinearModel {
 /// Tympanic membrane (mi - ground) and incudo-stapedial joint (mi - stapes), the stapes being
 /// `a_s` times coordinate `s`.
 fn add_ossicles(sys: &mut SecondOrderSystem, ear: &Ear, s: usize, a_s: f64) {
-    sys.add_element(&[(MI, 1.0)], ear.c_tm_n_per_m, ear.d_tm_ns_per_m);
-    sys.add_element(&[(MI, 1.0), (s, -a_s)], ear.c_is_n_per_m, ear.d_is_ns_per_m);
+    sys.add_element(
+        &[(MI, 1.0)],
+        ear.chain.c_tm_n_per_m,
+        ear.chain.d_tm_ns_per_m,
+    );
+    sys.add_element(
+        &[(MI, 1.0), (s, -a_s)],
+        ear.chain.c_is_n_per_m,
+        ear.chain.d_is_ns_per_m,
+    );
 }

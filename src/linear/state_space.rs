@@ -145,7 +145,7 @@ impl StateSpace {
             b,
             g,
             g_e,
-            i_h: tm.model.ear.i_h,
+            i_h: tm.model.ear.chain.i_h,
             contact_force_n: lam(x, fe_n),
         }
     }

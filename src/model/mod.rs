@@ -13,7 +13,7 @@ pub mod suspension;
 
 pub use actuator::Actuator;
 pub use annular_ligament::LigamentLaw;
-pub use chain::Ear;
+pub use chain::{Chain, Ear};
 pub use layer::Contact;
 pub use niche_wall::NicheWall;
 pub use rwm::RwmLaw;

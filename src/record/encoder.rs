@@ -324,7 +324,7 @@ impl Quantities {
 impl Encoder {
     pub(super) fn sample(&mut self, s: &Sample<{ state::N }>) {
         let [y_mi, y_cf, y_h, y_sm] = self.tm.absolute(&s.x);
-        let absolute = [y_mi, y_cf / self.tm.model.ear.i_h, y_cf, y_h, y_sm];
+        let absolute = [y_mi, y_cf / self.tm.model.ear.chain.i_h, y_cf, y_h, y_sm];
         let dense = std::mem::take(&mut self.dense);
         let mut cells = [Cell::Num(0.0); MAX_CELLS];
         for (what, topic, d) in &dense {

@@ -206,7 +206,7 @@ struct Layout {
 
 impl Layout {
     fn of(tm: &TimeModel, x: &[f64; state::N], e: f64) -> Self {
-        let u_s = x[state::CF] / tm.model.ear.i_h;
+        let u_s = x[state::CF] / tm.model.ear.chain.i_h;
         let x_face = RWM_HALF_M + e * x[state::H];
         Self {
             e,

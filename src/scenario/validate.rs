@@ -8,8 +8,8 @@ pub use super::rule::RuleViolation;
 use super::types::{AudioDrive, ContactKind, ExcitationKind, LigamentKind, Scenario, Spacing};
 use crate::model::rwm_creep::{LongTermBranch, RestShift, MAX_LONG_TERM};
 use crate::model::{
-    suspension, Actuator, Configuration, Contact, Ear, LigamentLaw, Model, NicheWall, RwmCreep,
-    RwmLaw, Suspension,
+    suspension, Configuration, Contact, Ear, LigamentLaw, Model, NicheWall, RwmCreep, RwmLaw,
+    Suspension,
 };
 use crate::reference::table3;
 
@@ -271,7 +271,7 @@ fn check_grid(c: &mut Checker, s: &Scenario) {
 
 /// The model of a scenario whose keys and rules hold.
 fn build_model(s: &Scenario, rwm: RwmLaw) -> Model {
-    let (e, a, su) = (&s.ear, &s.actuator, &s.suspension);
+    let su = &s.suspension;
     let c_su = match (su.stiffness_n_per_m, su.cable_length_m) {
         (Some(k), _) => k,
         (None, Some(l)) => suspension::stiffness_from_cable_length_n_per_m(l),
@@ -292,26 +292,13 @@ fn build_model(s: &Scenario, rwm: RwmLaw) -> Model {
     Model {
         configuration: s.configuration,
         ear: Ear {
-            m_mi_kg: e.m_mi_kg,
-            m_s_kg: e.m_s_kg,
-            m_cf_kg: e.m_cf_kg,
-            c_tm_n_per_m: e.c_tm_n_per_m,
-            d_tm_ns_per_m: e.d_tm_ns_per_m,
-            c_is_n_per_m: e.c_is_n_per_m,
-            d_is_ns_per_m: e.d_is_ns_per_m,
+            chain: s.ear.clone(),
             ligament: ligament_law(s),
             d_ar_ns_per_m: s.annular_ligament.damping_ns_per_m,
-            i_h: e.i_h,
             c_rw_forward_n_per_m: r.forward_stiffness_n_per_m,
             rwm,
         },
-        actuator: Actuator {
-            m_h_kg: a.m_h_kg,
-            m_sm_kg: a.m_sm_kg,
-            c_i_n_per_m: a.c_i_n_per_m,
-            d_i_ns_per_m: a.d_i_ns_per_m,
-            k_uf_n_per_v: a.k_uf_n_per_v,
-        },
+        actuator: s.actuator.clone(),
         suspension: Suspension {
             c_su_n_per_m: c_su,
             d_su_ns_per_m: su.damping_ns_per_m,

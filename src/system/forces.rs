@@ -82,11 +82,11 @@ impl TimeModel {
         let ear = &m.ear;
         let a = &m.actuator;
         let su = &m.suspension;
-        let ih = ear.i_h;
+        let ih = ear.chain.i_h;
         let [y_mi, y_cf, y_h, y_sm] = self.absolute(x);
         let (v_mi, v_cf, v_h, v_sm) = (x[V_MI], x[V_CF], x[V_H], x[V_SM]);
         let (y_s, v_s) = (y_cf / ih, v_cf / ih);
-        let f_is = ear.c_is_n_per_m * (y_mi - y_s) + ear.d_is_ns_per_m * (v_mi - v_s);
+        let f_is = ear.chain.c_is_n_per_m * (y_mi - y_s) + ear.chain.d_is_ns_per_m * (v_mi - v_s);
         let f_ar = ear.ligament.force_n(y_s) + ear.d_ar_ns_per_m * v_s;
         let rwm = &ear.rwm;
         let cr = &m.rwm_creep;
@@ -108,7 +108,7 @@ impl TimeModel {
         FreeForces {
             membrane_m: y_m,
             membrane_m_per_s: v_m,
-            mi_n: -ear.c_tm_n_per_m * y_mi - ear.d_tm_ns_per_m * v_mi - f_is,
+            mi_n: -ear.chain.c_tm_n_per_m * y_mi - ear.chain.d_tm_ns_per_m * v_mi - f_is,
             cf_n: (f_is - f_ar) / ih - f_rw + layer,
             h_n: su.c_su_n_per_m * (self.infeed_m - y_h) - su.d_su_ns_per_m * v_h + f_i
                 - fe_n

@@ -13,7 +13,7 @@ impl TimeModel {
         let a = &m.actuator;
         let su = &m.suspension;
         let rwm = &ear.rwm;
-        let ih = ear.i_h;
+        let ih = ear.chain.i_h;
         let y_cf = self.eq.y_cf_m + x[CF];
         let y_s = y_cf / ih;
         let s = rwm.load_factor;
@@ -24,7 +24,7 @@ impl TimeModel {
         let mut dcf = [0.0; N];
         let mut dh = [0.0; N];
         let mut dsm = [0.0; N];
-        let (cis, dis) = (ear.c_is_n_per_m, ear.d_is_ns_per_m);
+        let (cis, dis) = (ear.chain.c_is_n_per_m, ear.chain.d_is_ns_per_m);
         // F_is = c_is (y_mi - y_cf/ih) + d_is (v_mi - v_cf/ih)
         let dfis = {
             let mut d = [0.0; N];
@@ -34,8 +34,8 @@ impl TimeModel {
             d[V_CF] = -dis / ih;
             d
         };
-        dmi[MI] = -ear.c_tm_n_per_m;
-        dmi[V_MI] = -ear.d_tm_ns_per_m;
+        dmi[MI] = -ear.chain.c_tm_n_per_m;
+        dmi[V_MI] = -ear.chain.d_tm_ns_per_m;
         for k in 0..N {
             dmi[k] -= dfis[k];
             dcf[k] += dfis[k] / ih;
@@ -67,7 +67,7 @@ impl TimeModel {
         j[(SM, V_SM)] = 1.0;
         let rigid_closed = m.contact == Contact::Rigid && modes[RWM] == Mode::Contact;
         for k in 0..N {
-            j[(V_MI, k)] = dmi[k] / ear.m_mi_kg;
+            j[(V_MI, k)] = dmi[k] / ear.chain.m_mi_kg;
             j[(V_SM, k)] = dsm[k] / a.m_sm_kg;
             if rigid_closed {
                 let v = (dcf[k] + dh[k]) / (self.m_cf + a.m_h_kg);

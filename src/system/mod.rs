@@ -139,7 +139,7 @@ impl TimeModel {
         }
         let fp = eq.preload_n;
         let ear = &model.ear;
-        let (ih, kser) = (ear.i_h, ear.series_stiffness_n_per_m());
+        let (ih, kser) = (ear.chain.i_h, ear.series_stiffness_n_per_m());
         let s = ear.rwm.load_factor;
         let y_cf = newton_bracketed(
             |y| {

@@ -12,7 +12,7 @@ impl TimeModel {
         let a = &self.model.actuator;
         let rwm = &self.model.ear.rwm;
         dx[MI] = x[V_MI];
-        dx[V_MI] = f.mi_n / self.model.ear.m_mi_kg;
+        dx[V_MI] = f.mi_n / self.model.ear.chain.m_mi_kg;
         dx[CF] = x[V_CF];
         dx[H] = x[V_H];
         dx[SM] = x[V_SM];

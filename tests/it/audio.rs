@@ -56,7 +56,7 @@ fn simulate(text: &str, dt: f64, t_end: f64, method: &str) -> Trace {
         ..transient_settings(&case.scenario.transient, &case.scenario.excitation)
     };
     let mut tr = Trace {
-        i_h: case.validated.model.ear.i_h,
+        i_h: case.validated.model.ear.chain.i_h,
         ..Default::default()
     };
     simulate_ear(&p.tm, &p.excitation, &settings, &mut tr).unwrap();

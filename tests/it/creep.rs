@@ -63,7 +63,7 @@ fn a_linear_maxwell_branch_under_a_held_step_relaxes_as_eq_6() {
     let ear = &tm.model.ear;
     let s = ear.rwm.load_factor;
     let kser = ear.series_stiffness_n_per_m();
-    let k_par = s * 21.0 + (1000.0 + kser) / (ear.i_h * ear.i_h);
+    let k_par = s * 21.0 + (1000.0 + kser) / (ear.chain.i_h * ear.chain.i_h);
     let k_unrelaxed = k_par + s * 48.0;
     let tau = 24.0 / 48.0;
     assert!(cap.samples.len() > 90);
@@ -168,7 +168,11 @@ fn probes_linearized_about_the_held_state_match_the_frequency_domain_at_its_prel
 fn held_balance_n(tm: &TimeModel, kept: f64, shift_m: f64) -> f64 {
     let m = &tm.model;
     let ear = &m.ear;
-    let (ih, kser, s) = (ear.i_h, ear.series_stiffness_n_per_m(), ear.rwm.load_factor);
+    let (ih, kser, s) = (
+        ear.chain.i_h,
+        ear.series_stiffness_n_per_m(),
+        ear.rwm.load_factor,
+    );
     let c_su = m.suspension.c_su_n_per_m;
     let y = newton_bracketed(
         |y| {

@@ -48,14 +48,14 @@ fn contact_force_from_the_housing_equals_contact_force_from_the_ear() {
         let eq = statics::equilibrium(model, model.preload_n.unwrap()).unwrap();
         let lin = LinearModel::implanted(model, &eq);
         let ear = &model.ear;
-        let ih = ear.i_h;
+        let ih = ear.chain.i_h;
         for &f in &[150.0, 700.0, 1400.0, 3000.0, 8000.0] {
             let w = 2.0 * std::f64::consts::PI * f;
             let jw = nalgebra::Complex::new(0.0, w);
             let q = lin.system.response(w).unwrap();
             let (ymi, y) = (q[0], q[1]);
             let ys = y / ih;
-            let f_is = (ear.c_is_n_per_m + jw * ear.d_is_ns_per_m) * (ymi - ys);
+            let f_is = (ear.chain.c_is_n_per_m + jw * ear.chain.d_is_ns_per_m) * (ymi - ys);
             let f_ar = (eq.c_ar_tangent_n_per_m + jw * ear.d_ar_ns_per_m) * ys;
             let f_rw = (eq.c_rw_tangent_n_per_m + jw * ear.rwm.damping_ns_per_m) * y;
             let from_ear = -w * w * ear.fluid_coordinate_mass_kg() * y - (f_is - f_ar) / ih + f_rw;
@@ -154,14 +154,14 @@ fn equilibrium_balances_the_preload_for_every_ligament_law() {
             let eq = statics::equilibrium(model, fp).unwrap();
             let ear = &model.ear;
             // Balance on the fluid coordinate, written out from the bodies' free-body diagrams.
-            let ys = eq.y_cf_m / ear.i_h;
-            let f_is = ear.c_is_n_per_m * (eq.y_mi_m - ys);
+            let ys = eq.y_cf_m / ear.chain.i_h;
+            let f_is = ear.chain.c_is_n_per_m * (eq.y_mi_m - ys);
             assert!(
-                (ear.c_tm_n_per_m * eq.y_mi_m + f_is).abs() < 1e-12,
+                (ear.chain.c_tm_n_per_m * eq.y_mi_m + f_is).abs() < 1e-12,
                 "malleus-incus balance"
             );
-            let lam =
-                ear.rwm.static_force_n(eq.y_cf_m) + (ear.ligament.force_n(ys) - f_is) / ear.i_h;
+            let lam = ear.rwm.static_force_n(eq.y_cf_m)
+                + (ear.ligament.force_n(ys) - f_is) / ear.chain.i_h;
             assert!(
                 rel(lam, fp) < 1e-10,
                 "{sets:?} {}: {lam} vs {fp}",

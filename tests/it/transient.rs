@@ -82,7 +82,7 @@ fn small_signal_amplitudes_equal_the_frequency_response() {
         let yh: Vec<f64> = keep.iter().map(|x| x.x[state::H]).collect();
         let ys: Vec<f64> = keep
             .iter()
-            .map(|x| x.x[state::CF] / s.tm.model.ear.i_h)
+            .map(|x| x.x[state::CF] / s.tm.model.ear.chain.i_h)
             .collect();
         let (ah, as_) = (amplitude(&t, &yh, f), amplitude(&t, &ys, f));
         let (eh, es) = (r.y_h.unwrap().norm() * a, r.y_s.unwrap().norm() * a);

@@ -3,43 +3,6 @@
 use crate::reference::{table1, table2, table3};
 use serde::{Deserialize, Serialize};
 
-/// Ear parameters (Table 2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EarSpec {
-    /// Malleus-incus mass \[kg\].
-    pub m_mi_kg: f64,
-    /// Stapes mass \[kg\].
-    pub m_s_kg: f64,
-    /// Cochlear-fluid mass \[kg\].
-    pub m_cf_kg: f64,
-    /// Tympanic membrane stiffness \[N/m\].
-    pub c_tm_n_per_m: f64,
-    /// Tympanic membrane damping \[N s/m\].
-    pub d_tm_ns_per_m: f64,
-    /// Incudo-stapedial joint stiffness \[N/m\].
-    pub c_is_n_per_m: f64,
-    /// Incudo-stapedial joint damping \[N s/m\].
-    pub d_is_ns_per_m: f64,
-    /// Hydraulic ratio A_ow / A_rw \[-\] (> 1).
-    pub i_h: f64,
-}
-
-impl Default for EarSpec {
-    fn default() -> Self {
-        Self {
-            m_mi_kg: table2::M_MI_KG,
-            m_s_kg: table2::M_S_KG,
-            m_cf_kg: table2::M_CF_KG,
-            c_tm_n_per_m: table2::C_TM_N_PER_M,
-            d_tm_ns_per_m: table2::D_TM_NS_PER_M,
-            c_is_n_per_m: table2::C_IS_N_PER_M,
-            d_is_ns_per_m: table2::D_IS_NS_PER_M,
-            i_h: table2::I_H,
-        }
-    }
-}
-
 /// RWM parameters (Table 1, Section 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -151,34 +114,6 @@ impl Default for LigamentSpec {
             table_y_m: Vec::new(),
             table_k_n_per_m: Vec::new(),
             damping_ns_per_m: table2::D_AR_NS_PER_M,
-        }
-    }
-}
-
-/// Actuator parameters (Table 3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ActuatorSpec {
-    /// Housing mass \[kg\].
-    pub m_h_kg: f64,
-    /// Seismic mass \[kg\].
-    pub m_sm_kg: f64,
-    /// Inner stiffness \[N/m\].
-    pub c_i_n_per_m: f64,
-    /// Inner damping \[N s/m\].
-    pub d_i_ns_per_m: f64,
-    /// Transducer constant \[N/V\].
-    pub k_uf_n_per_v: f64,
-}
-
-impl Default for ActuatorSpec {
-    fn default() -> Self {
-        Self {
-            m_h_kg: table3::M_H_KG,
-            m_sm_kg: table3::M_SM_KG,
-            c_i_n_per_m: table3::C_I_N_PER_M,
-            d_i_ns_per_m: table3::D_I_NS_PER_M,
-            k_uf_n_per_v: table3::K_UF_N_PER_V,
         }
     }
 }

@@ -9,8 +9,8 @@ pub mod jobs;
 pub mod study;
 
 pub use ear::{
-    ActuatorSpec, EarSpec, ForwardSpec, LayerSpec, LigamentKind, LigamentSpec, LongTermBranchSpec,
-    NicheWallSpec, RwmSpec, SuspensionSpec,
+    ForwardSpec, LayerSpec, LigamentKind, LigamentSpec, LongTermBranchSpec, NicheWallSpec, RwmSpec,
+    SuspensionSpec,
 };
 pub use jobs::{
     AudioDrive, CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec,
@@ -22,6 +22,7 @@ pub use study::{
 };
 
 use crate::model::Configuration;
+pub use crate::model::{Actuator, Chain};
 use serde::{Deserialize, Serialize};
 
 /// One scenario (one case, after the case's overrides are merged in).
@@ -41,13 +42,13 @@ pub struct Scenario {
     /// Analysis options.
     pub analysis: Analysis,
     /// Ear (Table 2).
-    pub ear: EarSpec,
+    pub ear: Chain,
     /// Round-window membrane (Table 1, Section 3).
     pub rwm: RwmSpec,
     /// Annular ligament (docs/MODEL.md, "The annular ligament").
     pub annular_ligament: LigamentSpec,
     /// Actuator (Table 3).
-    pub actuator: ActuatorSpec,
+    pub actuator: Actuator,
     /// Suspension (Table 3, Eq. 21).
     pub suspension: SuspensionSpec,
     /// Intermediate layer (Section 6.4), used when `contact = "layer"`.
@@ -83,10 +84,10 @@ impl Default for Scenario {
             preload_n: 1e-3,
             frequencies: FrequencyGrid::default(),
             analysis: Analysis::default(),
-            ear: EarSpec::default(),
+            ear: Chain::default(),
             rwm: RwmSpec::default(),
             annular_ligament: LigamentSpec::default(),
-            actuator: ActuatorSpec::default(),
+            actuator: Actuator::default(),
             suspension: SuspensionSpec::default(),
             layer: LayerSpec::default(),
             forward: ForwardSpec::default(),
