@@ -25,7 +25,7 @@ fn analyses(c: &mut Criterion) {
         .collect();
     g.bench_function("liftoff preload.toml, 20 frequencies", |b| {
         b.iter(|| {
-            let pts = liftoff::run(&preload, &freqs, None, None);
+            let pts = liftoff::run(&preload, &freqs, None, rwsim::interrupt::Interrupt::NEVER);
             assert!(pts.iter().all(|p| p.is_ok()));
             std::hint::black_box(pts)
         })

@@ -23,7 +23,7 @@ fn studies(c: &mut Criterion) {
         "population 10000 samples, frequency domain, 200 frequencies",
         |b| {
             b.iter(|| {
-                let r = rwsim::population::run(&fd, None).unwrap();
+                let r = rwsim::population::run(&fd, rwsim::interrupt::Interrupt::NEVER).unwrap();
                 assert_eq!(r.failed, 0);
                 std::hint::black_box(r)
             })
@@ -71,7 +71,11 @@ fn studies(c: &mut Criterion) {
     )
     .unwrap();
     g.bench_function("population 1000 samples, time-domain onset at 1 kHz", |b| {
-        b.iter(|| std::hint::black_box(rwsim::population::run(&td, None).unwrap()))
+        b.iter(|| {
+            std::hint::black_box(
+                rwsim::population::run(&td, rwsim::interrupt::Interrupt::NEVER).unwrap(),
+            )
+        })
     });
     g.finish();
 }

@@ -100,10 +100,6 @@ fn main() -> ExitCode {
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Failure::Input(e)) => {
-            eprintln!("error: {}", cli::escaped(&e.to_string()));
-            ExitCode::from(2)
-        }
         Err(Failure::Usage(m)) => {
             eprintln!("error: {}", cli::escaped(&m));
             ExitCode::from(2)

@@ -16,6 +16,8 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use rwsim::analysis::watch::RunOptions;
+use rwsim::failure::{Classify, FailureKind};
+use rwsim::interrupt::Interrupt;
 use rwsim::scenario::{self, ScenarioSet};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -46,6 +48,16 @@ fn input(e: impl std::fmt::Display) -> PyErr {
 
 fn computation(e: impl std::fmt::Display) -> PyErr {
     ComputationError::new_err(e.to_string())
+}
+
+/// The exception of a job's error by its kind, as the CLI's exit code decides it
+/// ([`Classify`]): `InputError` for bad input, else `ComputationError` (an interruption's
+/// KeyboardInterrupt is raised by [`interruptible`] before this is reached).
+fn job_error(e: impl Classify + std::fmt::Display) -> PyErr {
+    match e.kind() {
+        FailureKind::Input => input(e),
+        FailureKind::Computation | FailureKind::Interrupted => computation(e),
+    }
 }
 
 fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
@@ -115,24 +127,24 @@ fn load_set_from(
     sounds: &rwsim::audio::SoundFiles,
 ) -> PyResult<ScenarioSet> {
     interruptible(py, |flag| {
-        scenario::load_str_interruptible(file, text, sets, sounds, Some(flag))
+        scenario::load_str_interruptible(file, text, sets, sounds, flag)
     })?
     .map_err(input)
 }
 
-/// Runs `work` on a worker thread with the GIL released, handing it an interruption flag; the
-/// calling thread waits, checking for signals every 50 ms. On Ctrl-C the flag is raised, the
+/// Runs `work` on a worker thread with the GIL released, handing it an interrupt; the calling
+/// thread waits, checking for signals every 50 ms. On Ctrl-C the interrupt is raised, the
 /// worker stops at its next step, and the KeyboardInterrupt is raised once it has (recordings
 /// are finished first).
 fn interruptible<T: Send>(
     py: Python<'_>,
-    work: impl FnOnce(&AtomicBool) -> T + Send,
+    work: impl FnOnce(Interrupt<'_>) -> T + Send,
 ) -> PyResult<T> {
     let flag = AtomicBool::new(false);
     let waiter = std::thread::current();
     std::thread::scope(|s| {
         let worker = s.spawn(|| {
-            let r = work(&flag);
+            let r = work(Interrupt::on(&flag));
             waiter.unpark();
             r
         });
@@ -205,7 +217,7 @@ fn load(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<S
 fn freq(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<PyDoc> {
     let set = load_set(py, file, text, &sets)?;
     let report = interruptible(py, |flag| {
-        rwsim::analysis::freq::run_interruptible(&set, Some(flag))
+        rwsim::analysis::freq::run_interruptible(&set, flag)
     })?
     .map_err(input)?;
     py_doc(py, &report)
@@ -221,7 +233,6 @@ fn run(
     sets: Vec<String>,
     outs: Vec<String>,
 ) -> PyResult<PyDoc> {
-    use rwsim::analysis::case_error::CaseErrorKind;
     use rwsim::analysis::run::run_cases;
     let set = load_set(py, file, text, &sets)?;
     require_implanted(&set, "run")?;
@@ -235,7 +246,7 @@ fn run(
     let paths: Vec<PathBuf> = outs.iter().map(PathBuf::from).collect();
     let results = interruptible(py, |flag| {
         let options = RunOptions {
-            interrupt: Some(flag),
+            interrupt: flag,
             progress: None,
             ..Default::default()
         };
@@ -245,8 +256,7 @@ fn run(
     for r in results {
         match r {
             Ok(c) => cases.push(c),
-            Err(e) if matches!(e.kind, CaseErrorKind::Refused(_)) => return Err(input(e)),
-            Err(e) => return Err(computation(e)),
+            Err(e) => return Err(job_error(e)),
         }
     }
     py_doc(py, &serde_json::json!({ "cases": cases }))
@@ -265,7 +275,7 @@ fn liftoff(
     let set = load_set(py, file, text, &sets)?;
     let freqs = liftoff_points(&set, freqs_hz)?;
     let results = interruptible(py, |flag| {
-        rwsim::analysis::liftoff::run(&set, &freqs, None, Some(flag))
+        rwsim::analysis::liftoff::run(&set, &freqs, None, flag)
     })?;
     let (points, beyond) = liftoff_document(results)?;
     liftoff_json(&points, &beyond)
@@ -287,7 +297,7 @@ fn creep(
     let out = out.map(PathBuf::from);
     let results = interruptible(py, |flag| {
         let options = RunOptions {
-            interrupt: Some(flag),
+            interrupt: flag,
             progress: None,
             ..Default::default()
         };
@@ -297,8 +307,7 @@ fn creep(
     for r in results {
         match r {
             Ok(c) => cases.push(c),
-            Err(e) if e.is_input() => return Err(input(e)),
-            Err(e) => return Err(computation(e)),
+            Err(e) => return Err(job_error(e)),
         }
     }
     py_doc(py, &serde_json::json!({ "cases": cases }))
@@ -309,13 +318,11 @@ fn creep(
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
 fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<String> {
-    use rwsim::population::PopulationError;
     let set = load_set(py, file, text, &sets)?;
-    let r = interruptible(py, |flag| rwsim::population::run(&set, Some(flag)))?;
+    let r = interruptible(py, |flag| rwsim::population::run(&set, flag))?;
     match r {
         Ok(r) => to_json(&r),
-        Err(e @ PopulationError::Invalid { .. }) => Err(input(e)),
-        Err(e) => Err(computation(e)),
+        Err(e) => Err(job_error(e)),
     }
 }
 
@@ -323,21 +330,20 @@ fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyRe
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
 fn design(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyResult<PyDoc> {
-    use rwsim::design::{DesignError, Progress};
+    use rwsim::design::Progress;
     let set = load_set(py, file, text, &sets)?;
     let r = interruptible(py, |flag| {
         rwsim::design::run(
             &set,
             Progress {
-                interrupt: Some(flag),
+                interrupt: flag,
                 done: None,
             },
         )
     })?;
     match r {
         Ok(r) => py_doc(py, &r),
-        Err(e @ DesignError::Invalid { .. }) => Err(input(e)),
-        Err(e) => Err(computation(e)),
+        Err(e) => Err(job_error(e)),
     }
 }
 
@@ -352,15 +358,12 @@ fn calibrate(
     data_file: &str,
     data_text: &str,
 ) -> PyResult<PyDoc> {
-    use rwsim::calibrate::CalibrateError;
+    use rwsim::study::StudyError;
     let set = load_set(py, file, text, &sets)?;
-    let err = |e: CalibrateError| match e {
-        e @ CalibrateError::Invalid { .. } => input(e),
-        e => computation(e),
-    };
+    let err = |e: StudyError| job_error(e);
     let data = rwsim::calibrate::Data::parse(data_file, data_text).map_err(err)?;
     let c = interruptible(py, |flag| {
-        rwsim::calibrate::run_interruptible(&set, &data, Some(flag))
+        rwsim::calibrate::run_interruptible(&set, &data, flag)
     })?
     .map_err(err)?;
     py_doc(py, &c)
@@ -378,7 +381,7 @@ fn read_recording(py: Python<'_>, path: &str, topics: Option<Vec<String>>) -> Py
         let mut out = serde_json::Map::new();
         let mut decoder = rwsim::record::decode::Decoder::default();
         while let Some((m, head)) = walk.next() {
-            if flag.load(Ordering::Relaxed) {
+            if flag.raised() {
                 return Err(computation("interrupted"));
             }
             let topic = head.topic(m.channel);
@@ -613,17 +616,15 @@ fn population_shard(
     n: usize,
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
 ) -> PyResult<String> {
-    use rwsim::population::PopulationError;
     let set = load_set_with(py, file, text, &sets, sounds)?;
     let shard = shard_of(k, n)?;
     let plan = rwsim::population::plan(&set).map_err(input)?;
     let ears = interruptible(py, |flag| {
-        rwsim::population::evaluate(&set, &plan, Some(shard), Some(flag))
+        rwsim::population::evaluate(&set, &plan, Some(shard), flag)
     })?;
     match ears {
         Ok(ears) => to_json(&rwsim::population::ShardLine::new(&set, &plan, ears)),
-        Err(e @ PopulationError::Invalid { .. }) => Err(input(e)),
-        Err(e) => Err(computation(e)),
+        Err(e) => Err(job_error(e)),
     }
 }
 
@@ -697,7 +698,7 @@ fn liftoff_shard(
     let job =
         rwsim::analysis::shard::JobId::of(rwsim::analysis::shard::JobKind::Liftoff, &set, &freqs);
     let results = interruptible(py, |flag| {
-        rwsim::analysis::liftoff::run(&set, &freqs, Some(shard), Some(flag))
+        rwsim::analysis::liftoff::run(&set, &freqs, Some(shard), flag)
     })?;
     let (points, beyond) = liftoff_document(results)?;
     to_json(&serde_json::json!({

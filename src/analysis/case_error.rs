@@ -48,18 +48,18 @@ impl CaseError {
             kind,
         }
     }
+}
 
-    /// Whether it was stopped by the user.
-    pub fn is_interrupted(&self) -> bool {
-        matches!(self.kind, CaseErrorKind::Interrupted { .. })
-    }
-
-    /// Whether it is bad input (exit 2): refused or unsupported.
-    pub fn is_input(&self) -> bool {
-        matches!(
-            self.kind,
-            CaseErrorKind::Refused(_) | CaseErrorKind::Unsupported(_)
-        )
+impl crate::failure::Classify for CaseError {
+    /// Refused and unsupported cases are bad input (exit 2), an interruption is one, the
+    /// rest failed.
+    fn kind(&self) -> crate::failure::FailureKind {
+        use crate::failure::FailureKind;
+        match self.kind {
+            CaseErrorKind::Refused(_) | CaseErrorKind::Unsupported(_) => FailureKind::Input,
+            CaseErrorKind::Interrupted { .. } => FailureKind::Interrupted,
+            CaseErrorKind::Prepare(_) | CaseErrorKind::Failed(_) => FailureKind::Computation,
+        }
     }
 }
 
@@ -89,6 +89,7 @@ impl<T, E: std::fmt::Display> FailedIn<T> for Result<T, E> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::failure::Classify;
 
     #[test]
     fn messages_name_the_case_then_the_cause() {

@@ -1,13 +1,13 @@
 //! The frequency-domain job (`rwsim freq`): per case the preloaded equilibrium, the linearized
 //! transfer functions on the grid, resonances, shoulders and the lift-off limit.
 
+use crate::interrupt::Interrupt;
 use crate::linear::{level, peaks, LinearModel};
 use crate::model::{Configuration, Model};
 use crate::scenario::types::LEqReference;
 use crate::scenario::{Case, ScenarioError, ScenarioSet, Validated};
 use crate::statics::{self, Equilibrium};
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Result of `freq` for a scenario (the `--json` contract).
 #[derive(Debug, Clone, Serialize)]
@@ -149,14 +149,14 @@ pub fn yardstick_m(v: &Validated, freqs_hz: &[f64]) -> Vec<f64> {
 /// # Ok::<(), rwsim::scenario::ScenarioError>(())
 /// ```
 pub fn run(set: &ScenarioSet) -> Result<FreqReport, ScenarioError> {
-    run_interruptible(set, None)
+    run_interruptible(set, Interrupt::NEVER)
 }
 
 /// [`run`], stopped by `interrupt` when it is raised: it is checked between cases and every
 /// [`CHECK_EVERY`] frequencies, and the result is then [`ScenarioError::Interrupted`].
 pub fn run_interruptible(
     set: &ScenarioSet,
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<FreqReport, ScenarioError> {
     let first = &set.cases[0];
     // The reference ear's yardstick once on the first case's grid; the cases in parallel, in
@@ -164,7 +164,7 @@ pub fn run_interruptible(
     let grid = &first.validated.frequencies_hz;
     let reference = normal_stapes_amplitude_m(grid);
     let cases = super::parallel::parallel_map(&set.cases, |case| {
-        if stopped(interrupt) {
+        if interrupt.raised() {
             return Err(ScenarioError::Interrupted);
         }
         let f = &case.validated.frequencies_hz;
@@ -256,15 +256,11 @@ pub fn limits_at(
 
 /// One case; `ysn` is y_s,n on the case's grid.
 pub fn run_case(set: &ScenarioSet, case: &Case, ysn: &[f64]) -> Result<FreqCase, ScenarioError> {
-    run_case_interruptible(set, case, ysn, None)
+    run_case_interruptible(set, case, ysn, Interrupt::NEVER)
 }
 
 /// How many frequencies are computed between two checks of the interruption flag.
 pub const CHECK_EVERY: usize = 4096;
-
-fn stopped(interrupt: Option<&AtomicBool>) -> bool {
-    interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
-}
 
 /// Why [`responses`] stopped.
 enum NoResponse {
@@ -279,13 +275,13 @@ enum NoResponse {
 fn responses(
     lin: &LinearModel,
     freqs: &[f64],
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<Vec<crate::linear::Response>, NoResponse> {
     freqs
         .iter()
         .enumerate()
         .map(|(i, &f)| {
-            if i % CHECK_EVERY == 0 && stopped(interrupt) {
+            if i % CHECK_EVERY == 0 && interrupt.raised() {
                 return Err(NoResponse::Interrupted);
             }
             lin.respond(f).ok_or(NoResponse::Singular(f))
@@ -297,7 +293,7 @@ fn run_case_interruptible(
     set: &ScenarioSet,
     case: &Case,
     ysn: &[f64],
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<FreqCase, ScenarioError> {
     let model: &Model = &case.validated.model;
     let freqs = &case.validated.frequencies_hz;

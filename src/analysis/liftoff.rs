@@ -18,7 +18,8 @@ use super::distortion::{densely_in, distortion_plan, Window};
 use super::parallel::parallel_map;
 use super::prepare::{excitation_of, simulate_ear, transient_settings};
 use super::shard::Shard;
-use super::trial::{interrupted, TrialStop};
+use super::trial::TrialStop;
+use crate::interrupt::Interrupt;
 use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
 use crate::scenario::types::{ExcitationKind, ExcitationSpec};
@@ -27,7 +28,6 @@ use crate::statics;
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
 use serde::Serialize;
-use std::sync::atomic::AtomicBool;
 
 /// One point (the `--json` contract, plus its index for merging shards).
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
@@ -117,7 +117,7 @@ const BEYOND: &str = "beyond the model's validity: ";
 
 /// Watches a distortion run: the y_s samples of the distortion window.
 struct Watch<'a> {
-    interrupt: Option<&'a AtomicBool>,
+    interrupt: Interrupt<'a>,
     window: Option<Window>,
     t: Vec<f64>,
     ys: Vec<f64>,
@@ -135,7 +135,7 @@ impl Observer<{ state::N }> for Watch<'_> {
     }
     fn event(&mut self, _e: &Event) {}
     fn keep_going(&mut self) -> bool {
-        !interrupted(self.interrupt)
+        !self.interrupt.raised()
     }
 }
 
@@ -146,7 +146,7 @@ fn distortion_run(
     tm: &TimeModel,
     x: &ExcitationSpec,
     amplitude_n: f64,
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<Option<f64>, TrialStop> {
     let t = &case.scenario.transient;
     let (m, window) = distortion_plan(t, x);
@@ -167,7 +167,7 @@ fn distortion_run(
 
 /// The onset at one frequency of one case.
 pub fn onset(case: &Case, index: usize, freq_hz: f64) -> Result<LiftoffPoint, LiftoffError> {
-    onset_with(case, index, freq_hz, None)
+    onset_with(case, index, freq_hz, Interrupt::NEVER)
 }
 
 /// [`onset`], stopped when `interrupt` is set.
@@ -175,7 +175,7 @@ pub fn onset_with(
     case: &Case,
     index: usize,
     freq_hz: f64,
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<LiftoffPoint, LiftoffError> {
     let err = |m: String| LiftoffError {
         index,
@@ -362,7 +362,7 @@ pub fn run(
     set: &ScenarioSet,
     freqs_hz: &[f64],
     shard: Option<Shard>,
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Vec<Result<LiftoffPoint, LiftoffError>> {
     let points: Vec<(usize, &Case, f64)> = set
         .cases

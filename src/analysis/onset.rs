@@ -17,6 +17,7 @@
 use super::prepare::transient_settings;
 use super::trial::TrialStop;
 use crate::excitation::Excitation;
+use crate::interrupt::Interrupt;
 use crate::scenario::types::ExcitationSpec;
 use crate::scenario::Case;
 use crate::system::{state::N, ContactDef, Driven, Hybrid, Modes, TimeModel, RWM};
@@ -76,7 +77,7 @@ impl Hybrid<N> for Held<'_> {
 /// The smallest RWM contact force of the samples, refined by a parabola.
 struct MinForce<'a> {
     tm: &'a TimeModel,
-    interrupt: Option<&'a std::sync::atomic::AtomicBool>,
+    interrupt: Interrupt<'a>,
     /// The three samples around the smallest so far: (t, lambda) before, at and after it.
     around: [(f64, f64); 3],
     previous: (f64, f64),
@@ -101,7 +102,7 @@ impl Observer<N> for MinForce<'_> {
     }
     fn event(&mut self, _e: &Event) {}
     fn keep_going(&mut self) -> bool {
-        !super::trial::interrupted(self.interrupt)
+        !self.interrupt.raised()
     }
 }
 
@@ -134,7 +135,7 @@ pub(super) fn min_contact_force_n(
     tm: &TimeModel,
     x: &ExcitationSpec,
     amplitude_n: f64,
-    interrupt: Option<&std::sync::atomic::AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<f64, TrialStop> {
     let a = &case.scenario.analysis;
     let base = transient_settings(&case.scenario.transient, x);

@@ -1,14 +1,8 @@
-//! How a trial of the onset search ends ([`TrialStop`]), and the interrupt flag it watches
-//! ([`interrupted`]): shared by the lift-off study ([`super::liftoff`]) and its onset search
-//! ([`super::onset`]).
+//! How a trial of the onset search ends ([`TrialStop`]): shared by the lift-off study
+//! ([`super::liftoff`]) and its onset search ([`super::onset`]).
 
+use crate::interrupt::Interrupt;
 use crate::transient::TransientError;
-use std::sync::atomic::{AtomicBool, Ordering};
-
-/// Whether the user asked to stop (Ctrl-C, SIGTERM set the flag).
-pub(super) fn interrupted(flag: Option<&AtomicBool>) -> bool {
-    flag.is_some_and(|f| f.load(Ordering::Relaxed))
-}
 
 /// Why a trial gave no answer.
 pub(super) enum TrialStop {
@@ -25,7 +19,7 @@ impl TrialStop {
     /// stopped by its observer, unless `interrupt` is set).
     pub(super) fn of(
         r: Result<crate::transient::Stats, TransientError>,
-        interrupt: Option<&AtomicBool>,
+        interrupt: Interrupt<'_>,
     ) -> Result<(), Self> {
         match r {
             Ok(_) | Err(TransientError::Interrupted { .. }) => {}
@@ -34,7 +28,7 @@ impl TrialStop {
             }
             Err(e) => return Err(Self::Failed(e.to_string())),
         }
-        if interrupted(interrupt) {
+        if interrupt.raised() {
             return Err(Self::Interrupted);
         }
         Ok(())

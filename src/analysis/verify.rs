@@ -8,6 +8,7 @@
 use super::case_error::CaseErrorKind;
 use super::run::run_case_with;
 use crate::audio::SoundFiles;
+use crate::interrupt::Interrupt;
 use crate::record::compare::{compare, compare_samples, Comparison, Tolerances};
 use crate::record::inspect::{Inspection, Walked};
 use crate::record::walk::{Head, Walker};
@@ -388,7 +389,7 @@ pub struct VerifyOptions {
     pub samples: bool,
     /// When set, the rerun stops at its next step (Ctrl-C) and the verification ends as
     /// interrupted.
-    pub interrupt: Option<&'static std::sync::atomic::AtomicBool>,
+    pub interrupt: Interrupt<'static>,
     /// The limits a rerun is held to: this machine's (the defaults, or `verify --max-steps`
     /// and `--max-samples`), never the `[limits]` of the recording's own scenario.
     pub limits: crate::scenario::types::LimitsSpec,

@@ -4,6 +4,7 @@
 //! once it has summarized), with an `interrupted` or `error` event and a short summary here
 //! otherwise, so a failed or interrupted run leaves a valid recording of everything simulated.
 
+use crate::interrupt::Interrupt;
 use crate::record::{
     progress::Progress, summary::Summary, Attachment, McapRecorder, RecordOptions, SceneOptions,
 };
@@ -13,13 +14,12 @@ use crate::transient::TransientError;
 use crate::transient::{simulate, Event, Method, Observer, Sample, Settings, Stats, Tee};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How a run is watched from outside.
 #[derive(Default, Clone, Copy)]
 pub struct RunOptions<'a> {
     /// When set, the run stops at the next step, leaving a finished recording.
-    pub interrupt: Option<&'a AtomicBool>,
+    pub interrupt: Interrupt<'a>,
     /// Show progress bars (after a second of wall time, on a terminal), grouped here.
     pub progress: Option<&'a indicatif::MultiProgress>,
     /// Audio runs: write the stapes velocity (nonlinear and linear) as a float WAV here
@@ -29,14 +29,14 @@ pub struct RunOptions<'a> {
     pub single_case: bool,
 }
 
-/// Stops the run when the flag is set.
-struct InterruptOn<'a>(&'a AtomicBool);
+/// Stops the run when the interrupt is raised.
+struct InterruptOn<'a>(Interrupt<'a>);
 
 impl<const M: usize> Observer<M> for InterruptOn<'_> {
     fn sample(&mut self, _s: &Sample<M>) {}
     fn event(&mut self, _e: &Event) {}
     fn keep_going(&mut self) -> bool {
-        !self.0.load(Ordering::Relaxed)
+        !self.0.raised()
     }
 }
 
@@ -249,7 +249,7 @@ pub fn simulate_watched(
     let mut progress = options
         .progress
         .map(|m| Progress::new(label, settings.t_end_s, Some(m)));
-    let mut stop = options.interrupt.map(InterruptOn);
+    let mut stop = Some(InterruptOn(options.interrupt));
     let mut observers: Vec<&mut dyn Observer<N>> = Vec::new();
     if let Some(r) = recorder.as_mut() {
         observers.push(r);

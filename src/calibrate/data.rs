@@ -1,7 +1,7 @@
 //! The measured response a calibration fits: a CSV of frequencies, magnitudes and optional
 //! phases and weights, read as untrusted input.
 
-use super::CalibrateError;
+use super::StudyError;
 
 /// Measured data: frequencies, magnitudes, optional phases and weights.
 #[derive(Debug, Clone)]
@@ -25,8 +25,8 @@ pub const MAGNITUDE_RANGE: [f64; 2] = [1e-100, 1e100];
 impl Data {
     /// Reads the CSV `text` (columns `f_hz`, `magnitude`, optional `phase_deg`, `weight`);
     /// errors name the file, the line and the column.
-    pub fn parse(file: &str, text: &str) -> Result<Self, CalibrateError> {
-        let bad = |m: String| CalibrateError::Invalid {
+    pub fn parse(file: &str, text: &str) -> Result<Self, StudyError> {
+        let bad = |m: String| StudyError::Invalid {
             file: file.to_string(),
             message: m,
         };

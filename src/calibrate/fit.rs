@@ -4,10 +4,10 @@
 
 use super::levmar::{self, Minimum};
 use super::problem::Problem;
-use super::CalibrateError;
+use super::StudyError;
+use crate::interrupt::Interrupt;
 use crate::population::sampler::{points, Sampler};
 use nalgebra::DVector;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The best fit.
 pub(super) struct Fit {
@@ -40,10 +40,7 @@ fn starts(problem: &Problem) -> Vec<Vec<f64>> {
 
 /// Minimizes from every start and keeps the best; `interrupt`, when raised, stops it before
 /// the next start.
-pub(super) fn fit(
-    problem: &Problem,
-    interrupt: Option<&AtomicBool>,
-) -> Result<Fit, CalibrateError> {
+pub(super) fn fit(problem: &Problem, interrupt: Interrupt<'_>) -> Result<Fit, StudyError> {
     let coords = &problem.coords;
     let value = |t: &DVector<f64>| -> Vec<f64> {
         coords
@@ -56,10 +53,11 @@ pub(super) fn fit(
     let mut best: Option<Minimum> = None;
     let mut finals = Vec::new();
     for (done, s) in starts.iter().enumerate() {
-        if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-            return Err(CalibrateError::Interrupted {
+        if interrupt.raised() {
+            return Err(StudyError::Interrupted {
                 done,
                 total: starts.len(),
+                units: "starts",
             });
         }
         let t0 = DVector::from_iterator(s.len(), coords.iter().zip(s).map(|(c, &p)| c.free(p)));
@@ -71,8 +69,8 @@ pub(super) fn fit(
             }
         }
     }
-    let best = best
-        .ok_or_else(|| CalibrateError::Failed("no start of the fit could be evaluated".into()))?;
+    let best =
+        best.ok_or_else(|| StudyError::Failed("no start of the fit could be evaluated".into()))?;
     let starts_at_best = finals
         .iter()
         .filter(|&&c| c <= best.cost * (1.0 + 1e-6) + 1e-300)

@@ -23,46 +23,25 @@ mod summary;
 pub use data::{Data, MAGNITUDE_RANGE};
 pub use problem::{response, ResponseError};
 
+use crate::interrupt::Interrupt;
 use crate::scenario::ScenarioSet;
 use serde::Serialize;
 
-/// Why a calibration cannot run (bad input: exit 2) or failed (exit 1).
-#[derive(Debug, thiserror::Error)]
-pub enum CalibrateError {
-    /// The scenario's `[calibrate]` table or the data is unusable.
-    #[error("{file}: {message}")]
-    Invalid {
-        /// The file (scenario or data).
-        file: String,
-        /// What is wrong, where.
-        message: String,
-    },
-    /// No start led to a fit.
-    #[error("{0}")]
-    Failed(String),
-    /// Stopped by its interruption flag (Ctrl-C in the Python bindings) before it ended.
-    #[error("interrupted after {done} of {total} starts")]
-    Interrupted {
-        /// Starts finished.
-        done: usize,
-        /// Starts asked for.
-        total: usize,
-    },
-}
+pub use crate::study::StudyError;
 
 /// Calibrates the scenario's `[calibrate]` keys to `data`: the problem (keys, band, residuals),
 /// the fit from several starts, and its summary (standard errors, warnings, residuals).
-pub fn run(set: &ScenarioSet, data: &Data) -> Result<Calibration, CalibrateError> {
-    run_interruptible(set, data, None)
+pub fn run(set: &ScenarioSet, data: &Data) -> Result<Calibration, StudyError> {
+    run_interruptible(set, data, Interrupt::NEVER)
 }
 
 /// [`run`], stopped by `interrupt` when it is raised (checked before each start):
-/// [`CalibrateError::Interrupted`] then.
+/// [`StudyError::Interrupted`] then.
 pub fn run_interruptible(
     set: &ScenarioSet,
     data: &Data,
-    interrupt: Option<&std::sync::atomic::AtomicBool>,
-) -> Result<Calibration, CalibrateError> {
+    interrupt: Interrupt<'_>,
+) -> Result<Calibration, StudyError> {
     let problem = problem::Problem::new(set, data)?;
     let fit = fit::fit(&problem, interrupt)?;
     summary::summarize(&problem, &fit)

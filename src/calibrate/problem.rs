@@ -2,7 +2,7 @@
 //! at given key values ([`response`] of the scenario with the keys set), and the weighted
 //! residuals r_k = w_k (ln|H_k| - ln M_k), with phase data also w_k w_phi wrap(arg H_k - phi_k).
 
-use super::{CalibrateError, Data};
+use super::{Data, StudyError};
 use crate::analysis::freq::{forward_force_n, linear_model};
 use crate::model::Configuration;
 use crate::scenario::types::{CalibrateKey, CalibrateSpec, Quantity};
@@ -162,8 +162,8 @@ pub(super) struct Problem<'a> {
 impl<'a> Problem<'a> {
     /// The problem of `set`'s `[calibrate]` table (its rules checked with the scenario) and
     /// `data`: one case, keys to fit, more residuals than keys, a model at the start values.
-    pub(super) fn new(set: &'a ScenarioSet, data: &'a Data) -> Result<Self, CalibrateError> {
-        let invalid = |m: String| CalibrateError::Invalid {
+    pub(super) fn new(set: &'a ScenarioSet, data: &'a Data) -> Result<Self, StudyError> {
+        let invalid = |m: String| StudyError::Invalid {
             file: set.file.clone(),
             message: m,
         };
@@ -191,7 +191,7 @@ impl<'a> Problem<'a> {
             rows,
         };
         if problem.residual_count() <= problem.keys().len() {
-            return Err(CalibrateError::Invalid {
+            return Err(StudyError::Invalid {
                 file: data.file.clone(),
                 message: format!(
                     "{} points in the band {b0}-{b1} Hz for {} keys: a fit needs more points than keys",

@@ -6,22 +6,22 @@
 use super::fit::Fit;
 use super::levmar::{jacobian, relative_step};
 use super::problem::{wrap_rad, Problem};
-use super::{CalibrateError, Calibration, Parameter, Residual};
+use super::{Calibration, Parameter, Residual, StudyError};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// The report of `fit`.
-pub(super) fn summarize(problem: &Problem, fit: &Fit) -> Result<Calibration, CalibrateError> {
+pub(super) fn summarize(problem: &Problem, fit: &Fit) -> Result<Calibration, StudyError> {
     let (spec, data) = (problem.spec, problem.data);
     let h = problem
         .model(&fit.p)
-        .map_err(|e| CalibrateError::Failed(e.to_string()))?;
+        .map_err(|e| StudyError::Failed(e.to_string()))?;
     let jac = jacobian(
         &mut |q: &DVector<f64>| problem.residuals_at(q.as_slice()),
         &DVector::from_vec(fit.p.clone()),
         &problem.residuals(&h),
         relative_step,
     )
-    .ok_or_else(|| CalibrateError::Failed("the model fails next to the fit".into()))?;
+    .ok_or_else(|| StudyError::Failed("the model fails next to the fit".into()))?;
     let mut warnings = Vec::new();
     let (std_errors, correlation) = uncertainty(problem, fit, &jac, &mut warnings);
     let parameters = parameters(problem, fit, &std_errors, &mut warnings);

@@ -1,6 +1,6 @@
 //! `rwsim calibrate`: the `[calibrate]` keys fitted to a measured frequency response.
-use super::{print_json, Failure, Outcome};
-use rwsim::calibrate::{CalibrateError, Calibration, Data};
+use super::{print_json, Outcome};
+use rwsim::calibrate::{Calibration, Data};
 use rwsim::files::Kind;
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -37,13 +37,8 @@ pub fn run(a: Args) -> Outcome {
     )?;
     let file = a.data.display().to_string();
     let text = super::read_input_text(&a.data)?;
-    let usage = |e: CalibrateError| match e {
-        e @ CalibrateError::Invalid { .. } => Failure::Usage(e.to_string()),
-        e @ CalibrateError::Failed(_) => Failure::Other(anyhow::anyhow!(e)),
-        e @ CalibrateError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
-    };
-    let data = Data::parse(&file, &text).map_err(usage)?;
-    let c = rwsim::calibrate::run(&set, &data).map_err(usage)?;
+    let data = Data::parse(&file, &text)?;
+    let c = rwsim::calibrate::run(&set, &data)?;
     if let Some(path) = &a.plot {
         write_plot(&c, path)?;
     }

@@ -1,7 +1,8 @@
 //! `rwsim creep`: long holds with probes.
-use super::{print_results, Failure, JobOutput, Outcome, INTERRUPT};
+use super::{print_results, Failure, JobOutput, Outcome};
 use rwsim::analysis::shard::{JobId, JobKind};
 use rwsim::analysis::watch::RunOptions;
+use rwsim::failure::Classify;
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -35,7 +36,7 @@ pub fn run(a: Args) -> Outcome {
     let multi = indicatif::MultiProgress::new();
     super::handle_signals();
     let options = RunOptions {
-        interrupt: Some(&INTERRUPT),
+        interrupt: super::interrupt(),
         progress: Some(&multi),
         ..Default::default()
     };

@@ -1,6 +1,6 @@
 //! `rwsim design`: the preload window per suspension (`[design]`).
-use super::{write_file, Failure, Outcome, INTERRUPT};
-use rwsim::design::{DesignError, DesignReport};
+use super::{write_file, Outcome};
+use rwsim::design::DesignReport;
 use rwsim::files::Kind;
 use rwsim::scenario;
 use std::io::Write;
@@ -38,12 +38,7 @@ pub fn run(a: Args) -> Outcome {
         &[&a.scenario],
     )?;
     super::handle_signals();
-    let fail = |e: DesignError| match e {
-        e @ DesignError::Invalid { .. } => Failure::Usage(e.to_string()),
-        e @ DesignError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
-        e @ DesignError::Failed { .. } => Failure::Other(anyhow::Error::from(e)),
-    };
-    let ears = rwsim::design::ear_sets(&set).map_err(fail)?;
+    let ears = rwsim::design::ear_sets(&set)?;
     let total = rwsim::design::size(&set, ears.len());
     let r = super::with_progress(
         "design [{bar:30}] {pos}/{len} ears x suspensions, {eta} left",
@@ -52,13 +47,12 @@ pub fn run(a: Args) -> Outcome {
             rwsim::design::run(
                 &set,
                 rwsim::design::Progress {
-                    interrupt: Some(&INTERRUPT),
+                    interrupt: super::interrupt(),
                     done: Some(done),
                 },
             )
         },
-    )
-    .map_err(fail)?;
+    )?;
     if let Some(path) = &a.csv {
         write_file(path, |w| write_csv(&r, w))?;
     }

@@ -1,6 +1,7 @@
 //! `rwsim liftoff`: the lift-off onset per case and frequency.
-use super::{print_results, write_file, Failure, JobOutput, Outcome, INTERRUPT};
+use super::{print_results, write_file, Failure, JobOutput, Outcome};
 use rwsim::analysis::shard::{JobId, JobKind};
+use rwsim::failure::Classify;
 use rwsim::files::Kind;
 use rwsim::scenario;
 use std::path::PathBuf;
@@ -63,7 +64,7 @@ pub fn run(a: Args) -> Outcome {
     super::handle_signals();
     let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
     let job = JobId::of(JobKind::Liftoff, &set, &freqs);
-    let results = rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard, Some(&INTERRUPT));
+    let results = rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard, super::interrupt());
     let interrupted = results
         .iter()
         .filter(|r| r.as_ref().is_err_and(|e| e.interrupted))
@@ -135,7 +136,7 @@ fn print_points(
 /// The lift-off level of each case's sound (an audio scenario).
 fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
     use rwsim::analysis::audio::level::liftoff_level;
-    use rwsim::analysis::case_error::CaseErrorKind;
+
     super::handle_signals();
     let job = JobId::of(JobKind::Sounds, set, &[]);
     let mut cases: Vec<&scenario::Case> = set.cases.iter().collect();
@@ -143,15 +144,15 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
         cases.retain(|c| sh.takes(c.index));
     }
     let results =
-        rwsim::analysis::parallel::parallel_map(&cases, |c| liftoff_level(c, Some(&INTERRUPT)));
+        rwsim::analysis::parallel::parallel_map(&cases, |c| liftoff_level(c, super::interrupt()));
     let interrupted = results
         .iter()
         .filter(|r| r.as_ref().is_err_and(|e| e.is_interrupted()))
         .count();
-    if let Some(e) = results.iter().find_map(|r| match r {
-        Err(e) if matches!(e.kind, CaseErrorKind::Unsupported(_)) => Some(e),
-        _ => None,
-    }) {
+    if let Some(e) = results
+        .iter()
+        .find_map(|r| r.as_ref().err().filter(|e| e.is_input()))
+    {
         return Err(Failure::Usage(format!("{}: {e}", set.file)));
     }
     let (sounds, errors) = super::partition(

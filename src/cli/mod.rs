@@ -24,13 +24,12 @@ pub mod run;
 pub mod verify;
 
 use anyhow::Context;
+use rwsim::failure::{Classify, FailureKind};
 use rwsim::scenario::ScenarioError;
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 /// Why a subcommand failed; `main` maps each to its exit code.
 pub enum Failure {
-    /// Bad scenario input (exit 2).
-    Input(ScenarioError),
     /// A failure while computing or writing output (exit 1).
     Other(anyhow::Error),
     /// Interrupted by Ctrl-C (exit 130).
@@ -39,9 +38,30 @@ pub enum Failure {
     Usage(String),
 }
 
+impl Failure {
+    /// The failure of a job's error, by its kind ([`Classify`]): bad input, a computation's
+    /// failure or an interruption.
+    pub fn of<E>(e: E) -> Self
+    where
+        E: Classify + std::error::Error + Send + Sync + 'static,
+    {
+        match e.kind() {
+            FailureKind::Input => Self::Usage(e.to_string()),
+            FailureKind::Computation => Self::Other(anyhow::Error::from(e)),
+            FailureKind::Interrupted => Self::Interrupted(e.to_string()),
+        }
+    }
+}
+
 impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
-        Self::Input(e)
+        Self::of(e)
+    }
+}
+
+impl From<rwsim::study::StudyError> for Failure {
+    fn from(e: rwsim::study::StudyError) -> Self {
+        Self::of(e)
     }
 }
 impl From<anyhow::Error> for Failure {
@@ -61,6 +81,11 @@ pub fn failed(messages: &[String]) -> Failure {
 /// Set by SIGINT (Ctrl-C) or SIGTERM; runs stop at their next step and finish their
 /// recordings.
 pub static INTERRUPT: AtomicBool = AtomicBool::new(false);
+
+/// The interrupt the signal handlers raise ([`INTERRUPT`]), for the jobs to watch.
+pub fn interrupt() -> rwsim::interrupt::Interrupt<'static> {
+    rwsim::interrupt::Interrupt::on(&INTERRUPT)
+}
 
 /// The signal that set [`INTERRUPT`] (0 before any).
 static SIGNAL: AtomicI32 = AtomicI32::new(0);

@@ -1,7 +1,7 @@
 //! `rwsim population`: the scenario's ear across a population (`[population]`).
-use super::{print_json, write_file, Failure, Outcome, INTERRUPT};
+use super::{print_json, write_file, Outcome};
 use rwsim::files::Kind;
-use rwsim::population::{PopulationError, PopulationReport, PERCENTILES};
+use rwsim::population::{PopulationReport, PERCENTILES};
 use rwsim::scenario;
 use std::io::Write;
 use std::path::PathBuf;
@@ -48,23 +48,18 @@ pub fn run(a: Args) -> Outcome {
         &[&a.scenario],
     )?;
     super::handle_signals();
-    let fail = |e: PopulationError| match e {
-        e @ PopulationError::Invalid { .. } => Failure::Usage(e.to_string()),
-        e @ PopulationError::Interrupted { .. } => Failure::Interrupted(e.to_string()),
-    };
-    let plan = rwsim::population::plan(&set).map_err(fail)?;
+    let plan = rwsim::population::plan(&set)?;
     let total = (0..plan.len())
         .filter(|i| a.shard.is_none_or(|s| s.takes(*i)))
         .count();
     let template = "population [{bar:30}] {pos}/{len} ears, {eta} left";
     let ears = super::with_progress(template, total, |done| {
-        rwsim::population::evaluate_counted(&set, &plan, a.shard, Some(&INTERRUPT), Some(done))
-    })
-    .map_err(fail)?;
+        rwsim::population::evaluate_counted(&set, &plan, a.shard, super::interrupt(), Some(done))
+    })?;
     if a.shard.is_some() {
         return print_json(&rwsim::population::ShardLine::new(&set, &plan, ears));
     }
-    let r = rwsim::population::summarize(&set, &plan, &ears).map_err(fail)?;
+    let r = rwsim::population::summarize(&set, &plan, &ears)?;
     if let Some(path) = &a.csv {
         write_file(path, |w| write_csv(&r, w))?;
     }

@@ -1,9 +1,10 @@
 //! `rwsim run`: the time-domain job with its recording.
-use super::{failed, print_results, Failure, JobOutput, Outcome, INTERRUPT};
+use super::{failed, print_results, Failure, JobOutput, Outcome};
 use rwsim::analysis::case_error::{CaseError, CaseErrorKind};
 use rwsim::analysis::run::{run_cases, RunCase};
 use rwsim::analysis::shard::{JobId, JobKind};
 use rwsim::analysis::watch::{case_file, CaseFile, RunOptions};
+use rwsim::failure::Classify;
 use rwsim::scenario;
 use std::path::PathBuf;
 
@@ -55,7 +56,7 @@ pub fn run(a: Args) -> Outcome {
     super::handle_signals();
     let multi = indicatif::MultiProgress::new();
     let options = RunOptions {
-        interrupt: Some(&INTERRUPT),
+        interrupt: super::interrupt(),
         progress: Some(&multi),
         wav_out: a.wav_out.as_deref(),
         single_case: single,
@@ -151,7 +152,7 @@ fn sorted(outcomes: Vec<Result<RunCase, CaseError>>, text: bool) -> Sorted {
                 }
                 s.interrupted.push(e.to_string());
             }
-            Err(e) if matches!(e.kind, CaseErrorKind::Refused(_)) => s.refused.push(e.to_string()),
+            Err(e) if e.is_input() => s.refused.push(e.to_string()),
             Err(e) => s.errors.push(e.to_string()),
         }
     }

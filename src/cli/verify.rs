@@ -128,7 +128,7 @@ fn options(a: &VerifyArgs) -> Result<VerifyOptions, Failure> {
     Ok(VerifyOptions {
         time_tol_s: checked_tolerance(a.time_tol)?,
         samples: a.samples,
-        interrupt: Some(&INTERRUPT),
+        interrupt: super::interrupt(),
         limits,
     })
 }

@@ -1,7 +1,7 @@
 //! What a design needs of its scenario, checked before any ear is evaluated (bad input, exit 2,
 //! otherwise).
 
-use super::{ears, DesignError};
+use super::{ears, StudyError};
 use crate::scenario::ScenarioSet;
 
 /// The keys a design sets itself, which a population must not vary.
@@ -12,8 +12,8 @@ const DESIGN_KEYS: [&str; 3] = [
 ];
 
 /// The design of `set` refused with `message` (bad input).
-pub(super) fn invalid(set: &ScenarioSet, message: String) -> DesignError {
-    DesignError::Invalid {
+pub(super) fn invalid(set: &ScenarioSet, message: String) -> StudyError {
+    StudyError::Invalid {
         file: set.file.clone(),
         message,
     }
@@ -21,7 +21,7 @@ pub(super) fn invalid(set: &ScenarioSet, message: String) -> DesignError {
 
 /// What a design needs of its scenario: one implanted case without a niche wall, and a
 /// population that leaves the design's own keys alone.
-pub(super) fn check(set: &ScenarioSet) -> Result<(), DesignError> {
+pub(super) fn check(set: &ScenarioSet) -> Result<(), StudyError> {
     crate::population::plan::one_implanted_ear(
         set,
         "a design",
@@ -36,7 +36,7 @@ pub(super) fn check(set: &ScenarioSet) -> Result<(), DesignError> {
     // The design's suspension in the scenario: a key that conflicts with it (a cable length)
     // is the user's input, refused once here rather than as every ear's failure.
     if let Some(&c_su) = case.scenario.design.suspension_stiffness_n_per_m.first() {
-        ears::validated(set, c_su).map_err(|m| DesignError::Invalid {
+        ears::validated(set, c_su).map_err(|m| StudyError::Invalid {
             file: set.file.clone(),
             message: format!(
                 "with the design's suspension (design.suspension_stiffness_n_per_m): {m}"

@@ -22,42 +22,19 @@ pub mod relaxed;
 pub mod window;
 
 use crate::analysis::parallel::parallel_map;
+use crate::interrupt::Interrupt;
 use crate::scenario::types::DesignSpec;
 use crate::scenario::ScenarioSet;
 use check::{check, invalid};
 use ears::{EarError, EarModel, EarPoint, EarScenario};
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use window::{edge, widest_run, Aggregate};
 
-/// Why a design cannot be given.
-#[derive(Debug, thiserror::Error)]
-pub enum DesignError {
-    /// The scenario does not allow a design (exit 2).
-    #[error("{file}: {message}")]
-    Invalid {
-        /// The scenario file.
-        file: String,
-        /// What is wrong and what is allowed.
-        message: String,
-    },
-    /// Stopped by a signal.
-    #[error("interrupted after {done} of {total} ear evaluations")]
-    Interrupted {
-        /// Ears evaluated (ear x suspension).
-        done: usize,
-        /// Ears to evaluate.
-        total: usize,
-    },
-    /// No ear could be evaluated with a suspension (exit 1).
-    #[error("no ear could be evaluated with c_su = {c_su_n_per_m} N/m: {reason}")]
-    Failed {
-        /// The suspension stiffness \[N/m\].
-        c_su_n_per_m: f64,
-        /// The first ear's reason.
-        reason: String,
-    },
-}
+pub use crate::study::StudyError;
+
+/// What the design's interruption counts.
+const UNITS: &str = "ear evaluations";
 
 /// The margins of a recommended preload on both requirements \[dB\].
 #[derive(Debug, Clone, Copy, Serialize, schemars::JsonSchema)]
@@ -146,7 +123,7 @@ pub struct DesignReport {
 #[derive(Clone, Copy, Default)]
 pub struct Progress<'a> {
     /// Set by a signal handler: stop.
-    pub interrupt: Option<&'a AtomicBool>,
+    pub interrupt: Interrupt<'a>,
     /// Ear evaluations done (ear x suspension), for a progress bar.
     pub done: Option<&'a AtomicUsize>,
 }
@@ -154,7 +131,7 @@ pub struct Progress<'a> {
 impl Progress<'_> {
     /// Whether the run is to stop.
     fn stopped(&self) -> bool {
-        self.interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
+        self.interrupt.raised()
     }
 }
 
@@ -169,7 +146,7 @@ struct Ears<'a> {
 
 /// The ears of a design: each one's `--set` arguments (one empty set without a population;
 /// the population's first `samples` ears, without the rows of its Sobol indices).
-pub fn ear_sets(set: &ScenarioSet) -> Result<Vec<Vec<String>>, DesignError> {
+pub fn ear_sets(set: &ScenarioSet) -> Result<Vec<Vec<String>>, StudyError> {
     check(set)?;
     let p = &set.cases[0].scenario.population;
     if p.vary.is_empty() {
@@ -202,7 +179,7 @@ pub fn size(set: &ScenarioSet, ears: usize) -> usize {
 /// assert!(w[0] < 1.3e-3 && w[1] > w[0], "{w:?}");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, DesignError> {
+pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, StudyError> {
     let sets = ear_sets(set)?;
     let mut warnings = Vec::new();
     let case = &set.cases[0];
@@ -214,7 +191,11 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
     })
     .into_iter()
     .collect::<Option<Vec<_>>>()
-    .ok_or(DesignError::Interrupted { done: 0, total })?;
+    .ok_or(StudyError::Interrupted {
+        done: 0,
+        total,
+        units: UNITS,
+    })?;
     let references = parallel_map(&scenarios, |e| {
         (!progress.stopped()).then(|| {
             e.as_ref()
@@ -224,7 +205,11 @@ pub fn run(set: &ScenarioSet, progress: Progress<'_>) -> Result<DesignReport, De
     })
     .into_iter()
     .collect::<Option<Vec<_>>>()
-    .ok_or(DesignError::Interrupted { done: 0, total })?;
+    .ok_or(StudyError::Interrupted {
+        done: 0,
+        total,
+        units: UNITS,
+    })?;
     let ears = Ears {
         scenarios: &scenarios,
         references: &references,
@@ -267,16 +252,16 @@ fn design(
     progress: Progress<'_>,
     total: usize,
     warnings: &mut Vec<String>,
-) -> Result<Design, DesignError> {
+) -> Result<Design, StudyError> {
     let grid = preload_grid(d);
     let (evaluated, reasons) = evaluate(d, ears, c_su, &grid, progress, total)?;
     let all = ears.scenarios.len();
     let ears = evaluated;
     if ears.is_empty() {
-        return Err(DesignError::Failed {
-            c_su_n_per_m: c_su,
-            reason: reasons.first().cloned().unwrap_or_default(),
-        });
+        return Err(StudyError::Failed(format!(
+            "no ear could be evaluated with c_su = {c_su} N/m: {}",
+            reasons.first().map_or("", |r| r.as_str())
+        )));
     }
     if !reasons.is_empty() {
         warnings.push(format!(
@@ -326,7 +311,7 @@ fn evaluate(
     grid: &[f64],
     progress: Progress<'_>,
     total: usize,
-) -> Result<(Vec<Evaluated>, Vec<String>), DesignError> {
+) -> Result<(Vec<Evaluated>, Vec<String>), StudyError> {
     let each: Vec<EarInputs<'_>> = ears.scenarios.iter().zip(ears.references).collect();
     let evaluated: Vec<Option<Result<Evaluated, EarError>>> = parallel_map(&each, |(s, r)| {
         if progress.stopped() {
@@ -351,7 +336,11 @@ fn evaluate(
     });
     if progress.stopped() || evaluated.iter().any(Option::is_none) {
         let done = progress.done.map_or(0, |n| n.load(Ordering::Relaxed));
-        return Err(DesignError::Interrupted { done, total });
+        return Err(StudyError::Interrupted {
+            done,
+            total,
+            units: UNITS,
+        });
     }
     let (mut ears, mut reasons) = (Vec::new(), Vec::new());
     for r in evaluated.into_iter().flatten() {

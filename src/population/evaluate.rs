@@ -3,9 +3,10 @@
 //! time-domain lift-off onset). Ears run in parallel; an ear that fails is kept with its reason.
 
 use super::plan::Plan;
-use super::PopulationError;
+use super::StudyError;
 use crate::analysis::freq::{normal_stapes_amplitude_m, run_case, yardstick_m};
 use crate::analysis::shard::Shard;
+use crate::interrupt::Interrupt;
 use crate::scenario::types::{LEqReference, PopulationSpec};
 use crate::scenario::ScenarioSet;
 use serde::Serialize;
@@ -39,8 +40,8 @@ pub fn evaluate(
     set: &ScenarioSet,
     plan: &Plan,
     shard: Option<Shard>,
-    interrupt: Option<&AtomicBool>,
-) -> Result<Vec<Ear>, PopulationError> {
+    interrupt: Interrupt<'_>,
+) -> Result<Vec<Ear>, StudyError> {
     evaluate_counted(set, plan, shard, interrupt, None)
 }
 
@@ -49,9 +50,9 @@ pub fn evaluate_counted(
     set: &ScenarioSet,
     plan: &Plan,
     shard: Option<Shard>,
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
     done: Option<&AtomicUsize>,
-) -> Result<Vec<Ear>, PopulationError> {
+) -> Result<Vec<Ear>, StudyError> {
     let case = &set.cases[0];
     let p = &case.scenario.population;
     // The reference ear's yardstick once, on the grid and at the reported frequencies (each
@@ -65,7 +66,7 @@ pub fn evaluate_counted(
         .collect();
     let stop = AtomicBool::new(false);
     let out: Vec<Option<Ear>> = crate::analysis::parallel::parallel_map(&chosen, |&i| {
-        if stop.load(Ordering::Relaxed) || interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+        if stop.load(Ordering::Relaxed) || interrupt.raised() {
             stop.store(true, Ordering::Relaxed);
             return None;
         }
@@ -91,9 +92,10 @@ pub fn evaluate_counted(
     });
     let finished = out.iter().filter(|o| o.is_some()).count();
     if finished < out.len() {
-        return Err(PopulationError::Interrupted {
+        return Err(StudyError::Interrupted {
             done: finished,
             total: out.len(),
+            units: "ears",
         });
     }
     Ok(out.into_iter().map(|o| o.expect("all done")).collect())

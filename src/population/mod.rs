@@ -25,37 +25,18 @@ pub use plan::{plan, Plan};
 pub use shard::{is_shard_line, merge_shard_lines, ShardLine, ShardScenario};
 pub use summary::summarize;
 
+use crate::interrupt::Interrupt;
 use crate::scenario::ScenarioSet;
 use serde::Serialize;
-use std::sync::atomic::AtomicBool;
 
 /// The percentiles reported.
 pub const PERCENTILES: [f64; 5] = [5.0, 25.0, 50.0, 75.0, 95.0];
 
-/// Why a population cannot run (bad input: exit 2) or stopped.
-#[derive(Debug, thiserror::Error)]
-pub enum PopulationError {
-    /// The `[population]` table or the scenario does not allow a study.
-    #[error("{file}: {message}")]
-    Invalid {
-        /// Scenario file.
-        file: String,
-        /// What is wrong, with the key.
-        message: String,
-    },
-    /// Stopped by the user.
-    #[error("interrupted after {done} of {total} ears")]
-    Interrupted {
-        /// Ears evaluated.
-        done: usize,
-        /// Ears planned.
-        total: usize,
-    },
-}
+pub use crate::study::StudyError;
 
 /// The error of `set`'s population that `message` describes.
-fn invalid(set: &ScenarioSet, message: String) -> PopulationError {
-    PopulationError::Invalid {
+fn invalid(set: &ScenarioSet, message: String) -> StudyError {
+    StudyError::Invalid {
         file: set.file.clone(),
         message,
     }
@@ -72,7 +53,7 @@ fn invalid(set: &ScenarioSet, message: String) -> PopulationError {
 ///     sensitivities = false\nfrequencies_hz = [1000]\n[[population.vary]]\n\
 ///     key = \"preload_n\"\ndistribution = \"uniform\"\nlow = 1e-3\nhigh = 4e-3\n";
 /// let set = rwsim::scenario::load_str("ears.toml", text, &[])?;
-/// let r = rwsim::population::run(&set, None).expect("a population");
+/// let r = rwsim::population::run(&set, rwsim::interrupt::Interrupt::NEVER).expect("a population");
 /// assert_eq!((r.samples, r.failed), (16, 0));
 /// let at_1k = r.statistics.iter().find(|s| s.name == "l_eq_max_db@1000").unwrap();
 /// assert!(at_1k.percentiles.windows(2).all(|w| w[0] <= w[1]));
@@ -81,10 +62,7 @@ fn invalid(set: &ScenarioSet, message: String) -> PopulationError {
 /// assert!(spread > 0.0 && spread < 20.0 * 4f64.log10());
 /// # Ok::<(), rwsim::scenario::ScenarioError>(())
 /// ```
-pub fn run(
-    set: &ScenarioSet,
-    interrupt: Option<&AtomicBool>,
-) -> Result<PopulationReport, PopulationError> {
+pub fn run(set: &ScenarioSet, interrupt: Interrupt<'_>) -> Result<PopulationReport, StudyError> {
     let plan = plan(set)?;
     let ears = evaluate(set, &plan, None, interrupt)?;
     summarize(set, &plan, &ears)

@@ -3,7 +3,7 @@
 //! with sensitivities the Saltelli matrices B and AB_i (AB_i is A with column i from B).
 
 use super::distribution::Distribution;
-use super::{invalid, sampler, PopulationError};
+use super::{invalid, sampler, StudyError};
 use crate::model::Configuration;
 use crate::scenario::types::{DistributionKind, PopulationSpec, SamplerKind, VarySpec};
 use crate::scenario::ScenarioSet;
@@ -72,7 +72,7 @@ const MAX_BAND_VALUES: f64 = 1e8;
 
 /// Plans the population of `set`: checks that the scenario allows one, draws the points, makes
 /// the ears.
-pub fn plan(set: &ScenarioSet) -> Result<Plan, PopulationError> {
+pub fn plan(set: &ScenarioSet) -> Result<Plan, StudyError> {
     check_study(set)?;
     let p = &set.cases[0].scenario.population;
     let keys: Vec<Varied> = p.vary.iter().map(varied).collect();
@@ -96,7 +96,7 @@ pub fn plan(set: &ScenarioSet) -> Result<Plan, PopulationError> {
 
 /// What a population needs beyond its table's rules (checked with the scenario): one implanted
 /// case, keys to vary, and a band that fits in memory.
-fn check_study(set: &ScenarioSet) -> Result<(), PopulationError> {
+fn check_study(set: &ScenarioSet) -> Result<(), StudyError> {
     one_implanted_ear(set, "a population", "varies one ear", "")
         .map_err(|m| invalid(set, m.to_string()))?;
     let case = &set.cases[0];
@@ -216,7 +216,7 @@ fn correlate(
     p: &PopulationSpec,
     keys: &[Varied],
     u: &mut [Vec<f64>],
-) -> Result<(), PopulationError> {
+) -> Result<(), StudyError> {
     if p.correlations.is_empty() {
         return Ok(());
     }

@@ -6,8 +6,8 @@
 
 use super::plan::{result_names, Plan};
 use super::{
-    invalid, sobol, stats, Band, Ear, EarRow, PopulationError, PopulationReport, ResultStats, Risk,
-    Sensitivity, PERCENTILES,
+    invalid, sobol, stats, Band, Ear, EarRow, PopulationReport, ResultStats, Risk, Sensitivity,
+    StudyError, PERCENTILES,
 };
 use crate::scenario::types::{PopulationSpec, SamplerKind};
 use crate::scenario::ScenarioSet;
@@ -17,7 +17,7 @@ pub fn summarize(
     set: &ScenarioSet,
     plan: &Plan,
     ears: &[Ear],
-) -> Result<PopulationReport, PopulationError> {
+) -> Result<PopulationReport, StudyError> {
     let case = &set.cases[0];
     let p = &case.scenario.population;
     let by = in_order(set, plan, ears)?;
@@ -81,7 +81,7 @@ fn in_order<'a>(
     set: &ScenarioSet,
     plan: &Plan,
     ears: &'a [Ear],
-) -> Result<Vec<&'a Ear>, PopulationError> {
+) -> Result<Vec<&'a Ear>, StudyError> {
     let mut by_index: Vec<Option<&Ear>> = vec![None; plan.len()];
     for e in ears {
         if e.index < by_index.len() {

@@ -11,7 +11,6 @@
 use super::walk::{Head, Walker};
 use serde_json::Value;
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One column.
 #[derive(Debug, Clone, PartialEq)]
@@ -217,7 +216,7 @@ pub struct Tables {
 pub fn read(
     path: &std::path::Path,
     selection: &Selection,
-    interrupt: &AtomicBool,
+    interrupt: crate::interrupt::Interrupt<'_>,
 ) -> Result<Tables, ColumnsError> {
     let file = path.display().to_string();
     let open = || Walker::open(path).map_err(|e| ColumnsError::Refused(e.to_string()));
@@ -240,7 +239,7 @@ pub fn read(
     let mut tables: BTreeMap<String, Table> = BTreeMap::new();
     let (mut held, mut messages) = (0u64, 0u64);
     while let Some((m, head)) = walk.next() {
-        if interrupt.load(Ordering::Relaxed) {
+        if interrupt.raised() {
             return Err(ColumnsError::Interrupted);
         }
         let topic = head.topic(m.channel);

@@ -99,6 +99,16 @@ pub enum ScenarioError {
     Interrupted,
 }
 
+impl crate::failure::Classify for ScenarioError {
+    /// Bad input, but for an interrupted load.
+    fn kind(&self) -> crate::failure::FailureKind {
+        match self {
+            Self::Interrupted => crate::failure::FailureKind::Interrupted,
+            _ => crate::failure::FailureKind::Input,
+        }
+    }
+}
+
 fn format_violations(v: &[Violation]) -> String {
     let mut s = String::new();
     for (i, x) in v.iter().enumerate() {

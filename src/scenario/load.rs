@@ -12,6 +12,7 @@ use super::source::Source;
 use super::types::Scenario;
 use super::validate::{validate, RuleViolation, Validated};
 use crate::audio::SoundFiles;
+use crate::interrupt::Interrupt;
 use toml::{Table, Value};
 
 /// One labelled case, validated.
@@ -110,7 +111,7 @@ pub fn load_str_with(
     sets: &[String],
     sounds: &SoundFiles,
 ) -> Result<ScenarioSet, ScenarioError> {
-    load_str_interruptible(file, text, sets, sounds, None)
+    load_str_interruptible(file, text, sets, sounds, Interrupt::NEVER)
 }
 
 /// [`load_str_with`], stopped by `interrupt` when it is raised (checked before each case):
@@ -120,7 +121,7 @@ pub fn load_str_interruptible(
     text: &str,
     sets: &[String],
     sounds: &SoundFiles,
-    interrupt: Option<&std::sync::atomic::AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<ScenarioSet, ScenarioError> {
     let overrides = sets
         .iter()
@@ -159,7 +160,7 @@ pub fn load_str_interruptible(
     };
     let mut cases = Vec::with_capacity(raw_cases.len());
     for (i, (label, case_table)) in raw_cases.into_iter().enumerate() {
-        if interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+        if interrupt.raised() {
             return Err(ScenarioError::Interrupted);
         }
         let case_index = has_cases.then_some(i);

@@ -5,13 +5,13 @@ use std::path::Path;
 
 /// Layers, lowest first; modules in one layer do not import each other.
 const LAYERS: &[&[&str]] = &[
-    &["reference", "math", "files"],
+    &["reference", "math", "files", "interrupt", "failure"],
     &["model", "measure", "audio"],
     &["statics", "contact", "excitation"],
     &["system"],
     &["linear", "transient"],
     &["scenario", "record"],
-    &["analysis"],
+    &["analysis", "study"],
     &["population"],
     &["calibrate", "design"],
     &["report"],

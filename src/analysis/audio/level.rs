@@ -19,11 +19,11 @@ use crate::analysis::prepare::{prepare, simulate_ear, transient_settings};
 use crate::audio::bands::{mean_squares, third_octaves};
 use crate::audio::P_REF_PA;
 use crate::excitation::Excitation;
+use crate::interrupt::Interrupt;
 use crate::scenario::types::AudioDrive;
 use crate::scenario::Case;
 use crate::transient::{Event, EventKind, Observer, Sample, Settings, TransientError};
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A third-octave band level of the sound.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, schemars::JsonSchema)]
@@ -70,7 +70,7 @@ pub struct SoundLiftoff {
 
 /// Watches a trial: stop at the first lift-off from the RWM.
 struct FirstLiftOff<'a> {
-    interrupt: Option<&'a AtomicBool>,
+    interrupt: Interrupt<'a>,
     at: Option<f64>,
 }
 
@@ -82,17 +82,14 @@ impl Observer<{ crate::system::state::N }> for FirstLiftOff<'_> {
         }
     }
     fn keep_going(&mut self) -> bool {
-        !(self.interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) || self.at.is_some())
+        !(self.interrupt.raised() || self.at.is_some())
     }
 }
 
 /// The lift-off level of `case`'s sound: the linear prediction, the bisection of the level
 /// in trials that stop at the first lift-off, and beside it the sine's limits over the band
 /// and the sound's third-octave levels at the level found.
-pub fn liftoff_level(
-    case: &Case,
-    interrupt: Option<&AtomicBool>,
-) -> Result<SoundLiftoff, CaseError> {
+pub fn liftoff_level(case: &Case, interrupt: Interrupt<'_>) -> Result<SoundLiftoff, CaseError> {
     let label = case.label.as_str();
     let error = |kind| CaseError::new(label, kind);
     let x = &case.scenario.excitation;
@@ -193,7 +190,7 @@ fn search(
     p: &crate::analysis::prepare::Prepared,
     sound: &crate::audio::Sound,
     linear_scale: f64,
-    interrupt: Option<&AtomicBool>,
+    interrupt: Interrupt<'_>,
 ) -> Result<Search, Stopped> {
     let drive = p.audio.as_ref().expect("an audio case has its drive");
     let a = &case.scenario.analysis;
@@ -220,7 +217,7 @@ fn search(
             Ok(_) | Err(TransientError::Interrupted { .. }) => {}
             Err(e) => return Err(e.to_string()),
         }
-        if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+        if interrupt.raised() {
             stop = Some(());
             return Err("interrupted".into());
         }
