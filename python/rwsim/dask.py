@@ -266,9 +266,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if a.job == "population":
                 out = population_json(client, file, text, a.set, progress=say)
                 if a.csv:
-                    from . import population_table
-
-                    _write_csv(a.csv, population_table(json.loads(out)))
+                    _write_csv(a.csv, out)
             else:
                 out = liftoff_json(client, file, text, a.set, freqs, progress=say)
         finally:
@@ -288,25 +286,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 130
 
 
-def _write_csv(path: str, table: Any) -> None:
-    """The population table as CSV, written beside and renamed (never half a file)."""
-    cols = table if isinstance(table, dict) else {c: table[c].to_numpy() for c in table.columns}
-    names = list(cols)
-    rows = len(next(iter(cols.values()))) if names else 0
+def _write_csv(path: str, report: str) -> None:
+    """The population's CSV, as ``rwsim population --csv`` writes it (the same Rust writer),
+    written beside and renamed (never half a file)."""
+    text = _rwsim.population_csv(report)
     tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(",".join(names) + "\n")
-        for i in range(rows):
-            f.write(",".join(_cell(cols[n][i]) for n in names) + "\n")
+    with open(tmp, "w", encoding="utf-8", newline="") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
     os.replace(tmp, path)
-
-
-def _cell(v: Any) -> str:
-    if isinstance(v, str):
-        return '"' + v.replace('"', '""') + '"' if ("," in v or '"' in v) else v
-    if isinstance(v, float) and math.isnan(v):
-        return ""
-    return repr(float(v)) if isinstance(v, float) else str(v)
 
 
 if __name__ == "__main__":

@@ -326,6 +326,24 @@ fn population(py: Python<'_>, file: &str, text: &str, sets: Vec<String>) -> PyRe
     }
 }
 
+/// `rwsim population --csv` of a population's report (its `--json` text), written by the
+/// CLI's own CSV writer: the Dask path's CSV is the CLI's, byte for byte.
+#[pyfunction]
+fn population_csv(report: &str) -> PyResult<String> {
+    #[derive(serde::Deserialize)]
+    struct Report {
+        keys: Vec<String>,
+        results: Vec<String>,
+        sample_rows: Vec<rwsim::population::EarRow>,
+    }
+    let r: Report = serde_json::from_str(report)
+        .map_err(|e| input(format!("not the JSON report of a population: {e}")))?;
+    let mut out = Vec::new();
+    rwsim::report::csv::write_population_csv(&r.keys, &r.results, &r.sample_rows, &mut out)
+        .map_err(computation)?;
+    String::from_utf8(out).map_err(computation)
+}
+
 /// `rwsim design --json`.
 #[pyfunction]
 #[pyo3(signature = (file, text, sets))]
@@ -795,6 +813,7 @@ fn _rwsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(recording_paths, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(population_csv, m)?)?;
     m.add_function(wrap_pyfunction!(freq, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(liftoff, m)?)?;

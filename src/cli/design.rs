@@ -3,7 +3,6 @@ use super::{write_file, Outcome};
 use rwsim::design::DesignReport;
 use rwsim::files::Kind;
 use rwsim::scenario;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// The surgeon's question (`[design]`): per suspension stiffness, the window of initial
@@ -54,38 +53,12 @@ pub fn run(a: Args) -> Outcome {
         },
     )?;
     if let Some(path) = &a.csv {
-        write_file(path, |w| write_csv(&r, w))?;
+        write_file(path, |w| rwsim::report::csv::write_design_csv(&r, w))?;
     }
     if let Some(path) = &a.plot {
         super::plot_with_png(path, |p| rwsim::report::design::write_svg(&r, p))?;
     }
     super::print_report(&r, &r.warnings, a.json, || table(&r))
-}
-
-/// One row per suspension and preload; an absent value is an empty field.
-fn write_csv(r: &DesignReport, mut w: impl Write) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "suspension_stiffness_n_per_m,preload_n,long_term_preload_n,l_eq_max_min_db,l_eq_max_min_long_term_db,output_loss_db,risk,admissible"
-    )?;
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:e}"));
-    for d in &r.designs {
-        for p in &d.points {
-            writeln!(
-                w,
-                "{:e},{:e},{},{:e},{},{:e},{:e},{}",
-                d.suspension_stiffness_n_per_m,
-                p.preload_n,
-                opt(p.long_term_preload_n),
-                p.l_eq_max_min_db,
-                opt(p.l_eq_max_min_long_term_db),
-                p.output_loss_db,
-                p.risk,
-                p.admissible
-            )?;
-        }
-    }
-    Ok(())
 }
 
 /// The text report: per design its window and recommendation, then its grid.

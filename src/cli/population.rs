@@ -61,7 +61,9 @@ pub fn run(a: Args) -> Outcome {
     }
     let r = rwsim::population::summarize(&set, &plan, &ears)?;
     if let Some(path) = &a.csv {
-        write_file(path, |w| write_csv(&r, w))?;
+        write_file(path, |w| {
+            rwsim::report::csv::write_population_csv(&r.keys, &r.results, &r.sample_rows, w)
+        })?;
     }
     if let Some(path) = &a.jsonl {
         write_file(path, |w| {
@@ -76,35 +78,6 @@ pub fn run(a: Args) -> Outcome {
         super::plot_with_png(path, |p| rwsim::report::population::write_svg(&r, p))?;
     }
     super::print_report(&r, &r.warnings, a.json, || table(&r))
-}
-
-/// The per-sample CSV: index, the drawn values, the results (empty for a failed sample), and
-/// the error.
-fn write_csv(r: &PopulationReport, mut w: impl Write) -> std::io::Result<()> {
-    let head: Vec<String> = ["index".to_string()]
-        .into_iter()
-        .chain(r.keys.iter().cloned())
-        .chain(r.results.iter().cloned())
-        .chain(["error".to_string()])
-        .collect();
-    writeln!(w, "{}", head.join(","))?;
-    for s in &r.sample_rows {
-        let mut row = vec![s.index.to_string()];
-        row.extend(s.values.iter().map(|v| format!("{v:e}")));
-        if s.results.is_empty() {
-            row.extend(r.results.iter().map(|_| String::new()));
-        } else {
-            row.extend(s.results.iter().map(|v| format!("{v:e}")));
-        }
-        // A CSV field: quotes doubled, the whole quoted.
-        row.push(
-            s.error
-                .as_ref()
-                .map_or(String::new(), |e| format!("\"{}\"", e.replace('"', "\"\""))),
-        );
-        writeln!(w, "{}", row.join(","))?;
-    }
-    Ok(())
 }
 
 /// The text report.

@@ -68,18 +68,19 @@ pub fn run(set: &ScenarioSet, interrupt: Interrupt<'_>) -> Result<PopulationRepo
     summarize(set, &plan, &ears)
 }
 
-/// One ear of the population A, as the report lists it: its drawn values and its results.
-#[derive(Debug, Clone, Serialize)]
+/// One ear of the population A, as the report lists it: its drawn values and its results
+/// (read back from a report's JSON for its CSV, [`crate::report::csv::write_population_csv`]).
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct EarRow {
     /// Position in the population (0-based; the Saltelli rows B and AB_i are not listed).
     pub index: usize,
     /// The drawn values, in the order of `keys`.
     pub values: Vec<f64>,
     /// Why the ear could not be analysed (no equilibrium, a value out of range, ...).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
     /// The results by name (see `results` of the report), when analysed.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub results: Vec<f64>,
 }
 
