@@ -14,7 +14,7 @@ import pytest
 
 import rwsim
 from rwsim import _rwsim
-from conftest import REPO
+from conftest import REPO, cli
 
 distributed = pytest.importorskip("distributed")
 import rwsim.dask  # noqa: E402
@@ -161,6 +161,9 @@ def test_python_m_rwsim_dask_prints_the_report(tmp_path):
     assert "population: task" in p.stderr
     rows = (tmp_path / "ears.csv").read_text().splitlines()
     assert len(rows) == 17 and rows[0].startswith("index,preload_n")
+    # The CLI's own CSV of the same population, byte for byte (one writer for both).
+    cli("population", POPULATION, "--set", "population.samples=16", "--csv", tmp_path / "cli.csv")
+    assert (tmp_path / "ears.csv").read_bytes() == (tmp_path / "cli.csv").read_bytes()
     bad = subprocess.run([sys.executable, "-m", "rwsim.dask", "population", str(tmp_path / "missing.toml")],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "missing.toml" in bad.stderr
