@@ -55,28 +55,32 @@ def _payload(file: str, text: str, sets: Sequence[str]) -> Dict[str, Any]:
     }
 
 
-def _one_core() -> None:
-    """On a worker: one Dask thread, one core (the Rust job would otherwise use every core of
-    the node in each task). A user's own RWSIM_THREADS is kept; the client is left alone."""
+def _task_threads() -> Optional[int]:
+    """The threads of a task's Rust job: on a worker one (one Dask thread, one core; the job
+    would otherwise use every core of the node in each task), unless the user set
+    RWSIM_THREADS; elsewhere the default (None). Each call gets a thread pool of its own: the
+    process's environment is left alone."""
     from distributed import get_worker
 
     try:
         get_worker()
     except ValueError:
-        return
-    os.environ.setdefault("RWSIM_THREADS", "1")
+        return None
+    return None if "RWSIM_THREADS" in os.environ else 1
 
 
-def _population_task(payload: Dict[str, Any], k: int, n: int) -> str:
-    _one_core()
+def _population_task(payload: Dict[str, Any], k: int, n: int, threads: Optional[int] = None) -> str:
     p = payload
-    return _rwsim.population_shard(p["file"], p["text"], p["sets"], k, n, p["sounds"])
+    threads = threads or _task_threads()
+    return _rwsim.population_shard(p["file"], p["text"], p["sets"], k, n, p["sounds"], threads)
 
 
-def _liftoff_task(payload: Dict[str, Any], freqs: Optional[List[float]], k: int, n: int) -> str:
-    _one_core()
+def _liftoff_task(
+    payload: Dict[str, Any], freqs: Optional[List[float]], k: int, n: int, threads: Optional[int] = None
+) -> str:
     p = payload
-    return _rwsim.liftoff_shard(p["file"], p["text"], p["sets"], k, n, freqs, p["sounds"])
+    threads = threads or _task_threads()
+    return _rwsim.liftoff_shard(p["file"], p["text"], p["sets"], k, n, freqs, p["sounds"], threads)
 
 
 def plan_tasks(items: int, seconds_per_item: float, workers: int) -> int:
@@ -97,18 +101,10 @@ def _workers(client: Any) -> int:
 
 
 def _seconds(work: Callable[[], Any]) -> float:
-    """Wall seconds of ``work`` on one core of this machine."""
-    before = os.environ.get("RWSIM_THREADS")
-    os.environ["RWSIM_THREADS"] = "1"
-    try:
-        t0 = time.perf_counter()
-        work()
-        return time.perf_counter() - t0
-    finally:
-        if before is None:
-            del os.environ["RWSIM_THREADS"]
-        else:
-            os.environ["RWSIM_THREADS"] = before
+    """Wall seconds of ``work`` (a task on one thread)."""
+    t0 = time.perf_counter()
+    work()
+    return time.perf_counter() - t0
 
 
 def _cost(shard: Callable[[int, int], str], items: int) -> float:
@@ -132,11 +128,11 @@ def _cost(shard: Callable[[int, int], str], items: int) -> float:
 
 
 def _population_cost(payload: Dict[str, Any], items: int) -> float:
-    return _cost(lambda k, n: _population_task(payload, k, n), items)
+    return _cost(lambda k, n: _population_task(payload, k, n, 1), items)
 
 
 def _liftoff_cost(payload: Dict[str, Any], freqs: Optional[List[float]], items: int) -> float:
-    return _cost(lambda k, n: _liftoff_task(payload, freqs, k, n), items)
+    return _cost(lambda k, n: _liftoff_task(payload, freqs, k, n, 1), items)
 
 
 def _one_task(client: Any, fn: Callable[..., Any], *args: Any) -> Any:

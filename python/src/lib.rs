@@ -140,11 +140,24 @@ fn interruptible<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(Interrupt<'_>) -> T + Send,
 ) -> PyResult<T> {
+    interruptible_on(py, None, work)
+}
+
+/// [`interruptible`] on a thread pool of its own of `threads` threads (the default,
+/// `RWSIM_THREADS` or one per core, where None): the parallel parts of `work` run there.
+fn interruptible_on<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    work: impl FnOnce(Interrupt<'_>) -> T + Send,
+) -> PyResult<T> {
+    if threads == Some(0) {
+        return Err(input("threads: must be at least 1"));
+    }
     let flag = AtomicBool::new(false);
     let waiter = std::thread::current();
     std::thread::scope(|s| {
         let worker = s.spawn(|| {
-            let r = work(Interrupt::on(&flag));
+            let r = rwsim::analysis::parallel::in_pool(threads, || work(Interrupt::on(&flag)));
             waiter.unpark();
             r
         });
@@ -160,7 +173,8 @@ fn interruptible<T: Send>(
         }
         let r = worker
             .join()
-            .map_err(|_| computation("the computation panicked"))?;
+            .map_err(|_| computation("the computation panicked"))?
+            .map_err(|e| computation(format!("cannot start the thread pool: {e}")))?;
         match pending {
             Some(e) => Err(e),
             None => Ok(r),
@@ -622,9 +636,11 @@ fn population_size(
     Ok(rwsim::population::plan(&set).map_err(input)?.len())
 }
 
-/// `rwsim population --shard K/N`: the JSON line of shard `k` of `n` (1-based).
+/// `rwsim population --shard K/N`: the JSON line of shard `k` of `n` (1-based), on `threads`
+/// threads (`RWSIM_THREADS` or one per core where None).
 #[pyfunction]
-#[pyo3(signature = (file, text, sets, k, n, sounds=None))]
+#[pyo3(signature = (file, text, sets, k, n, sounds=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
 fn population_shard(
     py: Python<'_>,
     file: &str,
@@ -633,11 +649,12 @@ fn population_shard(
     k: usize,
     n: usize,
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+    threads: Option<usize>,
 ) -> PyResult<String> {
     let set = load_set_with(py, file, text, &sets, sounds)?;
     let shard = shard_of(k, n)?;
     let plan = rwsim::population::plan(&set).map_err(input)?;
-    let ears = interruptible(py, |flag| {
+    let ears = interruptible_on(py, threads, |flag| {
         rwsim::population::evaluate(&set, &plan, Some(shard), flag)
     })?;
     match ears {
@@ -695,9 +712,10 @@ fn liftoff_size(
 
 /// `rwsim liftoff --shard K/N` as one JSON line: `{"points": [...], "total": T, "job": J}`,
 /// with the points beyond the model's validity as `"beyond_validity"`; a point that failed
-/// otherwise raises `ComputationError`, as the single-process job does.
+/// otherwise raises `ComputationError`, as the single-process job does. On `threads` threads
+/// (`RWSIM_THREADS` or one per core where None).
 #[pyfunction]
-#[pyo3(signature = (file, text, sets, k, n, freqs_hz=None, sounds=None))]
+#[pyo3(signature = (file, text, sets, k, n, freqs_hz=None, sounds=None, threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn liftoff_shard(
     py: Python<'_>,
@@ -708,6 +726,7 @@ fn liftoff_shard(
     n: usize,
     freqs_hz: Option<Vec<f64>>,
     sounds: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+    threads: Option<usize>,
 ) -> PyResult<String> {
     let set = load_set_with(py, file, text, &sets, sounds)?;
     let freqs = liftoff_points(&set, freqs_hz)?;
@@ -715,7 +734,7 @@ fn liftoff_shard(
     let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
     let job =
         rwsim::analysis::shard::JobId::of(rwsim::analysis::shard::JobKind::Liftoff, &set, &freqs);
-    let results = interruptible(py, |flag| {
+    let results = interruptible_on(py, threads, |flag| {
         rwsim::analysis::liftoff::run(&set, &freqs, Some(shard), flag)
     })?;
     let (points, beyond) = liftoff_document(results)?;

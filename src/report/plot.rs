@@ -580,33 +580,36 @@ fn draw_chart(
             }
         }};
     }
+    let (a, b, y_step) = y_axis(p.log_y, y0, y1);
     match (p.log_x, p.log_y) {
-        (lx, true) => {
-            let (a, b) = (y0.max(y1 * 1e-12) / 1.5, y1 * 1.5);
-            if lx {
-                body!(
-                    chart.build_cartesian_2d((x0..x1).log_scale(), (a..b).log_scale())?,
-                    0.0
-                );
-            } else {
-                body!(chart.build_cartesian_2d(x0..x1, (a..b).log_scale())?, 0.0);
-            }
-        }
-        (lx, false) => {
-            let pad = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
-            let (a, b) = (y0 - pad, y1 + pad);
-            let y_step = (b - a) / 10.0;
-            if lx {
-                body!(
-                    chart.build_cartesian_2d((x0..x1).log_scale(), a..b)?,
-                    y_step
-                );
-            } else {
-                body!(chart.build_cartesian_2d(x0..x1, a..b)?, y_step);
-            }
-        }
+        (true, true) => body!(
+            chart.build_cartesian_2d((x0..x1).log_scale(), (a..b).log_scale())?,
+            y_step
+        ),
+        (false, true) => body!(
+            chart.build_cartesian_2d(x0..x1, (a..b).log_scale())?,
+            y_step
+        ),
+        (true, false) => body!(
+            chart.build_cartesian_2d((x0..x1).log_scale(), a..b)?,
+            y_step
+        ),
+        (false, false) => body!(chart.build_cartesian_2d(x0..x1, a..b)?, y_step),
     }
     Ok(())
+}
+
+/// The y axis' range and tick step: a log axis a factor 1.5 beyond the data (at most 12
+/// decades below its top), with log ticks (step 0); a linear one padded by 5 % of the span, in
+/// ten steps.
+fn y_axis(log: bool, y0: f64, y1: f64) -> (f64, f64, f64) {
+    if log {
+        (y0.max(y1 * 1e-12) / 1.5, y1 * 1.5, 0.0)
+    } else {
+        let pad = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
+        let (a, b) = (y0 - pad, y1 + pad);
+        (a, b, (b - a) / 10.0)
+    }
 }
 
 /// The legend, in its own column: a swatch and the label per curve and marker set.
