@@ -234,16 +234,14 @@ impl<'a> Problem<'a> {
 
     /// The model's complex quantity at the band's frequencies with the keys at `p`.
     pub(super) fn model(&self, p: &[f64]) -> Result<Vec<Complex<f64>>, ResponseError> {
-        let set = self.set;
-        let mut sets = set.overrides.clone();
-        sets.extend(
-            self.keys()
-                .iter()
-                .zip(p)
-                .map(|(k, v)| format!("{}={v:e}", k.key)),
-        );
-        let one = crate::scenario::load_str(&set.file, &set.text, &sets)?;
-        response(&one.cases[0], self.spec.quantity, &self.freqs)
+        let trial: Vec<crate::scenario::Override> = self
+            .keys()
+            .iter()
+            .zip(p)
+            .map(|(k, &v)| crate::scenario::Override::number(&k.key, v))
+            .collect();
+        let case = self.set.case_with(0, &trial)?;
+        response(&case, self.spec.quantity, &self.freqs)
     }
 
     /// The weighted residuals of the model values `h`.

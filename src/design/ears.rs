@@ -57,11 +57,11 @@ impl EarPoint {
 /// text (errors located by line and `--set`): the design's check of its scenario
 /// ([`EarScenario`] serves the ears).
 pub(super) fn validated(set: &ScenarioSet, c_su: f64) -> Result<Validated, EarError> {
-    let mut all = set.overrides.clone();
-    all.push(format!("suspension.stiffness_n_per_m={c_su:e}"));
-    let one = crate::scenario::load_str(&set.file, &set.text, &all)
+    let c_su = crate::scenario::Override::number("suspension.stiffness_n_per_m", c_su);
+    let case = set
+        .case_with(0, &[c_su])
         .map_err(|e| EarError(e.to_string()))?;
-    Ok(one.cases[0].validated.clone())
+    Ok(case.validated)
 }
 
 /// Why an ear's scenario does not load or validate with its drawn values and a suspension: the
@@ -78,13 +78,12 @@ pub struct EarError(pub String);
 pub struct EarScenario(crate::scenario::types::Scenario);
 
 impl EarScenario {
-    /// The ear of `set` with `sets`; the error is the ear's reason.
-    pub fn load(set: &ScenarioSet, sets: &[String]) -> Result<Self, EarError> {
-        let mut all = set.overrides.clone();
-        all.extend_from_slice(sets);
-        let one = crate::scenario::load_str(&set.file, &set.text, &all)
+    /// The ear of `set` with the typed parameter set `sets`; the error is the ear's reason.
+    pub fn load(set: &ScenarioSet, sets: &[crate::scenario::Override]) -> Result<Self, EarError> {
+        let case = set
+            .case_with(0, sets)
             .map_err(|e| EarError(e.to_string()))?;
-        let mut s = one.cases[0].scenario.clone();
+        let mut s = case.scenario;
         // The design's own list is not the ear's: one entry keeps each ear small.
         s.design.suspension_stiffness_n_per_m.truncate(1);
         Ok(Self(s))

@@ -144,9 +144,9 @@ struct Ears<'a> {
     references: &'a [Result<f64, EarError>],
 }
 
-/// The ears of a design: each one's `--set` arguments (one empty set without a population;
+/// The ears of a design: each one's typed parameter set (one empty set without a population;
 /// the population's first `samples` ears, without the rows of its Sobol indices).
-pub fn ear_sets(set: &ScenarioSet) -> Result<Vec<Vec<String>>, StudyError> {
+pub fn ear_sets(set: &ScenarioSet) -> Result<Vec<Vec<crate::scenario::Override>>, StudyError> {
     check(set)?;
     let p = &set.cases[0].scenario.population;
     if p.vary.is_empty() {

@@ -107,19 +107,16 @@ struct Yardstick {
     at: Vec<f64>,
 }
 
-/// Analyses the scenario with an ear's drawn values (`ear_sets`, as `--set`) against the
+/// Analyses the scenario with an ear's drawn values (`ear_sets`) against the
 /// `reference` ear's yardstick, or its own; the error is the ear's reason, as the report lists
 /// it.
 fn analyse(
     set: &ScenarioSet,
-    ear_sets: &[String],
+    ear_sets: &[crate::scenario::Override],
     p: &PopulationSpec,
     reference: &Yardstick,
 ) -> Result<Analysed, String> {
-    let mut sets = set.overrides.clone();
-    sets.extend_from_slice(ear_sets);
-    let one = crate::scenario::load_str(&set.file, &set.text, &sets).map_err(|e| e.to_string())?;
-    let case = &one.cases[0];
+    let case = &set.case_with(0, ear_sets).map_err(|e| e.to_string())?;
     let own;
     let ysn = match case.validated.l_eq_reference {
         LEqReference::ReferenceEar => reference,
@@ -131,7 +128,7 @@ fn analyse(
             &own
         }
     };
-    let fc = run_case(&one, case, &ysn.grid).map_err(|e| e.to_string())?;
+    let fc = run_case(set, case, &ysn.grid).map_err(|e| e.to_string())?;
     let f1 = fc
         .resonances_hz
         .first()

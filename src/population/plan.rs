@@ -52,12 +52,12 @@ impl Plan {
         self.n
     }
 
-    /// The `--set key=value` arguments that make ear `i`.
-    pub fn overrides(&self, i: usize) -> Vec<String> {
+    /// The typed parameter set that makes ear `i`: its drawn value of each varied key.
+    pub fn overrides(&self, i: usize) -> Vec<crate::scenario::Override> {
         self.keys
             .iter()
             .zip(&self.values[i])
-            .map(|(k, v)| format!("{}={v:e}", k.key))
+            .map(|(k, &v)| crate::scenario::Override::number(&k.key, v))
             .collect()
     }
 

@@ -40,6 +40,46 @@ pub struct ScenarioSet {
     /// The `--set key=value` arguments applied to every case, as given (recordings store
     /// them, so that `rwsim verify` can rerun a recording as it was made).
     pub overrides: Vec<String>,
+    /// The text as read, for [`ScenarioSet::case_with`].
+    document: std::sync::Arc<Document>,
+}
+
+/// A scenario's text read once: the top-level table, the cases' tables and labels, the parsed
+/// `--set` arguments and where its sound files are read.
+#[derive(Debug, Clone, PartialEq)]
+struct Document {
+    base: Table,
+    cases: Vec<(String, Table)>,
+    has_cases: bool,
+    overrides: Vec<Override>,
+    sounds: SoundFiles,
+}
+
+impl ScenarioSet {
+    /// Case `index` (0-based) resolved again with the typed parameter set `extra` applied
+    /// after the set's own `--set` arguments, from the document read once (not the text): an
+    /// ear of a population, a calibration's trial, a design's suspension. Its errors are
+    /// located and worded as a `--set` of the same values would be.
+    pub fn case_with(&self, index: usize, extra: &[Override]) -> Result<Case, ScenarioError> {
+        let d = &*self.document;
+        let src = Source {
+            file: &self.file,
+            text: &self.text,
+            sounds: &d.sounds,
+        };
+        let (label, case_table) = &d.cases[index];
+        let mut all = d.overrides.clone();
+        all.extend_from_slice(extra);
+        let case_index = d.has_cases.then_some(index);
+        let (scenario, validated) =
+            resolve_case(&src, &d.base, case_table, label, case_index, &all)?;
+        Ok(Case {
+            index,
+            label: label.clone(),
+            scenario,
+            validated,
+        })
+    }
 }
 
 /// Reads and validates a scenario file.
@@ -159,16 +199,16 @@ pub fn load_str_interruptible(
         Some(v) => case_list(&src, v)?,
     };
     let mut cases = Vec::with_capacity(raw_cases.len());
-    for (i, (label, case_table)) in raw_cases.into_iter().enumerate() {
+    for (i, (label, case_table)) in raw_cases.iter().enumerate() {
         if interrupt.raised() {
             return Err(ScenarioError::Interrupted);
         }
         let case_index = has_cases.then_some(i);
         let (scenario, validated) =
-            resolve_case(&src, &base, &case_table, &label, case_index, &overrides)?;
+            resolve_case(&src, &base, case_table, label, case_index, &overrides)?;
         cases.push(Case {
             index: cases.len(),
-            label,
+            label: label.clone(),
             scenario,
             validated,
         });
@@ -178,6 +218,13 @@ pub fn load_str_interruptible(
         text: text.to_string(),
         cases,
         overrides: sets.to_vec(),
+        document: std::sync::Arc::new(Document {
+            base,
+            cases: raw_cases,
+            has_cases,
+            overrides,
+            sounds: sounds.clone(),
+        }),
     })
 }
 
@@ -452,6 +499,35 @@ mod tests {
         let set = load_str("t.toml", text, &sets)?;
         let x = &set.cases[0].scenario.excitation;
         Ok((x.periods, x.duration_s))
+    }
+
+    #[test]
+    fn a_case_resolved_again_with_typed_values_is_the_case_the_text_with_those_sets_gives() {
+        // Two cases and a --set of the file's own: the typed path (the document read once)
+        // against the loader reading the text again with the same values as --set.
+        let text = "preload_n = 2e-3\n[[cases]]\nlabel = \"a\"\n[[cases]]\nlabel = \"b\"\nsuspension.stiffness_n_per_m = 30.0\n";
+        let own = vec!["contact=layer".to_string()];
+        let set = load_str("t.toml", text, &own).unwrap();
+        for (index, key, v) in [(0, "preload_n", 3.5e-3), (1, "ear.m_mi_kg", 2.5e-5)] {
+            let typed = set.case_with(index, &[Override::number(key, v)]).unwrap();
+            let mut sets = own.clone();
+            sets.push(format!("{key}={v:e}"));
+            let reread = load_str("t.toml", text, &sets).unwrap();
+            assert_eq!(typed, reread.cases[index]);
+        }
+        // A value out of range: the same error, located at the same --set (in the first
+        // case, where the loader of the text stops).
+        let bad = Override::number("ear.m_mi_kg", -1.0);
+        let typed = set.case_with(0, &[bad]).unwrap_err().to_string();
+        let reread = load_str(
+            "t.toml",
+            text,
+            &["contact=layer".into(), "ear.m_mi_kg=-1e0".into()],
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(typed, reread);
+        assert!(typed.contains("(from --set ear.m_mi_kg=-1e0)"), "{typed}");
     }
 
     #[test]

@@ -23,6 +23,19 @@ pub struct Override {
     pub value: Value,
 }
 
+impl Override {
+    /// The number `v` for the dotted `key` (a typed parameter: an ear's drawn value, a
+    /// calibration's trial), worded in messages as `key=v` with `v` as `{:e}` gives it (which
+    /// reads back to the same number).
+    pub fn number(key: &str, v: f64) -> Self {
+        Self {
+            arg: format!("{key}={v:e}"),
+            key: key.split('.').map(str::to_string).collect(),
+            value: Value::Float(v),
+        }
+    }
+}
+
 /// Parses `key=value`; the value is read as one TOML value (`1e-3`, `true`, `[1, 2]`,
 /// `"text"`; a comment or a second line is refused), and a bare word that is not TOML is taken
 /// as a string (`contact=layer`).
