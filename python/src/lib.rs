@@ -477,7 +477,7 @@ fn read_tables(
     time_range_s: Option<(f64, f64)>,
     max_bytes: Option<u64>,
 ) -> PyResult<(String, Vec<(String, String, Py<PyAny>, Vec<PyColumn>)>)> {
-    use rwsim::record::columns::{Column, ColumnsError, Selection};
+    use rwsim::record::columns::{Column, Selection};
     if let Some((a, b)) = time_range_s {
         if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b) {
             return Err(input(format!(
@@ -494,10 +494,7 @@ fn read_tables(
     let read = interruptible(py, |flag| {
         rwsim::record::columns::read(std::path::Path::new(path), &selection, flag)
     })?;
-    let t = read.map_err(|e| match e {
-        ColumnsError::Interrupted => computation("interrupted"),
-        other => input(other),
-    })?;
+    let t = read.map_err(job_error)?;
     let info = to_json(&serde_json::json!({
         "metadata": t.head.metadata.get("rwsim").cloned().unwrap_or_default(),
         "scenario": scenario_text(&t.head),

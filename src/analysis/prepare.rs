@@ -46,7 +46,7 @@ pub enum PrepareError {
     Amplitude(String),
     /// The quick preload set-up failed.
     #[error("quick preload set-up: {0}")]
-    Setup(String),
+    Setup(#[source] crate::math::root::RootError),
     /// An audio excitation's drive cannot be made from its sound.
     #[error("{0}")]
     Drive(#[source] crate::audio::equivalent::NoValueAt),
@@ -64,7 +64,7 @@ pub fn prepare(case: &Case) -> Result<Prepared, PrepareError> {
     let (amplitude_n, fe_ad_n) =
         amplitude_of(&case.validated, &eq, x).map_err(PrepareError::Amplitude)?;
     let tm = TimeModel::with_setup(model, &eq, case.scenario.transient.preload_setup)
-        .map_err(|e| PrepareError::Setup(e.to_string()))?;
+        .map_err(PrepareError::Setup)?;
     let audio = match &case.validated.sound {
         Some(sound) => Some(super::audio::drive(case, sound, &tm).map_err(PrepareError::Drive)?),
         None => None,

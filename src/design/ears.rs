@@ -58,17 +58,31 @@ impl EarPoint {
 /// ([`EarScenario`] serves the ears).
 pub(super) fn validated(set: &ScenarioSet, c_su: f64) -> Result<Validated, EarError> {
     let c_su = crate::scenario::Override::number("suspension.stiffness_n_per_m", c_su);
-    let case = set
-        .case_with(0, &[c_su])
-        .map_err(|e| EarError(e.to_string()))?;
+    let case = set.case_with(0, &[c_su])?;
     Ok(case.validated)
 }
 
-/// Why an ear's scenario does not load or validate with its drawn values and a suspension: the
-/// loader's message (the ear's reason in the design's report).
+/// Why an ear cannot be evaluated with its drawn values and a suspension (the ear's reason in
+/// the design's report): its scenario, its equilibrium, its relaxed state, or what its
+/// analysis found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct EarError(pub String);
+pub enum EarError {
+    /// The ear's scenario does not load or validate.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// No preloaded equilibrium.
+    #[error(transparent)]
+    Statics(#[from] crate::statics::StaticsError),
+    /// No relaxed equilibrium under the held infeed.
+    #[error(transparent)]
+    Relaxed(#[from] super::relaxed::RelaxedError),
+    /// No state at implantation (the quick preload set-up failed).
+    #[error("no implantation state: {0}")]
+    Implantation(#[source] crate::math::root::RootError),
+    /// What the analysis of the ear found (a singular response, an empty band, ...).
+    #[error("{0}")]
+    Analysis(String),
+}
 
 /// One ear's scenario: the design's case with the ear's drawn values (its `--set` arguments)
 /// applied, read from the text once; each suspension is then set on the typed scenario and
@@ -80,9 +94,7 @@ pub struct EarScenario(crate::scenario::types::Scenario);
 impl EarScenario {
     /// The ear of `set` with the typed parameter set `sets`; the error is the ear's reason.
     pub fn load(set: &ScenarioSet, sets: &[crate::scenario::Override]) -> Result<Self, EarError> {
-        let case = set
-            .case_with(0, sets)
-            .map_err(|e| EarError(e.to_string()))?;
+        let case = set.case_with(0, sets)?;
         let mut s = case.scenario;
         // The design's own list is not the ear's: one entry keeps each ear small.
         s.design.suspension_stiffness_n_per_m.truncate(1);
@@ -95,7 +107,7 @@ impl EarScenario {
         let mut s = self.0.clone();
         s.suspension.stiffness_n_per_m = Some(c_su);
         crate::scenario::validate(&s).map_err(|vs| {
-            EarError(
+            EarError::Analysis(
                 vs.iter()
                     .map(|v| format!("key `{}` = {}: must be {}", v.key, v.value, v.allowed))
                     .collect::<Vec<_>>()
@@ -110,7 +122,7 @@ fn linear(
     model: &crate::model::Model,
     fp: f64,
 ) -> Result<(LinearModel, crate::statics::Equilibrium), EarError> {
-    let eq = crate::statics::equilibrium(model, fp).map_err(|e| EarError(e.to_string()))?;
+    let eq = crate::statics::equilibrium(model, fp)?;
     Ok((LinearModel::implanted(model, &eq), eq))
 }
 
@@ -119,7 +131,7 @@ fn output_of(lin: &LinearModel, f: f64) -> Result<f64, EarError> {
     lin.respond(f)
         .and_then(|r| r.y_s)
         .map(|y| y.norm())
-        .ok_or_else(|| EarError(format!("singular dynamic stiffness at {f} Hz")))
+        .ok_or_else(|| EarError::Analysis(format!("singular dynamic stiffness at {f} Hz")))
 }
 
 /// The output every design's loss is measured against \[m/N\]: |y_s/F_e| at `low_freq_hz` of
@@ -145,7 +157,7 @@ impl EarModel {
             .filter(|f| (lo..=hi).contains(f))
             .collect();
         if band_hz.is_empty() {
-            return Err(EarError(format!(
+            return Err(EarError::Analysis(format!(
                 "no grid frequency within analysis.band_hz = [{lo}, {hi}] Hz"
             )));
         }
@@ -162,9 +174,9 @@ impl EarModel {
     fn l_eq_min_db(&self, lin: &LinearModel, fp: f64) -> Result<f64, EarError> {
         let mut min = f64::INFINITY;
         for (&f, &yn) in self.band_hz.iter().zip(&self.ysn) {
-            let r = lin
-                .respond(f)
-                .ok_or_else(|| EarError(format!("singular dynamic stiffness at {f} Hz")))?;
+            let r = lin.respond(f).ok_or_else(|| {
+                EarError::Analysis(format!("singular dynamic stiffness at {f} Hz"))
+            })?;
             let (g_f, ys) = (r.f_dyn.expect("implanted"), r.y_s.expect("implanted"));
             min = min.min(level::lift_off_limit_db(fp, ys.norm(), g_f.norm(), yn));
         }
@@ -178,8 +190,8 @@ impl EarModel {
         let l_eq_min_db = self.l_eq_min_db(&lin, fp)?;
         let (long_term_preload_n, l_eq_min_long_term_db) = if d.long_term {
             let tm = TimeModel::with_setup(&self.v.model, &eq, d.implantation)
-                .map_err(|e| EarError(format!("no implantation state: {e}")))?;
-            let lt = relaxed_equilibrium(&tm).map_err(|e| EarError(e.to_string()))?;
+                .map_err(EarError::Implantation)?;
+            let lt = relaxed_equilibrium(&tm)?;
             if lt.contact_force_n > 0.0 {
                 let (lin_lt, _) = linear(&self.v.model, lt.contact_force_n)?;
                 (
@@ -204,7 +216,7 @@ impl EarModel {
             && p.l_eq_min_long_term_db < f64::INFINITY
             && !p.l_eq_min_long_term_db.is_nan();
         if !finite {
-            return Err(EarError(format!(
+            return Err(EarError::Analysis(format!(
                 "the model does not hold at a preload of {fp:e} N: a result is not finite"
             )));
         }

@@ -346,7 +346,7 @@ fn evaluate(
     for r in evaluated.into_iter().flatten() {
         match r {
             Ok(e) => ears.push(e),
-            Err(reason) => reasons.push(reason.0),
+            Err(reason) => reasons.push(reason.to_string()),
         }
     }
     Ok((ears, reasons))

@@ -169,8 +169,8 @@ pub struct Selection {
 #[derive(Debug, thiserror::Error)]
 pub enum ColumnsError {
     /// The file cannot be opened, or is no MCAP file (bad input).
-    #[error("{0}")]
-    Refused(String),
+    #[error(transparent)]
+    Refused(#[from] crate::files::FileError),
     /// The tables would hold more than the selection allows (bad input: read less).
     #[error("{file}: its tables would hold more than {max_bytes} bytes ({messages} messages read by log time {at_s:.6} s); read fewer topics (topics=) or a time range (time_range_s=)")]
     TooLarge {
@@ -199,6 +199,16 @@ pub enum ColumnsError {
     Interrupted,
 }
 
+impl crate::failure::Classify for ColumnsError {
+    /// An interruption, else bad input (a recording that cannot be read as asked).
+    fn kind(&self) -> crate::failure::FailureKind {
+        match self {
+            Self::Interrupted => crate::failure::FailureKind::Interrupted,
+            _ => crate::failure::FailureKind::Input,
+        }
+    }
+}
+
 /// The tables of a recording, with what else it holds and how its reading ended.
 #[derive(Debug)]
 pub struct Tables {
@@ -219,7 +229,7 @@ pub fn read(
     interrupt: crate::interrupt::Interrupt<'_>,
 ) -> Result<Tables, ColumnsError> {
     let file = path.display().to_string();
-    let open = || Walker::open(path).map_err(|e| ColumnsError::Refused(e.to_string()));
+    let open = || Walker::open(path).map_err(ColumnsError::Refused);
     let range_ns = match selection.time_range_s {
         None => None,
         Some((a, b)) => {
