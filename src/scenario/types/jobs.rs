@@ -254,7 +254,7 @@ pub struct LimitsSpec {
     /// engine takes 110-250); any run stops at the step that passes it.
     pub max_steps: u64,
     /// `/scene` frames of one run (duration x frame rate, the frames taken from the recorded
-    /// samples); about 300 bytes and 0.7 ms of the writer's time each.
+    /// samples; their size and cost: docs/PERFORMANCE.md, "The viewer's channels").
     pub max_scene_frames: u64,
 }
 
