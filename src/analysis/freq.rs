@@ -63,6 +63,16 @@ pub struct FreqCase {
     /// Forward: equivalent level of the case's stapes motion (Eq. 14) \[dB SPL\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub l_eq_db: Option<Vec<f64>>,
+    /// Forward: the stapes velocity per ear-canal sound pressure |V_s / P_ec| =
+    /// 2 pi f A_tm |y_s / F_tm| \[(m/s)/Pa\], the quantity of a temporal-bone measurement
+    /// (ASTM F2504), independent of the level.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stapes_velocity_per_pressure_m_per_s_per_pa: Option<Vec<f64>>,
+    /// Forward: its phase, arg(V_s / P_ec) \[deg\] in (-180, 180], with the time dependence
+    /// e^(+i omega t): the velocity leads the pressure by about +90 where the chain is
+    /// stiffness-controlled (low frequencies) and passes 0 near its resonance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stapes_velocity_per_pressure_phase_deg: Option<Vec<f64>>,
     /// Admissible actuator force F_e,ad = F_p / |G_F| (Eq. 24) \[N\] (implanted).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fe_ad_n: Option<Vec<f64>>,
@@ -74,6 +84,25 @@ pub struct FreqCase {
     pub l_eq_max_min_db: Option<Minimum>,
     /// The analysis band \[Hz\].
     pub band_hz: [f64; 2],
+}
+
+/// |V_s / P_ec| \[(m/s)/Pa\] and its phase \[deg\] of a forward model's `responses` (y_s per
+/// tympanic-membrane force, m/N) at `freqs` \[Hz\]: V_s / P_ec = i 2 pi f A_tm (y_s / F_tm)
+/// (the force F_tm = A_tm P_ec on the membrane of area `a_tm` \[m^2\], e^(+i omega t)).
+fn stapes_velocity_per_pressure(
+    responses: &[crate::linear::Response],
+    freqs: &[f64],
+    a_tm: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    responses
+        .iter()
+        .zip(freqs)
+        .map(|(r, &f)| {
+            let y = r.y_s.expect("forward has y_s");
+            let v = y * nalgebra::Complex::new(0.0, 2.0 * std::f64::consts::PI * f * a_tm);
+            (v.norm(), v.arg().to_degrees())
+        })
+        .unzip()
 }
 
 /// The normal ear's stapes amplitude y_s,n \[m\] at 60 dB SPL (Eq. 14) on `freqs_hz`: the
@@ -311,6 +340,8 @@ fn run_case_interruptible(
         g_io_rev_abs: None,
         y_s_abs_m: None,
         l_eq_db: None,
+        stapes_velocity_per_pressure_m_per_s_per_pa: None,
+        stapes_velocity_per_pressure_phase_deg: None,
         fe_ad_n: None,
         l_eq_max_db: None,
         l_eq_max_min_db: None,
@@ -343,6 +374,9 @@ fn run_case_interruptible(
                     .collect(),
             );
             out.y_s_abs_m = Some(ys.clone());
+            let (v, phase) = stapes_velocity_per_pressure(&responses, freqs, model.tm_area_m2);
+            out.stapes_velocity_per_pressure_m_per_s_per_pa = Some(v);
+            out.stapes_velocity_per_pressure_phase_deg = Some(phase);
             ys
         }
         Configuration::Actuator => {

@@ -59,6 +59,14 @@ pub fn write_freq_csv(r: &FreqReport, w: impl Write) -> std::io::Result<()> {
             ("g_io_rev_abs", &c.g_io_rev_abs),
             ("y_s_abs_m", &c.y_s_abs_m),
             ("l_eq_db", &c.l_eq_db),
+            (
+                "stapes_velocity_per_pressure_m_per_s_per_pa",
+                &c.stapes_velocity_per_pressure_m_per_s_per_pa,
+            ),
+            (
+                "stapes_velocity_per_pressure_phase_deg",
+                &c.stapes_velocity_per_pressure_phase_deg,
+            ),
             ("fe_ad_n", &c.fe_ad_n),
             ("l_eq_max_db", &c.l_eq_max_db),
         ] {

@@ -167,3 +167,53 @@ fn defaults_print_a_scenario_that_loads_back_to_the_reference() {
     );
     assert!(out.contains("m_mi_kg") && out.contains("c1_n_per_m"));
 }
+
+#[test]
+fn the_forward_stapes_velocity_per_pressure_is_2_pi_f_y_s_over_p_at_any_level() {
+    // At 80 dB SPL the peak pressure is sqrt(2) 20 uPa 10^(80/20) = 0.2828 Pa: |V_s/P_ec| must
+    // be 2 pi f |y_s| / p of the same run, and the same as at the default level (a ratio).
+    let json = |level: &str| -> serde_json::Value {
+        let (out, err, code) = rwsim(&["freq", "scenarios/forward.toml", "--set", level, "--json"]);
+        assert_eq!(code, Some(0), "{err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let (loud, quiet) = (json("forward.level_db=80"), json("forward.level_db=40"));
+    let p = 2f64.sqrt() * 20e-6 * 1e4;
+    let freqs: Vec<f64> = serde_json::from_value(loud["frequencies_hz"].clone()).unwrap();
+    let floats = |c: &serde_json::Value, k: &str| -> Vec<f64> {
+        serde_json::from_value(c[k].clone()).unwrap_or_else(|_| panic!("{k}: {c}"))
+    };
+    for (c, q) in loud["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(quiet["cases"].as_array().unwrap())
+    {
+        let v = floats(c, "stapes_velocity_per_pressure_m_per_s_per_pa");
+        let ys = floats(c, "y_s_abs_m");
+        let phase = floats(c, "stapes_velocity_per_pressure_phase_deg");
+        assert_eq!(v, floats(q, "stapes_velocity_per_pressure_m_per_s_per_pa"));
+        for ((f, v), y) in freqs.iter().zip(&v).zip(&ys) {
+            let want = 2.0 * std::f64::consts::PI * f * y / p;
+            assert!((v / want - 1.0).abs() < 1e-12, "{f} Hz: {v} against {want}");
+        }
+        // Stiffness-controlled at 100 Hz: the velocity leads by nearly 90 degrees.
+        assert!(phase[0] > 75.0 && phase[0] <= 90.0, "{}", phase[0]);
+        if c["label"] != "normal" {
+            continue;
+        }
+        // The normal ear has one dominant mode: its phase passes 0 within a factor 1.3 of
+        // the frequency where |V_s/P_ec| peaks (velocity in phase with the force there).
+        let peak = (0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap();
+        let zero = (1..phase.len())
+            .find(|&i| phase[i - 1] > 0.0 && phase[i] <= 0.0)
+            .expect("a zero crossing");
+        let ratio = freqs[zero] / freqs[peak];
+        assert!(
+            (1.0 / 1.3..1.3).contains(&ratio),
+            "{} against {} Hz",
+            freqs[zero],
+            freqs[peak]
+        );
+    }
+}
