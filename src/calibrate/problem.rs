@@ -64,6 +64,15 @@ pub fn response(
                 Quantity::GActAbsMPerN => r.y_h,
                 Quantity::GFAbs => r.f_dyn,
                 Quantity::GIoRevAbs => r.y_s.zip(r.y_h).map(|(s, h)| s / h),
+                // V_s / P_ec = i 2 pi f A_tm (y_s / F), as `freq` reports it.
+                Quantity::StapesVelocityPerPressureMPerSPerPa
+                    if model.configuration == Configuration::Forward =>
+                {
+                    let i_omega_a =
+                        Complex::new(0.0, 2.0 * std::f64::consts::PI * f * model.tm_area_m2);
+                    r.y_s.map(|y| y * i_omega_a)
+                }
+                Quantity::StapesVelocityPerPressureMPerSPerPa => None,
             };
             let v = v.ok_or(ResponseError::Undefined {
                 quantity: quantity.as_str(),

@@ -265,3 +265,56 @@ fn bad_calibrate_tables_are_refused_at_their_line_and_column() {
         assert!(err.contains(fragment), "{fragment}\n{err}");
     }
 }
+
+#[test]
+fn a_temporal_bone_measurement_fits_the_forward_ear_back_by_magnitude_and_phase() {
+    // Data as a lab measures it, |V_s/P_ec| in (m/s)/Pa with its phase, made by `rwsim freq`
+    // of the forward ear at c_tm = 450 N/m and d_tm = 0.06 N s/m (Table 2: 300 and 0.1),
+    // clean: the fit from the bounds' middle gets both back to 1e-4.
+    let scenario = dir().join("bone.toml");
+    std::fs::write(
+        &scenario,
+        "configuration = \"forward\"\n[calibrate]\n\
+         quantity = \"stapes_velocity_per_pressure_m_per_s_per_pa\"\nband_hz = [200, 8000]\nstarts = 3\n\
+         [[calibrate.keys]]\nkey = \"ear.c_tm_n_per_m\"\nlow = 50\nhigh = 5000\n\
+         [[calibrate.keys]]\nkey = \"ear.d_tm_ns_per_m\"\nlow = 0.005\nhigh = 1\n",
+    )
+    .unwrap();
+    let truth = [("ear.c_tm_n_per_m", 450.0), ("ear.d_tm_ns_per_m", 0.06)];
+    let sets: Vec<String> = truth.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let magnitude = model(
+        &scenario,
+        "stapes_velocity_per_pressure_m_per_s_per_pa",
+        &sets,
+    );
+    let phase = model(&scenario, "stapes_velocity_per_pressure_phase_deg", &sets);
+    let mut text = String::from("f_hz,magnitude,phase_deg\n");
+    for ((f, m), p) in freqs().iter().zip(&magnitude).zip(&phase) {
+        text += &format!("{f:e},{m:e},{p:e}\n");
+    }
+    let data = dir().join("bone.csv");
+    std::fs::write(&data, text).unwrap();
+    let c = calibrate(&scenario, &data);
+    for (p, (key, want)) in c["parameters"].as_array().unwrap().iter().zip(truth) {
+        assert_eq!(p["key"], key);
+        let got = p["value"].as_f64().unwrap();
+        assert!(
+            (got / want - 1.0).abs() < 1e-4,
+            "{key} = {got}, made with {want}"
+        );
+    }
+    // The implanted ear has no such quantity: bad input, named.
+    let (_, err, code) = rwsim(&[
+        "calibrate",
+        scenario.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+        "--set",
+        "configuration=\"implanted\"",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("stapes_velocity_per_pressure_m_per_s_per_pa"),
+        "{err}"
+    );
+}

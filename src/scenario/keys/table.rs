@@ -767,10 +767,16 @@ pub static KEYS: &[Key] = &[
     // [calibrate]
     Key::new(
         "calibrate.quantity",
-        Kind::Choice(&["y_s_abs_m", "g_act_abs_m_per_n", "g_f_abs", "g_io_rev_abs"]),
+        Kind::Choice(&[
+            "y_s_abs_m",
+            "g_act_abs_m_per_n",
+            "g_f_abs",
+            "g_io_rev_abs",
+            "stapes_velocity_per_pressure_m_per_s_per_pa",
+        ]),
         "",
         NO_RANGE,
-        "the measured per-frequency quantity (a field of freq --json), in its unit in the data's magnitude column",
+        "the measured per-frequency quantity (a field of freq --json), in its unit in the data's magnitude column; stapes_velocity_per_pressure_m_per_s_per_pa (forward): |V_s/P_ec| in (m/s)/Pa, a phase_deg column in degrees with time dependence e^(+i omega t) (docs/MODEL.md)",
     ),
     Key::new("calibrate.band_hz", Kind::Pair, "Hz", FREQ, "band of the data that is fitted"),
     Key::new(

@@ -141,6 +141,10 @@ pub enum Quantity {
     GFAbs,
     /// |G_io,rev| = |y_s / y_h| \[-\].
     GIoRevAbs,
+    /// Forward: the stapes velocity per ear-canal pressure V_s / P_ec \[(m/s)/Pa\], a
+    /// temporal-bone measurement's quantity (magnitude, and phase in degrees with
+    /// e^(+i omega t) where the data has `phase_deg`).
+    StapesVelocityPerPressureMPerSPerPa,
 }
 
 impl Quantity {
@@ -151,6 +155,7 @@ impl Quantity {
             Self::GActAbsMPerN => "|G_act| [m/N]",
             Self::GFAbs => "|G_F| [-]",
             Self::GIoRevAbs => "|G_io,rev| [-]",
+            Self::StapesVelocityPerPressureMPerSPerPa => "|V_s/P_ec| [(m/s)/Pa]",
         }
     }
 
@@ -161,6 +166,9 @@ impl Quantity {
             Self::GActAbsMPerN => "g_act_abs_m_per_n",
             Self::GFAbs => "g_f_abs",
             Self::GIoRevAbs => "g_io_rev_abs",
+            Self::StapesVelocityPerPressureMPerSPerPa => {
+                "stapes_velocity_per_pressure_m_per_s_per_pa"
+            }
         }
     }
 }
