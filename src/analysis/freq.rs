@@ -86,20 +86,30 @@ pub struct FreqCase {
     pub band_hz: [f64; 2],
 }
 
-/// |V_s / P_ec| \[(m/s)/Pa\] and its phase \[deg\] of a forward model's `responses` (y_s per
-/// tympanic-membrane force, m/N) at `freqs` \[Hz\]: V_s / P_ec = i 2 pi f A_tm (y_s / F_tm)
-/// (the force F_tm = A_tm P_ec on the membrane of area `a_tm` \[m^2\], e^(+i omega t)).
-fn stapes_velocity_per_pressure(
+/// The stapes velocity per ear-canal pressure V_s / P_ec = i 2 pi f A_tm (y_s / F_tm)
+/// \[(m/s)/Pa\] of a forward model's y_s per tympanic-membrane force `y_s_per_n` \[m/N\] at
+/// `freq_hz` (the force F_tm = A_tm P_ec on the membrane of area `a_tm_m2` \[m^2\];
+/// e^(+i omega t)): what `freq` reports and `calibrate` fits.
+pub fn stapes_velocity_per_pressure(
+    y_s_per_n: nalgebra::Complex<f64>,
+    freq_hz: f64,
+    a_tm_m2: f64,
+) -> nalgebra::Complex<f64> {
+    y_s_per_n * nalgebra::Complex::new(0.0, 2.0 * std::f64::consts::PI * freq_hz * a_tm_m2)
+}
+
+/// |V_s / P_ec| \[(m/s)/Pa\] and its phase \[deg\] of a forward model's `responses` at
+/// `freqs` \[Hz\] ([`stapes_velocity_per_pressure`]).
+fn velocity_curves(
     responses: &[crate::linear::Response],
     freqs: &[f64],
-    a_tm: f64,
+    a_tm_m2: f64,
 ) -> (Vec<f64>, Vec<f64>) {
     responses
         .iter()
         .zip(freqs)
         .map(|(r, &f)| {
-            let y = r.y_s.expect("forward has y_s");
-            let v = y * nalgebra::Complex::new(0.0, 2.0 * std::f64::consts::PI * f * a_tm);
+            let v = stapes_velocity_per_pressure(r.y_s.expect("forward has y_s"), f, a_tm_m2);
             (v.norm(), v.arg().to_degrees())
         })
         .unzip()
@@ -374,7 +384,7 @@ fn run_case_interruptible(
                     .collect(),
             );
             out.y_s_abs_m = Some(ys.clone());
-            let (v, phase) = stapes_velocity_per_pressure(&responses, freqs, model.tm_area_m2);
+            let (v, phase) = velocity_curves(&responses, freqs, model.tm_area_m2);
             out.stapes_velocity_per_pressure_m_per_s_per_pa = Some(v);
             out.stapes_velocity_per_pressure_phase_deg = Some(phase);
             ys

@@ -19,15 +19,19 @@ pub fn threads() -> usize {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
+/// A pool of `n` threads named `rwsim-<i>`.
+fn builder(n: usize) -> rayon::ThreadPoolBuilder {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .thread_name(|i| format!("rwsim-{i}"))
+}
+
 /// Sizes rayon's global pool to [`threads`], once, before its first use.
 fn size_the_global_pool() {
     static SIZED: std::sync::Once = std::sync::Once::new();
     SIZED.call_once(|| {
         // An error means the pool exists already: it keeps its size.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads())
-            .thread_name(|i| format!("rwsim-{i}"))
-            .build_global();
+        let _ = builder(threads()).build_global();
     });
 }
 
@@ -40,10 +44,7 @@ pub fn in_pool<R: Send>(
     threads: Option<usize>,
     job: impl FnOnce() -> R + Send,
 ) -> Result<R, rayon::ThreadPoolBuildError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or_else(self::threads).max(1))
-        .thread_name(|i| format!("rwsim-{i}"))
-        .build()?;
+    let pool = builder(threads.unwrap_or_else(self::threads).max(1)).build()?;
     Ok(pool.install(job))
 }
 

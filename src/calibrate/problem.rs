@@ -3,7 +3,7 @@
 //! residuals r_k = w_k (ln|H_k| - ln M_k), with phase data also w_k w_phi wrap(arg H_k - phi_k).
 
 use super::{Data, StudyError};
-use crate::analysis::freq::{forward_force_n, linear_model};
+use crate::analysis::freq::{forward_force_n, linear_model, stapes_velocity_per_pressure};
 use crate::model::Configuration;
 use crate::scenario::types::{CalibrateKey, CalibrateSpec, Quantity};
 use crate::scenario::{Case, ScenarioError, ScenarioSet};
@@ -64,13 +64,11 @@ pub fn response(
                 Quantity::GActAbsMPerN => r.y_h,
                 Quantity::GFAbs => r.f_dyn,
                 Quantity::GIoRevAbs => r.y_s.zip(r.y_h).map(|(s, h)| s / h),
-                // V_s / P_ec = i 2 pi f A_tm (y_s / F), as `freq` reports it.
                 Quantity::StapesVelocityPerPressureMPerSPerPa
                     if model.configuration == Configuration::Forward =>
                 {
-                    let i_omega_a =
-                        Complex::new(0.0, 2.0 * std::f64::consts::PI * f * model.tm_area_m2);
-                    r.y_s.map(|y| y * i_omega_a)
+                    r.y_s
+                        .map(|y| stapes_velocity_per_pressure(y, f, model.tm_area_m2))
                 }
                 Quantity::StapesVelocityPerPressureMPerSPerPa => None,
             };

@@ -100,11 +100,9 @@ impl<const N: usize> ErrorNorm<N> {
     }
 }
 
-/// What the integrator counted.
+/// What the integrator counted (the driver counts the accepted steps itself).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RkStats {
-    /// Accepted steps.
-    pub accepted: usize,
     /// Rejected step trials.
     pub rejected: usize,
 }
@@ -308,7 +306,6 @@ impl<const N: usize> Tsit5<N> {
         s.y = y_new;
         let proposal = if rejected_now { grown.min(h) } else { grown };
         s.h = if last { proposal.max(s.h) } else { proposal };
-        self.stats.accepted += 1;
     }
 
     /// A rejected trial of `h` with error norm e^`ln_err` > 1: the smaller step to retry.
