@@ -12,7 +12,8 @@
 //! Standard errors come from the Jacobian J of the weighted residuals in p at the optimum:
 //! cov = s^2 (J^T J)^-1 with s^2 = cost / (m - n), m residuals, n keys. Keys whose correlation
 //! exceeds 0.95 in magnitude cannot be told apart by the data; a key within 1e-6 of a bound
-//! sits on it; both are warned about.
+//! sits on it; both are warned about. A key on a bound is held there for the uncertainty (no
+//! standard error; the covariance is that of the free keys, with m - n_f degrees of freedom).
 
 pub mod data;
 mod fit;

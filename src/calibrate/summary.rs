@@ -1,7 +1,7 @@
 //! The calibration's report from its fit: standard errors from the Jacobian J of the weighted
 //! residuals in p at the optimum, cov = s^2 (J^T J)^-1 with s^2 = cost / (m - n); the
 //! correlations, with a warning where two keys exceed 0.95 in magnitude or a key sits on a
-//! bound; the residual per frequency and their RMS; the keys as a scenario fragment.
+//! bound (held there for the uncertainty: the covariance is that of the free keys); the residual per frequency and their RMS; the keys as a scenario fragment.
 
 use super::fit::Fit;
 use super::levmar::{jacobian, relative_step};
@@ -53,6 +53,11 @@ pub(super) fn summarize(problem: &Problem, fit: &Fit) -> Result<Calibration, Stu
 
 /// The standard errors and the correlation matrix (None where J^T J is singular), with the
 /// warnings about keys the data cannot tell apart.
+///
+/// A key on a bound is an active constraint, not an estimate: it is held there, its column
+/// leaves J, and the covariance is that of the free keys, cov = s^2 (J_f^T J_f)^-1 with
+/// s^2 = cost / (m - n_f). The held key has no standard error, and its row and column of the
+/// correlation matrix are 0 off the diagonal (1 on it).
 fn uncertainty(
     problem: &Problem,
     fit: &Fit,
@@ -60,22 +65,37 @@ fn uncertainty(
     warnings: &mut Vec<String>,
 ) -> (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) {
     let (m, n) = (problem.residual_count(), problem.keys().len());
-    let s2 = fit.best.cost / (m - n) as f64;
-    let cov = (jac.transpose() * jac)
+    let free: Vec<usize> = (0..n)
+        .filter(|&i| !problem.coords[i].at_bound(fit.p[i]))
+        .collect();
+    let nf = free.len();
+    if nf == 0 || m <= nf {
+        return (vec![None; n], None);
+    }
+    let s2 = fit.best.cost / (m - nf) as f64;
+    let jf = jac.select_columns(free.iter());
+    let cov = (jf.transpose() * &jf)
         .try_inverse()
         .filter(|c| c.iter().all(|v| v.is_finite()));
-    let Some(c) = cov.filter(|c| (0..n).all(|i| c[(i, i)] > 0.0)) else {
+    let Some(c) = cov.filter(|c| (0..nf).all(|i| c[(i, i)] > 0.0)) else {
         warnings.push(
             "the keys cannot be told apart by these data (J^T J is singular): no standard errors"
                 .into(),
         );
         return (vec![None; n], None);
     };
-    let se: Vec<Option<f64>> = (0..n).map(|i| Some((s2 * c[(i, i)]).sqrt())).collect();
+    let slot = |i: usize| free.iter().position(|&f| f == i);
+    let se: Vec<Option<f64>> = (0..n)
+        .map(|i| slot(i).map(|a| (s2 * c[(a, a)]).sqrt()))
+        .collect();
     let corr: Vec<Vec<f64>> = (0..n)
         .map(|i| {
             (0..n)
-                .map(|j| c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt())
+                .map(|j| match (slot(i), slot(j)) {
+                    (Some(a), Some(b)) => c[(a, b)] / (c[(a, a)] * c[(b, b)]).sqrt(),
+                    _ if i == j => 1.0,
+                    _ => 0.0,
+                })
                 .collect()
         })
         .collect();
@@ -109,7 +129,7 @@ fn parameters(
             let at_bound = c.at_bound(v);
             if at_bound {
                 warnings.push(format!(
-                    "`{}` = {v:e} sits on its bound [{}, {}]: widen the bounds or fix the key",
+                    "`{}` = {v:e} sits on its bound [{}, {}]: widen the bounds or fix the key (held there for the standard errors)",
                     k.key, k.low, k.high
                 ));
             }

@@ -153,6 +153,49 @@ fn keys_that_enter_only_as_a_product_are_flagged() {
 }
 
 #[test]
+fn a_key_on_its_bound_is_held_there_for_the_standard_errors() {
+    // The true c_i (550 N/m) lies above the bound of 300 N/m: the fit stops there. The free
+    // key's standard error must then be the one of a fit of that key alone with c_i set to
+    // 300 N/m (the second method: the same Jacobian column, the same cost, m - 1 degrees of
+    // freedom), and the held key has none.
+    let scenario = dir().join("two.toml");
+    std::fs::write(&scenario, SCENARIO).unwrap();
+    let sets: Vec<String> = TRUE.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let clean = model(&scenario, "g_act_abs_m_per_n", &sets);
+    let data = data_file("bound.csv", &clean, 0xB0);
+    let bounded = dir().join("bounded.toml");
+    std::fs::write(&bounded, SCENARIO.replace("high = 4000", "high = 300")).unwrap();
+    let c = calibrate(&bounded, &data);
+    let ps = c["parameters"].as_array().unwrap();
+    assert_eq!(ps[1]["key"], "actuator.c_i_n_per_m");
+    assert_eq!(ps[1]["at_bound"], true, "{c}");
+    assert!(ps[1].get("std_error").is_none(), "{c}");
+    let corr = c["correlation"].as_array().unwrap();
+    assert_eq!(corr[0][1].as_f64().unwrap(), 0.0);
+    assert_eq!(corr[1][1].as_f64().unwrap(), 1.0);
+    let one = dir().join("one.toml");
+    let text = SCENARIO.replace(
+        "[[calibrate.keys]]\nkey = \"actuator.c_i_n_per_m\"\nlow = 40\nhigh = 4000\n",
+        "",
+    );
+    assert_ne!(text, SCENARIO);
+    std::fs::write(&one, format!("{text}[actuator]\nc_i_n_per_m = 300\n")).unwrap();
+    let d = calibrate(&one, &data);
+    let q = &d["parameters"][0];
+    assert_eq!(q["key"], ps[0]["key"]);
+    let (v0, v1) = (
+        ps[0]["value"].as_f64().unwrap(),
+        q["value"].as_f64().unwrap(),
+    );
+    assert!((v0 / v1 - 1.0).abs() < 1e-4, "{v0} against {v1}");
+    let (s0, s1) = (
+        ps[0]["std_error"].as_f64().unwrap(),
+        q["std_error"].as_f64().unwrap(),
+    );
+    assert!((s0 / s1 - 1.0).abs() < 1e-3, "{s0} against {s1}");
+}
+
+#[test]
 fn bad_data_is_refused_with_the_file_line_and_column() {
     let scenario = dir().join("bad.toml");
     std::fs::write(&scenario, SCENARIO).unwrap();
