@@ -208,7 +208,7 @@ impl Default for CalibrateSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CalibrateKey {
-    /// A scalar scenario key (e.g. "annular_ligament.c_n_per_m").
+    /// A scalar scenario key (e.g. "annular_ligament.stiffness_n_per_m").
     pub key: String,
     /// Lower bound, in the key's unit.
     pub low: f64,
