@@ -9,6 +9,7 @@ pub mod creep;
 pub mod distortion;
 pub mod freq;
 pub mod liftoff;
+pub mod measured_ears;
 pub mod merge;
 pub mod onset;
 pub mod parallel;

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 /// Cross-checks of the time domain against independent values (small-signal |G|, lift-off
 /// onset against F_e,ad, creep end state against the relaxed statics, event-time
 /// convergence); exits with 1 when one fails. Without SCENARIO: the shipped liftoff,
-/// hammering and creep scenarios.
+/// hammering and creep scenarios. Then, as a report that fails nothing: the forward ears
+/// against three measured temporal bones per third-octave band (without SCENARIO: the
+/// reference ear and scenarios/measured-ear.toml).
 #[derive(clap::Args)]
 pub struct Args {
     /// Scenario file (TOML); omit for the shipped scenarios.
@@ -34,14 +36,32 @@ pub fn run(a: Args) -> Outcome {
     for r in results {
         rows.extend(r.map_err(|e| failed(&[e]))?);
     }
+    let measured = match &a.scenario {
+        Some(_) => rwsim::analysis::measured_ears::compare(&sets),
+        None => {
+            rwsim::analysis::measured_ears::compare(&rwsim::analysis::measured_ears::builtin_sets())
+        }
+    };
     if a.json {
-        print_json(&serde_json::json!({ "checks": rows }))?;
+        let mut doc = serde_json::json!({ "checks": rows });
+        if let Some(m) = &measured {
+            doc["measured_ears"] = serde_json::to_value(m).map_err(anyhow::Error::from)?;
+        }
+        print_json(&doc)?;
     } else {
-        out!("{}", rwsim::report::table::check_table(&rows));
+        if !rows.is_empty() {
+            out!("{}", rwsim::report::table::check_table(&rows));
+        }
+        if let Some(m) = &measured {
+            out!("{}", rwsim::report::table::measured_ears_table(m));
+        }
     }
     if rows.is_empty() {
         // Nothing to disagree with: said, not failed (a forward or actuator scenario).
-        eprintln!("no check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold)");
+        match measured {
+            Some(_) => eprintln!("no time-domain check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold); their ears against the measured bones are above"),
+            None => eprintln!("no check applies to these cases (they need configuration = \"implanted\" and a sine, or a quick-preload hold)"),
+        }
         return Ok(());
     }
     let n_failed = rows.iter().filter(|r| !r.pass).count();

@@ -277,3 +277,52 @@ pub fn check_table(rows: &[crate::analysis::check::CheckRow]) -> String {
     s += "expected: the independent value (the linear model, an analytic solution or a second method); found: the time-domain engine's; tol: the relative or absolute tolerance of the check.\n";
     s
 }
+
+/// The text of `rwsim check`'s section against measured ears: per ear a summary line, then per
+/// third-octave band the model, the bones' corridor and mean (in mm/s/Pa, as temporal-bone
+/// papers plot them; the JSON gives (m/s)/Pa), whether the model is inside, its deviation in
+/// dB and its phase against the bones' mean.
+pub fn measured_ears_table(m: &crate::analysis::measured_ears::MeasuredEars) -> String {
+    let mut s = format!(
+        "Against measured ears: |V_s/P_ec| per third-octave band against {} ({}, bones {}), corridor = their range widened by {} on each side\n",
+        m.data,
+        m.file,
+        m.specimens.join(", "),
+        m.widening
+    );
+    for e in &m.ears {
+        s += &format!(
+            "{} {}: {} of {} bands inside",
+            e.scenario,
+            e.case,
+            e.inside,
+            e.bands.len()
+        );
+        if let Some([a, b]) = e.holds_hz {
+            s += &format!("; inside without a gap from {a:.0} to {b:.0} Hz");
+        }
+        match e.worst_band_hz {
+            Some(f) => s += &format!("; worst {:+.1} dB at {f:.0} Hz\n", e.worst_deviation_db),
+            None => s += "\n",
+        }
+        s += &format!(
+            "  {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>12}\n",
+            "band Hz", "model", "low", "high", "bones", "result", "dev dB", "phase-bones"
+        );
+        for b in &e.bands {
+            s += &format!(
+                "  {:>8.0} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8} {:>8.1} {:>8.1} deg\n",
+                b.band_hz,
+                b.model_m_per_s_per_pa * 1e3,
+                b.low_m_per_s_per_pa * 1e3,
+                b.high_m_per_s_per_pa * 1e3,
+                b.bones_geometric_mean_m_per_s_per_pa * 1e3,
+                if b.inside { "inside" } else { "OUTSIDE" },
+                b.deviation_db,
+                b.phase_minus_bones_deg
+            );
+        }
+    }
+    s += "model, low, high, bones: |V_s/P_ec| in mm/s/Pa (low, high: the bones' lowest / 2 and highest x 2; bones: their geometric mean); dev: 0 inside, else dB beyond the nearer edge; phase-bones: the model's phase minus the bones' mean (e^(+i omega t)). A report: nothing here fails the check.\n";
+    s
+}

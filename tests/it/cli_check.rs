@@ -1,5 +1,6 @@
 //! `rwsim check` through the real binary: the shipped scenarios pass; loose tolerances fail
-//! with exit code 1 and a FAIL row; a scenario without applicable checks says so; every
+//! with exit code 1 and a FAIL row; a scenario without applicable checks says so (a forward one
+//! gets its ears against the measured bones); every
 //! shipped scenario passes its own check, with the nonlinear onsets as documented departures.
 
 use crate::common;
@@ -39,9 +40,20 @@ fn a_loose_tolerance_fails_the_convergence_check() {
         stdout.contains("FAIL") && err.contains("checks failed"),
         "{stdout}\n{err}"
     );
-    let (_, err, code) = rwsim(&["check", "scenarios/forward.toml"]);
+    let (out, err, code) = rwsim(&["check", "scenarios/forward.toml"]);
     assert_eq!(code, Some(0), "nothing to check is no failure: {err}");
-    assert!(err.contains("no check applies"), "{err}");
+    assert!(err.contains("no time-domain check applies"), "{err}");
+    // Its ears are compared with the measured bones instead, as a report.
+    assert!(
+        out.contains("Against measured ears") && out.contains("forward.toml otosclerosis"),
+        "{out}"
+    );
+    let (out, err, code) = rwsim(&["check", "scenarios/actuator.toml"]);
+    assert_eq!(code, Some(0));
+    assert!(
+        out.is_empty() && err.contains("no check applies"),
+        "{out}\n{err}"
+    );
 }
 
 #[test]

@@ -28,6 +28,7 @@ mod fuzz;
 mod impact_benchmark;
 mod layers;
 mod linear_consistency;
+mod measured_ears;
 mod method_choice;
 mod new_user;
 mod onset;
