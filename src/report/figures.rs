@@ -4,7 +4,8 @@
 //! - fig5b (forward.toml), fig9b (actuator.toml), fig11 (preload.toml: 11b |G_act|, 11a
 //!   L_eq,max), fig12a (suspension.toml), fig13 (layer.toml): the frequency-domain panels;
 //! - liftoff_trajectory: contact force and gap over the last periods of the default run;
-//! - creep: the contact force of a held infeed, stiff against compliant suspension (Fig. 12b).
+//! - creep: the contact force of a held infeed, stiff against compliant suspension (Fig. 12b);
+//! - measured_ears: the reference and the measured ear against three temporal bones.
 //!
 //! PNGs are rendered from the SVGs by resvg with the system's fonts (DejaVu Sans or any
 //! sans-serif); on a machine without fonts their text is missing, the SVGs are complete.
@@ -246,6 +247,88 @@ fn creep(path: &Path) -> Result<(), PlotError> {
     )
 }
 
+/// The reference ear and the measured ear (`scenarios/measured-ear.toml`) against the three
+/// shipped temporal bones, 100 Hz to 11 kHz: |V_s/P_ec| with the bones' corridor (their range
+/// widened by 2), and the phase (each curve unwrapped along frequency).
+fn measured_ears(path: &Path) -> Result<(), PlotError> {
+    use crate::analysis::freq::stapes_velocity_per_pressure;
+    use crate::measure::temporal_bones::{corridor, shipped, WIDENING};
+    let bones = shipped();
+    let freqs: Vec<f64> = (0..=240)
+        .map(|i| 100.0 * 110f64.powf(f64::from(i) / 240.0))
+        .collect();
+    let (mut mags, mut phases) = (Vec::new(), Vec::new());
+    for set in crate::analysis::measured_ears::builtin_sets() {
+        let case = &set.cases[0];
+        let m = &case.validated.model;
+        let lin = crate::linear::LinearModel::forward(&m.ear);
+        let v: Vec<(f64, nalgebra::Complex<f64>)> = freqs
+            .iter()
+            .filter_map(|&f| {
+                let y = lin.respond(f)?.y_s?;
+                Some((f, stapes_velocity_per_pressure(y, f, m.tm_area_m2)))
+            })
+            .collect();
+        let mut unwrapped: Vec<(f64, f64)> = Vec::with_capacity(v.len());
+        for (k, (f, h)) in v.iter().enumerate() {
+            let mut a = h.arg().to_degrees();
+            if let Some(&(_, prev)) = unwrapped.get(k.wrapping_sub(1)) {
+                a -= 360.0 * ((a - prev) / 360.0).round();
+            }
+            unwrapped.push((*f, a));
+        }
+        mags.push((
+            case.label.clone(),
+            v.iter().map(|(f, h)| (*f, h.norm() * 1e3)).collect(),
+        ));
+        phases.push((case.label.clone(), unwrapped));
+    }
+    let edge = |pick: fn(&crate::measure::temporal_bones::Corridor) -> f64| {
+        freqs
+            .iter()
+            .filter_map(|&f| corridor(&bones, f).map(|c| (f, pick(&c) * 1e3)))
+            .collect::<Vec<_>>()
+    };
+    mags.push((format!("lowest bone / {WIDENING}"), edge(|c| c.low)));
+    mags.push((format!("highest bone x {WIDENING}"), edge(|c| c.high)));
+    // The bones take the colours after the four curves (empty sets hold those slots).
+    let points = |v: &dyn Fn(&crate::measure::temporal_bones::Bone, usize) -> f64| {
+        let mut m: Vec<(String, Vec<(f64, f64)>)> = vec![(String::new(), Vec::new()); 4];
+        m.extend(bones.iter().map(|b| {
+            let pts = (0..b.freq_hz.len())
+                .filter(|&k| b.freq_hz[k] >= 90.0)
+                .map(|k| (b.freq_hz[k], v(b, k)))
+                .collect();
+            (b.specimen.clone(), pts)
+        }));
+        m
+    };
+    write_panels_svg(
+        path,
+        &[
+            Panel {
+                title:
+                    "|V_s/P_ec|: the model's ears and three temporal bones (O'Connell-Rodwell 2024)",
+                x_label: "frequency [Hz]",
+                y_label: "|V_s/P_ec| [mm/s/Pa]",
+                log_x: true,
+                log_y: true,
+                lines: mags,
+                markers: points(&|b, k| b.magnitude[k] * 1e3),
+            },
+            Panel {
+                title: "Phase of V_s/P_ec (e^(+i omega t)), unwrapped",
+                x_label: "frequency [Hz]",
+                y_label: "phase [deg]",
+                log_x: true,
+                log_y: false,
+                lines: phases,
+                markers: points(&|b, k| b.phase_deg[k]),
+            },
+        ],
+    )
+}
+
 /// The frequency-domain figures: (figure, scenario).
 const FREQ_FIGURES: [(&str, &str); 5] = [
     ("fig5b", "forward.toml"),
@@ -259,10 +342,11 @@ const FREQ_FIGURES: [(&str, &str); 5] = [
 type Draw = fn(&Path) -> Result<(), PlotError>;
 
 /// The other figures: (figure, how it is drawn).
-const DRAWN: [(&str, Draw); 3] = [
+const DRAWN: [(&str, Draw); 4] = [
     ("fig4", fig4),
     ("liftoff_trajectory", liftoff_trajectory),
     ("creep", creep),
+    ("measured_ears", measured_ears),
 ];
 
 /// The figures' names, in the order they are written.
