@@ -46,10 +46,22 @@ pub enum LigamentLaw {
 }
 
 /// r^n without the general pow for a whole exponent up to 20 (the range the key allows;
-/// the hot path of the ligament's law): repeated products, within a few ulps of powf.
+/// the hot path of the ligament's law): the reference exponent 2 as one product, other whole
+/// ones by squaring inline (no call to the runtime's `__powidf2`), within a few ulps of powf.
+#[inline]
 fn pow(r: f64, n: f64) -> f64 {
-    if n.fract() == 0.0 && (1.0..=20.0).contains(&n) {
-        r.powi(n as i32)
+    if n == 2.0 {
+        r * r
+    } else if n.fract() == 0.0 && (1.0..=20.0).contains(&n) {
+        let (mut e, mut base, mut acc) = (n as u32, r, 1.0);
+        while e > 0 {
+            if e & 1 == 1 {
+                acc *= base;
+            }
+            base *= base;
+            e >>= 1;
+        }
+        acc
     } else {
         r.powf(n)
     }
@@ -154,6 +166,21 @@ mod tests {
         let expected = 1000.0 * (y + y.powi(3) / (3.0 * 3.686e-6_f64.powi(2)));
         assert!((l.force_n(y) - expected).abs() < 1e-12 * expected);
         assert_eq!(l.small_signal_n_per_m(), 1000.0);
+    }
+
+    /// The products of `pow` against exp(n ln r), for every whole exponent the key allows.
+    #[test]
+    fn whole_powers_by_squaring_agree_with_the_exponential_form() {
+        for n in 1..=20 {
+            for r in [0.03, 0.5, 1.0, 1.7, 9.0] {
+                let want = (f64::from(n) * f64::ln(r)).exp();
+                let got = pow(r, f64::from(n));
+                assert!(
+                    (got - want).abs() <= 1e-13 * want,
+                    "{r}^{n}: {got} against {want}"
+                );
+            }
+        }
     }
 
     /// A whole exponent (products) and a fractional one (powf) against the closed forms
