@@ -6,7 +6,7 @@ Each pair runs cvsim, then each rwsim binary given, in the same minutes; the fig
 median over the pairs of (rwsim job time / cvsim time), since this machine is shared and noisy
 and only ratios measured side by side mean anything.
 
-    python3 benches/cvsim_pairs.py [--cvsim PATH] [--pairs 11] [--jobs run,liftoff] [BINARY ...]
+    python3 benches/cvsim_pairs.py [--cvsim PATH] [--pairs 11] [--jobs run,liftoff,audio] [BINARY ...]
 
 BINARY defaults to target/release/rwsim; several binaries (before/after a change) are timed in
 the same pairs. Recordings go to a temporary folder.
@@ -31,6 +31,8 @@ def jobs(out):
         "liftoff": ["liftoff", os.path.join(S, "preload.toml")],
         "creep": ["creep", os.path.join(S, "creep.toml")],
         "freq": ["freq", os.path.join(S, "preload.toml")],
+        # 4 s of sound through the equivalent drive, with its recording.
+        "audio": ["run", os.path.join(S, "audio-speech.toml"), "--out", os.path.join(out, "a.mcap")],
         "version": ["--version"],
     }
 
@@ -48,7 +50,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--cvsim", default=os.environ.get("CVSIM", os.path.join(REPO, "..", "shared", "bench", "cvode", "cvsim")))
     p.add_argument("--pairs", type=int, default=11)
-    p.add_argument("--jobs", default="run,run_x10,liftoff,creep,freq")
+    p.add_argument("--jobs", default="run,run_x10,liftoff,creep,freq,audio")
     p.add_argument("binaries", nargs="*", default=[os.path.join(REPO, "target", "release", "rwsim")])
     a = p.parse_args()
     if not os.access(a.cvsim, os.X_OK):

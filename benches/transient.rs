@@ -5,6 +5,8 @@
 //! - `run_case`: the whole job as `rwsim run` does it, MCAP recording included (protobuf, the
 //!   default, and JSON; and with `recording.scene = true`, the viewer's `/scene`, `/tf` and
 //!   `/display`).
+//! - `rhs`: one evaluation of the right-hand side of the 13-state model in contact, with and
+//!   without the excitation (docs/PERFORMANCE.md states its floor).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rwsim::analysis::prepare::{simulate_ear, transient_settings};
@@ -12,7 +14,7 @@ use rwsim::analysis::run::run_case;
 use rwsim::excitation::{Excitation, RampedSine};
 use rwsim::linear::{level, LinearModel};
 use rwsim::scenario::types::Method;
-use rwsim::system::TimeModel;
+use rwsim::system::{Driven, Hybrid, TimeModel};
 use rwsim::transient::Capture;
 
 fn default_run(c: &mut Criterion) {
@@ -67,6 +69,35 @@ fn default_run(c: &mut Criterion) {
             })
         });
     }
+    // One right-hand side at the stage times of a steady-state step (the excitation's phasor
+    // then serves each stage from its reference, as in a run), in contact, at a state off the
+    // equilibrium so that every law has work to do.
+    let sys = Driven::new(&tm, &exc, &[]);
+    let modes = tm.initial_modes();
+    let mut x = tm.initial;
+    for (k, v) in x.iter_mut().enumerate() {
+        *v += 1e-9 * (k as f64 + 1.0);
+    }
+    let t0 = 0.1;
+    let h = 1.0 / (75.0 * spec.frequency_hz);
+    let nodes = [0.0, 0.161, 0.327, 0.9, 0.9800255409045097, 1.0, 1.0];
+    let mut dx = [0.0; rwsim::system::state::N];
+    group.bench_function("rhs, 7 stages of one step", |b| {
+        b.iter(|| {
+            for c in nodes {
+                sys.rhs(&modes, t0 + c * h, std::hint::black_box(&x), &mut dx);
+            }
+            std::hint::black_box(dx[1])
+        })
+    });
+    group.bench_function("rhs without the excitation, 7 stages", |b| {
+        b.iter(|| {
+            for c in nodes {
+                tm.rhs(&modes, t0 + c * h, std::hint::black_box(&x), 1e-4, &mut dx);
+            }
+            std::hint::black_box(dx[1])
+        })
+    });
     let out = std::env::temp_dir().join("rwsim-bench-default.mcap");
     group.bench_function("run_case with MCAP", |b| {
         b.iter(|| std::hint::black_box(run_case(&set, case, &out).unwrap()))
