@@ -10,8 +10,11 @@
 //! its midpoint. Trials integrate
 //! with `analysis.liftoff_rtol` and `analysis.liftoff_atol_m` (1e-6, 1e-13 m: the contact force
 //! to about 1e-10 N, far below 0.1 % of any preload). The distortion
-//! just below and just above are the THD of y_s of the bracket's two ends, run long enough for
-//! the distortion window ([`super::distortion`]).
+//! just below and just above are the THD of y_s at the bracket's two ends over the distortion
+//! window ([`super::distortion`]): each end's held trial, from its last state with the contact
+//! pressed, continued with the contact unilateral for the window's 36 periods (the held trial
+//! is the unilateral one until its first lift-off, so below the onset this is the run from the
+//! start; above, its lift-offs come as they come from there).
 
 use super::distortion;
 use super::distortion::{densely_in, distortion_plan, Window};
@@ -56,7 +59,9 @@ pub struct LiftoffPoint {
     /// THD of y_s just above the onset \[%\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thd_above_percent: Option<f64>,
-    /// Time-domain runs: the onset search's trials and the two distortion runs.
+    /// Time-domain runs from the start: the onset search's held trials (the distortion
+    /// figures continue the two at the bracket's ends), plus a distortion run of its own for an
+    /// end whose trial could not be continued.
     pub trials: usize,
 }
 
@@ -139,18 +144,37 @@ impl Observer<{ state::N }> for Watch<'_> {
     }
 }
 
-/// The THD of y_s \[%\] of a run at `amplitude_n` long enough for the distortion window (the
-/// transient tolerances; lift-offs as they come).
+/// The THD of y_s \[%\] of the unilateral ear (lift-offs as they come) at `amplitude_n`, over
+/// the distortion window of a sine `x` ([`distortion_plan`]), at the tolerances of the onset
+/// trials (`analysis.liftoff_rtol`, `analysis.liftoff_atol_m`: the THD's relative error there
+/// is about 1e-5, docs/PERFORMANCE.md "The default tolerances", far below the digits
+/// reported).
+///
+/// With `resume`, a state of the held trial at this amplitude with the contact still pressed,
+/// the run continues from it (the held trial is the unilateral one until its first lift-off;
+/// `x` then starts its window at or after the resume time). Without, it runs from the start.
+/// Returns the THD (None where the window is not measurable) and whether a new run from the
+/// start was needed.
 fn distortion_run(
     case: &Case,
     tm: &TimeModel,
     x: &ExcitationSpec,
     amplitude_n: f64,
+    resume: Option<super::onset::Resume>,
     interrupt: Interrupt<'_>,
-) -> Result<Option<f64>, TrialStop> {
+) -> Result<(Option<f64>, bool), TrialStop> {
     let t = &case.scenario.transient;
+    let a = &case.scenario.analysis;
     let (m, window) = distortion_plan(t, x);
-    let settings = densely_in(transient_settings(t, x), m, window);
+    if window.is_none() {
+        return Ok((None, false));
+    }
+    let base = crate::transient::Settings {
+        rtol: a.liftoff_rtol,
+        atol_m: a.liftoff_atol_m,
+        ..transient_settings(t, x)
+    };
+    let settings = densely_in(base, m, window);
     let mut w = Watch {
         interrupt,
         window,
@@ -158,11 +182,37 @@ fn distortion_run(
         ys: Vec::new(),
         i_h: tm.model.ear.chain.i_h,
     };
-    let r = simulate_ear(tm, &excitation_of(x, amplitude_n), &settings, &mut w);
+    let exc = excitation_of(x, amplitude_n);
+    // The continuation serves where the window starts at or after the resume state.
+    let resume = resume
+        .filter(|r| window.is_some_and(|win| win.k_start as f64 * settings.sample_dt_s >= r.t_s));
+    let fresh = resume.is_none();
+    let r = match resume {
+        Some(r) => {
+            let sys = crate::system::Driven::new(tm, &exc, &[]);
+            crate::transient::simulate_from(&sys, r.t_s, r.x, r.modes, &settings, &mut w)
+        }
+        None => simulate_ear(tm, &exc, &settings, &mut w),
+    };
     TrialStop::of(r, interrupt)?;
-    Ok(window
+    let thd = window
         .filter(|win| w.t.len() as u64 == win.k_end - win.k_start)
-        .and_then(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd()))
+        .and_then(|win| distortion::analyse(&w.t, &w.ys, win.frequency_hz, win.per_period).thd());
+    Ok((thd, fresh))
+}
+
+/// The sine of a distortion run that continues a held trial of `x` (ramp, then
+/// `analysis.liftoff_periods` periods): its last `DISTORTION_PERIODS` whole periods begin at
+/// or after the trial's end and at least `SETTLE_PERIODS` after the ramp.
+fn continuation_of(x: &ExcitationSpec) -> ExcitationSpec {
+    let settled = x.ramp_periods + x.periods.max(distortion::SETTLE_PERIODS);
+    // Half a period past the window's last whole period keeps floor() of the duration in
+    // periods clear of rounding.
+    let whole = settled.ceil() + distortion::DISTORTION_PERIODS as f64;
+    ExcitationSpec {
+        periods: whole + 0.5 - x.ramp_periods,
+        ..x.clone()
+    }
 }
 
 /// The onset at one frequency of one case.
@@ -215,9 +265,13 @@ pub fn onset_with(
         ..case.scenario.excitation.clone()
     };
     let mut trials = 0;
+    // Each trial's resume state, to continue the bracket's ends for their distortion.
+    let mut held: Vec<(f64, Option<super::onset::Resume>)> = Vec::new();
     let margin = |amp: f64| -> Result<f64, LiftoffError> {
         trials += 1;
-        super::onset::min_contact_force_n(case, &tm, &x, amp, interrupt).map_err(stopped)
+        let h = super::onset::held_trial(case, &tm, &x, amp, interrupt).map_err(stopped)?;
+        held.push((amp, h.resume));
+        Ok(h.min_force_n)
     };
     let (lo, hi) =
         super::onset::solve(fp, fe_ad, a.liftoff_tolerance, margin)?.map_err(|(lo, hi)| {
@@ -226,15 +280,15 @@ pub fn onset_with(
             ))
         })?;
     let onset_n = 0.5 * (lo + hi);
-    // Distortion of the settled response at both ends of the bracket.
-    let x_long = ExcitationSpec {
-        periods: (distortion::SETTLE_PERIODS + distortion::DISTORTION_PERIODS as f64 + 4.0)
-            .max(a.liftoff_periods),
-        ..x.clone()
-    };
-    let below = distortion_run(case, &tm, &x_long, lo, interrupt).map_err(stopped)?;
-    let above = distortion_run(case, &tm, &x_long, hi, interrupt).map_err(stopped)?;
-    trials += 2;
+    // Distortion of the settled response at both ends of the bracket: the held trials there
+    // continued with the contact unilateral.
+    let x_long = continuation_of(&x);
+    let resume_at = |amp: f64| held.iter().rev().find(|(a, _)| *a == amp).and_then(|h| h.1);
+    let (below, fresh_lo) =
+        distortion_run(case, &tm, &x_long, lo, resume_at(lo), interrupt).map_err(stopped)?;
+    let (above, fresh_hi) =
+        distortion_run(case, &tm, &x_long, hi, resume_at(hi), interrupt).map_err(stopped)?;
+    trials += usize::from(fresh_lo) + usize::from(fresh_hi);
     Ok(LiftoffPoint {
         index,
         label: case.label.clone(),

@@ -74,6 +74,27 @@ impl Hybrid<N> for Held<'_> {
     }
 }
 
+/// A state of a held trial from which the unilateral ear may go on: time \[s\], state and
+/// modes of the last grid sample whose true RWM contact force was positive.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Resume {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// State (layout in [`crate::system::state`]).
+    pub x: [f64; N],
+    /// Contact modes.
+    pub modes: Modes,
+}
+
+/// What a held trial gives: g(A), and where the unilateral ear may continue it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct HeldTrial {
+    /// g(A): the smallest RWM contact force \[N\].
+    pub min_force_n: f64,
+    /// The last grid sample with a positive RWM contact force (None: none was).
+    pub resume: Option<Resume>,
+}
+
 /// The smallest RWM contact force of the samples, refined by a parabola.
 struct MinForce<'a> {
     tm: &'a TimeModel,
@@ -83,12 +104,21 @@ struct MinForce<'a> {
     previous: (f64, f64),
     /// Whether the sample after the smallest is still to come.
     awaiting_next: bool,
+    /// The last grid sample with lambda > 0.
+    resume: Option<Resume>,
 }
 
 impl Observer<N> for MinForce<'_> {
     fn sample(&mut self, s: &Sample<N>) {
         let modes = [s.contacts[0].mode, s.contacts[1].mode];
         let l = self.tm.contact_force_n(RWM, &modes, s.t_s, &s.x, s.input_n);
+        if l > 0.0 && s.grid_index.is_some() {
+            self.resume = Some(Resume {
+                t_s: s.t_s,
+                x: s.x,
+                modes,
+            });
+        }
         let here = (s.t_s, l);
         if self.awaiting_next {
             self.around[2] = here;
@@ -129,14 +159,15 @@ impl MinForce<'_> {
 
 /// g(A): the smallest RWM contact force \[N\] of a trial at amplitude `amplitude_n` with the
 /// contact held (the scenario's sine, its ramp, then `analysis.liftoff_periods` periods; the
-/// tolerances of the lift-off trials).
-pub(super) fn min_contact_force_n(
+/// tolerances of the lift-off trials), and the trial's last state with the contact pressed
+/// (to continue it unilaterally).
+pub(super) fn held_trial(
     case: &Case,
     tm: &TimeModel,
     x: &ExcitationSpec,
     amplitude_n: f64,
     interrupt: Interrupt<'_>,
-) -> Result<f64, TrialStop> {
+) -> Result<HeldTrial, TrialStop> {
     let a = &case.scenario.analysis;
     let base = transient_settings(&case.scenario.transient, x);
     let settings = Settings {
@@ -154,10 +185,14 @@ pub(super) fn min_contact_force_n(
         around: [start; 3],
         previous: start,
         awaiting_next: false,
+        resume: None,
     };
     let r = simulate(&sys, tm.initial, tm.initial_modes(), &settings, &mut obs);
     TrialStop::of(r, interrupt)?;
-    Ok(obs.value())
+    Ok(HeldTrial {
+        min_force_n: obs.value(),
+        resume: obs.resume,
+    })
 }
 
 /// A bracket (lo, hi) of the onset \[N\], or the last points when none was found.

@@ -85,12 +85,29 @@ pub fn simulate<const N: usize>(
     settings: &Settings,
     observer: &mut dyn Observer<N>,
 ) -> Result<Stats, TransientError> {
+    simulate_from(sys, 0.0, x0, modes0, settings, observer)
+}
+
+/// [`simulate`] from time `t0_s` \[s\] (0 <= t0_s < `settings.t_end_s`) instead of 0: the
+/// continuation of an earlier run from one of its states, `x0` and `modes0` at `t0_s`. The
+/// grid keeps its origin at t = 0 (sample k at k sample_dt): the first sample handed out is
+/// the first grid time at or after `t0_s`, and breakpoints before `t0_s` are passed.
+pub fn simulate_from<const N: usize>(
+    sys: &dyn Hybrid<N>,
+    t0_s: f64,
+    x0: [f64; N],
+    modes0: Modes,
+    settings: &Settings,
+    observer: &mut dyn Observer<N>,
+) -> Result<Stats, TransientError> {
+    let mut state = HybridState::new(x0, modes0);
+    state.t = t0_s;
     let mut integration = Integration {
         sys,
         settings,
         observer,
-        state: HybridState::new(x0, modes0),
-        k_sample: 0,
+        state,
+        k_sample: first_sample_at_or_after(t0_s, settings.sample_dt_s),
         samples: 0,
         stats: Stats::default(),
         active: Active {
@@ -104,7 +121,7 @@ pub fn simulate<const N: usize>(
         if modes0[i] == Mode::Contact {
             let v = super::switch::velocities(def, &x0);
             integration.observer.event(&Event {
-                t_s: 0.0,
+                t_s: t0_s,
                 kind: EventKind::Contact,
                 contact: def.name,
                 velocities_before_m_per_s: v,
@@ -115,7 +132,7 @@ pub fn simulate<const N: usize>(
     let mut breaks: Vec<f64> = sys
         .breakpoints_s()
         .into_iter()
-        .filter(|&b| b > 0.0 && b < settings.t_end_s)
+        .filter(|&b| b > t0_s && b < settings.t_end_s)
         .collect();
     breaks.sort_by(f64::total_cmp);
     let idx = sys.active_states();
@@ -148,6 +165,21 @@ pub fn simulate<const N: usize>(
         }
     }
     Ok(integration.stats)
+}
+
+/// The index k of the first grid time k `dt_s` at or after `t0_s` (a time within a
+/// rounding error of k dt counts as k dt).
+fn first_sample_at_or_after(t0_s: f64, dt_s: f64) -> u64 {
+    if t0_s <= 0.0 {
+        return 0;
+    }
+    let k = (t0_s / dt_s).ceil();
+    let k = if (k - 1.0) * dt_s >= t0_s * (1.0 - 1e-12) {
+        k - 1.0
+    } else {
+        k
+    };
+    k.max(0.0) as u64
 }
 
 /// A segment shorter than this \[s\] makes no progress ([`MAX_STALLED_SEGMENTS`] in a row

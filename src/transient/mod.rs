@@ -32,7 +32,7 @@ mod stepper;
 pub mod stiffness;
 mod switch;
 
-pub use driver::simulate;
+pub use driver::{simulate, simulate_from};
 pub use locate::EVENT_TIME_TOL_S;
 pub use method::{Choice, Implicit, Method, Segment};
 pub use observer::{Capture, ContactSample, Event, EventKind, Observer, Sample, Tee};

@@ -70,3 +70,47 @@ fn the_unilateral_trial_lifts_off_just_above_the_onset_and_not_just_below() {
         assert!(p.trials <= 8, "{text} at {f} Hz: {} runs", p.trials);
     }
 }
+
+/// The THD of y_s \[%\] that `rwsim run` measures (its own distortion window, the last 36
+/// whole periods; the transient tolerances; from the start) for `text`'s case driven at
+/// `freq_hz` and `amplitude_n` for the ramp and `periods` periods.
+fn run_thd_percent(text: &str, freq_hz: f64, amplitude_n: f64, periods: f64) -> f64 {
+    let body = format!(
+        "{text}\n[excitation]\nkind = \"sine\"\nfrequency_hz = {freq_hz}\namplitude_n = {amplitude_n:e}\nperiods = {periods}\n"
+    );
+    let set = load_str("thd.toml", &body, &[]).unwrap();
+    let dir = crate::common::fresh_dir("onset", &format!("thd-{freq_hz}-{amplitude_n:e}"));
+    let r = rwsim::analysis::run::run_case(&set, &set.cases[0], &dir.join("t.mcap")).unwrap();
+    r.thd_percent.expect("a measured window")
+}
+
+/// liftoff's distortion figures continue the held trials at the bracket's ends with the
+/// contact unilateral, over the 36 whole periods after the trial; a run from the start (`rwsim
+/// run`: another sampling, other tolerances, the same window) at the bracket's ends, 0.05 %
+/// below and above the onset, measures the same THD.
+#[test]
+fn the_distortion_at_the_onset_agrees_with_runs_from_the_start() {
+    for (text, f) in [("preload_n = 1e-3", 1000.0), ("preload_n = 10e-3", 2500.0)] {
+        let set = load_str("onset.toml", text, &[]).unwrap();
+        let case = &set.cases[0];
+        let p = rwsim::analysis::liftoff::onset(case, 0, f).unwrap();
+        let a = &case.scenario.analysis;
+        let ramp = case.scenario.excitation.ramp_periods;
+        // The trial's ramp and liftoff_periods, then the window's 36 whole periods.
+        let periods = (ramp + a.liftoff_periods).ceil() + 36.5 - ramp;
+        let half = 0.5 * a.liftoff_tolerance;
+        let below = run_thd_percent(text, f, p.onset_n * (1.0 - half), periods);
+        let above = run_thd_percent(text, f, p.onset_n * (1.0 + half), periods);
+        let (b, h) = (p.thd_below_percent.unwrap(), p.thd_above_percent.unwrap());
+        assert!(
+            (b - below).abs() <= 2e-3 * below,
+            "{text} at {f} Hz: below {b} % against {below} %"
+        );
+        assert!(
+            (h - above).abs() <= 2e-3 * above,
+            "{text} at {f} Hz: above {h} % against {above} %"
+        );
+        // No distortion run from the start: the held trials were continued.
+        assert!(p.trials <= 6, "{text} at {f} Hz: {} runs", p.trials);
+    }
+}

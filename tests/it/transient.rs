@@ -230,3 +230,67 @@ fn event_times_converge_to_better_than_a_nanosecond() {
         );
     }
 }
+
+/// A run continued from one of its own grid samples (`simulate_from`: that sample's time,
+/// state and modes) goes on as the run did: the same grid indices from that sample on, the
+/// same later events at the same times to well within the event location's 1 ns, and the
+/// states within a hundred times the relative tolerance of the run's scale (the
+/// integrator restarts there, so the two differ by its error per step, not by rounding).
+#[test]
+fn a_run_continued_from_its_own_sample_goes_on_as_the_run_did() {
+    let set = rwsim::scenario::load_str("built-in", rwsim::DEFAULT_RUN_SCENARIO, &[]).unwrap();
+    let case = &set.cases[0];
+    let p = rwsim::analysis::prepare::prepare(case).unwrap();
+    let s = transient_settings(&case.scenario.transient, &case.scenario.excitation);
+    let mut whole = Capture::<{ state::N }>::default();
+    simulate_ear(&p.tm, &p.excitation, &s, &mut whole).unwrap();
+    let grid: Vec<_> = whole
+        .samples
+        .iter()
+        .filter(|s| s.grid_index.is_some())
+        .collect();
+    let lift_offs = |c: &Capture<{ state::N }>, after: f64| -> Vec<f64> {
+        c.events
+            .iter()
+            .filter(|e| e.kind == EventKind::LiftOff && e.t_s > after)
+            .map(|e| e.t_s)
+            .collect()
+    };
+    // Two starts: before the first lift-off (in contact) and past the middle of the run.
+    let first = lift_offs(&whole, 0.0)[0];
+    let before = grid.iter().rposition(|s| s.t_s < 0.9 * first).unwrap();
+    for start in [grid[before], grid[grid.len() * 3 / 5]] {
+        let modes = [start.contacts[0].mode, start.contacts[1].mode];
+        let sys = rwsim::system::Driven::new(&p.tm, &p.excitation, &[]);
+        let mut rest = Capture::<{ state::N }>::default();
+        rwsim::transient::simulate_from(&sys, start.t_s, start.x, modes, &s, &mut rest).unwrap();
+        let rest_grid: Vec<_> = rest
+            .samples
+            .iter()
+            .filter(|s| s.grid_index.is_some())
+            .collect();
+        assert_eq!(rest_grid[0].grid_index, start.grid_index);
+        let k0 = start.grid_index.unwrap();
+        let scale = grid
+            .iter()
+            .map(|s| s.x[state::CF].abs())
+            .fold(0.0, f64::max);
+        let by_k: std::collections::BTreeMap<u64, _> =
+            grid.iter().map(|s| (s.grid_index.unwrap(), *s)).collect();
+        assert_eq!(rest_grid.len(), by_k.range(k0..).count());
+        for r in &rest_grid {
+            let w = by_k[&r.grid_index.unwrap()];
+            let d = (w.x[state::CF] - r.x[state::CF]).abs();
+            assert!(
+                d <= 1e2 * s.rtol * scale,
+                "k {} (from {k0}): y_cf differs by {d:e} m",
+                w.grid_index.unwrap()
+            );
+        }
+        let (a, b) = (lift_offs(&whole, start.t_s), lift_offs(&rest, start.t_s));
+        assert_eq!(a.len(), b.len(), "lift-offs after {} s", start.t_s);
+        for (ta, tb) in a.iter().zip(&b) {
+            assert!((ta - tb).abs() < 1e-10, "lift-off at {ta} s against {tb} s");
+        }
+    }
+}

@@ -164,14 +164,14 @@ pub static KEYS: &[Key] = &[
         REAL,
         "-",
         RTOL,
-        "`rwsim liftoff`: relative tolerance of the onset trials",
+        "`rwsim liftoff`: relative tolerance of the onset trials and their distortion continuations",
     ),
     Key::new(
         "analysis.liftoff_atol_m",
         REAL,
         "m",
         ATOL,
-        "`rwsim liftoff`: displacement tolerance of the onset trials",
+        "`rwsim liftoff`: displacement tolerance of the onset trials and their distortion continuations",
     ),
     Key::new(
         "analysis.l_eq_reference",
