@@ -115,10 +115,11 @@ pub fn design(
         .map(|i| band_hz[0] * (band_hz[1] / band_hz[0]).powf(i as f64 / 199.0))
         .collect();
     let wanted = target(&check);
+    let got = fir.responses(&check, fs);
     let (mut gain, mut phase, mut worst) = (0.0f64, 0.0f64, check[0]);
-    for (&f, w) in check.iter().zip(wanted) {
+    for ((&f, w), g) in check.iter().zip(wanted).zip(got) {
         let w = w.ok_or(NoValueAt { f_hz: f })?;
-        let r = fir.response(f, fs) / w;
+        let r = g / w;
         let g = (20.0 * r.norm().log10()).abs();
         if g > gain {
             gain = g;
@@ -140,19 +141,39 @@ pub fn design(
 impl Fir {
     /// The filter's response at `f` with its delay removed: sum_n h_n exp(-i w (n - D) / f_s).
     pub fn response(&self, f: f64, fs: f64) -> Complex<f64> {
-        let w = 2.0 * PI * f / fs;
-        let step = Complex::new(w.cos(), -w.sin());
-        let mut z = Complex::new((w * self.delay as f64).cos(), (w * self.delay as f64).sin());
-        let mut acc = Complex::new(0.0, 0.0);
-        for (n, h) in self.taps.iter().enumerate() {
-            acc += z * *h;
-            z *= step;
-            // Renormalize now and then against the drift of |z|.
-            if n % 1024 == 1023 {
-                z /= z.norm();
+        self.responses(&[f], fs)[0]
+    }
+
+    /// [`Self::response`] at each of `freqs` \[Hz\]: the phasor z_n = exp(-i w (n - D) / f_s)
+    /// advanced by one rotation per tap (renormalized every 1024 taps against the drift of
+    /// |z|), for `LANES` frequencies at once, so that their rotations (each a chain of
+    /// dependent multiplications) overlap in one pass over the taps. Each frequency takes the
+    /// same operations in the same order as alone.
+    pub fn responses(&self, freqs: &[f64], fs: f64) -> Vec<Complex<f64>> {
+        const LANES: usize = 8;
+        let zero = Complex::new(0.0, 0.0);
+        let mut out = Vec::with_capacity(freqs.len());
+        for chunk in freqs.chunks(LANES) {
+            let (mut z, mut step, mut acc) = ([zero; LANES], [zero; LANES], [zero; LANES]);
+            for (l, &f) in chunk.iter().enumerate() {
+                let w = 2.0 * PI * f / fs;
+                step[l] = Complex::new(w.cos(), -w.sin());
+                z[l] = Complex::new((w * self.delay as f64).cos(), (w * self.delay as f64).sin());
             }
+            for (n, h) in self.taps.iter().enumerate() {
+                for l in 0..LANES {
+                    acc[l] += z[l] * *h;
+                    z[l] *= step[l];
+                }
+                if n % 1024 == 1023 {
+                    for zl in z.iter_mut().take(chunk.len()) {
+                        *zl /= zl.norm();
+                    }
+                }
+            }
+            out.extend_from_slice(&acc[..chunk.len()]);
         }
-        acc
+        out
     }
 
     /// y_k = sum_n h_n x_{k + D - n}, k = 0..x.len(): the filtered signal on x's time axis.
@@ -174,6 +195,34 @@ mod tests {
                 Some(Complex::new(1.0, 0.0) / Complex::new(1.0 - x * x, x / 2.0))
             })
             .collect()
+    }
+
+    /// The rotated phasors against the direct sum sum_n h_n exp(-i w (n - D) / f_s) with each
+    /// term's angle computed afresh, for 13 frequencies (a full pass of lanes and a partial
+    /// one) over 3000 taps (past two renormalizations).
+    #[test]
+    fn the_responses_are_the_direct_sum() {
+        let taps: Vec<f64> = (0..3000)
+            .map(|n| ((n * 7919) % 1000) as f64 / 1000.0 - 0.5)
+            .collect();
+        let fir = Fir { taps, delay: 1500 };
+        let fs = 44_100.0;
+        let freqs: Vec<f64> = (0..13).map(|i| 20.0 + 1500.0 * i as f64).collect();
+        for (&f, got) in freqs.iter().zip(fir.responses(&freqs, fs)) {
+            let w = 2.0 * PI * f / fs;
+            let want = fir
+                .taps
+                .iter()
+                .enumerate()
+                .fold(Complex::new(0.0, 0.0), |a, (n, h)| {
+                    let phi = -w * (n as f64 - 1500.0);
+                    a + Complex::new(phi.cos(), phi.sin()) * *h
+                });
+            assert!(
+                (got - want).norm() < 1e-9 * want.norm().max(1.0),
+                "{f} Hz: {got} against {want}"
+            );
+        }
     }
 
     #[test]
