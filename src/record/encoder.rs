@@ -2,15 +2,15 @@
 //! the summary encoded and written in log-time order (dense channels through
 //! [`super::dense`], `/scene` through [`super::scene`]).
 
-use super::committed::{attach, open_writer, with_sources, Committed, CHUNK_BYTES};
+use super::committed::{attach, open_writer, with_sources, Committed};
 use super::dense::{Cell, Dense, MAX_CELLS};
+use super::mcap_file::McapFile;
 use super::proto::Encoding;
 use super::schema::{channels, ChannelDef, Channels};
 use super::summary::Summary;
 use crate::files::FileError;
 use crate::system::{state, TimeModel};
 use crate::transient::{Event, Sample};
-use mcap::records::MessageHeader;
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -51,10 +51,10 @@ pub struct SceneOptions {
 /// Adds each channel with its schema, a flat channel's in `encoding`, the others' as JSON;
 /// their ids by topic.
 fn register(
-    w: &mut mcap::Writer<Committed<File>>,
+    w: &mut McapFile<Committed<File>>,
     defs: &[ChannelDef],
     encoding: Encoding,
-) -> Result<BTreeMap<&'static str, u16>, mcap::McapError> {
+) -> std::io::Result<BTreeMap<&'static str, u16>> {
     let mut channels = BTreeMap::new();
     for d in defs {
         let cid = match (&d.flat, encoding) {
@@ -76,9 +76,9 @@ fn register(
 /// Foxglove SDK's descriptor set, or the vendored JSON schema) and its `/tf`
 /// (`foxglove.FrameTransform`, JSON, one message with each frame); their ids.
 fn register_scene(
-    w: &mut mcap::Writer<Committed<File>>,
+    w: &mut McapFile<Committed<File>>,
     encoding: Encoding,
-) -> Result<(u16, u16), mcap::McapError> {
+) -> std::io::Result<(u16, u16)> {
     use foxglove::Encode;
     let descriptors = foxglove::messages::SceneUpdate::get_schema()
         .expect("the SDK names the schema of its messages")
@@ -99,7 +99,7 @@ pub(super) struct Encoder {
     pub(super) file: String,
     /// Latest time written \[s\].
     pub(super) last_t_s: f64,
-    writer: Option<mcap::Writer<Committed<File>>>,
+    writer: Option<McapFile<Committed<File>>>,
     channels: BTreeMap<&'static str, u16>,
     /// The last sequence number per channel id (each channel counts its own messages).
     sequence: BTreeMap<u16, u32>,
@@ -107,8 +107,6 @@ pub(super) struct Encoder {
     tm: TimeModel,
     /// Message buffer, reused for every message.
     buf: Vec<u8>,
-    /// Message bytes written since the last chunk was flushed.
-    unflushed: usize,
     /// Indices of the states on `/state`.
     recorded: Vec<usize>,
     /// The writers of the dense channels (`/display` only with the scene).
@@ -185,7 +183,6 @@ impl Encoder {
             error: None,
             tm: tm.clone(),
             buf: Vec::with_capacity(1024),
-            unflushed: 0,
             recorded,
             dense,
             options,
@@ -226,22 +223,8 @@ impl Encoder {
         let channel_id = self.channels[topic];
         let sequence = self.sequence.entry(channel_id).or_insert(0);
         *sequence += 1;
-        let header = MessageHeader {
-            channel_id,
-            sequence: *sequence,
-            log_time,
-            publish_time: log_time,
-        };
-        if let Err(x) = w.write_to_known_channel(&header, &self.buf) {
+        if let Err(x) = w.write_message(channel_id, *sequence, log_time, log_time, &self.buf) {
             self.error = Some(with_sources(&x));
-            return;
-        }
-        self.unflushed += self.buf.len();
-        if self.unflushed >= CHUNK_BYTES {
-            self.unflushed = 0;
-            if let Err(x) = w.flush() {
-                self.error = Some(with_sources(&x));
-            }
         }
     }
 
@@ -288,7 +271,7 @@ impl Encoder {
         if let Some(m) = self.error.take() {
             return Err(e(m));
         }
-        if let Some(mut w) = self.writer.take() {
+        if let Some(w) = self.writer.take() {
             w.finish().map_err(|x| e(with_sources(&x)))?;
         }
         Ok(())

@@ -9,8 +9,9 @@
 //! Channels: `/state` (coordinates as deviations and absolute, velocities, RWM branch),
 //! `/contact` (per contact: lambda, gap, mode), `/excitation` (F_e), `/events`, `/summary`.
 //! `/contact` fields are prefixed by the contact's name (`rwm_lambda_n`, `niche_wall_gap_m`).
-//! zstd chunks of `CHUNK_BYTES` of messages, each flushed to the file when finished, so a killed
-//! process loses at most the chunk being written; [`inspect`] reads such a file back.
+//! zstd chunks of `CHUNK_BYTES` of messages, each assembled in memory, compressed in one call
+//! and flushed to the file when finished ([`mcap_file`]), so a killed process loses at most the
+//! chunk being written; [`inspect`] reads such a file back.
 pub mod columns;
 mod committed;
 pub mod compare;
@@ -20,6 +21,7 @@ pub mod display;
 mod encoder;
 pub mod inspect;
 pub mod log;
+pub mod mcap_file;
 pub mod mcap_writer;
 pub mod progress;
 pub mod proto;

@@ -6,7 +6,6 @@
 //! was cut.
 
 use super::walk::Head;
-use mcap::records::MessageHeader;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -42,7 +41,7 @@ pub struct RecoverError {
 }
 
 /// The MCAP writer of a recovery, into the fresh file beside the output.
-type Out = mcap::Writer<std::io::BufWriter<std::fs::File>>;
+type Out = super::mcap_file::McapFile<std::io::BufWriter<std::fs::File>>;
 
 /// Recovers the recording at `input` into the file `output`, streaming (one chunk at a time):
 /// the schemas, channels and messages that can be read, a `recovered` event (and its `/log`
@@ -70,7 +69,6 @@ pub fn recover(
         let file = std::io::BufWriter::new(std::fs::File::create(tmp)?);
         let (w, recovery) = rebuilt(&name, (&declared, walk), file)?;
         w.into_inner()
-            .into_inner()
             .map_err(std::io::IntoInnerError::into_error)?;
         done = Some(recovery);
         Ok::<(), RebuildError>(())
@@ -89,14 +87,6 @@ pub fn recover(
 enum RebuildError {
     #[error("{0}")]
     Io(#[from] std::io::Error),
-    #[error("{0}")]
-    Mcap(String),
-}
-
-impl From<mcap::McapError> for RebuildError {
-    fn from(e: mcap::McapError) -> Self {
-        Self::Mcap(super::committed::with_sources(&e))
-    }
 }
 
 /// The recovered recording written to `file`: the channels, every readable message (each
@@ -107,11 +97,12 @@ fn rebuilt<R: std::io::Read>(
     input: &str,
     (declared, walk): (&Head, super::walk::Walker<R>),
     file: std::io::BufWriter<std::fs::File>,
-) -> Result<(Out, Recovery), RebuildError> {
-    let mut w = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .profile("")
-        .create(file)?;
+) -> Result<(std::io::BufWriter<std::fs::File>, Recovery), RebuildError> {
+    let mut w = Out::new(
+        file,
+        super::mcap_file::ChunkCompression::Zstd(1),
+        super::committed::CHUNK_BYTES,
+    )?;
     let mut copy = Copy {
         ids: BTreeMap::new(),
         schema_ids: BTreeMap::new(),
@@ -120,7 +111,7 @@ fn rebuilt<R: std::io::Read>(
     copy.all_channels(&mut w, declared)?;
     let mut last_ns = 0u64;
     let mut messages = 0usize;
-    let mut failed: Option<mcap::McapError> = None;
+    let mut failed: Option<std::io::Error> = None;
     let i = super::inspect::inspect_walk(input, walk, |m, head| {
         if failed.is_some() {
             return;
@@ -153,7 +144,7 @@ fn rebuilt<R: std::io::Read>(
         name: "rwsim".into(),
         metadata,
     })?;
-    w.finish()?;
+    let file = w.finish()?;
     let recovery = Recovery {
         input: input.to_string(),
         output: String::new(),
@@ -163,7 +154,7 @@ fn rebuilt<R: std::io::Read>(
         last_t_s: last_ns as f64 / 1e9,
         dropped: i.inspection.crc_failures.clone(),
     };
-    Ok((w, recovery))
+    Ok((file, recovery))
 }
 
 /// Messages written to the copy: channel ids mapped (the input's schemas and channels added
@@ -177,7 +168,7 @@ struct Copy {
 
 impl Copy {
     /// Channel `id` of the input (and its schema) added to `w`, if it is not yet.
-    fn channel(&mut self, w: &mut Out, head: &Head, id: u16) -> mcap::McapResult<()> {
+    fn channel(&mut self, w: &mut Out, head: &Head, id: u16) -> std::io::Result<()> {
         if self.ids.contains_key(&id) {
             return Ok(());
         }
@@ -185,7 +176,7 @@ impl Copy {
     }
 
     /// Every schema and channel of `head` not added yet, in id order (schemas first).
-    fn all_channels(&mut self, w: &mut Out, head: &Head) -> mcap::McapResult<()> {
+    fn all_channels(&mut self, w: &mut Out, head: &Head) -> std::io::Result<()> {
         for (id, s) in &head.schemas {
             if !self.schema_ids.contains_key(id) {
                 let new = w.add_schema(&s.name, &s.encoding, &s.data)?;
@@ -202,7 +193,7 @@ impl Copy {
 
     /// Channel `id` of `head` added to `w`, with its schema if that is not added yet (0 for
     /// none).
-    fn add(&mut self, w: &mut Out, head: &Head, id: u16) -> mcap::McapResult<()> {
+    fn add(&mut self, w: &mut Out, head: &Head, id: u16) -> std::io::Result<()> {
         let ch = &head.channels[&id];
         let schema = match (
             self.schema_ids.get(&ch.schema_id),
@@ -227,16 +218,10 @@ impl Copy {
         channel: u16,
         log_time: u64,
         data: &[u8],
-    ) -> mcap::McapResult<()> {
+    ) -> std::io::Result<()> {
         let seq = self.sequences.entry(channel).or_insert(0);
         *seq += 1;
-        let header = MessageHeader {
-            channel_id: self.ids[&channel],
-            sequence: *seq,
-            log_time,
-            publish_time: log_time,
-        };
-        w.write_to_known_channel(&header, data)
+        w.write_message(self.ids[&channel], *seq, log_time, log_time, data)
     }
 }
 
@@ -248,7 +233,7 @@ fn mark_recovered(
     c: &Head,
     last_ns: u64,
     text: &str,
-) -> mcap::McapResult<()> {
+) -> std::io::Result<()> {
     let channel = |topic: &str| {
         c.channels
             .iter()

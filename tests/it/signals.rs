@@ -71,7 +71,7 @@ fn sigint_stops_liftoff_with_exit_130_and_says_how_much_was_done() {
         "--freqs",
         "500,1000",
         "--set",
-        "analysis.liftoff_periods=5000",
+        "analysis.liftoff_periods=10000",
     ]);
     std::thread::sleep(Duration::from_millis(500));
     signal(&child, "-INT");
@@ -83,8 +83,12 @@ fn sigint_stops_liftoff_with_exit_130_and_says_how_much_was_done() {
     );
     let err = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{err}");
+    // At least the point still running when the signal came is not finished (a point may
+    // finish within the first half second on a fast machine).
     assert!(
-        err.contains("interrupted: 2 of 2 points not finished"),
+        err.contains("interrupted: 2 of 2 points not finished")
+            || err
+                .contains("interrupted: 1 of 2 points not finished; the finished ones are printed"),
         "{err}"
     );
 }

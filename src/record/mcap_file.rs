@@ -1,0 +1,632 @@
+//! The MCAP file of a recording, written record by record (MCAP spec, mcap.dev/spec): the
+//! magic, a Header, then the data section (schemas, channels, attachments, metadata and the
+//! messages in chunks, each followed by its message indexes), DataEnd with the data
+//! section's CRC-32, the summary (schemas, channels, statistics, chunk, attachment and
+//! metadata indexes, summary offsets), the Footer with the summary's CRC-32, and the magic.
+//!
+//! A chunk is assembled in memory: each message record (opcode 0x05, length, channel id,
+//! sequence, log and publish time, data) is appended to one buffer, and when the buffer
+//! reaches the chunk size it is compressed in one call and written, with its true lengths,
+//! in one write, followed by its message indexes, and the file is flushed. The mcap crate's
+//! `Writer` hands every field of every record to a streaming compressor as a separate write
+//! (`ChunkWriter::write_record` -> `write_record(&mut self.compressor, ..)`, each field a
+//! `zio::Writer::write`, a `ZSTD_compressStream2` call) and patches the chunk's header by
+//! seeking back; this is where the recording's writer spent most of its time
+//! (docs/PERFORMANCE.md). The records' layouts are the crate's own types
+//! ([`mcap::records`], serialized by binrw), so readers see the same records either way.
+
+use mcap::records::{
+    AttachmentHeader, AttachmentIndex, Channel, ChunkIndex, DataEnd, Header, MessageIndex,
+    MessageIndexEntry, Metadata, MetadataIndex, SchemaHeader, Statistics, SummaryOffset,
+};
+use std::collections::BTreeMap;
+use std::io::{self, Cursor, Write};
+
+/// MCAP opcodes (spec, "Records").
+mod op {
+    pub const HEADER: u8 = 0x01;
+    pub const FOOTER: u8 = 0x02;
+    pub const SCHEMA: u8 = 0x03;
+    pub const CHANNEL: u8 = 0x04;
+    pub const MESSAGE: u8 = 0x05;
+    pub const CHUNK: u8 = 0x06;
+    pub const MESSAGE_INDEX: u8 = 0x07;
+    pub const CHUNK_INDEX: u8 = 0x08;
+    pub const ATTACHMENT: u8 = 0x09;
+    pub const ATTACHMENT_INDEX: u8 = 0x0A;
+    pub const STATISTICS: u8 = 0x0B;
+    pub const METADATA: u8 = 0x0C;
+    pub const METADATA_INDEX: u8 = 0x0D;
+    pub const SUMMARY_OFFSET: u8 = 0x0E;
+    pub const DATA_END: u8 = 0x0F;
+}
+
+/// Bytes of a message record before its data: opcode 1, length 8, channel id 2, sequence 4,
+/// log time 8, publish time 8.
+const MESSAGE_PREFIX: usize = 1 + 8 + 2 + 4 + 8 + 8;
+
+/// How the chunks are compressed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChunkCompression {
+    /// zstd at a level (1: its fastest standard level).
+    Zstd(i32),
+    /// lz4 frames.
+    Lz4,
+}
+
+impl ChunkCompression {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Zstd(_) => "zstd",
+            Self::Lz4 => "lz4",
+        }
+    }
+}
+
+/// A schema or a channel as registered (to find a repeated one and for the summary).
+struct Registered<T> {
+    id: u16,
+    record: T,
+}
+
+/// The chunk being assembled.
+#[derive(Default)]
+struct OpenChunk {
+    /// The message records, uncompressed.
+    records: Vec<u8>,
+    /// Earliest and latest log time \[ns\] (None: no message yet).
+    bounds: Option<(u64, u64)>,
+    /// Per channel, each message's log time and offset in `records`.
+    index: BTreeMap<u16, Vec<MessageIndexEntry>>,
+}
+
+/// An MCAP file being written to `W` (which keeps what it is given until it is flushed; the
+/// recording's [`super::committed::Committed`]).
+pub struct McapFile<W: Write> {
+    w: W,
+    /// Bytes written to `w` so far, the position of the next record \[bytes\].
+    pos: u64,
+    /// CRC-32 of everything written before DataEnd.
+    data_crc: crc32fast::Hasher,
+    compression: ChunkCompression,
+    /// Uncompressed bytes at which a chunk is closed.
+    chunk_bytes: usize,
+    chunk: OpenChunk,
+    /// The compressed chunk, reused.
+    compressed: Vec<u8>,
+    zstd: Option<zstd::bulk::Compressor<'static>>,
+    schemas: Vec<Registered<(SchemaHeader, Vec<u8>)>>,
+    channels: Vec<Registered<Channel>>,
+    chunk_indexes: Vec<ChunkIndex>,
+    attachment_indexes: Vec<AttachmentIndex>,
+    metadata_indexes: Vec<MetadataIndex>,
+    message_counts: BTreeMap<u16, u64>,
+    bounds: Option<(u64, u64)>,
+}
+
+/// Serializes a binrw record body.
+fn body<T>(value: &T) -> Vec<u8>
+where
+    T: for<'a> binrw::BinWrite<Args<'a> = ()>,
+{
+    let mut c = Cursor::new(Vec::new());
+    binrw::BinWriterExt::write_le(&mut c, value).expect("a record serializes into memory");
+    c.into_inner()
+}
+
+impl<W: Write> McapFile<W> {
+    /// Starts the file: the magic and a Header (empty profile, this library's name).
+    pub fn new(w: W, compression: ChunkCompression, chunk_bytes: usize) -> io::Result<Self> {
+        let zstd = match compression {
+            ChunkCompression::Zstd(level) => Some(zstd::bulk::Compressor::new(level)?),
+            ChunkCompression::Lz4 => None,
+        };
+        let mut f = Self {
+            w,
+            pos: 0,
+            data_crc: crc32fast::Hasher::new(),
+            compression,
+            chunk_bytes,
+            chunk: OpenChunk {
+                records: Vec::with_capacity(chunk_bytes + 4096),
+                ..OpenChunk::default()
+            },
+            compressed: Vec::new(),
+            zstd,
+            schemas: Vec::new(),
+            channels: Vec::new(),
+            chunk_indexes: Vec::new(),
+            attachment_indexes: Vec::new(),
+            metadata_indexes: Vec::new(),
+            message_counts: BTreeMap::new(),
+            bounds: None,
+        };
+        f.raw(mcap::MAGIC)?;
+        let header = Header {
+            profile: String::new(),
+            library: concat!("rwsim/", env!("CARGO_PKG_VERSION")).into(),
+        };
+        f.record(op::HEADER, &[&body(&header)])?;
+        Ok(f)
+    }
+
+    /// Writes bytes to the file, counted and in the data section's CRC.
+    fn raw(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.w.write_all(bytes)?;
+        self.data_crc.update(bytes);
+        self.pos += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Writes a record: its opcode, the total length of `parts`, the parts.
+    fn record(&mut self, opcode: u8, parts: &[&[u8]]) -> io::Result<()> {
+        let len: usize = parts.iter().map(|p| p.len()).sum();
+        let mut head = [0u8; 9];
+        head[0] = opcode;
+        head[1..].copy_from_slice(&(len as u64).to_le_bytes());
+        self.raw(&head)?;
+        for p in parts {
+            self.raw(p)?;
+        }
+        Ok(())
+    }
+
+    /// Registers a schema (an identical one already registered keeps its id) and writes its
+    /// record. Ids count from 1 (0 is "no schema").
+    pub fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> io::Result<u16> {
+        if let Some(s) = self.schemas.iter().find(|s| {
+            s.record.0.name == name && s.record.0.encoding == encoding && s.record.1 == data
+        }) {
+            return Ok(s.id);
+        }
+        let id = self.schemas.len() as u16 + 1;
+        let header = SchemaHeader {
+            id,
+            name: name.into(),
+            encoding: encoding.into(),
+        };
+        self.schema_record(&header, data)?;
+        self.schemas.push(Registered {
+            id,
+            record: (header, data.to_vec()),
+        });
+        Ok(id)
+    }
+
+    fn schema_record(&mut self, header: &SchemaHeader, data: &[u8]) -> io::Result<()> {
+        let h = body(header);
+        let len = (data.len() as u32).to_le_bytes();
+        self.record(op::SCHEMA, &[&h, &len, data])
+    }
+
+    /// Registers a channel (an identical one already registered keeps its id) and writes its
+    /// record. Ids count from 1.
+    pub fn add_channel(
+        &mut self,
+        schema_id: u16,
+        topic: &str,
+        message_encoding: &str,
+        metadata: &BTreeMap<String, String>,
+    ) -> io::Result<u16> {
+        if let Some(c) = self.channels.iter().find(|c| {
+            c.record.schema_id == schema_id
+                && c.record.topic == topic
+                && c.record.message_encoding == message_encoding
+                && &c.record.metadata == metadata
+        }) {
+            return Ok(c.id);
+        }
+        let id = self.channels.len() as u16 + 1;
+        let channel = Channel {
+            id,
+            schema_id,
+            topic: topic.into(),
+            message_encoding: message_encoding.into(),
+            metadata: metadata.clone(),
+        };
+        self.record(op::CHANNEL, &[&body(&channel)])?;
+        self.channels.push(Registered {
+            id,
+            record: channel,
+        });
+        Ok(id)
+    }
+
+    /// Writes an attachment (its CRC-32 over log time to data) and keeps its index.
+    pub fn attach(
+        &mut self,
+        name: &str,
+        media_type: &str,
+        data: &[u8],
+        log_time: u64,
+        create_time: u64,
+    ) -> io::Result<()> {
+        self.close_chunk()?;
+        let offset = self.pos;
+        let h = body(&AttachmentHeader {
+            log_time,
+            create_time,
+            name: name.into(),
+            media_type: media_type.into(),
+        });
+        let len = (data.len() as u64).to_le_bytes();
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(&h);
+        crc.update(&len);
+        crc.update(data);
+        let crc = crc.finalize().to_le_bytes();
+        self.record(op::ATTACHMENT, &[&h, &len, data, &crc])?;
+        self.attachment_indexes.push(AttachmentIndex {
+            offset,
+            length: self.pos - offset,
+            log_time,
+            create_time,
+            data_size: data.len() as u64,
+            name: name.into(),
+            media_type: media_type.into(),
+        });
+        Ok(())
+    }
+
+    /// Writes a metadata record and keeps its index.
+    pub fn write_metadata(&mut self, metadata: &Metadata) -> io::Result<()> {
+        self.close_chunk()?;
+        let offset = self.pos;
+        self.record(op::METADATA, &[&body(metadata)])?;
+        self.metadata_indexes.push(MetadataIndex {
+            offset,
+            length: self.pos - offset,
+            name: metadata.name.clone(),
+        });
+        Ok(())
+    }
+
+    /// Appends a message record to the open chunk, which is closed, compressed, written and
+    /// flushed once it holds the chunk size.
+    pub fn write_message(
+        &mut self,
+        channel_id: u16,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        data: &[u8],
+    ) -> io::Result<()> {
+        debug_assert!(self.channels.iter().any(|c| c.id == channel_id));
+        let c = &mut self.chunk;
+        let offset = c.records.len() as u64;
+        let mut head = [0u8; MESSAGE_PREFIX];
+        head[0] = op::MESSAGE;
+        head[1..9].copy_from_slice(&((MESSAGE_PREFIX - 9 + data.len()) as u64).to_le_bytes());
+        head[9..11].copy_from_slice(&channel_id.to_le_bytes());
+        head[11..15].copy_from_slice(&sequence.to_le_bytes());
+        head[15..23].copy_from_slice(&log_time.to_le_bytes());
+        head[23..31].copy_from_slice(&publish_time.to_le_bytes());
+        c.records.extend_from_slice(&head);
+        c.records.extend_from_slice(data);
+        c.index
+            .entry(channel_id)
+            .or_default()
+            .push(MessageIndexEntry { log_time, offset });
+        c.bounds = Some(match c.bounds {
+            None => (log_time, log_time),
+            Some((a, b)) => (a.min(log_time), b.max(log_time)),
+        });
+        *self.message_counts.entry(channel_id).or_insert(0) += 1;
+        if c.records.len() >= self.chunk_bytes {
+            self.close_chunk()?;
+            self.w.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Compresses and writes the open chunk (if it holds a message) and its message indexes.
+    fn close_chunk(&mut self) -> io::Result<()> {
+        let Some((start, end)) = self.chunk.bounds else {
+            return Ok(());
+        };
+        let chunk = std::mem::take(&mut self.chunk);
+        let uncompressed_crc = crc32fast::hash(&chunk.records);
+        self.compressed.clear();
+        match self.compression {
+            ChunkCompression::Zstd(_) => {
+                let z = self.zstd.as_mut().expect("a zstd context");
+                self.compressed
+                    .reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
+                z.compress_to_buffer(&chunk.records, &mut self.compressed)?;
+            }
+            ChunkCompression::Lz4 => {
+                let out = std::mem::take(&mut self.compressed);
+                let mut e = lz4::EncoderBuilder::new()
+                    .level(0)
+                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
+                    .build(out)?;
+                e.write_all(&chunk.records)?;
+                let (out, r) = e.finish();
+                r?;
+                self.compressed = out;
+            }
+        }
+        let compression = self.compression.name();
+        let chunk_start = self.pos;
+        let mut head = Vec::with_capacity(64);
+        head.extend_from_slice(&start.to_le_bytes());
+        head.extend_from_slice(&end.to_le_bytes());
+        head.extend_from_slice(&(chunk.records.len() as u64).to_le_bytes());
+        head.extend_from_slice(&uncompressed_crc.to_le_bytes());
+        head.extend_from_slice(&(compression.len() as u32).to_le_bytes());
+        head.extend_from_slice(compression.as_bytes());
+        head.extend_from_slice(&(self.compressed.len() as u64).to_le_bytes());
+        let compressed = std::mem::take(&mut self.compressed);
+        self.record(op::CHUNK, &[&head, &compressed])?;
+        let chunk_length = self.pos - chunk_start;
+        let index_start = self.pos;
+        let mut offsets = BTreeMap::new();
+        for (channel_id, records) in chunk.index {
+            offsets.insert(channel_id, self.pos);
+            let index = MessageIndex {
+                channel_id,
+                records,
+            };
+            self.record(op::MESSAGE_INDEX, &[&body(&index)])?;
+        }
+        self.chunk_indexes.push(ChunkIndex {
+            message_start_time: start,
+            message_end_time: end,
+            chunk_start_offset: chunk_start,
+            chunk_length,
+            message_index_offsets: offsets,
+            message_index_length: self.pos - index_start,
+            compression: compression.into(),
+            compressed_size: compressed.len() as u64,
+            uncompressed_size: chunk.records.len() as u64,
+        });
+        self.bounds = Some(match self.bounds {
+            None => (start, end),
+            Some((a, b)) => (a.min(start), b.max(end)),
+        });
+        self.compressed = compressed;
+        // The chunk's buffer is reused for the next one.
+        let mut records = chunk.records;
+        records.clear();
+        self.chunk.records = records;
+        Ok(())
+    }
+
+    /// Closes the open chunk and flushes everything written to the file.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.close_chunk()?;
+        self.w.flush()
+    }
+
+    /// Closes the open chunk, writes DataEnd, the summary, the Footer and the magic, flushes,
+    /// and gives the file back.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.close_chunk()?;
+        let crc = std::mem::replace(&mut self.data_crc, crc32fast::Hasher::new()).finalize();
+        self.record(
+            op::DATA_END,
+            &[&body(&DataEnd {
+                data_section_crc: crc,
+            })],
+        )?;
+        // The summary's CRC runs from its start through the Footer's summary offset.
+        self.data_crc = crc32fast::Hasher::new();
+        let summary_start = self.pos;
+        let mut groups: Vec<SummaryOffset> = Vec::new();
+        let mut group = |f: &mut Self, opcode: u8, start: u64| {
+            if f.pos > start {
+                groups.push(SummaryOffset {
+                    group_opcode: opcode,
+                    group_start: start,
+                    group_length: f.pos - start,
+                });
+            }
+        };
+        let start = self.pos;
+        let schemas = std::mem::take(&mut self.schemas);
+        for s in &schemas {
+            self.schema_record(&s.record.0, &s.record.1)?;
+        }
+        group(&mut self, op::SCHEMA, start);
+        let start = self.pos;
+        let channels = std::mem::take(&mut self.channels);
+        for c in &channels {
+            self.record(op::CHANNEL, &[&body(&c.record)])?;
+        }
+        group(&mut self, op::CHANNEL, start);
+        let start = self.pos;
+        let (message_start_time, message_end_time) = self.bounds.unwrap_or((0, 0));
+        let stats = Statistics {
+            message_count: self.message_counts.values().sum(),
+            schema_count: schemas.len() as u16,
+            channel_count: channels.len() as u32,
+            attachment_count: self.attachment_indexes.len() as u32,
+            metadata_count: self.metadata_indexes.len() as u32,
+            chunk_count: self.chunk_indexes.len() as u32,
+            message_start_time,
+            message_end_time,
+            channel_message_counts: std::mem::take(&mut self.message_counts),
+        };
+        self.record(op::STATISTICS, &[&body(&stats)])?;
+        group(&mut self, op::STATISTICS, start);
+        for (opcode, records) in [
+            (
+                op::CHUNK_INDEX,
+                std::mem::take(&mut self.chunk_indexes)
+                    .iter()
+                    .map(body)
+                    .collect::<Vec<_>>(),
+            ),
+            (
+                op::ATTACHMENT_INDEX,
+                std::mem::take(&mut self.attachment_indexes)
+                    .iter()
+                    .map(body)
+                    .collect(),
+            ),
+            (
+                op::METADATA_INDEX,
+                std::mem::take(&mut self.metadata_indexes)
+                    .iter()
+                    .map(body)
+                    .collect(),
+            ),
+        ] {
+            let start = self.pos;
+            for r in &records {
+                self.record(opcode, &[r])?;
+            }
+            group(&mut self, opcode, start);
+        }
+        let summary_offset_start = self.pos;
+        for g in &groups {
+            self.record(op::SUMMARY_OFFSET, &[&body(g)])?;
+        }
+        let mut footer = Vec::with_capacity(20);
+        footer.extend_from_slice(&summary_start.to_le_bytes());
+        footer.extend_from_slice(&summary_offset_start.to_le_bytes());
+        // The CRC covers the Footer's opcode, length and both offsets.
+        let mut head = [0u8; 9];
+        head[0] = op::FOOTER;
+        head[1..].copy_from_slice(&20u64.to_le_bytes());
+        self.raw(&head)?;
+        self.raw(&footer)?;
+        let crc = self.data_crc.clone().finalize();
+        self.raw(&crc.to_le_bytes())?;
+        self.raw(mcap::MAGIC)?;
+        self.w.flush()?;
+        Ok(self.w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Messages as (channel id, log time \[ns\], data).
+    type Sent = Vec<(u16, u64, Vec<u8>)>;
+
+    /// A file of three channels (two sharing a schema, one registered twice), an attachment,
+    /// metadata and 5 000 messages in chunks of 4 KiB, written with zstd or lz4.
+    fn sample(compression: ChunkCompression) -> (Vec<u8>, Sent) {
+        let mut f = McapFile::new(Vec::new(), compression, 4096).unwrap();
+        let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
+        assert_eq!(f.add_schema("s", "jsonschema", b"{}").unwrap(), s);
+        let none = BTreeMap::new();
+        let a = f.add_channel(s, "/a", "json", &none).unwrap();
+        let b = f.add_channel(s, "/b", "json", &none).unwrap();
+        assert_eq!(f.add_channel(s, "/a", "json", &none).unwrap(), a);
+        f.attach("scenario.toml", "application/toml", b"x = 1", 0, 0)
+            .unwrap();
+        let mut sent = Vec::new();
+        for k in 0..5000u64 {
+            let ch = if k % 3 == 0 { b } else { a };
+            let data = format!("{{\"k\": {k}}}").into_bytes();
+            f.write_message(ch, k as u32 + 1, 1000 * k, 1000 * k, &data)
+                .unwrap();
+            sent.push((ch, 1000 * k, data));
+        }
+        let late = f
+            .add_schema("late", "jsonschema", b"{\"type\": \"object\"}")
+            .unwrap();
+        let c = f.add_channel(late, "/c", "json", &none).unwrap();
+        f.write_message(c, 1, 5_000_000, 5_000_000, b"{}").unwrap();
+        sent.push((c, 5_000_000, b"{}".to_vec()));
+        f.write_metadata(&Metadata {
+            name: "rwsim".into(),
+            metadata: [("k".to_string(), "v".to_string())].into(),
+        })
+        .unwrap();
+        (f.finish().unwrap(), sent)
+    }
+
+    /// What the mcap crate's reader (its own parser, CRCs checked) finds in the file: every
+    /// message in order on its channel, the summary's statistics and indexes, each message
+    /// index pointing at its message in the decompressed chunk, the attachment (its CRC) and
+    /// the metadata.
+    #[test]
+    fn the_mcap_crates_reader_reads_back_what_was_written() {
+        for compression in [ChunkCompression::Zstd(1), ChunkCompression::Lz4] {
+            let (bytes, sent) = sample(compression);
+            let got: Sent = mcap::MessageStream::new(&bytes)
+                .unwrap()
+                .map(|m| {
+                    let m = m.unwrap();
+                    (m.channel.id, m.log_time, m.data.into_owned())
+                })
+                .collect();
+            assert_eq!(got, sent, "{compression:?}");
+            let s = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+            let st = s.stats.as_ref().unwrap();
+            assert_eq!(st.message_count, sent.len() as u64);
+            assert_eq!((st.schema_count, st.channel_count), (2, 3));
+            assert_eq!((st.attachment_count, st.metadata_count), (1, 1));
+            assert_eq!(st.chunk_count as usize, s.chunk_indexes.len());
+            assert!(s.chunk_indexes.len() > 10, "{}", s.chunk_indexes.len());
+            assert_eq!((st.message_start_time, st.message_end_time), (0, 5_000_000));
+            assert_eq!(s.channels[&3].topic, "/c");
+            let mut indexed = 0;
+            for ci in &s.chunk_indexes {
+                assert_eq!(ci.compression, compression.name());
+                for (ch, entries) in s.read_message_indexes(&bytes, ci).unwrap() {
+                    for e in entries {
+                        let m = s.seek_message(&bytes, ci, &e).unwrap();
+                        assert_eq!((m.channel.id, m.log_time), (ch.id, e.log_time));
+                        indexed += 1;
+                    }
+                }
+            }
+            assert_eq!(indexed, sent.len());
+            let a = mcap::read::attachment(&bytes, &s.attachment_indexes[0]).unwrap();
+            assert_eq!(
+                (a.name.as_str(), &a.data[..]),
+                ("scenario.toml", &b"x = 1"[..])
+            );
+            let m = mcap::read::metadata(&bytes, &s.metadata_indexes[0]).unwrap();
+            assert_eq!(m.metadata["k"], "v");
+        }
+    }
+
+    /// A file cut after any of its flushed chunks (a killed run) streams up to that chunk:
+    /// every chunk reaches the writer whole, with its true lengths.
+    #[test]
+    fn a_file_cut_after_a_flushed_chunk_streams_its_messages() {
+        /// Keeps what was written at each flush.
+        #[derive(Default)]
+        struct Flushes {
+            bytes: Vec<u8>,
+            at: Vec<usize>,
+        }
+        impl Write for Flushes {
+            fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+                self.bytes.extend_from_slice(b);
+                Ok(b.len())
+            }
+            fn flush(&mut self) -> io::Result<()> {
+                self.at.push(self.bytes.len());
+                Ok(())
+            }
+        }
+        let mut f = McapFile::new(Flushes::default(), ChunkCompression::Zstd(1), 4096).unwrap();
+        let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
+        let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
+        for k in 0..3000u64 {
+            f.write_message(a, k as u32 + 1, k, k, format!("{k:08}").as_bytes())
+                .unwrap();
+        }
+        let out = f.finish().unwrap();
+        assert!(out.at.len() > 5);
+        let mut last = 0;
+        for &cut in &out.at[..out.at.len() - 1] {
+            let n = mcap::MessageStream::new_with_options(
+                &out.bytes[..cut],
+                mcap::read::Options::IgnoreEndMagic.into(),
+            )
+            .unwrap()
+            .take_while(|m| m.is_ok())
+            .count();
+            assert!(n > last, "cut at {cut}: {n} messages");
+            last = n;
+        }
+    }
+}
