@@ -328,8 +328,9 @@ impl RecordingSpec {
 /// sampled at the sound's rate for its analyses, the recording thinned to about this.
 pub const AUDIO_RECORDING_RATE_HZ: f64 = 4000.0;
 
-/// Recording bytes per sample of `/state`, `/contact` and `/excitation` (zstd), measured on the
-/// default run (610 kB for 2593 samples with its events).
+/// Recording bytes per sample of `/state`, `/contact` and `/excitation` (zstd), an upper end of
+/// the default run's (610 kB for 2593 samples with its events through the mcap crate's writer,
+/// 557 kB, 215 bytes a sample, with the chunks assembled in memory).
 pub const BYTES_PER_SAMPLE: f64 = 250.0;
 
 /// Integrator steps per excitation period, the upper end measured (110-250).
