@@ -163,11 +163,11 @@ pub struct Analysis {
     pub liftoff_periods: f64,
     /// `rwsim liftoff`: relative width at which the onset search stops.
     pub liftoff_tolerance: f64,
-    /// `rwsim liftoff`: relative tolerance of the onset trials (the distortion runs use
-    /// `transient.rtol`); 1e-6 resolves the contact force far below the 0.1 % of the onset.
+    /// `rwsim liftoff`: relative tolerance of the onset trials and of their continuations over
+    /// the distortion window; 1e-6 resolves the contact force far below the 0.1 % of the onset.
     pub liftoff_rtol: f64,
-    /// `rwsim liftoff`: displacement tolerance of the onset trials \[m\] (1e-13 m leaves an
-    /// error of the contact force of about 1e-10 N).
+    /// `rwsim liftoff`: displacement tolerance of the onset trials and their continuations
+    /// \[m\] (1e-13 m leaves an error of the contact force of about 1e-10 N).
     pub liftoff_atol_m: f64,
     /// The yardstick y_s,n of the equivalent levels L_eq and L_eq,max (Eq. 14, 26).
     pub l_eq_reference: LEqReference,
