@@ -145,21 +145,33 @@ pub enum Excitation {
     Sampled(Sampled),
 }
 
-/// The phasors of one integration's ramped sine: its sine and its ramp's.
+/// The phasors of one integration's ramped sine: its sine and its ramp's, and the last force
+/// given (the driver asks again at the same time: a step's last stage, then its root
+/// functions there; a sample, then its contact force; about a quarter of the calls).
 #[derive(Debug, Clone, Default)]
 pub struct Phasors {
     sine: Phasor,
     ramp: Phasor,
+    /// (t \[s\], F_e \[N\]) of the last call.
+    last: std::cell::Cell<Option<(f64, f64)>>,
 }
 
 impl Excitation {
     /// F_e(t) \[N\] during an integration that owns `p`: a ramped sine from its phasors (the
-    /// same force within the rounding of its angle), the others as [`Self::force_n`].
+    /// same force within the rounding of its angle), the others as [`Self::force_n`]; a call
+    /// at the time of the previous one returns its force.
     pub fn force_n_with(&self, t_s: f64, p: &Phasors) -> f64 {
-        match self {
+        if let Some((t, f)) = p.last.get() {
+            if t == t_s {
+                return f;
+            }
+        }
+        let f = match self {
             Self::Sine(s) => s.force_n_with(t_s, p),
             _ => self.force_n(t_s),
-        }
+        };
+        p.last.set(Some((t_s, f)));
+        f
     }
 
     /// F_e(t) \[N\].
@@ -254,6 +266,22 @@ mod tests {
         }
         // Closed form at the end of the sweep: 2 pi T (f0 + f1) / 2.
         assert!((c.phase_rad(0.5) - 2.0 * PI * 0.5 * 600.0).abs() < 1e-9);
+    }
+
+    /// The phasors' memo of the last call serves only that time: a sequence with repeats and
+    /// returns agrees with the direct sine at every call.
+    #[test]
+    fn repeated_and_returning_times_give_the_direct_force() {
+        let e = Excitation::Sine(RampedSine {
+            amplitude_n: 1e-3,
+            frequency_hz: 1000.0,
+            ramp_periods: 2.0,
+        });
+        let p = Phasors::default();
+        for t in [1e-3, 2.5e-3, 2.5e-3, 1e-3, 1e-3, 0.0123, 2.5e-3, 0.0123] {
+            let direct = e.force_n(t);
+            assert!((e.force_n_with(t, &p) - direct).abs() <= 1e-15, "{t}");
+        }
     }
 
     #[test]
