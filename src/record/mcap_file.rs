@@ -185,18 +185,12 @@ impl<W: Write> McapFile<W> {
             name: name.into(),
             encoding: encoding.into(),
         };
-        self.schema_record(&header, data)?;
+        self.record(op::SCHEMA, &[&schema_body(&header, data)])?;
         self.schemas.push(Registered {
             id,
             record: (header, data.to_vec()),
         });
         Ok(id)
-    }
-
-    fn schema_record(&mut self, header: &SchemaHeader, data: &[u8]) -> io::Result<()> {
-        let h = body(header);
-        let len = (data.len() as u32).to_le_bytes();
-        self.record(op::SCHEMA, &[&h, &len, data])
     }
 
     /// Registers a channel (an identical one already registered keeps its id) and writes its
@@ -409,37 +403,41 @@ impl<W: Write> McapFile<W> {
                 data_section_crc: crc,
             })],
         )?;
-        // The summary's CRC runs from its start through the Footer's summary offset.
+        // From here `data_crc` is the summary's CRC: from its start through the Footer's
+        // summary offset.
         self.data_crc = crc32fast::Hasher::new();
         let summary_start = self.pos;
-        let mut groups: Vec<SummaryOffset> = Vec::new();
-        let mut group = |f: &mut Self, opcode: u8, start: u64| {
-            if f.pos > start {
-                groups.push(SummaryOffset {
+        let mut offsets = Vec::new();
+        for (opcode, bodies) in self.summary_groups() {
+            let start = self.pos;
+            for b in &bodies {
+                self.record(opcode, &[b])?;
+            }
+            if self.pos > start {
+                offsets.push(SummaryOffset {
                     group_opcode: opcode,
                     group_start: start,
-                    group_length: f.pos - start,
+                    group_length: self.pos - start,
                 });
             }
-        };
-        let start = self.pos;
-        let schemas = std::mem::take(&mut self.schemas);
-        for s in &schemas {
-            self.schema_record(&s.record.0, &s.record.1)?;
         }
-        group(&mut self, op::SCHEMA, start);
-        let start = self.pos;
-        let channels = std::mem::take(&mut self.channels);
-        for c in &channels {
-            self.record(op::CHANNEL, &[&body(&c.record)])?;
+        let summary_offset_start = self.pos;
+        for g in &offsets {
+            self.record(op::SUMMARY_OFFSET, &[&body(g)])?;
         }
-        group(&mut self, op::CHANNEL, start);
-        let start = self.pos;
+        self.footer(summary_start, summary_offset_start)?;
+        self.w.flush()?;
+        Ok(self.w)
+    }
+
+    /// The summary's groups in the spec's order, each record's body serialized: schemas,
+    /// channels, statistics, chunk indexes, attachment indexes, metadata indexes.
+    fn summary_groups(&mut self) -> Vec<(u8, Vec<Vec<u8>>)> {
         let (message_start_time, message_end_time) = self.bounds.unwrap_or((0, 0));
         let stats = Statistics {
             message_count: self.message_counts.values().sum(),
-            schema_count: schemas.len() as u16,
-            channel_count: channels.len() as u32,
+            schema_count: self.schemas.len() as u16,
+            channel_count: self.channels.len() as u32,
             attachment_count: self.attachment_indexes.len() as u32,
             metadata_count: self.metadata_indexes.len() as u32,
             chunk_count: self.chunk_indexes.len() as u32,
@@ -447,56 +445,54 @@ impl<W: Write> McapFile<W> {
             message_end_time,
             channel_message_counts: std::mem::take(&mut self.message_counts),
         };
-        self.record(op::STATISTICS, &[&body(&stats)])?;
-        group(&mut self, op::STATISTICS, start);
-        for (opcode, records) in [
+        vec![
             (
-                op::CHUNK_INDEX,
-                std::mem::take(&mut self.chunk_indexes)
+                op::SCHEMA,
+                self.schemas
                     .iter()
-                    .map(body)
-                    .collect::<Vec<_>>(),
-            ),
-            (
-                op::ATTACHMENT_INDEX,
-                std::mem::take(&mut self.attachment_indexes)
-                    .iter()
-                    .map(body)
+                    .map(|s| schema_body(&s.record.0, &s.record.1))
                     .collect(),
             ),
             (
-                op::METADATA_INDEX,
-                std::mem::take(&mut self.metadata_indexes)
-                    .iter()
-                    .map(body)
-                    .collect(),
+                op::CHANNEL,
+                self.channels.iter().map(|c| body(&c.record)).collect(),
             ),
-        ] {
-            let start = self.pos;
-            for r in &records {
-                self.record(opcode, &[r])?;
-            }
-            group(&mut self, opcode, start);
-        }
-        let summary_offset_start = self.pos;
-        for g in &groups {
-            self.record(op::SUMMARY_OFFSET, &[&body(g)])?;
-        }
-        let mut footer = Vec::with_capacity(20);
-        footer.extend_from_slice(&summary_start.to_le_bytes());
-        footer.extend_from_slice(&summary_offset_start.to_le_bytes());
-        // The CRC covers the Footer's opcode, length and both offsets.
-        let mut head = [0u8; 9];
+            (op::STATISTICS, vec![body(&stats)]),
+            (op::CHUNK_INDEX, bodies(&self.chunk_indexes)),
+            (op::ATTACHMENT_INDEX, bodies(&self.attachment_indexes)),
+            (op::METADATA_INDEX, bodies(&self.metadata_indexes)),
+        ]
+    }
+
+    /// The Footer (the summary's start, its offsets' start, and the summary's CRC, which
+    /// covers the Footer's opcode, length and both offsets) and the closing magic.
+    fn footer(&mut self, summary_start: u64, summary_offset_start: u64) -> io::Result<()> {
+        let mut head = [0u8; 25];
         head[0] = op::FOOTER;
-        head[1..].copy_from_slice(&20u64.to_le_bytes());
+        head[1..9].copy_from_slice(&20u64.to_le_bytes());
+        head[9..17].copy_from_slice(&summary_start.to_le_bytes());
+        head[17..25].copy_from_slice(&summary_offset_start.to_le_bytes());
         self.raw(&head)?;
-        self.raw(&footer)?;
         let crc = self.data_crc.clone().finalize();
         self.raw(&crc.to_le_bytes())?;
-        self.raw(mcap::MAGIC)?;
-        self.w.flush()?;
-        Ok(self.w)
+        self.raw(mcap::MAGIC)
     }
+}
+
+/// Each record's body serialized.
+fn bodies<T>(records: &[T]) -> Vec<Vec<u8>>
+where
+    T: for<'a> binrw::BinWrite<Args<'a> = ()>,
+{
+    records.iter().map(body).collect()
+}
+
+/// A Schema record's body: its header, then its data with a u32 length.
+fn schema_body(header: &SchemaHeader, data: &[u8]) -> Vec<u8> {
+    let mut b = body(header);
+    b.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    b.extend_from_slice(data);
+    b
 }
 
 #[cfg(test)]
@@ -585,6 +581,29 @@ mod tests {
             let m = mcap::read::metadata(&bytes, &s.metadata_indexes[0]).unwrap();
             assert_eq!(m.metadata["k"], "v");
         }
+    }
+
+    /// The data section's CRC (DataEnd: every byte before it, the magic included) and the
+    /// summary's (the Footer: from the summary's start through the Footer's second offset),
+    /// recomputed over the byte ranges the spec names.
+    #[test]
+    fn the_data_and_summary_crcs_cover_what_the_spec_says() {
+        let (bytes, _) = sample(ChunkCompression::Zstd(1));
+        let n = bytes.len();
+        let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
+        let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
+        // The Footer: opcode, length 20, summary start, summary offset start, CRC; the magic.
+        let footer = n - 8 - 29;
+        assert_eq!((bytes[footer], u64_at(footer + 1)), (op::FOOTER, 20));
+        let summary_start = u64_at(footer + 9) as usize;
+        assert_eq!(
+            u32_at(footer + 25),
+            crc32fast::hash(&bytes[summary_start..footer + 25])
+        );
+        // DataEnd is the record just before the summary: opcode, length 4, CRC.
+        let data_end = summary_start - 13;
+        assert_eq!((bytes[data_end], u64_at(data_end + 1)), (op::DATA_END, 4));
+        assert_eq!(u32_at(data_end + 9), crc32fast::hash(&bytes[..data_end]));
     }
 
     /// A file cut after any of its flushed chunks (a killed run) streams up to that chunk:
