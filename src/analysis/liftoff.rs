@@ -201,6 +201,31 @@ fn distortion_run(
     Ok((thd, fresh))
 }
 
+/// THD of y_s \[%\] just below and just above the onset (None where not measurable).
+type EndsThd = (Option<f64>, Option<f64>);
+
+/// The THD of y_s \[%\] just below and just above the onset: the held trials at the bracket's
+/// ends (`held`: each trial's amplitude and resume state) continued with the contact
+/// unilateral over the distortion window; with the number of runs from the start that an end
+/// whose trial could not be continued took.
+fn distortion_at_ends(
+    case: &Case,
+    tm: &TimeModel,
+    x: &ExcitationSpec,
+    (lo, hi): Bracket,
+    held: &[(f64, Option<super::onset::Resume>)],
+    interrupt: Interrupt<'_>,
+) -> Result<(EndsThd, usize), TrialStop> {
+    let x_long = continuation_of(x);
+    let resume_at = |amp: f64| held.iter().rev().find(|(a, _)| *a == amp).and_then(|h| h.1);
+    let (below, fresh_lo) = distortion_run(case, tm, &x_long, lo, resume_at(lo), interrupt)?;
+    let (above, fresh_hi) = distortion_run(case, tm, &x_long, hi, resume_at(hi), interrupt)?;
+    Ok((
+        (below, above),
+        usize::from(fresh_lo) + usize::from(fresh_hi),
+    ))
+}
+
 /// The sine of a distortion run that continues a held trial of `x` (ramp, then
 /// `analysis.liftoff_periods` periods): its last `DISTORTION_PERIODS` whole periods begin at
 /// or after the trial's end and at least `SETTLE_PERIODS` after the ramp.
@@ -280,15 +305,9 @@ pub fn onset_with(
             ))
         })?;
     let onset_n = 0.5 * (lo + hi);
-    // Distortion of the settled response at both ends of the bracket: the held trials there
-    // continued with the contact unilateral.
-    let x_long = continuation_of(&x);
-    let resume_at = |amp: f64| held.iter().rev().find(|(a, _)| *a == amp).and_then(|h| h.1);
-    let (below, fresh_lo) =
-        distortion_run(case, &tm, &x_long, lo, resume_at(lo), interrupt).map_err(stopped)?;
-    let (above, fresh_hi) =
-        distortion_run(case, &tm, &x_long, hi, resume_at(hi), interrupt).map_err(stopped)?;
-    trials += usize::from(fresh_lo) + usize::from(fresh_hi);
+    let ((below, above), fresh) =
+        distortion_at_ends(case, &tm, &x, (lo, hi), &held, interrupt).map_err(stopped)?;
+    trials += fresh;
     Ok(LiftoffPoint {
         index,
         label: case.label.clone(),
