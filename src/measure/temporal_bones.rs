@@ -85,18 +85,7 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Bone>, String> {
         .headers()
         .map_err(|e| format!("{file}: header: {e}"))?
         .clone();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| format!("{file}: no column `{name}` (the header must name Specimen, Freq_x, Mag_y and Phase_y)"))
-    };
-    let (c_s, c_f, c_m, c_p) = (
-        col("Specimen")?,
-        col("Freq_x")?,
-        col("Mag_y")?,
-        col("Phase_y")?,
-    );
+    let cols = columns(file, &header)?;
     let mut bones: Vec<Bone> = Vec::new();
     let mut cycles: Vec<Vec<f64>> = Vec::new();
     for (k, rec) in rd.records().enumerate() {
@@ -105,45 +94,12 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Bone>, String> {
         }
         let rec = rec.map_err(|e| format!("{file}: {e}"))?;
         let line = rec.position().map_or(0, csv::Position::line);
-        let num = |c: usize, name: &str, ok: &dyn Fn(f64) -> bool, allowed: &str| {
-            let cell = rec.get(c).unwrap_or("");
-            cell.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite() && ok(*v))
-                .ok_or_else(|| {
-                    let shown: String = cell.chars().take(40).collect();
-                    format!("{file}:{line}: column `{name}`: `{shown}` is not {allowed}")
-                })
-        };
-        let f = num(
-            c_f,
-            "Freq_x",
-            &|v| v > 0.0 && v <= 1e6,
-            "a frequency in (0, 1e6] Hz",
-        )?;
-        let m = num(
-            c_m,
-            "Mag_y",
-            &|v| (1e-100..=1e100).contains(&v),
-            "a magnitude in [1e-100, 1e100] mm/s/Pa",
-        )?;
-        let p = num(
-            c_p,
-            "Phase_y",
-            &|v| v.abs() <= 1e4,
-            "a phase in [-1e4, 1e4] cycles",
-        )?;
-        let name = rec
-            .get(c_s)
-            .unwrap_or("")
-            .chars()
-            .take(64)
-            .collect::<String>();
-        let i = match bones.iter().position(|b| b.specimen == name) {
+        let Row { specimen, f, m, p } = row(file, line, &rec, cols)?;
+        let i = match bones.iter().position(|b| b.specimen == specimen) {
             Some(i) => i,
             None => {
                 bones.push(Bone {
-                    specimen: name,
+                    specimen,
                     freq_hz: Vec::new(),
                     magnitude: Vec::new(),
                     phase_deg: Vec::new(),
@@ -169,6 +125,68 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Bone>, String> {
         b.phase_deg = unwrap_cycles(c).iter().map(|p| 360.0 * p).collect();
     }
     Ok(bones)
+}
+
+/// The positions of the columns Specimen, Freq_x, Mag_y and Phase_y in `header`.
+fn columns(file: &str, header: &csv::StringRecord) -> Result<[usize; 4], String> {
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("{file}: no column `{name}` (the header must name Specimen, Freq_x, Mag_y and Phase_y)"))
+    };
+    Ok([
+        col("Specimen")?,
+        col("Freq_x")?,
+        col("Mag_y")?,
+        col("Phase_y")?,
+    ])
+}
+
+/// One row: the specimen's name (at most 64 characters), the frequency \[Hz\], |V_s/P_ec| as
+/// given \[mm/s/Pa\] and the phase \[cycles\].
+struct Row {
+    specimen: String,
+    f: f64,
+    m: f64,
+    p: f64,
+}
+
+/// The row `rec` at `line`, each number finite and in its range (else the error names the
+/// file, the line, the column and what is allowed).
+fn row(file: &str, line: u64, rec: &csv::StringRecord, cols: [usize; 4]) -> Result<Row, String> {
+    let [c_s, c_f, c_m, c_p] = cols;
+    let num = |c: usize, name: &str, ok: &dyn Fn(f64) -> bool, allowed: &str| {
+        let cell = rec.get(c).unwrap_or("");
+        cell.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && ok(*v))
+            .ok_or_else(|| {
+                let shown: String = cell.chars().take(40).collect();
+                format!("{file}:{line}: column `{name}`: `{shown}` is not {allowed}")
+            })
+    };
+    Ok(Row {
+        f: num(
+            c_f,
+            "Freq_x",
+            &|v| v > 0.0 && v <= 1e6,
+            "a frequency in (0, 1e6] Hz",
+        )?,
+        m: num(
+            c_m,
+            "Mag_y",
+            &|v| (1e-100..=1e100).contains(&v),
+            "a magnitude in [1e-100, 1e100] mm/s/Pa",
+        )?,
+        p: num(
+            c_p,
+            "Phase_y",
+            &|v| v.abs() <= 1e4,
+            "a phase in [-1e4, 1e4] cycles",
+        )?,
+        specimen: rec.get(c_s).unwrap_or("").chars().take(64).collect(),
+    })
 }
 
 /// The shipped bones ([`SHIPPED`]).
