@@ -2,7 +2,7 @@
 //! written a finished chunk at a time ([`Committed`]), so that a killed run leaves a file that
 //! readers can read up to its last chunk.
 
-use super::mcap_file::{ChunkCompression, McapFile};
+use super::mcap_file::McapFile;
 use crate::files::FileError;
 use std::fs::File;
 use std::io::Write;
@@ -68,7 +68,7 @@ pub(super) fn open_writer(path: &std::path::Path) -> Result<McapFile<Committed<F
             .map_err(|x| FileError::io(path, "cannot create its folder", &x))?;
     }
     let f = open_for_recording(path)?;
-    McapFile::new(Committed::new(f), ChunkCompression::Zstd(1), CHUNK_BYTES)
+    McapFile::new(Committed::new(f), 1, CHUNK_BYTES)
         .map_err(|x| FileError::failed(path, with_sources(&x)))
 }
 

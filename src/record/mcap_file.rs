@@ -45,29 +45,8 @@ mod op {
 /// log time 8, publish time 8.
 const MESSAGE_PREFIX: usize = 1 + 8 + 2 + 4 + 8 + 8;
 
-/// How the chunks are compressed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ChunkCompression {
-    /// zstd at a level (1: its fastest standard level).
-    Zstd(i32),
-    /// lz4 frames.
-    Lz4,
-}
-
-impl ChunkCompression {
-    fn name(self) -> &'static str {
-        match self {
-            Self::Zstd(_) => "zstd",
-            Self::Lz4 => "lz4",
-        }
-    }
-}
-
-/// A schema or a channel as registered (to find a repeated one and for the summary).
-struct Registered<T> {
-    id: u16,
-    record: T,
-}
+/// The chunks' compression (MCAP's name for zstd).
+const COMPRESSION: &str = "zstd";
 
 /// The chunk being assembled.
 #[derive(Default)]
@@ -88,20 +67,20 @@ pub struct McapFile<W: Write> {
     pos: u64,
     /// CRC-32 of everything written before DataEnd.
     data_crc: crc32fast::Hasher,
-    compression: ChunkCompression,
     /// Uncompressed bytes at which a chunk is closed.
     chunk_bytes: usize,
     chunk: OpenChunk,
     /// The compressed chunk, reused.
     compressed: Vec<u8>,
-    zstd: Option<zstd::bulk::Compressor<'static>>,
-    schemas: Vec<Registered<(SchemaHeader, Vec<u8>)>>,
-    channels: Vec<Registered<Channel>>,
+    zstd: zstd::bulk::Compressor<'static>,
+    /// The schemas with their data, in id order (id = position + 1).
+    schemas: Vec<(SchemaHeader, Vec<u8>)>,
+    /// The channels, in id order (id = position + 1).
+    channels: Vec<Channel>,
     chunk_indexes: Vec<ChunkIndex>,
     attachment_indexes: Vec<AttachmentIndex>,
     metadata_indexes: Vec<MetadataIndex>,
     message_counts: BTreeMap<u16, u64>,
-    bounds: Option<(u64, u64)>,
 }
 
 /// Serializes a binrw record body.
@@ -115,31 +94,26 @@ where
 }
 
 impl<W: Write> McapFile<W> {
-    /// Starts the file: the magic and a Header (empty profile, this library's name).
-    pub fn new(w: W, compression: ChunkCompression, chunk_bytes: usize) -> io::Result<Self> {
-        let zstd = match compression {
-            ChunkCompression::Zstd(level) => Some(zstd::bulk::Compressor::new(level)?),
-            ChunkCompression::Lz4 => None,
-        };
+    /// Starts the file: the magic and a Header (empty profile, this library's name); chunks
+    /// of `chunk_bytes` compressed by zstd at `zstd_level`.
+    pub fn new(w: W, zstd_level: i32, chunk_bytes: usize) -> io::Result<Self> {
         let mut f = Self {
             w,
             pos: 0,
             data_crc: crc32fast::Hasher::new(),
-            compression,
             chunk_bytes,
             chunk: OpenChunk {
                 records: Vec::with_capacity(chunk_bytes + 4096),
                 ..OpenChunk::default()
             },
             compressed: Vec::new(),
-            zstd,
+            zstd: zstd::bulk::Compressor::new(zstd_level)?,
             schemas: Vec::new(),
             channels: Vec::new(),
             chunk_indexes: Vec::new(),
             attachment_indexes: Vec::new(),
             metadata_indexes: Vec::new(),
             message_counts: BTreeMap::new(),
-            bounds: None,
         };
         f.raw(mcap::MAGIC)?;
         let header = Header {
@@ -174,10 +148,12 @@ impl<W: Write> McapFile<W> {
     /// Registers a schema (an identical one already registered keeps its id) and writes its
     /// record. Ids count from 1 (0 is "no schema").
     pub fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> io::Result<u16> {
-        if let Some(s) = self.schemas.iter().find(|s| {
-            s.record.0.name == name && s.record.0.encoding == encoding && s.record.1 == data
-        }) {
-            return Ok(s.id);
+        if let Some((h, _)) = self
+            .schemas
+            .iter()
+            .find(|(h, d)| h.name == name && h.encoding == encoding && d == data)
+        {
+            return Ok(h.id);
         }
         let id = self.schemas.len() as u16 + 1;
         let header = SchemaHeader {
@@ -186,10 +162,7 @@ impl<W: Write> McapFile<W> {
             encoding: encoding.into(),
         };
         self.record(op::SCHEMA, &[&schema_body(&header, data)])?;
-        self.schemas.push(Registered {
-            id,
-            record: (header, data.to_vec()),
-        });
+        self.schemas.push((header, data.to_vec()));
         Ok(id)
     }
 
@@ -203,10 +176,10 @@ impl<W: Write> McapFile<W> {
         metadata: &BTreeMap<String, String>,
     ) -> io::Result<u16> {
         if let Some(c) = self.channels.iter().find(|c| {
-            c.record.schema_id == schema_id
-                && c.record.topic == topic
-                && c.record.message_encoding == message_encoding
-                && &c.record.metadata == metadata
+            c.schema_id == schema_id
+                && c.topic == topic
+                && c.message_encoding == message_encoding
+                && &c.metadata == metadata
         }) {
             return Ok(c.id);
         }
@@ -219,10 +192,7 @@ impl<W: Write> McapFile<W> {
             metadata: metadata.clone(),
         };
         self.record(op::CHANNEL, &[&body(&channel)])?;
-        self.channels.push(Registered {
-            id,
-            record: channel,
-        });
+        self.channels.push(channel);
         Ok(id)
     }
 
@@ -276,7 +246,7 @@ impl<W: Write> McapFile<W> {
     }
 
     /// Appends a message record to the open chunk, which is closed, compressed, written and
-    /// flushed once it holds the chunk size.
+    /// flushed once it holds the chunk size. A channel id that was not registered is refused.
     pub fn write_message(
         &mut self,
         channel_id: u16,
@@ -285,7 +255,12 @@ impl<W: Write> McapFile<W> {
         publish_time: u64,
         data: &[u8],
     ) -> io::Result<()> {
-        debug_assert!(self.channels.iter().any(|c| c.id == channel_id));
+        if channel_id == 0 || usize::from(channel_id) > self.channels.len() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("a message on channel {channel_id}, which was not added"),
+            ));
+        }
         let c = &mut self.chunk;
         let offset = c.records.len() as u64;
         let mut head = [0u8; MESSAGE_PREFIX];
@@ -321,26 +296,11 @@ impl<W: Write> McapFile<W> {
         let chunk = std::mem::take(&mut self.chunk);
         let uncompressed_crc = crc32fast::hash(&chunk.records);
         self.compressed.clear();
-        match self.compression {
-            ChunkCompression::Zstd(_) => {
-                let z = self.zstd.as_mut().expect("a zstd context");
-                self.compressed
-                    .reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
-                z.compress_to_buffer(&chunk.records, &mut self.compressed)?;
-            }
-            ChunkCompression::Lz4 => {
-                let out = std::mem::take(&mut self.compressed);
-                let mut e = lz4::EncoderBuilder::new()
-                    .level(0)
-                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
-                    .build(out)?;
-                e.write_all(&chunk.records)?;
-                let (out, r) = e.finish();
-                r?;
-                self.compressed = out;
-            }
-        }
-        let compression = self.compression.name();
+        self.compressed
+            .reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
+        self.zstd
+            .compress_to_buffer(&chunk.records, &mut self.compressed)?;
+        let compression = COMPRESSION;
         let chunk_start = self.pos;
         let mut head = Vec::with_capacity(64);
         head.extend_from_slice(&start.to_le_bytes());
@@ -373,10 +333,6 @@ impl<W: Write> McapFile<W> {
             compression: compression.into(),
             compressed_size: compressed.len() as u64,
             uncompressed_size: chunk.records.len() as u64,
-        });
-        self.bounds = Some(match self.bounds {
-            None => (start, end),
-            Some((a, b)) => (a.min(start), b.max(end)),
         });
         self.compressed = compressed;
         // The chunk's buffer is reused for the next one.
@@ -433,7 +389,9 @@ impl<W: Write> McapFile<W> {
     /// The summary's groups in the spec's order, each record's body serialized: schemas,
     /// channels, statistics, chunk indexes, attachment indexes, metadata indexes.
     fn summary_groups(&mut self) -> Vec<(u8, Vec<Vec<u8>>)> {
-        let (message_start_time, message_end_time) = self.bounds.unwrap_or((0, 0));
+        let chunks = &self.chunk_indexes;
+        let message_start_time = chunks.iter().map(|c| c.message_start_time).min();
+        let message_end_time = chunks.iter().map(|c| c.message_end_time).max();
         let stats = Statistics {
             message_count: self.message_counts.values().sum(),
             schema_count: self.schemas.len() as u16,
@@ -441,8 +399,8 @@ impl<W: Write> McapFile<W> {
             attachment_count: self.attachment_indexes.len() as u32,
             metadata_count: self.metadata_indexes.len() as u32,
             chunk_count: self.chunk_indexes.len() as u32,
-            message_start_time,
-            message_end_time,
+            message_start_time: message_start_time.unwrap_or(0),
+            message_end_time: message_end_time.unwrap_or(0),
             channel_message_counts: std::mem::take(&mut self.message_counts),
         };
         vec![
@@ -450,13 +408,10 @@ impl<W: Write> McapFile<W> {
                 op::SCHEMA,
                 self.schemas
                     .iter()
-                    .map(|s| schema_body(&s.record.0, &s.record.1))
+                    .map(|(h, d)| schema_body(h, d))
                     .collect(),
             ),
-            (
-                op::CHANNEL,
-                self.channels.iter().map(|c| body(&c.record)).collect(),
-            ),
+            (op::CHANNEL, bodies(&self.channels)),
             (op::STATISTICS, vec![body(&stats)]),
             (op::CHUNK_INDEX, bodies(&self.chunk_indexes)),
             (op::ATTACHMENT_INDEX, bodies(&self.attachment_indexes)),
@@ -503,9 +458,9 @@ mod tests {
     type Sent = Vec<(u16, u64, Vec<u8>)>;
 
     /// A file of three channels (two sharing a schema, one registered twice), an attachment,
-    /// metadata and 5 000 messages in chunks of 4 KiB, written with zstd or lz4.
-    fn sample(compression: ChunkCompression) -> (Vec<u8>, Sent) {
-        let mut f = McapFile::new(Vec::new(), compression, 4096).unwrap();
+    /// metadata and 5 000 messages in zstd chunks of 4 KiB.
+    fn sample() -> (Vec<u8>, Sent) {
+        let mut f = McapFile::new(Vec::new(), 1, 4096).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         assert_eq!(f.add_schema("s", "jsonschema", b"{}").unwrap(), s);
         let none = BTreeMap::new();
@@ -542,45 +497,56 @@ mod tests {
     /// the metadata.
     #[test]
     fn the_mcap_crates_reader_reads_back_what_was_written() {
-        for compression in [ChunkCompression::Zstd(1), ChunkCompression::Lz4] {
-            let (bytes, sent) = sample(compression);
-            let got: Sent = mcap::MessageStream::new(&bytes)
-                .unwrap()
-                .map(|m| {
-                    let m = m.unwrap();
-                    (m.channel.id, m.log_time, m.data.into_owned())
-                })
-                .collect();
-            assert_eq!(got, sent, "{compression:?}");
-            let s = mcap::Summary::read(&bytes).unwrap().expect("a summary");
-            let st = s.stats.as_ref().unwrap();
-            assert_eq!(st.message_count, sent.len() as u64);
-            assert_eq!((st.schema_count, st.channel_count), (2, 3));
-            assert_eq!((st.attachment_count, st.metadata_count), (1, 1));
-            assert_eq!(st.chunk_count as usize, s.chunk_indexes.len());
-            assert!(s.chunk_indexes.len() > 10, "{}", s.chunk_indexes.len());
-            assert_eq!((st.message_start_time, st.message_end_time), (0, 5_000_000));
-            assert_eq!(s.channels[&3].topic, "/c");
-            let mut indexed = 0;
-            for ci in &s.chunk_indexes {
-                assert_eq!(ci.compression, compression.name());
-                for (ch, entries) in s.read_message_indexes(&bytes, ci).unwrap() {
-                    for e in entries {
-                        let m = s.seek_message(&bytes, ci, &e).unwrap();
-                        assert_eq!((m.channel.id, m.log_time), (ch.id, e.log_time));
-                        indexed += 1;
-                    }
+        let (bytes, sent) = sample();
+        let got: Sent = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.channel.id, m.log_time, m.data.into_owned())
+            })
+            .collect();
+        assert_eq!(got, sent);
+        let s = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+        let st = s.stats.as_ref().unwrap();
+        assert_eq!(st.message_count, sent.len() as u64);
+        assert_eq!((st.schema_count, st.channel_count), (2, 3));
+        assert_eq!((st.attachment_count, st.metadata_count), (1, 1));
+        assert_eq!(st.chunk_count as usize, s.chunk_indexes.len());
+        assert!(s.chunk_indexes.len() > 10, "{}", s.chunk_indexes.len());
+        assert_eq!((st.message_start_time, st.message_end_time), (0, 5_000_000));
+        assert_eq!(s.channels[&3].topic, "/c");
+        let mut indexed = 0;
+        for ci in &s.chunk_indexes {
+            assert_eq!(ci.compression, "zstd");
+            for (ch, entries) in s.read_message_indexes(&bytes, ci).unwrap() {
+                for e in entries {
+                    let m = s.seek_message(&bytes, ci, &e).unwrap();
+                    assert_eq!((m.channel.id, m.log_time), (ch.id, e.log_time));
+                    indexed += 1;
                 }
             }
-            assert_eq!(indexed, sent.len());
-            let a = mcap::read::attachment(&bytes, &s.attachment_indexes[0]).unwrap();
-            assert_eq!(
-                (a.name.as_str(), &a.data[..]),
-                ("scenario.toml", &b"x = 1"[..])
-            );
-            let m = mcap::read::metadata(&bytes, &s.metadata_indexes[0]).unwrap();
-            assert_eq!(m.metadata["k"], "v");
         }
+        assert_eq!(indexed, sent.len());
+        let a = mcap::read::attachment(&bytes, &s.attachment_indexes[0]).unwrap();
+        assert_eq!(
+            (a.name.as_str(), &a.data[..]),
+            ("scenario.toml", &b"x = 1"[..])
+        );
+        let m = mcap::read::metadata(&bytes, &s.metadata_indexes[0]).unwrap();
+        assert_eq!(m.metadata["k"], "v");
+    }
+
+    /// A message on a channel that was never added is refused, not written.
+    #[test]
+    fn a_message_on_an_unknown_channel_is_refused() {
+        let mut f = McapFile::new(Vec::new(), 1, 4096).unwrap();
+        let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
+        let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
+        for bad in [0, a + 1] {
+            let e = f.write_message(bad, 1, 0, 0, b"{}").unwrap_err();
+            assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "{e}");
+        }
+        f.write_message(a, 1, 0, 0, b"{}").unwrap();
     }
 
     /// The data section's CRC (DataEnd: every byte before it, the magic included) and the
@@ -588,7 +554,7 @@ mod tests {
     /// recomputed over the byte ranges the spec names.
     #[test]
     fn the_data_and_summary_crcs_cover_what_the_spec_says() {
-        let (bytes, _) = sample(ChunkCompression::Zstd(1));
+        let (bytes, _) = sample();
         let n = bytes.len();
         let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
         let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
@@ -626,7 +592,7 @@ mod tests {
                 Ok(())
             }
         }
-        let mut f = McapFile::new(Flushes::default(), ChunkCompression::Zstd(1), 4096).unwrap();
+        let mut f = McapFile::new(Flushes::default(), 1, 4096).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         for k in 0..3000u64 {
