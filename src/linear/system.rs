@@ -4,7 +4,8 @@
 //! the relative displacement r = sum_k a_k q_k adds c a a^T to K and d a a^T to D, so a lever
 //! (the hydraulic ratio i_h) is an element coefficient, not a hand-derived matrix entry.
 
-use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
+use super::dense;
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// Systems with up to this many coordinates are solved on the stack
 /// ([`SecondOrderSystem::response`]).
@@ -49,8 +50,9 @@ impl SecondOrderSystem {
     /// (K + j omega D - omega^2 M) Q = b. `None` if the dynamic stiffness is singular.
     ///
     /// Up to [`FIXED_DOF`] coordinates (every configuration of the paper's model) the system is
-    /// solved on the stack, padded to [[A, 0], [0, I]] (the same solution for the used block,
-    /// and the same pivots); larger ones on the heap.
+    /// solved on the stack ([`dense::solve_in_place`]), padded to [[A, 0], [0, I]] (the same
+    /// solution for the used block, and the same pivots); larger ones by nalgebra's LU on the
+    /// heap.
     pub fn response(&self, omega_rad_s: f64) -> Option<DVector<Complex<f64>>> {
         let n = self.mass.nrows();
         let entry = |i: usize, j: usize| {
@@ -60,19 +62,25 @@ impl SecondOrderSystem {
             )
         };
         if n <= FIXED_DOF {
-            let one = Complex::new(1.0, 0.0);
-            let a = SMatrix::<Complex<f64>, FIXED_DOF, FIXED_DOF>::from_fn(|i, j| {
-                match (i < n && j < n, i == j) {
-                    (true, _) => entry(i, j),
-                    (false, true) => one,
-                    (false, false) => Complex::new(0.0, 0.0),
+            let zero = Complex::new(0.0, 0.0);
+            let mut a = [[zero; FIXED_DOF]; FIXED_DOF];
+            let mut b = [zero; FIXED_DOF];
+            for (i, row) in a.iter_mut().enumerate() {
+                for (j, e) in row.iter_mut().enumerate() {
+                    *e = match (i < n && j < n, i == j) {
+                        (true, _) => entry(i, j),
+                        (false, true) => Complex::new(1.0, 0.0),
+                        (false, false) => zero,
+                    };
                 }
-            });
-            let b = SVector::<Complex<f64>, FIXED_DOF>::from_fn(|i, _| {
-                Complex::new(if i < n { self.input[i] } else { 0.0 }, 0.0)
-            });
-            let q = a.lu().solve(&b)?;
-            return Some(DVector::from_fn(n, |i, _| q[i]));
+                if i < n {
+                    b[i] = Complex::new(self.input[i], 0.0);
+                }
+            }
+            if !dense::solve_in_place(&mut a, &mut b) {
+                return None;
+            }
+            return Some(DVector::from_fn(n, |i, _| b[i]));
         }
         let a = DMatrix::from_fn(n, n, entry);
         let b = self.input.map(|v| Complex::new(v, 0.0));
