@@ -83,16 +83,18 @@ mod tests {
         for _ in 0..200 {
             let mut a = [[Complex::new(0.0, 0.0); 4]; 4];
             let mut b = [Complex::new(0.0, 0.0); 4];
-            for i in 0..4 {
-                for j in 0..4 {
-                    a[i][j] = next(&mut s);
-                }
-                b[i] = next(&mut s);
+            for (row, bi) in a.iter_mut().zip(b.iter_mut()) {
+                row.iter_mut().for_each(|e| *e = next(&mut s));
+                *bi = next(&mut s);
             }
             let (a0, b0) = (a, b);
             assert!(solve_in_place(&mut a, &mut b));
             let m = DMatrix::from_fn(4, 4, |i, j| a0[i][j]);
-            let want = m.clone().lu().solve(&DVector::from_column_slice(&b0)).unwrap();
+            let want = m
+                .clone()
+                .lu()
+                .solve(&DVector::from_column_slice(&b0))
+                .unwrap();
             let x = DVector::from_column_slice(&b);
             let scale = want.norm();
             assert!((&x - &want).norm() <= 1e-12 * scale, "{x} vs {want}");

@@ -3,7 +3,9 @@
 //! further field of the schema, in the schema's order.
 //!
 //! - protobuf: every field as declared, `t_s` then each cell under its field number, a 0 too
-//!   ([`wire`]);
+//!   ([`wire`]); where every field is a `double` (`/state`, `/excitation`, `/display`) the
+//!   message has a fixed layout, so it is a template (the message of zeros, encoded once)
+//!   copied and its values patched in at their offsets;
 //! - JSON: one object, `t_s` first, then the text fields (a contact's mode), then the numbers,
 //!   each in the schema's order, under the field's name (the form of earlier versions, byte for
 //!   byte).
@@ -28,6 +30,9 @@ pub const MAX_CELLS: usize = 24;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dense {
     fields: Vec<(String, u32, Kind)>,
+    /// Where every field is a `double`: the protobuf message with every value 0, and the
+    /// offset of each value in it (`t_s` first, then the fields in order) \[bytes\].
+    template: Option<(Vec<u8>, Vec<usize>)>,
 }
 
 impl Dense {
@@ -43,7 +48,16 @@ impl Dense {
             "{} has too many fields",
             schema.name
         );
-        Self { fields }
+        let template = fields.iter().all(|f| f.2 == Kind::Double).then(|| {
+            let mut zeros = Vec::new();
+            let mut offsets = Vec::with_capacity(fields.len() + 1);
+            for number in std::iter::once(T_NUMBER).chain(fields.iter().map(|f| f.1)) {
+                wire::double(&mut zeros, number, 0.0);
+                offsets.push(zeros.len() - 8);
+            }
+            (zeros, offsets)
+        });
+        Self { fields, template }
     }
 
     /// The number of cells a message takes.
@@ -61,6 +75,21 @@ impl Dense {
         debug_assert_eq!(cells.len(), self.fields.len());
         match encoding {
             Encoding::Protobuf => {
+                if let Some((zeros, offsets)) = &self.template {
+                    if cells.iter().all(|c| matches!(c, Cell::Num(_))) {
+                        let start = buf.len();
+                        buf.extend_from_slice(zeros);
+                        let message = &mut buf[start..];
+                        let values = cells.iter().map(|c| match c {
+                            Cell::Num(v) => *v,
+                            Cell::Text(_) => 0.0,
+                        });
+                        for (&at, v) in offsets.iter().zip(std::iter::once(t_s).chain(values)) {
+                            message[at..at + 8].copy_from_slice(&v.to_le_bytes());
+                        }
+                        return;
+                    }
+                }
                 wire::double(buf, T_NUMBER, t_s);
                 for ((_, number, _), cell) in self.fields.iter().zip(cells) {
                     match *cell {
@@ -166,6 +195,47 @@ mod tests {
         want.extend(b"separated");
         want.push(7 << 3 | 1);
         want.extend(0.0f64.to_le_bytes());
+        assert_eq!(buf, want);
+    }
+
+    /// The template of an all-double message (keys of one and two bytes: numbers below and
+    /// above 15) patched in place is the field-by-field wire encoding, also appended after
+    /// bytes already in the buffer.
+    #[test]
+    fn an_all_double_message_from_its_template_is_its_wire_encoding() {
+        let f = |name: &str, number| Field {
+            name: name.into(),
+            number,
+            kind: Kind::Double,
+            description: String::new(),
+        };
+        let numbers = [2u32, 3, 15, 16, 17, 300];
+        let schema = FlatSchema {
+            name: "State",
+            description: String::new(),
+            fields: std::iter::once(f("t_s", 1))
+                .chain(numbers.iter().map(|&n| f(&format!("x{n}"), n)))
+                .collect(),
+        };
+        let d = Dense::of(&schema);
+        assert!(d.template.is_some());
+        let values = [1.5, -0.0, 1e-300, f64::MAX, -2.25, 7.0];
+        let cells: Vec<Cell> = values.iter().map(|&v| Cell::Num(v)).collect();
+        let mut buf = vec![0xEE; 3];
+        d.encode(Encoding::Protobuf, 0.125, &cells, &mut buf);
+        let mut want = vec![0xEE; 3];
+        want.push(1 << 3 | 1);
+        want.extend(0.125f64.to_le_bytes());
+        for (&n, v) in numbers.iter().zip(values) {
+            // The key's varint: 7 bits a byte, low group first.
+            let key = n << 3 | 1;
+            if key < 0x80 {
+                want.push(key as u8);
+            } else {
+                want.extend([(key as u8 & 0x7f) | 0x80, (key >> 7) as u8]);
+            }
+            want.extend(v.to_le_bytes());
+        }
         assert_eq!(buf, want);
     }
 }

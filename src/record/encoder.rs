@@ -101,16 +101,16 @@ pub(super) struct Encoder {
     pub(super) last_t_s: f64,
     writer: Option<McapFile<Committed<File>>>,
     channels: BTreeMap<&'static str, u16>,
-    /// The last sequence number per channel id (each channel counts its own messages).
-    sequence: BTreeMap<u16, u32>,
+    /// The last sequence number per channel, at its id (each channel counts its own
+    /// messages).
+    sequence: Vec<u32>,
     error: Option<String>,
     tm: TimeModel,
-    /// Message buffer, reused for every message.
-    buf: Vec<u8>,
     /// Indices of the states on `/state`.
     recorded: Vec<usize>,
-    /// The writers of the dense channels (`/display` only with the scene).
-    dense: Vec<(Quantities, &'static str, Dense)>,
+    /// The writers of the dense channels (`/display` only with the scene), with their
+    /// topics and channel ids.
+    dense: Vec<(Quantities, &'static str, u16, Dense)>,
     options: RecordOptions,
 }
 
@@ -153,6 +153,7 @@ impl Encoder {
                 Some((
                     Quantities::of(d.topic)?,
                     d.topic,
+                    channels[d.topic],
                     Dense::of(d.flat.as_ref()?),
                 ))
             })
@@ -179,10 +180,9 @@ impl Encoder {
             last_t_s: 0.0,
             writer: Some(w),
             channels,
-            sequence: BTreeMap::new(),
+            sequence: Vec::new(),
             error: None,
             tm: tm.clone(),
-            buf: Vec::with_capacity(1024),
             recorded,
             dense,
             options,
@@ -196,22 +196,20 @@ impl Encoder {
 
     /// Writes `value` on `topic` as JSON.
     fn write(&mut self, topic: &str, t_s: f64, value: &impl serde::Serialize) {
-        self.encode(topic, t_s, |_, buf| {
+        self.encode(topic, t_s, |buf| {
             serde_json::to_writer(buf, value).expect("message encodes")
         });
     }
 
-    /// Writes on `topic` the message that `fill` encodes into the (emptied) message buffer.
-    fn encode(&mut self, topic: &str, t_s: f64, fill: impl FnOnce(&Self, &mut Vec<u8>)) {
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        fill(self, &mut buf);
-        self.put(topic, t_s, buf);
+    /// Writes on `topic` the message that `fill` appends.
+    fn encode(&mut self, topic: &str, t_s: f64, fill: impl FnOnce(&mut Vec<u8>)) {
+        let channel_id = self.channels[topic];
+        self.encode_on(channel_id, t_s, fill);
     }
 
-    /// Writes the encoded message `buf` on `topic` (and keeps it as the next message buffer).
-    fn put(&mut self, topic: &str, t_s: f64, buf: Vec<u8>) {
-        self.buf = buf;
+    /// Writes on channel `channel_id` the message that `fill` appends (straight into the
+    /// file's open chunk, [`McapFile::write_message_with`]).
+    fn encode_on(&mut self, channel_id: u16, t_s: f64, fill: impl FnOnce(&mut Vec<u8>)) {
         if self.error.is_some() {
             return;
         }
@@ -220,10 +218,13 @@ impl Encoder {
             return;
         };
         self.last_t_s = self.last_t_s.max(t_s);
-        let channel_id = self.channels[topic];
-        let sequence = self.sequence.entry(channel_id).or_insert(0);
-        *sequence += 1;
-        if let Err(x) = w.write_message(channel_id, *sequence, log_time, log_time, &self.buf) {
+        let slot = usize::from(channel_id);
+        if self.sequence.len() <= slot {
+            self.sequence.resize(slot + 1, 0);
+        }
+        self.sequence[slot] += 1;
+        let sequence = self.sequence[slot];
+        if let Err(x) = w.write_message_with(channel_id, sequence, log_time, log_time, fill) {
             self.error = Some(with_sources(&x));
         }
     }
@@ -310,11 +311,11 @@ impl Encoder {
         let absolute = [y_mi, y_cf / self.tm.model.ear.chain.i_h, y_cf, y_h, y_sm];
         let dense = std::mem::take(&mut self.dense);
         let mut cells = [Cell::Num(0.0); MAX_CELLS];
-        for (what, topic, d) in &dense {
+        for (what, topic, channel_id, d) in &dense {
             let n = self.cells(*what, s, &absolute, &mut cells);
             debug_assert_eq!(n, d.len(), "{topic}");
             let encoding = self.options.encoding;
-            self.encode(topic, s.t_s, |_, b| {
+            self.encode_on(*channel_id, s.t_s, |b| {
                 d.encode(encoding, s.t_s, &cells[..n], b)
             });
         }
@@ -339,7 +340,7 @@ impl Encoder {
                     // The SDK's message is a prost message: its wire form, which a growing
                     // Vec always takes (`encode` would only add a capacity check).
                     Encoding::Protobuf => {
-                        self.encode("/scene", s.t_s, |_, b| prost::Message::encode_raw(&f, b))
+                        self.encode("/scene", s.t_s, |b| prost::Message::encode_raw(&f, b))
                     }
                 }
             }

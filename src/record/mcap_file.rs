@@ -16,8 +16,8 @@
 //! ([`mcap::records`], serialized by binrw), so readers see the same records either way.
 
 use mcap::records::{
-    AttachmentHeader, AttachmentIndex, Channel, ChunkIndex, DataEnd, Header, MessageIndex,
-    MessageIndexEntry, Metadata, MetadataIndex, SchemaHeader, Statistics, SummaryOffset,
+    AttachmentHeader, AttachmentIndex, Channel, ChunkIndex, DataEnd, Header, MessageIndexEntry,
+    Metadata, MetadataIndex, SchemaHeader, Statistics, SummaryOffset,
 };
 use std::collections::BTreeMap;
 use std::io::{self, Cursor, Write};
@@ -48,15 +48,15 @@ const MESSAGE_PREFIX: usize = 1 + 8 + 2 + 4 + 8 + 8;
 /// The chunks' compression (MCAP's name for zstd).
 const COMPRESSION: &str = "zstd";
 
-/// The chunk being assembled.
+/// The chunk being assembled (its buffers are kept from one chunk to the next).
 #[derive(Default)]
 struct OpenChunk {
     /// The message records, uncompressed.
     records: Vec<u8>,
     /// Earliest and latest log time \[ns\] (None: no message yet).
     bounds: Option<(u64, u64)>,
-    /// Per channel, each message's log time and offset in `records`.
-    index: BTreeMap<u16, Vec<MessageIndexEntry>>,
+    /// Per channel (at its id - 1), each message's log time and offset in `records`.
+    index: Vec<Vec<MessageIndexEntry>>,
 }
 
 /// An MCAP file being written to `W` (which keeps what it is given until it is flushed; the
@@ -80,7 +80,8 @@ pub struct McapFile<W: Write> {
     chunk_indexes: Vec<ChunkIndex>,
     attachment_indexes: Vec<AttachmentIndex>,
     metadata_indexes: Vec<MetadataIndex>,
-    message_counts: BTreeMap<u16, u64>,
+    /// Messages per channel, at its id - 1.
+    message_counts: Vec<u64>,
 }
 
 /// Serializes a binrw record body.
@@ -113,7 +114,7 @@ impl<W: Write> McapFile<W> {
             chunk_indexes: Vec::new(),
             attachment_indexes: Vec::new(),
             metadata_indexes: Vec::new(),
-            message_counts: BTreeMap::new(),
+            message_counts: Vec::new(),
         };
         f.raw(mcap::MAGIC)?;
         let header = Header {
@@ -193,6 +194,8 @@ impl<W: Write> McapFile<W> {
         };
         self.record(op::CHANNEL, &[&body(&channel)])?;
         self.channels.push(channel);
+        self.message_counts.push(0);
+        self.chunk.index.push(Vec::new());
         Ok(id)
     }
 
@@ -255,32 +258,50 @@ impl<W: Write> McapFile<W> {
         publish_time: u64,
         data: &[u8],
     ) -> io::Result<()> {
-        if channel_id == 0 || usize::from(channel_id) > self.channels.len() {
+        self.write_message_with(channel_id, sequence, log_time, publish_time, |b| {
+            b.extend_from_slice(data)
+        })
+    }
+
+    /// [`Self::write_message`] with the data appended by `fill` straight into the chunk (no
+    /// copy of the message between its encoder and the chunk); `fill` only appends.
+    pub fn write_message_with(
+        &mut self,
+        channel_id: u16,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        fill: impl FnOnce(&mut Vec<u8>),
+    ) -> io::Result<()> {
+        let slot = usize::from(channel_id).wrapping_sub(1);
+        if slot >= self.channels.len() {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
                 format!("a message on channel {channel_id}, which was not added"),
             ));
         }
         let c = &mut self.chunk;
-        let offset = c.records.len() as u64;
+        let offset = c.records.len();
         let mut head = [0u8; MESSAGE_PREFIX];
         head[0] = op::MESSAGE;
-        head[1..9].copy_from_slice(&((MESSAGE_PREFIX - 9 + data.len()) as u64).to_le_bytes());
         head[9..11].copy_from_slice(&channel_id.to_le_bytes());
         head[11..15].copy_from_slice(&sequence.to_le_bytes());
         head[15..23].copy_from_slice(&log_time.to_le_bytes());
         head[23..31].copy_from_slice(&publish_time.to_le_bytes());
         c.records.extend_from_slice(&head);
-        c.records.extend_from_slice(data);
-        c.index
-            .entry(channel_id)
-            .or_default()
-            .push(MessageIndexEntry { log_time, offset });
+        fill(&mut c.records);
+        // The record's length, known once its data is in: from the channel id to the end.
+        let length = (c.records.len() - offset - 9) as u64;
+        c.records[offset + 1..offset + 9].copy_from_slice(&length.to_le_bytes());
+        c.index[slot].push(MessageIndexEntry {
+            log_time,
+            offset: offset as u64,
+        });
         c.bounds = Some(match c.bounds {
             None => (log_time, log_time),
             Some((a, b)) => (a.min(log_time), b.max(log_time)),
         });
-        *self.message_counts.entry(channel_id).or_insert(0) += 1;
+        self.message_counts[slot] += 1;
         if c.records.len() >= self.chunk_bytes {
             self.close_chunk()?;
             self.w.flush()?;
@@ -293,7 +314,7 @@ impl<W: Write> McapFile<W> {
         let Some((start, end)) = self.chunk.bounds else {
             return Ok(());
         };
-        let chunk = std::mem::take(&mut self.chunk);
+        let mut chunk = std::mem::take(&mut self.chunk);
         let uncompressed_crc = crc32fast::hash(&chunk.records);
         self.compressed.clear();
         self.compressed
@@ -315,13 +336,16 @@ impl<W: Write> McapFile<W> {
         let chunk_length = self.pos - chunk_start;
         let index_start = self.pos;
         let mut offsets = BTreeMap::new();
-        for (channel_id, records) in chunk.index {
+        let mut index = Vec::new();
+        for (slot, records) in chunk.index.iter_mut().enumerate() {
+            if records.is_empty() {
+                continue;
+            }
+            let channel_id = slot as u16 + 1;
             offsets.insert(channel_id, self.pos);
-            let index = MessageIndex {
-                channel_id,
-                records,
-            };
-            self.record(op::MESSAGE_INDEX, &[&body(&index)])?;
+            message_index_body(channel_id, records, &mut index);
+            self.record(op::MESSAGE_INDEX, &[&index])?;
+            records.clear();
         }
         self.chunk_indexes.push(ChunkIndex {
             message_start_time: start,
@@ -335,10 +359,10 @@ impl<W: Write> McapFile<W> {
             uncompressed_size: chunk.records.len() as u64,
         });
         self.compressed = compressed;
-        // The chunk's buffer is reused for the next one.
-        let mut records = chunk.records;
-        records.clear();
-        self.chunk.records = records;
+        // The chunk's buffers are reused for the next one.
+        chunk.records.clear();
+        chunk.bounds = None;
+        self.chunk = chunk;
         Ok(())
     }
 
@@ -393,7 +417,7 @@ impl<W: Write> McapFile<W> {
         let message_start_time = chunks.iter().map(|c| c.message_start_time).min();
         let message_end_time = chunks.iter().map(|c| c.message_end_time).max();
         let stats = Statistics {
-            message_count: self.message_counts.values().sum(),
+            message_count: self.message_counts.iter().sum(),
             schema_count: self.schemas.len() as u16,
             channel_count: self.channels.len() as u32,
             attachment_count: self.attachment_indexes.len() as u32,
@@ -401,7 +425,14 @@ impl<W: Write> McapFile<W> {
             chunk_count: self.chunk_indexes.len() as u32,
             message_start_time: message_start_time.unwrap_or(0),
             message_end_time: message_end_time.unwrap_or(0),
-            channel_message_counts: std::mem::take(&mut self.message_counts),
+            // The channels that carry messages, as the mcap crate's writer counts them.
+            channel_message_counts: self
+                .message_counts
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| **n > 0)
+                .map(|(slot, n)| (slot as u16 + 1, *n))
+                .collect(),
         };
         vec![
             (
@@ -440,6 +471,19 @@ where
     T: for<'a> binrw::BinWrite<Args<'a> = ()>,
 {
     records.iter().map(body).collect()
+}
+
+/// A MessageIndex record's body into `out` (emptied first): the channel id (u16), then the
+/// entries as an array, its byte length (u32) then each (log time u64, offset u64), as
+/// [`mcap::records::MessageIndex`] serializes it.
+fn message_index_body(channel_id: u16, records: &[MessageIndexEntry], out: &mut Vec<u8>) {
+    out.clear();
+    out.extend_from_slice(&channel_id.to_le_bytes());
+    out.extend_from_slice(&((16 * records.len()) as u32).to_le_bytes());
+    for r in records {
+        out.extend_from_slice(&r.log_time.to_le_bytes());
+        out.extend_from_slice(&r.offset.to_le_bytes());
+    }
 }
 
 /// A Schema record's body: its header, then its data with a u32 length.
@@ -489,6 +533,24 @@ mod tests {
         })
         .unwrap();
         (f.finish().unwrap(), sent)
+    }
+
+    /// The hand-written MessageIndex body is the one the mcap crate's type serializes.
+    #[test]
+    fn a_message_index_body_is_the_crates_serialization() {
+        let records: Vec<MessageIndexEntry> = (0..5u64)
+            .map(|k| MessageIndexEntry {
+                log_time: 1_000_000_007 * k + 3,
+                offset: 31 * k + (k << 40),
+            })
+            .collect();
+        let mut out = vec![0xAB; 7];
+        message_index_body(513, &records, &mut out);
+        let want = body(&mcap::records::MessageIndex {
+            channel_id: 513,
+            records,
+        });
+        assert_eq!(out, want);
     }
 
     /// What the mcap crate's reader (its own parser, CRCs checked) finds in the file: every
