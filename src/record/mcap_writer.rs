@@ -9,14 +9,19 @@ use crate::system::{state, TimeModel};
 use crate::transient::{Event, Observer, Sample};
 use std::collections::BTreeMap;
 
-/// Samples per message batch handed to the writer thread (about half a chunk of JSON).
-const BATCH: usize = 32;
+/// Samples per message batch handed to the writer thread. Each batch that finds the writer
+/// asleep wakes it (a futex wake, an inter-processor interrupt on a virtual machine): with
+/// batches of 256 instead of 32 the default run switches context 8 times instead of 80, x10
+/// 89 instead of 504, the audio run 70 instead of 295 (docs/PERFORMANCE.md, "The queue to the
+/// writer").
+const BATCH: usize = 256;
 
 /// Batches queued for the writer thread at most, beside the one it encodes: the integration
 /// runs ahead while the writer compresses a finished chunk (with one batch in flight the two
 /// threads waited for each other: docs/PERFORMANCE.md, "The queue to the writer"), and a
-/// killed run loses at most these, about 300 samples, besides the chunk being written.
-const IN_FLIGHT: usize = 8;
+/// killed run (SIGKILL; Ctrl-C and SIGTERM finish the file) loses at most these and the batch
+/// being filled, about 1 300 samples, besides the chunk being written.
+const IN_FLIGHT: usize = 4;
 
 /// What the observer hands to the writer thread.
 enum Msg {
