@@ -84,6 +84,20 @@ pub struct McapFile<W: Write> {
     message_counts: Vec<u64>,
 }
 
+/// The chunks' zstd compressor at `level`, with two of zstd's parameters set for what a chunk
+/// holds (message records of little-endian doubles, whose mantissas are close to random
+/// bytes): literals stored raw, not Huffman-coded (`ZSTD_c_literalCompressionMode`), and
+/// matches from 5 bytes (`ZSTD_c_minMatch`; level 1 takes 6 at this size). On the 144 chunks
+/// of the x10 run, compressed 60 times each, alternated (docs/PERFORMANCE.md): 16.2 ms and
+/// 3.74 MB at level 1, 14.2 ms and 3.48 MB so. Any zstd decoder reads the frames.
+fn compressor(level: i32) -> io::Result<zstd::bulk::Compressor<'static>> {
+    use zstd::zstd_safe::{CParameter, ParamSwitch};
+    let mut z = zstd::bulk::Compressor::new(level)?;
+    z.set_parameter(CParameter::LiteralCompressionMode(ParamSwitch::Disable))?;
+    z.set_parameter(CParameter::MinMatch(5))?;
+    Ok(z)
+}
+
 /// Serializes a binrw record body.
 fn body<T>(value: &T) -> Vec<u8>
 where
@@ -108,7 +122,7 @@ impl<W: Write> McapFile<W> {
                 ..OpenChunk::default()
             },
             compressed: Vec::new(),
-            zstd: zstd::bulk::Compressor::new(zstd_level)?,
+            zstd: compressor(zstd_level)?,
             schemas: Vec::new(),
             channels: Vec::new(),
             chunk_indexes: Vec::new(),
