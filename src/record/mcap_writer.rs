@@ -29,7 +29,8 @@ enum Msg {
     Event(Event),
     Error(f64, String),
     Interrupted(f64),
-    Finish(f64, Box<Summary>),
+    /// The end time \[s\] and the summary (taken by the writer thread).
+    Finish(f64, Option<Box<Summary>>),
 }
 
 /// Writes samples and events to an MCAP file: an [`Observer`] that hands the trajectory in
@@ -65,14 +66,15 @@ impl McapRecorder {
             .name("mcap-writer".into())
             .spawn(move || {
                 let mut summary = None;
-                for batch in rx {
-                    for m in batch {
+                for mut batch in rx {
+                    // By reference: a sample is not copied out of its batch.
+                    for m in batch.iter_mut() {
                         match m {
-                            Msg::Sample(s) => enc.sample(&s),
-                            Msg::Event(e) => enc.event(&e),
-                            Msg::Error(t, m) => enc.error(t, &m),
-                            Msg::Interrupted(t) => enc.interrupted(t),
-                            Msg::Finish(t, v) => summary = Some((t, v)),
+                            Msg::Sample(s) => enc.sample(s),
+                            Msg::Event(e) => enc.event(e),
+                            Msg::Error(t, m) => enc.error(*t, m),
+                            Msg::Interrupted(t) => enc.interrupted(*t),
+                            Msg::Finish(t, v) => summary = v.take().map(|v| (*t, v)),
                         }
                     }
                 }
@@ -139,7 +141,7 @@ impl McapRecorder {
 
     /// Writes the summary message, waits for the writer and closes the file properly.
     pub fn finish(mut self, t_end_s: f64, summary: Summary) -> Result<(), FileError> {
-        self.batch.push(Msg::Finish(t_end_s, Box::new(summary)));
+        self.batch.push(Msg::Finish(t_end_s, Some(Box::new(summary))));
         self.close()
     }
 }
