@@ -315,9 +315,13 @@ fn burst_amplitude_n(case: &Case, tm: &TimeModel, exc: &Excitation) -> Option<f6
 /// log-log through the finest three). 141 evaluations where a uniform grid of the same
 /// resolution would need 2000; a test checks it against a 4000-point sweep.
 pub fn first_resonance_hz(mag: impl Fn(f64) -> f64) -> Option<f64> {
-    let coarse: Vec<f64> = (0..100)
-        .map(|i| 50.0 * (100.0f64).powf(i as f64 / 99.0))
-        .collect();
+    // The coarse grid is the same for every probe: computed once.
+    static COARSE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    let coarse = COARSE.get_or_init(|| {
+        (0..100)
+            .map(|i| 50.0 * (100.0f64).powf(i as f64 / 99.0))
+            .collect()
+    });
     let m: Vec<f64> = coarse.iter().map(|&f| mag(f)).collect();
     let k = (1..coarse.len() - 1).find(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])?;
     let (a, b) = (coarse[k - 1], coarse[k + 1]);
