@@ -141,7 +141,8 @@ impl McapRecorder {
 
     /// Writes the summary message, waits for the writer and closes the file properly.
     pub fn finish(mut self, t_end_s: f64, summary: Summary) -> Result<(), FileError> {
-        self.batch.push(Msg::Finish(t_end_s, Some(Box::new(summary))));
+        self.batch
+            .push(Msg::Finish(t_end_s, Some(Box::new(summary))));
         self.close()
     }
 }
