@@ -329,6 +329,19 @@ impl<W: Write> McapFile<W> {
             return Ok(());
         };
         let mut chunk = std::mem::take(&mut self.chunk);
+        let written = self.write_chunk(&chunk, (start, end));
+        // The chunk's buffers are kept for the next one, emptied also after a failed write
+        // (one index per channel stays in place: a later message never finds it missing).
+        chunk.records.clear();
+        chunk.bounds = None;
+        chunk.index.iter_mut().for_each(Vec::clear);
+        self.chunk = chunk;
+        written
+    }
+
+    /// Compresses and writes `chunk`, its messages between the log times `start` and `end`
+    /// \[ns\], and its message indexes; keeps its chunk index.
+    fn write_chunk(&mut self, chunk: &OpenChunk, (start, end): (u64, u64)) -> io::Result<()> {
         let uncompressed_crc = crc32fast::hash(&chunk.records);
         self.compressed.clear();
         self.compressed
@@ -346,12 +359,15 @@ impl<W: Write> McapFile<W> {
         head.extend_from_slice(compression.as_bytes());
         head.extend_from_slice(&(self.compressed.len() as u64).to_le_bytes());
         let compressed = std::mem::take(&mut self.compressed);
-        self.record(op::CHUNK, &[&head, &compressed])?;
+        let written = self.record(op::CHUNK, &[&head, &compressed]);
+        let compressed_size = compressed.len() as u64;
+        self.compressed = compressed;
+        written?;
         let chunk_length = self.pos - chunk_start;
         let index_start = self.pos;
         let mut offsets = BTreeMap::new();
         let mut index = Vec::new();
-        for (slot, records) in chunk.index.iter_mut().enumerate() {
+        for (slot, records) in chunk.index.iter().enumerate() {
             if records.is_empty() {
                 continue;
             }
@@ -359,7 +375,6 @@ impl<W: Write> McapFile<W> {
             offsets.insert(channel_id, self.pos);
             message_index_body(channel_id, records, &mut index);
             self.record(op::MESSAGE_INDEX, &[&index])?;
-            records.clear();
         }
         self.chunk_indexes.push(ChunkIndex {
             message_start_time: start,
@@ -369,14 +384,9 @@ impl<W: Write> McapFile<W> {
             message_index_offsets: offsets,
             message_index_length: self.pos - index_start,
             compression: compression.into(),
-            compressed_size: compressed.len() as u64,
+            compressed_size,
             uncompressed_size: chunk.records.len() as u64,
         });
-        self.compressed = compressed;
-        // The chunk's buffers are reused for the next one.
-        chunk.records.clear();
-        chunk.bounds = None;
-        self.chunk = chunk;
         Ok(())
     }
 
@@ -547,6 +557,44 @@ mod tests {
         })
         .unwrap();
         (f.finish().unwrap(), sent)
+    }
+
+    /// A file that fails once it holds `room` bytes (a full disk).
+    struct Full {
+        room: usize,
+        held: usize,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            if self.held + b.len() > self.room {
+                return Err(io::Error::other("no space left on device"));
+            }
+            self.held += b.len();
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    /// A chunk whose write failed leaves the writer usable: the error is returned, and the
+    /// messages after it are taken or refused with an error, never a panic.
+    #[test]
+    fn a_failed_chunk_write_is_an_error_and_the_writer_stays_usable() {
+        let mut f = McapFile::new(Full { room: 600, held: 0 }, 1, 1024).unwrap();
+        let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
+        let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
+        let mut errors = 0;
+        for k in 0..2000u64 {
+            let data = format!("{{\"k\": {k}}}");
+            if let Err(e) = f.write_message(a, k as u32 + 1, k, k, data.as_bytes()) {
+                assert!(e.to_string().contains("no space"), "{e}");
+                errors += 1;
+            }
+        }
+        assert!(errors > 5, "{errors}");
+        assert!(f.finish().is_err());
     }
 
     /// The hand-written MessageIndex body is the one the mcap crate's type serializes.
