@@ -13,37 +13,18 @@
 //! `zio::Writer::write`, a `ZSTD_compressStream2` call) and patches the chunk's header by
 //! seeking back; this is where the recording's writer spent most of its time
 //! (docs/PERFORMANCE.md). The records' layouts are the crate's own types
-//! ([`mcap::records`], serialized by binrw), so readers see the same records either way.
+//! ([`mcap::records`], serialized by binrw; [`layout`]), so readers see the same records either
+//! way.
 
 use mcap::records::{
     AttachmentHeader, AttachmentIndex, Channel, ChunkIndex, DataEnd, Header, MessageIndexEntry,
     Metadata, MetadataIndex, SchemaHeader, Statistics, SummaryOffset,
 };
 use std::collections::BTreeMap;
-use std::io::{self, Cursor, Write};
+use std::io::{self, Write};
 
-/// MCAP opcodes (spec, "Records").
-mod op {
-    pub const HEADER: u8 = 0x01;
-    pub const FOOTER: u8 = 0x02;
-    pub const SCHEMA: u8 = 0x03;
-    pub const CHANNEL: u8 = 0x04;
-    pub const MESSAGE: u8 = 0x05;
-    pub const CHUNK: u8 = 0x06;
-    pub const MESSAGE_INDEX: u8 = 0x07;
-    pub const CHUNK_INDEX: u8 = 0x08;
-    pub const ATTACHMENT: u8 = 0x09;
-    pub const ATTACHMENT_INDEX: u8 = 0x0A;
-    pub const STATISTICS: u8 = 0x0B;
-    pub const METADATA: u8 = 0x0C;
-    pub const METADATA_INDEX: u8 = 0x0D;
-    pub const SUMMARY_OFFSET: u8 = 0x0E;
-    pub const DATA_END: u8 = 0x0F;
-}
-
-/// Bytes of a message record before its data: opcode 1, length 8, channel id 2, sequence 4,
-/// log time 8, publish time 8.
-const MESSAGE_PREFIX: usize = 1 + 8 + 2 + 4 + 8 + 8;
+mod layout;
+use layout::{bodies, body, message_index_body, op, schema_body, MESSAGE_PREFIX};
 
 /// The chunks' compression (MCAP's name for zstd).
 const COMPRESSION: &str = "zstd";
@@ -96,16 +77,6 @@ fn compressor(level: i32) -> io::Result<zstd::bulk::Compressor<'static>> {
     z.set_parameter(CParameter::LiteralCompressionMode(ParamSwitch::Disable))?;
     z.set_parameter(CParameter::MinMatch(5))?;
     Ok(z)
-}
-
-/// Serializes a binrw record body.
-fn body<T>(value: &T) -> Vec<u8>
-where
-    T: for<'a> binrw::BinWrite<Args<'a> = ()>,
-{
-    let mut c = Cursor::new(Vec::new());
-    binrw::BinWriterExt::write_le(&mut c, value).expect("a record serializes into memory");
-    c.into_inner()
 }
 
 impl<W: Write> McapFile<W> {
@@ -489,35 +460,6 @@ impl<W: Write> McapFile<W> {
     }
 }
 
-/// Each record's body serialized.
-fn bodies<T>(records: &[T]) -> Vec<Vec<u8>>
-where
-    T: for<'a> binrw::BinWrite<Args<'a> = ()>,
-{
-    records.iter().map(body).collect()
-}
-
-/// A MessageIndex record's body into `out` (emptied first): the channel id (u16), then the
-/// entries as an array, its byte length (u32) then each (log time u64, offset u64), as
-/// [`mcap::records::MessageIndex`] serializes it.
-fn message_index_body(channel_id: u16, records: &[MessageIndexEntry], out: &mut Vec<u8>) {
-    out.clear();
-    out.extend_from_slice(&channel_id.to_le_bytes());
-    out.extend_from_slice(&((16 * records.len()) as u32).to_le_bytes());
-    for r in records {
-        out.extend_from_slice(&r.log_time.to_le_bytes());
-        out.extend_from_slice(&r.offset.to_le_bytes());
-    }
-}
-
-/// A Schema record's body: its header, then its data with a u32 length.
-fn schema_body(header: &SchemaHeader, data: &[u8]) -> Vec<u8> {
-    let mut b = body(header);
-    b.extend_from_slice(&(data.len() as u32).to_le_bytes());
-    b.extend_from_slice(data);
-    b
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -595,24 +537,6 @@ mod tests {
         }
         assert!(errors > 5, "{errors}");
         assert!(f.finish().is_err());
-    }
-
-    /// The hand-written MessageIndex body is the one the mcap crate's type serializes.
-    #[test]
-    fn a_message_index_body_is_the_crates_serialization() {
-        let records: Vec<MessageIndexEntry> = (0..5u64)
-            .map(|k| MessageIndexEntry {
-                log_time: 1_000_000_007 * k + 3,
-                offset: 31 * k + (k << 40),
-            })
-            .collect();
-        let mut out = vec![0xAB; 7];
-        message_index_body(513, &records, &mut out);
-        let want = body(&mcap::records::MessageIndex {
-            channel_id: 513,
-            records,
-        });
-        assert_eq!(out, want);
     }
 
     /// What the mcap crate's reader (its own parser, CRCs checked) finds in the file: every
