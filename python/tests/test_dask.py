@@ -4,10 +4,12 @@ byte in their JSON, a worker killed mid-study changes nothing, a bad scenario ra
 before any task and leaves the cluster usable, and Ctrl-C cancels every outstanding task."""
 import json
 import os
+import queue
 import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import pytest
@@ -126,9 +128,11 @@ def test_ctrl_c_cancels_the_outstanding_tasks(tmp_path):
         client = distributed.Client(cluster)
         try:
             print("started", flush=True)
-            rwsim.population({str(POPULATION)!r}, set={{"population.samples": 60000, "population.sensitivities": False, "population.sampler": "random"}}, client=client)
+            rwsim.population({str(POPULATION)!r}, set={{"population.samples": 200000, "population.sensitivities": False, "population.sampler": "random"}}, client=client)
             print("finished", flush=True)
         except KeyboardInterrupt:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            print("interrupted", flush=True)
             deadline = time.monotonic() + 30
             while time.monotonic() < deadline:
                 queued = client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks))
@@ -142,12 +146,32 @@ def test_ctrl_c_cancels_the_outstanding_tasks(tmp_path):
             sys.exit(130)
     """)
     p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "started"
+    lines, errors = queue.Queue(), []
+    reader = threading.Thread(target=lambda: [lines.put(l.strip()) for l in p.stdout], daemon=True)
+    reader.start()
+    threading.Thread(target=lambda: errors.extend(p.stderr), daemon=True).start()
+    assert lines.get(timeout=120) == "started"
     time.sleep(6)  # the cost measured, the tasks sent and running
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
+    # A SIGINT that lands in one of distributed's callbacks (its GC diagnosis) is swallowed
+    # there ("Exception ignored in ... KeyboardInterrupt"): sent again until the client says it
+    # was interrupted (it then ignores further ones).
+    said = None
+    for _ in range(30):
+        p.send_signal(signal.SIGINT)
+        try:
+            said = lines.get(timeout=2)
+            break
+        except queue.Empty:
+            continue
+    assert said == "interrupted", said
+    p.wait(timeout=120)
+    reader.join(timeout=30)
+    err = "".join(errors)
     assert p.returncode == 130, err
-    assert json.loads(out.strip().splitlines()[-1]) == {"left": 0}, err
+    out = []
+    while not lines.empty():
+        out.append(lines.get())
+    assert out and json.loads(out[-1]) == {"left": 0}, err
 
 
 def test_python_m_rwsim_dask_prints_the_report(tmp_path):
