@@ -68,7 +68,7 @@ pub(super) fn open_writer(path: &std::path::Path) -> Result<McapFile<Committed<F
             .map_err(|x| FileError::io(path, "cannot create its folder", &x))?;
     }
     let f = open_for_recording(path)?;
-    McapFile::new(Committed::new(f), 1, CHUNK_BYTES)
+    McapFile::new(Committed::new(f), CHUNK_BYTES)
         .map_err(|x| FileError::failed(path, with_sources(&x)))
 }
 

@@ -98,7 +98,7 @@ fn rebuilt<R: std::io::Read>(
     (declared, walk): (&Head, super::walk::Walker<R>),
     file: std::io::BufWriter<std::fs::File>,
 ) -> Result<(std::io::BufWriter<std::fs::File>, Recovery), RebuildError> {
-    let mut w = Out::new(file, 1, super::committed::CHUNK_BYTES)?;
+    let mut w = Out::new(file, super::committed::CHUNK_BYTES)?;
     let mut copy = Copy {
         ids: BTreeMap::new(),
         schema_ids: BTreeMap::new(),

@@ -65,15 +65,19 @@ pub struct McapFile<W: Write> {
     message_counts: Vec<u64>,
 }
 
-/// The chunks' zstd compressor at `level`, with two of zstd's parameters set for what a chunk
+/// zstd's level for the chunks: its fastest standard level (docs/PERFORMANCE.md measures
+/// level 3 and the negative ones against it).
+const ZSTD_LEVEL: i32 = 1;
+
+/// The chunks' zstd compressor at [`ZSTD_LEVEL`], with two of zstd's parameters set for what a chunk
 /// holds (message records of little-endian doubles, whose mantissas are close to random
 /// bytes): literals stored raw, not Huffman-coded (`ZSTD_c_literalCompressionMode`), and
 /// matches from 5 bytes (`ZSTD_c_minMatch`; level 1 takes 6 at this size). On the 144 chunks
 /// of the x10 run, compressed 60 times each, alternated (docs/PERFORMANCE.md): 16.2 ms and
 /// 3.74 MB at level 1, 14.2 ms and 3.48 MB so. Any zstd decoder reads the frames.
-fn compressor(level: i32) -> io::Result<zstd::bulk::Compressor<'static>> {
+fn compressor() -> io::Result<zstd::bulk::Compressor<'static>> {
     use zstd::zstd_safe::{CParameter, ParamSwitch};
-    let mut z = zstd::bulk::Compressor::new(level)?;
+    let mut z = zstd::bulk::Compressor::new(ZSTD_LEVEL)?;
     z.set_parameter(CParameter::LiteralCompressionMode(ParamSwitch::Disable))?;
     z.set_parameter(CParameter::MinMatch(5))?;
     Ok(z)
@@ -81,8 +85,8 @@ fn compressor(level: i32) -> io::Result<zstd::bulk::Compressor<'static>> {
 
 impl<W: Write> McapFile<W> {
     /// Starts the file: the magic and a Header (empty profile, this library's name); chunks
-    /// of `chunk_bytes` compressed by zstd at `zstd_level`.
-    pub fn new(w: W, zstd_level: i32, chunk_bytes: usize) -> io::Result<Self> {
+    /// of `chunk_bytes` compressed by zstd ([`compressor`]).
+    pub fn new(w: W, chunk_bytes: usize) -> io::Result<Self> {
         let mut f = Self {
             w,
             pos: 0,
@@ -93,7 +97,7 @@ impl<W: Write> McapFile<W> {
                 ..OpenChunk::default()
             },
             compressed: Vec::new(),
-            zstd: compressor(zstd_level)?,
+            zstd: compressor()?,
             schemas: Vec::new(),
             channels: Vec::new(),
             chunk_indexes: Vec::new(),
@@ -319,15 +323,14 @@ impl<W: Write> McapFile<W> {
             .reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
         self.zstd
             .compress_to_buffer(&chunk.records, &mut self.compressed)?;
-        let compression = COMPRESSION;
         let chunk_start = self.pos;
         let mut head = Vec::with_capacity(64);
         head.extend_from_slice(&start.to_le_bytes());
         head.extend_from_slice(&end.to_le_bytes());
         head.extend_from_slice(&(chunk.records.len() as u64).to_le_bytes());
         head.extend_from_slice(&uncompressed_crc.to_le_bytes());
-        head.extend_from_slice(&(compression.len() as u32).to_le_bytes());
-        head.extend_from_slice(compression.as_bytes());
+        head.extend_from_slice(&(COMPRESSION.len() as u32).to_le_bytes());
+        head.extend_from_slice(COMPRESSION.as_bytes());
         head.extend_from_slice(&(self.compressed.len() as u64).to_le_bytes());
         let compressed = std::mem::take(&mut self.compressed);
         let written = self.record(op::CHUNK, &[&head, &compressed]);
@@ -354,7 +357,7 @@ impl<W: Write> McapFile<W> {
             chunk_length,
             message_index_offsets: offsets,
             message_index_length: self.pos - index_start,
-            compression: compression.into(),
+            compression: COMPRESSION.into(),
             compressed_size,
             uncompressed_size: chunk.records.len() as u64,
         });
@@ -470,7 +473,7 @@ mod tests {
     /// A file of three channels (two sharing a schema, one registered twice), an attachment,
     /// metadata and 5 000 messages in zstd chunks of 4 KiB.
     fn sample() -> (Vec<u8>, Sent) {
-        let mut f = McapFile::new(Vec::new(), 1, 4096).unwrap();
+        let mut f = McapFile::new(Vec::new(), 4096).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         assert_eq!(f.add_schema("s", "jsonschema", b"{}").unwrap(), s);
         let none = BTreeMap::new();
@@ -524,7 +527,7 @@ mod tests {
     /// messages after it are taken or refused with an error, never a panic.
     #[test]
     fn a_failed_chunk_write_is_an_error_and_the_writer_stays_usable() {
-        let mut f = McapFile::new(Full { room: 600, held: 0 }, 1, 1024).unwrap();
+        let mut f = McapFile::new(Full { room: 600, held: 0 }, 1024).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         let mut errors = 0;
@@ -587,7 +590,7 @@ mod tests {
     /// A message on a channel that was never added is refused, not written.
     #[test]
     fn a_message_on_an_unknown_channel_is_refused() {
-        let mut f = McapFile::new(Vec::new(), 1, 4096).unwrap();
+        let mut f = McapFile::new(Vec::new(), 4096).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         for bad in [0, a + 1] {
@@ -640,7 +643,7 @@ mod tests {
                 Ok(())
             }
         }
-        let mut f = McapFile::new(Flushes::default(), 1, 4096).unwrap();
+        let mut f = McapFile::new(Flushes::default(), 4096).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         for k in 0..3000u64 {
