@@ -2,8 +2,9 @@
 //! sin/cos pair: with (s0, c0) = (sin w t0, cos w t0) at a reference time t0 and
 //! x = w (t - t0), sin(w t) = s0 cos x + c0 sin x, where sin x and cos x are their Taylor
 //! series for |x| <= [`MAX_OFFSET_RAD`] (to x^9 and x^10: remainders below x^11/11! and
-//! x^12/12!, 3e-19 and 2e-21 at 0.1 rad). Farther from t0 the pair is computed anew at t,
-//! which becomes the reference: about one `sin_cos` per step instead of one `sin` per stage.
+//! x^12/12!, 3e-19 and 2e-21 at 0.1 rad). The references sit on a fixed grid of the angle
+//! (w t0 = 2 M k, M = [`MAX_OFFSET_RAD`]): one `sin_cos` per 0.2 rad instead of one `sin` per
+//! stage, and the value a function of t alone.
 
 use std::cell::Cell;
 
@@ -24,26 +25,35 @@ pub fn small_sin_cos(x: f64) -> (f64, f64) {
     (s, c)
 }
 
-/// sin(w t) for one angular frequency w \[rad/s\], with its last reference (t0, sin w t0,
-/// cos w t0). One per integration (not shared between threads: it is a `Cell`).
+/// sin(w t) for one angular frequency w \[rad/s\], with the references of the last two
+/// cells it was asked in. One per integration (not shared between threads: it is a `Cell`).
 #[derive(Debug, Clone, Default)]
 pub struct Phasor {
-    reference: Cell<Option<(f64, f64, f64)>>,
+    /// (k, sin 2Mk, cos 2Mk) of the last even and the last odd cell k.
+    cells: [Cell<Option<(f64, f64, f64)>>; 2],
 }
 
 impl Phasor {
-    /// sin(w t); `w` must be the same at every call.
+    /// sin(w t); `w` must be the same at every call. A pure function of (w, t): the angle
+    /// theta = w t is served from the reference of its cell k = round(theta / 2M)
+    /// (M = [`MAX_OFFSET_RAD`]), theta_0 = 2Mk and x = theta - theta_0, |x| <= M, so the value
+    /// does not depend on which times were asked before (a run's result does not depend on
+    /// what was sampled or on where it ends). One `sin_cos` per cell and the series within.
     pub fn sin(&self, w: f64, t: f64) -> f64 {
-        if let Some((t0, s0, c0)) = self.reference.get() {
-            let x = w * (t - t0);
-            if x.abs() <= MAX_OFFSET_RAD {
-                let (sx, cx) = small_sin_cos(x);
-                return s0 * cx + c0 * sx;
+        let theta = w * t;
+        let k = (theta * (0.5 / MAX_OFFSET_RAD)).round();
+        let theta0 = k * (2.0 * MAX_OFFSET_RAD);
+        let slot = &self.cells[(k as i64).rem_euclid(2) as usize];
+        let (s0, c0) = match slot.get() {
+            Some((kc, s0, c0)) if kc == k => (s0, c0),
+            _ => {
+                let (s0, c0) = theta0.sin_cos();
+                slot.set(Some((k, s0, c0)));
+                (s0, c0)
             }
-        }
-        let (s, c) = (w * t).sin_cos();
-        self.reference.set(Some((t, s, c)));
-        s
+        };
+        let (sx, cx) = small_sin_cos(theta - theta0);
+        s0 * cx + c0 * sx
     }
 }
 
@@ -90,5 +100,31 @@ mod tests {
         // The direct sine's own argument w t rounds to 1e-13 rad near t = 0.1 s.
         assert!(worst < 5e-13, "{worst}");
         assert!(t > 0.09);
+    }
+
+    /// The value at t does not depend on the times asked before: the same times in another
+    /// order, and with others between them, give the same bits.
+    #[test]
+    fn the_value_is_a_function_of_the_time_alone() {
+        let w = 2.0 * std::f64::consts::PI * 1234.5;
+        let times: Vec<f64> = (0..5000)
+            .map(|i| 1e-3 * ((i * 7919) % 5000) as f64 / 37.0)
+            .collect();
+        let ordered = Phasor::default();
+        let a: Vec<f64> = times.iter().map(|&t| ordered.sin(w, t)).collect();
+        let mixed = Phasor::default();
+        let b: Vec<f64> = times
+            .iter()
+            .rev()
+            .map(|&t| {
+                mixed.sin(w, 0.7 * t + 1e-4);
+                mixed.sin(w, t)
+            })
+            .collect();
+        let b: Vec<f64> = b.into_iter().rev().collect();
+        assert_eq!(a, b);
+        for (&t, &s) in times.iter().zip(&a) {
+            assert!((s - (w * t).sin()).abs() < 1e-14, "{t}");
+        }
     }
 }
