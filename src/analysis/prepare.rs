@@ -176,6 +176,7 @@ pub fn method_of(t: &TransientSpec, x: &ExcitationSpec) -> Method {
         (MethodSpec::Esdirk34, _) => Method::Esdirk34,
         (MethodSpec::TrBdf2, _) => Method::TrBdf2,
         (MethodSpec::Tsit45, _) => Method::Tsit45,
+        (MethodSpec::Vern65, _) => Method::Vern65,
         (MethodSpec::Auto, ExcitationKind::Sine | ExcitationKind::Chirp) => Method::AutoBdf,
         (MethodSpec::Auto, ExcitationKind::Audio | ExcitationKind::Step | ExcitationKind::None) => {
             Method::AutoEsdirk34

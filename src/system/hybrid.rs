@@ -112,6 +112,12 @@ pub trait Hybrid<const N: usize> {
     fn input_period_s(&self) -> Option<f64> {
         None
     }
+    /// Whether the input is smooth between its breakpoints (analytic: a sine, a chirp, a
+    /// step), so a higher-order explicit pair keeps its order there; false for a sampled
+    /// input, a cubic spline whose third derivative jumps at every sample.
+    fn input_smooth(&self) -> bool {
+        true
+    }
     /// The states that evolve, ascending. The others keep their initial values (their
     /// derivatives are 0 and they enter no other derivative), so the driver integrates only
     /// these: a state layout with optional slots costs nothing when they are unused.

@@ -284,6 +284,9 @@ impl Hybrid<N> for Driven<'_> {
     fn input_period_s(&self) -> Option<f64> {
         self.excitation.period_s()
     }
+    fn input_smooth(&self) -> bool {
+        !matches!(self.excitation, Excitation::Sampled(_))
+    }
     fn breakpoints_s(&self) -> Vec<f64> {
         let mut b = self.excitation.breakpoints_s();
         b.extend(self.stops_s);

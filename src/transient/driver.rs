@@ -6,7 +6,8 @@
 //! ([`super::rk`], Tsitouras 5(4) on `SVector<f64, N>`) or one of diffsol's BDF, ESDIRK 3(4)
 //! and TR-BDF2; both go through [`Stepper`].
 use super::locate::Arming;
-use super::method::{Choice, Segment};
+use super::method::{Choice, Explicit, Segment};
+use super::rk::{tsit5::Tsit5Pair, vern6::Vern6Pair};
 use super::stepper::{self, Active, Stepper};
 use super::stiffness;
 use super::switch::HybridState;
@@ -239,8 +240,14 @@ impl<const N: usize> Integration<'_, '_, N> {
             template: x,
         };
         match self.method_of_segment(stop, idx) {
-            Segment::Explicit => {
-                let mut rk = stepper::on_stack(sys, modes, (t, x), rtol, atol, idx);
+            Segment::Explicit(Explicit::Tsit5) => {
+                let mut rk =
+                    stepper::on_stack::<Tsit5Pair, N, 7, 0>(sys, modes, (t, x), rtol, atol, idx);
+                self.segment(&mut rk, stop)
+            }
+            Segment::Explicit(Explicit::Vern6) => {
+                let mut rk =
+                    stepper::on_stack::<Vern6Pair, N, 9, 3>(sys, modes, (t, x), rtol, atol, idx);
                 self.segment(&mut rk, stop)
             }
             Segment::Implicit(method) => {
@@ -280,7 +287,10 @@ impl<const N: usize> Integration<'_, '_, N> {
         );
         if stiffness::explicit_pays(rho, h_imp) {
             self.stats.explicit_segments += 1;
-            Segment::Explicit
+            Segment::Explicit(Explicit::for_run(
+                self.settings.rtol,
+                self.sys.input_smooth(),
+            ))
         } else {
             Segment::Implicit(implicit)
         }

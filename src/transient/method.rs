@@ -17,11 +17,14 @@ pub enum Method {
     /// non-stiff runs (the ear is stable with it up to steps of about 190 us,
     /// |lambda|max = 1.6e4 1/s).
     Tsit45,
-    /// Per segment: tsit45 where the segment is not stiff ([`super::stiffness`]), BDF where it
-    /// is (oscillating inputs).
+    /// Verner's 6(5) pair on the stack ([`super::rk::vern6`]): explicit, 8 evaluations a step
+    /// and 3 more for its dense output of order 6; for non-stiff runs at tight tolerances.
+    Vern65,
+    /// Per segment: the explicit core where the segment is not stiff ([`super::stiffness`];
+    /// its pair by [`Explicit::for_run`]), BDF where it is (oscillating inputs).
     AutoBdf,
-    /// Per segment: tsit45 where the segment is not stiff, ESDIRK 3(4) where it is (holds,
-    /// steps, sampled inputs).
+    /// Per segment: the explicit core where the segment is not stiff, ESDIRK 3(4) where it is
+    /// (holds, steps, sampled inputs).
     AutoEsdirk34,
 }
 
@@ -35,11 +38,12 @@ impl Method {
             Self::Esdirk34 => "diffsol esdirk34",
             Self::TrBdf2 => "diffsol tr_bdf2",
             Self::Tsit45 => "rwsim tsit45 (Tsitouras 5(4), its own explicit core)",
+            Self::Vern65 => "rwsim vern65 (Verner 6(5), its own explicit core)",
             Self::AutoBdf => {
-                "auto_bdf: rwsim tsit45 (Tsitouras 5(4)) on the segments that are not stiff, diffsol bdf on the others"
+                "auto_bdf: rwsim's explicit core on the segments that are not stiff (vern65, Verner 6(5), for a smooth input at rtol <= 1e-7, else tsit45, Tsitouras 5(4)), diffsol bdf on the others"
             }
             Self::AutoEsdirk34 => {
-                "auto_esdirk34: rwsim tsit45 (Tsitouras 5(4)) on the segments that are not stiff, diffsol esdirk34 on the others"
+                "auto_esdirk34: rwsim's explicit core on the segments that are not stiff (vern65, Verner 6(5), for a smooth input at rtol <= 1e-7, else tsit45, Tsitouras 5(4)), diffsol esdirk34 on the others"
             }
         }
     }
@@ -51,6 +55,7 @@ impl Method {
             Self::Esdirk34 => "esdirk34",
             Self::TrBdf2 => "tr_bdf2",
             Self::Tsit45 => "tsit45",
+            Self::Vern65 => "vern65",
             Self::AutoBdf => "auto_bdf",
             Self::AutoEsdirk34 => "auto_esdirk34",
         }
@@ -63,7 +68,8 @@ impl Method {
             Self::Bdf => Choice::Fixed(Segment::Implicit(Implicit::Bdf)),
             Self::Esdirk34 => Choice::Fixed(Segment::Implicit(Implicit::Esdirk34)),
             Self::TrBdf2 => Choice::Fixed(Segment::Implicit(Implicit::TrBdf2)),
-            Self::Tsit45 => Choice::Fixed(Segment::Explicit),
+            Self::Tsit45 => Choice::Fixed(Segment::Explicit(Explicit::Tsit5)),
+            Self::Vern65 => Choice::Fixed(Segment::Explicit(Explicit::Vern6)),
             Self::AutoBdf => Choice::PerSegment(Implicit::Bdf),
             Self::AutoEsdirk34 => Choice::PerSegment(Implicit::Esdirk34),
         }
@@ -75,15 +81,16 @@ impl Method {
 pub enum Choice {
     /// The same for every segment.
     Fixed(Segment),
-    /// The explicit core where a segment is not stiff, else this implicit method.
+    /// The explicit core where a segment is not stiff (its pair by [`Explicit::for_run`]),
+    /// else this implicit method.
     PerSegment(Implicit),
 }
 
 /// The method of one integration segment: the per-segment choice resolved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Segment {
-    /// The explicit core on the stack ([`super::rk`]).
-    Explicit,
+    /// The explicit core on the stack ([`super::rk`]) with this pair.
+    Explicit(Explicit),
     /// One of diffsol's implicit methods.
     Implicit(Implicit),
 }
@@ -97,4 +104,38 @@ pub enum Implicit {
     Esdirk34,
     /// TR-BDF2 (`tr_bdf2`).
     TrBdf2,
+}
+
+/// The explicit core's pairs ([`super::rk`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Explicit {
+    /// Tsitouras 5(4).
+    Tsit5,
+    /// Verner 6(5).
+    Vern6,
+}
+
+/// The largest relative tolerance at which the per-segment choice takes Verner's pair.
+pub const VERN6_MAX_RTOL: f64 = 1e-7;
+
+impl Explicit {
+    /// The pair of an `auto` method's explicit segments, by measurement (docs/PERFORMANCE.md):
+    /// Verner 6(5) where the input is smooth between its breakpoints and rtol <=
+    /// [`VERN6_MAX_RTOL`], Tsitouras 5(4) otherwise.
+    ///
+    /// A Verner step costs 8 evaluations and 3 more when it is interpolated (a recording
+    /// interpolates nearly every step), a Tsitouras step 6. On the default run Verner's pair
+    /// takes 2705 / 4139 / 4893 steps at rtol 1e-6 / 1e-8 / 1e-10 against 4377 / 8957 / 12834:
+    /// the process's CPU is the same at 1e-6, 4 % less at 1e-7, 14 % at 1e-8, 17 % at 1e-10;
+    /// the liftoff job's trials (rtol 1e-6) take 14 % more CPU with it. A sampled input (a
+    /// cubic spline, its third derivative jumping at every sample) keeps the step at order
+    /// 3 wherever it straddles a knot: the audio run takes 127 767 Verner steps against
+    /// 164 026, and 15 % more CPU.
+    pub fn for_run(rtol: f64, input_smooth: bool) -> Self {
+        if input_smooth && rtol <= VERN6_MAX_RTOL {
+            Self::Vern6
+        } else {
+            Self::Tsit5
+        }
+    }
 }

@@ -2,7 +2,7 @@
 //! the stack ([`OnStack`], [`super::rk`]) and diffsol's implicit methods ([`implicit`]: BDF,
 //! ESDIRK 3(4), TR-BDF2) on the active states of a segment ([`Active`]).
 use super::method::Implicit;
-use super::rk::{ErrorNorm, Tsit5};
+use super::rk::{pair::Pair, Erk, ErrorNorm};
 use super::TransientError;
 use crate::system::{Hybrid, Modes};
 use diffsol::{
@@ -56,33 +56,34 @@ impl<const N: usize> Active<N> {
     }
 }
 
-/// The explicit core on the stack and the right-hand side it steps.
-pub(super) struct OnStack<F, const N: usize> {
-    rk: Tsit5<N>,
+/// The explicit core on the stack with the pair `P` and the right-hand side it steps.
+pub(super) struct OnStack<F, P, const N: usize, const S: usize, const E: usize> {
+    rk: Erk<P, N, S, E>,
     f: F,
 }
 
-/// The explicit core for `sys` in `modes` from (t0, x0), with the tolerances `rtol` and
-/// `atol` on the states `idx`.
-pub(super) fn on_stack<'s, const N: usize>(
+/// The explicit core with the pair `P` for `sys` in `modes` from (t0, x0), with the
+/// tolerances `rtol` and `atol` on the states `idx`.
+pub(super) fn on_stack<'s, P: Pair<S, E>, const N: usize, const S: usize, const E: usize>(
     sys: &'s dyn Hybrid<N>,
     modes: Modes,
     (t0, x0): (f64, [f64; N]),
     rtol: f64,
     atol: &[f64; N],
     idx: &[usize],
-) -> OnStack<impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>) + 's, N> {
+) -> OnStack<impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>) + 's, P, N, S, E> {
     let f = move |t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>| {
         sys.rhs(&modes, t, y.as_slice(), dy.as_mut_slice())
     };
     let norm = ErrorNorm::new(rtol, SVector::from(*atol), idx);
-    let rk = Tsit5::new(&f, t0, SVector::from(x0), norm);
+    let rk = Erk::new(&f, t0, SVector::from(x0), norm);
     OnStack { rk, f }
 }
 
-impl<F, const N: usize> Stepper<N> for OnStack<F, N>
+impl<F, P, const N: usize, const S: usize, const E: usize> Stepper<N> for OnStack<F, P, N, S, E>
 where
     F: Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
+    P: Pair<S, E>,
 {
     fn step(&mut self, stop: f64) -> Result<bool, TransientError> {
         self.rk
@@ -100,7 +101,7 @@ where
         self.rk.state().y.into()
     }
     fn interpolate(&self, t: f64) -> Result<[f64; N], TransientError> {
-        Ok(self.rk.interpolate(t).into())
+        Ok(self.rk.interpolate(&self.f, t).into())
     }
     fn cap(&mut self, h_max: f64) {
         self.rk.cap(h_max);

@@ -44,12 +44,13 @@ fn a_force_step_settles_where_only_the_seismic_mass_moves() {
     assert!(!cap.events.iter().any(|e| e.kind == EventKind::LiftOff));
     let before: Vec<_> = cap.samples.iter().filter(|s| s.t_s < 0.01).collect();
     // At rest within the integration's tolerance: the default atol on displacements is
-    // 1e-15 m, and the per-segment method takes tsit45 for the 10 ms before the step, whose
-    // error control allows errors of that order (measured 9.6e-16 m; ESDIRK 3(4) 1e-18 m).
+    // 1e-15 m, and the per-segment method takes the explicit core for the 10 ms before the
+    // step, whose error control allows local errors of that order, accumulated over its steps
+    // (measured 2.5e-15 m with Verner's pair, 9.6e-16 m with Tsitouras'; ESDIRK 3(4) 1e-18 m).
     let atol = rwsim::scenario::types::TransientSpec::default().atol_m;
     assert!(before
         .iter()
-        .all(|s| s.x[state::SM].abs() < 2.0 * atol && s.input_n == 0.0));
+        .all(|s| s.x[state::SM].abs() < 5.0 * atol && s.input_n == 0.0));
     // The mean over the last 0.5 s (the lightly damped inner mode averages out).
     let tail: Vec<_> = cap.samples.iter().filter(|s| s.t_s >= 0.5).collect();
     let n = tail.len() as f64;

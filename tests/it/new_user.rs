@@ -330,7 +330,7 @@ fn a_recording_names_the_solvers_that_ran() {
     // The default run's auto_bdf: rwsim's explicit core where it is not stiff (the summary
     // counts those segments), diffsol's BDF elsewhere.
     assert!(
-        solver.starts_with("auto_bdf: rwsim tsit45") && solver.contains("diffsol bdf"),
+        solver.starts_with("auto_bdf: rwsim's explicit core") && solver.contains("diffsol bdf"),
         "{solver}"
     );
     assert!(

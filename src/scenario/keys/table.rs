@@ -501,7 +501,7 @@ pub static KEYS: &[Key] = &[
     // [transient]
     Key::new(
         "transient.method",
-        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45"]),
+        Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45", "vern65"]),
         "",
         NO_RANGE,
         "integration method; auto: per segment tsit45 (explicit, on the stack) where the segment is not stiff, else bdf for sine and chirp, esdirk34 for step, none and audio",

@@ -164,6 +164,8 @@ pub enum MethodSpec {
     TrBdf2,
     /// Tsitouras 5(4), explicit (non-stiff runs only), on the stack.
     Tsit45,
+    /// Verner 6(5), explicit (non-stiff runs only), on the stack.
+    Vern65,
 }
 
 /// Integrator and contact settings of a time-domain run.

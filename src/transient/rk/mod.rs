@@ -1,15 +1,18 @@
-//! An explicit Runge-Kutta integrator on the stack: the Tsitouras 5(4) pair ([`tableau`]) with
-//! its continuous extension, on `SVector<f64, N>`: no heap and no dynamic dispatch in a step.
+//! An explicit Runge-Kutta integrator on the stack, generic over its embedded pair
+//! ([`pair::Pair`]): the Tsitouras 5(4) pair ([`tsit5`]) and Verner's 6(5) pair ([`vern6`]),
+//! each with its continuous extension, on `SVector<f64, N>`: no heap and no dynamic dispatch
+//! in a step.
 //!
 //! A step from (t, y) with h takes the stages k_i = f(t + c_i h, y + h sum_j a_ij k_j),
-//! i = 1..7, y_new = y + h sum b_i k_i (order 5; the seventh stage is f(t + h, y_new), first
-//! same as last), and the error estimate e = h sum d_i k_i (d = b - b_hat, b_hat of order 4).
-//! The error norm ([`ErrorNorm`]) is the RMS over the active states of
+//! i = 1..S, y_new = y + h sum b_i k_i (order p: 5 or 6; the last stage is f(t + h, y_new),
+//! first same as last), and the error estimate e = h sum d_i k_i (d = b - b_hat, b_hat of
+//! order q = p - 1). The error norm ([`ErrorNorm`]) is the RMS over the active states of
 //! e_i / (atol_i + rtol max(|y_i|, |y_new,i|)); a step with norm <= 1 is accepted. The step
-//! size follows the PI controller ([`controller`]). The first step follows Hairer, Norsett &
-//! Wanner (Solving ODEs I, II.4). The dense output on the last step is
-//! y(t + theta h) = y + h sum_i b_i(theta) k_i with the quartic polynomials b_i(theta) of the
-//! pair (order 4).
+//! size follows the PI controller ([`controller`]) with the exponent of order q. The first
+//! step follows Hairer, Norsett & Wanner (Solving ODEs I, II.4). The dense output on the last
+//! step is y(t + theta h) = y + h sum_i b_i(theta) k_i with the pair's polynomials b_i(theta)
+//! (order 4 for Tsitouras' pair from its own stages; order 6 for Verner's, over 3 extra
+//! stages computed the first time a step is interpolated, and kept until the next step).
 //!
 //! The types say what they hold: [`RkState`] the last accepted step and its stages,
 //! [`ErrorNorm`] the tolerances, [`controller::PiController`] the controller's memory,
@@ -23,11 +26,20 @@
 //! any time inside it (graze sampling, event location, stops at breakpoints).
 
 pub mod controller;
-mod tableau;
+pub mod pair;
+pub mod tsit5;
+pub mod vern6;
 
 use controller::PiController;
 use nalgebra::SVector;
-use tableau::{A, C, D, P};
+use pair::Pair;
+use std::cell::Cell;
+use std::marker::PhantomData;
+
+/// The Tsitouras 5(4) integrator.
+pub type Tsit5<const N: usize> = Erk<tsit5::Tsit5Pair, N, 7, 0>;
+/// Verner's 6(5) integrator.
+pub type Vern6<const N: usize> = Erk<vern6::Vern6Pair, N, 9, 3>;
 
 /// Why a step could not be taken.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -42,9 +54,9 @@ pub enum RkError {
     },
 }
 
-/// The last accepted step: its ends, the next step's size and the stages it took.
+/// The last accepted step: its ends, the next step's size and the S stages it took.
 #[derive(Debug, Clone, Copy)]
-pub struct RkState<const N: usize> {
+pub struct RkState<const N: usize, const S: usize> {
     /// Time of the current state \[s\].
     pub t: f64,
     /// The current state.
@@ -55,8 +67,8 @@ pub struct RkState<const N: usize> {
     pub t_prev: f64,
     /// The state at its start.
     pub y_prev: SVector<f64, N>,
-    /// Its stages k_1..k_7 (k_7 = f(t, y), the next step's first).
-    k: [SVector<f64, N>; 7],
+    /// Its stages k_1..k_S (k_S = f(t, y), the next step's first).
+    k: [SVector<f64, N>; S],
 }
 
 /// The tolerances and the states they count: the weighted RMS norm
@@ -105,17 +117,23 @@ impl<const N: usize> ErrorNorm<N> {
 pub struct RkStats {
     /// Rejected step trials.
     pub rejected: usize,
+    /// Evaluations of f, the dense output's extra stages included.
+    pub evaluations: usize,
 }
 
-/// The Tsitouras 5(4) integrator: its state, its tolerances, its controller and its counts.
-pub struct Tsit5<const N: usize> {
-    state: RkState<N>,
+/// The integrator of the pair `P` (S stages a step, E more for its dense output): its
+/// state, its tolerances, its controller and its counts.
+pub struct Erk<P, const N: usize, const S: usize, const E: usize> {
+    state: RkState<N, S>,
+    /// The dense output's extra stages of the last step, once computed.
+    extra: Cell<Option<[SVector<f64, N>; E]>>,
     norm: ErrorNorm<N>,
     controller: PiController,
-    stats: RkStats,
+    stats: Cell<RkStats>,
+    _pair: PhantomData<P>,
 }
 
-impl<const N: usize> Tsit5<N> {
+impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S, E> {
     /// Starts at (t0, y0) with the tolerances of `norm` (the states it does not count keep
     /// their values: their derivatives are taken as 0).
     pub fn new(
@@ -131,25 +149,29 @@ impl<const N: usize> Tsit5<N> {
                 h: 0.0,
                 t_prev: t0,
                 y_prev: y0,
-                k: [SVector::zeros(); 7],
+                k: [SVector::zeros(); S],
             },
+            extra: Cell::new(None),
             norm,
-            controller: PiController::default(),
-            stats: RkStats::default(),
+            controller: PiController::new(P::ERROR_ORDER),
+            stats: Cell::new(RkStats::default()),
+            _pair: PhantomData,
         };
-        s.eval(f, t0, &y0, 6);
+        let mut k = SVector::zeros();
+        s.eval(f, t0, &y0, &mut k);
+        s.state.k[S - 1] = k;
         s.state.h = s.initial_step(f);
         s
     }
 
     /// The last accepted step.
-    pub fn state(&self) -> &RkState<N> {
+    pub fn state(&self) -> &RkState<N, S> {
         &self.state
     }
 
     /// What was counted so far.
     pub fn stats(&self) -> RkStats {
-        self.stats
+        self.stats.get()
     }
 
     /// Limits the next step to `h_max` \[s\].
@@ -162,15 +184,17 @@ impl<const N: usize> Tsit5<N> {
         self.state.h = h;
     }
 
-    /// f at (t, y) into stage `i`, the inactive states' derivatives zeroed.
+    /// f at (t, y) into `k`, the inactive states' derivatives zeroed.
     fn eval(
-        &mut self,
+        &self,
         f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
         t: f64,
         y: &SVector<f64, N>,
-        i: usize,
+        k: &mut SVector<f64, N>,
     ) {
-        let k = &mut self.state.k[i];
+        let mut stats = self.stats.get();
+        stats.evaluations += 1;
+        self.stats.set(stats);
         f(t, y, k);
         for (j, kj) in k.iter_mut().enumerate() {
             if !self.norm.counts(j) {
@@ -182,7 +206,7 @@ impl<const N: usize> Tsit5<N> {
     /// Hairer, Norsett & Wanner's starting step (Solving ODEs I, II.4): h0 from the sizes of
     /// y0 and f0, then h1 from an estimate of the second derivative, h = min(100 h0, h1).
     fn initial_step(&mut self, f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>)) -> f64 {
-        let (y0, f0) = (self.state.y, self.state.k[6]);
+        let (y0, f0) = (self.state.y, self.state.k[S - 1]);
         let d0 = self.norm.of(&y0, &y0, &y0);
         let d1 = self.norm.of(&f0, &y0, &y0);
         let h0 = if d0 < 1e-5 || d1 < 1e-5 {
@@ -192,12 +216,12 @@ impl<const N: usize> Tsit5<N> {
         };
         let y1 = y0 + f0 * h0;
         let mut f1 = SVector::zeros();
-        f(self.state.t + h0, &y1, &mut f1);
+        self.eval(f, self.state.t + h0, &y1, &mut f1);
         let d2 = self.norm.of(&(f1 - f0), &y0, &y0) / h0;
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
-            (0.01 / d1.max(d2)).powf(0.2)
+            (0.01 / d1.max(d2)).powf(1.0 / f64::from(P::ERROR_ORDER + 1))
         };
         (100.0 * h0).min(h1)
     }
@@ -228,7 +252,7 @@ impl<const N: usize> Tsit5<N> {
             if !err.is_finite() {
                 // A stage left the finite numbers: a much smaller step.
                 self.state.h = 0.2 * h;
-                self.stats.rejected += 1;
+                self.count_rejection();
                 rejected_now = true;
                 continue;
             }
@@ -245,7 +269,13 @@ impl<const N: usize> Tsit5<N> {
 
     /// First same as last: the last stage of the previous step is f(t, y).
     fn start_step(&mut self) {
-        self.state.k[0] = self.state.k[6];
+        self.state.k[0] = self.state.k[S - 1];
+    }
+
+    fn count_rejection(&self) {
+        let mut stats = self.stats.get();
+        stats.rejected += 1;
+        self.stats.set(stats);
     }
 
     /// Already at the stop (a segment shorter than the time's resolution): a step of length
@@ -253,11 +283,12 @@ impl<const N: usize> Tsit5<N> {
     fn stay_at(&mut self, t_stop: f64) {
         let s = &mut self.state;
         (s.t_prev, s.y_prev, s.t) = (s.t, s.y, t_stop.max(s.t));
-        s.k[6] = s.k[0];
+        s.k[S - 1] = s.k[0];
+        self.extra.set(None);
     }
 
-    /// The stages 2..7 of a step of `h` from the current state; y_new (the seventh stage's
-    /// argument).
+    /// The stages 2..S of a step of `h` from the current state; y_new (the last stage's
+    /// argument). The tableau's zeros are skipped.
     fn do_stages(
         &mut self,
         f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
@@ -265,13 +296,17 @@ impl<const N: usize> Tsit5<N> {
     ) -> SVector<f64, N> {
         let (t, y) = (self.state.t, self.state.y);
         let mut y_new = y;
-        for i in 1..7 {
+        for i in 1..S {
             let mut yi = y;
-            for (a, k) in A[i].iter().zip(&self.state.k).take(i) {
-                yi.axpy(h * a, k, 1.0);
+            for (a, k) in P::A[i].iter().zip(&self.state.k).take(i) {
+                if *a != 0.0 {
+                    yi.axpy(h * a, k, 1.0);
+                }
             }
-            self.eval(f, t + C[i] * h, &yi, i);
-            if i == 6 {
+            let mut k = SVector::zeros();
+            self.eval(f, t + P::C[i] * h, &yi, &mut k);
+            self.state.k[i] = k;
+            if i == S - 1 {
                 y_new = yi;
             }
         }
@@ -281,8 +316,10 @@ impl<const N: usize> Tsit5<N> {
     /// The error estimate's norm ||h sum d_i k_i|| of a step of `h` to `y_new`.
     fn error_norm(&self, h: f64, y_new: &SVector<f64, N>) -> f64 {
         let mut e = SVector::<f64, N>::zeros();
-        for (d, k) in D.iter().zip(&self.state.k) {
-            e.axpy(h * d, k, 1.0);
+        for (d, k) in P::D.iter().zip(&self.state.k) {
+            if *d != 0.0 {
+                e.axpy(h * d, k, 1.0);
+            }
         }
         self.norm.of(&e, &self.state.y, y_new)
     }
@@ -299,6 +336,7 @@ impl<const N: usize> Tsit5<N> {
         rejected_now: bool,
     ) {
         let grown = self.controller.accepted(h, ln_err);
+        self.extra.set(None);
         let s = &mut self.state;
         s.t_prev = s.t;
         s.y_prev = s.y;
@@ -310,13 +348,18 @@ impl<const N: usize> Tsit5<N> {
 
     /// A rejected trial of `h` with error norm e^`ln_err` > 1: the smaller step to retry.
     fn error_test_fail(&mut self, h: f64, ln_err: f64) {
-        self.stats.rejected += 1;
+        self.count_rejection();
         self.state.h = self.controller.rejected(h, ln_err);
     }
 
     /// The state at `t` within the last accepted step, by the pair's continuous extension
-    /// (at its ends, the step's own states).
-    pub fn interpolate(&self, t: f64) -> SVector<f64, N> {
+    /// (at its ends, the step's own states). A pair with extra stages evaluates them with `f`
+    /// the first time a step is interpolated.
+    pub fn interpolate(
+        &self,
+        f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
+        t: f64,
+    ) -> SVector<f64, N> {
         let s = &self.state;
         let h = s.t - s.t_prev;
         if h <= 0.0 || t >= s.t {
@@ -325,144 +368,52 @@ impl<const N: usize> Tsit5<N> {
         if t <= s.t_prev {
             return s.y_prev;
         }
-        let th = (t - s.t_prev) / h;
+        let (b, be) = P::dense((t - s.t_prev) / h);
         let mut y = s.y_prev;
-        for (p, k) in P.iter().zip(&s.k) {
-            let b = th * (p[0] + th * (p[1] + th * (p[2] + th * p[3])));
-            y.axpy(h * b, k, 1.0);
+        for (w, k) in b.iter().zip(&s.k) {
+            if *w != 0.0 {
+                y.axpy(h * w, k, 1.0);
+            }
+        }
+        if E > 0 {
+            for (w, k) in be.iter().zip(&self.extra_stages(f)) {
+                y.axpy(h * w, k, 1.0);
+            }
         }
         y
+    }
+
+    /// The dense output's extra stages of the last step: computed once, then kept until the
+    /// next step.
+    fn extra_stages(
+        &self,
+        f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
+    ) -> [SVector<f64, N>; E] {
+        if let Some(ke) = self.extra.get() {
+            return ke;
+        }
+        let s = &self.state;
+        let h = s.t - s.t_prev;
+        let mut ke = [SVector::zeros(); E];
+        for e in 0..E {
+            let (on_step, on_extra) = &P::AE[e];
+            let mut ye = s.y_prev;
+            for (a, k) in on_step.iter().zip(&s.k) {
+                if *a != 0.0 {
+                    ye.axpy(h * a, k, 1.0);
+                }
+            }
+            for (a, k) in on_extra.iter().zip(&ke).take(e) {
+                ye.axpy(h * a, k, 1.0);
+            }
+            let mut k = SVector::zeros();
+            self.eval(f, s.t_prev + P::CE[e] * h, &ye, &mut k);
+            ke[e] = k;
+        }
+        self.extra.set(Some(ke));
+        ke
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::Vector2;
-
-    /// y1' = y2, y2' = -y1 + cos(2 t): y1 = cos t + (sin t)/... the exact solution below.
-    fn forced(t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>) {
-        dy[0] = y[1];
-        dy[1] = -y[0] + (2.0 * t).cos();
-    }
-
-    /// With y(0) = (1, 0): y1 = (4/3) cos t - (1/3) cos 2t, y2 its derivative.
-    fn exact(t: f64) -> Vector2<f64> {
-        Vector2::new(
-            4.0 / 3.0 * t.cos() - (2.0 * t).cos() / 3.0,
-            -4.0 / 3.0 * t.sin() + 2.0 / 3.0 * (2.0 * t).sin(),
-        )
-    }
-
-    /// Fixed steps h to t = 2 (every step accepted: the tolerance is huge); the error at the
-    /// end and the largest error of the dense output at the middle of each step.
-    fn fixed(h: f64) -> (f64, f64) {
-        let mut rk = Tsit5::new(
-            &forced,
-            0.0,
-            Vector2::new(1.0, 0.0),
-            ErrorNorm::new(1e10, Vector2::repeat(1e10), &[0, 1]),
-        );
-        let mut dense: f64 = 0.0;
-        while rk.state().t < 2.0 - 1e-12 {
-            rk.set_step(h);
-            rk.step(&forced, 2.0).unwrap();
-            let tm = 0.5 * (rk.state().t_prev + rk.state().t);
-            dense = dense.max((rk.interpolate(tm) - exact(tm)).norm());
-        }
-        assert_eq!(rk.stats().rejected, 0);
-        ((rk.state().y - exact(2.0)).norm(), dense)
-    }
-
-    #[test]
-    fn the_global_error_falls_with_the_fifth_power_of_the_step() {
-        let hs = [0.1, 0.05, 0.025];
-        let e: Vec<(f64, f64)> = hs.iter().map(|&h| fixed(h)).collect();
-        for w in e.windows(2) {
-            let slope = (w[0].0 / w[1].0).log2();
-            assert!((slope - 5.0).abs() < 0.3, "order {slope}: {e:?}");
-        }
-    }
-
-    #[test]
-    fn the_dense_output_is_of_order_four_at_least() {
-        // Its local error is O(h^5), the global error O(h^5): the mid-step error falls with
-        // at least the fourth power.
-        let e: Vec<(f64, f64)> = [0.1, 0.05, 0.025].iter().map(|&h| fixed(h)).collect();
-        for w in e.windows(2) {
-            let slope = (w[0].1 / w[1].1).log2();
-            assert!(slope > 3.7, "dense order {slope}: {e:?}");
-        }
-    }
-
-    #[test]
-    fn a_step_too_large_is_rejected_and_the_tolerance_met() {
-        // y' = -50 (y - cos t): a first step of 1 s is far too large; the controller rejects
-        // and shrinks it, and the adaptive run meets its tolerance (the exact solution of the
-        // linear equation with y(0) = 0).
-        let f = |t: f64, y: &SVector<f64, 1>, dy: &mut SVector<f64, 1>| {
-            dy[0] = -50.0 * (y[0] - t.cos())
-        };
-        let exact = |t: f64| {
-            let k = 50.0f64;
-            k * (k * t.cos() + t.sin() - k * (-k * t).exp()) / (k * k + 1.0)
-        };
-        let mut rk = Tsit5::new(
-            &f,
-            0.0,
-            SVector::from([0.0]),
-            ErrorNorm::new(1e-8, SVector::from([1e-10]), &[0]),
-        );
-        rk.set_step(1.0);
-        let mut worst: f64 = 0.0;
-        while rk.state().t < 3.0 {
-            rk.step(&f, 3.0).unwrap();
-            worst = worst.max((rk.state().y[0] - exact(rk.state().t)).abs());
-        }
-        assert!(rk.stats().rejected >= 1, "{} rejected", rk.stats().rejected);
-        assert!(worst < 1e-7, "{worst}");
-        assert_eq!(rk.state().t, 3.0);
-    }
-
-    #[test]
-    fn a_stop_closer_than_the_times_resolution_is_reached() {
-        // Segments between an event and a breakpoint can be a few ulps long.
-        let f = |_t: f64, y: &SVector<f64, 1>, dy: &mut SVector<f64, 1>| dy[0] = -y[0];
-        for gap in [0.0, 3e-17, 1e-15] {
-            let t0 = 0.1;
-            let mut rk = Tsit5::new(
-                &f,
-                t0,
-                SVector::from([2.0]),
-                ErrorNorm::new(1e-8, SVector::from([1e-12]), &[0]),
-            );
-            let stop = t0 + gap;
-            rk.step(&f, stop).unwrap();
-            assert_eq!(rk.state().t, stop.max(t0));
-            assert!((rk.state().y[0] - 2.0 * (-(stop - t0)).exp()).abs() < 1e-15);
-            assert_eq!(rk.interpolate(stop)[0], rk.state().y[0]);
-            // And the next step goes on from there.
-            rk.step(&f, 1.0).unwrap();
-            assert!(rk.state().t > stop);
-        }
-    }
-
-    #[test]
-    fn an_inactive_state_keeps_its_value() {
-        let f = |_t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>| {
-            dy[0] = -y[0];
-            dy[1] = 1.0;
-        };
-        let mut rk = Tsit5::new(
-            &f,
-            0.0,
-            Vector2::new(1.0, 7.0),
-            ErrorNorm::new(1e-10, Vector2::repeat(1e-12), &[0]),
-        );
-        while rk.state().t < 1.0 {
-            rk.step(&f, 1.0).unwrap();
-        }
-        assert_eq!(rk.state().y[1], 7.0);
-        assert!((rk.state().y[0] - (-1.0f64).exp()).abs() < 1e-9);
-    }
-}
+mod tests;

@@ -3,13 +3,37 @@
 //! (2011) 770-775), the coefficients as diffsol 0.19 and OrdinaryDiffEq's Tsit5 print them:
 //! the nodes c_i, the stage weights a_ij, the weights b_i of order 5, the error weights
 //! d_i = b_i - b_hat_i (b_hat of order 4) and the continuous extension's quartic
-//! b_i(theta) = sum_k P\[i\]\[k\] theta^(k+1).
+//! b_i(theta) = sum_k P\[i\]\[k\] theta^(k+1), which takes no extra stage.
+
+use super::pair::Pair;
+
+/// The Tsitouras 5(4) pair: 7 stages a step, the last first same as last, order 5 with an
+/// embedded order 4; its dense output of order 4 from the step's own stages.
+pub struct Tsit5Pair;
+
+impl Pair<7, 0> for Tsit5Pair {
+    const NAME: &'static str = "Tsitouras 5(4)";
+    const ERROR_ORDER: i32 = 4;
+    const C: [f64; 7] = C;
+    const A: [[f64; 7]; 7] = A;
+    const D: [f64; 7] = D;
+    const CE: [f64; 0] = [];
+    const AE: [([f64; 7], [f64; 0]); 0] = [];
+
+    fn dense(th: f64) -> ([f64; 7], [f64; 0]) {
+        let mut b = [0.0; 7];
+        for (bi, p) in b.iter_mut().zip(&P) {
+            *bi = th * (p[0] + th * (p[1] + th * (p[2] + th * p[3])));
+        }
+        (b, [])
+    }
+}
 
 /// c_i.
-pub(super) const C: [f64; 7] = [0.0, 0.161, 0.327, 0.9, 0.980_025_540_904_509_7, 1.0, 1.0];
+const C: [f64; 7] = [0.0, 0.161, 0.327, 0.9, 0.980_025_540_904_509_7, 1.0, 1.0];
 /// a_ij below the diagonal (row i, the columns 0..i), the first column a_i0 = c_i - sum_j>0 a_ij.
-pub(super) const A: [[f64; 6]; 7] = {
-    let mut a = [[0.0; 6]; 7];
+const A: [[f64; 7]; 7] = {
+    let mut a = [[0.0; 7]; 7];
     a[2][1] = 0.335_480_655_492_357;
     a[3][1] = -6.359_448_489_975_075;
     a[4][1] = -11.748_883_564_062_83;
@@ -24,7 +48,7 @@ pub(super) const A: [[f64; 6]; 7] = {
     while i < 7 {
         let mut sum = 0.0;
         let mut j = 1;
-        while j < i && j < 6 {
+        while j < i {
             sum += a[i][j];
             j += 1;
         }
@@ -33,7 +57,7 @@ pub(super) const A: [[f64; 6]; 7] = {
     }
     // The seventh stage is taken at y_new: its row is b.
     let mut j = 0;
-    while j < 6 {
+    while j < 7 {
         a[6][j] = B[j];
         j += 1;
     }
@@ -50,7 +74,7 @@ const B: [f64; 7] = [
     0.0,
 ];
 /// d_i = b_i - b_hat_i (the error estimate's weights).
-pub(super) const D: [f64; 7] = [
+const D: [f64; 7] = [
     -0.001_780_011_052_225_777,
     -0.000_816_434_459_656_746_9,
     0.007_880_878_010_261_995,
@@ -60,7 +84,7 @@ pub(super) const D: [f64; 7] = [
     0.015_151_515_151_515_152,
 ];
 /// The dense output: b_i(theta) = sum_k P\[i\]\[k\] theta^(k+1).
-pub(super) const P: [[f64; 4]; 7] = [
+const P: [[f64; 4]; 7] = [
     [
         1.0,
         -2.763_706_197_274_83,
@@ -94,3 +118,16 @@ pub(super) const P: [[f64; 4]; 7] = [
     ],
     [0.0, 1.5, -4.0, 2.5],
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::super::pair::checks;
+    use super::*;
+
+    #[test]
+    fn the_tableau_meets_its_conditions() {
+        checks::row_sums_are_the_nodes::<Tsit5Pair, 7, 0>(1e-14);
+        // The dense output's coefficients are printed to 15 digits.
+        checks::weights_meet_the_quadrature_conditions::<Tsit5Pair, 7, 0>(5, 1e-12);
+    }
+}
