@@ -11,6 +11,21 @@ use std::cell::Cell;
 /// The largest offset w (t - t0) served from the reference \[rad\].
 pub const MAX_OFFSET_RAD: f64 = 0.1;
 
+/// 1.5 * 2^52: x + R - R is x rounded to an integer (to nearest, ties to even) for
+/// |x| < 2^51.
+const ROUNDER: f64 = 6_755_399_441_055_744.0;
+
+/// x rounded to an integer without a call into libm (the baseline x86-64 target has no
+/// rounding instruction, and `f64::round` was 1.3 % of a run): by [`ROUNDER`] where it holds,
+/// else `f64::round`.
+fn round(x: f64) -> f64 {
+    if x.abs() < 2_251_799_813_685_248.0 {
+        (x + ROUNDER) - ROUNDER
+    } else {
+        x.round()
+    }
+}
+
 /// (sin x, cos x) for |x| <= [`MAX_OFFSET_RAD`], by their Taylor series.
 pub fn small_sin_cos(x: f64) -> (f64, f64) {
     let x2 = x * x;
@@ -41,7 +56,7 @@ impl Phasor {
     /// what was sampled or on where it ends). One `sin_cos` per cell and the series within.
     pub fn sin(&self, w: f64, t: f64) -> f64 {
         let theta = w * t;
-        let k = (theta * (0.5 / MAX_OFFSET_RAD)).round();
+        let k = round(theta * (0.5 / MAX_OFFSET_RAD));
         let theta0 = k * (2.0 * MAX_OFFSET_RAD);
         let slot = &self.cells[(k as i64).rem_euclid(2) as usize];
         let (s0, c0) = match slot.get() {
@@ -100,6 +115,31 @@ mod tests {
         // The direct sine's own argument w t rounds to 1e-13 rad near t = 0.1 s.
         assert!(worst < 5e-13, "{worst}");
         assert!(t > 0.09);
+    }
+
+    #[test]
+    fn the_rounding_is_to_the_nearest_integer() {
+        for x in [
+            0.0,
+            0.4,
+            0.5,
+            0.6,
+            1.5,
+            2.5,
+            -0.5,
+            -0.6,
+            -1.5,
+            123456.49,
+            1e15 + 0.75,
+            3e15 + 0.5,
+        ] {
+            let r = round(x);
+            assert_eq!(r.fract(), 0.0, "{x}");
+            assert!((r - x).abs() <= 0.5, "{x} -> {r}");
+        }
+        assert_eq!(round(2.5), 2.0);
+        assert_eq!(round(0.6), 1.0);
+        assert_eq!(round(-0.6), -1.0);
     }
 
     /// The value at t does not depend on the times asked before: the same times in another

@@ -4,7 +4,8 @@
 //!
 //! An explicit method is stable on y' = J y while h rho(J) <= [`TSIT45_STABILITY`], rho the
 //! spectral radius of J (the real-axis bound of Tsitouras 5(4); the ear's poles are well damped
-//! or near the imaginary axis, where the bound is similar). A segment is stiff when that bound
+//! or near the imaginary axis, where the bound is similar; Verner 6(5)'s region is larger, 4.86
+//! on the real axis, so the bound holds for either pair). A segment is stiff when that bound
 //! holds the explicit step below the step an implicit method would take for accuracy:
 //!
 //!   explicit  <=>  rho(J) h_imp <= [`TSIT45_STABILITY`],

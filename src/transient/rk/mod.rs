@@ -184,7 +184,27 @@ impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S,
         self.state.h = h;
     }
 
-    /// f at (t, y) into `k`, the inactive states' derivatives zeroed.
+    /// f at (t, y) into `k`, the inactive states' derivatives zeroed, counted in `stats`
+    /// (an associated function, so `k` may be one of the state's own stages).
+    fn eval_into(
+        (norm, stats): (&ErrorNorm<N>, &Cell<RkStats>),
+        f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
+        t: f64,
+        y: &SVector<f64, N>,
+        k: &mut SVector<f64, N>,
+    ) {
+        let mut st = stats.get();
+        st.evaluations += 1;
+        stats.set(st);
+        f(t, y, k);
+        for (j, kj) in k.iter_mut().enumerate() {
+            if !norm.counts(j) {
+                *kj = 0.0
+            }
+        }
+    }
+
+    /// [`Self::eval_into`] with this integrator's norm and counts.
     fn eval(
         &self,
         f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
@@ -192,15 +212,7 @@ impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S,
         y: &SVector<f64, N>,
         k: &mut SVector<f64, N>,
     ) {
-        let mut stats = self.stats.get();
-        stats.evaluations += 1;
-        self.stats.set(stats);
-        f(t, y, k);
-        for (j, kj) in k.iter_mut().enumerate() {
-            if !self.norm.counts(j) {
-                *kj = 0.0
-            }
-        }
+        Self::eval_into((&self.norm, &self.stats), f, t, y, k);
     }
 
     /// Hairer, Norsett & Wanner's starting step (Solving ODEs I, II.4): h0 from the sizes of
@@ -288,24 +300,19 @@ impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S,
     }
 
     /// The stages 2..S of a step of `h` from the current state; y_new (the last stage's
-    /// argument). The tableau's zeros are skipped.
+    /// argument).
     fn do_stages(
         &mut self,
         f: &impl Fn(f64, &SVector<f64, N>, &mut SVector<f64, N>),
         h: f64,
     ) -> SVector<f64, N> {
-        let (t, y) = (self.state.t, self.state.y);
-        let mut y_new = y;
+        let t = self.state.t;
+        let mut y_new = self.state.y;
         for i in 1..S {
-            let mut yi = y;
-            for (a, k) in P::A[i].iter().zip(&self.state.k).take(i) {
-                if *a != 0.0 {
-                    yi.axpy(h * a, k, 1.0);
-                }
-            }
-            let mut k = SVector::zeros();
-            self.eval(f, t + P::C[i] * h, &yi, &mut k);
-            self.state.k[i] = k;
+            let ha = P::A[i].map(|a| h * a);
+            let yi = combine(&self.state.y, [(&ha[..i], &self.state.k[..i]), (&[], &[])]);
+            let counted = (&self.norm, &self.stats);
+            Self::eval_into(counted, f, t + P::C[i] * h, &yi, &mut self.state.k[i]);
             if i == S - 1 {
                 y_new = yi;
             }
@@ -315,12 +322,8 @@ impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S,
 
     /// The error estimate's norm ||h sum d_i k_i|| of a step of `h` to `y_new`.
     fn error_norm(&self, h: f64, y_new: &SVector<f64, N>) -> f64 {
-        let mut e = SVector::<f64, N>::zeros();
-        for (d, k) in P::D.iter().zip(&self.state.k) {
-            if *d != 0.0 {
-                e.axpy(h * d, k, 1.0);
-            }
-        }
+        let hd = P::D.map(|d| h * d);
+        let e = combine(&SVector::zeros(), [(&hd, &self.state.k), (&[], &[])]);
         self.norm.of(&e, &self.state.y, y_new)
     }
 
@@ -369,18 +372,12 @@ impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S,
             return s.y_prev;
         }
         let (b, be) = P::dense((t - s.t_prev) / h);
-        let mut y = s.y_prev;
-        for (w, k) in b.iter().zip(&s.k) {
-            if *w != 0.0 {
-                y.axpy(h * w, k, 1.0);
-            }
-        }
+        let (hb, hbe) = (b.map(|w| h * w), be.map(|w| h * w));
         if E > 0 {
-            for (w, k) in be.iter().zip(&self.extra_stages(f)) {
-                y.axpy(h * w, k, 1.0);
-            }
+            combine(&s.y_prev, [(&hb, &s.k), (&hbe, &self.extra_stages(f))])
+        } else {
+            combine(&s.y_prev, [(&hb, &s.k), (&[], &[])])
         }
-        y
     }
 
     /// The dense output's extra stages of the last step: computed once, then kept until the
@@ -397,22 +394,31 @@ impl<P: Pair<S, E>, const N: usize, const S: usize, const E: usize> Erk<P, N, S,
         let mut ke = [SVector::zeros(); E];
         for e in 0..E {
             let (on_step, on_extra) = &P::AE[e];
-            let mut ye = s.y_prev;
-            for (a, k) in on_step.iter().zip(&s.k) {
-                if *a != 0.0 {
-                    ye.axpy(h * a, k, 1.0);
-                }
-            }
-            for (a, k) in on_extra.iter().zip(&ke).take(e) {
-                ye.axpy(h * a, k, 1.0);
-            }
-            let mut k = SVector::zeros();
-            self.eval(f, s.t_prev + P::CE[e] * h, &ye, &mut k);
-            ke[e] = k;
+            let (ha, hae) = (on_step.map(|a| h * a), on_extra.map(|a| h * a));
+            let ye = combine(&s.y_prev, [(&ha, &s.k), (&hae[..e], &ke[..e])]);
+            self.eval(f, s.t_prev + P::CE[e] * h, &ye, &mut ke[e]);
         }
         self.extra.set(Some(ke));
         ke
     }
+}
+
+/// y + sum_j c_j k_j over both parts (c, k), the zero coefficients skipped, in the order of
+/// the terms.
+#[inline(always)]
+fn combine<const N: usize>(
+    y: &SVector<f64, N>,
+    parts: [(&[f64], &[SVector<f64, N>]); 2],
+) -> SVector<f64, N> {
+    let mut out = *y;
+    for (c, k) in parts {
+        for (cj, kj) in c.iter().zip(k) {
+            if *cj != 0.0 {
+                out.axpy(*cj, kj, 1.0);
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

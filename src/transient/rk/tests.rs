@@ -262,3 +262,34 @@ fn an_inactive_state_keeps_its_value() {
         assert!((y[0] - (-1.0f64).exp()).abs() < 1e-9);
     }
 }
+
+/// |R(z)| of one step h = 1 on y' = lambda y, lambda = z = r e^(i phi), as the real system
+/// (Re y, Im y) from (1, 0).
+fn amplification<P: Pair<S, E>, const S: usize, const E: usize>(r: f64, phi: f64) -> f64 {
+    let (a, b) = (r * phi.cos(), r * phi.sin());
+    let f = move |_t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>| {
+        *dy = Vector2::new(a * y[0] - b * y[1], b * y[0] + a * y[1]);
+    };
+    let norm = ErrorNorm::new(1e10, Vector2::repeat(1e10), &[0, 1]);
+    let mut rk = Erk::<P, 2, S, E>::new(&f, 0.0, Vector2::new(1.0, 0.0), norm);
+    rk.set_step(1.0);
+    rk.step(&f, 1.0).unwrap();
+    rk.state().y.norm()
+}
+
+#[test]
+fn verners_stability_region_holds_the_bound_the_method_choice_takes() {
+    // The per-segment choice (transient::stiffness) takes an explicit segment where
+    // h rho(J) <= 3.3, Tsitouras' real-axis bound (3.5); Verner's region is larger (4.86 on
+    // the real axis, 4.59 at 135 degrees, computed from its stability polynomial), so the same
+    // choice holds for either pair.
+    use std::f64::consts::PI;
+    let bound = crate::transient::stiffness::TSIT45_STABILITY;
+    for phi in [PI, 0.75 * PI] {
+        assert!(amplification::<tsit5::Tsit5Pair, 7, 0>(bound, phi) <= 1.0);
+        assert!(amplification::<vern6::Vern6Pair, 9, 3>(bound, phi) <= 1.0);
+        assert!(amplification::<vern6::Vern6Pair, 9, 3>(4.5, phi) <= 1.0);
+    }
+    assert!(amplification::<tsit5::Tsit5Pair, 7, 0>(3.6, PI) > 1.0);
+    assert!(amplification::<vern6::Vern6Pair, 9, 3>(4.9, PI) > 1.0);
+}
