@@ -42,6 +42,7 @@ fn default_run(c: &mut Criterion) {
         Method::Esdirk34,
         Method::TrBdf2,
         Method::Tsit45,
+        Method::Vern65,
         Method::AutoBdf,
     ] {
         let settings = rwsim::transient::Settings {

@@ -8,8 +8,8 @@
 //!
 //! Holds integrate with large steps: the method "auto" takes ESDIRK 3(4) for excitation "none"
 //! where a segment is stiff (L-stable; BDF's higher orders are held back by the lightly damped
-//! modes), tsit45 in segments short enough for it ([`crate::transient::stiffness`]); a burst
-//! takes tsit45 or BDF.
+//! modes), the explicit core (vern65 at the default rtol) in segments short enough for it
+//! ([`crate::transient::stiffness`]); a burst takes the explicit core or BDF.
 
 use super::case_error::{CaseError, CaseErrorKind, FailedIn};
 use super::prepare::{check_work, method_of, prepare, transient_settings, Prepared};

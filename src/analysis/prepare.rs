@@ -167,8 +167,8 @@ pub fn work_limits(case: &Case, every: u64) -> crate::transient::WorkLimits {
     }
 }
 
-/// The integration method: as given, or for "auto" the per-segment choice of tsit45 where a
-/// segment is not stiff, with BDF as the implicit method for oscillating excitations and
+/// The integration method: as given, or for "auto" the per-segment choice of the explicit core
+/// (vern65 or tsit45) where a segment is not stiff, with BDF as the implicit method for oscillating excitations and
 /// ESDIRK 3(4) for holds and sampled inputs (see [`MethodSpec::Auto`]).
 pub fn method_of(t: &TransientSpec, x: &ExcitationSpec) -> Method {
     match (t.method, x.kind) {

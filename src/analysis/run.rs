@@ -63,11 +63,11 @@ pub struct RunCase {
     pub steps: usize,
     /// Integration segments (mode switches + 1).
     pub segments: usize,
-    /// Segments integrated with the explicit tsit45 (method auto_bdf or auto_esdirk34 picks it
-    /// per segment where the segment is not stiff; 0 for a fixed method).
+    /// Segments integrated with the explicit core, vern65 or tsit45 (method auto_bdf or
+    /// auto_esdirk34 picks it per segment where the segment is not stiff; 0 for a fixed method).
     pub explicit_segments: usize,
-    /// Integration method: bdf, esdirk34, tr_bdf2, tsit45, or auto_bdf / auto_esdirk34 (tsit45
-    /// where a segment is not stiff, else BDF / ESDIRK 3(4)).
+    /// Integration method: bdf, esdirk34, tr_bdf2, tsit45, vern65, or auto_bdf / auto_esdirk34
+    /// (the explicit core where a segment is not stiff, else BDF / ESDIRK 3(4)).
     pub method: String,
     /// Closures of the niche-wall stop (hammering).
     pub wall_contacts: usize,

@@ -1,5 +1,5 @@
 //! The time-domain driver: integrates a [`Hybrid`] system with an implicit diffsol method (BDF,
-//! ESDIRK 3(4), TR-BDF2), the explicit Tsitouras 5(4) on the stack ([`rk`]), or per segment
+//! ESDIRK 3(4), TR-BDF2), the explicit Tsitouras 5(4) or Verner 6(5) on the stack ([`rk`]), or per segment
 //! the explicit one where the segment is not stiff and an implicit one where it is
 //! ([`stiffness`]), one integration segment per combination of
 //! contact modes, and switches modes at located events.
@@ -34,6 +34,6 @@ mod switch;
 
 pub use driver::{simulate, simulate_from};
 pub use locate::EVENT_TIME_TOL_S;
-pub use method::{Choice, Implicit, Method, Segment};
+pub use method::{Choice, Explicit, Implicit, Method, Segment, VERN6_MAX_RTOL};
 pub use observer::{Capture, ContactSample, Event, EventKind, Observer, Sample, Tee};
 pub use settings::{Settings, Sparse, Stats, TransientError, WorkLimits};

@@ -1,5 +1,5 @@
-//! The explicit core on the stack (`transient.method = "tsit45"`, `src/transient/rk/`)
-//! against a second method, diffsol's implicit ESDIRK 3(4) converged (rtol 1e-12), in rigid
+//! The explicit core on the stack with both its pairs (`transient.method = "tsit45"` and
+//! `"vern65"`, `src/transient/rk/`) against a second method, diffsol's implicit ESDIRK 3(4) converged (rtol 1e-12), in rigid
 //! contact with lift-offs, with the niche wall (impacts) and through the layer:
 //! - converged (rtol 1e-10), every event within 1e-10 s and every sample within 1e-9 of its
 //!   field's range, or within twice ESDIRK's own distance between rtol 1e-11 and 1e-12 where
@@ -115,16 +115,18 @@ fn converged_the_core_on_the_stack_agrees_with_esdirk34() {
     // sample within 1e-9 of its range, or within twice ESDIRK's own distance between 1e-11 and
     // 1e-12 where that is more (the second method's error is then what is measured).
     for (file, sets) in CASES {
-        let what = format!("{file} {sets:?}");
-        let a = run(file, sets, Method::Tsit45, Some(1e-10));
         let (truth, own) = truth(file, sets);
-        events_agree(&a, &truth, 1e-10, &what);
-        for (i, (e, o)) in sample_errors(&a, &truth).iter().zip(&own).enumerate() {
-            let bound = f64::max(1e-9, 2.0 * o);
-            assert!(
-                *e <= bound,
-                "{what}: state {i} differs by {e:e} of its range (bound {bound:e})"
-            );
+        for method in [Method::Tsit45, Method::Vern65] {
+            let what = format!("{file} {sets:?} {}", method.as_str());
+            let a = run(file, sets, method, Some(1e-10));
+            events_agree(&a, &truth, 1e-10, &what);
+            for (i, (e, o)) in sample_errors(&a, &truth).iter().zip(&own).enumerate() {
+                let bound = f64::max(1e-9, 2.0 * o);
+                assert!(
+                    *e <= bound,
+                    "{what}: state {i} differs by {e:e} of its range (bound {bound:e})"
+                );
+            }
         }
     }
 }
@@ -135,21 +137,24 @@ fn at_the_default_tolerances_the_core_is_within_ten_times_its_tolerance() {
     // method, the events within 1e-10 s, and at least as accurate as ESDIRK 3(4) at the same
     // tolerances.
     for (file, sets) in CASES {
-        let what = format!("{file} {sets:?}");
         let (truth, _) = truth(file, sets);
-        let a = run(file, sets, Method::Tsit45, None);
         let b = run(file, sets, Method::Esdirk34, None);
         let rtol = rwsim::scenario::types::TransientSpec::default().rtol;
-        events_agree(&a, &truth, 1e-10, &what);
         let worst = |r: &Run| sample_errors(r, &truth).into_iter().fold(0.0, f64::max);
-        let (wa, wb) = (worst(&a), worst(&b));
-        assert!(
-            wa <= 10.0 * rtol,
-            "{what}: the core's error {wa:e} over 10 rtol"
-        );
-        assert!(
-            wa <= wb,
-            "{what}: the core's error {wa:e}, ESDIRK 3(4)'s {wb:e}"
-        );
+        let wb = worst(&b);
+        for method in [Method::Tsit45, Method::Vern65] {
+            let what = format!("{file} {sets:?} {}", method.as_str());
+            let a = run(file, sets, method, None);
+            events_agree(&a, &truth, 1e-10, &what);
+            let wa = worst(&a);
+            assert!(
+                wa <= 10.0 * rtol,
+                "{what}: the core's error {wa:e} over 10 rtol"
+            );
+            assert!(
+                wa <= wb,
+                "{what}: the core's error {wa:e}, ESDIRK 3(4)'s {wb:e}"
+            );
+        }
     }
 }

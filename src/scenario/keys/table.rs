@@ -504,7 +504,7 @@ pub static KEYS: &[Key] = &[
         Kind::Choice(&["auto", "bdf", "esdirk34", "tr_bdf2", "tsit45", "vern65"]),
         "",
         NO_RANGE,
-        "integration method; auto: per segment tsit45 (explicit, on the stack) where the segment is not stiff, else bdf for sine and chirp, esdirk34 for step, none and audio",
+        "integration method; auto: per segment the explicit core on the stack where the segment is not stiff (vern65, Verner 6(5), for a smooth input at rtol <= 1e-7, else tsit45, Tsitouras 5(4)), else bdf for sine and chirp, esdirk34 for step, none and audio",
     ),
     Key::new("transient.rtol", REAL, "-", RTOL, "relative tolerance of the integrator"),
     Key::new(

@@ -146,7 +146,8 @@ pub use crate::transient::Method;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MethodSpec {
-    /// Per segment: the explicit tsit45 where a segment is not stiff, an implicit
+    /// Per segment: the explicit core where a segment is not stiff (vern65 for a smooth input
+    /// at rtol <= 1e-7, else tsit45: `Explicit::for_run` in `transient/method.rs`), an implicit
     /// method where it is, decided from the spectral radius of the Jacobian against the step
     /// the implicit method would take ([`crate::transient::stiffness`]). The implicit one is
     /// BDF for oscillating excitations (sine, chirp: the default run takes a quarter of
@@ -172,9 +173,10 @@ pub enum MethodSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TransientSpec {
-    /// Integration method: "auto" (default: per segment tsit45 where it is not stiff, else bdf
-    /// for sine and chirp, esdirk34 for step, none and audio), "bdf", "esdirk34", "tr_bdf2" or
-    /// "tsit45" (explicit).
+    /// Integration method: "auto" (default: per segment the explicit core where it is not stiff,
+    /// vern65 for a smooth input at rtol <= 1e-7, else tsit45; else bdf for sine and chirp,
+    /// esdirk34 for step, none and audio), "bdf", "esdirk34", "tr_bdf2", "tsit45" or "vern65"
+    /// (explicit).
     pub method: MethodSpec,
     /// Relative tolerance.
     pub rtol: f64,
