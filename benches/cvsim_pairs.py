@@ -9,7 +9,7 @@ and only ratios measured side by side mean anything.
     python3 benches/cvsim_pairs.py [--cvsim PATH] [--pairs 11] [--jobs run,liftoff,audio] [BINARY ...]
 
 BINARY defaults to target/release/rwsim; several binaries (before/after a change) are timed in
-the same pairs. Recordings go to a temporary folder.
+the same pairs, their order reversed every other pair. Recordings go to a temporary folder.
 """
 import argparse
 import os
@@ -62,10 +62,14 @@ def main():
                 sys.exit(f"--jobs: unknown job {j!r} (one of {', '.join(table)})")
             ratios = {b: [] for b in a.binaries}
             cv = []
-            for _ in range(a.pairs):
+            for i in range(a.pairs):
                 c = timed([a.cvsim])
                 cv.append(c)
-                for b in a.binaries:
+                # The binaries' order turns every pair, so that neither always runs right after
+                # cvsim or after the other (freq, unchanged between two binaries, measured 0.20
+                # against 0.15 in two sets of a fixed order, 0.145 against 0.142 swapped).
+                order = a.binaries if i % 2 == 0 else a.binaries[::-1]
+                for b in order:
                     ratios[b].append(timed([b] + table[j]) / c)
             cells = "  ".join(f"{b}: {statistics.median(r):.3f} x" for b, r in ratios.items())
             print(f"{j:8} cvsim {1e3 * statistics.median(cv):.1f} ms  {cells}", flush=True)
