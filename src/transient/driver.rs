@@ -247,7 +247,7 @@ impl<const N: usize> Integration<'_, '_, N> {
             }
             Segment::Explicit(Explicit::Vern6) => {
                 let mut rk =
-                    stepper::on_stack::<Vern6Pair, N, 9, 3>(sys, modes, (t, x), rtol, atol, idx);
+                    stepper::on_stack::<Vern6Pair, N, 9, 1>(sys, modes, (t, x), rtol, atol, idx);
                 self.segment(&mut rk, stop)
             }
             Segment::Implicit(method) => {

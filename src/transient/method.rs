@@ -18,7 +18,7 @@ pub enum Method {
     /// |lambda|max = 1.6e4 1/s).
     Tsit45,
     /// Verner's 6(5) pair on the stack ([`super::rk::vern6`]): explicit, 8 evaluations a step
-    /// and 3 more for its dense output of order 6; for non-stiff runs at tight tolerances.
+    /// and 1 more for its dense output of order 5; for non-stiff runs at tight tolerances.
     Vern65,
     /// Per segment: the explicit core where the segment is not stiff ([`super::stiffness`];
     /// its pair by [`Explicit::for_run`]), BDF where it is (oscillating inputs).
@@ -123,14 +123,14 @@ impl Explicit {
     /// Verner 6(5) where the input is smooth between its breakpoints and rtol <=
     /// [`VERN6_MAX_RTOL`], Tsitouras 5(4) otherwise.
     ///
-    /// A Verner step costs 8 evaluations and 3 more when it is interpolated (a recording
+    /// A Verner step costs 8 evaluations and 1 more when it is interpolated (a recording
     /// interpolates nearly every step), a Tsitouras step 6. On the default run Verner's pair
     /// takes 2705 / 4139 / 4893 steps at rtol 1e-6 / 1e-8 / 1e-10 against 4377 / 8957 / 12834:
-    /// the process's CPU is the same at 1e-6, 4 % less at 1e-7, 14 % at 1e-8, 17 % at 1e-10;
-    /// the liftoff job's trials (rtol 1e-6) take 14 % more CPU with it. A sampled input (a
-    /// cubic spline, its third derivative jumping at every sample) keeps the step at order
-    /// 3 wherever it straddles a knot: the audio run takes 127 767 Verner steps against
-    /// 164 026, and 15 % more CPU.
+    /// the process's CPU 6 % less at 1e-6, 16 % at 1e-8, 18 % at 1e-10; the liftoff job's
+    /// trials (rtol 1e-6) take the same CPU with either, so they keep Tsitouras' pair (and
+    /// their onsets). A sampled input (a cubic spline, its third derivative jumping at every
+    /// sample) keeps the step at order 3 wherever it straddles a knot: the audio run takes
+    /// 127 767 Verner steps against 164 026, and 14 % more CPU.
     pub fn for_run(rtol: f64, input_smooth: bool) -> Self {
         if input_smooth && rtol <= VERN6_MAX_RTOL {
             Self::Vern6

@@ -11,8 +11,8 @@
 //! size follows the PI controller ([`controller`]) with the exponent of order q. The first
 //! step follows Hairer, Norsett & Wanner (Solving ODEs I, II.4). The dense output on the last
 //! step is y(t + theta h) = y + h sum_i b_i(theta) k_i with the pair's polynomials b_i(theta)
-//! (order 4 for Tsitouras' pair from its own stages; order 6 for Verner's, over 3 extra
-//! stages computed the first time a step is interpolated, and kept until the next step).
+//! (order 4 for Tsitouras' pair from its own stages; order 5 for Verner's, over one extra
+//! stage computed the first time a step is interpolated, and kept until the next step).
 //!
 //! The types say what they hold: [`RkState`] the last accepted step and its stages,
 //! [`ErrorNorm`] the tolerances, [`controller::PiController`] the controller's memory,
@@ -39,7 +39,7 @@ use std::marker::PhantomData;
 /// The Tsitouras 5(4) integrator.
 pub type Tsit5<const N: usize> = Erk<tsit5::Tsit5Pair, N, 7, 0>;
 /// Verner's 6(5) integrator.
-pub type Vern6<const N: usize> = Erk<vern6::Vern6Pair, N, 9, 3>;
+pub type Vern6<const N: usize> = Erk<vern6::Vern6Pair, N, 9, 1>;
 
 /// Why a step could not be taken.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

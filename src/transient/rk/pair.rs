@@ -86,4 +86,31 @@ pub(super) mod checks {
         }
         assert!(e1.iter().all(|w| w.abs() < tol), "{e1:?}");
     }
+
+    /// The dense output's weights integrate c^(k-1) over (0, theta) exactly for
+    /// k = 1..=order at every theta: sum_i b_i(theta) c_i^(k-1) = theta^k / k over the step's
+    /// and the extra stages (the bushy trees of its order conditions).
+    pub fn dense_output_meets_the_quadrature_conditions<
+        P: Pair<S, E>,
+        const S: usize,
+        const E: usize,
+    >(
+        order: i32,
+        tol: f64,
+    ) {
+        for j in 1..10 {
+            let th = j as f64 / 10.0;
+            let (b, be) = P::dense(th);
+            for k in 1..=order {
+                let q: f64 = (0..S).map(|i| b[i] * P::C[i].powi(k - 1)).sum::<f64>()
+                    + (0..E).map(|e| be[e] * P::CE[e].powi(k - 1)).sum::<f64>();
+                let want = th.powi(k) / k as f64;
+                assert!(
+                    (q - want).abs() < tol,
+                    "theta {th}, c^{}: {q} vs {want}",
+                    k - 1
+                );
+            }
+        }
+    }
 }

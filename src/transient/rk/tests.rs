@@ -105,28 +105,28 @@ fn tsitouras_global_error_falls_with_the_fifth_power_of_the_step() {
 
 #[test]
 fn verners_global_error_and_its_dense_output_fall_with_the_sixth_power() {
-    // The orbit's error reaches the coefficients' rounding (about 1e-11: the large a_ij and
-    // r_ik printed to 17 digits meet the order conditions to 1e-12) at h = tau / 128, so the
+    // The orbit's error meets a floor of about 1e-11 from h = tau / 128 on (rounding: the
+    // pair's weights, up to 208 in size, cancel; it falls only slowly with h below), so the
     // orders are taken above it: 6.5 and 8.2 measured (the error's leading terms partly
     // cancel over the orbit), against 5.0 and 5.1 for Tsitouras' pair at the same steps.
     let tau = std::f64::consts::TAU;
     let hs = [tau / 32.0, tau / 64.0, tau / 128.0];
-    for (end, dense) in orders::<vern6::Vern6Pair, 9, 3, 4>(KEPLER, &hs) {
+    for (end, dense) in orders::<vern6::Vern6Pair, 9, 1, 4>(KEPLER, &hs) {
         assert!(end > 5.7, "order {end}");
-        // Its interpolant is of order 6: local error O(h^7) under a global O(h^6).
+        // Its interpolant's local error is O(h^6) (order 5), under the global O(h^6).
         assert!(dense > 5.6, "dense order {dense}");
     }
     // And at every step it is the more accurate one.
     for h in hs {
         let (v, t) = (
-            fixed::<vern6::Vern6Pair, 9, 3, 4>(KEPLER, h),
+            fixed::<vern6::Vern6Pair, 9, 1, 4>(KEPLER, h),
             fixed::<tsit5::Tsit5Pair, 7, 0, 4>(KEPLER, h),
         );
         assert!(v.0 < 0.1 * t.0 && v.1 < 0.1 * t.1, "{v:?} vs {t:?}");
     }
     // On the linear oscillator the error of order 6 nearly vanishes: it falls with the
     // seventh power, at least the sixth.
-    for (end, dense) in orders::<vern6::Vern6Pair, 9, 3, 2>(OSCILLATOR, &[0.4, 0.2, 0.1]) {
+    for (end, dense) in orders::<vern6::Vern6Pair, 9, 1, 2>(OSCILLATOR, &[0.4, 0.2, 0.1]) {
         assert!(end > 5.8 && dense > 5.6, "order {end}, dense {dense}");
     }
 }
@@ -146,16 +146,18 @@ fn the_extra_stages_are_evaluated_once_a_step_and_only_when_interpolated() {
     assert_eq!(rk.stats().evaluations, 2 + 8);
     let a = rk.interpolate(&forced, 0.03);
     let b = rk.interpolate(&forced, 0.07);
-    assert_eq!(rk.stats().evaluations, 2 + 8 + 3);
+    assert_eq!(rk.stats().evaluations, 2 + 8 + 1);
     assert_eq!(rk.interpolate(&forced, 0.03), a);
     assert_ne!(a, b);
-    // The next step discards them.
+    // At the step's ends no extra stage is needed.
     rk.set_step(0.1);
     rk.step(&forced, 2.0).unwrap();
-    assert_eq!(rk.stats().evaluations, 2 + 16 + 3);
+    assert_eq!(rk.interpolate(&forced, rk.state().t), rk.state().y);
+    assert_eq!(rk.stats().evaluations, 2 + 16 + 1);
+    // The next step discards them.
     let t = 0.5 * (rk.state().t_prev + rk.state().t);
     assert!((rk.interpolate(&forced, t) - exact(t)).norm() < 1e-7);
-    assert_eq!(rk.stats().evaluations, 2 + 16 + 6);
+    assert_eq!(rk.stats().evaluations, 2 + 16 + 2);
 }
 
 /// y' = -50 (y - cos t), y(0) = 0: a first step of 1 s is far too large; the controller
@@ -187,7 +189,7 @@ fn rejects_and_meets_the_tolerance<P: Pair<S, E>, const S: usize, const E: usize
 #[test]
 fn a_step_too_large_is_rejected_and_the_tolerance_met() {
     rejects_and_meets_the_tolerance::<tsit5::Tsit5Pair, 7, 0>();
-    rejects_and_meets_the_tolerance::<vern6::Vern6Pair, 9, 3>();
+    rejects_and_meets_the_tolerance::<vern6::Vern6Pair, 9, 1>();
 }
 
 #[test]
@@ -210,7 +212,7 @@ fn the_higher_order_pair_takes_fewer_steps_at_a_tight_tolerance() {
         (steps, err, rk.stats())
     }
     let (st, et, _) = run::<tsit5::Tsit5Pair, 7, 0>();
-    let (sv, ev, nv) = run::<vern6::Vern6Pair, 9, 3>();
+    let (sv, ev, nv) = run::<vern6::Vern6Pair, 9, 1>();
     assert!(et < 1e-7 && ev < 1e-7, "{et:e} {ev:e}");
     assert!(sv < st, "{sv} vs {st} steps");
     // Without interpolation, 8 evaluations a trial (and 2 at the start).
@@ -287,9 +289,47 @@ fn verners_stability_region_holds_the_bound_the_method_choice_takes() {
     let bound = crate::transient::stiffness::TSIT45_STABILITY;
     for phi in [PI, 0.75 * PI] {
         assert!(amplification::<tsit5::Tsit5Pair, 7, 0>(bound, phi) <= 1.0);
-        assert!(amplification::<vern6::Vern6Pair, 9, 3>(bound, phi) <= 1.0);
-        assert!(amplification::<vern6::Vern6Pair, 9, 3>(4.5, phi) <= 1.0);
+        assert!(amplification::<vern6::Vern6Pair, 9, 1>(bound, phi) <= 1.0);
+        assert!(amplification::<vern6::Vern6Pair, 9, 1>(4.5, phi) <= 1.0);
     }
     assert!(amplification::<tsit5::Tsit5Pair, 7, 0>(3.6, PI) > 1.0);
-    assert!(amplification::<vern6::Vern6Pair, 9, 3>(4.9, PI) > 1.0);
+    assert!(amplification::<vern6::Vern6Pair, 9, 1>(4.9, PI) > 1.0);
+}
+
+/// The largest error of the dense output at 0.3 and 0.7 of one step of h taken from the
+/// exact state at t0 = 1 on the Kepler problem: the local error of the interpolant alone.
+fn local_dense_error<P: Pair<S, E>, const S: usize, const E: usize>(h: f64) -> f64 {
+    let (f, exact, _) = KEPLER;
+    let norm = ErrorNorm::new(1e10, SVector::repeat(1e10), &[0, 1, 2, 3]);
+    let t0 = 1.0;
+    let mut rk = Erk::<P, 4, S, E>::new(&f, t0, exact(t0), norm);
+    rk.set_step(h);
+    rk.step(&f, t0 + 1.0).unwrap();
+    [0.3, 0.7]
+        .iter()
+        .map(|th| (rk.interpolate(&f, t0 + th * h) - exact(t0 + th * h)).norm())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_dense_outputs_local_errors_show_their_orders() {
+    // A continuous extension of order p has a local error O(h^(p+1)): Tsitouras' (p = 4)
+    // falls at least with h^4.7, Verner's (p = 5, the weights derived for this core) with
+    // h^5.7 (measured 6.7 and 6.4 between h = 0.1 and 0.025: its order-6 error, minimized in
+    // the derivation, is still small against the order-7 terms there).
+    for (p, errs) in [
+        (
+            4.0,
+            [0.1, 0.05, 0.025].map(local_dense_error::<tsit5::Tsit5Pair, 7, 0>),
+        ),
+        (
+            5.0,
+            [0.1, 0.05, 0.025].map(local_dense_error::<vern6::Vern6Pair, 9, 1>),
+        ),
+    ] {
+        for w in errs.windows(2) {
+            let slope = (w[0] / w[1]).log2();
+            assert!(slope > p + 0.7, "order {p}: slope {slope}, {errs:?}");
+        }
+    }
 }

@@ -1,16 +1,26 @@
 //! Verner's "most efficient" 6(5) pair (J. H. Verner, "Numerically optimal Runge-Kutta pairs
-//! with interpolants", Numerical Algorithms 53 (2010) 383-396; the coefficients from Verner's
-//! website as OrdinaryDiffEq's `Vern6` prints them, `lib/OrdinaryDiffEqVerner/src/
-//! verner_tableaus.jl`): 9 stages a step, the last first same as last, order 6 with an
-//! embedded order 5, and a continuous extension of order 6 that takes 3 more stages
-//! (c = 1/2, 0.828, 0.28), computed only for a step that is interpolated.
+//! with interpolants", Numerical Algorithms 53 (2010) 383-396; the coefficients are the doubles
+//! nearest the exact rationals from Verner's website that OrdinaryDiffEq's `Vern6` carries,
+//! `lib/OrdinaryDiffEqVerner/src/verner_tableaus.jl`, whose own printed doubles are an ulp off
+//! in six entries): 9 stages a step, the last first same as last, order 6 with an
+//! embedded order 5, and a continuous extension of order 5 over one more stage (c = 1/2, the
+//! first of the three stages of Verner's order-6 extension), computed only for a step that is
+//! interpolated.
 //!
-//! The weights are b_i(theta) = theta sum_k r_1k theta^(k-1) for the first stage and
-//! theta^2 sum_k r_ik theta^(k-2) for the others (degree 6); b_2 = b_3 = 0 at every theta.
+//! The extension's weights b_i(theta) = sum_k Q_ik theta^k (k = 1..5; b_2 = b_3 = 0) are
+//! derived here, as OrdinaryDiffEq gives only the order-6 extension (11 evaluations a step,
+//! against 9 with this one: the integration of the default run 22 % faster): the solution of
+//! the order-5 conditions of a continuous extension (sum_i b_i(theta) Phi_i(t) =
+//! theta^|t| / gamma(t) for the 17 rooted trees t of up to 5 nodes, at every theta) with
+//! b(1) = b, which leaves a 4-parameter family; of it, the one that minimizes the order-6
+//! error (the 20 trees of 6 nodes, over theta = 0, 0.05, .., 1). Solved in rational arithmetic
+//! from the tableau's exact rationals (`docs/derivations/vern6_dense5.py`): the conditions
+//! hold exactly before the rounding to doubles; the order-6 error's RMS is 5.3e-5 (9.5 times
+//! below the family's particular solution).
 
 use super::pair::Pair;
 
-/// Verner's 6(5) pair with its interpolant of order 6.
+/// Verner's 6(5) pair with its continuous extension of order 5.
 pub struct Vern6Pair;
 
 /// The step's nodes c_1..c_9.
@@ -31,7 +41,7 @@ const B: [f64; 9] = [
     0.034_389_578_683_570_36,
     0.0,
     0.0,
-    0.258_262_455_563_350_37,
+    0.258_262_455_563_350_3,
     0.420_937_118_967_353_7,
     4.405_396_469_669_31,
     -176.483_119_024_298_65,
@@ -49,15 +59,15 @@ const A: [[f64; 9]; 9] = {
     a[4][0] = 1.318_683_415_233_148_4;
     a[4][2] = -5.042_058_063_628_562;
     a[4][3] = 4.220_674_648_395_414;
-    a[5][0] = -41.872_591_664_327_51;
-    a[5][2] = 159.432_562_163_137_48;
-    a[5][3] = -122.119_213_565_010_04;
-    a[5][4] = 5.531_743_066_200_053;
+    a[5][0] = -41.872_591_664_327_516;
+    a[5][2] = 159.432_562_163_137_5;
+    a[5][3] = -122.119_213_565_010_03;
+    a[5][4] = 5.531_743_066_200_054;
     a[6][0] = -54.430_156_935_316_504;
     a[6][2] = 207.067_251_365_018_48;
     a[6][3] = -158.610_813_784_59;
     a[6][4] = 6.991_816_585_950_242;
-    a[6][5] = -0.018_597_231_062_203_23;
+    a[6][5] = -0.018_597_231_062_203_234;
     a[7][0] = -54.663_741_787_281_98;
     a[7][2] = 207.952_806_255_389_36;
     a[7][3] = -159.288_957_474_499_5;
@@ -68,145 +78,91 @@ const A: [[f64; 9]; 9] = {
     a
 };
 
-/// d = b - b_hat: OrdinaryDiffEq's btilde negated (its btilde is b_hat - b, b_hat the
-/// commented-out "b" of its tableau, which weights the ninth stage by 1/30).
+/// d = b - b_hat, b_hat the order-5 weights (the commented-out "b" of OrdinaryDiffEq's tableau,
+/// which weights the ninth stage by 1/30; its btilde is b_hat - b).
 const D: [f64; 9] = [
-    -0.008_623_404_282_200_854,
+    -0.008_623_404_282_200_852,
     0.0,
     0.0,
     0.019_434_029_953_152_708,
     -0.028_450_072_588_037_983,
-    2.109_711_061_065_291_4,
-    -103.458_542_899_963_97,
-    101.399_804_619_149_12,
+    2.109_711_061_065_291,
+    -103.458_542_899_963_99,
+    101.399_804_619_149_11,
     -0.033_333_333_333_333_33,
 ];
 
-/// The extra stages' nodes.
-const CE: [f64; 3] = [0.5, 0.828, 0.28];
+/// The extra stage's node.
+const CE: [f64; 1] = [0.5];
 
-/// The extra stages' rows: on k_1..k_9, and on the extra stages before each.
-const AE: [([f64; 9], [f64; 3]); 3] = [
-    (
-        [
-            0.016_524_159_013_572_806,
-            0.0,
-            0.0,
-            0.305_312_818_751_417_9,
-            0.207_120_093_820_197_9,
-            -1.293_879_140_655_123,
-            57.119_884_115_881_49,
-            -55.879_792_075_109_32,
-            0.024_830_028_297_766_014,
-        ],
-        [0.0; 3],
-    ),
-    (
-        [
-            0.038_150_081_818_627_744,
-            0.0,
-            0.0,
-            0.250_235_825_251_370_5,
-            0.324_944_144_781_760_8,
-            1.822_460_665_832_796_2,
-            -67.713_723_326_926_2,
-            66.035_879_118_081_27,
-            -0.036_388_108_749_512_7,
-        ],
-        [0.106_441_599_909_888, 0.0, 0.0],
-    ),
-    (
-        [
-            0.111_781_680_396_660_12,
-            0.0,
-            0.0,
-            0.025_757_505_109_345_213,
-            3.785_140_856_363_646,
-            92.340_889_936_957_27,
-            -3_819.461_508_432_344,
-            3_732.492_711_530_704,
-            -1.075_694_020_996_303_3,
-        ],
-        [-3.231_539_970_732_086, -4.707_539_085_458_635, 0.0],
-    ),
-];
+/// The extra stage's row on k_1..k_9.
+const AE: [([f64; 9], [f64; 1]); 1] = [(
+    [
+        0.016_524_159_013_572_806,
+        0.0,
+        0.0,
+        0.305_312_818_751_417_9,
+        0.207_120_093_820_197_9,
+        -1.293_879_140_655_123,
+        57.119_884_115_881_49,
+        -55.879_792_075_109_32,
+        0.024_830_028_297_766_014,
+    ],
+    [0.0],
+)];
 
-/// r_1k, k = 1..6 (b_1(theta) = theta sum_k r_1k theta^(k-1)).
-const R1: [f64; 6] = [
-    1.0,
-    -7.778_593_856_495_576,
-    27.052_438_572_267_1,
-    -45.780_190_114_576_975,
-    36.723_777_410_436_384,
-    -11.183_042_432_947_357,
-];
-
-/// r_ik, k = 2..6, of the stages 4..9 and the extra stages 10..12
-/// (b_i(theta) = theta^2 sum_k r_ik theta^(k-2)).
-const R: [[f64; 5]; 9] = [
+/// Q_ik, k = 1..5, of the stages 1, 4..9 and the extra stage (b_i(theta) = sum_k Q_ik theta^k).
+const Q: [[f64; 5]; 8] = [
     [
-        16.632_102_138_279_762,
-        -86.255_834_047_706_23,
-        171.733_054_618_269_62,
-        -149.677_440_913_159_47,
-        47.826_380_659_879_696,
+        0.9921941877342654,
+        -5.422059925797264,
+        11.171939902454591,
+        -9.882334697302333,
+        3.1746501115943113,
     ],
     [
-        27.108_350_461_497_58,
-        -140.586_761_629_629_96,
-        279.904_475_796_891_63,
-        -243.956_445_837_079_66,
-        77.951_318_327_287_72,
+        0.01759147367056507,
+        6.5287177817703,
+        -18.257867622148737,
+        18.16811975579163,
+        -6.198298933520408,
     ],
     [
-        283.707_532_646_703_56,
-        -1_471.337_155_736_665_6,
-        2_929.392_856_931_439_4,
-        -2_553.171_998_421_68,
-        815.814_161_049_872_3,
+        -0.025752697925472964,
+        6.500748234504212,
+        -21.368733452504554,
+        25.417165890109658,
+        -10.10249085521649,
     ],
     [
-        -11_365.512_865_164_834,
-        58_942.747_189_389_47,
-        -117_353.430_456_979_75,
-        102_281.772_092_304_64,
-        -32_682.059_078_573_824,
+        1.9096876290040539,
+        -7.681248591123288,
+        -76.56480746914774,
+        192.4712801729997,
+        -105.72951527206344,
     ],
     [
-        11_100.250_191_051_131,
-        -57_567.067_013_355_576,
-        114_614.488_083_789_85,
-        -99_894.591_091_309,
-        31_919.283_963_225_014,
+        -93.64955378822462,
+        552.265663188665,
+        2612.430161685092,
+        -7483.124246692999,
+        4235.594856583168,
     ],
     [
-        -3.002_282_515_073_212_6,
-        14.946_122_435_958_785,
-        -27.826_954_732_510_288,
-        21.824_672_217_437_076,
-        -5.941_557_405_812_358,
+        91.78600616846478,
+        -543.8706082147003,
+        -2543.11346393583,
+        7304.301401017443,
+        -4136.739201633962,
     ],
     [
-        -19.610_347_376_201_034,
-        93.133_700_145_082_26,
-        -165.349_363_554_241_6,
-        129.739_016_178_040_57,
-        -37.913_005_392_680_19,
+        -0.030172972723569138,
+        -0.32121247331871366,
+        3.7027708920845654,
+        -7.351385446042283,
+        4.0,
     ],
-    [
-        -18.230_290_746_394_09,
-        96.745_934_490_123_13,
-        -199.086_349_738_398_95,
-        180.856_058_992_004_85,
-        -60.285_352_997_334_954,
-    ],
-    [
-        -13.563_796_638_614_157,
-        90.621_379_736_681_16,
-        -204.045_156_016_972_73,
-        190.481_359_378_358_58,
-        -63.493_786_459_452_856,
-    ],
+    [0.0, -8.0, 32.0, -40.0, 16.0],
 ];
 
 /// sum_k r_k theta^k by Horner's rule.
@@ -214,28 +170,23 @@ fn horner(r: &[f64], th: f64) -> f64 {
     r.iter().rev().fold(0.0, |acc, &c| acc * th + c)
 }
 
-impl Pair<9, 3> for Vern6Pair {
+impl Pair<9, 1> for Vern6Pair {
     const NAME: &'static str = "Verner 6(5)";
     const ERROR_ORDER: i32 = 5;
     const C: [f64; 9] = C;
     const A: [[f64; 9]; 9] = A;
     const D: [f64; 9] = D;
-    const CE: [f64; 3] = CE;
-    const AE: [([f64; 9], [f64; 3]); 3] = AE;
+    const CE: [f64; 1] = CE;
+    const AE: [([f64; 9], [f64; 1]); 1] = AE;
 
-    fn dense(th: f64) -> ([f64; 9], [f64; 3]) {
-        let th2 = th * th;
+    fn dense(th: f64) -> ([f64; 9], [f64; 1]) {
+        let w = |q: &[f64; 5]| th * horner(q, th);
         let mut b = [0.0; 9];
-        b[0] = th * horner(&R1, th);
+        b[0] = w(&Q[0]);
         for i in 3..9 {
-            b[i] = th2 * horner(&R[i - 3], th);
+            b[i] = w(&Q[i - 2]);
         }
-        let e = [
-            th2 * horner(&R[6], th),
-            th2 * horner(&R[7], th),
-            th2 * horner(&R[8], th),
-        ];
-        (b, e)
+        (b, [w(&Q[7])])
     }
 }
 
@@ -246,9 +197,10 @@ mod tests {
 
     #[test]
     fn the_tableau_meets_its_conditions() {
-        // The printed coefficients carry 16-17 digits; the large ones (|a| ~ 4e3, |r| ~ 1e5)
+        // The printed coefficients carry 16-17 digits; the large ones (|a| ~ 200, |Q| ~ 7e3)
         // leave sums a few 1e-12 off.
-        checks::row_sums_are_the_nodes::<Vern6Pair, 9, 3>(1e-11);
-        checks::weights_meet_the_quadrature_conditions::<Vern6Pair, 9, 3>(6, 1e-10);
+        checks::row_sums_are_the_nodes::<Vern6Pair, 9, 1>(1e-11);
+        checks::weights_meet_the_quadrature_conditions::<Vern6Pair, 9, 1>(6, 1e-10);
+        checks::dense_output_meets_the_quadrature_conditions::<Vern6Pair, 9, 1>(5, 1e-11);
     }
 }
