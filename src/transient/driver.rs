@@ -3,8 +3,8 @@
 //! interpolated at fixed times on the way, then the switch ([`super::switch`]) and the next
 //! segment. Only the states the system uses ([`Hybrid::active_states`]) are integrated. Each
 //! segment's method is resolved first ([`Segment`]): the explicit core on the stack
-//! ([`super::rk`], Verner 6(5) or Tsitouras 5(4) on `SVector<f64, N>`) or one of diffsol's BDF, ESDIRK 3(4)
-//! and TR-BDF2; both go through [`Stepper`].
+//! ([`super::rk`], Verner 6(5) or Tsitouras 5(4) on `SVector<f64, N>`) or one of diffsol's
+//! BDF, ESDIRK 3(4) and TR-BDF2; both go through [`Stepper`].
 use super::locate::Arming;
 use super::method::{Choice, Explicit, Segment};
 use super::rk::{tsit5::Tsit5Pair, vern6::Vern6Pair};

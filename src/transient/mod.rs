@@ -1,6 +1,6 @@
 //! The time-domain driver: integrates a [`Hybrid`] system with an implicit diffsol method (BDF,
-//! ESDIRK 3(4), TR-BDF2), the explicit Tsitouras 5(4) or Verner 6(5) on the stack ([`rk`]), or per segment
-//! the explicit one where the segment is not stiff and an implicit one where it is
+//! ESDIRK 3(4), TR-BDF2), the explicit Tsitouras 5(4) or Verner 6(5) on the stack ([`rk`]), or
+//! per segment the explicit one where the segment is not stiff and an implicit one where it is
 //! ([`stiffness`]), one integration segment per combination of
 //! contact modes, and switches modes at located events.
 //!

@@ -46,9 +46,9 @@ pub struct Settings {
     /// \[s\]: chatter under a force that keeps pushing the bodies together does not decay in
     /// speed, only in flight time.
     pub zeno_flight_s: f64,
-    /// The longest step \[s\] of the one-step methods (tsit45, vern65, esdirk34, tr_bdf2): a sampled
-    /// input's interval, so that no step passes over a sample; BDF is not limited (changing
-    /// its step from outside would restart it at order 1).
+    /// The longest step \[s\] of the one-step methods (tsit45, vern65, esdirk34, tr_bdf2): a
+    /// sampled input's interval, so that no step passes over a sample; BDF is not limited
+    /// (changing its step from outside would restart it at order 1).
     pub max_step_s: Option<f64>,
     /// Bounds on the work the run may take ([`WorkLimits::NONE`]: none).
     pub work: WorkLimits,
@@ -161,7 +161,7 @@ pub struct Stats {
     /// The longest accepted step \[s\].
     pub max_step_s: f64,
     /// Segments a per-segment choice ([`super::Method::AutoBdf`], [`super::Method::AutoEsdirk34`])
-    /// integrated with the explicit core (vern65 or tsit45, `Explicit::for_run` in `transient/method.rs`);
-    /// the others took its implicit method.
+    /// integrated with the explicit core (vern65 or tsit45, `Explicit::for_run` in
+    /// `transient/method.rs`); the others took its implicit method.
     pub explicit_segments: usize,
 }

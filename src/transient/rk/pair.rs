@@ -11,8 +11,6 @@
 /// An embedded pair of S stages a step (the last one first same as last) and E extra stages
 /// of its dense output.
 pub trait Pair<const S: usize, const E: usize> {
-    /// The pair's name, as messages and docs print it.
-    const NAME: &'static str;
     /// The order of the embedded (error-estimating) formula, q: the step-size controller's
     /// exponent is 1/(q + 1).
     const ERROR_ORDER: i32;

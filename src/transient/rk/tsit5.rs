@@ -12,7 +12,6 @@ use super::pair::Pair;
 pub struct Tsit5Pair;
 
 impl Pair<7, 0> for Tsit5Pair {
-    const NAME: &'static str = "Tsitouras 5(4)";
     const ERROR_ORDER: i32 = 4;
     const C: [f64; 7] = C;
     const A: [[f64; 7]; 7] = A;

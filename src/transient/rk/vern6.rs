@@ -171,7 +171,6 @@ fn horner(r: &[f64], th: f64) -> f64 {
 }
 
 impl Pair<9, 1> for Vern6Pair {
-    const NAME: &'static str = "Verner 6(5)";
     const ERROR_ORDER: i32 = 5;
     const C: [f64; 9] = C;
     const A: [[f64; 9]; 9] = A;
