@@ -37,20 +37,51 @@ impl RampedSine {
     /// [`Self::force_n`] with both sines from `p`'s phasors (one `sin_cos` per step instead of
     /// up to two `sin` per stage, [`crate::math::phasor`]).
     pub fn force_n_with(&self, t_s: f64, p: &Phasors) -> f64 {
-        let ramp_s = self.ramp_end_s();
-        let w = if t_s <= 0.0 {
-            0.0
-        } else if t_s < ramp_s {
-            p.ramp.sin(PI / (2.0 * ramp_s), t_s).powi(2)
-        } else {
-            1.0
-        };
-        self.amplitude_n * w * p.sine.sin(2.0 * PI * self.frequency_hz, t_s)
+        SinePlan::of(self).force_n(t_s, p)
     }
 
     /// End of the ramp \[s\].
     pub fn ramp_end_s(&self) -> f64 {
         self.ramp_periods / self.frequency_hz
+    }
+}
+
+/// A ramped sine's constants, computed once per integration instead of per call (two
+/// divisions): w = 2 pi f \[rad/s\], T_r = n_ramp / f \[s\], w_r = pi / (2 T_r) \[rad/s\]. The
+/// same operations as [`RampedSine::force_n_with`] made them, so the same force to the bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SinePlan {
+    /// The sine it was made for.
+    of: RampedSine,
+    /// w = 2 pi f \[rad/s\].
+    w_rad_per_s: f64,
+    /// T_r \[s\].
+    ramp_end_s: f64,
+    /// w_r = pi / (2 T_r) \[rad/s\] (the ramp's sin^2(w_r t)).
+    w_ramp_rad_per_s: f64,
+}
+
+impl SinePlan {
+    fn of(s: &RampedSine) -> Self {
+        let ramp_end_s = s.ramp_end_s();
+        Self {
+            of: *s,
+            w_rad_per_s: 2.0 * PI * s.frequency_hz,
+            ramp_end_s,
+            w_ramp_rad_per_s: PI / (2.0 * ramp_end_s),
+        }
+    }
+
+    /// F_e = A w(t) sin(w t) \[N\] from `p`'s phasors.
+    fn force_n(&self, t_s: f64, p: &Phasors) -> f64 {
+        let w = if t_s <= 0.0 {
+            0.0
+        } else if t_s < self.ramp_end_s {
+            p.ramp.sin(self.w_ramp_rad_per_s, t_s).powi(2)
+        } else {
+            1.0
+        };
+        self.of.amplitude_n * w * p.sine.sin(self.w_rad_per_s, t_s)
     }
 }
 
@@ -145,15 +176,31 @@ pub enum Excitation {
     Sampled(Sampled),
 }
 
-/// The phasors of one integration's ramped sine: its sine and its ramp's, and the last force
-/// given (the driver asks again at the same time: a step's last stage, then its root
-/// functions there; a sample, then its contact force; about a quarter of the calls).
+/// The phasors of one integration's ramped sine: its sine and its ramp's, the sine's constants
+/// ([`SinePlan`], made by [`Phasors::new`]), and the last force given (the driver asks again at
+/// the same time: a step's last stage, then its root functions there; a sample, then its
+/// contact force; about a quarter of the calls).
 #[derive(Debug, Clone, Default)]
 pub struct Phasors {
     sine: Phasor,
     ramp: Phasor,
+    /// The constants of the sine these phasors serve (checked against the sine at each call).
+    plan: Option<SinePlan>,
     /// (t \[s\], F_e \[N\]) of the last call.
     last: std::cell::Cell<Option<(f64, f64)>>,
+}
+
+impl Phasors {
+    /// Phasors for an integration driven by `e`, with a sine's constants made once.
+    pub fn new(e: &Excitation) -> Self {
+        Self {
+            plan: match e {
+                Excitation::Sine(s) => Some(SinePlan::of(s)),
+                _ => None,
+            },
+            ..Self::default()
+        }
+    }
 }
 
 impl Excitation {
@@ -167,7 +214,10 @@ impl Excitation {
             }
         }
         let f = match self {
-            Self::Sine(s) => s.force_n_with(t_s, p),
+            Self::Sine(s) => match p.plan {
+                Some(plan) if plan.of == *s => plan.force_n(t_s, p),
+                _ => s.force_n_with(t_s, p),
+            },
             _ => self.force_n(t_s),
         };
         p.last.set(Some((t_s, f)));
@@ -277,10 +327,36 @@ mod tests {
             frequency_hz: 1000.0,
             ramp_periods: 2.0,
         });
-        let p = Phasors::default();
-        for t in [1e-3, 2.5e-3, 2.5e-3, 1e-3, 1e-3, 0.0123, 2.5e-3, 0.0123] {
-            let direct = e.force_n(t);
-            assert!((e.force_n_with(t, &p) - direct).abs() <= 1e-15, "{t}");
+        // Without the sine's constants, with them, and with another sine's (not used).
+        let other = Excitation::Sine(RampedSine {
+            amplitude_n: 2e-3,
+            frequency_hz: 700.0,
+            ramp_periods: 3.0,
+        });
+        for p in [Phasors::default(), Phasors::new(&e), Phasors::new(&other)] {
+            for t in [1e-3, 2.5e-3, 2.5e-3, 1e-3, 1e-3, 0.0123, 2.5e-3, 0.0123] {
+                let direct = e.force_n(t);
+                assert!((e.force_n_with(t, &p) - direct).abs() <= 1e-15, "{t}");
+            }
+        }
+    }
+
+    /// The constants made once give the force of the constants made per call, to the bit.
+    #[test]
+    fn the_sine_constants_made_once_give_the_same_bits() {
+        let s = RampedSine {
+            amplitude_n: 1.3e-3,
+            frequency_hz: 1234.5,
+            ramp_periods: 30.0,
+        };
+        let e = Excitation::Sine(s);
+        let (once, per_call) = (Phasors::new(&e), Phasors::default());
+        for i in 0..20_000 {
+            let t = i as f64 * 2.7e-6;
+            // Not the excitation's memo: another time between the two calls.
+            let a = e.force_n_with(t, &once);
+            let b = s.force_n_with(t, &per_call);
+            assert_eq!(a.to_bits(), b.to_bits(), "{t}");
         }
     }
 

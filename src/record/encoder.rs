@@ -267,7 +267,7 @@ impl Encoder {
                 .add_channel(sid, "/summary", "json", &BTreeMap::new())
                 .map_err(|x| e(with_sources(&x)))?;
             self.channels.insert("/summary", cid);
-            self.write("/summary", t_end_s, &s.value);
+            self.encode("/summary", t_end_s, |buf| buf.extend_from_slice(&s.json));
         }
         if let Some(m) = self.error.take() {
             return Err(e(m));

@@ -20,8 +20,8 @@ pub struct Summary {
     pub schema_name: &'static str,
     /// JSON schema.
     pub schema: Vec<u8>,
-    /// The message.
-    pub value: serde_json::Value,
+    /// The message, JSON text (the result's fields in their declared order).
+    pub json: Vec<u8>,
 }
 
 /// The summary of a run stopped by the user.
@@ -48,7 +48,9 @@ impl Summary {
         Self {
             schema_name,
             schema: schema_for::<T>(),
-            value: serde_json::to_value(value).expect("summary encodes"),
+            // Straight to text: a run's thousands of events as a `Value` (a map per event) were
+            // 2-3 % of a long run's CPU, after the integration.
+            json: serde_json::to_vec(value).expect("summary encodes"),
         }
     }
 
@@ -235,8 +237,8 @@ mod tests {
                 .iter()
                 .map(|r| r.as_str().unwrap())
                 .collect();
-            let keys: Vec<&str> = s
-                .value
+            let value: serde_json::Value = serde_json::from_slice(&s.json).unwrap();
+            let keys: Vec<&str> = value
                 .as_object()
                 .unwrap()
                 .keys()

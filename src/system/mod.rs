@@ -242,7 +242,7 @@ impl<'a> Driven<'a> {
             tm,
             excitation,
             stops_s,
-            phasors: Default::default(),
+            phasors: crate::excitation::Phasors::new(excitation),
         }
     }
 
