@@ -237,22 +237,37 @@ pub fn run_case_with(
     let mut tally = RunTally::new(case, sampling.window);
     let mut audio_watch =
         sound.map(|s| AudioWatch::new(case.validated.model.ear.chain.i_h, s.samples.len()));
-    let watched = integrate(
-        set,
-        case,
-        &prepared,
-        &settings,
-        (out, sampling.every),
-        (&mut tally, audio_watch.as_mut()),
-        options,
-    )?;
+    // An audio run's linear reference depends on the drive alone: it is computed on another
+    // thread while the nonlinear run integrates (a few ms per second of sound, which would
+    // otherwise follow the integration).
+    let (watched, linear) = std::thread::scope(|s| {
+        let linear = prepared
+            .audio
+            .as_ref()
+            .filter(|_| sound.is_some())
+            .map(|drive| s.spawn(|| super::audio::linear_reference(drive, &drive.force)));
+        let watched = integrate(
+            set,
+            case,
+            &prepared,
+            &settings,
+            (out, sampling.every),
+            (&mut tally, audio_watch.as_mut()),
+            options,
+        );
+        let linear = linear.map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        (watched, linear)
+    });
+    let watched = watched?;
     let mut result = summarize(case, &prepared, &settings, &watched.stats, &tally, out);
     let mut wav_error = None;
-    if let (Some(sound), Some(drive), Some(watch)) = (sound, &prepared.audio, &audio_watch) {
+    if let (Some(sound), Some(drive), Some(watch), Some(linear)) =
+        (sound, &prepared.audio, &audio_watch, &linear)
+    {
         let mut report = super::audio::report::report(
             case,
             sound,
-            drive,
+            (drive, linear),
             watch,
             &watched.stats,
             settings.t_end_s,

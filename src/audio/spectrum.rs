@@ -2,14 +2,35 @@
 //! a real signal, its inverse, a linear convolution, and a band-pass by masking bins.
 //!
 //! X_j = sum_{k=0}^{L-1} x_k exp(-2 pi i j k / L), j = 0..L/2; the inverse divides by L.
+//!
+//! The plans (their twiddle factors, a `sin_cos` each) are kept per thread and length: an
+//! audio run transforms the same lengths several times (the convolution's two forward
+//! transforms, the bands' spectra), and building a plan of 2^18 points took about as long as
+//! running it.
 
 use nalgebra::Complex;
-use realfft::RealFftPlanner;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use std::cell::RefCell;
+use std::sync::Arc;
+
+thread_local! {
+    /// This thread's planner: it keeps every plan it made, by length and direction.
+    static PLANNER: RefCell<RealFftPlanner<f64>> = RefCell::new(RealFftPlanner::new());
+}
+
+/// The forward plan of `len` points (made once per thread).
+fn forward(len: usize) -> Arc<dyn RealToComplex<f64>> {
+    PLANNER.with(|p| p.borrow_mut().plan_fft_forward(len))
+}
+
+/// The inverse plan of `len` points (made once per thread).
+fn inverse(len: usize) -> Arc<dyn ComplexToReal<f64>> {
+    PLANNER.with(|p| p.borrow_mut().plan_fft_inverse(len))
+}
 
 /// The spectrum of `x` zero-padded to `len` (>= x.len()), bins j = 0..=len/2.
 pub fn rfft(x: &[f64], len: usize) -> Vec<Complex<f64>> {
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(len);
+    let fft = forward(len);
     let mut input = fft.make_input_vec();
     input[..x.len()].copy_from_slice(x);
     let mut out = fft.make_output_vec();
@@ -21,8 +42,7 @@ pub fn rfft(x: &[f64], len: usize) -> Vec<Complex<f64>> {
 /// The real signal of length `len` whose spectrum is `spec` (len/2 + 1 bins); the imaginary
 /// parts of the DC bin (and of the Nyquist bin for an even length) are ignored.
 pub fn irfft(spec: &[Complex<f64>], len: usize) -> Vec<f64> {
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_inverse(len);
+    let fft = inverse(len);
     let mut input: Vec<realfft::num_complex::Complex<f64>> = spec
         .iter()
         .map(|c| realfft::num_complex::Complex::new(c.re, c.im))

@@ -4,10 +4,11 @@
 //! displacement against the linearized ear under the same force ([`crate::audio::bands`]).
 //! The samples are those of the run's grid, one per sample of the sound.
 
-use super::drive::{linear_reference, Drive};
+use super::drive::Drive;
 use crate::audio::bands::{self, Distortion};
 use crate::audio::equivalent::FilterReport;
 use crate::audio::{wav, Sound};
+use crate::linear::discrete::Trace;
 use crate::scenario::types::AudioDrive;
 use crate::scenario::Case;
 use crate::system::{state::*, Mode, RWM};
@@ -135,18 +136,19 @@ pub struct AudioReport {
     pub wav_out: Option<String>,
 }
 
-/// The report of a completed audio run, and the stapes velocities (nonlinear, linear) \[m/s\].
+/// The report of a completed audio run, and the stapes velocities (nonlinear, linear) \[m/s\];
+/// `lin` is the drive's linear reference ([`super::drive::linear_reference`]), computed by the
+/// caller (beside the integration).
 pub fn report(
     case: &Case,
     sound: &Sound,
-    drive: &Drive,
+    (drive, lin): (&Drive, &Trace),
     watch: &AudioWatch,
     stats: &Stats,
     t_end_s: f64,
     record_every: u64,
 ) -> (AudioReport, Vec<f64>, Vec<f64>) {
     let fs = sound.sample_rate_hz;
-    let lin = linear_reference(drive, &drive.force);
     let n = watch.y_s.len().min(lin.y_s_m.len());
     let distortion = bands::distortion(
         &watch.y_s[..n],
