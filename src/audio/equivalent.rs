@@ -147,37 +147,33 @@ impl Fir {
     /// [`Self::response`] at each of `freqs` \[Hz\]: the phasor z_n = exp(-i w (n - D) / f_s)
     /// advanced by one rotation per tap (renormalized every 1024 taps against the drift of
     /// |z|), for `LANES` frequencies at once, so that their rotations (each a chain of
-    /// dependent multiplications) overlap in one pass over the taps; the groups of `LANES`
-    /// run on the job's threads ([`crate::analysis::parallel::parallel_map`]). Each frequency
-    /// takes the same operations in the same order as alone.
+    /// dependent multiplications) overlap in one pass over the taps. Each frequency takes the
+    /// same operations in the same order as alone.
     pub fn responses(&self, freqs: &[f64], fs: f64) -> Vec<Complex<f64>> {
         const LANES: usize = 8;
-        let chunks: Vec<&[f64]> = freqs.chunks(LANES).collect();
-        crate::analysis::parallel::parallel_map(&chunks, |chunk| self.lanes::<LANES>(chunk, fs))
-            .concat()
-    }
-
-    /// [`Self::responses`] of at most `LANES` frequencies in one pass over the taps.
-    fn lanes<const LANES: usize>(&self, chunk: &[f64], fs: f64) -> Vec<Complex<f64>> {
         let zero = Complex::new(0.0, 0.0);
-        let (mut z, mut step, mut acc) = ([zero; LANES], [zero; LANES], [zero; LANES]);
-        for (l, &f) in chunk.iter().enumerate() {
-            let w = 2.0 * PI * f / fs;
-            step[l] = Complex::new(w.cos(), -w.sin());
-            z[l] = Complex::new((w * self.delay as f64).cos(), (w * self.delay as f64).sin());
-        }
-        for (n, h) in self.taps.iter().enumerate() {
-            for l in 0..LANES {
-                acc[l] += z[l] * *h;
-                z[l] *= step[l];
+        let mut out = Vec::with_capacity(freqs.len());
+        for chunk in freqs.chunks(LANES) {
+            let (mut z, mut step, mut acc) = ([zero; LANES], [zero; LANES], [zero; LANES]);
+            for (l, &f) in chunk.iter().enumerate() {
+                let w = 2.0 * PI * f / fs;
+                step[l] = Complex::new(w.cos(), -w.sin());
+                z[l] = Complex::new((w * self.delay as f64).cos(), (w * self.delay as f64).sin());
             }
-            if n % 1024 == 1023 {
-                for zl in z.iter_mut().take(chunk.len()) {
-                    *zl /= zl.norm();
+            for (n, h) in self.taps.iter().enumerate() {
+                for l in 0..LANES {
+                    acc[l] += z[l] * *h;
+                    z[l] *= step[l];
+                }
+                if n % 1024 == 1023 {
+                    for zl in z.iter_mut().take(chunk.len()) {
+                        *zl /= zl.norm();
+                    }
                 }
             }
+            out.extend_from_slice(&acc[..chunk.len()]);
         }
-        acc[..chunk.len()].to_vec()
+        out
     }
 
     /// y_k = sum_n h_n x_{k + D - n}, k = 0..x.len(): the filtered signal on x's time axis.
