@@ -72,19 +72,24 @@ def test_tasks_last_about_a_second_from_the_measured_cost(client):
     assert plan(3, 10.0, 8) == 3         # never more tasks than items
     assert plan(0, 1.0, 2) == 0
     # The cost measured on a worker: within a factor 2 of a single-core run of the whole
-    # population (its report's evaluation, timed here with one thread).
+    # population (its report's evaluation, timed here with one thread). This machine's speed
+    # moves by 2x between minutes: each side is the faster of two measurements, taken in
+    # turn (one pair measured 0.48 once, in a run where pairs are 0.77-1.11).
     path, text, sets = args(POPULATION, {"population.samples": 256})
     payload = rwsim.dask._payload(path, text, sets)
     total = _rwsim.population_size(path, text, sets)
-    per_item = rwsim.dask._one_task(client, rwsim.dask._population_cost, payload, total)
-    os.environ["RWSIM_THREADS"] = "1"
-    try:
-        t0 = time.perf_counter()
-        _rwsim.population(path, text, sets)
-        whole = time.perf_counter() - t0
-    finally:
-        del os.environ["RWSIM_THREADS"]
-    assert 0.5 < per_item * total / whole < 2.0, (per_item * total, whole)
+    per_items, wholes = [], []
+    for _ in range(2):
+        per_items.append(rwsim.dask._one_task(client, rwsim.dask._population_cost, payload, total))
+        os.environ["RWSIM_THREADS"] = "1"
+        try:
+            t0 = time.perf_counter()
+            _rwsim.population(path, text, sets)
+            wholes.append(time.perf_counter() - t0)
+        finally:
+            del os.environ["RWSIM_THREADS"]
+    per_item, whole = min(per_items), min(wholes)
+    assert 0.5 < per_item * total / whole < 2.0, (per_items, total, wholes)
 
 
 def test_a_worker_killed_mid_study_leaves_the_report_unchanged(client, monkeypatch):
