@@ -1,6 +1,7 @@
 //! What an embedded explicit Runge-Kutta pair with a continuous extension is to the core
 //! ([`super::Erk`]): its S stages of a step, its error weights, and the E further stages its
-//! dense output takes when it is asked for (Verner's interpolants take 3; Tsitouras' none).
+//! dense output takes when it is asked for (Verner's pair here 1, for its extension of order 5;
+//! Verner's own of order 6 would take 3; Tsitouras' none).
 //!
 //! A step of h from (t, y): k_i = f(t + c_i h, y + h sum_{j<i} a_ij k_j), i = 1..S, the last
 //! stage first same as last: its row a_Sj is b, so y_new is its argument and k_S = f(t + h,
