@@ -136,13 +136,23 @@ fn amplitudes_at_60_db(per_pa: &[Option<nalgebra::Complex<f64>>]) -> Vec<f64> {
 /// \[m/Pa\], of the same yardstick as [`normal_stapes_amplitude_m`] (None where the forward
 /// model is singular).
 pub fn normal_stapes_per_pa(freqs_hz: &[f64]) -> Vec<Option<nalgebra::Complex<f64>>> {
-    let reference = crate::scenario::validate(&crate::scenario::Scenario::default())
-        .expect("the reference calibration is valid");
     stapes_per_pa(
-        &reference.model,
+        reference_model(),
         crate::reference::table2::A_TM_M2,
         freqs_hz,
     )
+}
+
+/// The model of the reference calibration (Table 2): the default scenario, validated once per
+/// process (a validation fits the membrane's law and checks every key: about 0.2 ms, asked
+/// for by every yardstick).
+fn reference_model() -> &'static Model {
+    static REFERENCE: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+    REFERENCE.get_or_init(|| {
+        crate::scenario::validate(&crate::scenario::Scenario::default())
+            .expect("the reference calibration is valid")
+            .model
+    })
 }
 
 /// A_tm Y_fwd of `model`'s ear \[m/Pa\] with the area `a_tm_m2` \[m^2\].
