@@ -154,7 +154,9 @@ def _gather(
 ) -> List[str]:
     """Maps ``fn`` over ``args`` on the cluster and returns the lines in task order. A line per
     finished task goes to ``progress``. On Ctrl-C (or any error) the outstanding futures are
-    cancelled before the exception propagates."""
+    cancelled before the exception propagates, until the client holds none of them: a task
+    that finished as it was cancelled could otherwise stay wanted, its result kept on the
+    cluster (seen in about half of the Ctrl-C tests with a second cluster running)."""
     from distributed import as_completed
 
     futures = [client.submit(fn, *a, pure=False) for a in args]
@@ -166,6 +168,14 @@ def _gather(
                 progress(f"{what}: task {done}/{len(futures)} done ({_summary(line)})")
     except BaseException:
         client.cancel(futures, force=True)
+        keys = {f.key for f in futures}
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline:
+            held = [f for f in futures if f.key in keys and f.key in client.futures]
+            if not held:
+                break
+            client.cancel(held, force=True)
+            time.sleep(0.05)
         raise
     return [lines[f.key] for f in futures]
 
