@@ -168,10 +168,9 @@ def _gather(
                 progress(f"{what}: task {done}/{len(futures)} done ({_summary(line)})")
     except BaseException:
         client.cancel(futures, force=True)
-        keys = {f.key for f in futures}
         deadline = time.monotonic() + 5.0
         while time.monotonic() < deadline:
-            held = [f for f in futures if f.key in keys and f.key in client.futures]
+            held = [f for f in futures if f.key in client.futures]
             if not held:
                 break
             client.cancel(held, force=True)

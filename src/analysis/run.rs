@@ -241,10 +241,10 @@ pub fn run_case_with(
     // thread while the nonlinear run integrates (a few ms per second of sound, which would
     // otherwise follow the integration).
     let (watched, linear) = std::thread::scope(|s| {
+        // `prepared.audio` is there exactly when the case plays a sound.
         let linear = prepared
             .audio
             .as_ref()
-            .filter(|_| sound.is_some())
             .map(|drive| s.spawn(|| super::audio::linear_reference(drive, &drive.force)));
         let watched = integrate(
             set,
