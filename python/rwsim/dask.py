@@ -26,6 +26,7 @@ import math
 import os
 import sys
 import time
+import uuid
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from . import _rwsim
@@ -137,12 +138,40 @@ def _liftoff_cost(payload: Dict[str, Any], freqs: Optional[List[float]], items: 
 
 def _one_task(client: Any, fn: Callable[..., Any], *args: Any) -> Any:
     """``fn(*args)`` on the cluster; cancelled on Ctrl-C or an error."""
-    future = client.submit(fn, *args, pure=False)
+    keys = _keys(fn, 1)
     try:
-        return future.result()
+        return client.submit(fn, *args, key=keys[0]).result()
     except BaseException:
-        client.cancel([future], force=True)
+        _cancel(client, keys)
         raise
+
+
+def _keys(fn: Callable[..., Any], n: int) -> List[str]:
+    """A key for each of ``n`` tasks of ``fn``, made before any is sent: a Ctrl-C that lands
+    inside ``client.submit`` (the task registered with the client, its future not yet
+    returned; seen in the Ctrl-C test) still leaves the cancellation every key it must
+    cancel."""
+    token = uuid.uuid4().hex
+    return [f"{fn.__name__}-{token}-{i}" for i in range(n)]
+
+
+def _cancel(client: Any, keys: Sequence[str]) -> None:
+    """Cancels the tasks of ``keys`` that the client holds, again until it holds none of them,
+    for up to 5 s in all: a task that finished as it was cancelled could otherwise stay wanted,
+    its result kept on the cluster. A second Ctrl-C during it does not cut it short."""
+    from distributed import Future
+
+    wanted = set(keys)
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline:
+        try:
+            held = [k for k in wanted if k in client.futures]
+            if not held:
+                return
+            client.cancel([Future(k, client) for k in held], force=True)
+            time.sleep(0.05)
+        except KeyboardInterrupt:
+            continue
 
 
 def _gather(
@@ -153,28 +182,22 @@ def _gather(
     progress: Optional[Callable[[str], None]],
 ) -> List[str]:
     """Maps ``fn`` over ``args`` on the cluster and returns the lines in task order. A line per
-    finished task goes to ``progress``. On Ctrl-C (or any error) the outstanding futures are
-    cancelled before the exception propagates, until the client holds none of them: a task
-    that finished as it was cancelled could otherwise stay wanted, its result kept on the
-    cluster (seen in about half of the Ctrl-C tests with a second cluster running)."""
+    finished task goes to ``progress``. On Ctrl-C (or any error), the sending of the tasks
+    included, every task sent is cancelled before the exception propagates (``_cancel``)."""
     from distributed import as_completed
 
-    futures = [client.submit(fn, *a, pure=False) for a in args]
+    keys = _keys(fn, len(args))
+    futures: List[Any] = []
     lines: Dict[Any, str] = {}
     try:
+        for a, key in zip(args, keys):
+            futures.append(client.submit(fn, *a, key=key))
         for done, (future, line) in enumerate(as_completed(futures, with_results=True), 1):
             lines[future.key] = line
             if progress is not None:
                 progress(f"{what}: task {done}/{len(futures)} done ({_summary(line)})")
     except BaseException:
-        client.cancel(futures, force=True)
-        deadline = time.monotonic() + 5.0
-        while time.monotonic() < deadline:
-            held = [f for f in futures if f.key in client.futures]
-            if not held:
-                break
-            client.cancel(held, force=True)
-            time.sleep(0.05)
+        _cancel(client, keys)
         raise
     return [lines[f.key] for f in futures]
 

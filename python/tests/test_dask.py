@@ -123,6 +123,37 @@ def test_a_bad_scenario_raises_input_error_before_any_task_and_the_cluster_stays
     assert client.submit(lambda x: x + 1, 1).result() == 2
 
 
+def test_a_ctrl_c_inside_submit_leaves_no_task_on_the_cluster(client, monkeypatch):
+    # Where the Ctrl-C test's interrupt once landed (traceback: _gather's submission, inside
+    # client.submit's message to the scheduler): the task is sent, its future never returned.
+    # The tasks sent so far must be cancelled all the same, while the exception (and the
+    # frames its traceback holds) is still alive.
+    monkeypatch.setattr(rwsim.dask, "TASK_SECONDS", 0.1)
+    real, sent = client.submit, []
+
+    def submit(*a, **k):
+        future = real(*a, **k)
+        sent.append(future.key)
+        if len(sent) == 3:  # the cost's task, then the second task of the study
+            raise KeyboardInterrupt
+        return future
+
+    monkeypatch.setattr(client, "submit", submit)
+    with pytest.raises(KeyboardInterrupt) as interrupted:
+        rwsim.dask.population_json(client, *args(POPULATION, {"population.samples": 2048}))
+    monkeypatch.undo()
+    assert len(sent) == 3 and interrupted.traceback
+    # A task sent after them, done: the scheduler has seen every message sent before it.
+    assert client.submit(lambda x: x + 1, 1).result() == 2
+    deadline, left = time.monotonic() + 10, None
+    while time.monotonic() < deadline:
+        left = client.run_on_scheduler(lambda dask_scheduler, keys=sent: [k for k in keys if k in dask_scheduler.tasks])
+        if not left:
+            break
+        time.sleep(0.2)
+    assert left == [], left
+
+
 def test_ctrl_c_cancels_the_outstanding_tasks(tmp_path):
     # A client in its own process, interrupted while its tasks run; it reports what was left
     # on the cluster after the cancellation.
