@@ -156,9 +156,9 @@ def _keys(fn: Callable[..., Any], n: int) -> List[str]:
 
 
 def _cancel(client: Any, keys: Sequence[str]) -> None:
-    """Cancels the tasks of ``keys`` that the client holds, again until it holds none of them,
-    for up to 5 s in all: a task that finished as it was cancelled could otherwise stay wanted,
-    its result kept on the cluster. A second Ctrl-C during it does not cut it short."""
+    """Cancels the tasks of ``keys`` that the client holds (``force=True``: running ones too,
+    finished ones' results released), then checks that it holds none of them, again for up to
+    5 s in all. A second Ctrl-C during it does not cut it short."""
     from distributed import Future
 
     wanted = set(keys)
