@@ -89,7 +89,7 @@ impl Schur {
                 let (a11, a12) = (jw - t[(p, p)], Complex::new(-t[(p, r)], 0.0));
                 let (a21, a22) = (Complex::new(-t[(r, p)], 0.0), jw - t[(r, r)]);
                 let det = a11 * a22 - a12 * a21;
-                if det.norm() == 0.0 {
+                if det == Complex::ZERO {
                     return None;
                 }
                 y[p] = (b1 * a22 - a12 * b2) / det;
@@ -98,7 +98,7 @@ impl Schur {
             } else {
                 let r = i - 1;
                 let d = jw - t[(r, r)];
-                if d.norm() == 0.0 {
+                if d == Complex::ZERO {
                     return None;
                 }
                 y[r] = rhs(r, i, &y) / d;
