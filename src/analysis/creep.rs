@@ -311,9 +311,10 @@ fn burst_amplitude_n(case: &Case, tm: &TimeModel, exc: &Excitation) -> Option<f6
 /// first resonance, F_e,ad and L_eq,max of the linearization about `s`; with a burst of
 /// `burst_amp` \[N\], whether it lifts off from `s`; `ysn` is y_s,n at the creep frequencies.
 /// The first resonance of |G_act| = `mag(f)` between 50 Hz and 5 kHz: the first local maximum
-/// on 100 log-spaced points, then refined on 41 points between its neighbours (a parabola in
-/// log-log through the finest three). 141 evaluations where a uniform grid of the same
-/// resolution would need 2000; a test checks it against a 4000-point sweep.
+/// on 100 log-spaced points (evaluated up to the point after it), then refined on 41 points
+/// between its neighbours (a parabola in log-log through the finest three). At most 141
+/// evaluations where a uniform grid of the same resolution would need 2000; a test checks it
+/// against a 4000-point sweep.
 pub fn first_resonance_hz(mag: impl Fn(f64) -> f64) -> Option<f64> {
     // The coarse grid is the same for every probe: computed once.
     static COARSE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
@@ -322,8 +323,17 @@ pub fn first_resonance_hz(mag: impl Fn(f64) -> f64) -> Option<f64> {
             .map(|i| 50.0 * (100.0f64).powf(i as f64 / 99.0))
             .collect()
     });
-    let m: Vec<f64> = coarse.iter().map(|&f| mag(f)).collect();
-    let k = (1..coarse.len() - 1).find(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])?;
+    let mut m: Vec<f64> = Vec::with_capacity(coarse.len());
+    let mut k = None;
+    for &f in coarse {
+        m.push(mag(f));
+        let i = m.len() - 1;
+        if i >= 2 && m[i - 1] > m[i - 2] && m[i - 1] >= m[i] {
+            k = Some(i - 1);
+            break;
+        }
+    }
+    let k = k?;
     let (a, b) = (coarse[k - 1], coarse[k + 1]);
     let fine: Vec<f64> = (0..41).map(|i| a * (b / a).powf(i as f64 / 40.0)).collect();
     let mf: Vec<f64> = fine.iter().map(|&f| mag(f)).collect();
