@@ -20,9 +20,14 @@
 //! 1/4, 1/2 and 3/4 of the step and at the vertex of the parabola through the smallest sample
 //! and its neighbours. A negative value brackets the crossing, which is then located as any
 //! other. An unarmed one (0
-//! right after a switch) only counts once it is clearly negative; its crossing is then
-//! searched after the first positive value inside the step, or taken at the start of the step
-//! if there is none. When that start is where the previous segment began too (a segment
+//! right after a switch) only counts once it is clearly negative (below -atol_m for a gap);
+//! its crossing is then searched after the first positive value inside the step, or taken at
+//! the start of the step if there is none. An unarmed one that ends its step positive is
+//! sampled at 15 equally spaced times inside the step: a value clearly below 0 and below its
+//! start before any positive one is an unarmed crossing at the step's start (the next impact
+//! of a chain, too short a hop to be sampled); after the first positive value the rest of the
+//! step is searched as an armed graze (a slow bounce that opens the gap and closes it again
+//! within one step). Proptest runs found both left open before, at -0.79 and -0.15 nm. When that start is where the previous segment began too (a segment
 //! without progress), it is taken at the end of the step instead: the function never left 0
 //! upwards, so the switches were a graze (lambda or the gap touching 0), the step's dynamics
 //! differ from the other mode's by that near-zero force, and ending the segment at the step's
@@ -120,6 +125,39 @@ impl Arming {
             } else if self.armed[i] && self.may_graze(i, t_step, v) {
                 if let Some(t_neg) = graze(|t| value_at(i, t), t_prev, t_step) {
                     crossed.push((i, t_prev, t_neg));
+                }
+            } else if !self.armed[i] && v > 0.0 {
+                // Unarmed (0 at the switch, or a drift below it) and positive at the end: it
+                // may have fallen clearly below 0 inside the step and risen again, through a
+                // hop shorter than the step (a slow bounce after an impact) or a hop too short
+                // to be sampled (the next impact of a chain). A value clearly below 0 and below
+                // the start before the first positive one counts as an unarmed crossing at the
+                // step's start (unless the segment stalled: a graze, as above); after the first
+                // positive one, the rest of the step is searched as an armed graze.
+                let v0 = self.history[i][1].map_or(0.0, |h| h.1);
+                let tol = self.unarmed_tol[i];
+                let mut dip = None;
+                let mut rise = None;
+                for j in 1..16 {
+                    let t = t_prev + (t_step - t_prev) * j as f64 / 16.0;
+                    match value_at(i, t) {
+                        Some(vt) if vt > 0.0 => {
+                            rise = Some(t);
+                            break;
+                        }
+                        Some(vt) if vt < -tol && vt < v0 - tol => {
+                            dip = Some(t);
+                            break;
+                        }
+                        _ => {}
+                    }
+                }
+                if dip.is_some() && !self.stalled {
+                    crossed.push((i, t_prev, t_prev));
+                } else if let Some(r) = rise {
+                    if let Some(t_neg) = graze(|t| value_at(i, t), r, t_step) {
+                        crossed.push((i, r, t_neg));
+                    }
                 }
             }
             self.armed[i] |= v > 0.0;

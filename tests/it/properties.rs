@@ -11,58 +11,121 @@ fn reference_model() -> rwsim::model::Model {
         .model
 }
 
+/// Complementarity at every sample of a time-domain run (rigid or layer contact at the RWM,
+/// with or without a niche wall, restitution e, driven at `fraction` F_e,ad with preload `fp`
+/// \[N\]): a closed contact has g = 0 from the state and lambda >= 0; an open one has
+/// lambda = 0 and g >= 0.
+fn complementary_at_every_sample(
+    layer: bool,
+    wall: Option<f64>,
+    e: f64,
+    fraction: f64,
+    fp: f64,
+) -> Result<(), TestCaseError> {
+    use rwsim::analysis::prepare::{excitation_of, simulate_ear, transient_settings};
+    use rwsim::system::{Mode, TimeModel};
+    let mut sets = vec![
+        format!("preload_n={fp:e}"),
+        format!("transient.restitution={e}"),
+        "excitation.ramp_periods=10".to_string(),
+        "excitation.periods=15".to_string(),
+    ];
+    if layer {
+        sets.push("contact=\"layer\"".to_string());
+    }
+    if let Some(c) = wall {
+        sets.push(format!("niche_wall.clearance_m={c:e}"));
+    }
+    let set = load_str("p", "", &sets).unwrap();
+    let case = &set.cases[0];
+    let m = &case.validated.model;
+    let eq = statics::equilibrium(m, fp).unwrap();
+    let tm = TimeModel::new(m, &eq);
+    let lin = rwsim::linear::LinearModel::implanted(m, &eq)
+        .respond(1000.0)
+        .unwrap();
+    let amplitude = fraction * fp / lin.f_dyn.unwrap().norm();
+    let x = &case.scenario.excitation;
+    let mut cap = rwsim::transient::Capture::default();
+    simulate_ear(
+        &tm,
+        &excitation_of(x, amplitude),
+        &transient_settings(&case.scenario.transient, x),
+        &mut cap,
+    )
+    .unwrap();
+    for smp in &cap.samples {
+        for (i, c) in smp.contacts().iter().enumerate() {
+            let g = tm.gap_m(i, &smp.x);
+            match c.mode {
+                Mode::Contact => {
+                    prop_assert!(
+                        c.lambda_n >= -1e-9,
+                        "{} lambda {} at {}",
+                        c.name,
+                        c.lambda_n,
+                        smp.t_s
+                    );
+                    prop_assert!(
+                        g.abs() < 1e-12,
+                        "{} closed with gap {} at {}",
+                        c.name,
+                        g,
+                        smp.t_s
+                    );
+                    prop_assert_eq!(c.gap_m, 0.0);
+                }
+                Mode::Separated => {
+                    prop_assert!(g >= -1e-12, "{} open with gap {} at {}", c.name, g, smp.t_s);
+                    prop_assert_eq!(c.lambda_n, 0.0);
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
 
-    /// Complementarity at every sample of random time-domain runs (rigid or layer contact at
-    /// the RWM, with or without a niche wall, any restitution): a closed contact has g = 0
-    /// from the state and lambda >= 0; an open one has lambda = 0 and g >= 0.
+    /// [`complementary_at_every_sample`] over random runs.
     #[test]
     fn every_sample_is_complementary(
         layer in any::<bool>(), wall in prop::option::of(2e-8f64..2e-6), e in 0.0f64..1.0,
         fraction in 0.5f64..3.0, fp in 5e-4f64..5e-3,
     ) {
-        use rwsim::analysis::prepare::{excitation_of, simulate_ear, transient_settings};
-        use rwsim::system::{Mode, TimeModel};
-        let mut sets = vec![
-            format!("preload_n={fp:e}"),
-            format!("transient.restitution={e}"),
-            "excitation.ramp_periods=10".to_string(),
-            "excitation.periods=15".to_string(),
-        ];
-        if layer {
-            sets.push("contact=\"layer\"".to_string());
-        }
-        if let Some(c) = wall {
-            sets.push(format!("niche_wall.clearance_m={c:e}"));
-        }
-        let set = load_str("p", "", &sets).unwrap();
-        let case = &set.cases[0];
-        let m = &case.validated.model;
-        let eq = statics::equilibrium(m, fp).unwrap();
-        let tm = TimeModel::new(m, &eq);
-        let lin = rwsim::linear::LinearModel::implanted(m, &eq).respond(1000.0).unwrap();
-        let amplitude = fraction * fp / lin.f_dyn.unwrap().norm();
-        let x = &case.scenario.excitation;
-        let mut cap = rwsim::transient::Capture::default();
-        simulate_ear(&tm, &excitation_of(x, amplitude), &transient_settings(&case.scenario.transient, x), &mut cap).unwrap();
-        for smp in &cap.samples {
-            for (i, c) in smp.contacts().iter().enumerate() {
-                let g = tm.gap_m(i, &smp.x);
-                match c.mode {
-                    Mode::Contact => {
-                        prop_assert!(c.lambda_n >= -1e-9, "{} lambda {} at {}", c.name, c.lambda_n, smp.t_s);
-                        prop_assert!(g.abs() < 1e-12, "{} closed with gap {} at {}", c.name, g, smp.t_s);
-                        prop_assert_eq!(c.gap_m, 0.0);
-                    }
-                    Mode::Separated => {
-                        prop_assert!(g >= -1e-12, "{} open with gap {} at {}", c.name, g, smp.t_s);
-                        prop_assert_eq!(c.lambda_n, 0.0);
-                    }
-                }
-            }
-        }
+        complementary_at_every_sample(layer, wall, e, fraction, fp)?;
     }
+}
+
+/// Another: a chain of RWM impacts (e = 0.31) whose hops shrink below what the step's samples
+/// see; the next impact was missed and the contact left open at g = -0.15 nm.
+#[test]
+fn the_next_impact_of_a_chain_is_not_missed_when_its_hop_is_too_short_to_sample() {
+    complementary_at_every_sample(
+        false,
+        None,
+        0.3099962382043893,
+        2.5286163564072903,
+        0.0042072096125575316,
+    )
+    .unwrap();
+}
+
+/// The case a proptest run shrank to: after a chain of RWM impacts (e = 0.87, a niche wall at
+/// 280 nm), one bounce opened the gap by about half a nanometre and closed it again within a
+/// single step, the first of its segment, where the gap's root function was not yet armed; the
+/// re-contact was missed and the next sample had the contact open at g = -0.79 nm.
+#[test]
+fn a_hop_shorter_than_a_step_after_an_impact_is_not_missed() {
+    complementary_at_every_sample(
+        false,
+        Some(2.795058411297368e-7),
+        0.8717108925635796,
+        1.3249510420846267,
+        0.004906528790846299,
+    )
+    .unwrap();
 }
 
 proptest! {
