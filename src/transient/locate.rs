@@ -19,19 +19,24 @@
 //! with a factor 4 to spare; on a segment's first step always), the interpolant is sampled at
 //! 1/4, 1/2 and 3/4 of the step and at the vertex of the parabola through the smallest sample
 //! and its neighbours. A negative value brackets the crossing, which is then located as any
-//! other. An unarmed one (0
-//! right after a switch) only counts once it is clearly negative (below -atol_m for a gap);
-//! its crossing is then searched after the first positive value inside the step, or taken at
-//! the start of the step if there is none. An unarmed one that ends its step positive is
-//! sampled at 15 equally spaced times inside the step: a value clearly below 0 and below its
-//! start before any positive one is an unarmed crossing at the step's start (the next impact
-//! of a chain, too short a hop to be sampled); after the first positive value the rest of the
-//! step is searched as an armed graze (a slow bounce that opens the gap and closes it again
-//! within one step). Proptest runs found both left open before, at -0.79 and -0.15 nm. When that start is where the previous segment began too (a segment
-//! without progress), it is taken at the end of the step instead: the function never left 0
-//! upwards, so the switches were a graze (lambda or the gap touching 0), the step's dynamics
-//! differ from the other mode's by that near-zero force, and ending the segment at the step's
-//! end keeps the driver from switching back and forth without advancing.
+//! other.
+//!
+//! An unarmed function (0 right after a switch) only counts once it is clearly negative: below
+//! -atol_m for a gap, -1000 atol_m for a force (inside a step, below its start too). Negative at the step's
+//! end, its crossing is searched after the first positive value inside the step (of 15 equally
+//! spaced), or taken at the step's start if there is none. Positive at the end, it is sampled
+//! at the same 15 times: a clearly negative value before any positive one is a crossing at the
+//! step's start (the next impact of a chain, too short a hop to be sampled); after the first
+//! positive value the rest of the step is searched as an armed graze (a slow bounce that opens
+//! the gap and closes it again within one step).
+//!
+//! When the step's start is where the previous segment began too (a segment without
+//! progress), a crossing taken at the start is taken at the step's first clearly negative
+//! sample instead, or at its end if none is: the function never left 0 upwards, so the
+//! switches were a graze (lambda or the gap touching 0), and ending the segment a little later
+//! keeps the driver from switching back and forth without advancing. Proptest runs found each
+//! of these cases leaving complementarity before (a gap of -0.79, -0.15 and -0.045 nm while
+//! open, a layer's lambda of -0.12 uN in contact); they are tests in `tests/it/properties.rs`.
 use crate::math::root::illinois_crossing;
 use crate::system::{Hybrid, Mode, Modes, MAX_CONTACTS};
 
@@ -120,7 +125,10 @@ impl Arming {
                 match (inside, self.stalled) {
                     (Some(t), _) => crossed.push((i, t, t_step)),
                     (None, false) => crossed.push((i, t_prev, t_prev)),
-                    (None, true) => crossed.push((i, t_step, t_step)),
+                    (None, true) => {
+                        let t = self.first_clear_dip(i, (t_prev, t_step), &value_at);
+                        crossed.push((i, t.unwrap_or(t_step), t.unwrap_or(t_step)));
+                    }
                 }
             } else if self.armed[i] && self.may_graze(i, t_step, v) {
                 if let Some(t_neg) = graze(|t| value_at(i, t), t_prev, t_step) {
@@ -152,8 +160,9 @@ impl Arming {
                         _ => {}
                     }
                 }
-                if dip.is_some() && !self.stalled {
-                    crossed.push((i, t_prev, t_prev));
+                if let Some(t_dip) = dip {
+                    let t = if self.stalled { t_dip } else { t_prev };
+                    crossed.push((i, t, t));
                 } else if let Some(r) = rise {
                     if let Some(t_neg) = graze(|t| value_at(i, t), r, t_step) {
                         crossed.push((i, r, t_neg));
@@ -180,6 +189,21 @@ impl Arming {
             }
         }
         best
+    }
+
+    /// The first of 15 equally spaced times inside the step where contact i's unarmed function
+    /// is clearly below 0 (below its unarmed tolerance and its start).
+    fn first_clear_dip(
+        &self,
+        i: usize,
+        (t_prev, t_step): (f64, f64),
+        value_at: &impl Fn(usize, f64) -> Option<f64>,
+    ) -> Option<f64> {
+        let v0 = self.history[i][1].map_or(0.0, |h| h.1);
+        let tol = self.unarmed_tol[i];
+        (1..16)
+            .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
+            .find(|&t| value_at(i, t).is_some_and(|v| v < -tol && v < v0 - tol))
     }
 
     /// Whether contact i's function, `v` at `t_step`, may dip below 0 inside the step that

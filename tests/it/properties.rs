@@ -112,6 +112,19 @@ fn the_next_impact_of_a_chain_is_not_missed_when_its_hop_is_too_short_to_sample(
     .unwrap();
 }
 
+/// Grazes: a lift-off at a touch of lambda (rigid, e = 0, 2.06 F_e,ad) after which the free
+/// motion closes the gap at once, and the compliant layer driven at 1.002 F_e,ad, where lambda
+/// went on below 0 after a contact made at the lift-off's instant. In both, a segment that made
+/// no progress was integrated for a whole step in the wrong mode (g = -0.045 nm, lambda = -0.12
+/// uN); it now ends at the step's first clearly negative sample.
+#[test]
+fn a_graze_is_not_integrated_for_a_whole_step_in_the_wrong_mode() {
+    complementary_at_every_sample(false, None, 0.0, 2.0552118835849997, 0.0008464518929850619)
+        .unwrap();
+    complementary_at_every_sample(true, None, 0.0, 1.0022383919201652, 0.0008693329395877067)
+        .unwrap();
+}
+
 /// The case a proptest run shrank to: after a chain of RWM impacts (e = 0.87, a niche wall at
 /// 280 nm), one bounce opened the gap by about half a nanometre and closed it again within a
 /// single step, the first of its segment, where the gap's root function was not yet armed; the
