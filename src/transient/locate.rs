@@ -22,9 +22,10 @@
 //! other.
 //!
 //! An unarmed function (0 right after a switch) only counts once it is clearly negative: below
-//! -atol_m for a gap, -1000 atol_m for a force (inside a step, below its start too). Negative at the step's
-//! end, its crossing is searched after the first positive value inside the step (of 15 equally
-//! spaced), or taken at the step's start if there is none. Positive at the end, it is sampled
+//! -atol_m for a gap, -1000 atol_m for a force (inside a step, by as much below its start
+//! too). Negative at the step's end, its crossing is searched after the first positive value
+//! inside the step (of 15 equally spaced), or taken at the step's start if there is none.
+//! Positive at the end, it is sampled
 //! at the same 15 times: a clearly negative value before any positive one is a crossing at the
 //! step's start (the next impact of a chain, too short a hop to be sampled); after the first
 //! positive value the rest of the step is searched as an armed graze (a slow bounce that opens
@@ -119,15 +120,15 @@ impl Arming {
             if self.armed[i] && v < 0.0 {
                 crossed.push((i, t_prev, t_step));
             } else if !self.armed[i] && v < -self.unarmed_tol[i] {
-                let inside = (1..16)
-                    .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
-                    .find(|&t| value_at(i, t).is_some_and(|v| v > 0.0));
+                let span = (t_prev, t_step);
+                let inside = first_inside(&value_at, i, span, |v| v > 0.0);
                 match (inside, self.stalled) {
-                    (Some(t), _) => crossed.push((i, t, t_step)),
+                    (Some((t, _)), _) => crossed.push((i, t, t_step)),
                     (None, false) => crossed.push((i, t_prev, t_prev)),
                     (None, true) => {
-                        let t = self.first_clear_dip(i, (t_prev, t_step), &value_at);
-                        crossed.push((i, t.unwrap_or(t_step), t.unwrap_or(t_step)));
+                        let dip = first_inside(&value_at, i, span, |v| self.clearly_below(i, v));
+                        let t = dip.map_or(t_step, |d| d.0);
+                        crossed.push((i, t, t));
                     }
                 }
             } else if self.armed[i] && self.may_graze(i, t_step, v) {
@@ -135,38 +136,23 @@ impl Arming {
                     crossed.push((i, t_prev, t_neg));
                 }
             } else if !self.armed[i] && v > 0.0 {
-                // Unarmed (0 at the switch, or a drift below it) and positive at the end: it
-                // may have fallen clearly below 0 inside the step and risen again, through a
-                // hop shorter than the step (a slow bounce after an impact) or a hop too short
-                // to be sampled (the next impact of a chain). A value clearly below 0 and below
-                // the start before the first positive one counts as an unarmed crossing at the
-                // step's start (unless the segment stalled: a graze, as above); after the first
-                // positive one, the rest of the step is searched as an armed graze.
-                let v0 = self.history[i][1].map_or(0.0, |h| h.1);
-                let tol = self.unarmed_tol[i];
-                let mut dip = None;
-                let mut rise = None;
-                for j in 1..16 {
-                    let t = t_prev + (t_step - t_prev) * j as f64 / 16.0;
-                    match value_at(i, t) {
-                        Some(vt) if vt > 0.0 => {
-                            rise = Some(t);
-                            break;
-                        }
-                        Some(vt) if vt < -tol && vt < v0 - tol => {
-                            dip = Some(t);
-                            break;
-                        }
-                        _ => {}
+                // Unarmed and positive at the end: a clear dip first is a crossing at the start
+                // (at the dip if the segment stalled), a rise first arms it for a graze search
+                // over the rest of the step (the module's doc).
+                let first = first_inside(&value_at, i, (t_prev, t_step), |v| {
+                    v > 0.0 || self.clearly_below(i, v)
+                });
+                match first {
+                    Some((t, vt)) if vt <= 0.0 => {
+                        let t = if self.stalled { t } else { t_prev };
+                        crossed.push((i, t, t));
                     }
-                }
-                if let Some(t_dip) = dip {
-                    let t = if self.stalled { t_dip } else { t_prev };
-                    crossed.push((i, t, t));
-                } else if let Some(r) = rise {
-                    if let Some(t_neg) = graze(|t| value_at(i, t), r, t_step) {
-                        crossed.push((i, r, t_neg));
+                    Some((r, _)) => {
+                        if let Some(t_neg) = graze(|t| value_at(i, t), r, t_step) {
+                            crossed.push((i, r, t_neg));
+                        }
                     }
+                    None => {}
                 }
             }
             self.armed[i] |= v > 0.0;
@@ -191,19 +177,12 @@ impl Arming {
         best
     }
 
-    /// The first of 15 equally spaced times inside the step where contact i's unarmed function
-    /// is clearly below 0 (below its unarmed tolerance and its start).
-    fn first_clear_dip(
-        &self,
-        i: usize,
-        (t_prev, t_step): (f64, f64),
-        value_at: &impl Fn(usize, f64) -> Option<f64>,
-    ) -> Option<f64> {
+    /// Whether `v` is clearly below 0 for contact i's unarmed function: below its unarmed
+    /// tolerance and by as much below its value at the step's start.
+    fn clearly_below(&self, i: usize, v: f64) -> bool {
         let v0 = self.history[i][1].map_or(0.0, |h| h.1);
         let tol = self.unarmed_tol[i];
-        (1..16)
-            .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
-            .find(|&t| value_at(i, t).is_some_and(|v| v < -tol && v < v0 - tol))
+        v < -tol && v < v0 - tol
     }
 
     /// Whether contact i's function, `v` at `t_step`, may dip below 0 inside the step that
@@ -221,6 +200,19 @@ impl Arming {
         let c = 2.0 * ((v - v0) / h - (v0 - vm) / (t0 - tm)).abs() / (t_step - tm);
         m < (v - v0).abs() + c * h * h / 2.0
     }
+}
+
+/// The first of the 15 equally spaced times inside `(t_prev, t_step)` where contact i's root
+/// function (`value_at`) meets `wanted`, and its value there.
+fn first_inside(
+    value_at: &impl Fn(usize, f64) -> Option<f64>,
+    i: usize,
+    (t_prev, t_step): (f64, f64),
+    wanted: impl Fn(f64) -> bool,
+) -> Option<(f64, f64)> {
+    (1..16)
+        .map(|j| t_prev + (t_step - t_prev) * j as f64 / 16.0)
+        .find_map(|t| value_at(i, t).filter(|&v| wanted(v)).map(|v| (t, v)))
 }
 
 /// A time in (a, b) where `f` is negative, if the samples at 1/4, 1/2, 3/4 of the interval or
