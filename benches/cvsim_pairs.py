@@ -28,6 +28,10 @@ def jobs(out):
         "run": ["run", "--out", os.path.join(out, "d.mcap")],
         # 10 times the default duration: the 30 ramp periods, then 1170 instead of 90.
         "run_x10": ["run", "--out", os.path.join(out, "d10.mcap"), "--set", "excitation.periods=1170"],
+        # The same two runs with their chunks stored uncompressed.
+        "run_none": ["run", "--out", os.path.join(out, "n.mcap"), "--set", "recording.compression=none"],
+        "run_x10_none": ["run", "--out", os.path.join(out, "n10.mcap"), "--set", "excitation.periods=1170",
+                         "--set", "recording.compression=none"],
         "liftoff": ["liftoff", os.path.join(S, "preload.toml")],
         "creep": ["creep", os.path.join(S, "creep.toml")],
         "freq": ["freq", os.path.join(S, "preload.toml")],

@@ -1,7 +1,7 @@
-"""Reads two recordings of the same run, one protobuf and one JSON, with the PyPI `mcap`
-reader, the protobuf messages decoded by `mcap-protobuf-support` and Google's `protobuf` (all
-independent of rwsim), and compares every message of the dense channels (and of /events and
-/log, JSON in both) field by field, each
+"""Reads two recordings of the same run (one protobuf and one JSON, or one in zstd chunks and
+one uncompressed) with the PyPI `mcap` reader, the protobuf messages decoded by
+`mcap-protobuf-support` and Google's `protobuf` (all independent of rwsim), and compares every
+message of the dense channels (and of /events and /log, JSON in both) field by field, each
 number exactly. A protobuf message is turned into the JSON objects' form by walking its
 descriptor: every declared field, repeated fields as lists, enums as numbers, and
 google.protobuf.Timestamp/Duration as {"sec", "nsec"} (the form of Foxglove's JSON schemas).

@@ -140,3 +140,25 @@ def test_the_documented_pypi_reader_snippet_decodes_every_message(tmp_path, json
         inspected = json.loads(cli("inspect", scene, "--json")[0])
         want = {c["topic"]: c["message_count"] for c in inspected["channels"]}
         assert seen == want
+
+
+def test_an_uncompressed_recording_reads_as_the_zstd_one(tmp_path):
+    zstd, none = tmp_path / "zstd.mcap", tmp_path / "none.mcap"
+    cli("run", "--out", zstd)
+    cli("run", "--set", "recording.compression=none", "--out", none)
+    a, b = rwsim.read_recording(zstd), rwsim.read_recording(none)
+    assert none.stat().st_size > 1.5 * zstd.stat().st_size
+    assert b["complete"] and not b["crc_failures"]
+    dense = ["/state", "/contact", "/excitation", "/events", "/log"]
+    for topic in dense:
+        same_columns(as_dict(b["topics"][topic]), as_dict(a["topics"][topic]))
+    # Cut inside its data: the rows read are the first rows of the whole file's.
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(none.read_bytes()[: none.stat().st_size * 2 // 3])
+    part = rwsim.read_recording(cut)
+    assert not part["complete"]
+    whole = as_dict(b["topics"]["/state"])
+    rows = as_dict(part["topics"]["/state"])
+    n = len(rows["t_s"])
+    assert 0 < n < len(whole["t_s"])
+    same_columns(rows, {k: v[:n] for k, v in whole.items()})

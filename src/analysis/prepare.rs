@@ -8,7 +8,7 @@
 use crate::excitation::{Chirp, Excitation, RampedSine};
 use crate::linear::{level, LinearModel};
 use crate::model::Configuration;
-use crate::scenario::types::jobs::{BYTES_PER_SAMPLE, STEPS_PER_PERIOD};
+use crate::scenario::types::jobs::STEPS_PER_PERIOD;
 use crate::scenario::types::{ExcitationKind, ExcitationSpec, MethodSpec, TransientSpec};
 use crate::scenario::Case;
 use crate::statics;
@@ -236,7 +236,7 @@ pub(crate) fn check_work(file: &str, case: &Case, samples: f64) -> Result<(), Wo
     if samples > l.max_samples as f64 {
         return Err(over("max_samples", l.max_samples, format!(
             "the run would record about {samples:.3e} samples ({duration:.3e} s; about {:.0} MB): shorten the run, lower the recording rate (transient.samples_per_period or sample_rate_hz), or raise limits.max_samples",
-            samples * BYTES_PER_SAMPLE / 1e6
+            samples * case.scenario.recording.compression.bytes_per_sample() / 1e6
         )));
     }
     let r = &case.scenario.recording;

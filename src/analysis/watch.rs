@@ -79,6 +79,10 @@ pub fn record_options(case: &Case, settings: &Settings, record_every: u64) -> Re
             }
             crate::scenario::types::RecordingEncoding::Json => crate::record::Encoding::Json,
         },
+        compression: match r.compression {
+            crate::scenario::types::RecordingCompression::Zstd => crate::record::Compression::Zstd,
+            crate::scenario::types::RecordingCompression::None => crate::record::Compression::None,
+        },
     }
 }
 

@@ -2,7 +2,7 @@
 //! written a finished chunk at a time ([`Committed`]), so that a killed run leaves a file that
 //! readers can read up to its last chunk.
 
-use super::mcap_file::McapFile;
+use super::mcap_file::{Compression, McapFile};
 use crate::files::FileError;
 use std::fs::File;
 use std::io::Write;
@@ -58,17 +58,20 @@ pub(super) fn with_sources(e: &(dyn std::error::Error + 'static)) -> String {
     text
 }
 
-/// The MCAP file of a new recording at `path` (its folder made where missing): zstd at its
-/// fastest level, chunks of CHUNK_BYTES assembled in memory and compressed in one call on the
-/// writer thread, each flushed once written ([`McapFile`]; the level and the chunk size are
-/// measured in docs/PERFORMANCE.md).
-pub(super) fn open_writer(path: &std::path::Path) -> Result<McapFile<Committed<File>>, FileError> {
+/// The MCAP file of a new recording at `path` (its folder made where missing): chunks of
+/// CHUNK_BYTES assembled in memory and stored with `compression` (zstd at its fastest level,
+/// compressed in one call on the writer thread), each flushed once written ([`McapFile`]; the
+/// level and the chunk size are measured in docs/PERFORMANCE.md).
+pub(super) fn open_writer(
+    path: &std::path::Path,
+    compression: Compression,
+) -> Result<McapFile<Committed<File>>, FileError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .map_err(|x| FileError::io(path, "cannot create its folder", &x))?;
     }
     let f = open_for_recording(path)?;
-    McapFile::new(Committed::new(f), CHUNK_BYTES)
+    McapFile::new(Committed::new(f), CHUNK_BYTES, compression)
         .map_err(|x| FileError::failed(path, with_sources(&x)))
 }
 

@@ -4,7 +4,7 @@
 
 use super::committed::{attach, open_writer, with_sources, Committed};
 use super::dense::{Cell, Dense, MAX_CELLS};
-use super::mcap_file::McapFile;
+use super::mcap_file::{Compression, McapFile};
 use super::proto::Encoding;
 use super::schema::{channels, ChannelDef, Channels};
 use super::summary::Summary;
@@ -37,6 +37,8 @@ pub struct RecordOptions {
     /// The encoding of the dense channels (`/state`, `/contact`, `/excitation`, `/display`) and
     /// of `/scene`.
     pub encoding: Encoding,
+    /// How the chunks are stored: zstd, or uncompressed.
+    pub compression: Compression,
 }
 
 /// How `/scene` is drawn.
@@ -130,7 +132,7 @@ impl Encoder {
             message: m.to_string(),
             refused: false,
         };
-        let mut w = open_writer(path)?;
+        let mut w = open_writer(path, options.compression)?;
         let Channels { mut defs, recorded } = channels(tm);
         let mut channels =
             register(&mut w, &defs, options.encoding).map_err(|x| e(&with_sources(&x)))?;

@@ -32,5 +32,6 @@ pub mod schema;
 pub mod summary;
 pub mod tf;
 pub mod walk;
+pub use mcap_file::Compression;
 pub use mcap_writer::{Attachment, McapRecorder, RecordOptions, SceneOptions};
 pub use proto::Encoding;

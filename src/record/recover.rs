@@ -5,6 +5,7 @@
 //! `recovered_from`), and an event `recovered` at the last time read says where the original
 //! was cut.
 
+use super::mcap_file::Compression;
 use super::walk::Head;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -46,7 +47,7 @@ type Out = super::mcap_file::McapFile<std::io::BufWriter<std::fs::File>>;
 /// Recovers the recording at `input` into the file `output`, streaming (one chunk at a time):
 /// the schemas, channels and messages that can be read, a `recovered` event (and its `/log`
 /// line) where the input was cut, every attachment (the scenario, a sound), and the metadata
-/// with `recovered_from`. The output is written beside its place and renamed over it when
+/// with `recovered_from`, in zstd chunks whatever the input's. The output is written beside its place and renamed over it when
 /// whole: a failure or a kill leaves no half-written output and the old file in place.
 pub fn recover(
     input: &std::path::Path,
@@ -98,7 +99,7 @@ fn rebuilt<R: std::io::Read>(
     (declared, walk): (&Head, super::walk::Walker<R>),
     file: std::io::BufWriter<std::fs::File>,
 ) -> Result<(std::io::BufWriter<std::fs::File>, Recovery), RebuildError> {
-    let mut w = Out::new(file, super::committed::CHUNK_BYTES)?;
+    let mut w = Out::new(file, super::committed::CHUNK_BYTES, Compression::Zstd)?;
     let mut copy = Copy {
         ids: BTreeMap::new(),
         schema_ids: BTreeMap::new(),

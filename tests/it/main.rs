@@ -37,6 +37,7 @@ mod population;
 mod properties;
 mod python_reader;
 mod reconstruct;
+mod recording_compression;
 mod recording_encodings;
 mod regression;
 mod reliability;

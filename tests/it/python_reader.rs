@@ -213,3 +213,30 @@ fn python_decodes_the_protobuf_recording_as_the_json_one() {
         );
     }
 }
+
+/// The PyPI reader reads an uncompressed recording (`recording.compression = "none"`) as the
+/// zstd recording of the same run, every message of every dense channel and of /events and /log
+/// decoded and compared number by number.
+#[test]
+fn python_reads_the_uncompressed_recording_as_the_zstd_one() {
+    let Some(python) = python_with(
+        "python_reads_the_uncompressed_recording_as_the_zstd_one",
+        &[("mcap", "mcap"), ("mcap-protobuf-support", "mcap_protobuf")],
+    ) else {
+        return;
+    };
+    let zstd = crate::recording_compression::record("zstd", "python.mcap");
+    let none = crate::recording_compression::record("none", "python.mcap");
+    let v = common::python_json_of(&python, "compare_encodings.py", &[&zstd, &none]);
+    assert!(v["mismatches"].as_array().unwrap().is_empty(), "{v}");
+    for t in [
+        "/state",
+        "/contact",
+        "/excitation",
+        "/scene",
+        "/events",
+        "/log",
+    ] {
+        assert!(v["compared"][t].as_u64().unwrap() > 10, "{t}: {v}");
+    }
+}

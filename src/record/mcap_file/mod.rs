@@ -26,8 +26,27 @@ use std::io::{self, Write};
 mod layout;
 use layout::{bodies, body, message_index_body, op, schema_body, MESSAGE_PREFIX};
 
-/// The chunks' compression (MCAP's name for zstd).
-const COMPRESSION: &str = "zstd";
+/// How the chunks' records are stored (`recording.compression`; the bytes and the writer's CPU
+/// of each are measured in docs/PERFORMANCE.md, "a sixth stop").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Compression {
+    /// zstd at its fastest level, with [`compressor`]'s parameters: the x10 run's chunks in
+    /// 2.8 times fewer bytes, for about half of the writer thread's CPU.
+    #[default]
+    Zstd,
+    /// Stored as they are (MCAP's empty compression): no compression CPU, 2.2 times the file.
+    None,
+}
+
+impl Compression {
+    /// The chunk's `compression` field, as MCAP names it ("zstd", or "" for none).
+    pub fn mcap_name(self) -> &'static str {
+        match self {
+            Self::Zstd => "zstd",
+            Self::None => "",
+        }
+    }
+}
 
 /// The chunk being assembled (its buffers are kept from one chunk to the next).
 #[derive(Default)]
@@ -53,7 +72,8 @@ pub struct McapFile<W: Write> {
     chunk: OpenChunk,
     /// The compressed chunk, reused.
     compressed: Vec<u8>,
-    zstd: zstd::bulk::Compressor<'static>,
+    /// The chunks' compressor (None: chunks stored uncompressed).
+    zstd: Option<zstd::bulk::Compressor<'static>>,
     /// The schemas with their data, in id order (id = position + 1).
     schemas: Vec<(SchemaHeader, Vec<u8>)>,
     /// The channels, in id order (id = position + 1).
@@ -85,8 +105,8 @@ fn compressor() -> io::Result<zstd::bulk::Compressor<'static>> {
 
 impl<W: Write> McapFile<W> {
     /// Starts the file: the magic and a Header (empty profile, this library's name); chunks
-    /// of `chunk_bytes` compressed by zstd ([`compressor`]).
-    pub fn new(w: W, chunk_bytes: usize) -> io::Result<Self> {
+    /// of `chunk_bytes` stored with `compression` (zstd by [`compressor`]).
+    pub fn new(w: W, chunk_bytes: usize, compression: Compression) -> io::Result<Self> {
         let mut f = Self {
             w,
             pos: 0,
@@ -97,7 +117,10 @@ impl<W: Write> McapFile<W> {
                 ..OpenChunk::default()
             },
             compressed: Vec::new(),
-            zstd: compressor()?,
+            zstd: match compression {
+                Compression::Zstd => Some(compressor()?),
+                Compression::None => None,
+            },
             schemas: Vec::new(),
             channels: Vec::new(),
             chunk_indexes: Vec::new(),
@@ -314,27 +337,40 @@ impl<W: Write> McapFile<W> {
         written
     }
 
-    /// Compresses and writes `chunk`, its messages between the log times `start` and `end`
-    /// \[ns\], and its message indexes; keeps its chunk index.
+    /// Compresses (or not) and writes `chunk`, its messages between the log times `start` and
+    /// `end` \[ns\], and its message indexes; keeps its chunk index.
     fn write_chunk(&mut self, chunk: &OpenChunk, (start, end): (u64, u64)) -> io::Result<()> {
         let uncompressed_crc = crc32fast::hash(&chunk.records);
-        self.compressed.clear();
-        self.compressed
-            .reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
-        self.zstd
-            .compress_to_buffer(&chunk.records, &mut self.compressed)?;
+        let compression = match &self.zstd {
+            Some(_) => Compression::Zstd,
+            None => Compression::None,
+        };
+        let mut compressed = std::mem::take(&mut self.compressed);
+        compressed.clear();
+        if let Some(z) = &mut self.zstd {
+            compressed.reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
+            if let Err(e) = z.compress_to_buffer(&chunk.records, &mut compressed) {
+                self.compressed = compressed;
+                return Err(e);
+            }
+        }
+        // Uncompressed, the records are written from the chunk's own buffer.
+        let stored: &[u8] = match compression {
+            Compression::Zstd => &compressed,
+            Compression::None => &chunk.records,
+        };
+        let name = compression.mcap_name();
         let chunk_start = self.pos;
         let mut head = Vec::with_capacity(64);
         head.extend_from_slice(&start.to_le_bytes());
         head.extend_from_slice(&end.to_le_bytes());
         head.extend_from_slice(&(chunk.records.len() as u64).to_le_bytes());
         head.extend_from_slice(&uncompressed_crc.to_le_bytes());
-        head.extend_from_slice(&(COMPRESSION.len() as u32).to_le_bytes());
-        head.extend_from_slice(COMPRESSION.as_bytes());
-        head.extend_from_slice(&(self.compressed.len() as u64).to_le_bytes());
-        let compressed = std::mem::take(&mut self.compressed);
-        let written = self.record(op::CHUNK, &[&head, &compressed]);
-        let compressed_size = compressed.len() as u64;
+        head.extend_from_slice(&(name.len() as u32).to_le_bytes());
+        head.extend_from_slice(name.as_bytes());
+        head.extend_from_slice(&(stored.len() as u64).to_le_bytes());
+        let written = self.record(op::CHUNK, &[&head, stored]);
+        let compressed_size = stored.len() as u64;
         self.compressed = compressed;
         written?;
         let chunk_length = self.pos - chunk_start;
@@ -357,7 +393,7 @@ impl<W: Write> McapFile<W> {
             chunk_length,
             message_index_offsets: offsets,
             message_index_length: self.pos - index_start,
-            compression: COMPRESSION.into(),
+            compression: name.into(),
             compressed_size,
             uncompressed_size: chunk.records.len() as u64,
         });
@@ -471,9 +507,9 @@ mod tests {
     type Sent = Vec<(u16, u64, Vec<u8>)>;
 
     /// A file of three channels (two sharing a schema, one registered twice), an attachment,
-    /// metadata and 5 000 messages in zstd chunks of 4 KiB.
-    fn sample() -> (Vec<u8>, Sent) {
-        let mut f = McapFile::new(Vec::new(), 4096).unwrap();
+    /// metadata and 5 000 messages in chunks of 4 KiB stored with `compression`.
+    fn sample(compression: Compression) -> (Vec<u8>, Sent) {
+        let mut f = McapFile::new(Vec::new(), 4096, compression).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         assert_eq!(f.add_schema("s", "jsonschema", b"{}").unwrap(), s);
         let none = BTreeMap::new();
@@ -527,7 +563,7 @@ mod tests {
     /// messages after it are taken or refused with an error, never a panic.
     #[test]
     fn a_failed_chunk_write_is_an_error_and_the_writer_stays_usable() {
-        let mut f = McapFile::new(Full { room: 600, held: 0 }, 1024).unwrap();
+        let mut f = McapFile::new(Full { room: 600, held: 0 }, 1024, Compression::Zstd).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         let mut errors = 0;
@@ -542,13 +578,19 @@ mod tests {
         assert!(f.finish().is_err());
     }
 
-    /// What the mcap crate's reader (its own parser, CRCs checked) finds in the file: every
-    /// message in order on its channel, the summary's statistics and indexes, each message
-    /// index pointing at its message in the decompressed chunk, the attachment (its CRC) and
-    /// the metadata.
+    /// What the mcap crate's reader (its own parser, CRCs checked) finds in the file, zstd or
+    /// uncompressed: every message in order on its channel, the summary's statistics and
+    /// indexes, each chunk's compression as asked, each message index pointing at its message
+    /// in the decompressed chunk, the attachment (its CRC) and the metadata.
     #[test]
     fn the_mcap_crates_reader_reads_back_what_was_written() {
-        let (bytes, sent) = sample();
+        for compression in [Compression::Zstd, Compression::None] {
+            reads_back(compression);
+        }
+    }
+
+    fn reads_back(compression: Compression) {
+        let (bytes, sent) = sample(compression);
         let got: Sent = mcap::MessageStream::new(&bytes)
             .unwrap()
             .map(|m| {
@@ -568,7 +610,11 @@ mod tests {
         assert_eq!(s.channels[&3].topic, "/c");
         let mut indexed = 0;
         for ci in &s.chunk_indexes {
-            assert_eq!(ci.compression, "zstd");
+            assert_eq!(ci.compression, compression.mcap_name());
+            match compression {
+                Compression::Zstd => assert!(ci.compressed_size < ci.uncompressed_size),
+                Compression::None => assert_eq!(ci.compressed_size, ci.uncompressed_size),
+            }
             for (ch, entries) in s.read_message_indexes(&bytes, ci).unwrap() {
                 for e in entries {
                     let m = s.seek_message(&bytes, ci, &e).unwrap();
@@ -590,7 +636,7 @@ mod tests {
     /// A message on a channel that was never added is refused, not written.
     #[test]
     fn a_message_on_an_unknown_channel_is_refused() {
-        let mut f = McapFile::new(Vec::new(), 4096).unwrap();
+        let mut f = McapFile::new(Vec::new(), 4096, Compression::Zstd).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         for bad in [0, a + 1] {
@@ -605,7 +651,7 @@ mod tests {
     /// recomputed over the byte ranges the spec names.
     #[test]
     fn the_data_and_summary_crcs_cover_what_the_spec_says() {
-        let (bytes, _) = sample();
+        let (bytes, _) = sample(Compression::Zstd);
         let n = bytes.len();
         let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
         let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
@@ -623,10 +669,16 @@ mod tests {
         assert_eq!(u32_at(data_end + 9), crc32fast::hash(&bytes[..data_end]));
     }
 
-    /// A file cut after any of its flushed chunks (a killed run) streams up to that chunk:
-    /// every chunk reaches the writer whole, with its true lengths.
+    /// A file cut after any of its flushed chunks (a killed run) streams up to that chunk,
+    /// zstd or uncompressed: every chunk reaches the writer whole, with its true lengths.
     #[test]
     fn a_file_cut_after_a_flushed_chunk_streams_its_messages() {
+        for compression in [Compression::Zstd, Compression::None] {
+            cut_after_flushes(compression);
+        }
+    }
+
+    fn cut_after_flushes(compression: Compression) {
         /// Keeps what was written at each flush.
         #[derive(Default)]
         struct Flushes {
@@ -643,7 +695,7 @@ mod tests {
                 Ok(())
             }
         }
-        let mut f = McapFile::new(Flushes::default(), 4096).unwrap();
+        let mut f = McapFile::new(Flushes::default(), 4096, compression).unwrap();
         let s = f.add_schema("s", "jsonschema", b"{}").unwrap();
         let a = f.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
         for k in 0..3000u64 {
@@ -661,7 +713,7 @@ mod tests {
             .unwrap()
             .take_while(|m| m.is_ok())
             .count();
-            assert!(n > last, "cut at {cut}: {n} messages");
+            assert!(n > last, "{compression:?} cut at {cut}: {n} messages");
             last = n;
         }
     }

@@ -614,7 +614,7 @@ pub static KEYS: &[Key] = &[
         Kind::Count,
         "-",
         Range::closed(1.0, 1e12),
-        "recorded samples of one run (about 250 bytes each): a run estimated at more (duration x recording rate) is refused, and one that reaches it stops there (exit 2)",
+        "recorded samples of one run (about 250 bytes each, 450 uncompressed): a run estimated at more (duration x recording rate) is refused, and one that reaches it stops there (exit 2)",
     ),
     Key::new(
         "limits.max_steps",
@@ -668,6 +668,13 @@ pub static KEYS: &[Key] = &[
         "",
         NO_RANGE,
         "encoding of /state, /contact, /excitation and /scene: protobuf (a FileDescriptorSet per channel) or JSON (a JSON schema per channel)",
+    ),
+    Key::new(
+        "recording.compression",
+        Kind::Choice(&["zstd", "none"]),
+        "",
+        NO_RANGE,
+        "how the file's chunks are stored: zstd, or uncompressed (the writer thread's CPU about halved, the file about 2.2 times larger)",
     ),
     // [population]
     Key::new(

@@ -293,6 +293,32 @@ pub struct RecordingSpec {
     /// The encoding of the dense channels (`/state`, `/contact`, `/excitation`, `/scene`):
     /// protobuf (the default) or JSON.
     pub encoding: RecordingEncoding,
+    /// How the file's chunks are stored: zstd (the default) or uncompressed, which halves the
+    /// writer thread's CPU for 2.2 times the bytes (docs/PERFORMANCE.md, "a sixth stop").
+    pub compression: RecordingCompression,
+}
+
+/// How a recording's chunks are stored (`recording.compression`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecordingCompression {
+    /// zstd, MCAP's "zstd" chunks.
+    #[default]
+    Zstd,
+    /// Uncompressed chunks.
+    None,
+}
+
+impl RecordingCompression {
+    /// Recording bytes per sample of `/state`, `/contact` and `/excitation`, an upper end of
+    /// the default run's: zstd 215 bytes a sample (557 kB for 2 593 samples with its events),
+    /// uncompressed 419 (1.09 MB).
+    pub fn bytes_per_sample(self) -> f64 {
+        match self {
+            Self::Zstd => 250.0,
+            Self::None => 450.0,
+        }
+    }
 }
 
 /// How a recording's dense channels are encoded (`recording.encoding`).
@@ -314,6 +340,7 @@ impl Default for RecordingSpec {
             scene_rate_hz: None,
             scene_exaggeration: 1000.0,
             encoding: RecordingEncoding::Protobuf,
+            compression: RecordingCompression::Zstd,
         }
     }
 }
@@ -331,11 +358,6 @@ impl RecordingSpec {
 /// The recording rate of an audio run without `transient.sample_rate_hz` \[Hz\]: the run is
 /// sampled at the sound's rate for its analyses, the recording thinned to about this.
 pub const AUDIO_RECORDING_RATE_HZ: f64 = 4000.0;
-
-/// Recording bytes per sample of `/state`, `/contact` and `/excitation` (zstd), an upper end of
-/// the default run's (610 kB for 2593 samples with its events through the mcap crate's writer,
-/// 557 kB, 215 bytes a sample, with the chunks assembled in memory).
-pub const BYTES_PER_SAMPLE: f64 = 250.0;
 
 /// Integrator steps per excitation period, the upper end measured (110-250).
 pub const STEPS_PER_PERIOD: f64 = 250.0;

@@ -14,7 +14,7 @@ pub use ear::{
 };
 pub use jobs::{
     AudioDrive, CreepSpec, ExcitationKind, ExcitationSpec, LimitsSpec, Method, MethodSpec,
-    PreloadSetup, RecordingEncoding, RecordingSpec, TransientSpec,
+    PreloadSetup, RecordingCompression, RecordingEncoding, RecordingSpec, TransientSpec,
 };
 pub use study::{
     CalibrateKey, CalibrateSpec, CorrelationSpec, DesignSpec, DistributionKind, PopulationSpec,

@@ -7,7 +7,8 @@
 //!   receives the events as a user watching it would), `recordings/foxglove-layout.json`;
 //! - a creep hold, `recordings/foxglove-layout-creep.json`, seeked to its end;
 //! - a sound run (`scenarios/audio-speech.toml`), `recordings/foxglove-layout-sound.json`,
-//!   seeked to its end.
+//!   seeked to its end; its chunks stored uncompressed (`recording.compression = "none"`), so
+//!   the viewer reads both kinds of chunk.
 //!
 //! What fails it: a console line about the recording (a missing frame, schema or topic, a
 //! decoding error, a page error); an alert other than "High frequency topics detected" (the
@@ -212,6 +213,8 @@ fn record(site: &Path) -> Vec<Case> {
         vec![
             "run",
             "scenarios/audio-speech.toml",
+            "--set",
+            "recording.compression=none",
             "--out",
             &out("sound.mcap"),
         ],
