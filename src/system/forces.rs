@@ -82,10 +82,9 @@ impl TimeModel {
         let ear = &m.ear;
         let a = &m.actuator;
         let su = &m.suspension;
-        let ih = ear.chain.i_h;
         let [y_mi, y_cf, y_h, y_sm] = self.absolute(x);
         let (v_mi, v_cf, v_h, v_sm) = (x[V_MI], x[V_CF], x[V_H], x[V_SM]);
-        let (y_s, v_s) = (y_cf / ih, v_cf / ih);
+        let (y_s, v_s) = (y_cf * self.inv.i_h, v_cf * self.inv.i_h);
         let f_is = ear.chain.c_is_n_per_m * (y_mi - y_s) + ear.chain.d_is_ns_per_m * (v_mi - v_s);
         let f_ar = ear.ligament.force_n(y_s) + ear.d_ar_ns_per_m * v_s;
         let rwm = &ear.rwm;
@@ -109,7 +108,7 @@ impl TimeModel {
             membrane_m: y_m,
             membrane_m_per_s: v_m,
             mi_n: -ear.chain.c_tm_n_per_m * y_mi - ear.chain.d_tm_ns_per_m * v_mi - f_is,
-            cf_n: (f_is - f_ar) / ih - f_rw + layer,
+            cf_n: (f_is - f_ar) * self.inv.i_h - f_rw + layer,
             h_n: su.c_su_n_per_m * (self.infeed_m - y_h) - su.d_su_ns_per_m * v_h + f_i
                 - fe_n
                 - layer
@@ -126,7 +125,7 @@ impl TimeModel {
             (RWM, Contact::Rigid) => {
                 let f = self.free_forces(modes, t_s, x, fe_n);
                 let mh = self.model.actuator.m_h_kg;
-                (self.m_cf * f.h_n - mh * f.cf_n) / (self.m_cf + mh)
+                (self.m_cf * f.h_n - mh * f.cf_n) * self.inv.m_pair
             }
             (RWM, Contact::Layer { .. }) => self.layer_force_n(x),
             _ => self.wall_force_n(x),

@@ -77,7 +77,46 @@ pub struct TimeModel {
     pub initial: [f64; N],
     /// M_cf \[kg\].
     m_cf: f64,
+    /// The reciprocals of the constant divisors, made with `m_cf` from `model`.
+    inv: Reciprocals,
     contacts: Vec<ContactDef>,
+}
+
+/// The reciprocals of the equations of motion's constant divisors, made once with the model,
+/// so that a right-hand side multiplies where the equations divide: a division takes 13-20
+/// cycles of latency and 4-5 of throughput, a multiplication 4 and 0.5, and the ten of a stage
+/// were about 4 % of a run (docs/PERFORMANCE.md, "a sixth stop"). x (1/m) differs from x / m by
+/// at most one rounding. The analytic Jacobian keeps the divisions: it is off the explicit
+/// core's path, and the linearization's solves stay as they were (its two solvers agree to
+/// 4e-7 at 50 mN, and to 2e-6 on a matrix moved by one rounding per entry).
+#[derive(Debug, Clone, Copy)]
+struct Reciprocals {
+    /// 1 / m_mi \[1/kg\].
+    m_mi: f64,
+    /// 1 / m_sm \[1/kg\].
+    m_sm: f64,
+    /// 1 / M_cf \[1/kg\].
+    m_cf: f64,
+    /// 1 / m_h \[1/kg\].
+    m_h: f64,
+    /// 1 / (M_cf + m_h) \[1/kg\]: fluid and housing moving together (the rigid contact closed).
+    m_pair: f64,
+    /// 1 / i_h \[-\].
+    i_h: f64,
+}
+
+impl Reciprocals {
+    fn of(model: &Model, m_cf: f64) -> Self {
+        let m_h = model.actuator.m_h_kg;
+        Self {
+            m_mi: 1.0 / model.ear.chain.m_mi_kg,
+            m_sm: 1.0 / model.actuator.m_sm_kg,
+            m_cf: 1.0 / m_cf,
+            m_h: 1.0 / m_h,
+            m_pair: 1.0 / (m_cf + m_h),
+            i_h: 1.0 / model.ear.chain.i_h,
+        }
+    }
 }
 
 impl TimeModel {
@@ -121,6 +160,7 @@ impl TimeModel {
             infeed_m: eq.infeed_m,
             initial,
             m_cf,
+            inv: Reciprocals::of(model, m_cf),
             contacts,
         }
     }

@@ -9,22 +9,21 @@ impl TimeModel {
     /// dx/dt in `modes` at state x, actuator force `fe_n`.
     pub fn rhs(&self, modes: &Modes, t_s: f64, x: &[f64], fe_n: f64, dx: &mut [f64]) {
         let f = self.free_forces(modes, t_s, x, fe_n);
-        let a = &self.model.actuator;
         let rwm = &self.model.ear.rwm;
         dx[MI] = x[V_MI];
-        dx[V_MI] = f.mi_n / self.model.ear.chain.m_mi_kg;
+        dx[V_MI] = f.mi_n * self.inv.m_mi;
         dx[CF] = x[V_CF];
         dx[H] = x[V_H];
         dx[SM] = x[V_SM];
-        dx[V_SM] = f.sm_n / a.m_sm_kg;
+        dx[V_SM] = f.sm_n * self.inv.m_sm;
         let rigid_closed = self.model.contact == Contact::Rigid && modes[RWM] == Mode::Contact;
         if rigid_closed {
-            let acc = (f.cf_n + f.h_n) / (self.m_cf + a.m_h_kg);
+            let acc = (f.cf_n + f.h_n) * self.inv.m_pair;
             dx[V_CF] = acc;
             dx[V_H] = acc;
         } else {
-            dx[V_CF] = f.cf_n / self.m_cf;
-            dx[V_H] = f.h_n / a.m_h_kg;
+            dx[V_CF] = f.cf_n * self.inv.m_cf;
+            dx[V_H] = f.h_n * self.inv.m_h;
         }
         let cr = &self.model.rwm_creep;
         let (y_m, v_m) = (f.membrane_m, f.membrane_m_per_s);
