@@ -559,7 +559,8 @@ def read_recording(
     max_bytes: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Reads any rwsim recording (MCAP), also a truncated one, in either encoding (protobuf,
-    the default, or JSON): the same fields under the same names.
+    the default, or JSON) and with its chunks in zstd or uncompressed
+    (``recording.compression``): the same fields under the same names.
 
     Returns ``{"topics": {topic: table}, "metadata": {...}, "scenario": text, "complete":
     bool, "stopped": reason or None, "crc_failures": [...]}``; each table has a column per

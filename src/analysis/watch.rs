@@ -275,6 +275,9 @@ pub fn simulate_watched(
     if let Some(p) = &progress {
         p.finish();
     }
+    if let (Ok(_), Some(r)) = (&result, recorder.as_mut()) {
+        r.ended();
+    }
     match result {
         Ok(stats) => Ok(Watched { stats, recorder }),
         Err(TransientError::Interrupted { t_s }) => {

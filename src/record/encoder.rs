@@ -231,6 +231,20 @@ impl Encoder {
         }
     }
 
+    /// Syncs what the file holds so far (its finished chunks; the open one is written at the
+    /// end), to shorten the sync at [`Self::finish`]; a failure stops the recording like a
+    /// failed write.
+    pub(super) fn sync_written(&mut self) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Some(w) = self.writer.as_ref() {
+            if let Err(x) = w.get_ref().sync_written() {
+                self.error = Some(format!("cannot flush to disk: {}", with_sources(&x)));
+            }
+        }
+    }
+
     /// Records a failure on `/events` (kind "error", with the message) at the time of failure.
     pub(super) fn error(&mut self, t_s: f64, message: &str) {
         let v = json!({"t_s": t_s, "kind": "error", "contact": "", "message": message});
@@ -275,7 +289,10 @@ impl Encoder {
             return Err(e(m));
         }
         if let Some(w) = self.writer.take() {
-            w.finish().map_err(|x| e(with_sources(&x)))?;
+            let committed = w.finish().map_err(|x| e(with_sources(&x)))?;
+            committed
+                .sync()
+                .map_err(|x| e(format!("cannot flush to disk: {}", with_sources(&x))))?;
         }
         Ok(())
     }

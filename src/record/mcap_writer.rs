@@ -29,6 +29,8 @@ enum Msg {
     Event(Event),
     Error(f64, String),
     Interrupted(f64),
+    /// The integration has ended: sync what the file holds, while the caller analyses.
+    Ended,
     /// The end time \[s\] and the summary (taken by the writer thread).
     Finish(f64, Option<Box<Summary>>),
 }
@@ -74,6 +76,7 @@ impl McapRecorder {
                             Msg::Event(e) => enc.event(e),
                             Msg::Error(t, m) => enc.error(*t, m),
                             Msg::Interrupted(t) => enc.interrupted(*t),
+                            Msg::Ended => enc.sync_written(),
                             Msg::Finish(t, v) => summary = v.take().map(|v| (*t, v)),
                         }
                     }
@@ -123,6 +126,15 @@ impl McapRecorder {
     /// Records an interruption (Ctrl-C) on `/events` (kind "interrupted") at the time reached.
     pub fn interrupted(&mut self, t_s: f64) {
         self.push(Msg::Interrupted(t_s));
+    }
+
+    /// Says that the integration has ended: the writer writes what it was handed and syncs
+    /// the file so far while the caller analyses the run, so that the sync of [`Self::finish`]
+    /// waits only for the summary and the indexes (the device's flush takes 1-7 ms here,
+    /// docs/PERFORMANCE.md, "a sixth stop").
+    pub fn ended(&mut self) {
+        self.batch.push(Msg::Ended);
+        self.send();
     }
 
     fn close(&mut self) -> Result<(), FileError> {

@@ -137,6 +137,11 @@ impl<W: Write> McapFile<W> {
         Ok(f)
     }
 
+    /// The writer the file goes to.
+    pub fn get_ref(&self) -> &W {
+        &self.w
+    }
+
     /// Writes bytes to the file, counted and in the data section's CRC.
     fn raw(&mut self, bytes: &[u8]) -> io::Result<()> {
         self.w.write_all(bytes)?;
