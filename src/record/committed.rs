@@ -93,9 +93,10 @@ pub(super) fn attach<W: std::io::Write>(
 /// memory and reaches the file at the next flush, which [`McapFile`] calls once a chunk is
 /// written (every [`CHUNK_BYTES`] of messages), in one write: a killed run leaves a file that
 /// ends after its last finished chunk (with its message indexes), or, killed during that
-/// write, inside it. Each flush also starts the kernel's write-back of what the file holds
-/// ([`Disk::start_writeback`]), so that the sync at the end ([`Committed::sync`]) waits for
-/// little more than the last chunk.
+/// write, inside it. Each flush also starts the kernel's write-back of the whole pages
+/// written so far ([`Disk::start_writeback`]), so that the syncs at the end
+/// ([`Committed::sync_written`], [`Committed::sync`]) wait for little more than the device's
+/// flush.
 pub(super) struct Committed<W: Write + Disk> {
     inner: W,
     /// Bytes written since the last flush.
