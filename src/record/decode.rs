@@ -114,6 +114,33 @@ fn expanded_fields(
     Ok(n)
 }
 
+/// The descriptor pool of a schema's serialized `FileDescriptorSet`, or why there is none.
+/// prost-reflect 0.16.5 panics (an index out of bounds while it labels the error) on a file
+/// whose `syntax` is neither "proto2" nor "proto3", which a damaged or foreign recording can
+/// hold: such a set is refused before it is built, and a panic of the builder on anything else
+/// is caught and refused too.
+fn pool_of(data: &[u8]) -> Result<DescriptorPool, String> {
+    let undecodable =
+        |e: &dyn std::fmt::Display| format!("its descriptor set does not decode: {e}");
+    let set = <prost_types::FileDescriptorSet as prost::Message>::decode(data)
+        .map_err(|e| undecodable(&e))?;
+    if let Some(syntax) = set
+        .file
+        .iter()
+        .filter_map(|f| f.syntax.as_deref())
+        .find(|s| !matches!(*s, "proto2" | "proto3"))
+    {
+        let shown: String = syntax.chars().take(40).collect();
+        return Err(format!(
+            "its descriptor set declares the syntax {shown:?}; rwsim reads proto2 and proto3"
+        ));
+    }
+    match std::panic::catch_unwind(|| DescriptorPool::decode(data)) {
+        Ok(built) => built.map_err(|e| undecodable(&e)),
+        Err(_) => Err("its descriptor set could not be built (the protobuf library failed)".into()),
+    }
+}
+
 fn codec(schema: &SchemaRecord, message_encoding: &str) -> Codec {
     match (schema.encoding.as_str(), message_encoding) {
         ("protobuf", "protobuf") if schema.data.len() > MAX_DESCRIPTOR_SET_BYTES => {
@@ -122,7 +149,7 @@ fn codec(schema: &SchemaRecord, message_encoding: &str) -> Codec {
                 schema.data.len()
             ))
         }
-        ("protobuf", "protobuf") => match DescriptorPool::decode(schema.data.as_slice()) {
+        ("protobuf", "protobuf") => match pool_of(&schema.data) {
             Ok(pool) => match pool.get_message_by_name(&schema.name) {
                 Some(d) => match shape_problem(&d) {
                     Some(why) => Codec::Broken(why),
@@ -133,7 +160,7 @@ fn codec(schema: &SchemaRecord, message_encoding: &str) -> Codec {
                     schema.name
                 )),
             },
-            Err(e) => Codec::Broken(format!("its descriptor set does not decode: {e}")),
+            Err(why) => Codec::Broken(why),
         },
         (_, "json") => Codec::Json,
         (s, m) => Codec::Broken(format!(
@@ -237,6 +264,57 @@ impl Decoder {
         Self {
             channels: BTreeMap::from([(0, codec(&s, message_encoding))]),
             topics: BTreeMap::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::proto::flat::{Field, FlatSchema, Kind};
+
+    fn schema(data: Vec<u8>) -> SchemaRecord {
+        SchemaRecord {
+            name: "rwsim.Excitation".into(),
+            encoding: "protobuf".into(),
+            data,
+        }
+    }
+
+    fn descriptor_set() -> Vec<u8> {
+        let f = |name: &str, number| Field {
+            name: name.into(),
+            number,
+            kind: Kind::Double,
+            description: String::new(),
+        };
+        FlatSchema {
+            name: "Excitation",
+            description: String::new(),
+            fields: vec![f("t_s", 1), f("f_e_n", 2)],
+        }
+        .descriptor_set()
+    }
+
+    /// A descriptor set whose file declares a syntax other than proto2 or proto3 (a byte of
+    /// "proto3" changed, as a fuzzed recording had it) is refused with the reason: it made
+    /// prost-reflect panic, and `rwsim diff` with it.
+    #[test]
+    fn an_unknown_syntax_is_refused_not_a_panic() {
+        assert!(matches!(
+            codec(&schema(descriptor_set()), "protobuf"),
+            Codec::Protobuf(_)
+        ));
+        let mut set: prost_types::FileDescriptorSet =
+            prost::Message::decode(descriptor_set().as_slice()).unwrap();
+        set.file[0].syntax = Some("proto#".into());
+        let data = prost::Message::encode_to_vec(&set);
+        // What the library does with it (when this fails, prost-reflect is fixed and the
+        // syntax check of `pool_of` can go).
+        assert!(std::panic::catch_unwind(|| DescriptorPool::decode(data.as_slice())).is_err());
+        match codec(&schema(data), "protobuf") {
+            Codec::Broken(why) => assert!(why.contains("\"proto#\""), "{why}"),
+            other => panic!("{other:?}"),
         }
     }
 }
