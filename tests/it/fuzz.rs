@@ -72,7 +72,7 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
 }
 
 /// A short sine run (5 periods at 1 kHz, 10 samples a period) recorded in `dir`.
-fn short_recording(dir: &Path) -> PathBuf {
+fn short_recording(dir: &Path, compression: &str) -> PathBuf {
     let scenario = dir.join("short.toml");
     std::fs::write(
         &scenario,
@@ -80,10 +80,16 @@ fn short_recording(dir: &Path) -> PathBuf {
          ramp_periods = 5\nperiods = 5\n[transient]\nsamples_per_period = 10\n",
     )
     .unwrap();
-    let rec = dir.join("short.mcap");
+    let rec = dir.join(match compression {
+        "zstd" => "short.mcap".to_string(),
+        c => format!("short-{c}.mcap"),
+    });
+    let compression = format!("recording.compression={compression}");
     let args = [
         "run",
         scenario.to_str().unwrap(),
+        "--set",
+        &compression,
         "--out",
         rec.to_str().unwrap(),
     ];
@@ -188,8 +194,8 @@ fn mutated_scenarios_are_run_or_refused_never_a_panic() {
     assert!(tally[0] > cases / 20 && tally[1] > cases / 20, "{tally:?}");
 }
 
-/// Files someone else made: a recording (bit flips, overwritten and cut bytes, a damaged
-/// length) through `inspect`, `verify` and `recover`; a WAV (its header's fields and its data
+/// Files someone else made: a recording, zstd or uncompressed (bit flips, overwritten and cut
+/// bytes, a damaged length) through `inspect`, `verify` and `recover`; a WAV (its header's fields and its data
 /// overwritten, cut) under an audio scenario through `freq`; a CSV (cells replaced by
 /// extremes, cut, bytes that are not UTF-8) through `fit-kelvin` and `calibrate --data`.
 /// Each ends within its time, with exit 0 and finite output, or a refusal (exit 2) naming the
@@ -204,9 +210,10 @@ fn mutated_recordings_wavs_and_csvs_are_read_or_refused_never_a_panic() {
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-files");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("sounds")).unwrap();
-    // The originals: a short recording, a tone, the shipped CSV samples.
-    let rec = short_recording(&dir);
-    let recording = std::fs::read(&rec).unwrap();
+    // The originals: a short recording in zstd chunks and one uncompressed, a tone, the
+    // shipped CSV samples.
+    let recording = std::fs::read(short_recording(&dir, "zstd")).unwrap();
+    let uncompressed = std::fs::read(short_recording(&dir, "none")).unwrap();
     let tone: Vec<f64> = (0..3200)
         .map(|k| 0.5 * (2.0 * std::f64::consts::PI * 1000.0 * k as f64 / 16000.0).sin())
         .collect();
@@ -227,7 +234,8 @@ fn mutated_recordings_wavs_and_csvs_are_read_or_refused_never_a_panic() {
     let mut tally = [0usize; 2];
     for k in 0..cases {
         let (kind, original): (&str, &[u8]) = match k % 4 {
-            0 | 1 => ("recording", &recording),
+            0 => ("recording", &recording),
+            1 => ("recording", &uncompressed),
             2 => ("wav", &wav),
             _ => (
                 "csv",
@@ -360,7 +368,7 @@ fn mutated_protobuf_messages_and_descriptor_sets_are_decoded_or_refused_never_a_
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-protobuf");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let rec = short_recording(&dir);
+    let rec = short_recording(&dir, "zstd");
     let mut rng = common::Rng(seed);
     let mut tally = [0usize; 3];
     for k in 0..2 * cases {
