@@ -6,8 +6,9 @@
 //!
 //! A chunk is assembled in memory: each message record (opcode 0x05, length, channel id,
 //! sequence, log and publish time, data) is appended to one buffer, and when the buffer
-//! reaches the chunk size it is compressed in one call and written, with its true lengths,
-//! in one write, followed by its message indexes, and the file is flushed. The mcap crate's
+//! reaches the chunk size it is compressed in one call (or stored as it is, [`compression`])
+//! and written, with its true lengths, in one write, followed by its message indexes, and the
+//! file is flushed. The mcap crate's
 //! `Writer` hands every field of every record to a streaming compressor as a separate write
 //! (`ChunkWriter::write_record` -> `write_record(&mut self.compressor, ..)`, each field a
 //! `zio::Writer::write`, a `ZSTD_compressStream2` call) and patches the chunk's header by
@@ -23,30 +24,11 @@ use mcap::records::{
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
+mod compression;
 mod layout;
+pub use compression::Compression;
+use compression::Compressor;
 use layout::{bodies, body, message_index_body, op, schema_body, MESSAGE_PREFIX};
-
-/// How the chunks' records are stored (`recording.compression`; the bytes and the writer's CPU
-/// of each are measured in docs/PERFORMANCE.md, "a sixth stop").
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum Compression {
-    /// zstd at its fastest level, with [`compressor`]'s parameters: the x10 run's chunks in
-    /// 2.8 times fewer bytes, for about half of the writer thread's CPU.
-    #[default]
-    Zstd,
-    /// Stored as they are (MCAP's empty compression): no compression CPU, 2.2 times the file.
-    None,
-}
-
-impl Compression {
-    /// The chunk's `compression` field, as MCAP names it ("zstd", or "" for none).
-    pub fn mcap_name(self) -> &'static str {
-        match self {
-            Self::Zstd => "zstd",
-            Self::None => "",
-        }
-    }
-}
 
 /// The chunk being assembled (its buffers are kept from one chunk to the next).
 #[derive(Default)]
@@ -72,8 +54,8 @@ pub struct McapFile<W: Write> {
     chunk: OpenChunk,
     /// The compressed chunk, reused.
     compressed: Vec<u8>,
-    /// The chunks' compressor (None: chunks stored uncompressed).
-    zstd: Option<zstd::bulk::Compressor<'static>>,
+    /// How the chunks are stored.
+    compressor: Compressor,
     /// The schemas with their data, in id order (id = position + 1).
     schemas: Vec<(SchemaHeader, Vec<u8>)>,
     /// The channels, in id order (id = position + 1).
@@ -85,27 +67,9 @@ pub struct McapFile<W: Write> {
     message_counts: Vec<u64>,
 }
 
-/// zstd's level for the chunks: its fastest standard level (docs/PERFORMANCE.md measures
-/// level 3 and the negative ones against it).
-const ZSTD_LEVEL: i32 = 1;
-
-/// The chunks' zstd compressor at [`ZSTD_LEVEL`], with two of zstd's parameters set for what a chunk
-/// holds (message records of little-endian doubles, whose mantissas are close to random
-/// bytes): literals stored raw, not Huffman-coded (`ZSTD_c_literalCompressionMode`), and
-/// matches from 5 bytes (`ZSTD_c_minMatch`; level 1 takes 6 at this size). On the 144 chunks
-/// of the x10 run, compressed 60 times each, alternated (docs/PERFORMANCE.md): 16.2 ms and
-/// 3.74 MB at level 1, 14.2 ms and 3.48 MB so. Any zstd decoder reads the frames.
-fn compressor() -> io::Result<zstd::bulk::Compressor<'static>> {
-    use zstd::zstd_safe::{CParameter, ParamSwitch};
-    let mut z = zstd::bulk::Compressor::new(ZSTD_LEVEL)?;
-    z.set_parameter(CParameter::LiteralCompressionMode(ParamSwitch::Disable))?;
-    z.set_parameter(CParameter::MinMatch(5))?;
-    Ok(z)
-}
-
 impl<W: Write> McapFile<W> {
     /// Starts the file: the magic and a Header (empty profile, this library's name); chunks
-    /// of `chunk_bytes` stored with `compression` (zstd by [`compressor`]).
+    /// of `chunk_bytes` stored with `compression` ([`Compressor`]).
     pub fn new(w: W, chunk_bytes: usize, compression: Compression) -> io::Result<Self> {
         let mut f = Self {
             w,
@@ -117,10 +81,7 @@ impl<W: Write> McapFile<W> {
                 ..OpenChunk::default()
             },
             compressed: Vec::new(),
-            zstd: match compression {
-                Compression::Zstd => Some(compressor()?),
-                Compression::None => None,
-            },
+            compressor: Compressor::new(compression)?,
             schemas: Vec::new(),
             channels: Vec::new(),
             chunk_indexes: Vec::new(),
@@ -346,25 +307,15 @@ impl<W: Write> McapFile<W> {
     /// `end` \[ns\], and its message indexes; keeps its chunk index.
     fn write_chunk(&mut self, chunk: &OpenChunk, (start, end): (u64, u64)) -> io::Result<()> {
         let uncompressed_crc = crc32fast::hash(&chunk.records);
-        let compression = match &self.zstd {
-            Some(_) => Compression::Zstd,
-            None => Compression::None,
-        };
         let mut compressed = std::mem::take(&mut self.compressed);
-        compressed.clear();
-        if let Some(z) = &mut self.zstd {
-            compressed.reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
-            if let Err(e) = z.compress_to_buffer(&chunk.records, &mut compressed) {
+        let stored = self.compressor.store(&chunk.records, &mut compressed);
+        let (stored, name) = match stored {
+            Ok(stored) => (stored, self.compressor.kind().mcap_name()),
+            Err(e) => {
                 self.compressed = compressed;
                 return Err(e);
             }
-        }
-        // Uncompressed, the records are written from the chunk's own buffer.
-        let stored: &[u8] = match compression {
-            Compression::Zstd => &compressed,
-            Compression::None => &chunk.records,
         };
-        let name = compression.mcap_name();
         let chunk_start = self.pos;
         let mut head = Vec::with_capacity(64);
         head.extend_from_slice(&start.to_le_bytes());
