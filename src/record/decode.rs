@@ -117,8 +117,9 @@ fn expanded_fields(
 /// The descriptor pool of a schema's serialized `FileDescriptorSet`, or why there is none.
 /// prost-reflect 0.16.5 panics (an index out of bounds while it labels the error) on a file
 /// whose `syntax` is neither "proto2" nor "proto3", which a damaged or foreign recording can
-/// hold: such a set is refused before it is built, and a panic of the builder on anything else
-/// is caught and refused too.
+/// hold: the set is decoded once, such a set refused before the pool is built from it, and a
+/// panic of the builder on anything else caught and refused too. (Built from the decoded set,
+/// the pool drops the files' extension options, which no message reading uses.)
 fn pool_of(data: &[u8]) -> Result<DescriptorPool, String> {
     let undecodable =
         |e: &dyn std::fmt::Display| format!("its descriptor set does not decode: {e}");
@@ -135,7 +136,7 @@ fn pool_of(data: &[u8]) -> Result<DescriptorPool, String> {
             "its descriptor set declares the syntax {shown:?}; rwsim reads proto2 and proto3"
         ));
     }
-    match std::panic::catch_unwind(|| DescriptorPool::decode(data)) {
+    match std::panic::catch_unwind(move || DescriptorPool::from_file_descriptor_set(set)) {
         Ok(built) => built.map_err(|e| undecodable(&e)),
         Err(_) => Err("its descriptor set could not be built (the protobuf library failed)".into()),
     }

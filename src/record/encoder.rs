@@ -240,7 +240,7 @@ impl Encoder {
         }
         if let Some(w) = self.writer.as_ref() {
             if let Err(x) = w.get_ref().sync_written() {
-                self.error = Some(format!("cannot flush to disk: {}", with_sources(&x)));
+                self.error = Some(unsynced(&x));
             }
         }
     }
@@ -290,12 +290,16 @@ impl Encoder {
         }
         if let Some(w) = self.writer.take() {
             let committed = w.finish().map_err(|x| e(with_sources(&x)))?;
-            committed
-                .sync()
-                .map_err(|x| e(format!("cannot flush to disk: {}", with_sources(&x))))?;
+            committed.sync().map_err(|x| e(unsynced(&x)))?;
         }
         Ok(())
     }
+}
+
+/// The message of a recording that could not be synced (the words of every other output's,
+/// [`crate::files::FileError::io`]).
+fn unsynced(x: &std::io::Error) -> String {
+    format!("cannot flush to disk: {}", with_sources(x))
 }
 
 /// What a dense channel carries.

@@ -190,17 +190,7 @@ fn python_decodes_the_protobuf_recording_as_the_json_one() {
     std::fs::create_dir_all(&dir).unwrap();
     let files = ["protobuf", "json"].map(|e| {
         let out = dir.join(format!("hammering-{e}.mcap"));
-        let (_, err, code) = rwsim(&[
-            "run",
-            "scenarios/hammering.toml",
-            "--set",
-            "recording.scene=true",
-            "--set",
-            &format!("recording.encoding={e}"),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code, Some(0), "{err}");
+        common::record_hammering(&out, &[&format!("recording.encoding={e}")]);
         out
     });
     let v = common::python_json_of(&python, "compare_encodings.py", &[&files[0], &files[1]]);

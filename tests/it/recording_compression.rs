@@ -21,19 +21,7 @@ fn dir(compression: &str) -> PathBuf {
 pub fn record(compression: &str, name: &str) -> PathBuf {
     let file = dir(compression).join(name);
     let compression = format!("recording.compression={compression}");
-    let (_, err, code) = rwsim(&[
-        "run",
-        "scenarios/hammering.toml",
-        "--set",
-        "recording.scene=true",
-        "--set",
-        "recording.scene_rate_hz=2000",
-        "--set",
-        &compression,
-        "--out",
-        file.to_str().unwrap(),
-    ]);
-    assert_eq!(code, Some(0), "{err}");
+    common::record_hammering(&file, &["recording.scene_rate_hz=2000", &compression]);
     file
 }
 

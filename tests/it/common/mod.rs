@@ -96,6 +96,24 @@ pub fn rwsim(args: &[&str]) -> (String, String, Option<i32>) {
     )
 }
 
+/// Records `scenarios/hammering.toml` (both contacts) with `/scene` into `out`, with the
+/// further `sets` (`key=value` each): the recording that the encodings and the compressions are
+/// compared on.
+pub fn record_hammering(out: &std::path::Path, sets: &[&str]) {
+    let mut args = vec![
+        "run",
+        "scenarios/hammering.toml",
+        "--set",
+        "recording.scene=true",
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    args.extend(["--out", out.to_str().unwrap()]);
+    let (_, err, code) = rwsim(&args);
+    assert_eq!(code, Some(0), "{err}");
+}
+
 /// An interpreter for the checks that use Python packages (independent readers such as the
 /// PyPI `mcap`): `$RWSIM_PYTHON` (set by `./test` to its virtual environment) or `python3`.
 /// `packages` are (PyPI name, module name) pairs.
