@@ -144,31 +144,58 @@ impl Fir {
         self.responses(&[f], fs)[0]
     }
 
-    /// [`Self::response`] at each of `freqs` \[Hz\]: the phasor z_n = exp(-i w (n - D) / f_s)
-    /// advanced by one rotation per tap (renormalized every 1024 taps against the drift of
-    /// |z|), for `LANES` frequencies at once, so that their rotations (each a chain of
-    /// dependent multiplications) overlap in one pass over the taps. Each frequency takes the
-    /// same operations in the same order as alone.
+    /// [`Self::response`] at each of `freqs` \[Hz\], by blocks of B = 64 taps: with
+    /// w = 2 pi f / f_s and n = b B + m,
+    ///
+    /// H(f) = sum_b exp(-i w (b B - D)) sum_m h_{bB+m} exp(-i w m),
+    ///
+    /// the inner sums from one table of exp(-i w m), m < B (each entry its own `sin_cos`),
+    /// the block phasor exp(-i w (b B - D)) advanced by one rotation per block and made afresh
+    /// every 64 blocks. The inner sums are independent multiply-adds, `LANES` frequencies at a
+    /// time over one pass of the taps; the phasor per tap of a plain rotation would be a chain
+    /// of dependent complex multiplications five times as long. Each frequency takes the same
+    /// operations in the same order as alone.
     pub fn responses(&self, freqs: &[f64], fs: f64) -> Vec<Complex<f64>> {
         const LANES: usize = 8;
+        const B: usize = 64;
         let zero = Complex::new(0.0, 0.0);
+        let d = self.delay as f64;
         let mut out = Vec::with_capacity(freqs.len());
+        // The table: per m, the real parts of the lanes, then their imaginary parts.
+        let mut table = vec![[0.0f64; 2 * LANES]; B];
         for chunk in freqs.chunks(LANES) {
-            let (mut z, mut step, mut acc) = ([zero; LANES], [zero; LANES], [zero; LANES]);
+            let mut w = [0.0; LANES];
             for (l, &f) in chunk.iter().enumerate() {
-                let w = 2.0 * PI * f / fs;
-                step[l] = Complex::new(w.cos(), -w.sin());
-                z[l] = Complex::new((w * self.delay as f64).cos(), (w * self.delay as f64).sin());
+                w[l] = 2.0 * PI * f / fs;
             }
-            for (n, h) in self.taps.iter().enumerate() {
+            for (m, row) in table.iter_mut().enumerate() {
                 for l in 0..LANES {
-                    acc[l] += z[l] * *h;
-                    z[l] *= step[l];
+                    let (s, c) = (w[l] * m as f64).sin_cos();
+                    (row[l], row[LANES + l]) = (c, -s);
                 }
-                if n % 1024 == 1023 {
-                    for zl in z.iter_mut().take(chunk.len()) {
-                        *zl /= zl.norm();
+            }
+            let phasor = |l: usize, b: usize| {
+                let (s, c) = (w[l] * (d - (b * B) as f64)).sin_cos();
+                Complex::new(c, s)
+            };
+            let step: [Complex<f64>; LANES] = std::array::from_fn(|l| {
+                let (s, c) = (w[l] * B as f64).sin_cos();
+                Complex::new(c, -s)
+            });
+            let (mut z, mut acc) = ([zero; LANES], [zero; LANES]);
+            for (b, block) in self.taps.chunks(B).enumerate() {
+                if b % 64 == 0 {
+                    z = std::array::from_fn(|l| phasor(l, b));
+                }
+                let mut sum = [0.0f64; 2 * LANES];
+                for (h, row) in block.iter().zip(&table) {
+                    for k in 0..2 * LANES {
+                        sum[k] += h * row[k];
                     }
+                }
+                for l in 0..LANES {
+                    acc[l] += z[l] * Complex::new(sum[l], sum[LANES + l]);
+                    z[l] *= step[l];
                 }
             }
             out.extend_from_slice(&acc[..chunk.len()]);
@@ -197,31 +224,37 @@ mod tests {
             .collect()
     }
 
-    /// The rotated phasors against the direct sum sum_n h_n exp(-i w (n - D) / f_s) with each
+    /// The blocked sums against the direct sum sum_n h_n exp(-i w (n - D) / f_s) with each
     /// term's angle computed afresh, for 13 frequencies (a full pass of lanes and a partial
-    /// one) over 3000 taps (past two renormalizations).
+    /// one) over 9000 taps (141 blocks, the last one short: past two fresh phasors).
     #[test]
     fn the_responses_are_the_direct_sum() {
-        let taps: Vec<f64> = (0..3000)
+        let taps: Vec<f64> = (0..9000)
             .map(|n| ((n * 7919) % 1000) as f64 / 1000.0 - 0.5)
             .collect();
-        let fir = Fir { taps, delay: 1500 };
+        let fir = Fir { taps, delay: 4500 };
         let fs = 44_100.0;
         let freqs: Vec<f64> = (0..13).map(|i| 20.0 + 1500.0 * i as f64).collect();
         for (&f, got) in freqs.iter().zip(fir.responses(&freqs, fs)) {
             let w = 2.0 * PI * f / fs;
-            let want = fir
-                .taps
-                .iter()
-                .enumerate()
-                .fold(Complex::new(0.0, 0.0), |a, (n, h)| {
-                    let phi = -w * (n as f64 - 1500.0);
-                    a + Complex::new(phi.cos(), phi.sin()) * *h
-                });
-            assert!(
-                (got - want).norm() < 1e-9 * want.norm().max(1.0),
-                "{f} Hz: {got} against {want}"
-            );
+            // Neumaier's compensated sums of the real and imaginary parts.
+            let mut sums = [(0.0f64, 0.0f64); 2];
+            for (n, h) in fir.taps.iter().enumerate() {
+                let (s, c) = (-w * (n as f64 - 4500.0)).sin_cos();
+                for ((sum, comp), v) in sums.iter_mut().zip([h * c, h * s]) {
+                    let t = *sum + v;
+                    *comp += if sum.abs() >= v.abs() {
+                        (*sum - t) + v
+                    } else {
+                        (v - t) + *sum
+                    };
+                    *sum = t;
+                }
+            }
+            let want = Complex::new(sums[0].0 + sums[0].1, sums[1].0 + sums[1].1);
+            // The sum's conditioning: a few roundings of each term, eps sum |h_n|.
+            let bound = 64.0 * f64::EPSILON * fir.taps.iter().map(|h| h.abs()).sum::<f64>();
+            assert!((got - want).norm() < bound, "{f} Hz: {got} against {want}");
         }
     }
 
