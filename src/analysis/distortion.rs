@@ -81,17 +81,36 @@ fn db(ratio: f64) -> f64 {
 /// Amplitudes A(m f / 6) in one pass for the m that the analysis reads (2 and 3: f/3 and f/2;
 /// 6 k for k = 1..=10: the harmonics; the other entries stay 0): per sample the phasor
 /// z = exp(j w t / 6) and z^2, z^3, z^6 from it, then the harmonics by repeated products with
-/// z^6 (12 complex products a sample instead of 60).
+/// z^6 (12 complex products a sample instead of 60). The samples are uniform, so z advances by
+/// one rotation exp(j w dt / 6) a sample (dt their mean spacing), and is made afresh from t
+/// every `ANCHOR` samples against the rotations' drift.
 fn sixth_spectrum(t: &[f64], v: &[f64], f_hz: f64) -> [f64; 61] {
+    const ANCHOR: usize = 64;
     let mean = v.iter().sum::<f64>() / v.len() as f64;
     let w = 2.0 * PI * f_hz / 6.0;
     let mul = |(a, b): (f64, f64), (c, d): (f64, f64)| (a * c - b * d, b * c + a * d);
+    let dt = match t {
+        [first, .., last] => (last - first) / (t.len() - 1) as f64,
+        _ => 0.0,
+    };
+    debug_assert!(t
+        .windows(2)
+        .all(|p| ((p[1] - p[0]) - dt).abs() <= 1e-6 * dt.abs()));
+    let step = {
+        let (s, c) = (w * dt).sin_cos();
+        (c, s)
+    };
     let mut re = [0.0; 61];
     let mut im = [0.0; 61];
-    for (ti, vi) in t.iter().zip(v) {
-        let (s1, c1) = (w * ti).sin_cos();
+    let mut z1 = (1.0, 0.0);
+    for (n, (ti, vi)) in t.iter().zip(v).enumerate() {
+        z1 = if n % ANCHOR == 0 {
+            let (s, c) = (w * ti).sin_cos();
+            (c, s)
+        } else {
+            mul(z1, step)
+        };
         let d = vi - mean;
-        let z1 = (c1, s1);
         let z2 = mul(z1, z1);
         let z3 = mul(z2, z1);
         let z6 = mul(z3, z3);
@@ -264,33 +283,42 @@ mod tests {
         assert_eq!(d.period_multiple, Some(2));
     }
 
+    /// At 64 samples a period (the phasor made afresh at every period's start) and at 80 (the
+    /// default run's, the fresh phasors at other phases), against the DFT with each sample's
+    /// phasor from its own time.
     #[test]
     fn the_one_pass_spectrum_equals_the_direct_dft() {
-        let (f, per) = (700.0, 64);
-        let t = grid(f, 36, per);
-        let v: Vec<f64> = t
-            .iter()
-            .map(|&t| {
-                let w = 2.0 * PI * f * t;
-                w.sin().powi(3)
-                    + 0.3 * (w / 3.0).cos()
-                    + 0.2 * (w / 2.0 + 0.4).sin()
-                    + 0.01 * (7.0 * w).cos()
-            })
-            .collect();
-        let spec = sixth_spectrum(&t, &v, f);
-        let bins = [2, 3].into_iter().chain((1..=10).map(|k| 6 * k));
-        for m in bins {
-            let direct = amplitude(&t, &v, m as f64 * f / 6.0);
-            assert!(
-                (spec[m] - direct).abs() < 1e-12,
-                "bin {m}: {} vs {direct}",
-                spec[m]
-            );
-        }
-        // The signal's own lines: f/3, f/2, f (3/4 of sin^3), 3 f (1/4), 7 f.
-        for (m, a) in [(2, 0.3), (3, 0.2), (6, 0.75), (18, 0.25), (42, 0.01)] {
-            assert!((spec[m] - a).abs() < 1e-12, "bin {m}: {} vs {a}", spec[m]);
+        for per in [64, 80] {
+            let f = 700.0;
+            let t = grid(f, 36, per);
+            let v: Vec<f64> = t
+                .iter()
+                .map(|&t| {
+                    let w = 2.0 * PI * f * t;
+                    w.sin().powi(3)
+                        + 0.3 * (w / 3.0).cos()
+                        + 0.2 * (w / 2.0 + 0.4).sin()
+                        + 0.01 * (7.0 * w).cos()
+                })
+                .collect();
+            let spec = sixth_spectrum(&t, &v, f);
+            let bins = [2, 3].into_iter().chain((1..=10).map(|k| 6 * k));
+            for m in bins {
+                let direct = amplitude(&t, &v, m as f64 * f / 6.0);
+                assert!(
+                    (spec[m] - direct).abs() < 1e-12,
+                    "{per}, bin {m}: {} vs {direct}",
+                    spec[m]
+                );
+            }
+            // The signal's own lines: f/3, f/2, f (3/4 of sin^3), 3 f (1/4), 7 f.
+            for (m, a) in [(2, 0.3), (3, 0.2), (6, 0.75), (18, 0.25), (42, 0.01)] {
+                assert!(
+                    (spec[m] - a).abs() < 1e-12,
+                    "{per}, bin {m}: {} vs {a}",
+                    spec[m]
+                );
+            }
         }
     }
 
