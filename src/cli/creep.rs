@@ -1,6 +1,6 @@
 //! `rwsim creep`: long holds with probes.
 use super::{print_results, Failure, JobOutput, Outcome};
-use rwsim::analysis::shard::{JobId, JobKind};
+use rwsim::analysis::shard::JobKind;
 use rwsim::analysis::watch::RunOptions;
 use rwsim::failure::Classify;
 use rwsim::scenario;
@@ -29,7 +29,7 @@ pub fn run(a: Args) -> Outcome {
     rwsim::analysis::refuse_audio(&set, "creep").map_err(|e| Failure::Usage(e.0))?;
     // Several cases name their recordings by label, also when a shard runs one of them.
     let (several, total) = (set.cases.len() > 1, set.cases.len());
-    let job = JobId::of(JobKind::Creep, &set, &[]);
+    let job = a.output.job(JobKind::Creep, &set, &[]);
     if let Some(sh) = a.output.shard {
         set.cases.retain(|c| sh.takes(c.index));
     }
@@ -59,9 +59,13 @@ pub fn run(a: Args) -> Outcome {
             .into_iter()
             .filter(|r| !r.as_ref().is_err_and(|e| e.is_interrupted())),
     );
-    let printed = print_results(("cases", &job), (&cases, total), &errors, &a.output, || {
-        out!("{}", rwsim::report::table::creep_table(&cases))
-    });
+    let printed = print_results(
+        ("cases", job.as_ref()),
+        (&cases, total),
+        &errors,
+        &a.output,
+        || out!("{}", rwsim::report::table::creep_table(&cases)),
+    );
     if !interrupted.is_empty() {
         return Err(Failure::Interrupted(interrupted.join("; ")));
     }

@@ -63,7 +63,7 @@ pub fn run(a: Args) -> Outcome {
     }
     super::handle_signals();
     let total = rwsim::analysis::liftoff::point_count(&set, &freqs);
-    let job = JobId::of(JobKind::Liftoff, &set, &freqs);
+    let job = a.output.job(JobKind::Liftoff, &set, &freqs);
     let results = rwsim::analysis::liftoff::run(&set, &freqs, a.output.shard, super::interrupt());
     let interrupted = results
         .iter()
@@ -88,7 +88,7 @@ pub fn run(a: Args) -> Outcome {
             rwsim::report::plot::write_liftoff_svg(&report, &points, &beyond, p)
         })?;
     }
-    let printed = print_points(&points, &beyond, &errors, (total, &job), &a.output);
+    let printed = print_points(&points, &beyond, &errors, (total, job.as_ref()), &a.output);
     if interrupted > 0 {
         return Err(Failure::Interrupted(format!(
             "{interrupted} of {} points not finished; the finished ones are printed",
@@ -104,7 +104,7 @@ fn print_points(
     points: &[rwsim::analysis::liftoff::LiftoffPoint],
     beyond: &[rwsim::analysis::liftoff::BeyondValidity],
     errors: &[String],
-    (total, job): (usize, &JobId),
+    (total, job): (usize, Option<&JobId>),
     output: &JobOutput,
 ) -> Outcome {
     if output.shard.is_none() && output.json {
@@ -123,7 +123,7 @@ fn print_points(
         out!("{}", rwsim::report::table::liftoff_table(points));
         out!("{}", rwsim::report::table::beyond_validity_lines(beyond));
     });
-    if output.shard.is_some() {
+    if let Some(job) = job {
         for b in beyond {
             super::print_json(
                 &serde_json::json!({"beyond_validity": [b], "total": total, "job": job}),
@@ -138,7 +138,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
     use rwsim::analysis::audio::level::liftoff_level;
 
     super::handle_signals();
-    let job = JobId::of(JobKind::Sounds, set, &[]);
+    let job = a.output.job(JobKind::Sounds, set, &[]);
     let mut cases: Vec<&scenario::Case> = set.cases.iter().collect();
     if let Some(sh) = a.output.shard {
         cases.retain(|c| sh.takes(c.index));
@@ -172,7 +172,7 @@ fn sound_levels(set: &scenario::ScenarioSet, a: &Args) -> Outcome {
         })?;
     }
     let printed = print_results(
-        ("sounds", &job),
+        ("sounds", job.as_ref()),
         (&sounds, set.cases.len()),
         &errors,
         &a.output,

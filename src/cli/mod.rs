@@ -172,6 +172,22 @@ pub struct JobOutput {
     pub shard: Option<rwsim::analysis::shard::Shard>,
 }
 
+impl JobOutput {
+    /// The job a shard's lines name ([`JobId::of`], a hash of the whole scenario set: taken
+    /// before the set is cut to the shard), None without --shard, which needs no hash.
+    ///
+    /// [`JobId::of`]: rwsim::analysis::shard::JobId::of
+    pub fn job(
+        &self,
+        kind: rwsim::analysis::shard::JobKind,
+        set: &rwsim::scenario::ScenarioSet,
+        sweep: &[f64],
+    ) -> Option<rwsim::analysis::shard::JobId> {
+        self.shard
+            .map(|_| rwsim::analysis::shard::JobId::of(kind, set, sweep))
+    }
+}
+
 /// Prints `value` as one line of JSON, with every negative zero written as 0.0 (a -0.0 from
 /// a rounding means nothing to a reader, and some parsers keep the sign).
 pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Outcome {
@@ -214,18 +230,19 @@ fn without_negative_zero(json: &str) -> std::borrow::Cow<'_, str> {
     std::borrow::Cow::Owned(out)
 }
 
-/// Prints a job's results: one JSON line per item for a shard (`{key: [item], "total": total,
-/// "job": job}`, for `rwsim merge`, which checks that all lines come from one job and all
-/// `total` items arrived), `{key: [items]}` for --json, else the text report; then fails
-/// (exit 1) with the `errors` of the items that failed, if any.
+/// Prints a job's results: one JSON line per item for a shard, whose `job` is then given
+/// ([`JobOutput::job`]; `{key: [item], "total": total, "job": job}`, for `rwsim merge`,
+/// which checks that all lines come from one job and all `total` items arrived),
+/// `{key: [items]}` for --json, else the text report; then fails (exit 1) with the `errors`
+/// of the items that failed, if any.
 pub fn print_results<T: serde::Serialize>(
-    (key, job): (&str, &rwsim::analysis::shard::JobId),
+    (key, job): (&str, Option<&rwsim::analysis::shard::JobId>),
     (items, total): (&[T], usize),
     errors: &[String],
     output: &JobOutput,
     text: impl FnOnce(),
 ) -> Outcome {
-    if output.shard.is_some() {
+    if let Some(job) = job {
         for it in items {
             print_json(&serde_json::json!({ key: [it], "total": total, "job": job }))?;
         }

@@ -2,7 +2,7 @@
 use super::{failed, print_results, Failure, JobOutput, Outcome};
 use rwsim::analysis::case_error::{CaseError, CaseErrorKind};
 use rwsim::analysis::run::{run_cases, RunCase};
-use rwsim::analysis::shard::{JobId, JobKind};
+use rwsim::analysis::shard::JobKind;
 use rwsim::analysis::watch::{case_file, CaseFile, RunOptions};
 use rwsim::failure::Classify;
 use rwsim::scenario;
@@ -37,7 +37,7 @@ pub fn run(a: Args) -> Outcome {
         check_wav_out(&set, w)?;
     }
     let (single, total) = (set.cases.len() == 1, set.cases.len());
-    let job = JobId::of(JobKind::Run, &set, &[]);
+    let job = a.output.job(JobKind::Run, &set, &[]);
     if let Some(sh) = a.output.shard {
         set.cases.retain(|c| sh.takes(c.index));
     }
@@ -71,17 +71,23 @@ pub fn run(a: Args) -> Outcome {
     if !refused.is_empty() {
         return Err(Failure::Usage(refused.join("; ")));
     }
-    print_results(("cases", &job), (&results, total), &[], &a.output, || {
-        for r in &results {
-            print_case(r);
-            if let Some(c) = set.cases.iter().find(|c| c.index == r.index) {
-                let (t, x) = (&c.scenario.transient, &c.scenario.excitation);
-                if let Some(why) = rwsim::analysis::distortion::no_window_reason(t, x) {
-                    outln!("  distortion            {why}");
+    print_results(
+        ("cases", job.as_ref()),
+        (&results, total),
+        &[],
+        &a.output,
+        || {
+            for r in &results {
+                print_case(r);
+                if let Some(c) = set.cases.iter().find(|c| c.index == r.index) {
+                    let (t, x) = (&c.scenario.transient, &c.scenario.excitation);
+                    if let Some(why) = rwsim::analysis::distortion::no_window_reason(t, x) {
+                        outln!("  distortion            {why}");
+                    }
                 }
             }
-        }
-    })?;
+        },
+    )?;
     if !interrupted.is_empty() {
         errors.iter().for_each(|m| eprintln!("error: {m}"));
         return Err(Failure::Interrupted(interrupted.join("; ")));
