@@ -303,6 +303,14 @@ fn normalized(path: &Path) -> PathBuf {
 /// A fresh, empty regular file beside `target` (same folder, so a rename is atomic), created
 /// with `O_EXCL` and mode 0600.
 fn temp_beside(target: &Path) -> Result<PathBuf, FileError> {
+    create_beside(target)
+        .map(|(tmp, _)| tmp)
+        .map_err(|e| FileError::io(target, "cannot create a file beside it", &e))
+}
+
+/// [`temp_beside`] with the new file open for writing, and the OS error of a folder that
+/// takes no new file.
+pub(crate) fn create_beside(target: &Path) -> std::io::Result<(PathBuf, File)> {
     let dir = target
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -324,16 +332,12 @@ fn temp_beside(target: &Path) -> Result<PathBuf, FileError> {
             .mode(0o600)
             .open(&tmp)
         {
-            Ok(_) => return Ok(tmp),
+            Ok(f) => return Ok((tmp, f)),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(FileError::io(target, "cannot create a file beside it", &e)),
+            Err(e) => return Err(e),
         }
     }
-    Err(FileError::io(
-        target,
-        "cannot create a file beside it",
-        &std::io::Error::other("100 names taken"),
-    ))
+    Err(std::io::Error::other("100 names taken"))
 }
 
 /// Writes `target` atomically: `write` fills a fresh file beside it (given its path; it may

@@ -1,9 +1,9 @@
-//! The file of a recording: opened through the output guard and locked ([`open_writer`]),
-//! written a finished chunk at a time ([`Committed`]), so that a killed run leaves a file that
-//! readers can read up to its last chunk, and synced to the device when the run ends.
+//! The file of a recording: opened through the output guard and locked
+//! ([`super::open::open_writer`]), written a finished chunk at a time ([`Committed`]), so that a killed run
+//! leaves a file that readers can read up to its last chunk, and synced to the device when the
+//! run ends.
 
-use super::mcap_file::{Compression, McapFile};
-use crate::files::FileError;
+use super::mcap_file::McapFile;
 use std::fs::File;
 use std::io::Write;
 
@@ -15,35 +15,6 @@ const PAGE_BYTES: u64 = 4096;
 /// file when it reaches this size, so a killed run loses at most the chunk being written (and
 /// the samples queued for the writer, `mcap_writer::IN_FLIGHT`).
 pub const CHUNK_BYTES: usize = 64 * 1024;
-
-/// Opens `path` for a recording, through the output guard of every output
-/// ([`crate::files::check_output`]: never a symbolic link, never a file that is not an MCAP
-/// recording), and refused when another process is writing it (an exclusive lock on the open
-/// file, released by the kernel when the writer ends, also when it is killed). The file is
-/// emptied only once the lock is held. A refusal is bad input (exit 2); a folder or file that
-/// cannot be created is an output that could not be written (exit 1), as for every output.
-fn open_for_recording(path: &std::path::Path) -> Result<File, FileError> {
-    crate::files::check_output(path, crate::files::Kind::Mcap, &[])?;
-    let f = std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(path)
-        .map_err(|x| FileError::io(path, "cannot create", &x))?;
-    match f.try_lock() {
-        Ok(()) => {}
-        Err(std::fs::TryLockError::WouldBlock) => {
-            return Err(FileError::refused(
-                path,
-                "another process is writing this recording; choose another --out",
-            ))
-        }
-        Err(std::fs::TryLockError::Error(x)) => return Err(FileError::io(path, "cannot lock", &x)),
-    }
-    f.set_len(0)
-        .map_err(|x| FileError::io(path, "cannot truncate", &x))?;
-    Ok(f)
-}
 
 /// An error's message followed by those of its sources (`a: b: c`): the mcap crate's I/O error
 /// says only "I/O error from writing", its source which OS error it was (a full disk, a file
@@ -60,23 +31,6 @@ pub(super) fn with_sources(e: &(dyn std::error::Error + 'static)) -> String {
         source = s.source();
     }
     text
-}
-
-/// The MCAP file of a new recording at `path` (its folder made where missing): chunks of
-/// CHUNK_BYTES assembled in memory and stored with `compression` (zstd at its fastest level,
-/// compressed in one call on the writer thread), each flushed once written ([`McapFile`]; the
-/// level and the chunk size are measured in docs/PERFORMANCE.md).
-pub(super) fn open_writer(
-    path: &std::path::Path,
-    compression: Compression,
-) -> Result<McapFile<Committed<File>>, FileError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|x| FileError::io(path, "cannot create its folder", &x))?;
-    }
-    let f = open_for_recording(path)?;
-    McapFile::new(Committed::new(f), CHUNK_BYTES, compression)
-        .map_err(|x| FileError::failed(path, with_sources(&x)))
 }
 
 /// Attaches `data` as `name` (logged at time 0).

@@ -2,9 +2,10 @@
 //! the summary encoded and written in log-time order (dense channels through
 //! [`super::dense`], `/scene` through [`super::scene`]).
 
-use super::committed::{attach, open_writer, with_sources, Committed};
+use super::committed::{attach, with_sources, Committed};
 use super::dense::{Cell, Dense, MAX_CELLS};
 use super::mcap_file::{Compression, McapFile};
+use super::open::{open_writer, RecordingFile};
 use super::proto::Encoding;
 use super::schema::{channels, ChannelDef, Channels};
 use super::summary::Summary;
@@ -13,7 +14,6 @@ use crate::system::{state, TimeModel};
 use crate::transient::{Event, Sample};
 use serde_json::json;
 use std::collections::BTreeMap;
-use std::fs::File;
 
 /// A file a recording carries besides its scenario (the sound of an audio run), so that its
 /// rerun needs nothing outside the recording.
@@ -53,7 +53,7 @@ pub struct SceneOptions {
 /// Adds each channel with its schema, a flat channel's in `encoding`, the others' as JSON;
 /// their ids by topic.
 fn register(
-    w: &mut McapFile<Committed<File>>,
+    w: &mut McapFile<Committed<RecordingFile>>,
     defs: &[ChannelDef],
     encoding: Encoding,
 ) -> std::io::Result<BTreeMap<&'static str, u16>> {
@@ -78,7 +78,7 @@ fn register(
 /// Foxglove SDK's descriptor set, or the vendored JSON schema) and its `/tf`
 /// (`foxglove.FrameTransform`, JSON, one message with each frame); their ids.
 fn register_scene(
-    w: &mut McapFile<Committed<File>>,
+    w: &mut McapFile<Committed<RecordingFile>>,
     encoding: Encoding,
 ) -> std::io::Result<(u16, u16)> {
     use foxglove::Encode;
@@ -101,7 +101,7 @@ pub(super) struct Encoder {
     pub(super) file: String,
     /// Latest time written \[s\].
     pub(super) last_t_s: f64,
-    writer: Option<McapFile<Committed<File>>>,
+    writer: Option<McapFile<Committed<RecordingFile>>>,
     channels: BTreeMap<&'static str, u16>,
     /// The last sequence number per channel, at its id (each channel counts its own
     /// messages).

@@ -23,6 +23,7 @@ pub mod inspect;
 pub mod log;
 pub mod mcap_file;
 pub mod mcap_writer;
+mod open;
 pub mod progress;
 pub mod proto;
 pub mod read;
