@@ -247,12 +247,13 @@ pub fn check_output(path: &Path, kind: Kind, inputs: &[&Path]) -> Result<(), Fil
         ));
     }
     if meta.len() > 0 {
+        // The head and the length of the file opened, which another process may have put at
+        // the path since (a recording being replaced is empty until its header is written).
         let mut head = [0u8; 64];
-        let n = open_input(path)
-            .ok()
-            .and_then(|(mut f, _)| f.read(&mut head).ok())
-            .unwrap_or(0);
-        if !kind.accepts(path, &head[..n]) {
+        let (n, len) = open_input(path).map_or((0, meta.len()), |(mut f, len)| {
+            (f.read(&mut head).unwrap_or(0), len)
+        });
+        if len > 0 && !kind.accepts(path, &head[..n]) {
             return Err(FileError::refused(
                 path,
                 format!(

@@ -252,6 +252,50 @@ mod tests {
         std::fs::remove_dir_all(&d).unwrap();
     }
 
+    /// Eight writers racing to replace one recording (each open file description holds its
+    /// own lock, so threads of one process race as processes do): exactly one holds the path,
+    /// the others are refused as a second writer, and no fresh file is left beside it.
+    #[test]
+    fn racing_writers_leave_one_recording_and_no_stray_file() {
+        let d = folder("race");
+        let path = d.join("r.mcap");
+        for round in 0..20 {
+            std::fs::write(
+                &path,
+                [&b"\x89MCAP0\r\n"[..], &[round as u8; 5000][..]].concat(),
+            )
+            .unwrap();
+            let barrier = std::sync::Barrier::new(8);
+            let results: Vec<Result<RecordingFile, FileError>> = std::thread::scope(|s| {
+                let hs: Vec<_> = (0..8)
+                    .map(|_| {
+                        s.spawn(|| {
+                            barrier.wait();
+                            let r = open_for_recording(&path);
+                            // Everyone holds what they got until all have tried.
+                            barrier.wait();
+                            r
+                        })
+                    })
+                    .collect();
+                hs.into_iter().map(|h| h.join().unwrap()).collect()
+            });
+            let won: Vec<&RecordingFile> = results.iter().filter_map(|r| r.as_ref().ok()).collect();
+            assert_eq!(won.len(), 1, "round {round}");
+            assert!(is_at(&won[0].file, &path), "round {round}");
+            for e in results.iter().filter_map(|r| r.as_ref().err()) {
+                assert!(e.refused && e.message.contains("another process"), "{e}");
+            }
+            drop(results);
+            let names: Vec<String> = std::fs::read_dir(&d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            assert_eq!(names, ["r.mcap"], "round {round}");
+        }
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
     /// A file that is not a recording is still refused, and stays as it was.
     #[test]
     fn a_file_that_is_not_a_recording_is_refused() {
