@@ -11,6 +11,12 @@ use std::io::Write;
 /// larger page only makes the last page's wait possible again, never a wrong file).
 const PAGE_BYTES: u64 = 4096;
 
+/// The write-back is started once at least this many bytes of whole pages wait for it: at
+/// every finished chunk (35-45 KB compressed), not at the header, which the main thread
+/// flushes before the first step (starting its write-back there cost that thread 0.12 ms:
+/// ext4 allocates a file's blocks at write-back).
+const WRITEBACK_BYTES: u64 = 32 * 1024;
+
 /// Chunk size \[bytes of uncompressed messages\]: each chunk is finished and flushed to the
 /// file when it reaches this size, so a killed run loses at most the chunk being written (and
 /// the samples queued for the writer, `mcap_writer::IN_FLIGHT`).
@@ -47,8 +53,8 @@ pub(super) fn attach<W: std::io::Write>(
 /// memory and reaches the file at the next flush, which [`McapFile`] calls once a chunk is
 /// written (every [`CHUNK_BYTES`] of messages), in one write: a killed run leaves a file that
 /// ends after its last finished chunk (with its message indexes), or, killed during that
-/// write, inside it. Each flush also starts the kernel's write-back of the whole pages
-/// written so far ([`Disk::start_writeback`]), so that the syncs at the end
+/// write, inside it. Each flush of a chunk also starts the kernel's write-back of the whole pages
+/// written so far ([`Disk::start_writeback`], [`WRITEBACK_BYTES`]), so that the syncs at the end
 /// ([`Committed::sync_written`], [`Committed::sync`]) wait for little more than the device's
 /// flush.
 pub(super) struct Committed<W: Write + Disk> {
@@ -131,7 +137,7 @@ impl<W: Write + Disk> Write for Committed<W> {
         // write wait for the device (stable pages), which cost the x10 run 15 ms of wall when
         // the whole file was named.
         let upto = self.written / PAGE_BYTES * PAGE_BYTES;
-        if upto > self.started {
+        if upto >= self.started + WRITEBACK_BYTES {
             self.inner.start_writeback(self.started, upto);
             self.started = upto;
         }
@@ -173,21 +179,28 @@ mod tests {
     }
 
     /// A recording whose file cannot be synced fails with the OS error (the sync at the
-    /// integration's end and the one at the finish), after its bytes were written; each flush
-    /// started the write-back of the whole pages not yet started.
+    /// integration's end and the one at the finish), after its bytes were written; a flush
+    /// started the write-back of the whole pages not yet started once they were
+    /// `WRITEBACK_BYTES` or more.
     #[test]
     fn a_failed_sync_is_an_error_and_every_flush_starts_a_writeback() {
         let mut c = Committed::new(Failing::default());
-        c.write_all(&[1; 5000]).unwrap();
+        // A header: too little to start.
+        c.write_all(&[1; 7000]).unwrap();
         c.flush().unwrap();
+        assert_eq!(c.inner.writebacks.get(), 0);
+        // A chunk: the pages of both.
+        c.write_all(&[2; 40_000]).unwrap();
+        c.flush().unwrap();
+        assert_eq!(c.inner.writebacks.get(), 1);
         // Less than a page more: nothing new to start.
-        c.write_all(&[2; 100]).unwrap();
+        c.write_all(&[3; 100]).unwrap();
         c.flush().unwrap();
-        c.write_all(&[3; 9000]).unwrap();
+        c.write_all(&[4; 36_000]).unwrap();
         c.flush().unwrap();
         c.write_all(b"the summary").unwrap();
         assert_eq!(c.inner.writebacks.get(), 2);
-        assert_eq!(c.inner.bytes.len(), 14_100);
+        assert_eq!(c.inner.bytes.len(), 83_100);
         let e = c.sync_written().unwrap_err();
         assert_eq!(e.raw_os_error(), Some(libc::EIO), "{e}");
         let e = c.sync().unwrap_err();
