@@ -205,8 +205,10 @@ impl Fir {
 
     /// y_k = sum_n h_n x_{k + D - n}, k = 0..x.len(): the filtered signal on x's time axis.
     pub fn apply(&self, x: &[f64]) -> Vec<f64> {
-        let y = convolve(x, &self.taps);
-        y[self.delay..self.delay + x.len()].to_vec()
+        let mut y = convolve(x, &self.taps);
+        y.truncate(self.delay + x.len());
+        y.drain(..self.delay);
+        y
     }
 }
 

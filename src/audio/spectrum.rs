@@ -63,15 +63,36 @@ pub fn fft_len(n: usize) -> usize {
     n.next_power_of_two().max(2)
 }
 
-/// The linear convolution (x * h)_k for k = 0..x.len() + h.len() - 1, by FFT.
+/// The linear convolution (x * h)_k for k = 0..x.len() + h.len() - 1, by FFT: the same
+/// transforms as [`rfft`] and [`irfft`], through three buffers of the transform's length and
+/// one scratch, each made once (an audio run's sound takes 2^17 points: every fresh buffer is
+/// 256 page faults, which cost more here than the transform itself).
 pub fn convolve(x: &[f64], h: &[f64]) -> Vec<f64> {
     let n = x.len() + h.len() - 1;
     let len = fft_len(n);
-    let (xs, hs) = (rfft(x, len), rfft(h, len));
-    let prod: Vec<Complex<f64>> = xs.iter().zip(&hs).map(|(a, b)| a * b).collect();
-    let mut y = irfft(&prod, len);
-    y.truncate(n);
-    y
+    let (fwd, inv) = (forward(len), inverse(len));
+    let mut scratch =
+        vec![Complex::new(0.0, 0.0); fwd.get_scratch_len().max(inv.get_scratch_len())];
+    let mut signal = fwd.make_input_vec();
+    let (mut xs, mut hs) = (fwd.make_output_vec(), fwd.make_output_vec());
+    signal[..x.len()].copy_from_slice(x);
+    fwd.process_with_scratch(&mut signal, &mut xs, &mut scratch)
+        .expect("lengths from the plan");
+    signal.fill(0.0);
+    signal[..h.len()].copy_from_slice(h);
+    fwd.process_with_scratch(&mut signal, &mut hs, &mut scratch)
+        .expect("lengths from the plan");
+    for (a, b) in xs.iter_mut().zip(&hs) {
+        *a *= b;
+    }
+    drop(hs);
+    xs[0].im = 0.0;
+    xs[len / 2].im = 0.0;
+    inv.process_with_scratch(&mut xs, &mut signal, &mut scratch)
+        .expect("lengths from the plan");
+    signal.truncate(n);
+    signal.iter_mut().for_each(|v| *v /= len as f64);
+    signal
 }
 
 /// `x` band-passed to \[lo, hi\] Hz (bins outside set to zero; periodic extension, so the

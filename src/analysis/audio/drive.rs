@@ -87,12 +87,11 @@ pub(crate) fn drive(
             let (fir, report) = equivalent::design(&target, fs, case.validated.band_hz)?;
             let gain = rms_pressure_pa(x.level_db_spl) / sound.rms;
             let p: Vec<f64> = faded.iter().map(|v| v * gain).collect();
-            let force: Vec<f64> = fir
-                .apply(&p)
-                .iter()
-                .enumerate()
-                .map(|(k, f)| f * sound.fade(k))
-                .collect();
+            let mut force = fir.apply(&p);
+            drop(p);
+            for (k, f) in force.iter_mut().enumerate() {
+                *f *= sound.fade(k);
+            }
             Drive {
                 force: Sampled::new(&force, dt),
                 filter: Some(report),
