@@ -151,13 +151,15 @@ impl Fir {
     ///
     /// the inner sums from one table of exp(-i w m), m < B (each entry its own `sin_cos`),
     /// the block phasor exp(-i w (b B - D)) advanced by one rotation per block and made afresh
-    /// every 64 blocks. The inner sums are independent multiply-adds, `LANES` frequencies at a
-    /// time over one pass of the taps; the phasor per tap of a plain rotation would be a chain
-    /// of dependent complex multiplications five times as long. Each frequency takes the same
-    /// operations in the same order as alone.
+    /// every `REFRESH` (64) blocks. The inner sums are independent multiply-adds, `LANES`
+    /// frequencies at a time over one pass of the taps; the phasor per tap of a plain rotation
+    /// would be a chain of dependent complex multiplications five times as long. Each
+    /// frequency takes the same operations in the same order as alone.
     pub fn responses(&self, freqs: &[f64], fs: f64) -> Vec<Complex<f64>> {
         const LANES: usize = 8;
         const B: usize = 64;
+        // Blocks between two block phasors made afresh.
+        const REFRESH: usize = 64;
         let zero = Complex::new(0.0, 0.0);
         let d = self.delay as f64;
         let mut out = Vec::with_capacity(freqs.len());
@@ -184,7 +186,7 @@ impl Fir {
             });
             let (mut z, mut acc) = ([zero; LANES], [zero; LANES]);
             for (b, block) in self.taps.chunks(B).enumerate() {
-                if b % 64 == 0 {
+                if b % REFRESH == 0 {
                     z = std::array::from_fn(|l| phasor(l, b));
                 }
                 let mut sum = [0.0f64; 2 * LANES];

@@ -36,26 +36,36 @@ pub fn rfft(x: &[f64], len: usize) -> Vec<Complex<f64>> {
     let mut out = fft.make_output_vec();
     fft.process(&mut input, &mut out)
         .expect("lengths from the plan");
-    out.into_iter().map(|c| Complex::new(c.re, c.im)).collect()
+    out
 }
 
 /// The real signal of length `len` whose spectrum is `spec` (len/2 + 1 bins); the imaginary
 /// parts of the DC bin (and of the Nyquist bin for an even length) are ignored.
 pub fn irfft(spec: &[Complex<f64>], len: usize) -> Vec<f64> {
     let fft = inverse(len);
-    let mut input: Vec<realfft::num_complex::Complex<f64>> = spec
-        .iter()
-        .map(|c| realfft::num_complex::Complex::new(c.re, c.im))
-        .collect();
-    input[0].im = 0.0;
-    if len.is_multiple_of(2) {
-        input[len / 2].im = 0.0;
-    }
+    let mut input = spec.to_vec();
     let mut out = fft.make_output_vec();
-    fft.process(&mut input, &mut out)
+    inverse_into(&*fft, &mut input, &mut out, &mut fft.make_scratch_vec());
+    out
+}
+
+/// The inverse transform of `spec` (its DC and, for an even length, Nyquist bins' imaginary
+/// parts set to 0 first) into `out`, divided by the length: [`irfft`]'s conventions, for it
+/// and for [`convolve`]'s buffers. `spec` is overwritten.
+fn inverse_into(
+    fft: &dyn ComplexToReal<f64>,
+    spec: &mut [Complex<f64>],
+    out: &mut [f64],
+    scratch: &mut [Complex<f64>],
+) {
+    let len = out.len();
+    spec[0].im = 0.0;
+    if len.is_multiple_of(2) {
+        spec[len / 2].im = 0.0;
+    }
+    fft.process_with_scratch(spec, out, scratch)
         .expect("lengths from the plan");
     out.iter_mut().for_each(|v| *v /= len as f64);
-    out
 }
 
 /// A fast length for a zero-padded FFT of at least `n` points (a power of two).
@@ -64,7 +74,7 @@ pub fn fft_len(n: usize) -> usize {
 }
 
 /// The linear convolution (x * h)_k for k = 0..x.len() + h.len() - 1, by FFT: the same
-/// transforms as [`rfft`] and [`irfft`], through three buffers of the transform's length and
+/// transforms as [`rfft`] and [`irfft`] ([`inverse_into`]), through three buffers of the transform's length and
 /// one scratch, each made once (an audio run's sound takes 2^17 points: every fresh buffer is
 /// 256 page faults, which cost more here than the transform itself).
 pub fn convolve(x: &[f64], h: &[f64]) -> Vec<f64> {
@@ -86,12 +96,8 @@ pub fn convolve(x: &[f64], h: &[f64]) -> Vec<f64> {
         *a *= b;
     }
     drop(hs);
-    xs[0].im = 0.0;
-    xs[len / 2].im = 0.0;
-    inv.process_with_scratch(&mut xs, &mut signal, &mut scratch)
-        .expect("lengths from the plan");
+    inverse_into(&*inv, &mut xs, &mut signal, &mut scratch);
     signal.truncate(n);
-    signal.iter_mut().for_each(|v| *v /= len as f64);
     signal
 }
 

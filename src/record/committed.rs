@@ -1,7 +1,7 @@
 //! The file of a recording: opened through the output guard and locked
-//! ([`super::open::open_writer`]), written a finished chunk at a time ([`Committed`]), so that a killed run
-//! leaves a file that readers can read up to its last chunk, and synced to the device when the
-//! run ends.
+//! ([`super::open::open_writer`]), written a finished chunk at a time ([`Committed`]), so
+//! that a killed run leaves a file that readers can read up to its last chunk, and synced to
+//! the device when the run ends.
 
 use super::mcap_file::McapFile;
 use std::fs::File;
@@ -53,10 +53,10 @@ pub(super) fn attach<W: std::io::Write>(
 /// memory and reaches the file at the next flush, which [`McapFile`] calls once a chunk is
 /// written (every [`CHUNK_BYTES`] of messages), in one write: a killed run leaves a file that
 /// ends after its last finished chunk (with its message indexes), or, killed during that
-/// write, inside it. Each flush of a chunk also starts the kernel's write-back of the whole pages
-/// written so far ([`Disk::start_writeback`], [`WRITEBACK_BYTES`]), so that the syncs at the end
-/// ([`Committed::sync_written`], [`Committed::sync`]) wait for little more than the device's
-/// flush.
+/// write, inside it. Each flush of a chunk also starts the kernel's write-back of the whole
+/// pages written so far ([`Disk::start_writeback`], [`WRITEBACK_BYTES`]), so that the syncs at
+/// the end ([`Committed::sync_written`], [`Committed::sync`]) wait for little more than the
+/// device's flush.
 pub(super) struct Committed<W: Write + Disk> {
     inner: W,
     /// Bytes written since the last flush.

@@ -92,7 +92,7 @@ impl Disk for RecordingFile {
 /// compressed in one call on the writer thread), each flushed once written ([`McapFile`]; the
 /// level and the chunk size are measured in docs/PERFORMANCE.md).
 pub(super) fn open_writer(
-    path: &std::path::Path,
+    path: &Path,
     compression: Compression,
 ) -> Result<McapFile<Committed<RecordingFile>>, FileError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -205,6 +205,14 @@ mod tests {
         d
     }
 
+    /// The names of the files in `d`.
+    fn names(d: &Path) -> Vec<String> {
+        std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect()
+    }
+
     /// A recording there is replaced by a new file at the same path with its mode, while a
     /// reader that had the old one open still reads it whole; the new file is locked.
     #[test]
@@ -229,8 +237,7 @@ mod tests {
         assert!(e.refused && e.message.contains("another process"), "{e}");
         drop(rec);
         // No file left beside it.
-        let names: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
-        assert_eq!(names.len(), 1);
+        assert_eq!(names(&d), ["r.mcap"]);
         std::fs::remove_dir_all(&d).unwrap();
     }
 
@@ -287,11 +294,7 @@ mod tests {
                 assert!(e.refused && e.message.contains("another process"), "{e}");
             }
             drop(results);
-            let names: Vec<String> = std::fs::read_dir(&d)
-                .unwrap()
-                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                .collect();
-            assert_eq!(names, ["r.mcap"], "round {round}");
+            assert_eq!(names(&d), ["r.mcap"], "round {round}");
         }
         std::fs::remove_dir_all(&d).unwrap();
     }
